@@ -1,0 +1,1 @@
+"""Measurements taken on simulated responses (time-response features, limit cycles)."""

@@ -1,0 +1,63 @@
+"""What a reproduction of one thesis figure or table returns: runs, metrics and notes."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from phact.result import SimulationResult
+
+
+@dataclass(frozen=True)
+class Metric:
+    """One number compared with the thesis (``thesis`` is None where the text gives none).
+
+    ``ours`` and ``thesis`` are in ``unit`` (SI or dimensionless); ``thesis_unit_value`` may
+    carry ours in the thesis's lbf-ft-slug unit ``thesis_unit`` for the report.
+    """
+
+    name: str
+    ours: float
+    unit: str
+    source: str
+    thesis: float | None = None
+    note: str = ""
+    thesis_unit: str = ""
+    ours_in_thesis_unit: float | None = None
+    thesis_in_thesis_unit: float | None = None
+
+    @property
+    def relative_difference(self) -> float | None:
+        """(ours - thesis) / |thesis|, or None without a thesis number."""
+        if self.thesis is None or self.thesis == 0.0 or not math.isfinite(self.ours):
+            return None
+        return (self.ours - self.thesis) / abs(self.thesis)
+
+    def as_json(self) -> dict:
+        """The metrics.json record: {name, thesis, ours, unit, source} plus extras."""
+        ours = self.ours if math.isfinite(self.ours) else None
+        record = {
+            "name": self.name,
+            "thesis": self.thesis,
+            "ours": ours,
+            "unit": self.unit,
+            "source": self.source,
+        }
+        if self.relative_difference is not None:
+            record["relative_difference"] = self.relative_difference
+        if self.note:
+            record["note"] = self.note
+        return record
+
+
+@dataclass(frozen=True)
+class Reproduction:
+    """One thesis figure or table reproduced: its runs, its numbers, what can be compared."""
+
+    key: str
+    title: str
+    thesis_caption: str
+    note: str
+    runs: dict[str, SimulationResult] = field(default_factory=dict)
+    metrics: list[Metric] = field(default_factory=list)
+    settings: dict[str, str] = field(default_factory=dict)

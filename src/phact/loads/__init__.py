@@ -1,0 +1,25 @@
+"""The environments the ram meets at its interaction port (the force sensor).
+
+A load is a frozen dataclass with SI values and compiled kernels, all with the same shape:
+
+- ``locked`` (class constant): the ram is held fixed (no motion at all);
+- ``N_STATES`` (class constant) states of its own, stored after the actuator's;
+- ``parameters()``: the packed float array the kernels read;
+- ``initial_state()``: its states at t = 0;
+- ``added_mass(p, at)``: mass rigidly coupled to the ram, kg (M_L of eq. 3.19);
+- ``force(t, x, v, y, offset, p, at)``: force it exerts on the ram besides inertia, N;
+- ``derivatives(t, x, v, y, offset, p, at, dy)``: rates of its own states.
+
+Kernels read their parameters from ``p[at:]`` and their states from ``y[offset:]`` (the
+whole arrays are passed: slicing in compiled code costs a reference count per call).
+
+New environments (springs, a free mass caught on contact) are new modules of this package;
+neither the model nor the integrator changes.
+"""
+
+from phact.loads.immobilized import Immobilized
+from phact.loads.mass import RigidPayload
+
+Load = Immobilized | RigidPayload
+
+__all__ = ["Immobilized", "Load", "RigidPayload"]

@@ -1,0 +1,228 @@
+"""The actuator's state equations (eqs. 3.18-3.27) assembled from its elements, in SI.
+
+State: ram position x, ram velocity v, chamber pressures P_L and P_R (absolute), spool
+position z. The ram interacts with its environment (a load) through the force sensor; the
+load supplies the force it exerts and any mass rigidly coupled to the ram (eq. 3.19's M_L).
+The parameter set is packed into a flat float array so that compiled code can read it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from phact.model.chamber import chamber_volumes, leakage_flow, pressure_rate
+from phact.model.damper import damper_force
+from phact.model.friction import (
+    breakaway_direction,
+    has_come_to_rest,
+    held_friction,
+    sliding_friction,
+)
+from phact.model.orifice import servovalve_flows
+from phact.model.spool import spool_rate
+from phact.parameters import ActuatorParameters
+
+STATE_NAMES = ("position", "velocity", "pressure_left", "pressure_right", "spool_position")
+POSITION, VELOCITY, PRESSURE_LEFT, PRESSURE_RIGHT, SPOOL = range(5)
+N_STATES = 5
+
+# Discrete modes held between integration steps.
+MODE_STUCK, MODE_DIRECTION, MODE_END_STOP, MODE_STATUS = range(4)
+N_MODES = 4
+STATUS_OK = 0.0
+STATUS_PRESSURE_LEFT = 1.0
+STATUS_PRESSURE_RIGHT = 2.0
+STATUS_NOT_FINITE = 3.0
+
+(
+    PISTON_AREA,
+    CENTRE_VOLUME,
+    HALF_STROKE,
+    MASS,
+    VISCOUS_DAMPING,
+    LEAKAGE,
+    SUPPLY_PRESSURE,
+    ATMOSPHERIC_PRESSURE,
+    HEAT_CAPACITY_RATIO,
+    AVERAGE_PRESSURE,
+    AVERAGE_DENSITY,
+    PORT_WIDTH,
+    MAX_SPOOL,
+    SPOOL_GAIN,
+    SPOOL_TIME_CONSTANT,
+    DISCHARGE_COEFFICIENT,
+    DAMPER_COEFFICIENT,
+    STICTION,
+    SLIP,
+) = range(19)
+N_PARAMETERS = 19
+
+
+def pack_actuator(params: ActuatorParameters) -> np.ndarray:
+    """The actuator parameters as the flat SI array the compiled model reads."""
+    packed = np.empty(N_PARAMETERS)
+    packed[PISTON_AREA] = params.piston_area
+    packed[CENTRE_VOLUME] = params.centre_chamber_volume
+    packed[HALF_STROKE] = params.half_stroke
+    packed[MASS] = params.actuator_mass
+    packed[VISCOUS_DAMPING] = params.viscous_damping
+    packed[LEAKAGE] = params.leakage_coefficient
+    packed[SUPPLY_PRESSURE] = params.supply_pressure
+    packed[ATMOSPHERIC_PRESSURE] = params.atmospheric_pressure
+    packed[HEAT_CAPACITY_RATIO] = params.heat_capacity_ratio
+    packed[AVERAGE_PRESSURE] = params.average_pressure
+    packed[AVERAGE_DENSITY] = params.average_density
+    packed[PORT_WIDTH] = params.port_width
+    packed[MAX_SPOOL] = params.max_spool_position
+    packed[SPOOL_GAIN] = params.spool_gain
+    packed[SPOOL_TIME_CONSTANT] = params.spool_time_constant
+    packed[DISCHARGE_COEFFICIENT] = params.discharge_coefficient
+    packed[DAMPER_COEFFICIENT] = params.damper_force_coefficient
+    packed[STICTION] = params.stiction
+    packed[SLIP] = params.slip
+    return packed
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def piston_force(pa: np.ndarray, pressure_left: float, pressure_right: float) -> float:
+    """Pneumatic force on the piston A_p (P_L - P_R), N."""
+    return pa[PISTON_AREA] * (pressure_left - pressure_right)
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def actuator_side_force(
+    pa: np.ndarray, velocity: float, pressure_left: float, pressure_right: float
+) -> float:
+    """Forces on the ram from the actuator itself but friction, N: piston, viscous, damper."""
+    return (
+        piston_force(pa, pressure_left, pressure_right)
+        - pa[VISCOUS_DAMPING] * velocity
+        + damper_force(pa[DAMPER_COEFFICIENT], velocity)
+    )
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def ram_motion(
+    pa: np.ndarray,
+    mode: np.ndarray,
+    applied_force: float,
+    added_mass: float,
+    locked: bool,
+) -> tuple[float, float]:
+    """Ram acceleration (m/s^2) and friction force (N) given every other force on it (3.19).
+
+    ``applied_force`` is everything on the moving mass but friction and inertia: actuator side
+    plus the load's force. A locked (immobilized) ram and a stuck one do not accelerate.
+    """
+    if locked:
+        return 0.0, held_friction(applied_force, pa[STICTION])
+    if mode[MODE_STUCK] != 0.0:
+        return 0.0, -applied_force
+    friction = sliding_friction(pa[SLIP], mode[MODE_DIRECTION])
+    return (applied_force + friction) / (pa[MASS] + added_mass), friction
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def sensor_force(
+    pa: np.ndarray, actuator_force: float, friction: float, acceleration: float
+) -> float:
+    """Force the ram passes through the sensor to its environment, N (eq. 4.8 with friction)."""
+    return actuator_force + friction - pa[MASS] * acceleration
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def pressure_rates(
+    pa: np.ndarray,
+    position: float,
+    velocity: float,
+    pressure_left: float,
+    pressure_right: float,
+    spool_position: float,
+) -> tuple[float, float]:
+    """dP_L/dt and dP_R/dt, Pa/s (eqs. 3.20-3.21, 3.23-3.27)."""
+    volume_left, volume_right = chamber_volumes(
+        pa[CENTRE_VOLUME], pa[PISTON_AREA], position
+    )
+    flow_left, flow_right = servovalve_flows(
+        spool_position,
+        pressure_left,
+        pressure_right,
+        pa[SUPPLY_PRESSURE],
+        pa[ATMOSPHERIC_PRESSURE],
+        pa[PORT_WIDTH],
+        pa[DISCHARGE_COEFFICIENT],
+        pa[AVERAGE_DENSITY],
+    )
+    leak = leakage_flow(pa[LEAKAGE], pressure_left, pressure_right)
+    swept = pa[PISTON_AREA] * velocity
+    rate_left = pressure_rate(
+        volume_left, pa[HEAT_CAPACITY_RATIO], pa[AVERAGE_PRESSURE], flow_left - swept - leak
+    )
+    rate_right = pressure_rate(
+        volume_right, pa[HEAT_CAPACITY_RATIO], pa[AVERAGE_PRESSURE], flow_right + swept + leak
+    )
+    return rate_left, rate_right
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def spool_velocity(pa: np.ndarray, spool_position: float, current: float) -> float:
+    """dz/dt for the servo current ``current`` (A), m/s (eq. 3.22)."""
+    return spool_rate(
+        spool_position, current, pa[SPOOL_GAIN], pa[SPOOL_TIME_CONSTANT], pa[MAX_SPOOL]
+    )
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def initial_modes(velocity: float, mode: np.ndarray) -> None:
+    """Set the discrete modes for a ram starting with ``velocity``: at rest means stuck."""
+    mode[MODE_STUCK] = 1.0 if velocity == 0.0 else 0.0
+    mode[MODE_DIRECTION] = 1.0 if velocity >= 0.0 else -1.0
+    mode[MODE_END_STOP] = 0.0
+    mode[MODE_STATUS] = STATUS_OK
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def update_modes(
+    pa: np.ndarray, y: np.ndarray, mode: np.ndarray, force_at_rest: float, locked: bool
+) -> None:
+    """Apply the discrete events after an integration step, in place.
+
+    Stick/slip (3.3.3), end stops at +-half_stroke (a chamber volume never reaches zero; the
+    impact is inelastic), the spool's travel limit, and the physical range of the pressures.
+    ``force_at_rest`` is the force on the ram, friction and inertia excluded, at zero velocity.
+    """
+    limit = pa[MAX_SPOOL]
+    if y[SPOOL] > limit:
+        y[SPOOL] = limit
+    elif y[SPOOL] < -limit:
+        y[SPOOL] = -limit
+    if not locked:
+        if mode[MODE_STUCK] != 0.0:
+            direction = breakaway_direction(force_at_rest, pa[STICTION], mode[MODE_END_STOP])
+            if direction != 0.0:
+                mode[MODE_STUCK] = 0.0
+                mode[MODE_DIRECTION] = direction
+                mode[MODE_END_STOP] = 0.0
+        else:
+            if has_come_to_rest(y[VELOCITY], mode[MODE_DIRECTION]):
+                y[VELOCITY] = 0.0
+                direction = breakaway_direction(force_at_rest, pa[STICTION], 0.0)
+                if direction == 0.0:
+                    mode[MODE_STUCK] = 1.0
+                else:
+                    mode[MODE_DIRECTION] = direction
+            stop = pa[HALF_STROKE]
+            if y[POSITION] * mode[MODE_DIRECTION] >= stop:
+                y[POSITION] = stop * mode[MODE_DIRECTION]
+                y[VELOCITY] = 0.0
+                mode[MODE_STUCK] = 1.0
+                mode[MODE_END_STOP] = mode[MODE_DIRECTION]
+    if not (math.isfinite(y[PRESSURE_LEFT]) and math.isfinite(y[PRESSURE_RIGHT])):
+        mode[MODE_STATUS] = STATUS_NOT_FINITE
+    elif y[PRESSURE_LEFT] <= 0.0:
+        mode[MODE_STATUS] = STATUS_PRESSURE_LEFT
+    elif y[PRESSURE_RIGHT] <= 0.0:
+        mode[MODE_STATUS] = STATUS_PRESSURE_RIGHT

@@ -1,0 +1,54 @@
+"""Servo-orifice volume flow in the P-Q domain (eqs. 3.17, 3.26, 3.27)."""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def orifice_volume_flow(
+    discharge_coefficient: float,
+    area: float,
+    density: float,
+    upstream_pressure: float,
+    chamber_pressure: float,
+) -> float:
+    """Volume flow into a chamber through one orifice, m^3/s (eq. 3.26).
+
+    ``upstream_pressure`` is the port the orifice connects the chamber to (supply or exhaust),
+    Pa; the flow is positive into the chamber and reverses with the pressure difference.
+    """
+    difference = upstream_pressure - chamber_pressure
+    magnitude = discharge_coefficient * area * math.sqrt(2.0 / density * abs(difference))
+    return magnitude if difference >= 0.0 else -magnitude
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def servovalve_flows(
+    spool_position: float,
+    pressure_left: float,
+    pressure_right: float,
+    supply_pressure: float,
+    exhaust_pressure: float,
+    port_width: float,
+    discharge_coefficient: float,
+    density: float,
+) -> tuple[float, float]:
+    """Flows (Q_L, Q_R) into the left and right chambers of a four-way spool valve, m^3/s.
+
+    A positive spool position connects the left chamber to supply and the right one to exhaust;
+    a negative one the reverse; at null both orifices are closed (critical lap, eqs. 3.26-3.27,
+    A.9-A.10). The orifice area is w |z| (eq. 3.5).
+    """
+    area = port_width * abs(spool_position)
+    if spool_position > 0.0:
+        source_left, source_right = supply_pressure, exhaust_pressure
+    else:
+        source_left, source_right = exhaust_pressure, supply_pressure
+    flow_left = orifice_volume_flow(discharge_coefficient, area, density, source_left, pressure_left)
+    flow_right = orifice_volume_flow(
+        discharge_coefficient, area, density, source_right, pressure_right
+    )
+    return flow_left, flow_right

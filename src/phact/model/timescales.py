@@ -1,0 +1,41 @@
+"""The actuator's fastest time scales, from which a safe fixed integration step follows."""
+
+from __future__ import annotations
+
+import math
+
+from phact.parameters import ActuatorParameters
+from phact.parameters.reference import reference_variables
+
+STEPS_PER_TIME_SCALE = 20
+"""RK4 steps per fastest time scale: the local error is then ~(1/20)^5/120, about 3e-9."""
+
+
+def fastest_rate(params: ActuatorParameters, moving_mass: float | None) -> float:
+    """Largest characteristic rate of the actuator, 1/s.
+
+    The spool lag 1/T (eq. 3.22); and, if the ram moves (``moving_mass`` kg, actuator plus
+    payload; None for an immobilized ram), the air-spring frequency with the ram against an
+    end stop, where the smaller chamber is stiffest (eq. 5.3 with k for n), and the damping
+    rate (b + linearized damper at the reference velocity v*, eq. 5.7) over the mass.
+    """
+    rates = [1.0 / params.spool_time_constant]
+    if moving_mass is not None:
+        small = params.chamber_volume_at_stop
+        large = params.centre_chamber_volume + params.piston_area * params.half_stroke
+        stiffness = (
+            params.heat_capacity_ratio
+            * params.average_pressure
+            * params.piston_area**2
+            * (1.0 / small + 1.0 / large)
+        )
+        rates.append(math.sqrt(stiffness / moving_mass))
+        velocity = reference_variables(params).velocity
+        damping = params.viscous_damping + 2.0 * params.damper_force_coefficient * velocity
+        rates.append(damping / moving_mass)
+    return max(rates)
+
+
+def default_step(params: ActuatorParameters, moving_mass: float | None) -> float:
+    """A fixed RK4 step, s: 1/20 of the fastest time scale (see ``fastest_rate``)."""
+    return 1.0 / (STEPS_PER_TIME_SCALE * fastest_rate(params, moving_mass))

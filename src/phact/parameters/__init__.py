@@ -1,0 +1,243 @@
+"""Loading actuator parameter sets (TOML data files with units and sources) into SI records."""
+
+from __future__ import annotations
+
+import tomllib
+from collections.abc import Mapping
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from phact.errors import ParameterError
+from phact.parameters.actuator import OVERRIDE_SOURCE, ActuatorParameters, Payload
+from phact.parameters.reference import (
+    DimensionlessParameters,
+    ReferenceVariables,
+    air_compliance,
+    dimensionless_force_gain,
+    dimensionless_parameters,
+    dimensionless_position_gain,
+    dimensionless_velocity_gain,
+    reference_variables,
+)
+from phact.parameters.schema import (
+    ACTUATOR_FIELDS,
+    FIELD_BY_NAME,
+    PAYLOAD_FIELD_BY_NAME,
+    PAYLOAD_FIELDS,
+    FieldSpec,
+    parse_field,
+    unknown_field_error,
+    validate_payload_values,
+    validate_values,
+)
+
+__all__ = [
+    "ACTUATOR_FIELDS",
+    "FIELD_BY_NAME",
+    "PAYLOAD_FIELDS",
+    "ActuatorParameters",
+    "DimensionlessParameters",
+    "FieldSpec",
+    "Payload",
+    "ReferenceVariables",
+    "air_compliance",
+    "available_parameter_sets",
+    "dimensionless_force_gain",
+    "dimensionless_parameters",
+    "dimensionless_position_gain",
+    "dimensionless_velocity_gain",
+    "load_parameter_set",
+    "load_payload",
+    "reference_variables",
+]
+
+_TOP_LEVEL_KEYS = ("name", "description", "parameters", "payload")
+_ENTRY_KEYS = ("value", "source")
+_SET_FIELD = "parameter_set"
+
+
+def _sets_dir() -> Any:
+    """The shipped ``sets/`` folder as an importlib.resources Traversable."""
+    return resources.files("phact.parameters").joinpath("sets")
+
+
+def available_parameter_sets() -> list[str]:
+    """Names of the parameter sets shipped with phact (``sets/<name>.toml``), sorted."""
+    return sorted(
+        entry.name[: -len(".toml")]
+        for entry in _sets_dir().iterdir()
+        if entry.is_file() and entry.name.endswith(".toml")
+    )
+
+
+def _looks_like_path(name_or_path: str | Path) -> bool:
+    if isinstance(name_or_path, Path):
+        return True
+    return name_or_path.endswith(".toml") or "/" in name_or_path or "\\" in name_or_path
+
+
+def _read_document(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
+    """Read and parse the TOML document; return it and a label naming the file."""
+    if not isinstance(name_or_path, str | Path):
+        raise ParameterError(
+            _SET_FIELD, name_or_path, "must be a parameter set name or a path to a .toml file"
+        )
+    if _looks_like_path(name_or_path):
+        path = Path(name_or_path)
+        label = str(path)
+        try:
+            data = path.read_bytes()
+        except FileNotFoundError as exc:
+            raise ParameterError(_SET_FIELD, label, "no such parameter file") from exc
+        except OSError as exc:
+            raise ParameterError(_SET_FIELD, label, f"cannot be read ({exc})") from exc
+    else:
+        entry = _sets_dir().joinpath(f"{name_or_path}.toml")
+        label = f"{name_or_path} (shipped set {name_or_path}.toml)"
+        if not entry.is_file():
+            shipped = ", ".join(available_parameter_sets()) or "none"
+            raise ParameterError(
+                _SET_FIELD,
+                name_or_path,
+                f"is neither a shipped parameter set (available: {shipped}) "
+                "nor a path to a .toml file",
+            )
+        data = entry.read_bytes()
+    try:
+        document = tomllib.loads(data.decode("utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ParameterError(_SET_FIELD, label, f"is not a valid TOML file ({exc})") from exc
+    for key in document:
+        if key not in _TOP_LEVEL_KEYS:
+            raise unknown_field_error(key, document[key], _TOP_LEVEL_KEYS, f"the file {label}")
+    return document, label
+
+
+def _table_entries(
+    table: object, table_name: str, specs: Mapping[str, FieldSpec], label: str
+) -> tuple[dict[str, float | bool], dict[str, object], dict[str, str]]:
+    """Parse ``{field = {value = ..., source = ...}}`` entries; return SI, raw and sources."""
+    where = f"[{table_name}] in {label}"
+    if not isinstance(table, dict):
+        raise ParameterError(table_name, table, f"must be a TOML table [{table_name}] in {label}")
+    values: dict[str, float | bool] = {}
+    raw: dict[str, object] = {}
+    sources: dict[str, str] = {}
+    for name, entry in table.items():
+        if name not in specs:
+            raise unknown_field_error(name, entry, specs, where)
+        spec = specs[name]
+        if not isinstance(entry, dict) or set(entry) != set(_ENTRY_KEYS):
+            raise ParameterError(
+                name,
+                entry,
+                f'must be an inline table {{ value = "{spec.example}", source = "..." }} '
+                f"with exactly the keys value and source, in {where}",
+            )
+        source = entry["source"]
+        if not isinstance(source, str) or not source.strip():
+            raise ParameterError(name, source, f"source must be a non-empty string, in {where}")
+        raw[name] = entry["value"]
+        values[name] = parse_field(name, entry["value"], specs)
+        sources[name] = source
+    return values, raw, sources
+
+
+def _apply_overrides(
+    overrides: Mapping[str, str | float | bool] | None,
+    specs: Mapping[str, FieldSpec],
+    what: str,
+    values: dict[str, float | bool],
+    raw: dict[str, object],
+    sources: dict[str, str],
+) -> None:
+    if overrides is None:
+        return
+    if not isinstance(overrides, Mapping):
+        raise ParameterError("overrides", overrides, "must be a mapping of field -> value")
+    for name, value in overrides.items():
+        if name not in specs:
+            raise unknown_field_error(name, value, specs, what)
+        values[name] = parse_field(name, value, specs)
+        raw[name] = value
+        sources[name] = OVERRIDE_SOURCE
+
+
+def load_parameter_set(
+    name_or_path: str | Path,
+    overrides: Mapping[str, str | float | bool] | None = None,
+) -> ActuatorParameters:
+    """Load a parameter set into validated SI :class:`ActuatorParameters`.
+
+    ``name_or_path`` is the name of a shipped set (``"thesis1983"``, see
+    :func:`available_parameter_sets`) or a path to a TOML file (a :class:`Path`, or a string
+    ending in ``.toml`` or containing a slash). ``overrides`` maps field names to values as a
+    scenario writes them: unit strings ("110 psi"), bare numbers for dimensionless fields, a
+    bool for ``damper_installed``; their source becomes "override".
+
+    Every problem (file missing, not TOML, missing/unknown field, malformed entry, bad unit,
+    impossible value) raises ParameterError naming the field or the file.
+    """
+    document, label = _read_document(name_or_path)
+    set_name = document.get("name", Path(str(name_or_path)).stem)
+    if not isinstance(set_name, str) or not set_name:
+        raise ParameterError("name", set_name, f"must be a non-empty string, in {label}")
+    description = document.get("description", "")
+    if not isinstance(description, str):
+        raise ParameterError("description", description, f"must be a string, in {label}")
+    if "parameters" not in document:
+        raise ParameterError("parameters", None, f"the table [parameters] is missing from {label}")
+    values, raw, sources = _table_entries(
+        document["parameters"], "parameters", FIELD_BY_NAME, label
+    )
+    _apply_overrides(overrides, FIELD_BY_NAME, "the parameter set", values, raw, sources)
+    return _build_actuator(set_name, values, raw, sources, label)
+
+
+def _build_actuator(
+    set_name: str,
+    values: dict[str, float | bool],
+    raw: dict[str, object],
+    sources: dict[str, str],
+    label: str,
+) -> ActuatorParameters:
+    for spec in ACTUATOR_FIELDS:
+        if spec.name not in values:
+            raise ParameterError(
+                spec.name,
+                None,
+                f"is missing from [parameters] in {label}; give "
+                f'{spec.name} = {{ value = "{spec.example}", source = "..." }}',
+            )
+    validate_values(values, raw)
+    return ActuatorParameters(name=set_name, sources=sources, **values)
+
+
+def load_payload(
+    name_or_path: str | Path,
+    overrides: Mapping[str, str | float] | None = None,
+) -> Payload | None:
+    """Load the optional ``[payload]`` table (mass, damping) of a parameter set, SI.
+
+    Returns None when the file has no ``[payload]`` table and no overrides are given.
+    ``overrides`` maps ``mass`` / ``damping`` to unit strings ("0.32 slug").
+    """
+    document, label = _read_document(name_or_path)
+    table = document.get("payload")
+    if table is None and not overrides:
+        return None
+    values, raw, sources = _table_entries(
+        {} if table is None else table, "payload", PAYLOAD_FIELD_BY_NAME, label
+    )
+    _apply_overrides(overrides, PAYLOAD_FIELD_BY_NAME, "the payload", values, raw, sources)
+    for spec in PAYLOAD_FIELDS:
+        if spec.name not in values:
+            raise ParameterError(
+                spec.name,
+                None,
+                f"is missing from [payload] in {label}; give "
+                f'{spec.name} = {{ value = "{spec.example}", source = "..." }}',
+            )
+    validate_payload_values(values, raw)
+    return Payload(mass=float(values["mass"]), damping=float(values["damping"]), sources=sources)

@@ -1,0 +1,159 @@
+"""One pint unit registry, and the parsing of unit strings into SI floats for all of phact."""
+
+from __future__ import annotations
+
+import math
+import re
+
+import pint
+
+from phact.errors import ParameterError
+
+__all__ = [
+    "DIMENSION_EXAMPLES",
+    "Quantity",
+    "convert",
+    "describe_dimension",
+    "format_si",
+    "parse_quantity",
+    "ureg",
+]
+
+#: The single unit registry of phact; every unit string goes through it.
+ureg: pint.UnitRegistry = pint.UnitRegistry(autoconvert_offset_to_baseunit=False)
+# The thesis writes pressures as "psia" (absolute) and differences as "psid"; both are psi.
+ureg.define("psia = pound_force_per_square_inch")
+ureg.define("psid = pound_force_per_square_inch")
+# The thesis writes pound mass as "lb_m"; pint's "lb" is already the pound mass.
+ureg.define("@alias pound = lbm = lb_m")
+ureg.define("@alias pound_force = lb_f")
+
+Quantity = ureg.Quantity
+
+# A number, then (optionally) a unit. The number is parsed apart from the unit so that
+# offset units ("60 degF") are never multiplied, which pint refuses.
+_NUMBER_UNIT = re.compile(
+    r"^\s*(?P<number>[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:nan|inf|infinity))"
+    r"\s*(?P<unit>.*?)\s*$",
+    re.IGNORECASE,
+)
+
+#: Examples shown in error messages, by pint dimensionality string.
+DIMENSION_EXAMPLES: dict[str, str] = {
+    "": 'a dimensionless number such as "0.65"',
+    "[length]": 'a length such as "5.0 in"',
+    "[length]**2": 'an area such as "1.1 in**2"',
+    "[length]**3": 'a volume such as "6.0 in**3"',
+    "[mass]": 'a mass such as "1.6 lb"',
+    "[mass]/[time]": 'a viscous damping such as "14 lbf*s/ft"',
+    "[length]**3/([time]*[pressure])": 'a leakage coefficient such as "2.0e-7 ft**5/(lbf*s)"',
+    "[pressure]": 'an absolute pressure such as "125 psi"',
+    "[temperature]": 'an absolute temperature such as "520 degR"',
+    "[length]**2/([time]**2*[temperature])": 'a gas constant such as "1716 ft*lbf/(slug*degR)"',
+    "[mass]/[length]**3": 'a density such as "1.836 slug/ft**3"',
+    "[current]": 'a current such as "10 mA"',
+    "[time]": 'a time such as "8 ms"',
+    "[force]": 'a force such as "6.0 lbf"',
+    "[current]/[length]": 'a gain such as "28 mA/ft"',
+}
+
+
+def _dimensionality(dimension: str) -> pint.util.UnitsContainer:
+    """Return pint's dimensionality for a dimension string ("" means dimensionless)."""
+    if dimension.strip() == "":
+        return ureg.Quantity(1.0).dimensionality
+    return ureg.get_dimensionality(dimension)
+
+
+def describe_dimension(dimension: str) -> str:
+    """Say in words what a value of ``dimension`` looks like, for error messages."""
+    if dimension in DIMENSION_EXAMPLES:
+        return DIMENSION_EXAMPLES[dimension]
+    want = _dimensionality(dimension)
+    for key, text in DIMENSION_EXAMPLES.items():
+        if _dimensionality(key) == want:
+            return text
+    return f"a quantity of dimension {dimension}"
+
+
+def parse_quantity(text: str | float | int, dimension: str, field: str) -> float:
+    """Parse ``text`` ("125 psi", "60 degF", "1716 ft*lbf/(slug*degR)") into its SI magnitude.
+
+    ``dimension`` is a pint dimensionality string such as ``"[pressure]"`` or ``"[length]**2"``,
+    or ``""`` for a dimensionless field. A bare number (int, float or a numeric string) is
+    accepted only for dimensionless fields. The result is in SI base units (m, kg, s, K, A, Pa,
+    N ...); temperatures are absolute kelvin.
+
+    Raises :class:`ParameterError` naming ``field`` for unparsable text, an unknown unit, a
+    wrong dimension or a value that is not finite; never a pint exception.
+    """
+    expected = describe_dimension(dimension)
+    dimensionless = dimension.strip() == ""
+    if isinstance(text, bool) or not isinstance(text, str | int | float):
+        raise ParameterError(field, text, f"must be {expected}")
+    if isinstance(text, int | float):
+        if not dimensionless:
+            raise ParameterError(
+                field, text, f"a bare number needs a unit here: must be {expected}"
+            )
+        value = float(text)
+        if not math.isfinite(value):
+            raise ParameterError(field, text, f"is not finite; must be {expected}")
+        return value
+
+    match = _NUMBER_UNIT.match(text)
+    if match is None:
+        raise ParameterError(
+            field, text, f"cannot be read as a number and a unit; must be {expected}"
+        )
+    number = float(match.group("number"))
+    unit = match.group("unit")
+    if not math.isfinite(number):
+        raise ParameterError(field, text, f"is not finite; must be {expected}")
+    if unit == "":
+        if dimensionless:
+            return number
+        raise ParameterError(field, text, f"has no unit; must be {expected}")
+    if re.search(r"\bpsig\b", unit, re.IGNORECASE):
+        raise ParameterError(
+            field, text, f"gauge pressures are not accepted; must be {expected} (or psia)"
+        )
+    try:
+        quantity = ureg.Quantity(number, unit)
+        if quantity.dimensionality != _dimensionality(dimension):
+            raise ParameterError(
+                field,
+                text,
+                f"has dimension {quantity.dimensionality or 'dimensionless'}; must be {expected}",
+            )
+        value = float(quantity.to_base_units().magnitude)
+    except ParameterError:
+        raise
+    except pint.errors.UndefinedUnitError as exc:
+        raise ParameterError(field, text, f"unknown unit {unit!r}; must be {expected}") from exc
+    except Exception as exc:  # pint raises many kinds for malformed unit text
+        raise ParameterError(
+            field, text, f"cannot read the unit {unit!r} ({exc}); must be {expected}"
+        ) from exc
+    if not math.isfinite(value):
+        raise ParameterError(field, text, f"is not finite; must be {expected}")
+    return value
+
+
+def convert(value_si: float, si_unit: str, to_unit: str) -> float:
+    """Convert ``value_si`` given in ``si_unit`` (e.g. "Pa") to ``to_unit`` (e.g. "lbf/ft**2").
+
+    An empty unit string means dimensionless. Raises :class:`ParameterError` if the units are
+    unknown or of different dimensions.
+    """
+    try:
+        quantity = ureg.Quantity(float(value_si), si_unit or "dimensionless")
+        return float(quantity.to(to_unit or "dimensionless").magnitude)
+    except Exception as exc:  # pint raises many kinds for unknown or mismatched units
+        raise ParameterError("unit", to_unit, f"cannot convert from {si_unit!r} ({exc})") from exc
+
+
+def format_si(value: float, si_unit: str, digits: int = 4) -> str:
+    """Format an SI value with its unit, ``digits`` significant figures: ``"1.241e+05 Pa"``."""
+    number = f"{value:.{digits}g}"
+    return f"{number} {si_unit}".strip()
