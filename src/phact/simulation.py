@@ -151,7 +151,11 @@ class Simulation:
         """``solver`` with its step filled in (RK4 at the default step if None)."""
         solver = RK4() if solver is None else solver
         if isinstance(solver, RK4) and solver.step is None:
-            solver = replace(solver, step=self.default_step())
+            step = self.default_step()
+            if solver.record_interval is not None:
+                # Samples fall on steps: shorten the default step to divide the interval.
+                step = solver.record_interval / math.ceil(solver.record_interval / step - 1e-9)
+            solver = replace(solver, step=step)
         return solver
 
     def run(self, duration: float, solver=None) -> SimulationResult:

@@ -54,7 +54,7 @@ class OpenLoop:
 
     N_STATES: ClassVar[int] = 0
     STATE_NAMES: ClassVar[tuple[str, ...]] = ()
-    COMMAND_UNIT: ClassVar[str] = "a"
+    COMMAND_UNIT: ClassVar[str] = "A"
     current: ClassVar = _current_is_command
     derivatives: ClassVar = _stateless
 

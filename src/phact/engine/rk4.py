@@ -141,8 +141,9 @@ class RK4:
     """Fixed-step RK4 solver: ``step`` (s) and the spacing of recorded samples (s).
 
     ``step=None`` lets the simulation choose one from the system's fastest time scale
-    (``phact.model.timescales.default_step``); ``record_interval=None`` records about
-    ``DEFAULT_SAMPLES`` samples per run (never more often than every step).
+    (``phact.model.timescales.default_step``), shortened so that it divides
+    ``record_interval``; ``record_interval=None`` records about ``DEFAULT_SAMPLES`` samples
+    per run. Samples are taken every whole number of steps nearest the interval.
     """
 
     step: float | None = None

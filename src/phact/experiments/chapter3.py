@@ -177,15 +177,15 @@ def velocity_open_loop(
                 "Fig. 3-13 (lost)",
             )
         )
-    damped = rest_times[: len(openings)]
-    order = np.argsort(openings)
-    increasing_with_damping = bool(np.all(np.diff(np.array(damped)[order]) <= 0.0))
+    # Order the cases from least to most damped: damper removed, then falling opening a_d.
+    by_damping = [rest_times[-1]] + [rest_times[i] for i in np.argsort(openings)[::-1]]
+    increasing_with_damping = bool(np.all(np.diff(by_damping) > 0.0))
     metrics.append(
         Metric(
             "fig3_13.deceleration_lengthens_with_damping", float(increasing_with_damping), "1",
             "Section 3.3.5.3, p. 59: 'the time required for deceleration after the step is "
             "turned off increases as hydraulic damping is increased'", thesis=1.0,
-            note="1 if the deceleration time rises as the damper opening a_d falls",
+            note="1 if the deceleration time rises from damper removed through falling a_d",
         )
     )
     return Reproduction(

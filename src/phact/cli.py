@@ -1,0 +1,318 @@
+"""The ``phact`` command line: reproduce the thesis, simulate a scenario, show parameters."""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+from rich.table import Table
+from rich.text import Text
+
+from phact.errors import PhactError
+
+if TYPE_CHECKING:
+    from phact.experiments.base import Reproduction
+    from phact.report import ReportFiles, Section
+    from phact.reproduce import Entry
+    from phact.result import SimulationResult
+
+app = typer.Typer(
+    name="phact",
+    help="Model and simulate the pneumatic/hydraulic hybrid actuator of the 1983 MIT thesis.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+EXIT_USER_ERROR = 2
+"""Exit status for bad input (any PhactError): the message is printed, never a traceback."""
+
+
+def _out() -> Console:
+    # Built per call so that test runners that swap sys.stdout see the output.
+    return Console(highlight=False)
+
+
+def _err() -> Console:
+    return Console(stderr=True, highlight=False)
+
+
+def fail(message: str) -> typer.Exit:
+    """Print ``message`` in red on stderr and return the Exit(2) to raise."""
+    # Text, not markup: messages quote TOML tables like [parameters], which rich would eat.
+    _err().print(Text(f"error: {message}", style="bold red"))
+    return typer.Exit(EXIT_USER_ERROR)
+
+
+@contextmanager
+def user_errors() -> Iterator[None]:
+    """Turn PhactError and unreadable or unwritable files into a red message and exit 2."""
+    try:
+        yield
+    except PhactError as exc:
+        raise fail(str(exc)) from None
+    except OSError as exc:
+        where = f"{exc.filename}: " if exc.filename else ""
+        raise fail(f"{where}{exc.strerror or exc}") from None
+
+
+def _fmt(value: float | None, digits: int = 4) -> str:
+    if value is None:
+        return "—"
+    return "NaN" if math.isnan(value) else f"{value:.{digits}g}"
+
+
+# ----- reproduce ------------------------------------------------------------------------------
+
+
+def _run_with_progress(
+    console: Console, entries: Sequence[Entry], out: Path
+) -> tuple[list[Section], ReportFiles]:
+    """Run the entries under a rich progress bar, one task per reproduction."""
+    from phact.reproduce import reproduce as run_all
+
+    columns = (
+        SpinnerColumn(), TextColumn("{task.description:<10}"), BarColumn(),
+        TextColumn("{task.fields[status]}"), TimeElapsedColumn(),
+    )
+    with Progress(*columns, console=console) as progress:
+        tasks = {
+            e.key: progress.add_task(e.key, total=1, start=False, status="waiting")
+            for e in entries
+        }
+
+        def started(entry: Entry) -> None:
+            progress.start_task(tasks[entry.key])
+            progress.update(tasks[entry.key], status="running")
+
+        def done(entry: Entry, section: Section) -> None:
+            count = len(section.reproduction.metrics)
+            progress.update(tasks[entry.key], completed=1, status=f"{count} metrics")
+
+        return run_all(out, entries, on_start=started, on_done=done)
+
+
+def summary_table(reproductions: Sequence[Reproduction]) -> Table:
+    """The rich table of every metric: name, thesis, ours, unit, difference (flagged red)."""
+    from phact.report.metrics import format_percent, metric_row, pretty_unit
+
+    table = Table(title="phact reproduce: ours against the thesis")
+    for column, justify in (("metric", "left"), ("thesis", "right"), ("ours", "right"),
+                            ("unit", "left"), ("diff %", "right")):
+        table.add_column(column, justify=justify)
+    for rep in reproductions:
+        for metric in rep.metrics:
+            row = metric_row(metric)
+            style = ("yellow" if row.erratum else "bold red") if row.flagged else None
+            table.add_row(
+                metric.name, _fmt(metric.thesis), _fmt(metric.ours), pretty_unit(metric.unit),
+                format_percent(row.relative_difference), style=style,
+            )
+    return table
+
+
+@app.command()
+def reproduce(
+    out: Annotated[Path, typer.Option("--out", "-o", help="Report folder.")] = Path(
+        "phact-report"
+    ),
+    only: Annotated[
+        list[str] | None,
+        typer.Option("--only", help="Run only this reproduction (repeatable), e.g. fig3_12."),
+    ] = None,
+) -> None:
+    """Reproduce the thesis's tables and figures: write index.html, PNGs and metrics.json."""
+    from phact.reproduce import select
+
+    try:
+        entries = select(only)
+    except KeyError as exc:
+        raise fail(exc.args[0]) from None
+    console = _out()
+    start = time.perf_counter()
+    with user_errors():
+        sections, files = _run_with_progress(console, entries, out)
+    console.print(summary_table([s.reproduction for s in sections]))
+    console.print(
+        "Yellow: known thesis misprint (see thesis-errata.html); red: unexplained, over 10 %."
+    )
+    console.print(f"Done in {time.perf_counter() - start:.0f} s. Report: {files.index}")
+
+
+# ----- simulate -------------------------------------------------------------------------------
+
+
+def _step_text(result: SimulationResult) -> str:
+    step = getattr(result.solver, "step", None)
+    name = type(result.solver).__name__ if result.solver is not None else "solver"
+    return f"{step * 1e3:.4g} ms ({name})" if step else f"adaptive ({name})"
+
+
+def _final_state_rows(result: SimulationResult) -> list[tuple[str, str, str]]:
+    """(quantity, SI, thesis units) of the last sample."""
+    from phact.units import convert
+
+    def last(name: str) -> float:
+        return float(result[name][-1])
+
+    rows = [("time", f"{last('time'):.4g} s", "")]
+    for name, si, scale, unit_si, thesis in (
+        ("position", "mm", 1e3, "m", "in"),
+        ("velocity", "m/s", 1.0, "m/s", "ft/s"),
+        ("pressure_left", "kPa", 1e-3, "Pa", "psi"),
+        ("pressure_right", "kPa", 1e-3, "Pa", "psi"),
+        ("current", "mA", 1e3, "A", "mA"),
+        ("sensor_force", "N", 1.0, "N", "lbf"),
+    ):
+        value = last(name)
+        rows.append((name.replace("_", " "), f"{value * scale:.4g} {si}",
+                     f"{convert(value, unit_si, thesis):.4g} {thesis}"))
+    return rows
+
+
+def _simulation_summary(scenario: Path, result: SimulationResult, csv: Path) -> Table:
+    table = Table(title=f"phact simulate {scenario.name}", show_header=False)
+    table.add_column("quantity")
+    table.add_column("SI", justify="right")
+    table.add_column("thesis units", justify="right")
+    table.add_row("duration", f"{float(result.time[-1]):.4g} s", "")
+    table.add_row("step", _step_text(result), "")
+    table.add_row("samples", str(len(result.time)), "")
+    table.add_section()
+    for row in _final_state_rows(result):
+        table.add_row(*row)
+    table.add_section()
+    table.add_row("CSV", str(csv), "")
+    return table
+
+
+def _plot_run(result: SimulationResult, path: Path, title: str) -> Path:
+    from phact.experiments.base import Reproduction
+    from phact.report.figures import plot_runs
+
+    return plot_runs(Reproduction("run", title, title, "", runs={title: result}), path)
+
+
+@app.command()
+def simulate(
+    scenario: Annotated[Path, typer.Argument(help="Scenario TOML file.")],
+    out: Annotated[
+        Path | None, typer.Option("--out", "-o", help="CSV to write [default: SCENARIO.csv].")
+    ] = None,
+    plot: Annotated[
+        Path | None, typer.Option("--plot", help="Also draw position and velocity to this PNG.")
+    ] = None,
+) -> None:
+    """Run one scenario file and write every recorded channel to CSV (SI units)."""
+    from phact.scenario import load_scenario
+
+    csv = out if out is not None else scenario.with_suffix(".csv")
+    with user_errors():
+        result = load_scenario(scenario).run()
+        result.to_csv(csv)
+        if plot is not None:
+            _plot_run(result, plot, scenario.stem)
+    _out().print(_simulation_summary(scenario, result, csv))
+    if plot is not None:
+        _out().print(f"Plot: {plot}")
+
+
+# ----- parameters -----------------------------------------------------------------------------
+
+
+def _source_table(title: str) -> Table:
+    """Columns field, symbol, SI, thesis units, source; only the source wraps."""
+    table = Table(title=title)
+    for column in ("field", "symbol", "SI", "thesis units"):
+        table.add_column(column, no_wrap=True)
+    table.add_column("source", ratio=1, min_width=24)
+    return table
+
+
+def _quantity(value: float, unit: str) -> str:
+    from phact.report.metrics import pretty_unit
+
+    return f"{_fmt(value)} {pretty_unit(unit) if unit else ''}".strip()
+
+
+def _parameter_table(params) -> Table:
+    from phact.parameters import ACTUATOR_FIELDS
+    from phact.units import convert
+
+    table = _source_table(f"Parameter set {params.name}")
+    for spec in ACTUATOR_FIELDS:
+        value = getattr(params, spec.name)
+        if spec.dimension is None:
+            si, thesis = str(value).lower(), ""
+        else:
+            si = _quantity(value, spec.si_unit)
+            thesis = _quantity(convert(value, spec.si_unit, spec.thesis_unit), spec.thesis_unit)
+        table.add_row(spec.name, spec.symbol, si, thesis, params.sources.get(spec.name, ""))
+    return table
+
+
+def _payload_table(payload) -> Table:
+    from phact.parameters import PAYLOAD_FIELDS
+    from phact.units import convert
+
+    table = _source_table("Payload")
+    for spec in PAYLOAD_FIELDS:
+        value = getattr(payload, spec.name)
+        table.add_row(
+            spec.name, spec.symbol, _quantity(value, spec.si_unit),
+            _quantity(convert(value, spec.si_unit, spec.thesis_unit), spec.thesis_unit),
+            payload.sources.get(spec.name, ""),
+        )
+    return table
+
+
+def _rows_table(title: str, rows) -> Table:
+    table = Table(title=title)
+    for column in ("name", "symbol", "SI", "thesis units"):
+        table.add_column(column)
+    for name, symbol, si, si_unit, thesis, thesis_unit in rows:
+        # The same number twice says nothing: show the thesis column only where units differ.
+        other = _quantity(thesis, thesis_unit) if thesis_unit != si_unit else ""
+        table.add_row(name, symbol, _quantity(si, si_unit), other)
+    return table
+
+
+def _groups_table(rows, with_payload: bool) -> Table:
+    payload = "with the payload" if with_payload else "no payload"
+    table = Table(title=f"Dimensionless groups (Tables 3-III/3-IV), {payload}")
+    for column in ("name", "symbol", "value"):
+        table.add_column(column)
+    for name, symbol, value, *_ in rows:
+        table.add_row(name, symbol, _fmt(value))
+    return table
+
+
+@app.command()
+def parameters(
+    name_or_path: Annotated[
+        str, typer.Argument(help="A shipped set (e.g. thesis1983) or a path to a .toml file.")
+    ] = "thesis1983",
+) -> None:
+    """Show a parameter set (SI and thesis units, sources), its reference variables and groups."""
+    from phact.parameters import dimensionless_parameters, load_parameter_set, load_payload
+    from phact.parameters.reference import reference_variables
+
+    with user_errors():
+        params = load_parameter_set(name_or_path)
+        payload = load_payload(name_or_path)
+        mass, damping = (0.0, 0.0) if payload is None else (payload.mass, payload.damping)
+        groups = dimensionless_parameters(params, mass, damping)
+    console = _out()
+    console.print(_parameter_table(params))
+    if payload is not None:
+        console.print(_payload_table(payload))
+    reference = reference_variables(params).as_rows()
+    console.print(_rows_table("Reference variables (Table 3-II)", reference))
+    console.print(_groups_table(groups.as_rows(), payload is not None))

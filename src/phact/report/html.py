@@ -1,0 +1,254 @@
+"""The report's index.html: one self-contained page (inline CSS) a person reads top to bottom."""
+
+from __future__ import annotations
+
+import datetime as dt
+import platform
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+from html import escape
+from pathlib import Path
+
+import phact
+from phact.experiments.base import Reproduction
+from phact.report.metrics import (
+    FLAG_THRESHOLD,
+    MetricRow,
+    format_percent,
+    format_value,
+    metric_row,
+    pretty_unit,
+)
+
+__all__ = ["ERRATA_PAGE", "Section", "errata_source", "render_index", "write_errata_page"]
+
+ERRATA_PAGE = "thesis-errata.html"
+"""File name, in the report folder, of the copy of docs/thesis-errata.md."""
+
+THESIS = (
+    "Modeling and Performance of a Pneumatic/Hydraulic Hybrid Actuator with Tunable "
+    "Mechanical Impedance"
+)
+
+_CSS = """
+body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 0 auto;
+       max-width: 72rem; padding: 1rem 2rem 3rem; color: #222; line-height: 1.45; }
+h1 { margin-bottom: 0.2rem; } h2 { border-bottom: 2px solid #ccd; padding-bottom: 0.2rem;
+     margin-top: 2.5rem; }
+.subtitle { color: #555; margin-top: 0; }
+blockquote { margin: 0.5rem 0; padding: 0.4rem 1rem; border-left: 4px solid #99a;
+             background: #f4f4f8; font-style: italic; }
+.note { background: #fffbea; border: 1px solid #eadf9c; padding: 0.5rem 1rem; }
+table { border-collapse: collapse; margin: 0.8rem 0; font-size: 0.9rem; }
+th, td { border: 1px solid #ccd; padding: 0.25rem 0.5rem; vertical-align: top; }
+th { background: #eef; text-align: left; }
+td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
+tr.flag td { background: #fde8e8; } tr.flag td.diff { font-weight: bold; color: #a00; }
+tr.erratum td { background: #fff3dc; } tr.erratum td.diff { color: #a60; }
+table.settings th { background: #f4f4f8; font-weight: normal; }
+img { max-width: 100%; border: 1px solid #ddd; }
+.small { font-size: 0.85rem; color: #555; }
+code { background: #f2f2f2; padding: 0 0.2rem; }
+"""
+
+
+@dataclass(frozen=True)
+class Section:
+    """One reproduction in the report and the file name of its figure (None: no figure)."""
+
+    reproduction: Reproduction
+    figure: str | None = None
+
+
+def errata_source() -> Path | None:
+    """docs/thesis-errata.md of the source checkout phact runs from, if there is one."""
+    candidate = Path(phact.__file__).resolve().parents[2] / "docs" / "thesis-errata.md"
+    return candidate if candidate.is_file() else None
+
+
+def write_errata_page(out_dir: Path) -> str | None:
+    """Copy the errata into ``out_dir`` as HTML (anchors ``item-N``); its file name or None."""
+    source = errata_source()
+    if source is None:
+        return None
+    lines = []
+    for line in source.read_text(encoding="utf-8").splitlines():
+        match = re.match(r"\|\s*(\d+)\s*\|", line)
+        text = escape(line)
+        lines.append(f'<span id="item-{match.group(1)}">{text}</span>' if match else text)
+    body = "\n".join(lines)
+    page = (
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+        "<title>Thesis errata</title><style>body{font-family:monospace;white-space:pre-wrap;"
+        "margin:1rem 2rem;} span:target{background:#ffe58a;}</style></head><body>"
+        f"{body}</body></html>\n"
+    )
+    (Path(out_dir) / ERRATA_PAGE).write_text(page, encoding="utf-8")
+    return ERRATA_PAGE
+
+
+def _errata_link(errata_href: str | None, item: int | None = None, text: str = "") -> str:
+    label = text or ("docs/thesis-errata.md" + (f" item {item}" if item else ""))
+    if errata_href is None:
+        return f"<code>{escape(label)}</code>"
+    anchor = f"#item-{item}" if item else ""
+    return f'<a href="{escape(errata_href)}{anchor}">{escape(label)}</a>'
+
+
+def _diff_cell(row: MetricRow, errata_href: str | None) -> str:
+    text = escape(format_percent(row.relative_difference))
+    if row.flagged and row.erratum is not None:
+        link = _errata_link(errata_href, row.erratum, f"known misprint, errata item {row.erratum}")
+        return f'<td class="num diff">⚠ {text}<br><span class="small">{link}</span></td>'
+    if row.flagged:
+        return f'<td class="num diff">⚠ {text}<br><span class="small">unexplained</span></td>'
+    return f'<td class="num diff">{text}</td>'
+
+
+def _row_class(row: MetricRow) -> str:
+    if row.flagged:
+        return ' class="erratum"' if row.erratum is not None else ' class="flag"'
+    return ""
+
+
+def _metric_tr(row: MetricRow, errata_href: str | None) -> str:
+    m = row.metric
+    note = f'<br><span class="small">{escape(m.note)}</span>' if m.note else ""
+    thesis_units = (
+        f"{escape(format_value(row.thesis_unit_thesis))} / "
+        f"{escape(format_value(row.thesis_unit_ours))} {escape(pretty_unit(row.thesis_unit))}"
+        if row.thesis_unit
+        else ""
+    )
+    cells = [
+        f"<td><code>{escape(m.name)}</code>{note}</td>",
+        f'<td class="num">{escape(format_value(m.thesis))}</td>',
+        f'<td class="num">{escape(format_value(m.ours))}</td>',
+        f"<td>{escape(pretty_unit(m.unit))}</td>",
+        f'<td class="num">{thesis_units}</td>',
+        _diff_cell(row, errata_href),
+        f"<td>{escape(m.source)}</td>",
+    ]
+    return f"<tr{_row_class(row)}>" + "".join(cells) + "</tr>"
+
+
+def _metrics_table(rep: Reproduction, errata_href: str | None) -> str:
+    if not rep.metrics:
+        return "<p>No metrics.</p>"
+    head = (
+        "<tr><th>metric</th><th>thesis</th><th>ours</th><th>unit (SI)</th>"
+        "<th>thesis / ours in thesis units</th><th>relative difference (%)</th>"
+        "<th>source</th></tr>"
+    )
+    rows = "\n".join(_metric_tr(metric_row(m), errata_href) for m in rep.metrics)
+    return f'<table class="metrics">\n{head}\n{rows}\n</table>'
+
+
+def _settings_table(settings: dict[str, str]) -> str:
+    if not settings:
+        return ""
+    rows = "".join(
+        f"<tr><th>{escape(k)}</th><td>{escape(v)}</td></tr>" for k, v in settings.items()
+    )
+    return f'<h3>Settings</h3>\n<table class="settings">{rows}</table>'
+
+
+def _figure_html(section: Section) -> str:
+    if section.figure is None:
+        return ""
+    rep = section.reproduction
+    alt = escape(f"phact's reproduction of {rep.thesis_caption}")
+    return (
+        f'<figure><img src="{escape(section.figure)}" alt="{alt}">'
+        f"<figcaption class=\"small\">phact's simulation ({escape(section.figure)}). "
+        "The thesis's own figure, with its hardware traces, is lost.</figcaption></figure>"
+    )
+
+
+def _section_html(section: Section, errata_href: str | None) -> str:
+    rep = section.reproduction
+    return "\n".join(
+        [
+            f'<section id="{escape(rep.key)}">',
+            f"<h2>{escape(rep.title)} <span class=\"small\">({escape(rep.key)})</span></h2>",
+            f"<blockquote>Thesis caption: {escape(rep.thesis_caption)}</blockquote>",
+            f'<p class="note">{escape(rep.note)}</p>',
+            _settings_table(rep.settings),
+            _figure_html(section),
+            "<h3>Comparison with the thesis</h3>",
+            _metrics_table(rep, errata_href),
+            "</section>",
+        ]
+    )
+
+
+def _summary(sections: Sequence[Section]) -> str:
+    rows = [metric_row(m) for s in sections for m in s.reproduction.metrics]
+    compared = sum(r.relative_difference is not None for r in rows)
+    flagged = [r for r in rows if r.flagged]
+    explained = sum(r.erratum is not None for r in flagged)
+    return (
+        f"<p>{len(sections)} reproductions, {len(rows)} metrics, {compared} of them compared "
+        f"with a number printed in the thesis; {len(flagged)} differ by more than "
+        f"{FLAG_THRESHOLD:.0%} ({explained} of these are known misprints of the thesis).</p>"
+    )
+
+
+def _intro(errata_href: str | None) -> str:
+    return f"""
+<p><b>phact</b> is a Python toolkit that models, simulates and designs the impedance control
+of pneumatic/hydraulic hybrid actuators. It reproduces the 1983 MIT S.M. thesis
+<i>{escape(THESIS)}</i> (Department of Mechanical Engineering, supervisor Neville Hogan):
+its fifth-order non-linear model, its parameter tables, and its experiments.</p>
+<p>Each section below is one of the thesis's tables or figures. The thesis's figures are lost
+(only their captions survive), so each figure section shows phact's simulation and compares
+the numbers and trends the thesis's <i>text</i> states. Values are SI; where a metric is
+dimensional the thesis's lbf-ft-slug values stand beside it. The relative difference is
+(ours &minus; thesis)/|thesis|; rows beyond {FLAG_THRESHOLD:.0%} are flagged, and those
+explained by a misprint in the thesis link to {_errata_link(errata_href)}.
+An em dash means the thesis gives no number. Every metric is also in
+<a href="metrics.json">metrics.json</a>.</p>
+"""
+
+
+def _contents(sections: Sequence[Section]) -> str:
+    items = "".join(
+        f'<li><a href="#{escape(s.reproduction.key)}">{escape(s.reproduction.thesis_caption)}'
+        "</a></li>"
+        for s in sections
+    )
+    return f"<h2>Contents</h2><ol>{items}</ol>"
+
+
+def _footer() -> str:
+    stamp = dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")
+    return (
+        f'<hr><p class="small">Generated by <code>phact reproduce</code> (phact '
+        f"{escape(phact.__version__)}, Python {escape(platform.python_version())}) on "
+        f"{escape(stamp)}.</p>"
+    )
+
+
+def render_index(sections: Sequence[Section], errata_href: str | None = None) -> str:
+    """The whole index.html for ``sections``; ``errata_href`` links the errata (None: text)."""
+    body = "\n".join(_section_html(s, errata_href) for s in sections)
+    return f"""<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<title>phact: reproduction of the 1983 MIT hybrid-actuator thesis</title>
+<style>{_CSS}</style>
+</head>
+<body>
+<h1>phact: reproduction of the 1983 MIT hybrid-actuator thesis</h1>
+<p class="subtitle">{escape(THESIS)} (MIT, 1983)</p>
+{_intro(errata_href)}
+{_summary(sections)}
+{_contents(sections)}
+{body}
+{_footer()}
+</body>
+</html>
+"""

@@ -1,0 +1,208 @@
+"""The registry of every thesis table and figure phact reproduces, and running it into a report.
+
+Adding a reproduction is one line in ``REGISTRY``: a key (also the figure's file name), a
+callable returning a :class:`~phact.experiments.base.Reproduction`, and optionally the
+function that draws its figure (runs without one get :func:`phact.report.figures.plot_runs`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Sequence
+from pathlib import Path
+from typing import NamedTuple
+
+from phact.experiments import chapter3
+from phact.experiments.base import Metric, Reproduction
+from phact.parameters import load_parameter_set, load_payload
+from phact.parameters.reference import dimensionless_parameters, reference_variables
+from phact.report import ReportFiles, Section, write_report
+from phact.report import figures as fig
+from phact.units import convert
+
+__all__ = [
+    "REGISTRY",
+    "Entry",
+    "reproduce",
+    "run_entry",
+    "select",
+    "table3_2",
+    "table3_4",
+]
+
+THESIS_SET = "thesis1983"
+
+# Table 3-II, p. 54, the foot (lbf-ft-slug) column as printed, in the units of
+# ReferenceVariables.as_rows(); the formula printed for b* is a misprint (errata item 7).
+TABLE3_2_PRINTED: dict[str, float] = {
+    "pressure": 1.8e4,
+    "temperature": 520.0,
+    "density": 0.02,
+    "volume": 3.5e-3,
+    "spool_position": 0.0017,
+    "position": 0.47,
+    "velocity": 9.4,
+    "current": 10.0,
+    "damper_orifice_area": 1.9e-4,
+    "hydraulic_load_pressure": 4.4e3,
+    "stiffness": 290.0,
+    "damping": 14.0,
+    "natural_frequency": 76.0,
+    "damping_ratio": 1.9,
+}
+
+# Table 3-IV, p. 57, as printed; delta_h and r_m are misprints (errata items 8 and 9).
+TABLE3_4_PRINTED: dict[str, float] = {
+    "delta_b": 0.40,
+    "delta_h": 0.76,
+    "l_a": 0.050,
+    "r_m": 0.37,
+    "r_b": 1.0,
+    "r_rho": 0.81,
+    "p_av": 0.64,
+    "k": 1.4,
+    "t_omega": 0.6,
+    "c_d": 0.65,
+    "c_do": 0.16,
+    "p_atm": 0.12,
+    "f_stat_without_damper": 0.044,
+    "f_slip_without_damper": 0.016,
+    "f_stat_with_damper": 0.052,
+    "f_slip_with_damper": 0.030,
+}
+
+_TABLE_NOTES: dict[str, str] = {
+    "table3_2.damping": "the table prints the formula A_p P*/V*, a misprint for A_p P*/v*; "
+    "the value agrees (docs/thesis-errata.md item 7)",
+    "table3_4.delta_h": "no combination of printed values gives 0.76; phact computes "
+    "(A_h/A_p) P_hl*/P* (docs/thesis-errata.md item 8)",
+    "table3_4.r_m": "r_m = (m + M_L)/m >= 1; 0.37 is the total mass M_T = 0.37 slug printed "
+    "in its place (docs/thesis-errata.md item 9)",
+}
+
+
+def _table_metric(name: str, symbol: str, ours: float, unit: str, thesis: float,
+                  source: str, **thesis_units: object) -> Metric:
+    return Metric(
+        name, ours, unit or "1", source, thesis=thesis,
+        note=_TABLE_NOTES.get(name, symbol), **thesis_units,
+    )
+
+
+def table3_2() -> Reproduction:
+    """Table 3-II: the reference variables computed from thesis1983 vs the printed values."""
+    ref = reference_variables(load_parameter_set(THESIS_SET))
+    metrics = []
+    for name, symbol, si, si_unit, ours_t, thesis_unit in ref.as_rows():
+        if name not in TABLE3_2_PRINTED:
+            continue
+        printed = TABLE3_2_PRINTED[name]
+        dimensional = bool(thesis_unit) and thesis_unit != si_unit
+        metrics.append(
+            _table_metric(
+                f"table3_2.{name}", symbol, si, si_unit,
+                convert(printed, thesis_unit, si_unit), "Table 3-II, p. 54",
+                thesis_unit=thesis_unit if dimensional else "",
+                ours_in_thesis_unit=ours_t if dimensional else None,
+                thesis_in_thesis_unit=printed if dimensional else None,
+            )
+        )
+    return Reproduction(
+        "table3_2", "Reference variables", "Table 3-II: Reference Variables",
+        "Computed by phact from the thesis1983 parameter set (never typed in) and compared "
+        "with the table's printed foot-column values, rounded there to two figures. "
+        "Nothing is simulated.",
+        metrics=metrics, settings={"parameter set": THESIS_SET},
+    )
+
+
+def table3_4() -> Reproduction:
+    """Table 3-IV: the dimensionless groups of thesis1983 and its payload vs the printed ones."""
+    params = load_parameter_set(THESIS_SET)
+    payload = load_payload(THESIS_SET)
+    mass, damping = (0.0, 0.0) if payload is None else (payload.mass, payload.damping)
+    groups = dimensionless_parameters(params, mass, damping)
+    metrics = [
+        _table_metric(
+            f"table3_4.{name}", symbol, value, "", TABLE3_4_PRINTED[name], "Table 3-IV, p. 57"
+        )
+        for name, symbol, value, *_ in groups.as_rows()
+        if name in TABLE3_4_PRINTED
+    ]
+    return Reproduction(
+        "table3_4", "Dimensionless parameter values",
+        "Table 3-IV: Dimensionless Parameter Values Used for Simulations",
+        "Computed by phact from the thesis1983 parameter set and its payload. Most groups "
+        "were used to build that set, so they agree to the print's rounding by construction; "
+        "delta_h and r_m are computed from dimensional values and expose misprints of the "
+        "table. Nothing is simulated.",
+        metrics=metrics,
+        settings={"parameter set": THESIS_SET, "payload": f"M_L = {mass:.4g} kg, b_L = "
+                  f"{damping:.4g} N s/m"},
+    )
+
+
+class Entry(NamedTuple):
+    """One registered reproduction: key, builder and (optionally) its figure's plotter."""
+
+    key: str
+    build: Callable[[], Reproduction]
+    plot: fig.Plotter | None = None
+
+
+REGISTRY: tuple[Entry, ...] = (
+    Entry("table3_2", table3_2),
+    Entry("table3_4", table3_4),
+    Entry("fig3_12", chapter3.force_immobilized, fig.plot_fig3_12),
+    Entry("fig3_13", chapter3.velocity_open_loop, fig.plot_fig3_13),
+    Entry("fig3_14", chapter3.position_closed_loop, fig.plot_fig3_14),
+)
+"""Every reproduction, in report order."""
+
+
+def select(keys: Iterable[str] | None, entries: Sequence[Entry] = REGISTRY) -> list[Entry]:
+    """The entries named by ``keys`` (registry order), all of them for None or empty.
+
+    Raises KeyError naming the unknown keys and the known ones.
+    """
+    wanted = list(keys or [])
+    if not wanted:
+        return list(entries)
+    known = {e.key for e in entries}
+    unknown = [k for k in wanted if k not in known]
+    if unknown:
+        raise KeyError(f"unknown reproduction {', '.join(unknown)}; known: {', '.join(known)}")
+    return [e for e in entries if e.key in wanted]
+
+
+def run_entry(entry: Entry, out_dir: str | Path) -> Section:
+    """Build one reproduction and draw its figure (``<key>.png`` in ``out_dir``) if it has runs."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    reproduction = entry.build()
+    if not reproduction.runs:
+        return Section(reproduction)
+    plot = entry.plot or fig.plot_runs
+    name = f"{entry.key}.png"
+    plot(reproduction, out / name)
+    return Section(reproduction, name)
+
+
+def reproduce(
+    out_dir: str | Path,
+    entries: Sequence[Entry] = REGISTRY,
+    on_start: Callable[[Entry], None] | None = None,
+    on_done: Callable[[Entry, Section], None] | None = None,
+) -> tuple[list[Section], ReportFiles]:
+    """Run ``entries`` in order and write the report into ``out_dir``.
+
+    ``on_start`` / ``on_done`` are called around each entry (for progress display).
+    """
+    sections = []
+    for entry in entries:
+        if on_start is not None:
+            on_start(entry)
+        section = run_entry(entry, out_dir)
+        sections.append(section)
+        if on_done is not None:
+            on_done(entry, section)
+    return sections, write_report(out_dir, sections)

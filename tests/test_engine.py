@@ -1,0 +1,147 @@
+"""The integrators: RK4 against the SciPy reference, its order, batch equal to single runs."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from phact.control import OpenLoop, PositionFeedback
+from phact.engine import RK4, ScipyReference
+from phact.errors import ParameterError
+from phact.loads import Immobilized
+from phact.parameters.reference import reference_variables
+from phact.signals import Step
+from phact.simulation import InitialState, Simulation, run_batch
+
+
+def _moving(frictionless, payload, velocity=0.05):
+    """A smooth, friction-free case: the ram already sliding, the valve half open."""
+    ref = reference_variables(frictionless)
+    return Simulation(
+        frictionless, payload, OpenLoop(Step(0.5 * ref.current)),
+        InitialState.at_pressure(0.8 * frictionless.supply_pressure, velocity=velocity),
+    )
+
+
+def _max_error(result, reference, channel):
+    n = min(len(result.time), len(reference.time))
+    assert np.allclose(result.time[:n], reference.time[:n])
+    return float(np.max(np.abs(result[channel][:n] - reference[channel][:n])))
+
+
+def test_rk4_matches_scipy_reference_without_friction(frictionless, payload) -> None:
+    sim = _moving(frictionless, payload)
+    reference = sim.run(0.15, ScipyReference(rtol=1e-10, record_interval=1e-3))
+    result = sim.run(0.15, RK4(step=5e-5, record_interval=1e-3))
+    assert _max_error(result, reference, "position") < 1e-7 * frictionless.half_stroke * 2
+    assert _max_error(result, reference, "pressure_left") < 1e-6 * frictionless.supply_pressure
+
+
+def test_rk4_error_falls_at_fourth_order(frictionless, payload) -> None:
+    sim = _moving(frictionless, payload)
+    reference = sim.run(0.05, ScipyReference(rtol=1e-12, record_interval=1e-3))
+    errors = []
+    for step in (1e-3, 5e-4, 2.5e-4):
+        result = sim.run(0.05, RK4(step=step, record_interval=1e-3))
+        errors.append(_max_error(result, reference, "velocity"))
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    # Fourth order: halving the step divides the error by 2^4 = 16.
+    assert np.all(orders > 3.5), (errors, orders)
+
+
+def test_immobilized_rk4_matches_reference(thesis) -> None:
+    ref = reference_variables(thesis)
+    sim = Simulation(
+        thesis, Immobilized(), OpenLoop(Step(0.6 * ref.current)),
+        InitialState.at_pressure(0.8 * thesis.supply_pressure, position=0.05),
+    )
+    reference = sim.run(0.1, ScipyReference(rtol=1e-10, record_interval=1e-3))
+    result = sim.run(0.1, RK4(record_interval=1e-3))
+    assert _max_error(result, reference, "sensor_force") < 1e-4 * thesis.piston_area * (
+        thesis.supply_pressure
+    )
+
+
+def test_rk4_with_stick_slip_stays_close_to_event_located_reference(thesis, payload) -> None:
+    """With stiction, the closed loop of Fig. 3-14 limit-cycles; RK4 (events located within
+    steps) follows the adaptive solver (events located by root finding) to 0.1 % of stroke."""
+    ref = reference_variables(thesis)
+    controller = PositionFeedback.from_dimensionless(
+        Step(0.1 * ref.position, 0.01), 1.7, ref.position, ref.current
+    )
+    sim = Simulation(
+        thesis, payload, controller, InitialState.at_pressure(0.8 * thesis.supply_pressure)
+    )
+    reference = sim.run(2.0, ScipyReference(rtol=1e-10, record_interval=1e-3))
+    result = sim.run(2.0, RK4(record_interval=1e-3))
+    assert _max_error(result, reference, "position") < 1e-3 * 2 * thesis.half_stroke
+    # It is a limit cycle, not a rest: the ram keeps jumping across the command.
+    late = result.time > 1.0
+    assert np.ptp(result["position"][late]) > 0.01 * ref.position
+
+
+def test_batch_runs_equal_single_runs(thesis, payload) -> None:
+    base = _moving(thesis, payload, velocity=0.0)
+    sims = [
+        dataclasses.replace(
+            base, actuator=thesis.with_overrides(supply_pressure=thesis.supply_pressure * s)
+        )
+        for s in (0.9, 1.0, 1.1)
+    ]
+    solver = RK4(step=2e-4, record_interval=1e-3)
+    batch = run_batch(sims, 0.2, solver)
+    for sim, result in zip(sims, batch, strict=True):
+        single = sim.run(0.2, solver)
+        assert np.array_equal(single["position"], result["position"])
+    assert batch[0]["position"][-1] != batch[2]["position"][-1]
+
+
+def test_batch_rejects_mixed_compositions(thesis, payload) -> None:
+    moving = _moving(thesis, payload)
+    held = Simulation(
+        thesis, Immobilized(), OpenLoop(Step(0.0)), InitialState.at_pressure(5e5)
+    )
+    with pytest.raises(ParameterError, match=r"simulations\[1\]"):
+        run_batch([moving, held], 0.01, RK4(step=1e-4))
+
+
+@pytest.mark.parametrize(
+    ("solver_kwargs", "field"),
+    [({"step": -1e-5}, "step"), ({"step": float("nan")}, "step"),
+     ({"record_interval": 0.0}, "record_interval")],
+)
+def test_bad_solver_settings_are_named(solver_kwargs, field) -> None:
+    with pytest.raises(ParameterError, match=field):
+        RK4(**solver_kwargs)
+
+
+def test_bad_duration_and_step_are_named(thesis) -> None:
+    sim = Simulation(
+        thesis, Immobilized(), OpenLoop(Step(0.0)), InitialState.at_pressure(5e5)
+    )
+    with pytest.raises(ParameterError, match="duration"):
+        sim.run(-1.0)
+    with pytest.raises(ParameterError, match="step"):
+        sim.run(1e-3, RK4(step=1e-2))
+
+
+@pytest.mark.parametrize(
+    ("initial", "field"),
+    [
+        ({"pressure_left": -1.0, "pressure_right": 5e5}, "initial.pressure_left"),
+        ({"pressure_left": 5e5, "pressure_right": float("nan")}, "initial.pressure_right"),
+        ({"pressure_left": 5e5, "pressure_right": 5e5, "position": 1.0}, "initial.position"),
+        ({"pressure_left": 5e5, "pressure_right": 5e5, "spool_position": 1.0},
+         "initial.spool_position"),
+    ],
+)
+def test_impossible_initial_states_are_named(thesis, payload, initial, field) -> None:
+    with pytest.raises(ParameterError, match=field):
+        Simulation(thesis, payload, OpenLoop(Step(0.0)), InitialState(**initial))
+
+
+def test_negative_position_gain_is_refused() -> None:
+    with pytest.raises(ParameterError, match="control.gain"):
+        PositionFeedback(Step(0.01), gain=-0.1)
