@@ -207,3 +207,41 @@ def test_mirror_symmetry(
         forward["pressure_left"], backward["pressure_right"], rtol=1e-9
     )
     assert np.allclose(forward["sensor_force"], -backward["sensor_force"], atol=1e-6)
+
+
+@settings(max_examples=15, deadline=None)
+@given(
+    supply_scale=st.floats(0.5, 1.5),
+    leakage_scale=st.floats(0.3, 3.0),
+    discharge=st.floats(0.4, 1.0),
+    position_fraction=st.floats(-0.8, 0.8),
+)
+def test_steady_held_force_over_random_actuators(
+    thesis, supply_scale, leakage_scale, discharge, position_fraction
+) -> None:
+    """For any valid actuator, the held ram settles on the flow/leakage balance."""
+    params = thesis.with_overrides(
+        supply_pressure=thesis.supply_pressure * supply_scale,
+        average_pressure=thesis.average_pressure * supply_scale,
+        leakage_coefficient=thesis.leakage_coefficient * leakage_scale,
+        discharge_coefficient=discharge,
+    )
+    sim = Simulation(
+        params, Immobilized(), OpenLoop(Step(params.rated_current)),
+        InitialState.at_pressure(
+            0.8 * params.supply_pressure, position=position_fraction * params.half_stroke
+        ),
+    )
+    result = sim.run(2.5, RK4(step=2e-4))
+    held = result["pressure_left"][-1] - result["pressure_right"][-1]
+    assert held == pytest.approx(steady_held_pressure_difference(params), rel=1e-3)
+
+
+@settings(max_examples=15, deadline=None)
+@given(fraction=st.floats(-0.99, 0.99), mass=st.floats(0.0, 20.0))
+def test_any_force_within_stiction_leaves_ram_stuck(thesis, fraction, mass) -> None:
+    load = RigidPayload(mass=mass, external_force=fraction * thesis.stiction)
+    sim = Simulation(thesis, load, OpenLoop(Step(0.0)), InitialState.at_pressure(6e5))
+    result = sim.run(0.1, RK4(step=2e-4))
+    assert np.all(result["position"] == 0.0)
+    assert np.all(result["velocity"] == 0.0)

@@ -166,8 +166,8 @@ def _final_state_rows(result: SimulationResult) -> list[tuple[str, str, str]]:
     for name, si, scale, unit_si, thesis in (
         ("position", "mm", 1e3, "m", "in"),
         ("velocity", "m/s", 1.0, "m/s", "ft/s"),
-        ("pressure_left", "kPa", 1e-3, "Pa", "psi"),
-        ("pressure_right", "kPa", 1e-3, "Pa", "psi"),
+        ("pressure_left", "kPa", 1e-3, "Pa", "psia"),
+        ("pressure_right", "kPa", 1e-3, "Pa", "psia"),
         ("current", "mA", 1e3, "A", "mA"),
         ("sensor_force", "N", 1.0, "N", "lbf"),
     ):
@@ -178,8 +178,8 @@ def _final_state_rows(result: SimulationResult) -> list[tuple[str, str, str]]:
 
 
 def _simulation_summary(scenario: Path, result: SimulationResult, csv: Path) -> Table:
-    table = Table(title=f"phact simulate {scenario.name}", show_header=False)
-    table.add_column("quantity")
+    table = Table(title=f"phact simulate {scenario.name}")
+    table.add_column("")
     table.add_column("SI", justify="right")
     table.add_column("thesis units", justify="right")
     table.add_row("duration", f"{float(result.time[-1]):.4g} s", "")

@@ -117,9 +117,9 @@ def _where(prefix: str) -> str:
     return f"[{prefix}]" if prefix else "the top level of the scenario"
 
 
-def _suggest(name: str, allowed: Sequence[str]) -> str:
+def _suggest(name: str, allowed: Sequence[str], quote: bool = False) -> str:
     guess = difflib.get_close_matches(name, list(allowed), n=1, cutoff=0.6)
-    listed = ", ".join(allowed)
+    listed = ", ".join(repr(a) if quote else a for a in allowed)
     if guess:
         return f"did you mean {guess[0]!r}? (allowed: {listed})"
     return f"allowed: {listed}"
@@ -189,7 +189,7 @@ def _kind(table: Mapping[str, Any], prefix: str, kinds: Sequence[str]) -> str:
     kind = _string(table, prefix, "kind", f"give kind = one of {listed}")
     if kind not in kinds:
         raise ScenarioError(
-            _key(prefix, "kind"), kind, f"is not a known kind; {_suggest(kind, kinds)}"
+            _key(prefix, "kind"), kind, f"is not a known kind; {_suggest(kind, kinds, quote=True)}"
         )
     return kind
 
@@ -227,11 +227,27 @@ def _positive(table: Mapping[str, Any], prefix: str, name: str, quantity: _Quant
     return value
 
 
-def _rekey(exc: ParameterError, key: str, note: str = "") -> ScenarioError:
-    """A deeper ParameterError re-raised under the scenario key that caused it."""
-    if isinstance(exc, ScenarioError) and exc.field == key:
+def _rekey(
+    exc: ParameterError, key: str, given: Any = _MISSING, note: str = ""
+) -> ScenarioError:
+    """A deeper ParameterError re-raised under the scenario key that caused it.
+
+    ``given`` is the value as the scenario wrote it ("-1 kg"), shown instead of the SI value.
+    """
+    if isinstance(exc, ScenarioError) and exc.field == key and not note:
         return exc
-    return ScenarioError(key, exc.value, exc.allowed + note)
+    value = exc.value if given is _MISSING else given
+    return ScenarioError(key, value, exc.allowed + note)
+
+
+def _written(data: Mapping[str, Any], key: str) -> Any:
+    """The value at dotted ``key`` of the document as written, or _MISSING."""
+    value: Any = data
+    for name in key.split("."):
+        if not isinstance(value, Mapping) or name not in value:
+            return _MISSING
+        value = value[name]
+    return value
 
 
 # --- sections ---------------------------------------------------------------------------------
@@ -299,7 +315,9 @@ def _actuator(
             raise _rekey(exc, f"actuator.{exc.field}") from exc
         if exc.field in FIELD_BY_NAME:
             # A field of the set itself, rejected by a cross-field rule or a bad set file.
-            raise _rekey(exc, f"actuator.{exc.field}", f" (in the parameter set {name!r})") from exc
+            raise _rekey(
+                exc, f"actuator.{exc.field}", note=f" (in the parameter set {name!r})"
+            ) from exc
         raise ScenarioError(
             "actuator.parameters", name, f"the parameter set cannot be loaded: {exc}"
         ) from exc
@@ -351,7 +369,7 @@ def _load(
         load = RigidPayload(mass=mass, damping=damping, external_force=force)
     except ParameterError as exc:
         field = exc.field.removeprefix("load.")
-        raise _rekey(exc, f"load.{field}", f" (given {table.get(field)!r})") from exc
+        raise _rekey(exc, f"load.{field}", table.get(field, _MISSING)) from exc
     return load, position, velocity
 
 
@@ -389,7 +407,7 @@ def _signal(value: Any, prefix: str, amplitude: _Quantity) -> Signal:
     except ScenarioError:
         raise
     except ParameterError as exc:
-        raise _rekey(exc, _key(prefix, exc.field), f" (given {table.get(exc.field)!r})") from exc
+        raise _rekey(exc, _key(prefix, exc.field), table.get(exc.field, _MISSING)) from exc
 
 
 def _controller(data: Mapping[str, Any], params: ActuatorParameters) -> Controller:
@@ -433,7 +451,7 @@ def _controller(data: Mapping[str, Any], params: ActuatorParameters) -> Controll
         raise
     except ParameterError as exc:
         name = "gain" if "gain" in table else "kx"
-        raise _rekey(exc, f"control.{name}", f" (given {table[name]!r})") from exc
+        raise _rekey(exc, f"control.{name}", table[name]) from exc
 
 
 def _initial(
@@ -466,13 +484,17 @@ def _solver(data: Mapping[str, Any], duration: float) -> RK4:
 
 
 def _simulation(
-    params: ActuatorParameters, load: Load, controller: Controller, initial: InitialState
+    data: Mapping[str, Any],
+    params: ActuatorParameters,
+    load: Load,
+    controller: Controller,
+    initial: InitialState,
 ) -> Simulation:
     try:
         return Simulation(params, load, controller, initial)
     except ParameterError as exc:
         key = _INITIAL_FIELD_KEYS.get(exc.field, exc.field)
-        raise _rekey(exc, key) from exc
+        raise _rekey(exc, key, _written(data, key)) from exc
 
 
 # --- entry points -----------------------------------------------------------------------------
@@ -510,7 +532,7 @@ def _parse(data: Mapping[str, Any], base_dir: Path | None) -> Scenario:
     load, position, velocity = _load(data, source)
     controller = _controller(data, params)
     initial = _initial(data, params, position, velocity)
-    simulation = _simulation(params, load, controller, initial)
+    simulation = _simulation(data, params, load, controller, initial)
     if solver.step is None:
         step = simulation.default_step()
         if step > duration:
