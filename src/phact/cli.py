@@ -104,9 +104,10 @@ def summary_table(reproductions: Sequence[Reproduction]) -> Table:
     from phact.report.metrics import format_percent, metric_row, pretty_unit
 
     table = Table(title="phact reproduce: ours against the thesis")
-    for column, justify in (("metric", "left"), ("thesis", "right"), ("ours", "right"),
-                            ("unit", "left"), ("diff %", "right")):
-        table.add_column(column, justify=justify)
+    table.add_column("metric", overflow="fold")
+    for column, justify in (("thesis", "right"), ("ours", "right"), ("unit", "left"),
+                            ("diff %", "right")):
+        table.add_column(column, justify=justify, no_wrap=True)
     for rep in reproductions:
         for metric in rep.metrics:
             row = metric_row(metric)
@@ -227,13 +228,8 @@ def simulate(
 # ----- parameters -----------------------------------------------------------------------------
 
 
-def _source_table(title: str) -> Table:
-    """Columns field, symbol, SI, thesis units, source; only the source wraps."""
-    table = Table(title=title)
-    for column in ("field", "symbol", "SI", "thesis units"):
-        table.add_column(column, no_wrap=True)
-    table.add_column("source", ratio=1, min_width=24)
-    return table
+WIDE_CONSOLE = 120
+"""From this many columns the sources sit beside the values; below, in a table of their own."""
 
 
 def _quantity(value: float, unit: str) -> str:
@@ -242,35 +238,43 @@ def _quantity(value: float, unit: str) -> str:
     return f"{_fmt(value)} {pretty_unit(unit) if unit else ''}".strip()
 
 
-def _parameter_table(params) -> Table:
-    from phact.parameters import ACTUATOR_FIELDS
+def _field_rows(specs, record) -> list[tuple[str, str, str, str, str]]:
+    """(field, symbol, SI, thesis units, source) for each spec of a parameter record."""
     from phact.units import convert
 
-    table = _source_table(f"Parameter set {params.name}")
-    for spec in ACTUATOR_FIELDS:
-        value = getattr(params, spec.name)
+    rows = []
+    for spec in specs:
+        value = getattr(record, spec.name)
         if spec.dimension is None:
             si, thesis = str(value).lower(), ""
         else:
             si = _quantity(value, spec.si_unit)
-            thesis = _quantity(convert(value, spec.si_unit, spec.thesis_unit), spec.thesis_unit)
-        table.add_row(spec.name, spec.symbol, si, thesis, params.sources.get(spec.name, ""))
-    return table
+            same = spec.thesis_unit == spec.si_unit
+            thesis = "" if same else _quantity(
+                convert(value, spec.si_unit, spec.thesis_unit), spec.thesis_unit
+            )
+        rows.append((spec.name, spec.symbol, si, thesis, record.sources.get(spec.name, "")))
+    return rows
 
 
-def _payload_table(payload) -> Table:
-    from phact.parameters import PAYLOAD_FIELDS
-    from phact.units import convert
-
-    table = _source_table("Payload")
-    for spec in PAYLOAD_FIELDS:
-        value = getattr(payload, spec.name)
-        table.add_row(
-            spec.name, spec.symbol, _quantity(value, spec.si_unit),
-            _quantity(convert(value, spec.si_unit, spec.thesis_unit), spec.thesis_unit),
-            payload.sources.get(spec.name, ""),
-        )
-    return table
+def _field_tables(title: str, rows, wide: bool) -> list[Table]:
+    """The values with their sources beside them (wide console) or in a second table."""
+    values = Table(title=title)
+    values.add_column("field", overflow="fold")
+    for column in ("symbol", "SI", "thesis units"):
+        values.add_column(column, no_wrap=True)
+    if wide:
+        values.add_column("source", ratio=1, min_width=24)
+    for row in rows:
+        values.add_row(*(row if wide else row[:4]))
+    if wide:
+        return [values]
+    sources = Table(title=f"{title}: sources")
+    sources.add_column("field", overflow="fold")
+    sources.add_column("source", ratio=1)
+    for row in rows:
+        sources.add_row(row[0], row[4])
+    return [values, sources]
 
 
 def _rows_table(title: str, rows) -> Table:
@@ -301,7 +305,13 @@ def parameters(
     ] = "thesis1983",
 ) -> None:
     """Show a parameter set (SI and thesis units, sources), its reference variables and groups."""
-    from phact.parameters import dimensionless_parameters, load_parameter_set, load_payload
+    from phact.parameters import (
+        ACTUATOR_FIELDS,
+        PAYLOAD_FIELDS,
+        dimensionless_parameters,
+        load_parameter_set,
+        load_payload,
+    )
     from phact.parameters.reference import reference_variables
 
     with user_errors():
@@ -310,9 +320,14 @@ def parameters(
         mass, damping = (0.0, 0.0) if payload is None else (payload.mass, payload.damping)
         groups = dimensionless_parameters(params, mass, damping)
     console = _out()
-    console.print(_parameter_table(params))
+    wide = console.width >= WIDE_CONSOLE
+    tables = _field_tables(
+        f"Parameter set {params.name}", _field_rows(ACTUATOR_FIELDS, params), wide
+    )
     if payload is not None:
-        console.print(_payload_table(payload))
+        tables += _field_tables("Payload", _field_rows(PAYLOAD_FIELDS, payload), wide)
+    for table in tables:
+        console.print(table)
     reference = reference_variables(params).as_rows()
     console.print(_rows_table("Reference variables (Table 3-II)", reference))
     console.print(_groups_table(groups.as_rows(), payload is not None))

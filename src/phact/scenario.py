@@ -138,19 +138,24 @@ def _check_keys(
             )
 
 
-def _table(
-    parent: Mapping[str, Any], prefix: str, name: str, required: bool = True
-) -> dict[str, Any] | None:
-    """``parent[name]`` as a table, or None if absent and not required."""
-    key = _key(prefix, name)
+def _optional_table(parent: Mapping[str, Any], prefix: str, name: str) -> dict[str, Any] | None:
+    """``parent[name]`` as a table, or None if absent."""
     if name not in parent:
-        if required:
-            raise ScenarioError(key, None, f"the table [{key}] is missing")
         return None
+    key = _key(prefix, name)
     value = parent[name]
     if not isinstance(value, Mapping):
         raise ScenarioError(key, value, f"must be a TOML table [{key}], not {_type_name(value)}")
     return dict(value)
+
+
+def _table(parent: Mapping[str, Any], prefix: str, name: str) -> dict[str, Any]:
+    """``parent[name]`` as a table; it must be there."""
+    table = _optional_table(parent, prefix, name)
+    if table is None:
+        key = _key(prefix, name)
+        raise ScenarioError(key, None, f"the table [{key}] is missing")
+    return table
 
 
 def _type_name(value: object) -> str:
@@ -294,7 +299,6 @@ def _actuator(
     data: Mapping[str, Any], base_dir: Path | None
 ) -> tuple[ActuatorParameters, str | Path]:
     table = _table(data, "", "actuator")
-    assert table is not None
     _check_keys(table, "actuator", _ACTUATOR_KEYS, " (parameters, or a parameter field)")
     name = _string(
         table, "actuator", "parameters",
@@ -353,7 +357,6 @@ def _load(
 ) -> tuple[Load, float, float]:
     """The load, and the ram's initial position (m) and velocity (m/s)."""
     table = _table(data, "", "load")
-    assert table is not None
     kind = _kind(table, "load", tuple(_LOAD_KEYS))
     _check_keys(table, "load", _LOAD_KEYS[kind], f" with kind = {kind!r}")
     position = _quantity(table, "load", "position", _LENGTH, 0.0)
@@ -412,7 +415,6 @@ def _signal(value: Any, prefix: str, amplitude: _Quantity) -> Signal:
 
 def _controller(data: Mapping[str, Any], params: ActuatorParameters) -> Controller:
     table = _table(data, "", "control")
-    assert table is not None
     kind = _kind(table, "control", tuple(_CONTROL_KEYS))
     _check_keys(table, "control", _CONTROL_KEYS[kind], f" with kind = {kind!r}")
     if kind == "open_loop":
@@ -457,7 +459,7 @@ def _controller(data: Mapping[str, Any], params: ActuatorParameters) -> Controll
 def _initial(
     data: Mapping[str, Any], params: ActuatorParameters, position: float, velocity: float
 ) -> InitialState:
-    table = _table(data, "", "initial", required=False) or {}
+    table = _optional_table(data, "", "initial") or {}
     _check_keys(table, "initial", _INITIAL_KEYS)
     null = NULL_PRESSURE_FRACTION * params.supply_pressure
     return InitialState(

@@ -161,17 +161,10 @@ class Simulation:
     def run(self, duration: float, solver=None) -> SimulationResult:
         """Simulate ``duration`` seconds with ``solver`` (default: RK4 at the default step)."""
         solver = self.resolve_solver(solver)
-        kernels = self.kernels
-        if hasattr(solver, "event_nudge"):
-            raw = solver.integrate(
-                kernels, self.state_vector(), self.mode_vector(), self.parameter_vector(),
-                duration, scale=self.state_scale(),
-            )
-        else:
-            raw = solver.integrate(
-                kernels, self.state_vector(), self.mode_vector(), self.parameter_vector(),
-                duration,
-            )
+        raw = solver.integrate(
+            self.kernels, self.state_vector(), self.mode_vector(), self.parameter_vector(),
+            duration, scale=self.state_scale(),
+        )
         return self._result(raw, solver)
 
     def _result(self, raw: RawTrajectory, solver) -> SimulationResult:

@@ -136,7 +136,8 @@ def build_kernels(
                 mode[model.MODE_STATUS] = model.STATUS_NOT_FINITE
         return mode[model.MODE_STATUS]
 
-    @njit(error_model="numpy", cache=False, inline="always")
+    # Called only when a sample is recorded: not inlined, to keep the integrator small.
+    @njit(error_model="numpy", cache=False)
     def outputs(t, y, mode, p, out, scratch):
         current, command, measured_force, friction = evaluate(t, y, mode, p, scratch)
         out[0] = t

@@ -175,8 +175,9 @@ class RK4:
         rows = n_steps // record_every + 1 + 1
         return n_steps, record_every, rows
 
-    def integrate(self, kernels, y0, mode0, p, duration: float) -> RawTrajectory:
-        """Integrate one system from ``y0`` for ``duration`` s."""
+    def integrate(self, kernels, y0, mode0, p, duration: float, scale=None) -> RawTrajectory:
+        """Integrate one system from ``y0`` for ``duration`` s (``scale`` is unused: a
+        fixed-step method has no tolerances)."""
         integrate, _ = compile_rk4(
             kernels.rhs, kernels.post_step, kernels.outputs, kernels.guards,
             kernels.n_states, kernels.n_outputs, kernels.n_guards,

@@ -112,21 +112,22 @@ def _row_class(row: MetricRow) -> str:
     return ""
 
 
+def _thesis_unit_cell(value: float | None, unit: str) -> str:
+    if not unit:
+        return '<td class="num"></td>'
+    return f'<td class="num">{escape(format_value(value))} {escape(pretty_unit(unit))}</td>'
+
+
 def _metric_tr(row: MetricRow, errata_href: str | None) -> str:
     m = row.metric
     note = f'<br><span class="small">{escape(m.note)}</span>' if m.note else ""
-    thesis_units = (
-        f"{escape(format_value(row.thesis_unit_thesis))} / "
-        f"{escape(format_value(row.thesis_unit_ours))} {escape(pretty_unit(row.thesis_unit))}"
-        if row.thesis_unit
-        else ""
-    )
     cells = [
         f"<td><code>{escape(m.name)}</code>{note}</td>",
         f'<td class="num">{escape(format_value(m.thesis))}</td>',
         f'<td class="num">{escape(format_value(m.ours))}</td>',
         f"<td>{escape(pretty_unit(m.unit))}</td>",
-        f'<td class="num">{thesis_units}</td>',
+        _thesis_unit_cell(row.thesis_unit_thesis, row.thesis_unit),
+        _thesis_unit_cell(row.thesis_unit_ours, row.thesis_unit),
         _diff_cell(row, errata_href),
         f"<td>{escape(m.source)}</td>",
     ]
@@ -138,8 +139,8 @@ def _metrics_table(rep: Reproduction, errata_href: str | None) -> str:
         return "<p>No metrics.</p>"
     head = (
         "<tr><th>metric</th><th>thesis</th><th>ours</th><th>unit (SI)</th>"
-        "<th>thesis / ours in thesis units</th><th>relative difference (%)</th>"
-        "<th>source</th></tr>"
+        "<th>thesis (lbf-ft-slug)</th><th>ours (lbf-ft-slug)</th>"
+        "<th>relative difference (%)</th><th>source</th></tr>"
     )
     rows = "\n".join(_metric_tr(metric_row(m), errata_href) for m in rep.metrics)
     return f'<table class="metrics">\n{head}\n{rows}\n</table>'

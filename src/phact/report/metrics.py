@@ -89,7 +89,11 @@ def format_value(value: float | None, digits: int = 4) -> str:
 
 def format_percent(ratio: float | None) -> str:
     """A relative difference as a signed percentage ("+3.6"), or an em dash for None."""
-    return "—" if ratio is None else f"{100.0 * ratio:+.1f}"
+    if ratio is None:
+        return "—"
+    # Rounding noise (-1e-16) must not print as "-0.0".
+    percent = 100.0 * ratio
+    return "0.0" if abs(percent) < 0.05 else f"{percent:+.1f}"
 
 
 def pretty_unit(unit: str) -> str:
