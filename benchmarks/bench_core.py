@@ -12,6 +12,7 @@ import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +22,13 @@ from phact.engine import RK4, ScipyReference
 from phact.experiments.chapter3 import NULL_PRESSURE_FRACTION, THESIS_SET
 from phact.loads import RigidPayload
 from phact.model import actuator as model
-from phact.parameters import load_parameter_set, load_payload, reference_variables
+from phact.parameters import (
+    ActuatorParameters,
+    Payload,
+    load_parameter_set,
+    load_payload,
+    reference_variables,
+)
 from phact.signals import Step
 from phact.simulation import InitialState, Simulation, run_batch
 
@@ -66,7 +73,7 @@ class Settings:
 
 
 FULL = Settings(
-    rk4_repeats=30, batch_size=1000, batch_repeats=5, serial_runs=100, adaptive_repeats=5,
+    rk4_repeats=30, batch_size=1000, batch_repeats=7, serial_runs=100, adaptive_repeats=5,
     adaptive_batch_runs=8,
 )
 QUICK = Settings(
@@ -127,20 +134,25 @@ class Report:
 # --------------------------------------------------------------------------- scenario
 
 
+@lru_cache(maxsize=1)
+def thesis_set() -> tuple[ActuatorParameters, Payload]:
+    """The thesis parameter set and payload, read once."""
+    return load_parameter_set(THESIS_SET), load_payload(THESIS_SET)
+
+
 def build_simulation(supply_scale: float = 1.0, mass_scale: float = 1.0) -> Simulation:
     """Fig. 3-14, k_x = 1.7, damper installed (as ``chapter3.position_closed_loop`` builds it).
 
     ``supply_scale`` and ``mass_scale`` scale the supply pressure (and with it the initial
     chamber pressures, 80 % of supply) and the payload mass, for the batch.
     """
-    base = load_parameter_set(THESIS_SET)
+    base, payload = thesis_set()
     params = base.with_overrides(
         damper_installed=True, supply_pressure=supply_scale * base.supply_pressure
     )
     ref = reference_variables(params)
     command = Step(amplitude=COMMAND_FRACTION * ref.position, start=COMMAND_START)
     controller = PositionFeedback.from_dimensionless(command, GAIN, ref.position, ref.current)
-    payload = load_payload(THESIS_SET)
     load = RigidPayload(mass=mass_scale * payload.mass, damping=payload.damping)
     initial = InitialState.at_pressure(NULL_PRESSURE_FRACTION * params.supply_pressure)
     return Simulation(params, load, controller, initial)
@@ -340,7 +352,7 @@ def benchmark(settings: Settings, log: Callable[[str], None]) -> Report:
     sim.run(0.01, ScipyReference(rtol=1e-6))
     info["compile_kernels_for_python_calls_s"] = time.perf_counter() - start
     fine = sim.run(DURATION, ScipyReference(rtol=REFERENCE_RTOL, record_interval=dt / 2))
-    coarse_wall, coarse = best_of(
+    coarse_wall, _ = best_of(
         lambda: sim.run(
             DURATION, ScipyReference(rtol=REFERENCE_RTOL, record_interval=SAMPLE_INTERVAL)
         ),
@@ -415,7 +427,7 @@ def benchmark(settings: Settings, log: Callable[[str], None]) -> Report:
         for member in serial:
             member.run(DURATION, batch_solver)
 
-    serial_wall, _ = best_of(serial_loop, 2)
+    serial_wall, _ = best_of(serial_loop, 3)
     serial_throughput = len(serial) * DURATION / serial_wall
     info["rk4_serial_loop_throughput"] = serial_throughput
     info["batch_parallel_speedup"] = batch_throughput / serial_throughput
@@ -438,16 +450,16 @@ def benchmark(settings: Settings, log: Callable[[str], None]) -> Report:
     info["lsoda_worker_rhs_type"] = worker["rhs_type"]
 
     report.add(
-        "rk4_real_time_factor", "RK4 compiled, default step, single run", rk4_rtf,
+        "rk4_real_time_factor", "RK4 compiled, single run", rk4_rtf,
         "sim s / wall s", f">= {TARGET_REAL_TIME:g}", rk4_rtf >= TARGET_REAL_TIME,
         f"best of {settings.rk4_repeats}, compile excluded",
     )
     report.add(
-        "lsoda_real_time_factor", "SciPy LSODA, plain-Python rhs", lsoda_rtf,
+        "lsoda_real_time_factor", "LSODA, plain-Python rhs", lsoda_rtf,
         "sim s / wall s", note=f"RK4 is {rk4_rtf / lsoda_rtf:.0f}x faster",
     )
     report.add(
-        "control_real_time_factor", "python-control input_output_response", control_rtf,
+        "control_real_time_factor", "python-control, compiled rhs", control_rtf,
         "sim s / wall s", note=f"RK4 is {rk4_rtf / control_rtf:.0f}x faster; approximate",
     )
     report.add(
@@ -456,28 +468,28 @@ def benchmark(settings: Settings, log: Callable[[str], None]) -> Report:
         f"best of {settings.batch_repeats}, {os.cpu_count()} cores",
     )
     report.add(
-        "lsoda_batch_throughput", "SciPy LSODA, plain-Python rhs, batch", lsoda_throughput,
+        "lsoda_batch_throughput", "LSODA, plain-Python rhs, batch", lsoda_throughput,
         "sim s / wall s",
-        note=f"EXTRAPOLATED from {len(worker['batch_walls'])} runs, 1 process; "
-        f"RK4 batch {batch_throughput / lsoda_throughput:.0f}x",
+        note=f"EXTRAPOLATED ({len(worker['batch_walls'])} runs, 1 process); "
+        f"RK4 batch {batch_throughput / lsoda_throughput:.0f}x faster",
     )
     report.add(
         "control_batch_throughput", "python-control, batch", control_throughput,
         "sim s / wall s",
-        note=f"EXTRAPOLATED from {len(control_batch)} runs, 1 process; "
-        f"RK4 batch {batch_throughput / control_throughput:.0f}x",
+        note=f"EXTRAPOLATED ({len(control_batch)} runs, 1 process); "
+        f"RK4 batch {batch_throughput / control_throughput:.0f}x faster",
     )
     report.add(
-        "rk4_error", "RK4 default step, max |x - x_ref|", rk4_error, "% stroke",
-        f"< {TARGET_ERROR:g}", rk4_error < TARGET_ERROR, "every step compared",
+        "rk4_error", "RK4 error, default step", rk4_error, "% stroke",
+        f"< {TARGET_ERROR:g}", rk4_error < TARGET_ERROR, "max |x - x_ref|, every step",
     )
     report.add(
-        "lsoda_error", "SciPy LSODA plain Python, max |x - x_ref|", lsoda_error, "% stroke",
+        "lsoda_error", "LSODA plain-Python error", lsoda_error, "% stroke",
         note=f"rtol {ADAPTIVE_RTOL:g}, events located",
     )
     report.add(
-        "control_error", "python-control, max |x - x_ref|", control_error, "% stroke",
-        note="no events: modes refreshed per call",
+        "control_error", "python-control error", control_error, "% stroke",
+        note="APPROXIMATE: no events, modes per call",
     )
 
     report.notes += [
@@ -536,7 +548,8 @@ def print_report(report: Report) -> None:
         f"Machine: {m['cpu']}, {m['cores']} cores ({m['numba_threads']} numba threads); "
         f"Python {m['python']}, numpy {m['numpy']}, scipy {m['scipy']}, numba {m['numba']}, "
         f"control {m['control']}; load average {m['load_average_at_start']} (start), "
-        f"{m['load_average_at_end']} (end)"
+        f"{m['load_average_at_end']} (end)",
+        soft_wrap=True,
     )
     table = Table(title="phact core benchmark", box=box.ASCII2)
     for name in ("quantity", "value", "unit", "target", "result", "note"):
@@ -565,10 +578,11 @@ def print_report(report: Report) -> None:
         f"ns/step ({i['rk4_steps_per_run']} steps per run); serial loop "
         f"{format_value(i['rk4_serial_loop_throughput'])} sim s / wall s, batch speed-up "
         f"{i['batch_parallel_speedup']:.2f}x; reference run {i['reference_wall_s']:.2f} s; "
-        f"python-control {i['control_rhs_calls_per_run']} rhs calls per run."
+        f"python-control {i['control_rhs_calls_per_run']} rhs calls per run.",
+        soft_wrap=True,
     )
     for note in report.notes:
-        console.print(f"- {note}")
+        console.print(f"- {note}", soft_wrap=True)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -143,5 +143,5 @@ def test_impossible_initial_states_are_named(thesis, payload, initial, field) ->
 
 
 def test_negative_position_gain_is_refused() -> None:
-    with pytest.raises(ParameterError, match="control.gain"):
+    with pytest.raises(ParameterError, match=r"control\.gain"):
         PositionFeedback(Step(0.01), gain=-0.1)

@@ -194,13 +194,6 @@ def _simulation_summary(scenario: Path, result: SimulationResult, csv: Path) -> 
     return table
 
 
-def _plot_run(result: SimulationResult, path: Path, title: str) -> Path:
-    from phact.experiments.base import Reproduction
-    from phact.report.figures import plot_runs
-
-    return plot_runs(Reproduction("run", title, title, "", runs={title: result}), path)
-
-
 @app.command()
 def simulate(
     scenario: Annotated[Path, typer.Argument(help="Scenario TOML file.")],
@@ -219,7 +212,9 @@ def simulate(
         result = load_scenario(scenario).run()
         result.to_csv(csv)
         if plot is not None:
-            _plot_run(result, plot, scenario.stem)
+            from phact.report.figures import plot_run
+
+            plot_run(result, plot, scenario.stem)
     _out().print(_simulation_summary(scenario, result, csv))
     if plot is not None:
         _out().print(f"Plot: {plot}")

@@ -38,26 +38,22 @@ from phact.loads import Immobilized, Load, RigidPayload
 from phact.parameters import (
     FIELD_BY_NAME,
     ActuatorParameters,
+    is_parameter_file,
     load_parameter_set,
     load_payload,
     reference_variables,
 )
 from phact.result import SimulationResult
 from phact.signals import Pulse, Signal, Sine, Step
-from phact.simulation import InitialState, Simulation
+from phact.simulation import NULL_PRESSURE_FRACTION, InitialState, Simulation
 from phact.units import describe_dimension, parse_quantity
 
 __all__ = [
-    "NULL_PRESSURE_FRACTION",
     "THESIS_PAYLOAD",
     "Scenario",
     "load_scenario",
     "parse_scenario",
 ]
-
-NULL_PRESSURE_FRACTION = 0.8
-"""Default initial chamber pressure as a fraction of supply: with the spool at null the
-chambers settle near 80 % of supply (null-leakage equilibrium, Section 3.3.5.2)."""
 
 THESIS_PAYLOAD = "thesis"
 """``load.mass`` / ``load.damping`` value meaning: the parameter set's ``[payload]`` entry."""
@@ -281,13 +277,8 @@ _INITIAL_FIELD_KEYS = {
 }
 
 
-def _looks_like_path(text: str) -> bool:
-    # Same rule as phact.parameters: a name of a shipped set has no slash and no suffix.
-    return text.endswith(".toml") or "/" in text or "\\" in text
-
-
 def _parameter_source(text: str, base_dir: Path | None) -> str | Path:
-    if not _looks_like_path(text):
+    if not is_parameter_file(text):
         return text
     path = Path(text).expanduser()
     if not path.is_absolute() and base_dir is not None:

@@ -1,7 +1,8 @@
 """Input signals (servo current or command position) as small compiled functions of time.
 
 Each signal is a frozen dataclass holding SI values, a ``parameters()`` array that the
-compiled system reads, and a ``value`` kernel ``value(t, p, at) -> float`` reading its values from ``p[at:]``. A signal's unit
+compiled system reads, and a ``value`` kernel ``value(t, p, at) -> float`` that reads its
+values from ``p[at:]``. A signal's unit
 is given by what it drives: amperes for an open-loop current, metres for a position command.
 """
 

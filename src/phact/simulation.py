@@ -23,6 +23,10 @@ from phact.parameters import ActuatorParameters
 from phact.result import SimulationResult
 from phact.system import OUTPUT_NAMES, OUTPUT_UNITS, SystemKernels, build_kernels
 
+NULL_PRESSURE_FRACTION = 0.8
+"""Chamber pressures with the spool at null, as a fraction of supply: the servovalve's leakage
+at null equalizes them near 80 % of supply (Section 3.3.5.2). The default initial state."""
+
 
 @dataclass(frozen=True)
 class InitialState:
@@ -38,6 +42,11 @@ class InitialState:
     def at_pressure(cls, pressure: float, **others: float) -> InitialState:
         """Both chambers at ``pressure`` Pa (absolute)."""
         return cls(pressure_left=pressure, pressure_right=pressure, **others)
+
+    @classmethod
+    def at_null(cls, params: ActuatorParameters, **others: float) -> InitialState:
+        """Both chambers at the null-leakage equilibrium, ``NULL_PRESSURE_FRACTION`` of supply."""
+        return cls.at_pressure(NULL_PRESSURE_FRACTION * params.supply_pressure, **others)
 
 
 _STATUS_STATE = {

@@ -13,7 +13,7 @@ so the model reads it with its own indices, and each component gets its block's 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 from numba import njit
@@ -51,7 +51,7 @@ class SystemKernels:
     n_guards: int = N_GUARDS
 
 
-@lru_cache(maxsize=None)
+@cache
 def build_kernels(
     load_type: type,
     controller_type: type,

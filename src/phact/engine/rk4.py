@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 from numba import njit, prange
@@ -45,7 +45,7 @@ _EVENT_OVERSHOOT = 0.01
 that the state handed to ``post_step`` lies just beyond the switching surface."""
 
 
-@lru_cache(maxsize=None)
+@cache
 def compile_rk4(rhs, post_step, outputs, guards, n_states: int, n_outputs: int, n_guards: int):
     """Build the compiled single-run and batch integrators for one system's kernels.
 

@@ -24,11 +24,9 @@ from phact.loads import Immobilized, RigidPayload
 from phact.parameters import ActuatorParameters, load_parameter_set, load_payload
 from phact.parameters.reference import reference_variables
 from phact.signals import Pulse, Step
-from phact.simulation import InitialState, Simulation
+from phact.simulation import NULL_PRESSURE_FRACTION, InitialState, Simulation
 
 THESIS_SET = "thesis1983"
-NULL_PRESSURE_FRACTION = 0.8
-"""Chamber pressures with the spool at null settle near 80 % of supply (Section 3.3.5.2)."""
 
 
 def _thesis_parameters(params: ActuatorParameters | None) -> ActuatorParameters:
@@ -41,8 +39,7 @@ def _thesis_payload() -> RigidPayload:
 
 
 def _null_initial(params: ActuatorParameters, position: float = 0.0) -> InitialState:
-    pressure = NULL_PRESSURE_FRACTION * params.supply_pressure
-    return InitialState.at_pressure(pressure, position=position)
+    return InitialState.at_null(params, position=position)
 
 
 def force_immobilized(

@@ -24,5 +24,5 @@ def leakage_flow(leakage_coefficient: float, pressure_left: float, pressure_righ
 def pressure_rate(
     volume: float, heat_capacity_ratio: float, average_pressure: float, net_inflow: float
 ) -> float:
-    """dP/dt of a chamber of compliance V/(k P_av) fed by ``net_inflow`` m^3/s, Pa/s (3.16, 3.20)."""
+    """dP/dt of a chamber of compliance V/(k P_av) fed ``net_inflow`` m^3/s, Pa/s (3.16, 3.20)."""
     return heat_capacity_ratio * average_pressure * net_inflow / volume

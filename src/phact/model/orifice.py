@@ -47,7 +47,9 @@ def servovalve_flows(
         source_left, source_right = supply_pressure, exhaust_pressure
     else:
         source_left, source_right = exhaust_pressure, supply_pressure
-    flow_left = orifice_volume_flow(discharge_coefficient, area, density, source_left, pressure_left)
+    flow_left = orifice_volume_flow(
+        discharge_coefficient, area, density, source_left, pressure_left
+    )
     flow_right = orifice_volume_flow(
         discharge_coefficient, area, density, source_right, pressure_right
     )

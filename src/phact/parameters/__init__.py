@@ -47,6 +47,7 @@ __all__ = [
     "dimensionless_parameters",
     "dimensionless_position_gain",
     "dimensionless_velocity_gain",
+    "is_parameter_file",
     "load_parameter_set",
     "load_payload",
     "reference_variables",
@@ -71,7 +72,9 @@ def available_parameter_sets() -> list[str]:
     )
 
 
-def _looks_like_path(name_or_path: str | Path) -> bool:
+def is_parameter_file(name_or_path: str | Path) -> bool:
+    """True if ``name_or_path`` names a file (a Path, a ``.toml`` suffix or a slash) rather
+    than a parameter set shipped with phact."""
     if isinstance(name_or_path, Path):
         return True
     return name_or_path.endswith(".toml") or "/" in name_or_path or "\\" in name_or_path
@@ -83,7 +86,7 @@ def _read_document(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
         raise ParameterError(
             _SET_FIELD, name_or_path, "must be a parameter set name or a path to a .toml file"
         )
-    if _looks_like_path(name_or_path):
+    if is_parameter_file(name_or_path):
         path = Path(name_or_path)
         label = str(path)
         try:

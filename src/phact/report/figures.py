@@ -14,7 +14,7 @@ from phact.parameters.reference import reference_variables
 from phact.result import SimulationResult
 from phact.units import convert
 
-__all__ = ["Plotter", "plot_fig3_12", "plot_fig3_13", "plot_fig3_14", "plot_runs"]
+__all__ = ["Plotter", "plot_fig3_12", "plot_fig3_13", "plot_fig3_14", "plot_run", "plot_runs"]
 
 Plotter = Callable[[Reproduction, Path], Path]
 """Draws a reproduction's figure into the PNG at the given path and returns the path."""
@@ -23,8 +23,10 @@ _DPI = 110
 _SIZE = (8.0, 7.5)
 
 
-def _figure(title: str, panels: int = 2) -> tuple[Figure, list[Axes]]:
-    fig = Figure(figsize=_SIZE, layout="constrained")
+def _figure(
+    title: str, panels: int = 2, size: tuple[float, float] = _SIZE
+) -> tuple[Figure, list[Axes]]:
+    fig = Figure(figsize=size, layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(panels, 1, sharex=True)
     fig.suptitle(title, fontsize=12)
@@ -150,4 +152,29 @@ def plot_runs(rep: Reproduction, path: Path) -> Path:
     position.legend(fontsize=8)
     if all(r.simulation is not None for r in rep.runs.values()):
         _tau_axis(position, _first(rep))
+    return _save(fig, path)
+
+
+def plot_run(result: SimulationResult, path: Path, title: str) -> Path:
+    """One run's every channel group vs time: position, velocity, pressures, current, forces."""
+    fig, (x, v, p, i, f) = _figure(f"{title} (phact)", panels=5, size=(8.0, 11.0))
+    t = result.time
+    x.plot(t, result["position"] * 1e3)
+    x.set_ylabel("position x (mm)")
+    v.plot(t, result["velocity"])
+    v.set_ylabel("velocity v (m/s)")
+    p.plot(t, result["pressure_left"] * 1e-3, label="P_L (left)")
+    p.plot(t, result["pressure_right"] * 1e-3, label="P_R (right)")
+    p.set_ylabel("pressure (kPa abs.)")
+    _scale_axis(p, _factor("kPa", "psi"), "psia")
+    p.legend(fontsize=8)
+    i.plot(t, result["current"] * 1e3)
+    i.set_ylabel("servo current (mA)")
+    for name, label in (("piston_force", "piston"), ("sensor_force", "sensor"),
+                        ("friction_force", "friction")):
+        f.plot(t, result[name], label=label)
+    f.set_ylabel("force (N)")
+    _scale_axis(f, _factor("N", "lbf"), "lbf")
+    f.legend(fontsize=8)
+    f.set_xlabel("time t (s)")
     return _save(fig, path)

@@ -113,8 +113,8 @@ def _row_class(row: MetricRow) -> str:
 
 
 def _thesis_unit_cell(value: float | None, unit: str) -> str:
-    if not unit:
-        return '<td class="num"></td>'
+    if not unit or value is None:
+        return f'<td class="num">{"—" if unit else ""}</td>'
     return f'<td class="num">{escape(format_value(value))} {escape(pretty_unit(unit))}</td>'
 
 

@@ -1,0 +1,132 @@
+"""The phact command line: parameters, simulate (good and bad files) and a quick reproduce."""
+
+from __future__ import annotations
+
+import json
+import time
+
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from phact.cli import EXIT_USER_ERROR, app
+
+runner = CliRunner()
+
+CSV_COLUMNS = [
+    "time_s", "position_m", "velocity_m_per_s", "pressure_left_pa", "pressure_right_pa",
+    "spool_position_m", "current_a", "command_a", "piston_force_n", "sensor_force_n",
+    "friction_force_n",
+]
+
+GOOD = """\
+duration = "0.02 s"
+[actuator]
+parameters = "thesis1983"
+[load]
+kind = "immobilized"
+[control]
+kind = "open_loop"
+current = "10 mA"
+[initial]
+pressure_left = "100 psi"
+pressure_right = "100 psi"
+"""
+
+
+def _flat(text: str) -> str:
+    """Output with rich's line wrapping undone."""
+    return " ".join(text.split())
+
+
+def _assert_user_error(result, *expected: str) -> None:
+    assert result.exit_code == EXIT_USER_ERROR, result.output
+    assert isinstance(result.exception, SystemExit)
+    assert "Traceback" not in result.output
+    flat = _flat(result.stderr)
+    assert flat.startswith("error:")
+    for text in expected:
+        assert text in flat
+
+
+def test_parameters_thesis1983():
+    result = runner.invoke(app, ["parameters", "thesis1983"])
+    assert result.exit_code == 0, result.output
+    flat = _flat(result.stdout)
+    for text in ("piston_area", "Table 3-II, p. 54", "lbf", "Reference variables",
+                 "omega_n*", "76.27 rad/s", "Dimensionless groups", "0.04554", "Payload"):
+        assert text in flat
+
+
+def test_parameters_unknown_set_is_a_user_error():
+    result = runner.invoke(app, ["parameters", "nosuch"])
+    _assert_user_error(result, "nosuch", "thesis1983")
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        (GOOD.replace('current = "10 mA"', 'current = "10 psi"'), ("control.current",)),
+        (GOOD.replace("[actuator]", "[actuator]\nsupply_presure = \"1 psi\""),
+         ("actuator.supply_presure", "supply_pressure")),
+        (GOOD.replace('[load]\nkind = "immobilized"\n', ""), ("[load]",)),
+        ("duration = \n", ("scenario",)),
+    ],
+)
+def test_simulate_bad_file_exits_2_naming_the_key(tmp_path, text, expected):
+    scenario = tmp_path / "bad.toml"
+    scenario.write_text(text)
+    result = runner.invoke(app, ["simulate", str(scenario), "--out", str(tmp_path / "x.csv")])
+    _assert_user_error(result, *expected)
+    assert not (tmp_path / "x.csv").exists()
+
+
+def test_simulate_missing_file_exits_2(tmp_path):
+    result = runner.invoke(app, ["simulate", str(tmp_path / "none.toml")])
+    _assert_user_error(result, "no such scenario file")
+
+
+def test_simulate_good_scenario_writes_csv_and_plot(tmp_path):
+    scenario = tmp_path / "good.toml"
+    scenario.write_text(GOOD)
+    csv, png = tmp_path / "run.csv", tmp_path / "run.png"
+    result = runner.invoke(app, ["simulate", str(scenario), "--out", str(csv), "--plot", str(png)])
+    assert result.exit_code == 0, result.output
+    frame = pd.read_csv(csv)
+    assert list(frame.columns) == CSV_COLUMNS
+    assert frame["time_s"].iloc[-1] == pytest.approx(0.02)
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    flat = _flat(result.stdout)
+    for text in ("duration", "0.02 s", "step", "ms (RK4)", "sensor force", "lbf", "psia"):
+        assert text in flat
+
+
+def test_reproduce_tables_only(tmp_path):
+    out = tmp_path / "rep"
+    result = runner.invoke(
+        app, ["reproduce", "--out", str(out), "--only", "table3_2", "--only", "table3_4"]
+    )
+    assert result.exit_code == 0, result.output
+    flat = _flat(result.stdout)
+    assert "table3_4.delta_h" in flat and "diff %" in flat
+    assert str(out / "index.html") in "".join(result.stdout.split())
+    names = {r["name"] for r in json.loads((out / "metrics.json").read_text())}
+    assert "table3_2.natural_frequency" in names
+
+
+def test_reproduce_unknown_key_is_a_user_error(tmp_path):
+    result = runner.invoke(app, ["reproduce", "--out", str(tmp_path), "--only", "fig9_9"])
+    _assert_user_error(result, "fig9_9", "fig3_12")
+
+
+@pytest.mark.slow
+def test_full_reproduce_end_to_end(tmp_path):
+    start = time.perf_counter()
+    result = runner.invoke(app, ["reproduce", "--out", str(tmp_path)])
+    elapsed = time.perf_counter() - start
+    assert result.exit_code == 0, result.output
+    for name in ("index.html", "metrics.json", "fig3_12.png", "fig3_13.png", "fig3_14.png"):
+        assert (tmp_path / name).is_file()
+    records = json.loads((tmp_path / "metrics.json").read_text())
+    assert {r["name"].split(".")[0] for r in records} >= {"table3_2", "fig3_14"}
+    assert elapsed < 180.0
