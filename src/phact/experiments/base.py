@@ -29,7 +29,12 @@ class Metric:
     @property
     def relative_difference(self) -> float | None:
         """(ours - thesis) / |thesis|, or None without a thesis number."""
-        if self.thesis is None or self.thesis == 0.0 or not math.isfinite(self.ours):
+        if (
+            self.thesis is None
+            or not math.isfinite(self.thesis)
+            or self.thesis == 0.0
+            or not math.isfinite(self.ours)
+        ):
             return None
         return (self.ours - self.thesis) / abs(self.thesis)
 

@@ -96,7 +96,7 @@ def force_immobilized(
     if len(ordered) >= 2:
         metrics.append(
             Metric(
-                "fig3_12.response_time_ratio.largest_to_smallest_exhaust_chamber",
+                "fig3_12.response_time_ratio.smallest_to_largest_exhaust_chamber",
                 times[ordered[-1]] / times[ordered[0]], "1",
                 "Section 3.3.5.2, p. 56: 'as the exhaust chamber volume decreases the force "
                 "output reaches steady state in less time'",
@@ -143,7 +143,7 @@ def velocity_open_loop(
              for a in openings]
     cases.append(("damper removed", params.with_overrides(damper_installed=False)))
     runs, metrics = {}, []
-    rest_times = []
+    deceleration_times = []
     end = pulse.start + pulse.width
     for label, case in cases:
         sim = Simulation(
@@ -152,7 +152,7 @@ def velocity_open_loop(
         result = sim.run(duration, solver)
         runs[label] = result
         stop = deceleration_time(result.time, result["velocity"], end)
-        rest_times.append(stop)
+        deceleration_times.append(stop)
         key = label.replace(" = ", "_").replace(" ", "_")
         metrics.append(
             Metric(
@@ -175,7 +175,8 @@ def velocity_open_loop(
             )
         )
     # Order the cases from least to most damped: damper removed, then falling opening a_d.
-    by_damping = [rest_times[-1]] + [rest_times[i] for i in np.argsort(openings)[::-1]]
+    times = deceleration_times
+    by_damping = [times[-1]] + [times[i] for i in np.argsort(openings)[::-1]]
     increasing_with_damping = bool(np.all(np.diff(by_damping) > 0.0))
     metrics.append(
         Metric(
