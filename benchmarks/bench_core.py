@@ -19,7 +19,7 @@ import numpy as np
 
 from phact.control import PositionFeedback
 from phact.engine import RK4, ScipyReference
-from phact.experiments.chapter3 import NULL_PRESSURE_FRACTION, THESIS_SET
+from phact.experiments.chapter3 import THESIS_SET
 from phact.loads import RigidPayload
 from phact.model import actuator as model
 from phact.parameters import (
@@ -73,11 +73,19 @@ class Settings:
 
 
 FULL = Settings(
-    rk4_repeats=30, batch_size=1000, batch_repeats=7, serial_runs=100, adaptive_repeats=5,
+    rk4_repeats=30,
+    batch_size=1000,
+    batch_repeats=7,
+    serial_runs=100,
+    adaptive_repeats=5,
     adaptive_batch_runs=8,
 )
 QUICK = Settings(
-    rk4_repeats=5, batch_size=100, batch_repeats=2, serial_runs=20, adaptive_repeats=2,
+    rk4_repeats=5,
+    batch_size=100,
+    batch_repeats=2,
+    serial_runs=20,
+    adaptive_repeats=2,
     adaptive_batch_runs=3,
 )
 
@@ -120,8 +128,13 @@ class Report:
             "scenario": self.scenario,
             "results": [
                 {
-                    "key": r.key, "label": r.label, "value": number(r.value), "unit": r.unit,
-                    "target": r.target, "passed": r.passed, "note": r.note,
+                    "key": r.key,
+                    "label": r.label,
+                    "value": number(r.value),
+                    "unit": r.unit,
+                    "target": r.target,
+                    "passed": r.passed,
+                    "note": r.note,
                 }
                 for r in self.rows
             ],
@@ -154,7 +167,7 @@ def build_simulation(supply_scale: float = 1.0, mass_scale: float = 1.0) -> Simu
     command = Step(amplitude=COMMAND_FRACTION * ref.position, start=COMMAND_START)
     controller = PositionFeedback.from_dimensionless(command, GAIN, ref.position, ref.current)
     load = RigidPayload(mass=mass_scale * payload.mass, damping=payload.damping)
-    initial = InitialState.at_pressure(NULL_PRESSURE_FRACTION * params.supply_pressure)
+    initial = InitialState.at_null(params)
     return Simulation(params, load, controller, initial)
 
 
@@ -262,7 +275,11 @@ def control_response(sim: Simulation, sample_times: np.ndarray) -> tuple[float, 
         return dy.copy()
 
     system = control.nlsys(
-        update, None, inputs=0, outputs=kernels.n_states, states=kernels.n_states,
+        update,
+        None,
+        inputs=0,
+        outputs=kernels.n_states,
+        states=kernels.n_states,
         name="phact_fig3_14",
     )
     x0 = sim.state_vector()
@@ -311,7 +328,10 @@ def run_lsoda_worker(settings: Settings, scales: list) -> dict:
     env = dict(os.environ, NUMBA_DISABLE_JIT="1")
     completed = subprocess.run(
         [sys.executable, str(Path(__file__).resolve()), "--lsoda-worker", json.dumps(spec)],
-        env=env, capture_output=True, text=True, check=False,
+        env=env,
+        capture_output=True,
+        text=True,
+        check=False,
     )
     if completed.returncode != 0:
         raise RuntimeError(f"plain-Python LSODA worker failed:\n{completed.stderr}")
@@ -382,8 +402,11 @@ def benchmark(settings: Settings, log: Callable[[str], None]) -> Report:
             rk4_error = error
         report.steps.append(
             {
-                "factor": factor, "step_s": step, "real_time_factor": DURATION / wall,
-                "error_percent_stroke": error, "passed": error < TARGET_ERROR,
+                "factor": factor,
+                "step_s": step,
+                "real_time_factor": DURATION / wall,
+                "error_percent_stroke": error,
+                "passed": error < TARGET_ERROR,
             }
         )
 
@@ -408,7 +431,8 @@ def benchmark(settings: Settings, log: Callable[[str], None]) -> Report:
     batch_step = min(m.default_step() for m in members)
     info["batch_step_s"] = batch_step
     info["batch_default_steps_s"] = [
-        min(m.default_step() for m in members), max(m.default_step() for m in members)
+        min(m.default_step() for m in members),
+        max(m.default_step() for m in members),
     ]
     batch_solver = RK4(step=batch_step, record_interval=BATCH_RECORD_INTERVAL)
     start = time.perf_counter()
@@ -419,7 +443,8 @@ def benchmark(settings: Settings, log: Callable[[str], None]) -> Report:
     )
     batch_throughput = settings.batch_size * DURATION / batch_wall
     info["batch_final_time_range_s"] = [
-        min(float(r.time[-1]) for r in results), max(float(r.time[-1]) for r in results)
+        min(float(r.time[-1]) for r in results),
+        max(float(r.time[-1]) for r in results),
     ]
     serial = members[: settings.serial_runs]
 
@@ -431,6 +456,11 @@ def benchmark(settings: Settings, log: Callable[[str], None]) -> Report:
     serial_throughput = len(serial) * DURATION / serial_wall
     info["rk4_serial_loop_throughput"] = serial_throughput
     info["batch_parallel_speedup"] = batch_throughput / serial_throughput
+    batch_steps = round(DURATION / batch_step)
+    info["rk4_batch_ns_per_step_per_core"] = (
+        batch_wall * (os.cpu_count() or 1) / (settings.batch_size * batch_steps) * 1e9
+    )
+    info["rk4_serial_ns_per_step"] = serial_wall / (len(serial) * batch_steps) * 1e9
 
     control_batch = []
     for supply_scale, mass_scale in spread_subset(scales, settings.adaptive_batch_runs):
@@ -443,52 +473,79 @@ def benchmark(settings: Settings, log: Callable[[str], None]) -> Report:
     if not (worker["jit_disabled"] and worker["kernels_plain_python"]):
         report.notes.append("WARNING: the LSODA worker's kernels were not plain Python.")
     lsoda_rtf = DURATION / worker["best_wall"]
-    lsoda_error = max_error_percent(
-        worker["time"], worker["position"], ref_t, ref_x, stroke
-    )
+    lsoda_error = max_error_percent(worker["time"], worker["position"], ref_t, ref_x, stroke)
     lsoda_throughput = DURATION / float(np.mean(worker["batch_walls"]))
     info["lsoda_worker_rhs_type"] = worker["rhs_type"]
 
     report.add(
-        "rk4_real_time_factor", "RK4 compiled, single run", rk4_rtf,
-        "sim s / wall s", f">= {TARGET_REAL_TIME:g}", rk4_rtf >= TARGET_REAL_TIME,
+        "rk4_real_time_factor",
+        "RK4 compiled, single run",
+        rk4_rtf,
+        "sim s / wall s",
+        f">= {TARGET_REAL_TIME:g}",
+        rk4_rtf >= TARGET_REAL_TIME,
         f"best of {settings.rk4_repeats}, compile excluded",
     )
     report.add(
-        "lsoda_real_time_factor", "LSODA, plain-Python rhs", lsoda_rtf,
-        "sim s / wall s", note=f"RK4 is {rk4_rtf / lsoda_rtf:.0f}x faster",
+        "lsoda_real_time_factor",
+        "LSODA, plain-Python rhs",
+        lsoda_rtf,
+        "sim s / wall s",
+        note=f"RK4 is {rk4_rtf / lsoda_rtf:.0f}x faster",
     )
     report.add(
-        "control_real_time_factor", "python-control, compiled rhs", control_rtf,
-        "sim s / wall s", note=f"RK4 is {rk4_rtf / control_rtf:.0f}x faster; approximate",
+        "control_real_time_factor",
+        "python-control, compiled rhs",
+        control_rtf,
+        "sim s / wall s",
+        note=f"RK4 is {rk4_rtf / control_rtf:.0f}x faster; approximate",
     )
     report.add(
-        "rk4_batch_throughput", f"RK4 run_batch, {settings.batch_size} sets", batch_throughput,
-        "sim s / wall s", f">= {TARGET_THROUGHPUT:g}", batch_throughput >= TARGET_THROUGHPUT,
+        "rk4_batch_throughput",
+        f"RK4 run_batch, {settings.batch_size} sets",
+        batch_throughput,
+        "sim s / wall s",
+        f">= {TARGET_THROUGHPUT:g}",
+        batch_throughput >= TARGET_THROUGHPUT,
         f"best of {settings.batch_repeats}, {os.cpu_count()} cores",
     )
     report.add(
-        "lsoda_batch_throughput", "LSODA, plain-Python rhs, batch", lsoda_throughput,
+        "lsoda_batch_throughput",
+        "LSODA, plain-Python rhs, batch",
+        lsoda_throughput,
         "sim s / wall s",
         note=f"EXTRAPOLATED ({len(worker['batch_walls'])} runs, 1 process); "
         f"RK4 batch {batch_throughput / lsoda_throughput:.0f}x faster",
     )
     report.add(
-        "control_batch_throughput", "python-control, batch", control_throughput,
+        "control_batch_throughput",
+        "python-control, batch",
+        control_throughput,
         "sim s / wall s",
         note=f"EXTRAPOLATED ({len(control_batch)} runs, 1 process); "
         f"RK4 batch {batch_throughput / control_throughput:.0f}x faster",
     )
     report.add(
-        "rk4_error", "RK4 error, default step", rk4_error, "% stroke",
-        f"< {TARGET_ERROR:g}", rk4_error < TARGET_ERROR, "max |x - x_ref|, every step",
+        "rk4_error",
+        "RK4 error, default step",
+        rk4_error,
+        "% stroke",
+        f"< {TARGET_ERROR:g}",
+        rk4_error < TARGET_ERROR,
+        "max |x - x_ref|, every step",
     )
     report.add(
-        "lsoda_error", "LSODA plain-Python error", lsoda_error, "% stroke",
+        "lsoda_error",
+        "LSODA plain-Python error",
+        lsoda_error,
+        "% stroke",
         note=f"rtol {ADAPTIVE_RTOL:g}, events located",
     )
     report.add(
-        "control_error", "python-control error", control_error, "% stroke",
+        "control_error",
+        "python-control error",
+        control_error,
+        "% stroke",
         note="APPROXIMATE: no events, modes per call",
     )
 
@@ -556,7 +613,11 @@ def print_report(report: Report) -> None:
         table.add_column(name, justify="right" if name == "value" else "left")
     for row in report.rows:
         table.add_row(
-            row.label, format_value(row.value), row.unit, row.target, verdict(row.passed),
+            row.label,
+            format_value(row.value),
+            row.unit,
+            row.target,
+            verdict(row.passed),
             row.note,
         )
     console.print(table)
@@ -565,9 +626,11 @@ def print_report(report: Report) -> None:
         steps.add_column(name, justify="right")
     for entry in report.steps:
         steps.add_row(
-            f"{entry['step_s'] * 1e6:.1f} us", f"{entry['factor']:g}",
+            f"{entry['step_s'] * 1e6:.1f} us",
+            f"{entry['factor']:g}",
             format_value(entry["real_time_factor"]),
-            format_value(entry["error_percent_stroke"]), verdict(entry["passed"]),
+            format_value(entry["error_percent_stroke"]),
+            verdict(entry["passed"]),
         )
     console.print(steps)
     i = report.info
@@ -575,9 +638,12 @@ def print_report(report: Report) -> None:
         f"Compile (excluded above): RK4 single {i['compile_rk4_single_s']:.1f} s, RK4 batch "
         f"{i['compile_rk4_batch_s']:.1f} s, kernels for Python calls "
         f"{i['compile_kernels_for_python_calls_s']:.1f} s. RK4 {i['rk4_ns_per_step']:.0f} "
-        f"ns/step ({i['rk4_steps_per_run']} steps per run); serial loop "
-        f"{format_value(i['rk4_serial_loop_throughput'])} sim s / wall s, batch speed-up "
-        f"{i['batch_parallel_speedup']:.2f}x; reference run {i['reference_wall_s']:.2f} s; "
+        f"ns/step ({i['rk4_steps_per_run']} steps per run). Batch step: serial loop of "
+        f"Simulation.run {format_value(i['rk4_serial_loop_throughput'])} sim s / wall s "
+        f"({i['rk4_serial_ns_per_step']:.0f} ns/step), run_batch "
+        f"{i['batch_parallel_speedup']:.2f}x that "
+        f"({i['rk4_batch_ns_per_step_per_core']:.0f} ns/step/core); reference run "
+        f"{i['reference_wall_s']:.2f} s; "
         f"python-control {i['control_rhs_calls_per_run']} rhs calls per run.",
         soft_wrap=True,
     )

@@ -1,8 +1,9 @@
 """Input signals (servo current or command position) as small compiled functions of time.
 
 Each signal is a frozen dataclass holding SI values, a ``parameters()`` array that the
-compiled system reads, and a ``value`` kernel ``value(t, p, at) -> float`` that reads its
-values from ``p[at:]``. A signal's unit
+compiled system reads, a ``value`` kernel ``value(t, p, at) -> float`` that reads its
+values from ``p[at:]``, and a ``switch`` kernel of the same shape whose sign changes where the
+signal jumps, so that the integrators can place a step boundary on each jump. A signal's unit
 is given by what it drives: amperes for an open-loop current, metres for a position command.
 """
 
@@ -27,6 +28,23 @@ def _step_value(t: float, p: np.ndarray, at: int) -> float:
 def _pulse_value(t: float, p: np.ndarray, at: int) -> float:
     start = p[at + 2]
     return p[at + 1] + (p[at] if start <= t < start + p[at + 3] else 0.0)
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def _starts(t: float, p: np.ndarray, at: int) -> float:
+    return t - p[at + 2]
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def _pulse_edges(t: float, p: np.ndarray, at: int) -> float:
+    # Positive before the pulse, negative during it, positive after: a sign change per edge.
+    start = p[at + 2]
+    return (t - start) * (t - start - p[at + 3])
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def _sine_starts(t: float, p: np.ndarray, at: int) -> float:
+    return t - p[at + 4]
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -55,6 +73,7 @@ class Step:
     start: float = 0.0
     offset: float = 0.0
     value: ClassVar = _step_value
+    switch: ClassVar = _starts
 
     def __post_init__(self) -> None:
         _require_finite("amplitude", self.amplitude)
@@ -78,6 +97,7 @@ class Pulse:
     width: float
     offset: float = 0.0
     value: ClassVar = _pulse_value
+    switch: ClassVar = _pulse_edges
 
     def __post_init__(self) -> None:
         _require_finite("amplitude", self.amplitude)
@@ -105,6 +125,7 @@ class Sine:
     offset: float = 0.0
     start: float = 0.0
     value: ClassVar = _sine_value
+    switch: ClassVar = _sine_starts
 
     def __post_init__(self) -> None:
         _require_finite("amplitude", self.amplitude)

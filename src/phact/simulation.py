@@ -149,27 +149,33 @@ class Simulation:
         """Mass moving with the ram (actuator plus rigidly coupled load), kg; None if locked."""
         if self.load.locked:
             return None
-        added = type(self.load).added_mass.py_func(self.load.parameters(), 0)
+        added_mass = type(self.load).added_mass
+        added = getattr(added_mass, "py_func", added_mass)(self.load.parameters(), 0)
         return self.actuator.actuator_mass + added
 
     def default_step(self) -> float:
         """The RK4 step used when none is given, s (``phact.model.timescales``)."""
         return default_step(self.actuator, self.moving_mass())
 
-    def resolve_solver(self, solver=None):
-        """``solver`` with its step filled in (RK4 at the default step if None)."""
+    def resolve_solver(self, solver=None, duration: float | None = None, step: float | None = None):
+        """``solver`` with its step filled in (RK4 at the default step if None).
+
+        The default step (or ``step``, if given) is shortened so that it divides the record
+        interval, if one is set, or else the ``duration``: samples fall on steps and the run
+        ends exactly at ``duration``.
+        """
         solver = RK4() if solver is None else solver
         if isinstance(solver, RK4) and solver.step is None:
-            step = self.default_step()
-            if solver.record_interval is not None:
-                # Samples fall on steps: shorten the default step to divide the interval.
-                step = solver.record_interval / math.ceil(solver.record_interval / step - 1e-9)
+            step = self.default_step() if step is None else step
+            span = solver.record_interval or duration
+            if span is not None and span > step:
+                step = span / math.ceil(span / step - 1e-9)
             solver = replace(solver, step=step)
         return solver
 
     def run(self, duration: float, solver=None) -> SimulationResult:
         """Simulate ``duration`` seconds with ``solver`` (default: RK4 at the default step)."""
-        solver = self.resolve_solver(solver)
+        solver = self.resolve_solver(solver, duration)
         raw = solver.integrate(
             self.kernels, self.state_vector(), self.mode_vector(), self.parameter_vector(),
             duration, scale=self.state_scale(),
@@ -203,17 +209,23 @@ class Simulation:
 
 
 def run_batch(
-    simulations: Sequence[Simulation], duration: float, solver: RK4 | None = None
-) -> list[SimulationResult]:
+    simulations: Sequence[Simulation],
+    duration: float,
+    solver: RK4 | None = None,
+    errors: str = "raise",
+) -> list[SimulationResult | PhysicalRangeError]:
     """Run many simulations of one composition in parallel (compiled, over all cores).
 
     All simulations must share the load, controller and signal types; their parameter values
-    and initial states may differ. Results come back in order.
+    and initial states may differ. Results come back in order. Without a step, the batch runs
+    at the smallest default step of its members. ``errors="raise"`` raises the first
+    member's ``PhysicalRangeError``; ``errors="keep"`` returns it in that member's place.
     """
+    if errors not in ("raise", "keep"):
+        raise ParameterError("errors", errors, 'must be "raise" or "keep"')
     if not simulations:
         return []
     first = simulations[0]
-    solver = first.resolve_solver(solver)
     kernels = first.kernels
     for index, sim in enumerate(simulations):
         if sim.kernels is not kernels:
@@ -222,6 +234,8 @@ def run_batch(
                 "every simulation of a batch must have the same load, controller and signal "
                 "kinds as the first",
             )
+    smallest = min(sim.default_step() for sim in simulations)
+    solver = first.resolve_solver(solver, duration, step=smallest)
     raws = solver.integrate_batch(
         kernels,
         np.stack([s.state_vector() for s in simulations]),
@@ -229,4 +243,12 @@ def run_batch(
         np.stack([s.parameter_vector() for s in simulations]),
         duration,
     )
-    return [sim._result(raw, solver) for sim, raw in zip(simulations, raws, strict=True)]
+    results: list[SimulationResult | PhysicalRangeError] = []
+    for sim, raw in zip(simulations, raws, strict=True):
+        try:
+            results.append(sim._result(raw, solver))
+        except PhysicalRangeError as failure:
+            if errors == "raise":
+                raise
+            results.append(failure)
+    return results

@@ -35,7 +35,7 @@ OUTPUT_NAMES = (
 )
 OUTPUT_UNITS = ("s", "m", "m/s", "Pa", "Pa", "m", "A", None, "N", "N", "N")
 N_BASE_OUTPUTS = len(OUTPUT_NAMES)
-N_GUARDS = 4
+N_GUARDS = 5
 
 
 @dataclass(frozen=True)
@@ -68,6 +68,7 @@ def build_kernels(
     controller_current = controller_type.current
     controller_derivatives = controller_type.derivatives
     signal_value = signal_type.value
+    signal_switch = signal_type.switch
 
     load_at = model.N_PARAMETERS
     controller_at = load_at + n_load_parameters
@@ -158,6 +159,7 @@ def build_kernels(
         g[1] = 1.0
         g[2] = 1.0
         g[3] = min(y[model.PRESSURE_LEFT], y[model.PRESSURE_RIGHT])
+        g[4] = signal_switch(t, p, signal_at)
         if locked:
             return
         if mode[model.MODE_STUCK] != 0.0:

@@ -74,7 +74,9 @@ def compile_rk4(rhs, post_step, outputs, guards, n_states: int, n_outputs: int, 
 
     # The rarely taken event path calls a separate (not inlined) copy, keeping the hot loop
     # small.
-    advance_to_event = njit(cache=False)(advance.py_func)
+    advance_to_event = njit(error_model="numpy", cache=False)(
+        getattr(advance, "py_func", advance)
+    )
 
     @njit(error_model="numpy", cache=False)
     def integrate(y0, mode0, p, t0, dt, n_steps, record_every, out):
