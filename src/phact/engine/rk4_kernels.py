@@ -1,0 +1,112 @@
+"""Template of the compiled RK4 integrators for one system (see ``phact.engine.rk4``).
+
+Never compiled as it stands: ``phact.kernel_cache.generate_module`` writes this source out
+followed by the bindings of one system (its ``rhs``, ``post_step``, ``outputs`` and ``guards``
+kernels and sizes), and that module is compiled and cached by numba.
+
+Events: the system's guard functions are evaluated after every step; if one changes sign,
+the step is redone to the (linearly interpolated) crossing, ``post_step`` switches the modes
+there, and the rest of the step is taken under the new modes. Without this a stick or
+breakaway would only be noticed at the end of a step, an O(dt) timing error.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+EVENT_OVERSHOOT = 0.01
+"""An event is placed this fraction of the remaining step past its interpolated instant, so
+that the state handed to ``post_step`` lies just beyond the switching surface."""
+
+
+def _unbound(*args):
+    raise RuntimeError("template integrator called without the bindings of a system")
+
+
+# ---- placeholders, rebound by the generated module ----
+N_STATES = 5
+N_GUARDS = 1
+rhs = post_step = outputs = guards = _unbound
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def advance(t, y0, y, mode, p, h, k1, k2, k3, k4, stage):
+    half = 0.5 * h
+    rhs(t, y0, mode, p, k1)
+    for j in range(N_STATES):
+        stage[j] = y0[j] + half * k1[j]
+    rhs(t + half, stage, mode, p, k2)
+    for j in range(N_STATES):
+        stage[j] = y0[j] + half * k2[j]
+    rhs(t + half, stage, mode, p, k3)
+    for j in range(N_STATES):
+        stage[j] = y0[j] + h * k3[j]
+    rhs(t + h, stage, mode, p, k4)
+    sixth = h / 6.0
+    for j in range(N_STATES):
+        y[j] = y0[j] + sixth * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+
+# The rarely taken event path calls a separate (not inlined) copy, keeping the hot loop
+# small.
+advance_to_event = njit(error_model="numpy", cache=True)(
+    getattr(advance, "py_func", advance)
+)
+
+@njit(error_model="numpy", cache=True)
+def integrate(y0, mode0, p, t0, dt, n_steps, record_every, out):
+    y = y0.copy()
+    start = y0.copy()
+    mode = mode0.copy()
+    k1 = np.empty(N_STATES)
+    k2 = np.empty(N_STATES)
+    k3 = np.empty(N_STATES)
+    k4 = np.empty(N_STATES)
+    stage = np.empty(N_STATES)
+    before = np.empty(N_GUARDS)
+    after = np.empty(N_GUARDS)
+    outputs(t0, y, mode, p, out[0], k1)
+    row = 1
+    guards(t0, y, mode, p, before)
+    for i in range(n_steps):
+        t = t0 + i * dt
+        for j in range(N_STATES):
+            start[j] = y[j]
+        advance(t, start, y, mode, p, dt, k1, k2, k3, k4, stage)
+        guards(t + dt, y, mode, p, after)
+        fraction = 2.0
+        for j in range(N_GUARDS):
+            if (before[j] < 0.0) != (after[j] < 0.0):
+                crossing = before[j] / (before[j] - after[j])
+                if crossing < fraction:
+                    fraction = crossing
+        if fraction < 1.0:
+            fraction += EVENT_OVERSHOOT * (1.0 - fraction)
+            h = fraction * dt
+            advance_to_event(t, start, y, mode, p, h, k1, k2, k3, k4, stage)
+            status = post_step(t + h, y, mode, p)
+            if status == 0.0:
+                for j in range(N_STATES):
+                    start[j] = y[j]
+                advance_to_event(t + h, start, y, mode, p, dt - h, k1, k2, k3, k4, stage)
+        status = post_step(t + dt, y, mode, p)
+        if status != 0.0:
+            if row < out.shape[0]:
+                outputs(t + dt, y, mode, p, out[row], k1)
+            return y, mode, i + 1
+        guards(t + dt, y, mode, p, before)
+        if (i + 1) % record_every == 0 and row < out.shape[0]:
+            outputs(t + dt, y, mode, p, out[row], k1)
+            row += 1
+    return y, mode, n_steps
+
+@njit(parallel=True, cache=True)
+def integrate_batch(y0s, mode0s, ps, t0, dt, n_steps, record_every, outs, finals, modes, done):
+    for b in prange(y0s.shape[0]):
+        y, mode, steps = integrate(
+            y0s[b], mode0s[b], ps[b], t0, dt, n_steps, record_every, outs[b]
+        )
+        finals[b] = y
+        modes[b] = mode
+        done[b] = steps
+
