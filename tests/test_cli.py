@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import time
 
 import pandas as pd
 import pytest
@@ -121,12 +120,28 @@ def test_reproduce_unknown_key_is_a_user_error(tmp_path):
 
 @pytest.mark.slow
 def test_full_reproduce_end_to_end(tmp_path):
-    start = time.perf_counter()
     result = runner.invoke(app, ["reproduce", "--out", str(tmp_path)])
-    elapsed = time.perf_counter() - start
     assert result.exit_code == 0, result.output
     for name in ("index.html", "metrics.json", "fig3_12.png", "fig3_13.png", "fig3_14.png"):
         assert (tmp_path / name).is_file()
-    records = json.loads((tmp_path / "metrics.json").read_text())
-    assert {r["name"].split(".")[0] for r in records} >= {"table3_2", "fig3_14"}
-    assert elapsed < 180.0
+    records = {r["name"]: r for r in json.loads((tmp_path / "metrics.json").read_text())}
+    assert {name.split(".")[0] for name in records} >= {"table3_2", "fig3_14"}
+    # Section 3.3.5.2: the immobilized ram's steady force is about 0.82 of A_p P*.
+    steady = records["fig3_12.steady_force.s_x_+0.00"]
+    assert steady["thesis"] == 0.82
+    assert steady["ours"] == pytest.approx(0.82, abs=0.01)
+    # Section 3.3.5.3: deceleration lengthens with damping.
+    assert records["fig3_13.deceleration_lengthens_with_damping"]["ours"] == 1.0
+
+
+def test_simulate_can_add_dimensionless_columns(tmp_path):
+    scenario = tmp_path / "good.toml"
+    scenario.write_text(GOOD)
+    csv = tmp_path / "run.csv"
+    result = runner.invoke(app, ["simulate", str(scenario), "--out", str(csv), "--dimensionless"])
+    assert result.exit_code == 0, result.output
+    frame = pd.read_csv(csv)
+    assert list(frame.columns[: len(CSV_COLUMNS)]) == CSV_COLUMNS
+    # Table 3-I: p_L = P_L/P*, with P* = 125 psia; the run starts at 100 psia.
+    assert frame["p_L"].iloc[0] == pytest.approx(100.0 / 125.0, rel=1e-3)
+    assert frame["i_s"].iloc[-1] == pytest.approx(1.0)

@@ -203,6 +203,12 @@ def simulate(
     plot: Annotated[
         Path | None, typer.Option("--plot", help="Also draw position and velocity to this PNG.")
     ] = None,
+    dimensionless: Annotated[
+        bool,
+        typer.Option(
+            "--dimensionless", help="Add the Table 3-I dimensionless variables as columns."
+        ),
+    ] = False,
 ) -> None:
     """Run one scenario file and write every recorded channel to CSV (SI units)."""
     from phact.scenario import load_scenario
@@ -210,7 +216,7 @@ def simulate(
     csv = out if out is not None else scenario.with_suffix(".csv")
     with user_errors():
         result = load_scenario(scenario).run()
-        result.to_csv(csv)
+        result.to_csv(csv, dimensionless=dimensionless)
         if plot is not None:
             from phact.report.figures import plot_run
 

@@ -54,10 +54,14 @@ class SimulationResult:
             {column_name(n, self.units[n]): v for n, v in self.channels.items()}
         )
 
-    def to_csv(self, path: str | Path) -> Path:
-        """Write all channels to ``path`` as CSV (SI, ``quantity_unit`` headers)."""
+    def to_csv(self, path: str | Path, dimensionless: bool = False) -> Path:
+        """Write all channels to ``path`` as CSV (SI, ``quantity_unit`` headers); with
+        ``dimensionless``, the Table 3-I variables follow as extra columns."""
         path = Path(path)
-        self.to_dataframe().to_csv(path, index=False, float_format="%.9g")
+        frame = self.to_dataframe()
+        if dimensionless:
+            frame = pd.concat([frame, self.dimensionless()], axis=1)
+        frame.to_csv(path, index=False, float_format="%.9g")
         return path
 
     def dimensionless(self) -> pd.DataFrame:
