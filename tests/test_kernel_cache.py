@@ -38,8 +38,8 @@ def test_generated_module_binds_the_components_kernels() -> None:
 
 
 def test_each_composition_gets_its_own_kernels() -> None:
-    held = build_kernels(Immobilized, OpenLoop, Step, 0, 0, 3)
-    moving = build_kernels(RigidPayload, PositionFeedback, Pulse, 3, 1, 4)
+    held = build_kernels(Immobilized, OpenLoop, Step, 0, 0)
+    moving = build_kernels(RigidPayload, PositionFeedback, Pulse, 3, 1)
     assert held.module_name != moving.module_name
     assert held.rhs is not moving.rhs
-    assert build_kernels(Immobilized, OpenLoop, Step, 0, 0, 3) is held
+    assert build_kernels(Immobilized, OpenLoop, Step, 0, 0) is held

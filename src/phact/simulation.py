@@ -100,7 +100,6 @@ class Simulation:
             type(self.controller.signal),
             self.load.parameters().size,
             self.controller.parameters().size,
-            self.controller.signal.parameters().size,
         )
 
     def parameter_vector(self) -> np.ndarray:

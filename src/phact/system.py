@@ -58,7 +58,6 @@ def build_kernels(
     signal_type: type,
     n_load_parameters: int,
     n_controller_parameters: int,
-    n_signal_parameters: int,
 ) -> SystemKernels:
     """Compose (and cache) the kernels for these component types and parameter sizes."""
     load_at = model.N_PARAMETERS
