@@ -16,7 +16,11 @@ from hypothesis import strategies as st
 from phact.control import OpenLoop, PositionFeedback
 from phact.errors import ParameterError, PhactError, ScenarioError
 from phact.loads import Immobilized, RigidPayload
-from phact.parameters import load_parameter_set, reference_variables
+from phact.parameters import (
+    dimensionless_position_gain,
+    load_parameter_set,
+    reference_variables,
+)
 from phact.scenario import NULL_PRESSURE_FRACTION, Scenario, load_scenario, parse_scenario
 from phact.signals import Pulse, Sine, Step
 
@@ -114,9 +118,9 @@ def test_examples_cover_the_required_cases() -> None:
     assert pulse.actuator.damper_opening == pytest.approx(0.63)
 
     step = loaded["closed_loop_position_step"].simulation
-    ref = reference_variables(step.actuator)
     assert isinstance(step.controller, PositionFeedback)
-    assert step.controller.dimensionless_gain(ref.position, ref.current) == pytest.approx(1.7)
+    gain = dimensionless_position_gain(step.actuator, step.controller.gain)
+    assert gain == pytest.approx(1.7)
 
     sine = loaded["sine_position_tracking"].simulation
     assert isinstance(sine.controller.signal, Sine)

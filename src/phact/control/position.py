@@ -36,7 +36,8 @@ class PositionFeedback:
     """Servo current proportional to the position error: ``gain`` A/m times (x_set - x).
 
     ``signal`` is the command position x_set (m). The thesis's dimensionless gain is
-    k_x = K_a K_x x*/I* (eq. 3.32); build from it with ``from_dimensionless``.
+    k_x = K_a K_x x*/I* (eq. 3.32); build from it with ``from_dimensionless``, read it back
+    with ``phact.parameters.reference.dimensionless_position_gain``.
     """
 
     signal: Signal
@@ -65,10 +66,6 @@ class PositionFeedback:
         if not math.isfinite(kx) or kx <= 0.0:
             raise ParameterError("control.kx", kx, "must be a positive dimensionless gain")
         return cls(signal=signal, gain=kx * reference_current / reference_position)
-
-    def dimensionless_gain(self, reference_position: float, reference_current: float) -> float:
-        """k_x of eq. 3.32 for the given x* (m) and I* (A)."""
-        return self.gain * reference_position / reference_current
 
     def parameters(self) -> np.ndarray:
         """Packed [gain] for the compiled kernel."""
