@@ -130,8 +130,20 @@ def test_full_reproduce_end_to_end(tmp_path):
     steady = records["fig3_12.steady_force.s_x_+0.00"]
     assert steady["thesis"] == 0.82
     assert steady["ours"] == pytest.approx(0.82, abs=0.01)
+    # Section 3.3.5.2: the response is faster the smaller the exhaust chamber.
+    ratio = records["fig3_12.response_time_ratio.smallest_to_largest_exhaust_chamber"]
+    assert ratio["ours"] < 1.0
     # Section 3.3.5.3: deceleration lengthens with damping.
     assert records["fig3_13.deceleration_lengthens_with_damping"]["ours"] == 1.0
+    # Section 3.3.5.4: the model ends in a stiction limit cycle about the command (the
+    # hardware does not): a sustained oscillation of about a millimetre or more, every case.
+    for key in ("kx_1.3.damper", "kx_1.7.damper", "kx_1.3.no_damper", "kx_1.7.no_damper"):
+        assert records[f"fig3_14.limit_cycle_amplitude.{key}"]["ours"] > 1e-3
+        assert records[f"fig3_14.limit_cycle_period.{key}"]["ours"] is not None
+    # Eq. 3.32: k_x = 1.3 and 1.7 are 28 and 37 mA/ft to the printed two figures.
+    assert records["fig3_14.position_gain_ma_per_ft.kx_1.3.damper"]["ours"] == pytest.approx(
+        28.0, abs=0.5
+    )
 
 
 def test_simulate_can_add_dimensionless_columns(tmp_path):

@@ -9,7 +9,7 @@ import pytest
 
 from phact.control import OpenLoop, PositionFeedback
 from phact.engine import RK4, ScipyReference
-from phact.errors import ParameterError
+from phact.errors import ParameterError, PhysicalRangeError
 from phact.loads import Immobilized
 from phact.parameters.reference import reference_variables
 from phact.signals import Step
@@ -96,6 +96,22 @@ def test_batch_runs_equal_single_runs(thesis, payload) -> None:
         single = sim.run(0.2, solver)
         assert np.array_equal(single["position"], result["position"])
     assert batch[0]["position"][-1] != batch[2]["position"][-1]
+
+
+def test_batch_keeps_a_failed_member_when_asked(thesis, payload) -> None:
+    calm = Simulation(
+        thesis, payload, OpenLoop(Step(0.0)), InitialState.at_pressure(5e5)
+    )
+    flung = dataclasses.replace(
+        calm, initial=InitialState(pressure_left=2e5, pressure_right=2e5, velocity=-30.0)
+    )
+    solver = RK4(step=1e-5)
+    results = run_batch([calm, flung], 0.05, solver, errors="keep")
+    assert isinstance(results[1], PhysicalRangeError)
+    assert "pressure_right" in str(results[1])
+    assert np.all(results[0]["velocity"] == 0.0)
+    with pytest.raises(PhysicalRangeError):
+        run_batch([calm, flung], 0.05, solver)
 
 
 def test_batch_rejects_mixed_compositions(thesis, payload) -> None:
