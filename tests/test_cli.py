@@ -157,3 +157,14 @@ def test_simulate_can_add_dimensionless_columns(tmp_path):
     # Table 3-I: p_L = P_L/P*, with P* = 125 psia; the run starts at 100 psia.
     assert frame["p_L"].iloc[0] == pytest.approx(100.0 / 125.0, rel=1e-3)
     assert frame["i_s"].iloc[-1] == pytest.approx(1.0)
+
+
+def test_parameters_export_writes_a_loadable_file(tmp_path):
+    from phact.parameters import load_parameter_set
+
+    path = tmp_path / "mine.toml"
+    result = runner.invoke(app, ["parameters", "thesis1983", "--export", str(path)])
+    assert result.exit_code == 0, result.output
+    assert load_parameter_set(path).piston_area == pytest.approx(
+        load_parameter_set("thesis1983").piston_area, rel=1e-8
+    )

@@ -21,6 +21,7 @@ from phact.parameters import (
     load_payload,
     reference_variables,
 )
+from phact.parameters.export import write_parameter_set
 from phact.parameters.schema import ACTUATOR_FIELDS, FIELD_BY_NAME
 from phact.units import convert, format_si, parse_quantity
 
@@ -663,3 +664,15 @@ def test_field_table_is_complete() -> None:
         if spec.dimension is not None:
             # Each example parses in its own dimension.
             parse_quantity(spec.example, spec.dimension, spec.name)
+
+
+def test_exported_set_loads_back_to_the_same_values(tmp_path) -> None:
+    thesis = load_parameter_set("thesis1983", overrides={"supply_pressure": "100 psi"})
+    payload = load_payload("thesis1983")
+    path = write_parameter_set(thesis, tmp_path / "mine.toml", payload)
+    again = load_parameter_set(path)
+    for name, value in thesis.as_dict().items():
+        assert getattr(again, name) == pytest.approx(value, rel=1e-8), name
+    assert again.sources["supply_pressure"] == "override"
+    assert again.sources["piston_area"] == thesis.sources["piston_area"]
+    assert load_payload(path).mass == pytest.approx(payload.mass, rel=1e-8)

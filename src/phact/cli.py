@@ -304,6 +304,13 @@ def parameters(
     name_or_path: Annotated[
         str, typer.Argument(help="A shipped set (e.g. thesis1983) or a path to a .toml file.")
     ] = "thesis1983",
+    export: Annotated[
+        Path | None,
+        typer.Option(
+            "--export",
+            help="Also write the set to this TOML file: a starting point for your own actuator.",
+        ),
+    ] = None,
 ) -> None:
     """Show a parameter set (SI and thesis units, sources), its reference variables and groups."""
     from phact.parameters import (
@@ -320,6 +327,10 @@ def parameters(
         payload = load_payload(name_or_path)
         mass, damping = (0.0, 0.0) if payload is None else (payload.mass, payload.damping)
         groups = dimensionless_parameters(params, mass, damping)
+        if export is not None:
+            from phact.parameters.export import write_parameter_set
+
+            write_parameter_set(params, export, payload)
     console = _out()
     wide = console.width >= WIDE_CONSOLE
     tables = _field_tables(
@@ -332,3 +343,5 @@ def parameters(
     reference = reference_variables(params).as_rows()
     console.print(_rows_table("Reference variables (Table 3-II)", reference))
     console.print(_groups_table(groups.as_rows(), payload is not None))
+    if export is not None:
+        console.print(f"Written: {export}")
