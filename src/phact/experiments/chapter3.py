@@ -85,11 +85,25 @@ def force_immobilized(
                 note="time to 90 % of the steady force",
             )
         )
-    ideal = (ref.pressure - params.atmospheric_pressure) / ref.pressure
+    ideal_params = params.with_overrides(
+        leakage_coefficient=0.0,
+        stiction_with_damper=0.0,
+        slip_with_damper=0.0,
+        stiction_without_damper=0.0,
+        slip_without_damper=0.0,
+    )
+    ideal = Simulation(
+        ideal_params, Immobilized(), OpenLoop(step), _null_initial(ideal_params)
+    ).run(duration, solver)
+    runs["s_x = +0.00, no leakage or friction"] = ideal
     metrics.append(
         Metric(
-            "fig3_12.max_force_no_leakage_no_friction", ideal, "1",
-            "Section 3.3.5.2, p. 56: f_max = (P* - P_atm)/P* = 0.88", thesis=0.88,
+            "fig3_12.steady_force.no_leakage_no_friction",
+            steady_value(ideal.time, ideal["sensor_force"]) / force_scale, "1",
+            "Section 3.3.5.2, p. 56: f_max = (P* - P_atm)/P* = 0.88 without leakage and "
+            "friction", thesis=0.88,
+            note="the same run with R_al = 0 and no friction: the chambers reach supply and "
+            "atmosphere",
         )
     )
     ordered = sorted(times)

@@ -79,6 +79,8 @@ def plot_fig3_12(rep: Reproduction, path: Path) -> Path:
     for colour, (label, run) in zip(_colours(len(rep.runs)), rep.runs.items(), strict=True):
         d = run.dimensionless()
         force.plot(run.time, d["f_sensor"], color=colour, label=label)
+        if "no leakage" in label:
+            continue  # its pressures only repeat the centred run's ends
         pressure.plot(run.time, d["p_L"], color=colour, label=f"p_L, {label}")
         pressure.plot(run.time, d["p_R"], color=colour, linestyle="--", label=f"p_R, {label}")
     f_max = (ref.pressure - actuator.atmospheric_pressure) / ref.pressure
