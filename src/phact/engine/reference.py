@@ -102,4 +102,4 @@ class ScipyReference:
         recorded = rows[~np.isnan(rows[:, 0])]
         planned = record_times.size
         done = planned if status == 0.0 else max(next_row, 1) - 1
-        return RawTrajectory(recorded, y, mode, done, planned, self.record_interval)
+        return RawTrajectory(recorded, y, mode, done, planned)

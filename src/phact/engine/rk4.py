@@ -1,8 +1,9 @@
 """Fixed-step fourth-order Runge-Kutta, compiled with numba, for one system or a batch.
 
-As in the thesis, the step is fixed. Discrete events (stick/slip, end stops, range checks)
-are applied by the system's ``post_step`` kernel after every step, with the modes held
-constant within a step, so a stuck ram stays exactly stuck.
+As in the thesis, the step is fixed. Discrete events (stick/slip, end stops, input jumps,
+range checks) are located inside the step from the system's guard functions and applied by
+its ``post_step`` kernel, with the modes held constant between events, so a stuck ram stays
+exactly stuck. The compiled loops themselves are in ``phact.engine.rk4_kernels``.
 """
 
 from __future__ import annotations
@@ -33,7 +34,6 @@ class RawTrajectory:
     final_modes: np.ndarray
     steps_done: int
     steps_planned: int
-    step: float
 
     @property
     def failed(self) -> bool:
@@ -116,7 +116,7 @@ class RK4:
             out,
         )
         recorded = out[~np.isnan(out[:, 0])]
-        return RawTrajectory(recorded, y, mode, int(done), n_steps, self.step)
+        return RawTrajectory(recorded, y, mode, int(done), n_steps)
 
     def integrate_batch(self, kernels, y0s, mode0s, ps, duration: float) -> list[RawTrajectory]:
         """Integrate many parameter sets of one system in parallel over the cores."""
@@ -142,8 +142,7 @@ class RK4:
         )
         return [
             RawTrajectory(
-                outs[b][~np.isnan(outs[b][:, 0])], finals[b], modes[b], int(done[b]), n_steps,
-                self.step,
+                outs[b][~np.isnan(outs[b][:, 0])], finals[b], modes[b], int(done[b]), n_steps
             )
             for b in range(count)
         ]
