@@ -34,12 +34,16 @@ signal_value = signal_switch = _unbound
 
 @njit(error_model="numpy", cache=True, inline="always")
 def force_from_load(t, x, v, y, p):
+    """Force the load exerts on the ram besides inertia, N (none for a locked ram)."""
     if LOCKED:
         return 0.0
     return load_force(t, x, v, y, LOAD_STATES_AT, p, LOAD_AT)
 
+
 @njit(error_model="numpy", cache=True, inline="always")
 def evaluate(t, y, mode, p, dy):
+    """Every state rate into ``dy`` (eqs. 3.18-3.22 with the load and controller);
+    returns (current A, command, sensor force N, friction N)."""
     x = y[model.POSITION]
     v = y[model.VELOCITY]
     pressure_left = y[model.PRESSURE_LEFT]
@@ -51,8 +55,17 @@ def evaluate(t, y, mode, p, dy):
     measured_force = model.sensor_force(p, own_force, friction, acceleration)
     command = signal_value(t, p, SIGNAL_AT)
     current = controller_current(
-        t, command, x, v, measured_force, pressure_left, pressure_right,
-        y, CONTROLLER_STATES_AT, p, CONTROLLER_AT,
+        t,
+        command,
+        x,
+        v,
+        measured_force,
+        pressure_left,
+        pressure_right,
+        y,
+        CONTROLLER_STATES_AT,
+        p,
+        CONTROLLER_AT,
     )
     rate_left, rate_right = model.pressure_rates(
         p, x, v, pressure_left, pressure_right, y[model.SPOOL]
@@ -64,26 +77,40 @@ def evaluate(t, y, mode, p, dy):
     dy[model.SPOOL] = model.spool_velocity(p, y[model.SPOOL], current)
     load_derivatives(t, x, v, y, LOAD_STATES_AT, p, LOAD_AT, dy)
     controller_derivatives(
-        t, command, x, v, measured_force, pressure_left, pressure_right,
-        y, CONTROLLER_STATES_AT, p, CONTROLLER_AT, dy,
+        t,
+        command,
+        x,
+        v,
+        measured_force,
+        pressure_left,
+        pressure_right,
+        y,
+        CONTROLLER_STATES_AT,
+        p,
+        CONTROLLER_AT,
+        dy,
     )
     return current, command, measured_force, friction
 
+
 @njit(error_model="numpy", cache=True, inline="always")
 def rhs(t, y, mode, p, dy):
+    """State rates into ``dy``: the right-hand side the integrators call."""
     evaluate(t, y, mode, p, dy)
+
 
 @njit(error_model="numpy", cache=True, inline="always")
 def force_at_rest(t, y, p):
+    """Force on the ram at zero velocity, friction and inertia excluded, N."""
     x = y[model.POSITION]
     own = model.actuator_side_force(p, 0.0, y[model.PRESSURE_LEFT], y[model.PRESSURE_RIGHT])
     return own + force_from_load(t, x, 0.0, y, p)
 
+
 @njit(error_model="numpy", cache=True, inline="always")
 def post_step(t, y, mode, p):
-    resting = mode[model.MODE_STUCK] != 0.0 or y[model.VELOCITY] * mode[
-        model.MODE_DIRECTION
-    ] <= 0.0
+    """Apply the discrete events after a (partial) step; returns the status (0 = ok)."""
+    resting = mode[model.MODE_STUCK] != 0.0 or y[model.VELOCITY] * mode[model.MODE_DIRECTION] <= 0.0
     force = force_at_rest(t, y, p) if resting and not LOCKED else 0.0
     model.update_modes(p, y, mode, force, LOCKED)
     for j in range(N_STATES):
@@ -91,9 +118,11 @@ def post_step(t, y, mode, p):
             mode[model.MODE_STATUS] = model.STATUS_NOT_FINITE
     return mode[model.MODE_STATUS]
 
+
 # Called only when a sample is recorded: not inlined, to keep the integrator small.
 @njit(error_model="numpy", cache=True)
 def outputs(t, y, mode, p, out, scratch):
+    """One recorded row: time, the states, current, command and the forces."""
     current, command, measured_force, friction = evaluate(t, y, mode, p, scratch)
     out[0] = t
     for j in range(model.N_STATES):
@@ -105,6 +134,7 @@ def outputs(t, y, mode, p, out, scratch):
     out[10] = friction
     for j in range(model.N_STATES, N_STATES):
         out[N_BASE_OUTPUTS + j - model.N_STATES] = y[j]
+
 
 @njit(error_model="numpy", cache=True, inline="always")
 def guards(t, y, mode, p, g):
@@ -127,4 +157,3 @@ def guards(t, y, mode, p, g):
         g[0] = y[model.VELOCITY] * mode[model.MODE_DIRECTION]
         g[1] = y[model.POSITION] - p[model.HALF_STROKE]
         g[2] = y[model.POSITION] + p[model.HALF_STROKE]
-

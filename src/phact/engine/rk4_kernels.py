@@ -47,11 +47,11 @@ def advance(t, y0, y, mode, p, h, k1, k2, k3, k4, stage):
     for j in range(N_STATES):
         y[j] = y0[j] + sixth * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
+
 # The rarely taken event path calls a separate (not inlined) copy, keeping the hot loop
 # small.
-advance_to_event = njit(error_model="numpy", cache=True)(
-    getattr(advance, "py_func", advance)
-)
+advance_to_event = njit(error_model="numpy", cache=True)(getattr(advance, "py_func", advance))
+
 
 @njit(error_model="numpy", cache=True)
 def integrate(y0, mode0, p, t0, dt, n_steps, record_every, out):
@@ -100,13 +100,11 @@ def integrate(y0, mode0, p, t0, dt, n_steps, record_every, out):
             row += 1
     return y, mode, n_steps
 
+
 @njit(parallel=True, cache=True)
 def integrate_batch(y0s, mode0s, ps, t0, dt, n_steps, record_every, outs, finals, modes, done):
     for b in prange(y0s.shape[0]):
-        y, mode, steps = integrate(
-            y0s[b], mode0s[b], ps[b], t0, dt, n_steps, record_every, outs[b]
-        )
+        y, mode, steps = integrate(y0s[b], mode0s[b], ps[b], t0, dt, n_steps, record_every, outs[b])
         finals[b] = y
         modes[b] = mode
         done[b] = steps
-
