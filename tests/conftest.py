@@ -21,12 +21,7 @@ def thesis() -> ActuatorParameters:
 @pytest.fixture(scope="session")
 def frictionless(thesis: ActuatorParameters) -> ActuatorParameters:
     """The thesis set with every friction level at zero (smooth dynamics)."""
-    return thesis.with_overrides(
-        stiction_with_damper=0.0,
-        slip_with_damper=0.0,
-        stiction_without_damper=0.0,
-        slip_without_damper=0.0,
-    )
+    return thesis.without_friction()
 
 
 @pytest.fixture(scope="session")

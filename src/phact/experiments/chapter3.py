@@ -85,13 +85,7 @@ def force_immobilized(
                 note="time to 90 % of the steady force",
             )
         )
-    ideal_params = params.with_overrides(
-        leakage_coefficient=0.0,
-        stiction_with_damper=0.0,
-        slip_with_damper=0.0,
-        stiction_without_damper=0.0,
-        slip_without_damper=0.0,
-    )
+    ideal_params = params.without_friction().with_overrides(leakage_coefficient=0.0)
     ideal = Simulation(
         ideal_params, Immobilized(), OpenLoop(step), _null_initial(ideal_params)
     ).run(duration, solver)

@@ -159,6 +159,16 @@ class ActuatorParameters:
         changes: dict[str, Any] = dict(values)
         return dataclasses.replace(self, sources=sources, **changes)
 
+    def without_friction(self) -> ActuatorParameters:
+        """A copy with every Coulomb friction level (stiction and slip, both configurations)
+        at zero: the smooth, friction-free actuator."""
+        return self.with_overrides(
+            stiction_with_damper=0.0,
+            slip_with_damper=0.0,
+            stiction_without_damper=0.0,
+            slip_without_damper=0.0,
+        )
+
     def as_dict(self) -> dict[str, float | bool]:
         """Field name -> SI value (bool for damper_installed), in schema order."""
         return {spec.name: getattr(self, spec.name) for spec in ACTUATOR_FIELDS}
