@@ -10,6 +10,11 @@ from typing import Any
 
 from phact.errors import ParameterError
 from phact.parameters.actuator import OVERRIDE_SOURCE, ActuatorParameters, Payload
+from phact.parameters.linear import (
+    LinearParameters,
+    linear_cases,
+    load_linear_parameters,
+)
 from phact.parameters.reference import (
     DimensionlessParameters,
     ReferenceVariables,
@@ -39,6 +44,7 @@ __all__ = [
     "ActuatorParameters",
     "DimensionlessParameters",
     "FieldSpec",
+    "LinearParameters",
     "Payload",
     "ReferenceVariables",
     "air_compliance",
@@ -48,6 +54,8 @@ __all__ = [
     "dimensionless_position_gain",
     "dimensionless_velocity_gain",
     "is_parameter_file",
+    "linear_cases",
+    "load_linear_parameters",
     "load_parameter_set",
     "load_payload",
     "reference_variables",
@@ -111,6 +119,13 @@ def _read_document(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
         document = tomllib.loads(data.decode("utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ParameterError(_SET_FIELD, label, f"is not a valid TOML file ({exc})") from exc
+    if document.get("kind") == "linear":
+        raise ParameterError(
+            _SET_FIELD, label,
+            'is a linear-model parameter set (kind = "linear", Table 4-I style), not an '
+            "actuator: load it with phact.parameters.load_linear_parameters or use "
+            "`phact linearize`",
+        )
     for key in document:
         if key not in _TOP_LEVEL_KEYS:
             raise unknown_field_error(key, document[key], _TOP_LEVEL_KEYS, f"the file {label}")
