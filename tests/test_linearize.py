@@ -122,7 +122,7 @@ def test_linear_step_matches_non_linear_small_signal(thesis, payload):
 def test_non_equilibrium_fails_loudly_and_names_the_way_out(thesis, payload):
     moving = OperatingPoint(0.8 * thesis.supply_pressure, 0.8 * thesis.supply_pressure,
                             velocity=0.2)
-    with pytest.raises(ParameterError, match="not an equilibrium.*damping_velocity"):
+    with pytest.raises(ParameterError, match=r"not an equilibrium.*damping_velocity"):
         linearize(thesis, payload, moving)
     point = OperatingPoint.steady_velocity(thesis, payload, 0.2)
     with pytest.raises(ParameterError, match="damping_velocity"):

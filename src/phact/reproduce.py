@@ -11,12 +11,13 @@ from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import NamedTuple
 
-from phact.experiments import chapter3
+from phact.experiments import chapter3, chapter4_loci
 from phact.experiments.base import Metric, Reproduction
 from phact.parameters import load_parameter_set, load_payload
 from phact.parameters.reference import dimensionless_parameters, reference_variables
 from phact.report import ReportFiles, Section, write_report
 from phact.report import figures as fig
+from phact.report import figures_linear as fig4
 from phact.units import convert
 
 __all__ = [
@@ -155,6 +156,12 @@ REGISTRY: tuple[Entry, ...] = (
     Entry("fig3_12", chapter3.force_immobilized, fig.plot_fig3_12),
     Entry("fig3_13", chapter3.velocity_open_loop, fig.plot_fig3_13),
     Entry("fig3_14", chapter3.position_closed_loop, fig.plot_fig3_14),
+    Entry("table4_1", chapter4_loci.table4_1, fig4.plot_pole_map),
+    Entry("fig4_8", chapter4_loci.position_locus, fig4.plot_locus_with_steps),
+    Entry("fig4_9", chapter4_loci.velocity_locus, fig4.plot_locus_with_steps),
+    Entry("fig4_10", chapter4_loci.damped_position_loci, fig4.plot_locus_with_steps),
+    Entry("fig4_11", chapter4_loci.force_locus, fig4.plot_locus_with_steps),
+    Entry("parameter_loci", chapter4_loci.parameter_loci, fig4.plot_parameter_loci),
 )
 """Every reproduction, in report order."""
 
@@ -179,7 +186,7 @@ def run_entry(entry: Entry, out_dir: str | Path) -> Section:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     reproduction = entry.build()
-    if not reproduction.runs:
+    if not reproduction.runs and entry.plot is None:
         return Section(reproduction)
     plot = entry.plot or fig.plot_runs
     name = f"{entry.key}.png"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 from phact.result import SimulationResult
 
@@ -66,3 +67,5 @@ class Reproduction:
     runs: dict[str, SimulationResult] = field(default_factory=dict)
     metrics: list[Metric] = field(default_factory=list)
     settings: dict[str, str] = field(default_factory=dict)
+    data: dict[str, Any] = field(default_factory=dict)
+    """What the figure draws besides simulation runs: frequency responses, loci, fits."""
