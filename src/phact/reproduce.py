@@ -11,7 +11,7 @@ from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import NamedTuple
 
-from phact.experiments import chapter3, chapter4_loci
+from phact.experiments import chapter3, chapter4_frequency, chapter4_loci
 from phact.experiments.base import Metric, Reproduction
 from phact.parameters import load_parameter_set, load_payload
 from phact.parameters.reference import dimensionless_parameters, reference_variables
@@ -156,6 +156,10 @@ REGISTRY: tuple[Entry, ...] = (
     Entry("fig3_12", chapter3.force_immobilized, fig.plot_fig3_12),
     Entry("fig3_13", chapter3.velocity_open_loop, fig.plot_fig3_13),
     Entry("fig3_14", chapter3.position_closed_loop, fig.plot_fig3_14),
+    Entry("fig4_3", chapter4_frequency.mass_family, fig4.plot_bode_family),
+    Entry("fig4_4", chapter4_frequency.pressure_family, fig4.plot_bode_family),
+    Entry("fig4_5", chapter4_frequency.damping_family, fig4.plot_bode_family),
+    Entry("fig4_6", chapter4_frequency.fitted_poles, fig4.plot_pole_map),
     Entry("table4_1", chapter4_loci.table4_1, fig4.plot_pole_map),
     Entry("fig4_8", chapter4_loci.position_locus, fig4.plot_locus_with_steps),
     Entry("fig4_9", chapter4_loci.velocity_locus, fig4.plot_locus_with_steps),

@@ -169,13 +169,15 @@ def plot_bode_family(rep: Reproduction, path: Path) -> Path:
     factor = convert(1.0, "m/s/A", "ft/s/mA")
     for index, (label, response) in enumerate(rep.data["responses"].items()):
         colour = f"C{index}"
-        valid = np.asarray(response.valid)
+        valid = np.asarray(response.usable())
+        touched = np.asarray(response.end_stop)
         f, h = np.asarray(response.frequency), np.asarray(response.response)
         magnitude.loglog(f[valid], factor * np.abs(h[valid]), "o", color=colour, label=label)
-        if (~valid).any():
-            magnitude.loglog(f[~valid], factor * np.abs(h[~valid]), "o", color=colour,
+        if touched.any():
+            magnitude.loglog(f[touched], factor * np.abs(h[touched]), "o", color=colour,
                              fillstyle="none")
         phase.semilogx(f[valid], np.asarray(response.phase_deg())[valid], "o", color=colour)
+        magnitude.set_ylim(bottom=1e-3)
         model = rep.data.get("models", {}).get(label)
         if model is not None:
             grid, values = model
@@ -188,6 +190,6 @@ def plot_bode_family(rep: Reproduction, path: Path) -> Path:
     phase.set_ylabel("phase (deg)")
     phase.set_xlabel("frequency (Hz)")
     phase.grid(True, which="both", alpha=0.3)
-    magnitude.set_title("points: non-linear model (hollow: motion halted or end stop); "
-                        "lines: fitted eq. 4.7", fontsize=9)
+    magnitude.set_title("points: non-linear model (hollow: end stop; halted ram not drawn); "
+                        "lines: eq. 4.7 fitted", fontsize=9)
     return _save(fig, path)

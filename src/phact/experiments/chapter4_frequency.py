@@ -1,0 +1,278 @@
+"""Chapter 4's frequency responses (Figs. 4-3 to 4-5) on the non-linear model, and their fits.
+
+The thesis drove its hardware with sine currents and fitted eq. 4.7 to the velocity responses
+(Fig. 4-6, Table 4-I). Its plots are lost; here the non-linear model with friction stands in
+for the hardware, so the families show what the model predicts (amplitude dependence, motion
+halted at high frequency) and the fits give the G_o and B_o a thesis-style identification of
+the model would find, set beside Table 4-I's.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from functools import cache
+
+import numpy as np
+
+from phact.analysis.frequency_test import SimulatedFrequencyResponse, simulate_frequency_response
+from phact.analysis.frf_data import FrequencyResponseData
+from phact.analysis.frf_fit import FrequencyResponseFit, fit_velocity_response
+from phact.errors import ParameterError
+from phact.experiments.base import Metric, Reproduction
+from phact.loads import RigidPayload
+from phact.model.linear import open_loop
+from phact.parameters import ActuatorParameters, load_linear_parameters, load_parameter_set
+from phact.parameters import load_payload as _load_payload
+from phact.units import convert
+
+__all__ = [
+    "FREQUENCIES",
+    "damping_family",
+    "fitted_poles",
+    "mass_family",
+    "pressure_family",
+]
+
+ACTUATOR_SET = "thesis1983"
+LINEAR_SET = "thesis1983_linear"
+FREQUENCIES = tuple(float(f) for f in np.geomspace(1.0, 40.0, 14))
+"""Test frequencies, Hz: the thesis's responses reach past the ~20 Hz where friction halts the
+ram (Sec. 4.3)."""
+AMPLITUDE = 2e-3
+"""Sine current amplitude, A (0.2 I*): the thesis gives none; large enough to keep the ram
+moving below ~20 Hz, small enough to stay off the stops at 1 Hz."""
+FIT_LIMIT = 20.0
+"""Highest frequency (Hz) used in the second-order fit, as the thesis's data stopped there."""
+FIT_MAX_STUCK = 0.25
+FIT_MAX_DISTORTION = 0.25
+"""Points where friction holds the ram for more than a quarter of the time, or bends the
+velocity that far from a sine, are no linear response: the fits leave them out, as the
+thesis says such points are 'difficult to evaluate' (Sec. 4.3)."""
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One curve of a family: an actuator, its payload mass (kg) and the current amplitude."""
+
+    label: str
+    actuator: ActuatorParameters
+    payload_mass: float
+    amplitude: float = AMPLITUDE
+    table_case: str | None = None
+
+
+def _base() -> ActuatorParameters:
+    return load_parameter_set(ACTUATOR_SET)
+
+
+def _thesis_payload_mass() -> float:
+    return _load_payload(ACTUATOR_SET).mass
+
+
+def _air_compliance(actuator: ActuatorParameters) -> float:
+    return actuator.centre_chamber_volume / (
+        2.0 * actuator.heat_capacity_ratio * actuator.average_pressure
+    )  # eq. 4.4
+
+
+def _fit(variant: Variant, response: SimulatedFrequencyResponse, order: int):
+    usable = (response.usable() & (response.stuck_fraction <= FIT_MAX_STUCK)
+              & (np.nan_to_num(response.distortion, nan=1.0) <= FIT_MAX_DISTORTION))
+    if order == 2:
+        usable &= response.frequency <= FIT_LIMIT
+    data = FrequencyResponseData(response.frequency[usable], response.response[usable],
+                                 label=variant.label)
+    a = variant.actuator
+    return fit_velocity_response(
+        data, piston_area=a.piston_area, total_mass=a.actuator_mass + variant.payload_mass,
+        air_compliance=_air_compliance(a),
+        spool_time_constant=a.spool_time_constant if order == 3 else None,
+    )
+
+
+def _run_family(key: str, variants: list[Variant]):
+    responses, fits, metrics = {}, {}, []
+    for variant in variants:
+        response = simulate_frequency_response(
+            variant.actuator, RigidPayload(variant.payload_mass, 0.0), FREQUENCIES,
+            variant.amplitude, label=variant.label,
+        )
+        responses[variant.label] = response
+        tag = variant.label.replace(" ", "").replace("=", "_").replace(",", ".")
+        halted = response.frequency[response.halted()]
+        metrics.append(Metric(
+            f"{key}.{tag}.lowest_halted_frequency",
+            float(halted.min()) if halted.size else math.inf, "Hz",
+            "Sec. 4.3, p. 72: static friction halts motion 'above approximately 20 hz'",
+            thesis=20.0,
+            note="lowest test frequency at which the ram is stuck 90 % of the time",
+        ))
+        for order in (2, 3):
+            try:
+                fits[(variant.label, order)] = _fit(variant, response, order)
+            except ParameterError as failure:
+                metrics.append(Metric(f"{key}.{tag}.fit_order_{order}", math.nan, "1",
+                                      "eq. 4.7 / 4.6", note=f"no fit: {failure}"))
+        fit = fits.get((variant.label, 2))
+        if fit is not None:
+            metrics += _fit_metrics(key, tag, variant, fit)
+    return responses, fits, metrics
+
+
+def _fit_metrics(key: str, tag: str, variant: Variant, fit: FrequencyResponseFit):
+    table = (load_linear_parameters(LINEAR_SET, variant.table_case)
+             if variant.table_case else None)
+    source = (f"Table 4-I, p. 74 ({variant.table_case})" if table
+              else "Fig. 4-6 (lost): a second-order fit per response")
+    metrics = []
+    for name, unit, thesis_unit, value, std, printed in (
+        ("flow_gain", "m**5/(s*A)", "ft**5/(s*mA)", fit.flow_gain, fit.flow_gain_std,
+         table.flow_gain if table else None),
+        ("damping", "N*s/m", "lbf*s/ft", fit.damping, fit.damping_std,
+         table.damping if table else None),
+    ):
+        metrics.append(Metric(
+            f"{key}.{tag}.fitted_{name}", value, unit, source, thesis=printed,
+            note=f"eq. 4.7 fitted to the non-linear model's response up to {FIT_LIMIT:g} Hz "
+            f"where friction leaves it sinusoidal, C_1 = 0; ± {std:.2g} {unit} (1 σ); rms "
+            f"misfit {fit.rms_relative_error:.0%}",
+            thesis_unit=thesis_unit, ours_in_thesis_unit=convert(value, unit, thesis_unit),
+            thesis_in_thesis_unit=None if printed is None else convert(printed, unit,
+                                                                       thesis_unit),
+        ))
+    metrics.append(Metric(
+        f"{key}.{tag}.fitted_natural_frequency", fit.natural_frequency, "rad/s",
+        "Fig. 4-6 (lost): open-loop poles of each fit",
+        note=f"{fit.natural_frequency / (2 * math.pi):.3g} Hz, damping ratio "
+        f"{fit.damping_ratio:.3g}",
+    ))
+    return metrics
+
+
+def _models(fits: dict, order: int = 2) -> dict:
+    grid = np.geomspace(0.5, 60.0, 200)
+    return {label: (grid, fit.response(grid)) for (label, o), fit in fits.items() if o == order}
+
+
+def _reproduction(key: str, title: str, caption: str, note: str, variants: list[Variant],
+                  settings: dict[str, str]) -> Reproduction:
+    responses, fits, metrics = _run_family(key, variants)
+    return Reproduction(
+        key, title, caption, note, metrics=metrics,
+        data={"responses": responses, "fits": fits, "models": _models(fits)},
+        settings={"current": f"{AMPLITUDE * 1e3:g} mA sine, open loop",
+                  "frequencies": f"{FREQUENCIES[0]:g} to {FREQUENCIES[-1]:g} Hz, "
+                  f"{len(FREQUENCIES)} points", **settings},
+    )
+
+
+_NOTE = (
+    "Sine servo current into the non-linear model with friction (standing in for the lost "
+    "hardware traces); points are the velocity fundamentals, hollow where friction halts the "
+    "ram; lines are eq. 4.7 fitted to each curve where friction leaves the response "
+    "sinusoidal (stuck under 25 % of the time, distortion under 25 %), up to 20 Hz."
+)
+
+
+def mass_family() -> Reproduction:
+    """Fig. 4-3: payloads of 0, half and the whole 0.32 slug, damper removed; and the full
+    payload at half and twice the current, to show the amplitude dependence."""
+    actuator = _base().with_overrides(damper_installed=False)
+    full = _thesis_payload_mass()
+    variants = [Variant(f"M_L = {convert(m, 'kg', 'slug'):.2f} slug", actuator, m)
+                for m in (0.0, 0.5 * full, full)]
+    variants += [Variant(f"M_L = 0.32 slug, {a * 1e3:g} mA", actuator, full, a)
+                 for a in (0.5 * AMPLITUDE, 2 * AMPLITUDE)]
+    rep = _reproduction(
+        "fig4_3", "Frequency response, variable mass",
+        "Figure 4-3: Experimental frequency response - Variable mass/no hydraulic damping.",
+        _NOTE + " Two extra curves at half and twice the current show the amplitude "
+        "dependence the thesis reports.", variants, {"damper": "removed"},
+    )
+    ratio = _amplitude_ratio(rep, "M_L = 0.32 slug, 1 mA", "M_L = 0.32 slug, 4 mA")
+    return _with_metric(rep, Metric(
+        "fig4_3.amplitude_dependence", ratio, "1",
+        "Sec. 4.3, p. 71: 'the response is amplitude dependent'",
+        note="|v/I| at 1 mA over |v/I| at 4 mA, averaged over 2-10 Hz (1 if linear)",
+    ))
+
+
+def _amplitude_ratio(rep: Reproduction, small: str, large: str) -> float:
+    low, high = rep.data["responses"][small], rep.data["responses"][large]
+    band = (low.frequency >= 2.0) & (low.frequency <= 10.0)
+    return float(np.mean(np.abs(low.response[band]) / np.abs(high.response[band])))
+
+
+def _with_metric(rep: Reproduction, metric: Metric) -> Reproduction:
+    return replace(rep, metrics=[*rep.metrics, metric])
+
+
+def _supply(actuator: ActuatorParameters, gauge_psi: float) -> ActuatorParameters:
+    # P_av and rho_av are fixed fractions of the supply in Table 3-IV (p_av, r_rho).
+    pressure = convert(gauge_psi, "psi", "Pa") + actuator.atmospheric_pressure
+    ratio = pressure / actuator.supply_pressure
+    return actuator.with_overrides(
+        supply_pressure=pressure, average_pressure=actuator.average_pressure * ratio,
+        average_density=actuator.average_density * ratio,
+    )
+
+
+def pressure_family(gauge_pressures: tuple[float, ...] = (40.0, 75.0, 110.0)) -> Reproduction:
+    """Fig. 4-4: supply pressures (psig) with the 0.32 slug payload, damper removed."""
+    actuator = _base().with_overrides(damper_installed=False)
+    variants = [Variant(f"P_s = {p:g} psig", _supply(actuator, p), _thesis_payload_mass())
+                for p in gauge_pressures]
+    return _reproduction(
+        "fig4_4", "Frequency response, variable supply pressure",
+        "Figure 4-4: Experimental frequency response – Variable pressure/no hydraulic damping.",
+        _NOTE + " P_av and rho_av scale with the supply (Table 3-IV's p_av, r_rho).",
+        variants, {"damper": "removed", "payload": "0.32 slug"},
+    )
+
+
+@cache
+def damping_family() -> Reproduction:
+    """Fig. 4-5: damper removed, a_d = 1.0 and a_d = 0.63 with the 0.32 slug payload: the
+    three cases of Table 4-I, whose G_o and B_o the fits are compared with. Cached: Fig. 4-6
+    reuses its fits."""
+    base = _base()
+    cases = (("damper removed", base.with_overrides(damper_installed=False), "no_damper"),
+             ("a_d = 1.0", base.with_overrides(damper_opening=1.0), "damper_1.0"),
+             ("a_d = 0.63", base.with_overrides(damper_opening=0.63), "damper_0.63"))
+    variants = [Variant(label, a, _thesis_payload_mass(), table_case=case)
+                for label, a, case in cases]
+    return _reproduction(
+        "fig4_5", "Frequency response, variable hydraulic damping",
+        "Figure 4-5: Experimental frequency response – Variable hydraulic damping.",
+        _NOTE + " The fitted G_o and B_o are set beside Table 4-I's, which the thesis fitted "
+        "to hardware.", variants, {"payload": "0.32 slug"},
+    )
+
+
+def fitted_poles() -> Reproduction:
+    """Fig. 4-6: the open-loop poles of the second-order fits of the damping family beside
+    those of Table 4-I."""
+    family = damping_family()
+    poles, metrics = {}, []
+    table_poles = {}
+    for (label, order), fit in family.data["fits"].items():
+        if order != 2:
+            continue
+        poles[f"fit: {label}"] = fit.poles
+    for case in ("no_damper", "damper_1.0", "damper_0.63"):
+        lp = load_linear_parameters(LINEAR_SET, case)
+        table_poles[case] = {
+            "Table 4-I": open_loop(lp, spool_dynamics=False, with_position=False).poles()
+        }
+    for metric in family.metrics:
+        if "fitted_" in metric.name:
+            metrics.append(replace(metric, name=metric.name.replace("fig4_5", "fig4_6")))
+    return Reproduction(
+        "fig4_6", "Open-loop poles of the fits",
+        "Figure 4-6: Placement of open-loop poles corresponding to experimental frequency "
+        "responses.",
+        "Poles of eq. 4.7 fitted to the non-linear model's responses (circles) beside those of "
+        "Table 4-I (crosses), which the thesis fitted to its hardware.",
+        metrics=metrics, data={"poles": table_poles, "fitted": poles},
+    )
