@@ -13,11 +13,12 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from phact.control import OpenLoop, PositionFeedback
+from phact.control import OpenLoop, PositionFeedback, PositionVelocityForceFeedback
 from phact.errors import ParameterError, PhactError, ScenarioError
 from phact.loads import Immobilized, RigidPayload
 from phact.parameters import (
     dimensionless_position_gain,
+    dimensionless_velocity_gain,
     load_parameter_set,
     reference_variables,
 )
@@ -76,12 +77,13 @@ def error_for(data: dict[str, Any]) -> ScenarioError:
 # --- the example files -------------------------------------------------------------------------
 
 
-def test_the_four_examples_are_there() -> None:
+def test_the_five_examples_are_there() -> None:
     names = {path.name for path in EXAMPLE_FILES}
     assert names == {
         "immobilized_force_step.toml",
         "open_loop_pulse_payload.toml",
         "closed_loop_position_step.toml",
+        "closed_loop_velocity_feedback.toml",
         "sine_position_tracking.toml",
     }
 
@@ -121,6 +123,17 @@ def test_examples_cover_the_required_cases() -> None:
     assert isinstance(step.controller, PositionFeedback)
     gain = dimensionless_position_gain(step.actuator, step.controller.gain)
     assert gain == pytest.approx(1.7)
+
+    velocity = loaded["closed_loop_velocity_feedback"].simulation
+    assert isinstance(velocity.controller, PositionVelocityForceFeedback)
+    assert velocity.actuator.damper_installed is False
+    assert dimensionless_position_gain(velocity.actuator, velocity.controller.position_gain) == (
+        pytest.approx(1.7)
+    )
+    assert dimensionless_velocity_gain(velocity.actuator, velocity.controller.velocity_gain) == (
+        pytest.approx(0.5)
+    )
+    assert velocity.controller.force_gain == 0.0
 
     sine = loaded["sine_position_tracking"].simulation
     assert isinstance(sine.controller.signal, Sine)

@@ -27,11 +27,11 @@ from __future__ import annotations
 import difflib
 import tomllib
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from phact.control import Controller, OpenLoop, PositionFeedback
+from phact.control import Controller, OpenLoop, PositionFeedback, PositionVelocityForceFeedback
 from phact.engine import RK4
 from phact.errors import ParameterError, PhactError, ScenarioError
 from phact.loads import Immobilized, Load, RigidPayload
@@ -100,6 +100,8 @@ _CURRENT = _Quantity("[current]", 'a current such as "10 mA"')
 _FREQUENCY = _Quantity("1/[time]", 'a frequency such as "5 Hz"')
 _ANGLE = _Quantity("", 'an angle such as "0 deg" or "1.57 rad" (a bare number is radians)')
 _GAIN = _Quantity("[current]/[length]", 'a position gain such as "28 mA/ft"')
+_VELOCITY_GAIN = _Quantity("[current]*[time]/[length]", 'a velocity gain such as "0.5 mA/(ft/s)"')
+_FORCE_GAIN = _Quantity("[current]/[force]", 'a force gain such as "0.1 mA/lbf"')
 _RATIO = _Quantity("", "a dimensionless number such as 1.3")
 
 _MISSING: Any = object()
@@ -262,6 +264,9 @@ _LOAD_KEYS = {
 _CONTROL_KEYS = {
     "open_loop": ("kind", "current"),
     "position": ("kind", "gain", "kx", "command"),
+    "feedback": (
+        "kind", "command", "position_gain", "kx", "velocity_gain", "kv", "force_gain", "kf",
+    ),
 }
 _SIGNAL_KEYS = {
     "step": ("kind", "amplitude", "start", "offset"),
@@ -404,6 +409,101 @@ def _signal(value: Any, prefix: str, amplitude: _Quantity) -> Signal:
         raise _rekey(exc, _key(prefix, exc.field), table.get(exc.field, _MISSING)) from exc
 
 
+@dataclass(frozen=True)
+class _Loop:
+    """One feedback loop of [control]: its gain written dimensional or dimensionless."""
+
+    gain: str
+    """Key of the dimensional gain, also the controller's field (``position_gain``)."""
+    quantity: _Quantity
+    dimensionless: str
+    """Key of the thesis's dimensionless gain (``kx``)."""
+    meaning: str
+    """What the dimensionless gain is, for messages."""
+
+    def key(self, table: Mapping[str, Any], required: bool) -> str | None:
+        """The one of the two keys ``table`` gives; None for an optional loop left out."""
+        one = (
+            f"give {'exactly' if required else 'at most'} one of control.{self.gain} "
+            f"(dimensional, e.g. {self.quantity.description.split(' such as ')[-1]}) and "
+            f"control.{self.dimensionless} ({self.meaning})"
+        )
+        if self.gain in table and self.dimensionless in table:
+            raise ScenarioError(
+                f"control.{self.dimensionless}", table[self.dimensionless],
+                f"is given together with control.{self.gain}; {one}",
+            )
+        if self.gain in table:
+            return self.gain
+        if self.dimensionless in table:
+            return self.dimensionless
+        if required:
+            raise ScenarioError(f"control.{self.gain}", None, f"is missing; {one}")
+        return None
+
+
+_POSITION_LOOP = _Loop(
+    "gain", _GAIN, "kx", "dimensionless k_x = K_a K_x x*/I*, eq. 3.32, e.g. 1.3"
+)
+# Eq. B.1: the position loop is required, velocity and force loops are optional (gain 0).
+_FEEDBACK_LOOPS = (
+    _Loop("position_gain", _GAIN, "kx", "dimensionless k_x = K_a K_x x*/I*, B.3, e.g. 1.7"),
+    _Loop("velocity_gain", _VELOCITY_GAIN, "kv", "dimensionless k_v = K_a K_v v*/I*, B.3"),
+    _Loop("force_gain", _FORCE_GAIN, "kf", "dimensionless k_f = K_a K_F A_p P*/I*, B.3"),
+)
+
+
+def _command(table: Mapping[str, Any]) -> Signal:
+    """The command position x_set of a closed loop, a signal in metres."""
+    if "command" not in table:
+        raise ScenarioError(
+            "control.command", None,
+            'is missing; give command = "1 in" (a step at t = 0) or a [control.command] table '
+            "with kind = 'step' | 'pulse' | 'sine'",
+        )
+    return _signal(table["command"], "control.command", _LENGTH)
+
+
+def _position_controller(table: Mapping[str, Any], params: ActuatorParameters) -> Controller:
+    key = _POSITION_LOOP.key(table, required=True)
+    command = _command(table)
+    try:
+        if key == "gain":
+            return PositionFeedback(command, _quantity(table, "control", "gain", _GAIN))
+        ref = reference_variables(params)
+        kx = _quantity(table, "control", "kx", _RATIO)
+        return PositionFeedback.from_dimensionless(command, kx, ref.position, ref.current)
+    except ScenarioError:
+        raise
+    except ParameterError as exc:
+        raise _rekey(exc, f"control.{key}", table[key]) from exc
+
+
+def _feedback_controller(table: Mapping[str, Any], params: ActuatorParameters) -> Controller:
+    keys = {loop: loop.key(table, required=loop is _FEEDBACK_LOOPS[0]) for loop in _FEEDBACK_LOOPS}
+    command = _command(table)
+    dimensional = {
+        loop.gain: _quantity(table, "control", key, loop.quantity)
+        for loop, key in keys.items()
+        if key == loop.gain
+    }
+    dimensionless = {
+        key: _quantity(table, "control", key, _RATIO)
+        for loop, key in keys.items()
+        if key == loop.dimensionless
+    }
+    try:
+        # The controller itself converts and checks both kinds of gain (its errors name
+        # control.kx ... control.force_gain, the scenario's own keys). Loops written
+        # dimensional replace what the conversion gave them (k_x = 1 stands in for an absent kx).
+        scaled = PositionVelocityForceFeedback.from_dimensionless(
+            command, **{"kx": 1.0, **dimensionless}, reference=reference_variables(params)
+        )
+        return replace(scaled, **dimensional)
+    except ParameterError as exc:
+        raise _rekey(exc, exc.field, _written({"control": table}, exc.field)) from exc
+
+
 def _controller(data: Mapping[str, Any], params: ActuatorParameters) -> Controller:
     table = _table(data, "", "control")
     kind = _kind(table, "control", tuple(_CONTROL_KEYS))
@@ -416,35 +516,9 @@ def _controller(data: Mapping[str, Any], params: ActuatorParameters) -> Controll
                 "table with kind = 'step' | 'pulse' | 'sine'",
             )
         return OpenLoop(_signal(table["current"], "control.current", _CURRENT))
-
-    one_gain = (
-        'give exactly one of control.gain (dimensional, e.g. "28 mA/ft") and control.kx '
-        "(dimensionless k_x = K_a K_x x*/I*, eq. 3.32, e.g. 1.3)"
-    )
-    if "gain" in table and "kx" in table:
-        raise ScenarioError(
-            "control.kx", table["kx"], f"is given together with control.gain; {one_gain}"
-        )
-    if "gain" not in table and "kx" not in table:
-        raise ScenarioError("control.gain", None, f"is missing; {one_gain}")
-    if "command" not in table:
-        raise ScenarioError(
-            "control.command", None,
-            'is missing; give command = "1 in" (a step at t = 0) or a [control.command] table '
-            "with kind = 'step' | 'pulse' | 'sine'",
-        )
-    command = _signal(table["command"], "control.command", _LENGTH)
-    try:
-        if "gain" in table:
-            return PositionFeedback(command, _quantity(table, "control", "gain", _GAIN))
-        ref = reference_variables(params)
-        kx = _quantity(table, "control", "kx", _RATIO)
-        return PositionFeedback.from_dimensionless(command, kx, ref.position, ref.current)
-    except ScenarioError:
-        raise
-    except ParameterError as exc:
-        name = "gain" if "gain" in table else "kx"
-        raise _rekey(exc, f"control.{name}", table[name]) from exc
+    if kind == "position":
+        return _position_controller(table, params)
+    return _feedback_controller(table, params)
 
 
 def _initial(

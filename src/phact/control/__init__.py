@@ -15,9 +15,10 @@ The measurements offered are those of the thesis's rig plus the two chamber pres
 chapter 6 recommends adding. New controllers are new modules; the integrator never changes.
 """
 
+from phact.control.feedback import PositionVelocityForceFeedback
 from phact.control.open_loop import OpenLoop
 from phact.control.position import PositionFeedback
 
-Controller = OpenLoop | PositionFeedback
+Controller = OpenLoop | PositionFeedback | PositionVelocityForceFeedback
 
-__all__ = ["Controller", "OpenLoop", "PositionFeedback"]
+__all__ = ["Controller", "OpenLoop", "PositionFeedback", "PositionVelocityForceFeedback"]

@@ -31,6 +31,31 @@ def _position_error_current(
     return p[at] * (command - x)
 
 
+def check_position_gain(field: str, gain: float, unit: str) -> None:
+    """Raise ParameterError naming ``field`` unless ``gain`` (given ``unit``) is finite and > 0.
+
+    Shared by every controller with a position loop: a negative position gain is positive
+    feedback, a zero one no loop at all.
+    """
+    if not math.isfinite(gain) or gain <= 0.0:
+        raise ParameterError(
+            field,
+            gain,
+            f"must be a positive position gain {unit}; a negative gain is positive feedback "
+            "and drives the ram into an end stop",
+        )
+
+
+def dimensional_gain(gain: float, reference_measurement: float, reference_current: float) -> float:
+    """K_a K = k I*/m*: a dimensionless gain of eq. 3.32/B.3 made dimensional, SI.
+
+    ``reference_measurement`` m* is the reference of what the loop measures (x* in m, v* in
+    m/s, A_p P* in N) and ``reference_current`` I* is in A; the result is in A per unit of the
+    measurement. The inverse is ``phact.parameters.reference.dimensionless_*_gain``.
+    """
+    return gain * reference_current / reference_measurement
+
+
 @dataclass(frozen=True)
 class PositionFeedback:
     """Servo current proportional to the position error: ``gain`` A/m times (x_set - x).
@@ -50,22 +75,15 @@ class PositionFeedback:
     derivatives: ClassVar = _stateless
 
     def __post_init__(self) -> None:
-        if not math.isfinite(self.gain) or self.gain <= 0.0:
-            raise ParameterError(
-                "control.gain",
-                self.gain,
-                "must be a positive position gain in A/m (e.g. \"28 mA/ft\"); a negative gain "
-                "is positive feedback and drives the ram into an end stop",
-            )
+        check_position_gain("control.gain", self.gain, 'in A/m (e.g. "28 mA/ft")')
 
     @classmethod
     def from_dimensionless(
         cls, signal: Signal, kx: float, reference_position: float, reference_current: float
     ) -> PositionFeedback:
         """Build from k_x = K_a K_x x*/I* (eq. 3.32), with x* (m) and I* (A)."""
-        if not math.isfinite(kx) or kx <= 0.0:
-            raise ParameterError("control.kx", kx, "must be a positive dimensionless gain")
-        return cls(signal=signal, gain=kx * reference_current / reference_position)
+        check_position_gain("control.kx", kx, "(dimensionless k_x = K_a K_x x*/I*)")
+        return cls(signal=signal, gain=dimensional_gain(kx, reference_position, reference_current))
 
     def parameters(self) -> np.ndarray:
         """Packed [gain] for the compiled kernel."""

@@ -1,0 +1,128 @@
+"""Position, velocity and force feedback, I = -K_a [K_F F_td + K_v v + K_x (x - x_set)] (B.1)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+from numba import njit
+
+from phact.control.open_loop import _stateless
+from phact.control.position import _position_error_current, check_position_gain, dimensional_gain
+from phact.errors import ParameterError
+from phact.parameters.reference import ReferenceVariables
+from phact.signals import Signal
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def _feedback_current(
+    t: float,
+    command: float,
+    x: float,
+    v: float,
+    sensor_force: float,
+    pressure_left: float,
+    pressure_right: float,
+    y: np.ndarray,
+    offset: int,
+    p: np.ndarray,
+    at: int,
+) -> float:
+    # Eq. B.1 with v_o = 0 and x_o = x_set. The position term is PositionFeedback's own kernel
+    # (it reads K_a K_x at p[at]); K_a K_v and K_a K_F follow it. With both zero the result is
+    # the position term minus exact zeros, so a pure position loop is the same arithmetic.
+    position_term = _position_error_current(
+        t, command, x, v, sensor_force, pressure_left, pressure_right, y, offset, p, at
+    )
+    return position_term - p[at + 1] * v - p[at + 2] * sensor_force
+
+
+_VELOCITY = "velocity (negative damping)"
+_FORCE = "the sensor force (it drives the chamber pressures to supply and exhaust)"
+
+
+def _check_rate_gain(field: str, gain: float, unit: str, measured: str) -> None:
+    """Raise ParameterError unless a velocity or force gain is finite and >= 0."""
+    if not math.isfinite(gain) or gain < 0.0:
+        raise ParameterError(
+            field,
+            gain,
+            f"must be a finite gain >= 0 {unit}; a negative gain is positive feedback of "
+            f"{measured}, which feeds the motion or force it measures instead of opposing it",
+        )
+
+
+@dataclass(frozen=True)
+class PositionVelocityForceFeedback:
+    """Servo current from position error, velocity and sensor force (eq. B.1, Section 4.4).
+
+    I = K_aK_x (x_set - x) - K_aK_v v - K_aK_F F_td, with ``position_gain`` K_aK_x (A/m),
+    ``velocity_gain`` K_aK_v (A/(m/s)) and ``force_gain`` K_aK_F (A/N); ``signal`` is the
+    command position x_set (m). F_td is the force transducer's reading at the interaction
+    port, the force the ram passes to its environment, positive along +x (eqs. 4.8/4.9).
+
+    Only the position gain must be positive; with the other two zero this is
+    :class:`~phact.control.PositionFeedback`. The thesis's dimensionless gains (Appendix B,
+    B.3) are k_x = K_aK_x x*/I*, k_v = K_aK_v v*/I*, k_f = K_aK_F A_p P*/I*: build from them
+    with ``from_dimensionless``, read them back with
+    ``phact.parameters.reference.dimensionless_{position,velocity,force}_gain``.
+    """
+
+    signal: Signal
+    position_gain: float
+    velocity_gain: float = 0.0
+    force_gain: float = 0.0
+
+    N_STATES: ClassVar[int] = 0
+    STATE_NAMES: ClassVar[tuple[str, ...]] = ()
+    COMMAND_UNIT: ClassVar[str] = "m"
+    current: ClassVar = _feedback_current
+    derivatives: ClassVar = _stateless
+
+    def __post_init__(self) -> None:
+        check_position_gain(
+            "control.position_gain", self.position_gain, 'in A/m (e.g. "28 mA/ft")'
+        )
+        _check_rate_gain(
+            "control.velocity_gain", self.velocity_gain, 'in A/(m/s) (e.g. "0.5 mA/(ft/s)")',
+            _VELOCITY,
+        )
+        _check_rate_gain(
+            "control.force_gain", self.force_gain, 'in A/N (e.g. "0.1 mA/lbf")', _FORCE
+        )
+
+    @classmethod
+    def from_dimensionless(
+        cls,
+        signal: Signal,
+        kx: float,
+        kv: float = 0.0,
+        kf: float = 0.0,
+        *,
+        reference: ReferenceVariables,
+    ) -> PositionVelocityForceFeedback:
+        """Build from the dimensionless gains k_x, k_v, k_f of Appendix B (B.3).
+
+        ``reference`` is ``phact.parameters.reference_variables(params)``: its x* (m), v*
+        (m/s), A_p P* (N) and I* (A) make the gains dimensional.
+        """
+        check_position_gain("control.kx", kx, "(dimensionless k_x = K_a K_x x*/I*)")
+        _check_rate_gain("control.kv", kv, "(dimensionless k_v = K_a K_v v*/I*)", _VELOCITY)
+        _check_rate_gain("control.kf", kf, "(dimensionless k_f = K_a K_F A_p P*/I*)", _FORCE)
+        current = reference.current
+        return cls(
+            signal=signal,
+            position_gain=dimensional_gain(kx, reference.position, current),
+            velocity_gain=dimensional_gain(kv, reference.velocity, current),
+            force_gain=dimensional_gain(kf, reference.force, current),
+        )
+
+    def parameters(self) -> np.ndarray:
+        """Packed [K_aK_x, K_aK_v, K_aK_F] (A/m, A/(m/s), A/N) for the compiled kernel."""
+        return np.array([self.position_gain, self.velocity_gain, self.force_gain])
+
+    def initial_state(self) -> np.ndarray:
+        """No states of its own."""
+        return np.zeros(0)
