@@ -345,3 +345,9 @@ def parameters(
     console.print(_groups_table(groups.as_rows(), payload is not None))
     if export is not None:
         console.print(f"Written: {export}")
+
+
+# ----- linearize, bode, rlocus, fit-frf (chapter 4) ---------------------------------------------
+
+# Imported last: the module registers its commands on ``app`` with the helpers above.
+import phact.cli_linear  # noqa: E402, F401
