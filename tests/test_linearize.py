@@ -143,3 +143,27 @@ def test_bad_operating_points(thesis, field, point):
 def test_unreachable_velocity(thesis, payload):
     with pytest.raises(ParameterError, match="velocity"):
         OperatingPoint.steady_velocity(thesis, payload, 1e3)
+
+
+def test_simulate_warns_of_a_loop_the_linear_model_calls_unstable(thesis, payload):
+    # Damper removed, k_x = 2.5: the thesis1983 linearization at rest puts the limit near
+    # k_x = 1.8 (its flow gain is 0.37 of Table 4-I's), so 2.5 is predicted unstable and 1.3
+    # stable; the warning quotes the same critical gain as critical_gain itself.
+    from phact.analysis.stability import critical_gain, predicted_instability
+    from phact.control import PositionFeedback
+    from phact.model.linear import loop_transfer_function
+    from phact.parameters import reference_variables
+
+    actuator = thesis.with_overrides(damper_installed=False)
+    ref = reference_variables(actuator)
+
+    def simulation(kx):
+        controller = PositionFeedback.from_dimensionless(Step(0.01), kx, ref.position,
+                                                         ref.current)
+        return Simulation(actuator, payload, controller, InitialState.at_null(actuator))
+
+    assert predicted_instability(simulation(1.3)) is None
+    warning = predicted_instability(simulation(2.5))
+    limit = critical_gain(loop_transfer_function(linearize(actuator, payload), "position"))
+    assert f"{limit.gain:.4g} A/m" in warning
+    assert 1.6 < limit.gain * ref.position / ref.current < 2.0

@@ -211,11 +211,16 @@ def simulate(
     ] = False,
 ) -> None:
     """Run one scenario file and write every recorded channel to CSV (SI units)."""
+    from phact.analysis.stability import predicted_instability
     from phact.scenario import load_scenario
 
     csv = out if out is not None else scenario.with_suffix(".csv")
     with user_errors():
-        result = load_scenario(scenario).run()
+        loaded = load_scenario(scenario)
+        warning = predicted_instability(loaded.simulation)
+        if warning is not None:
+            _err().print(Text(f"warning: {warning}", style="yellow"))
+        result = loaded.run()
         result.to_csv(csv, dimensionless=dimensionless)
         if plot is not None:
             from phact.report.figures import plot_run

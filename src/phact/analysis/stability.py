@@ -202,3 +202,39 @@ def parameter_locus(
             ordered.append(poles.pop(nearest))
         rows.append(np.array(ordered + poles))
     return np.vstack(rows)
+
+
+def predicted_instability(simulation) -> str | None:
+    """A warning if the linear model predicts the simulation's feedback loop unstable.
+
+    The actuator is linearized at rest (Section 4.2, chambers at 80 % of supply) with its
+    rigid payload, the loop closed with the controller's gains (eq. B.1, spool dynamics
+    included). Returns None for open loop, a locked load, or a stable prediction. The
+    simulation still runs: the thesis itself ran unstable gains (Fig. 4-8d).
+    """
+    from phact.analysis.linearize import linearize
+    from phact.control import PositionFeedback, PositionVelocityForceFeedback
+    from phact.loads import RigidPayload
+    from phact.model.linear import closed_loop, loop_transfer_function
+
+    controller, load = simulation.controller, simulation.load
+    if isinstance(controller, PositionFeedback):
+        gains = (controller.gain, 0.0, 0.0)
+    elif isinstance(controller, PositionVelocityForceFeedback):
+        gains = (controller.position_gain, controller.velocity_gain, controller.force_gain)
+    else:
+        return None
+    if not isinstance(load, RigidPayload):
+        return None
+    lp = linearize(simulation.actuator, load)
+    growth = float(np.max(closed_loop(lp, *gains).poles().real))
+    if growth <= 0.0:
+        return None
+    limit = critical_gain(loop_transfer_function(lp, "position", 0.0, gains[1], gains[2]))
+    where = (f"the critical position gain is {limit.gain:.4g} A/m" if limit.finite
+             else "no position gain is stable with these velocity and force gains")
+    return (
+        f"the linear model (linearized at rest, Section 4.2) predicts this loop unstable: "
+        f"its fastest closed-loop pole grows at {growth:.3g} 1/s; {where} against "
+        f"{gains[0]:.4g} A/m given. The non-linear run may diverge or end in a limit cycle."
+    )
