@@ -10,11 +10,9 @@ from __future__ import annotations
 
 import json
 import math
-import tomllib
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import StrEnum
-from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, NamedTuple
 
@@ -126,29 +124,12 @@ SOURCE_HELP = (
 
 def _document(source: str) -> dict[str, Any]:
     """The TOML document SOURCE names (a shipped set or a file); ParameterError otherwise."""
-    from phact.parameters import available_parameter_sets, is_parameter_file
+    from phact.parameters.files import read_document
 
-    if is_parameter_file(source):
-        path = Path(source)
-        if not path.is_file():
-            raise ParameterError(
-                "SOURCE", source, "no such file; give a shipped set "
-                f"({', '.join(available_parameter_sets())}) or a path to a .toml file",
-            )
-        text_of = path.read_bytes
-    else:
-        if source not in available_parameter_sets():
-            raise ParameterError(
-                "SOURCE", source,
-                f"is neither a shipped parameter set ({', '.join(available_parameter_sets())}) "
-                "nor a path to a .toml file",
-            )
-        entry = resources.files("phact.parameters").joinpath("sets", f"{source}.toml")
-        text_of = entry.read_bytes
     try:
-        return tomllib.loads(text_of().decode("utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ParameterError("SOURCE", source, f"is not a valid TOML file ({exc})") from exc
+        return read_document(source)[0]
+    except ParameterError as exc:
+        raise _rekey(exc, "SOURCE", exc.value) from exc
 
 
 def _source_kind(source: str) -> str:

@@ -3,15 +3,13 @@
 from __future__ import annotations
 
 import dataclasses
-import tomllib
-from collections.abc import Mapping
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from phact.errors import ParameterError
-from phact.parameters.schema import FieldSpec, _check_fields, parse_field, unknown_field_error
+from phact.parameters.files import read_document, table_entries
+from phact.parameters.schema import FieldSpec, _check_fields, unknown_field_error
 
 __all__ = [
     "CASE_FIELDS",
@@ -164,29 +162,7 @@ _TOP_KEYS = ("name", "description", "kind", "parameters", "cases")
 
 
 def _read(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
-    from phact.parameters import is_parameter_file
-
-    if is_parameter_file(name_or_path):
-        path = Path(name_or_path)
-        label = str(path)
-        try:
-            data = path.read_bytes()
-        except OSError as exc:
-            raise ParameterError("parameter_set", label, f"cannot be read ({exc})") from exc
-    else:
-        entry = resources.files("phact.parameters").joinpath("sets", f"{name_or_path}.toml")
-        label = f"{name_or_path} (shipped set {name_or_path}.toml)"
-        if not entry.is_file():
-            raise ParameterError(
-                "parameter_set", name_or_path,
-                "is neither a shipped linear parameter set (e.g. thesis1983_linear) nor a "
-                "path to a .toml file",
-            )
-        data = entry.read_bytes()
-    try:
-        document = tomllib.loads(data.decode("utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ParameterError("parameter_set", label, f"is not a valid TOML file ({exc})") from exc
+    document, label = read_document(name_or_path)
     if document.get("kind") != LINEAR_KIND:
         raise ParameterError(
             "kind", document.get("kind"),
@@ -197,26 +173,6 @@ def _read(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
         if key not in _TOP_KEYS:
             raise unknown_field_error(key, document[key], _TOP_KEYS, f"the file {label}")
     return document, label
-
-
-def _entries(table: object, where: str, specs: Mapping[str, FieldSpec]):
-    if not isinstance(table, dict):
-        raise ParameterError(where, table, f"must be a TOML table {where}")
-    values, sources = {}, {}
-    for name, entry in table.items():
-        if name not in specs:
-            raise unknown_field_error(name, entry, specs, where)
-        if not isinstance(entry, dict) or set(entry) != {"value", "source"}:
-            raise ParameterError(
-                name, entry,
-                f'must be {{ value = "{specs[name].example}", source = "..." }} in {where}',
-            )
-        if not isinstance(entry["source"], str) or not entry["source"].strip():
-            raise ParameterError(name, entry["source"], f"source must be a non-empty string in "
-                                 f"{where}")
-        values[name] = parse_field(name, entry["value"], specs)
-        sources[name] = entry["source"]
-    return values, sources
 
 
 def linear_cases(name_or_path: str | Path = "thesis1983_linear") -> list[str]:
@@ -243,10 +199,10 @@ def load_linear_parameters(
     chosen = cases[0] if case is None else case
     if chosen not in cases:
         raise ParameterError("case", case, f"is not a case of {label}; cases: {', '.join(cases)}")
-    common, sources = _entries(document.get("parameters"), f"[parameters] in {label}",
-                               _COMMON_BY_NAME)
-    own, own_sources = _entries(document["cases"][chosen], f"[cases.{chosen}] in {label}",
-                                _CASE_BY_NAME)
+    common, _, sources = table_entries(document.get("parameters"), "parameters",
+                                       _COMMON_BY_NAME, label)
+    own, _, own_sources = table_entries(document["cases"][chosen], f"cases.{chosen}",
+                                        _CASE_BY_NAME, label)
     values = common | own
     sources |= own_sources
     for spec in LINEAR_FIELDS:
