@@ -25,6 +25,8 @@ from dataclasses import dataclass
 from scipy.optimize import brentq
 
 from phact.errors import ParameterError
+from phact.model.damper import damper_force
+from phact.model.orifice import orifice_volume_flow, servovalve_flows
 from phact.parameters import ActuatorParameters, Payload
 from phact.parameters.linear import LinearParameters
 
@@ -135,7 +137,8 @@ def _moving(actuator: ActuatorParameters, payload: Payload | None) -> tuple[floa
 
 
 def _damper_force(actuator: ActuatorParameters, velocity: float) -> float:
-    return actuator.damper_force_coefficient * abs(velocity) * velocity  # eq. 3.25 x A_h
+    """Force resisting the motion, N (eq. 3.25 x A_h; the model's sign says it opposes)."""
+    return -damper_force.py_func(actuator.damper_force_coefficient, velocity)
 
 
 def _balancing_load_pressure(actuator, payload, velocity, external_force) -> float:
@@ -144,19 +147,20 @@ def _balancing_load_pressure(actuator, payload, velocity, external_force) -> flo
     return (resisting + _damper_force(actuator, velocity) - external_force) / actuator.piston_area
 
 
-def _orifice(actuator: ActuatorParameters, spool: float, upstream: float, chamber: float):
-    difference = upstream - chamber
-    return (actuator.discharge_coefficient * actuator.port_width * abs(spool)
-            * math.sqrt(2.0 * abs(difference) / actuator.average_density)
-            * math.copysign(1.0, difference))
+def _orifice(actuator: ActuatorParameters, opening: float, upstream: float, chamber: float):
+    """Flow into a chamber through an opening of ``opening`` m of spool travel (eq. 3.26)."""
+    return orifice_volume_flow.py_func(
+        actuator.discharge_coefficient, actuator.port_width * opening,
+        actuator.average_density, upstream, chamber,
+    )
 
 
 def _valve_flows(actuator, spool, p_left, p_right) -> tuple[float, float]:
-    """(Q_L, Q_R) into the chambers, eqs. 3.26-3.27 (as phact.model.orifice)."""
-    supply, exhaust = actuator.supply_pressure, actuator.atmospheric_pressure
-    left_source, right_source = (supply, exhaust) if spool > 0 else (exhaust, supply)
-    return (_orifice(actuator, spool, left_source, p_left),
-            _orifice(actuator, spool, right_source, p_right))
+    """(Q_L, Q_R) into the chambers, eqs. 3.26-3.27: the model's own servovalve law."""
+    return servovalve_flows.py_func(
+        spool, p_left, p_right, actuator.supply_pressure, actuator.atmospheric_pressure,
+        actuator.port_width, actuator.discharge_coefficient, actuator.average_density,
+    )
 
 
 def _spool_for_flow(actuator, flow, pressure, side: str) -> float:
@@ -164,9 +168,7 @@ def _spool_for_flow(actuator, flow, pressure, side: str) -> float:
     if flow == 0.0:
         return 0.0
     source = actuator.supply_pressure if flow > 0 else actuator.atmospheric_pressure
-    difference = abs(source - pressure)
-    per_spool = (actuator.discharge_coefficient * actuator.port_width
-                 * math.sqrt(2.0 * difference / actuator.average_density))
+    per_spool = abs(_orifice(actuator, 1.0, source, pressure))  # flow is linear in |z|
     if per_spool == 0.0:
         raise ParameterError("velocity", flow, f"the {side} chamber has no pressure drop to "
                              "flow through")
