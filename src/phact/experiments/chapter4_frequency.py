@@ -24,6 +24,7 @@ from phact.loads import RigidPayload
 from phact.model.linear import open_loop
 from phact.parameters import ActuatorParameters, load_linear_parameters, load_parameter_set
 from phact.parameters import load_payload as _load_payload
+from phact.parameters.reference import air_compliance
 from phact.units import convert
 
 __all__ = [
@@ -70,12 +71,6 @@ def _thesis_payload_mass() -> float:
     return _load_payload(ACTUATOR_SET).mass
 
 
-def _air_compliance(actuator: ActuatorParameters) -> float:
-    return actuator.centre_chamber_volume / (
-        2.0 * actuator.heat_capacity_ratio * actuator.average_pressure
-    )  # eq. 4.4
-
-
 def _fit(variant: Variant, response: SimulatedFrequencyResponse, order: int):
     usable = (response.usable() & (response.stuck_fraction <= FIT_MAX_STUCK)
               & (np.nan_to_num(response.distortion, nan=1.0) <= FIT_MAX_DISTORTION))
@@ -86,7 +81,7 @@ def _fit(variant: Variant, response: SimulatedFrequencyResponse, order: int):
     a = variant.actuator
     return fit_velocity_response(
         data, piston_area=a.piston_area, total_mass=a.actuator_mass + variant.payload_mass,
-        air_compliance=_air_compliance(a),
+        air_compliance=air_compliance(a),
         spool_time_constant=a.spool_time_constant if order == 3 else None,
     )
 
@@ -208,21 +203,14 @@ def _with_metric(rep: Reproduction, metric: Metric) -> Reproduction:
     return replace(rep, metrics=[*rep.metrics, metric])
 
 
-def _supply(actuator: ActuatorParameters, gauge_psi: float) -> ActuatorParameters:
-    # P_av and rho_av are fixed fractions of the supply in Table 3-IV (p_av, r_rho).
-    pressure = convert(gauge_psi, "psi", "Pa") + actuator.atmospheric_pressure
-    ratio = pressure / actuator.supply_pressure
-    return actuator.with_overrides(
-        supply_pressure=pressure, average_pressure=actuator.average_pressure * ratio,
-        average_density=actuator.average_density * ratio,
-    )
-
-
 def pressure_family(gauge_pressures: tuple[float, ...] = (40.0, 75.0, 110.0)) -> Reproduction:
     """Fig. 4-4: supply pressures (psig) with the 0.32 slug payload, damper removed."""
     actuator = _base().with_overrides(damper_installed=False)
-    variants = [Variant(f"P_s = {p:g} psig", _supply(actuator, p), _thesis_payload_mass())
-                for p in gauge_pressures]
+    variants = [
+        Variant(f"P_s = {p:g} psig", actuator.with_supply_pressure(
+            convert(p, "psi", "Pa") + actuator.atmospheric_pressure), _thesis_payload_mass())
+        for p in gauge_pressures
+    ]
     return _reproduction(
         "fig4_4", "Frequency response, variable supply pressure",
         "Figure 4-4: Experimental frequency response – Variable pressure/no hydraulic damping.",

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from functools import cache
 
 import control
 import numpy as np
@@ -17,17 +18,23 @@ from phact.analysis.linearize import linearize
 from phact.analysis.response import limit_cycle
 from phact.analysis.stability import critical_gain, gain_locus, marginal_poles, parameter_locus
 from phact.control import PositionVelocityForceFeedback
+from phact.control.position import dimensional_gain
 from phact.experiments.base import Metric, Reproduction
 from phact.loads import RigidPayload
 from phact.model.linear import closed_loop, loop_transfer_function, open_loop
 from phact.parameters import (
+    ActuatorParameters,
     LinearParameters,
     linear_cases,
     load_linear_parameters,
     load_parameter_set,
     load_payload,
 )
-from phact.parameters.reference import reference_variables
+from phact.parameters.reference import (
+    dimensionless_position_gain,
+    dimensionless_velocity_gain,
+    reference_variables,
+)
 from phact.signals import Step
 from phact.simulation import InitialState, Simulation
 from phact.units import convert
@@ -52,24 +59,23 @@ STEP_START = 0.01
 STEP_DURATION = 1.5
 
 
-def _reference():
-    return reference_variables(load_parameter_set(ACTUATOR_SET))
+@cache
+def _thesis_actuator() -> ActuatorParameters:
+    return load_parameter_set(ACTUATOR_SET)
 
 
 def _kx(gain: float) -> float:
-    """Dimensionless k_x = K_aK_x x*/I* (eq. 3.32) of a gain in A/m."""
-    ref = _reference()
-    return gain * ref.position / ref.current
+    """Dimensionless k_x = K_aK_x x*/I* (eq. 3.32) of a gain in A/m, thesis references."""
+    return dimensionless_position_gain(_thesis_actuator(), gain)
 
 
 def _gain_from_kx(kx: float) -> float:
-    ref = _reference()
-    return kx * ref.current / ref.position
+    ref = reference_variables(_thesis_actuator())
+    return dimensional_gain(kx, ref.position, ref.current)
 
 
 def _kv(gain: float) -> float:
-    ref = _reference()
-    return gain * ref.velocity / ref.current
+    return dimensionless_velocity_gain(_thesis_actuator(), gain)
 
 
 def _metric(name: str, ours: float, unit: str, thesis_unit: str, source: str,
@@ -170,19 +176,20 @@ def _table4_1_against_actuator_set() -> list[Metric]:
 
 
 def _actuator_for(case: str):
-    actuator = load_parameter_set(ACTUATOR_SET)
+    actuator = _thesis_actuator()
     opening = DAMPER_OPENING.get(case)
     if opening is None:
         return actuator.with_overrides(damper_installed=False)
     return actuator.with_overrides(damper_installed=True, damper_opening=opening)
 
 
-def _steps(case: str, lp: LinearParameters, gains: list[tuple[str, float, float]],
+def _steps(key: str, case: str, lp: LinearParameters, gains: list[tuple[str, float, float]],
            spool_dynamics: bool = True):
     """Non-linear runs and linear responses to the command step at each (label, K_x, K_v)."""
     actuator = _actuator_for(case)
     payload = load_payload(ACTUATOR_SET)
-    step = Step(amplitude=STEP_FRACTION * _reference().position, start=STEP_START)
+    step = Step(amplitude=STEP_FRACTION * reference_variables(actuator).position,
+                start=STEP_START)
     runs, linear, metrics = {}, {}, []
     for label, position_gain, velocity_gain in gains:
         controller = PositionVelocityForceFeedback(step, position_gain, velocity_gain)
@@ -198,25 +205,19 @@ def _steps(case: str, lp: LinearParameters, gains: list[tuple[str, float, float]
         linear[label] = (times, np.asarray(response.outputs))
         growth = float(np.max(system.poles().real))
         cycle = limit_cycle(run.time, run["position"], after=0.5 * STEP_DURATION)
-        key = label.replace(" ", "").replace("=", "_").replace(",", ".")
+        point = label.replace(" ", "").replace("=", "_").replace(",", ".")
         metrics.append(Metric(
-            f"{{key}}.{key}.linear_growth_rate", growth, "1/s", "Fig. 4-7 (linear model)",
+            f"{key}.{point}.linear_growth_rate", growth, "1/s", "Fig. 4-7 (linear model)",
             note="largest real part of the closed-loop poles (Table 4-I, "
             f"{'with' if spool_dynamics else 'without'} spool dynamics): positive is unstable",
         ))
         metrics.append(_metric(
-            f"{{key}}.{key}.nonlinear_oscillation", cycle.amplitude, "m", "in",
+            f"{key}.{point}.nonlinear_oscillation", cycle.amplitude, "m", "in",
             "the non-linear model standing in for the hardware's step response",
             note="peak-to-peak position in the second half of the run (a limit cycle or "
             "growing oscillation if large)",
         ))
     return runs, linear, metrics
-
-
-def _with_key(metrics: list[Metric], key: str) -> list[Metric]:
-    from dataclasses import replace
-
-    return [replace(m, name=m.name.replace("{key}", key)) for m in metrics]
 
 
 def _locus(loop, limit_gain: float, points: int = 400) -> dict:
@@ -241,7 +242,7 @@ def position_locus(kx_points: tuple[float, ...] = (0.2, 0.4, 0.7, 1.7)) -> Repro
     loop = loop_transfer_function(lp, "position", spool_dynamics=True)
     limit = critical_gain(loop)
     gains = [(f"k_x = {kx:.2f}", _gain_from_kx(kx), 0.0) for kx in kx_points]
-    runs, linear, step_metrics = _steps(case, lp, gains)
+    runs, linear, step_metrics = _steps("fig4_8", case, lp, gains)
     metrics = [
         _metric(
             "fig4_8.critical_position_gain", limit.gain, "A/m", "mA/ft",
@@ -250,7 +251,7 @@ def position_locus(kx_points: tuple[float, ...] = (0.2, 0.4, 0.7, 1.7)) -> Repro
             note=f"k_x = {_kx(limit.gain):.3g} (Table 4-I no damper, with spool dynamics); "
             "the thesis's k_x = 1.7 of Fig. 4-8d lies beyond it",
         ),
-        *_with_key(step_metrics, "fig4_8"),
+        *step_metrics,
     ]
     return Reproduction(
         "fig4_8", "Position feedback root locus",
@@ -286,7 +287,7 @@ def velocity_locus(kx: float = 1.7, multiples: tuple[float, ...] = (0.5, 1.5, 3.
         lp, "velocity", position_gain=position_gain, spool_dynamics=True))
     base = limit.stable_from
     gains = [(f"k_v = {_kv(m * base):.3f}", position_gain, m * base) for m in multiples]
-    runs, linear, step_metrics = _steps(case, lp, gains, spool_dynamics=False)
+    runs, linear, step_metrics = _steps("fig4_9", case, lp, gains, spool_dynamics=False)
     metrics = [
         _metric("fig4_9.stabilizing_velocity_gain", base, "A*s/m", "mA*s/ft",
                 "Sec. 4.4.1, p. 77: velocity feedback 'moves the unstable poles back'",
@@ -296,7 +297,7 @@ def velocity_locus(kx: float = 1.7, multiples: tuple[float, ...] = (0.5, 1.5, 3.
                 note="infinite: with the 8 ms spool lag no velocity gain stabilizes "
                 "k_x = 1.7 without the damper (Routh: a2^2/4 < a0)"
                 if math.isinf(with_spool.stable_from) else ""),
-        *_with_key(step_metrics, "fig4_9"),
+        *step_metrics,
     ]
     return Reproduction(
         "fig4_9", "Velocity feedback root locus at k_x = 1.7",
@@ -334,14 +335,14 @@ def damped_position_loci(kx_points: tuple[float, ...] = (0.5, 1.0, 1.3, 1.7)) ->
     lp = load_linear_parameters(LINEAR_SET, case)
     loop = loop_transfer_function(lp, "position", spool_dynamics=True)
     gains = [(f"k_x = {kx:.2f}", _gain_from_kx(kx), 0.0) for kx in kx_points]
-    runs, linear, step_metrics = _steps(case, lp, gains)
+    runs, linear, step_metrics = _steps("fig4_10", case, lp, gains)
     return Reproduction(
         "fig4_10", "Position feedback root loci with hydraulic damping",
         "Figure 4-10: Position feedback root loci and experimental responses with variable "
         "hydraulic damping.",
         "Loci of the three Table 4-I cases against K_aK_x (spool dynamics included) and the "
         "steps with the damper at a_d = 1.0: linear (dashed) beside non-linear (solid).",
-        runs=runs, metrics=metrics + _with_key(step_metrics, "fig4_10"),
+        runs=runs, metrics=metrics + step_metrics,
         data={"loci": loci, "marks": _marks(loop, [(g[0], g[1]) for g in gains]),
               "linear_steps": linear, "gain_unit": "A/m"},
         settings={"steps": f"{CASE_WORDS[case]}, command {STEP_FRACTION:g} x*"},
@@ -388,8 +389,7 @@ def force_locus() -> Reproduction:
 # ----- loci against physical parameters --------------------------------------------------------
 
 
-def _linearized(overrides: dict, payload_mass: float | None = None):
-    actuator = load_parameter_set(ACTUATOR_SET).with_overrides(**overrides)
+def _linearized(actuator: ActuatorParameters, payload_mass: float | None = None):
     payload = load_payload(ACTUATOR_SET)
     if payload_mass is not None:
         payload = payload.with_overrides(mass=payload_mass)
@@ -401,30 +401,23 @@ DAMPING_VELOCITY = convert(0.88, "ft/s", "m/s")
 one at which Table 4-I's B_o(a_d = 1) - B_o(no damper) comes back (errata item 8)."""
 
 
-def _supply(pressure: float) -> dict:
-    # P_av and rho_av are fixed fractions of the supply in Table 3-IV (p_av, r_rho).
-    base = load_parameter_set(ACTUATOR_SET)
-    ratio = pressure / base.supply_pressure
-    return {"supply_pressure": pressure, "average_pressure": base.average_pressure * ratio,
-            "average_density": base.average_density * ratio}
-
-
 def parameter_loci(kx: float = 1.3) -> Reproduction:
     """Closed-loop poles at k_x = 1.3 as supply pressure, payload mass and damper opening
     change, from phact's linearization of the thesis1983 actuator (at rest, damper about
     0.88 ft/s), with the critical position gain of each."""
     gain = _gain_from_kx(kx)
-    base = load_parameter_set(ACTUATOR_SET)
+    base = _thesis_actuator()
     sweeps: dict[str, tuple[np.ndarray, Callable[[float], LinearParameters], str]] = {
         "supply pressure": (
             np.linspace(0.4, 1.0, 13) * base.supply_pressure,
-            lambda p: _linearized(_supply(p)), "Pa"),
+            lambda p: _linearized(base.with_supply_pressure(p)), "Pa"),
         "payload mass": (
             np.linspace(0.0, 2.0, 11) * load_payload(ACTUATOR_SET).mass,
-            lambda m: _linearized({}, payload_mass=m), "kg"),
+            lambda m: _linearized(base, payload_mass=m), "kg"),
         "damper opening": (
             np.linspace(0.3, 1.0, 8),
-            lambda a: _linearized({"damper_installed": True, "damper_opening": a}), "1"),
+            lambda a: _linearized(base.with_overrides(damper_installed=True,
+                                                      damper_opening=a)), "1"),
     }
     data, metrics = {}, []
     for name, (values, build, unit) in sweeps.items():

@@ -159,6 +159,16 @@ class ActuatorParameters:
         changes: dict[str, Any] = dict(values)
         return dataclasses.replace(self, sources=sources, **changes)
 
+    def with_supply_pressure(self, pressure: float) -> ActuatorParameters:
+        """A copy supplied at ``pressure`` Pa (absolute), with P_av and rho_av kept at their
+        fractions of the supply (Table 3-IV's p_av = P_av/P* and r_rho = rho_av/rho*)."""
+        ratio = pressure / self.supply_pressure
+        return self.with_overrides(
+            supply_pressure=pressure,
+            average_pressure=self.average_pressure * ratio,
+            average_density=self.average_density * ratio,
+        )
+
     def without_friction(self) -> ActuatorParameters:
         """A copy with every Coulomb friction level (stiction and slip, both configurations)
         at zero: the smooth, friction-free actuator."""
