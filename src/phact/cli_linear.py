@@ -161,7 +161,6 @@ def _linear_set(source: str, case: str | None) -> LinearSource:
 
 def _scenario_parts(source: str) -> tuple[ActuatorParameters, Payload | None, Gains | None]:
     """A scenario's actuator, payload (M_L, b_L) and position/velocity/force feedback gains."""
-    from phact.control import PositionFeedback, PositionVelocityForceFeedback
     from phact.loads import RigidPayload
     from phact.parameters import Payload
     from phact.scenario import load_scenario
@@ -175,11 +174,8 @@ def _scenario_parts(source: str) -> tuple[ActuatorParameters, Payload | None, Ga
             'needs a moving ram; use a scenario with [load] kind = "mass"',
         )
     payload = Payload(mass=load.mass, damping=load.damping)
-    gains = None
-    if isinstance(controller, PositionFeedback):
-        gains = Gains(position=controller.gain)
-    elif isinstance(controller, PositionVelocityForceFeedback):
-        gains = Gains(controller.position_gain, controller.velocity_gain, controller.force_gain)
+    loops = controller.loop_gains
+    gains = None if loops is None else Gains(*loops)
     return simulation.actuator, payload, gains
 
 

@@ -20,10 +20,12 @@ from pathlib import Path
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from phact.analysis.linearize import linearize
 from phact.control.open_loop import OpenLoop
 from phact.engine import RK4
 from phact.errors import ParameterError
 from phact.loads import Load
+from phact.model.linear import open_loop
 from phact.parameters import ActuatorParameters
 from phact.result import SimulationResult
 from phact.signals import Sine
@@ -163,11 +165,6 @@ def balance_pressure(actuator: ActuatorParameters) -> float:
     return 0.5 * (actuator.supply_pressure + actuator.atmospheric_pressure)
 
 
-def _moving_mass(actuator: ActuatorParameters, load: Load) -> float:
-    added = type(load).added_mass
-    return actuator.actuator_mass + getattr(added, "py_func", added)(load.parameters(), 0)
-
-
 def minimum_settle_time(actuator: ActuatorParameters, load: Load) -> float:
     """Time for the slowest linear transient to decay ``SETTLE_DECADES`` decades, s.
 
@@ -182,19 +179,10 @@ def minimum_settle_time(actuator: ActuatorParameters, load: Load) -> float:
     C_z ~ sqrt(P_s - P_0) + sqrt(P_0 - P_atm) is stationary there, so what is left of that
     drift changes the response only to second order.
     """
-    a = actuator
-    mass = _moving_mass(a, load)
-    damping = a.viscous_damping + getattr(load, "damping", 0.0)
-    compliance = a.centre_chamber_volume / (2.0 * a.heat_capacity_ratio * a.average_pressure)
-    leak = a.leakage_coefficient
-    roots = np.roots(
-        [
-            1.0,
-            leak / compliance + damping / mass,
-            (leak * damping + a.piston_area**2) / (compliance * mass),
-        ]
-    )
-    slowest = min(1.0 / a.spool_time_constant, float(np.min(-roots.real)))
+    # At rest linearize gives exactly that: B_o = b + b_L, C_1 = R_al, C_air of eq. 4.4.
+    velocity_model = open_loop(linearize(actuator, load), spool_dynamics=True,
+                               with_position=False)
+    slowest = float(np.min(-velocity_model.poles().real))
     return SETTLE_DECADES * math.log(10.0) / slowest
 
 

@@ -213,18 +213,11 @@ def predicted_instability(simulation) -> str | None:
     simulation still runs: the thesis itself ran unstable gains (Fig. 4-8d).
     """
     from phact.analysis.linearize import linearize
-    from phact.control import PositionFeedback, PositionVelocityForceFeedback
     from phact.loads import RigidPayload
     from phact.model.linear import closed_loop, loop_transfer_function
 
-    controller, load = simulation.controller, simulation.load
-    if isinstance(controller, PositionFeedback):
-        gains = (controller.gain, 0.0, 0.0)
-    elif isinstance(controller, PositionVelocityForceFeedback):
-        gains = (controller.position_gain, controller.velocity_gain, controller.force_gain)
-    else:
-        return None
-    if not isinstance(load, RigidPayload):
+    gains, load = simulation.controller.loop_gains, simulation.load
+    if gains is None or not isinstance(load, RigidPayload):
         return None
     lp = linearize(simulation.actuator, load)
     growth = float(np.max(closed_loop(lp, *gains).poles().real))

@@ -119,6 +119,11 @@ class PositionVelocityForceFeedback:
             force_gain=dimensional_gain(kf, reference.force, current),
         )
 
+    @property
+    def loop_gains(self) -> tuple[float, float, float]:
+        """(K_aK_x [A/m], K_aK_v [A/(m/s)], K_aK_F [A/N]) of eq. B.1."""
+        return (self.position_gain, self.velocity_gain, self.force_gain)
+
     def parameters(self) -> np.ndarray:
         """Packed [K_aK_x, K_aK_v, K_aK_F] (A/m, A/(m/s), A/N) for the compiled kernel."""
         return np.array([self.position_gain, self.velocity_gain, self.force_gain])

@@ -58,6 +58,11 @@ class OpenLoop:
     current: ClassVar = _current_is_command
     derivatives: ClassVar = _stateless
 
+    @property
+    def loop_gains(self) -> None:
+        """No feedback loop (see PositionVelocityForceFeedback.loop_gains)."""
+        return None
+
     def parameters(self) -> np.ndarray:
         """No parameters of its own."""
         return np.zeros(0)

@@ -85,6 +85,11 @@ class PositionFeedback:
         check_position_gain("control.kx", kx, "(dimensionless k_x = K_a K_x x*/I*)")
         return cls(signal=signal, gain=dimensional_gain(kx, reference_position, reference_current))
 
+    @property
+    def loop_gains(self) -> tuple[float, float, float]:
+        """(K_aK_x, K_aK_v, K_aK_F) of eq. B.1, SI: this law's position loop alone."""
+        return (self.gain, 0.0, 0.0)
+
     def parameters(self) -> np.ndarray:
         """Packed [gain] for the compiled kernel."""
         return np.array([self.gain])
