@@ -77,9 +77,9 @@ def error_for(data: dict[str, Any]) -> ScenarioError:
 # --- the example files -------------------------------------------------------------------------
 
 
-def test_the_five_examples_are_there() -> None:
+def test_the_issue_examples_are_there() -> None:
     names = {path.name for path in EXAMPLE_FILES}
-    assert names == {
+    assert names >= {
         "immobilized_force_step.toml",
         "open_loop_pulse_payload.toml",
         "closed_loop_position_step.toml",

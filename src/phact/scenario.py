@@ -31,10 +31,16 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from phact.control import Controller, OpenLoop, PositionFeedback, PositionVelocityForceFeedback
+from phact.control import (
+    Controller,
+    ImpedanceController,
+    OpenLoop,
+    PositionFeedback,
+    PositionVelocityForceFeedback,
+)
 from phact.engine import RK4
 from phact.errors import ParameterError, PhactError, ScenarioError
-from phact.loads import Immobilized, Load, RigidPayload
+from phact.loads import FreeMass, Immobilized, Load, RigidPayload, TetheredPayload
 from phact.parameters import (
     FIELD_BY_NAME,
     ActuatorParameters,
@@ -96,6 +102,9 @@ _DAMPING = _Quantity(
     "[mass]/[time]", f'a viscous damping such as "0 lbf*s/ft", or "{THESIS_PAYLOAD}"'
 )
 _FORCE = _Quantity("[force]", 'a force such as "0 lbf"')
+_STIFFNESS = _Quantity("[force]/[length]", 'a stiffness such as "300 lbf/ft"')
+_PLAIN_DAMPING = _Quantity("[mass]/[time]", 'a damping such as "5 lbf*s/ft"')
+_PLAIN_MASS = _Quantity("[mass]", 'a mass such as "0.53 slug"')
 _CURRENT = _Quantity("[current]", 'a current such as "10 mA"')
 _FREQUENCY = _Quantity("1/[time]", 'a frequency such as "5 Hz"')
 _ANGLE = _Quantity("", 'an angle such as "0 deg" or "1.57 rad" (a bare number is radians)')
@@ -260,12 +269,24 @@ _ACTUATOR_KEYS = ("parameters", *FIELD_BY_NAME)
 _LOAD_KEYS = {
     "immobilized": ("kind", "position"),
     "mass": ("kind", "mass", "damping", "external_force", "position", "velocity"),
+    "tethered": (
+        "kind", "mass", "damping", "stiffness", "rest_position", "external_force", "position",
+        "velocity",
+    ),
+    "free_mass": (
+        "kind", "mass", "mass_position", "mass_velocity", "contact_stiffness", "contact_damping",
+        "side", "position", "velocity",
+    ),
 }
 _CONTROL_KEYS = {
     "open_loop": ("kind", "current"),
     "position": ("kind", "gain", "kx", "command"),
     "feedback": (
         "kind", "command", "position_gain", "kx", "velocity_gain", "kv", "force_gain", "kf",
+    ),
+    "impedance": (
+        "kind", "command", "stiffness", "kx", "damping", "kv", "force_gain", "kf",
+        "velocity_setpoint",
     ),
 }
 _SIGNAL_KEYS = {
@@ -360,16 +381,45 @@ def _load(
         return Immobilized(), position, 0.0
     if "mass" not in table:
         raise ScenarioError("load.mass", None, f"is missing; give mass = {_MASS.description}")
-    mass = _payload_value(table, "mass", _MASS, source, 0.0)
-    damping = _payload_value(table, "damping", _DAMPING, source, 0.0)
-    force = _quantity(table, "load", "external_force", _FORCE, 0.0)
     velocity = _quantity(table, "load", "velocity", _VELOCITY, 0.0)
     try:
-        load = RigidPayload(mass=mass, damping=damping, external_force=force)
+        load = _moving_load(kind, table, source)
     except ParameterError as exc:
         field = exc.field.removeprefix("load.")
         raise _rekey(exc, f"load.{field}", table.get(field, _MISSING)) from exc
     return load, position, velocity
+
+
+def _moving_load(kind: str, table: Mapping[str, Any], source: str | Path) -> Load:
+    """The load of a moving ram: a payload, a tethered payload or a free mass."""
+    if kind == "free_mass":
+        return FreeMass(
+            mass=_quantity(table, "load", "mass", _PLAIN_MASS),
+            position=_quantity(table, "load", "mass_position", _LENGTH, 0.0),
+            velocity=_quantity(table, "load", "mass_velocity", _VELOCITY, 0.0),
+            contact_stiffness=_quantity(table, "load", "contact_stiffness", _STIFFNESS),
+            contact_damping=_quantity(table, "load", "contact_damping", _PLAIN_DAMPING, 0.0),
+            side=_side(table),
+        )
+    mass = _payload_value(table, "mass", _MASS, source, 0.0)
+    damping = _payload_value(table, "damping", _DAMPING, source, 0.0)
+    force = _quantity(table, "load", "external_force", _FORCE, 0.0)
+    if kind == "tethered":
+        return TetheredPayload(
+            mass=mass, damping=damping, external_force=force,
+            stiffness=_quantity(table, "load", "stiffness", _STIFFNESS),
+            rest_position=_quantity(table, "load", "rest_position", _LENGTH, 0.0),
+        )
+    return RigidPayload(mass=mass, damping=damping, external_force=force)
+
+
+def _side(table: Mapping[str, Any]) -> int:
+    side = table.get("side", 1)
+    if isinstance(side, bool) or side not in (1, -1):
+        raise ScenarioError(
+            "load.side", side, "must be 1 (the mass on the +x side of the ram) or -1"
+        )
+    return int(side)
 
 
 def _signal(value: Any, prefix: str, amplitude: _Quantity) -> Signal:
@@ -504,6 +554,39 @@ def _feedback_controller(table: Mapping[str, Any], params: ActuatorParameters) -
         raise _rekey(exc, exc.field, _written({"control": table}, exc.field)) from exc
 
 
+_IMPEDANCE_LOOPS = (
+    _Loop("stiffness", _STIFFNESS, "kx", "dimensionless k_x = K_x/K*, B.5, e.g. 2"),
+    _Loop("damping", _PLAIN_DAMPING, "kv", "dimensionless k_v = K_v/b*, B.5"),
+    _Loop("force_gain", _FORCE_GAIN, "kf", "dimensionless k_f = K_a K_F A_p P*/I*, B.3"),
+)
+
+
+def _impedance_controller(table: Mapping[str, Any], params: ActuatorParameters) -> Controller:
+    stiffness, damping, force = (
+        loop.key(table, required=loop is not _IMPEDANCE_LOOPS[1]) for loop in _IMPEDANCE_LOOPS
+    )
+    command = _command(table)
+    ref = reference_variables(params)
+    values = {
+        key: _quantity(table, "control", key, loop.quantity if key == loop.gain else _RATIO)
+        for loop, key in zip(_IMPEDANCE_LOOPS, (stiffness, damping, force), strict=True)
+        if key is not None
+    }
+    scale = {"kx": ref.stiffness, "kv": ref.damping, "kf": ref.current / ref.force}
+    si = {key: value * scale.get(key, 1.0) for key, value in values.items()}
+    field = {"kx": "stiffness", "kv": "damping", "kf": "force_gain"}
+    try:
+        return ImpedanceController(
+            command,
+            **{field.get(key, key): value for key, value in si.items()},
+            velocity_setpoint=_quantity(table, "control", "velocity_setpoint", _VELOCITY, 0.0),
+        )
+    except ParameterError as exc:
+        name = exc.field.removeprefix("control.")
+        written = next((k for k, f in field.items() if f == name and k in table), name)
+        raise _rekey(exc, f"control.{written}", table.get(written, _MISSING)) from exc
+
+
 def _controller(data: Mapping[str, Any], params: ActuatorParameters) -> Controller:
     table = _table(data, "", "control")
     kind = _kind(table, "control", tuple(_CONTROL_KEYS))
@@ -518,6 +601,8 @@ def _controller(data: Mapping[str, Any], params: ActuatorParameters) -> Controll
         return OpenLoop(_signal(table["current"], "control.current", _CURRENT))
     if kind == "position":
         return _position_controller(table, params)
+    if kind == "impedance":
+        return _impedance_controller(table, params)
     return _feedback_controller(table, params)
 
 

@@ -140,9 +140,12 @@ class Simulation:
 
     def output_units(self) -> tuple[str, ...]:
         """SI units of the recorded channels."""
-        extra = ("",) * (len(self.load.STATE_NAMES) + len(self.controller.STATE_NAMES))
+        extra = tuple(
+            getattr(part, "STATE_UNITS", ("",) * len(part.STATE_NAMES))
+            for part in (self.load, self.controller)
+        )
         units = tuple(u if u is not None else self.controller.COMMAND_UNIT for u in OUTPUT_UNITS)
-        return units + extra
+        return units + extra[0] + extra[1]
 
     def moving_mass(self) -> float | None:
         """Mass moving with the ram (actuator plus rigidly coupled load), kg; None if locked."""
@@ -153,8 +156,14 @@ class Simulation:
         return self.actuator.actuator_mass + added
 
     def default_step(self) -> float:
-        """The RK4 step used when none is given, s (``phact.model.timescales``)."""
-        return default_step(self.actuator, self.moving_mass())
+        """The RK4 step used when none is given, s (``phact.model.timescales``).
+
+        A load with a fast mode of its own (a stiff spring, a contact) shortens it.
+        """
+        moving_mass = self.moving_mass()
+        own_rate = getattr(self.load, "fastest_rate", None)
+        load_rate = None if own_rate is None or moving_mass is None else own_rate(moving_mass)
+        return default_step(self.actuator, moving_mass, load_rate)
 
     def resolve_solver(self, solver=None, duration: float | None = None, step: float | None = None):
         """``solver`` with its step filled in (RK4 at the default step if None).

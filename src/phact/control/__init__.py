@@ -16,9 +16,16 @@ chapter 6 recommends adding. New controllers are new modules; the integrator nev
 """
 
 from phact.control.feedback import PositionVelocityForceFeedback
+from phact.control.impedance import ImpedanceController
 from phact.control.open_loop import OpenLoop
 from phact.control.position import PositionFeedback
 
-Controller = OpenLoop | PositionFeedback | PositionVelocityForceFeedback
+Controller = OpenLoop | PositionFeedback | PositionVelocityForceFeedback | ImpedanceController
 
-__all__ = ["Controller", "OpenLoop", "PositionFeedback", "PositionVelocityForceFeedback"]
+__all__ = [
+    "Controller",
+    "ImpedanceController",
+    "OpenLoop",
+    "PositionFeedback",
+    "PositionVelocityForceFeedback",
+]

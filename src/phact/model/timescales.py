@@ -36,6 +36,14 @@ def fastest_rate(params: ActuatorParameters, moving_mass: float | None) -> float
     return max(rates)
 
 
-def default_step(params: ActuatorParameters, moving_mass: float | None) -> float:
-    """A fixed RK4 step, s: 1/20 of the fastest time scale (see ``fastest_rate``)."""
-    return 1.0 / (STEPS_PER_TIME_SCALE * fastest_rate(params, moving_mass))
+def default_step(
+    params: ActuatorParameters, moving_mass: float | None, load_rate: float | None = None
+) -> float:
+    """A fixed RK4 step, s: 1/20 of the fastest time scale (see ``fastest_rate``).
+
+    ``load_rate`` (1/s) is the load's own fastest rate, if it has one (a contact spring).
+    """
+    rate = fastest_rate(params, moving_mass)
+    if load_rate is not None:
+        rate = max(rate, load_rate)
+    return 1.0 / (STEPS_PER_TIME_SCALE * rate)
