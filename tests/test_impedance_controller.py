@@ -247,3 +247,16 @@ def test_impedance_scenario_mistakes_name_their_key(
     with pytest.raises(ScenarioError) as caught:
         parse_scenario(_document(load, control))
     assert caught.value.field == key
+
+
+def test_unstable_impedance_is_predicted_in_its_own_words(thesis: ActuatorParameters) -> None:
+    """2050 lbf/ft without velocity feedback lies beyond the marginal stiffness (M_L/M_T)
+    A_p^2/C_air of the linearized rig at K_aK_F = 1 mA/lbf; 300 lbf/ft lies below it."""
+    from phact.analysis.stability import predicted_instability
+
+    load = RigidPayload(mass=TEN_POUNDS)
+    initial = InitialState.at_null(thesis)
+    stiff = _controller(stiffness=convert(2050.0, "lbf/ft", "N/m"), damping=0.0)
+    warning = predicted_instability(Simulation(thesis, load, stiff, initial))
+    assert warning is not None and "force gain must stay below" in warning
+    assert predicted_instability(Simulation(thesis, load, _controller(), initial)) is None

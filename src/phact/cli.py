@@ -355,4 +355,5 @@ def parameters(
 # ----- linearize, bode, rlocus, fit-frf (chapter 4) ---------------------------------------------
 
 # Imported last: the module registers its commands on ``app`` with the helpers above.
+import phact.cli_impedance  # noqa: E402
 import phact.cli_linear  # noqa: E402, F401

@@ -11,13 +11,28 @@ from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import NamedTuple
 
-from phact.experiments import chapter3, chapter4_frequency, chapter4_loci
+from phact.experiments import (
+    chapter3,
+    chapter4_frequency,
+    chapter4_loci,
+    chapter5_damping,
+    chapter5_dynamics,
+    chapter5_loci,
+    chapter5_map,
+    chapter5_position,
+    chapter5_stiffness,
+)
 from phact.experiments.base import Metric, Reproduction
 from phact.parameters import load_parameter_set, load_payload
 from phact.parameters.reference import dimensionless_parameters, reference_variables
 from phact.report import ReportFiles, Section, write_report
 from phact.report import figures as fig
+from phact.report import figures_damping as fig_damping
+from phact.report import figures_dynamics as fig_dynamics
+from phact.report import figures_impedance as fig_impedance
 from phact.report import figures_linear as fig4
+from phact.report import figures_map as fig_map
+from phact.report import figures_stiffness as fig_stiffness
 from phact.units import convert
 
 __all__ = [
@@ -166,6 +181,21 @@ REGISTRY: tuple[Entry, ...] = (
     Entry("fig4_10", chapter4_loci.damped_position_loci, fig4.plot_locus_with_steps),
     Entry("fig4_11", chapter4_loci.force_locus, fig4.plot_locus_with_steps),
     Entry("parameter_loci", chapter4_loci.parameter_loci, fig4.plot_parameter_loci),
+    Entry("fig5_1", chapter5_stiffness.stiffness_curves, fig_stiffness.plot_fig5_1),
+    Entry("fig5_2", chapter5_stiffness.stiffness_vs_pressure, fig_stiffness.plot_fig5_2),
+    Entry("fig5_3", chapter5_stiffness.stiffness_vs_position, fig_stiffness.plot_fig5_3),
+    Entry("damping_5_2_2", chapter5_damping.passive_damping, fig_damping.plot_passive_damping),
+    Entry("position_stiffness_5_3", chapter5_position.position_feedback_stiffness,
+          fig_impedance.plot_position_stiffness),
+    Entry("fig5_5", chapter5_loci.impedance_loci, fig_impedance.plot_impedance_loci),
+    Entry("table5_1", chapter5_map.reachable_impedance, fig_map.plot_impedance_map),
+    Entry("fig5_6", chapter5_dynamics.initial_condition_responses,
+          fig_dynamics.plot_initial_condition_responses),
+    Entry("tracking_5_5_2", chapter5_dynamics.bungee_tracking, fig_dynamics.plot_bungee_tracking),
+    Entry("fig5_7", chapter5_dynamics.catch_open_loop, fig_dynamics.plot_catch),
+    Entry("fig5_8", chapter5_dynamics.catch_impedance, fig_dynamics.plot_catch),
+    Entry("fig6_1", chapter5_loci.force_control_loci_with_spool, fig_impedance.plot_impedance_loci),
+    Entry("fig6_3", chapter5_damping.valve_selection_chart, fig_damping.plot_valve_selection_chart),
 )
 """Every reproduction, in report order."""
 

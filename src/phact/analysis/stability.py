@@ -204,6 +204,23 @@ def parameter_locus(
     return np.vstack(rows)
 
 
+def _impedance_warning(lp, controller, growth: float) -> str:
+    from phact.analysis.impedance_linear import critical_force_gain
+
+    limit = critical_force_gain(lp, controller.stiffness, controller.damping, spool_dynamics=True)
+    where = (
+        f"the force gain must stay below {limit.gain:.4g} A/N" if limit.finite
+        else "no force gain is stable at this stiffness and damping"
+    )
+    return (
+        "the linear model (linearized at rest, Section 4.2) predicts this impedance loop "
+        f"unstable: its fastest closed-loop pole grows at {growth:.3g} 1/s; for K_x = "
+        f"{controller.stiffness:.4g} N/m and K_v = {controller.damping:.4g} N s/m {where} "
+        f"(K_aK_F = {controller.force_gain:.4g} A/N given); more damping K_v raises the limit "
+        "(Figs. 5-5, 6-1). The non-linear run may diverge or end in a limit cycle."
+    )
+
+
 def predicted_instability(simulation) -> str | None:
     """A warning if the linear model predicts the simulation's feedback loop unstable.
 
@@ -213,6 +230,7 @@ def predicted_instability(simulation) -> str | None:
     simulation still runs: the thesis itself ran unstable gains (Fig. 4-8d).
     """
     from phact.analysis.linearize import linearize
+    from phact.control import ImpedanceController
     from phact.loads import RigidPayload
     from phact.model.linear import closed_loop, loop_transfer_function
 
@@ -223,6 +241,8 @@ def predicted_instability(simulation) -> str | None:
     growth = float(np.max(closed_loop(lp, *gains).poles().real))
     if growth <= 0.0:
         return None
+    if isinstance(simulation.controller, ImpedanceController):
+        return _impedance_warning(lp, simulation.controller, growth)
     limit = critical_gain(loop_transfer_function(lp, "position", 0.0, gains[1], gains[2]))
     where = (f"the critical position gain is {limit.gain:.4g} A/m" if limit.finite
              else "no position gain is stable with these velocity and force gains")

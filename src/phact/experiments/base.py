@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from phact.result import SimulationResult
+from phact.units import convert
 
 
 @dataclass(frozen=True)
@@ -69,3 +70,20 @@ class Reproduction:
     settings: dict[str, str] = field(default_factory=dict)
     data: dict[str, Any] = field(default_factory=dict)
     """What the figure draws besides simulation runs: frequency responses, loci, fits."""
+
+
+def thesis_metric(
+    name: str,
+    ours: float,
+    unit: str,
+    thesis_unit: str,
+    source: str,
+    thesis: float | None = None,
+    note: str = "",
+) -> Metric:
+    """A metric in SI ``unit`` with ours and the thesis's value (SI) also in ``thesis_unit``."""
+    return Metric(
+        name, ours, unit, source, thesis=thesis, note=note, thesis_unit=thesis_unit,
+        ours_in_thesis_unit=convert(ours, unit, thesis_unit) if math.isfinite(ours) else None,
+        thesis_in_thesis_unit=None if thesis is None else convert(thesis, unit, thesis_unit),
+    )

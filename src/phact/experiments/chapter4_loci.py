@@ -20,6 +20,7 @@ from phact.analysis.stability import critical_gain, gain_locus, marginal_poles, 
 from phact.control import PositionVelocityForceFeedback
 from phact.control.position import dimensional_gain
 from phact.experiments.base import Metric, Reproduction
+from phact.experiments.base import thesis_metric as _metric
 from phact.loads import RigidPayload
 from phact.model.linear import closed_loop, loop_transfer_function, open_loop
 from phact.parameters import (
@@ -76,17 +77,6 @@ def _gain_from_kx(kx: float) -> float:
 
 def _kv(gain: float) -> float:
     return dimensionless_velocity_gain(_thesis_actuator(), gain)
-
-
-def _metric(name: str, ours: float, unit: str, thesis_unit: str, source: str,
-            thesis: float | None = None, note: str = "") -> Metric:
-    """A metric in SI with its value in the thesis's unit beside it (``thesis`` in SI)."""
-    finite = math.isfinite(ours)
-    return Metric(
-        name, ours, unit, source, thesis=thesis, note=note, thesis_unit=thesis_unit,
-        ours_in_thesis_unit=convert(ours, unit, thesis_unit) if finite else None,
-        thesis_in_thesis_unit=None if thesis is None else convert(thesis, unit, thesis_unit),
-    )
 
 
 def _dominant_pair(lp: LinearParameters) -> tuple[float, float]:

@@ -22,8 +22,16 @@ changes.
 from phact.loads.free_mass import FreeMass
 from phact.loads.immobilized import Immobilized
 from phact.loads.mass import RigidPayload
+from phact.loads.shaker import ShakenPayload
 from phact.loads.tethered import TetheredPayload
 
-Load = Immobilized | RigidPayload | TetheredPayload | FreeMass
+Load = Immobilized | RigidPayload | TetheredPayload | FreeMass | ShakenPayload
 
-__all__ = ["FreeMass", "Immobilized", "Load", "RigidPayload", "TetheredPayload"]
+__all__ = [
+    "FreeMass",
+    "Immobilized",
+    "Load",
+    "RigidPayload",
+    "ShakenPayload",
+    "TetheredPayload",
+]

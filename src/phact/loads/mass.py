@@ -25,6 +25,21 @@ def _payload_force(
     return -p[at + 1] * v + p[at + 2]
 
 
+def check_load_values(load: object, non_negative: tuple[str, ...], finite: tuple[str, ...]) -> None:
+    """Raise ParameterError naming ``load.<field>`` unless the named fields are finite (SI),
+    and those in ``non_negative`` also >= 0 (masses, dampings, stiffnesses)."""
+    for field in non_negative:
+        value = getattr(load, field)
+        if not math.isfinite(value) or value < 0.0:
+            raise ParameterError(
+                f"load.{field}", value, "must be a finite, non-negative number (SI)"
+            )
+    for field in finite:
+        value = getattr(load, field)
+        if not math.isfinite(value):
+            raise ParameterError(f"load.{field}", value, "must be finite (SI)")
+
+
 @dataclass(frozen=True)
 class RigidPayload:
     """Payload of ``mass`` kg and viscous ``damping`` N s/m, pushed by ``external_force`` N.
@@ -44,13 +59,7 @@ class RigidPayload:
     derivatives: ClassVar = _no_states
 
     def __post_init__(self) -> None:
-        for field, value in (("mass", self.mass), ("damping", self.damping)):
-            if not math.isfinite(value) or value < 0.0:
-                raise ParameterError(
-                    f"load.{field}", value, "must be a finite, non-negative number (SI)"
-                )
-        if not math.isfinite(self.external_force):
-            raise ParameterError("load.external_force", self.external_force, "must be finite")
+        check_load_values(self, ("mass", "damping"), ("external_force",))
 
     def parameters(self) -> np.ndarray:
         """Packed [mass, damping, external_force] for the compiled kernels."""

@@ -9,9 +9,8 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from phact.errors import ParameterError
 from phact.loads.immobilized import _no_states
-from phact.loads.mass import _payload_mass
+from phact.loads.mass import _payload_mass, check_load_values
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -47,18 +46,9 @@ class TetheredPayload:
     derivatives: ClassVar = _no_states
 
     def __post_init__(self) -> None:
-        for field, value in (
-            ("mass", self.mass), ("damping", self.damping), ("stiffness", self.stiffness)
-        ):
-            if not math.isfinite(value) or value < 0.0:
-                raise ParameterError(
-                    f"load.{field}", value, "must be a finite, non-negative number (SI)"
-                )
-        for field, value in (
-            ("rest_position", self.rest_position), ("external_force", self.external_force)
-        ):
-            if not math.isfinite(value):
-                raise ParameterError(f"load.{field}", value, "must be finite (SI)")
+        check_load_values(
+            self, ("mass", "damping", "stiffness"), ("rest_position", "external_force")
+        )
 
     def fastest_rate(self, moving_mass: float) -> float:
         """The spring's own rate sqrt(K_e/M), 1/s, with ``moving_mass`` kg on it."""

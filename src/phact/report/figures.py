@@ -11,6 +11,7 @@ from matplotlib.figure import Figure
 
 from phact.experiments.base import Reproduction
 from phact.parameters.reference import reference_variables
+from phact.report.canvas import DPI as _DPI
 from phact.result import SimulationResult
 from phact.units import convert
 
@@ -19,7 +20,6 @@ __all__ = ["Plotter", "plot_fig3_12", "plot_fig3_13", "plot_fig3_14", "plot_run"
 Plotter = Callable[[Reproduction, Path], Path]
 """Draws a reproduction's figure into the PNG at the given path and returns the path."""
 
-_DPI = 110
 _SIZE = (8.0, 7.5)
 
 

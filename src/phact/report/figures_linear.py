@@ -6,10 +6,12 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.axes import Axes
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from phact.experiments.base import Reproduction
+from phact.report.canvas import canvas as _canvas
+from phact.report.canvas import complex_plane as _complex_plane
+from phact.report.canvas import figure_title as _title
+from phact.report.canvas import save as _save
 from phact.units import convert
 
 __all__ = [
@@ -19,31 +21,6 @@ __all__ = [
     "plot_pole_map",
 ]
 
-_DPI = 110
-
-
-def _canvas(title: str, size: tuple[float, float]) -> Figure:
-    fig = Figure(figsize=size, layout="constrained")
-    FigureCanvasAgg(fig)
-    fig.suptitle(title, fontsize=12)
-    return fig
-
-
-def _title(rep: Reproduction) -> str:
-    return f"{rep.thesis_caption.split(':')[0]}: {rep.title} (phact)"
-
-
-def _save(fig: Figure, path: Path) -> Path:
-    fig.savefig(path, dpi=_DPI)
-    return Path(path)
-
-
-def _complex_plane(ax: Axes) -> None:
-    ax.axhline(0.0, color="k", linewidth=0.6)
-    ax.axvline(0.0, color="k", linewidth=0.6)
-    ax.set_xlabel("real part σ (1/s)")
-    ax.set_ylabel("imaginary part ω (rad/s)")
-    ax.grid(True, alpha=0.3)
 
 
 def _draw_locus(ax: Axes, locus: dict, colour: str, label: str) -> None:

@@ -1,0 +1,517 @@
+"""Passive hydraulic damping (Sec. 5.2.2): the orifice damper's laws, and its damping measured.
+
+The damper is a closed oil cylinder of bore A_h whose oil is pushed through a valve orifice
+C_do A_d. The incompressible orifice (Euler) equation gives the non-linear law of eq. 5.6,
+F_d = c |v| v with c = rho_oil A_h^3 / (2 (C_do A_d)^2) (``phact.model.damper``), and its
+tangent about a steady velocity, b = 2 c |v_ss| (eq. 5.7). An amplitude-ratio measurement with
+a sinusoidal velocity of amplitude V sees neither: it sees the first harmonic of c |v| v, the
+describing function b_eq = 8 c V / (3 pi) (= 0.42 of eq. 5.7 at v_ss = V).
+
+The thesis measured its damper "with the pneumatic portion acting as a force generator": a sine
+current into the servovalve, minimal inertial load, the load cell reading the force that drives
+the damper. In phact the damper sits on the ram, on the actuator side of the sensor, so the
+force driving it is reconstructed from the recorded channels by the ram's force balance
+(eq. 3.19): what the piston pushes, less the ram's inertia and viscous friction, plus the seal
+friction the ram felt, is what the orifice resisted. ``measure_damping`` does that on the
+non-linear model and reports the first-harmonic force over velocity amplitude, beside the
+describing function and eq. 5.7.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from phact.analysis.frequency_test import balance_pressure, fundamental
+from phact.control.open_loop import OpenLoop
+from phact.engine import RK4
+from phact.errors import ParameterError
+from phact.loads import RigidPayload
+from phact.model.damper import damper_force as _damper_force_on_ram
+from phact.model.damper import damper_force_coefficient as _damper_force_coefficient
+from phact.model.timescales import STEPS_PER_TIME_SCALE, fastest_rate
+from phact.parameters import ActuatorParameters
+from phact.parameters.reference import reference_variables
+from phact.result import SimulationResult
+from phact.signals import Sine
+from phact.simulation import InitialState, Simulation, run_batch
+
+__all__ = [
+    "DEFAULT_MEASURE_CYCLES",
+    "DEFAULT_SETTLE_CYCLES",
+    "DESCRIBING_FUNCTION_FACTOR",
+    "DampingMeasurement",
+    "coulomb_describing_function_damping",
+    "damper_coefficient",
+    "damper_force",
+    "damper_input_force",
+    "damper_seal_friction",
+    "describing_function_damping",
+    "dimensionless_damper_force",
+    "dimensionless_linearized_damper_force",
+    "linearized_damping",
+    "measure_damping",
+    "measure_dampings",
+    "velocity_for_damping",
+]
+
+DESCRIBING_FUNCTION_FACTOR = 8.0 / (3.0 * math.pi)
+"""b_eq / (c V): the first harmonic of c |V sin wt| V sin wt is (8 / 3 pi) c V^2 sin wt."""
+
+DEFAULT_SETTLE_CYCLES = 4
+"""Periods discarded before measuring: the start-up transient (spool lag, air spring, the mean
+chamber pressure settling from its balance value) is gone after a few."""
+
+DEFAULT_MEASURE_CYCLES = 8
+"""Periods measured; even, so that a period-doubled stick-slip pattern does not leak into the
+fundamental (as in ``phact.analysis.frequency_test``)."""
+
+SAMPLES_PER_PERIOD = 128
+"""Recorded samples per period: the force-velocity loops are drawn from them."""
+
+END_STOP_MARGIN = 1e-3
+"""Fraction of the half stroke within which the ram counts as having reached an end stop."""
+
+HALTED_STUCK_FRACTION = 0.9
+"""A ram stuck this much of the time gives no velocity amplitude worth dividing by."""
+
+
+# ----- the damper's laws -------------------------------------------------------------------
+
+
+def _check_opening(opening: float) -> float:
+    if (isinstance(opening, bool) or not isinstance(opening, int | float | np.floating)
+            or not math.isfinite(opening) or not 0.0 < opening <= 1.0):
+        raise ParameterError(
+            "opening", opening,
+            "the damper opening a_d = A_d/A_d* must lie in (0, 1] (1 = valve full open); "
+            "to remove the damper use damper_installed=False",
+        )
+    return float(opening)
+
+
+def _check_non_negative(field_name: str, value: float, unit: str) -> float:
+    if isinstance(value, bool) or not math.isfinite(value) or value < 0.0:
+        raise ParameterError(field_name, value, f"must be a finite number >= 0 {unit}")
+    return float(value)
+
+
+def damper_coefficient(actuator: ActuatorParameters, opening: float | None = None) -> float:
+    """c of eq. 5.6, F_d = c |v| v, N/(m/s)^2, for the actuator's damper at ``opening``.
+
+    c = rho_oil A_h^3 / (2 (C_do a_d A_d*)^2). ``opening`` (a_d, in (0, 1]) defaults to the
+    actuator's own; with ``opening=None`` and the damper removed, c = 0.
+    """
+    if opening is None:
+        return actuator.damper_force_coefficient
+    return _damper_force_coefficient(
+        actuator.hydraulic_piston_area, actuator.oil_density,
+        actuator.damper_discharge_coefficient,
+        _check_opening(opening) * actuator.damper_max_orifice_area,
+    )
+
+
+def damper_force(coefficient: float, velocity: float | np.ndarray) -> float | np.ndarray:
+    """F_d = c |v| v of eq. 5.6, N: the force that drives the damper rod at ``velocity`` m/s.
+
+    Positive along the velocity (the damper resists with its negative,
+    ``phact.model.damper.damper_force``). ``coefficient`` is c, N/(m/s)^2.
+    """
+    _check_non_negative("coefficient", coefficient, "N/(m/s)^2")
+    return -_damper_force_on_ram.py_func(coefficient, np.asarray(velocity, dtype=float))
+
+
+def linearized_damping(coefficient: float, steady_velocity: float) -> float:
+    """b = dF_d/dv at v_ss = 2 c |v_ss|, N s/m: eq. 5.7, rho A_h^3 |v_ss| / (C_do A_d)^2.
+
+    The tangent of eq. 5.6 about a steady velocity ``steady_velocity`` (m/s).
+    """
+    _check_non_negative("coefficient", coefficient, "N/(m/s)^2")
+    if not math.isfinite(steady_velocity):
+        raise ParameterError("steady_velocity", steady_velocity, "must be a finite velocity, m/s")
+    return 2.0 * coefficient * abs(steady_velocity)
+
+
+def describing_function_damping(coefficient: float, velocity_amplitude: float) -> float:
+    """b_eq = 8 c V / (3 pi), N s/m: first-harmonic force over velocity for v = V sin(wt).
+
+    What an amplitude-ratio measurement of the eq. 5.6 damper sees at velocity amplitude V
+    (``velocity_amplitude``, m/s); 4/(3 pi) = 0.42 of eq. 5.7 taken at v_ss = V.
+    """
+    _check_non_negative("coefficient", coefficient, "N/(m/s)^2")
+    _check_non_negative("velocity_amplitude", velocity_amplitude, "m/s")
+    return DESCRIBING_FUNCTION_FACTOR * coefficient * velocity_amplitude
+
+
+def coulomb_describing_function_damping(friction: float, velocity_amplitude: float) -> float:
+    """4 F_c / (pi V), N s/m: the first-harmonic damping of a sliding friction ``friction`` N.
+
+    A Coulomb force F_c sgn(v) against v = V sin(wt) has the first harmonic (4/pi) F_c sin(wt);
+    it falls as the velocity amplitude V (m/s) grows.
+    """
+    _check_non_negative("friction", friction, "N")
+    if not math.isfinite(velocity_amplitude) or velocity_amplitude <= 0.0:
+        raise ParameterError("velocity_amplitude", velocity_amplitude,
+                             "must be a finite velocity > 0 m/s")
+    return 4.0 * friction / (math.pi * velocity_amplitude)
+
+
+def dimensionless_damper_force(
+    velocity_ratio: float | np.ndarray, opening: float, discharge_coefficient: float
+) -> float | np.ndarray:
+    """f_d = F_d / (A_h P_hl*) = |s_v| s_v / (C_do a_d)^2 (eq. 5.8), s_v = v/v*, a_d = A_d/A_d*.
+
+    The thesis prints A_d and v_x for a_d and s_v (errata item 22).
+    """
+    _check_opening(opening)
+    _check_non_negative("discharge_coefficient", discharge_coefficient, "")
+    s_v = np.asarray(velocity_ratio, dtype=float)
+    return np.abs(s_v) * s_v / (discharge_coefficient * opening) ** 2
+
+
+def dimensionless_linearized_damper_force(
+    velocity_ratio: float | np.ndarray,
+    steady_velocity_ratio: float,
+    opening: float,
+    discharge_coefficient: float,
+) -> float | np.ndarray:
+    """f_d = 2 |s_v,ss| s_v / (C_do a_d)^2: eq. 5.9 as corrected (errata item 22).
+
+    The printed 5.9 drops the steady velocity s_v,ss = v_ss/v*; dividing the dimensional
+    eq. 5.7 by A_h P_hl* restores it.
+    """
+    _check_opening(opening)
+    _check_non_negative("discharge_coefficient", discharge_coefficient, "")
+    if not math.isfinite(steady_velocity_ratio):
+        raise ParameterError("steady_velocity_ratio", steady_velocity_ratio, "must be finite")
+    s_v = np.asarray(velocity_ratio, dtype=float)
+    return 2.0 * abs(steady_velocity_ratio) * s_v / (discharge_coefficient * opening) ** 2
+
+
+def damper_seal_friction(actuator: ActuatorParameters) -> float:
+    """Sliding friction of the damper's own seals, N: slip with the damper less slip without.
+
+    Table 3-IV gives the rig's friction with and without the damper; the difference is what
+    fitting the damper added (1.89 lbf for thesis1983), and what a load cell between the
+    pneumatic cylinder and the damper carries besides the orifice force. Never below zero; zero
+    with the damper removed.
+    """
+    if not actuator.damper_installed:
+        return 0.0
+    return max(0.0, actuator.slip_with_damper - actuator.slip_without_damper)
+
+
+def velocity_for_damping(coefficient: float, damping: float, seal_friction: float = 0.0) -> float:
+    """Velocity amplitude V (m/s) at which the measured damping is ``damping`` N s/m.
+
+    Solves 8 c V/(3 pi) + 4 F_c/(pi V) = b: the describing function of the orifice
+    (``coefficient`` c, N/(m/s)^2) plus that of a sliding ``seal_friction`` F_c (N). With seal
+    friction the damping has a least value 2 sqrt(8 c 4 F_c / (3 pi^2)) at V = sqrt(3 F_c/(2 c));
+    the root above it (where the orifice dominates) is returned.
+    """
+    _check_non_negative("coefficient", coefficient, "N/(m/s)^2")
+    _check_non_negative("seal_friction", seal_friction, "N")
+    if not math.isfinite(damping) or damping <= 0.0:
+        raise ParameterError("damping", damping, "must be a finite damping > 0 N s/m")
+    if coefficient == 0.0:
+        raise ParameterError("coefficient", coefficient, "a damper with c = 0 has no damping")
+    slope = DESCRIBING_FUNCTION_FACTOR * coefficient
+    friction_term = 4.0 * seal_friction / math.pi
+    discriminant = damping**2 - 4.0 * slope * friction_term
+    if discriminant < 0.0:
+        least = 2.0 * math.sqrt(slope * friction_term)
+        raise ParameterError(
+            "damping", damping,
+            f"is below the least first-harmonic damping of this damper, {least:.4g} N s/m "
+            "(orifice plus seal friction), at any velocity",
+        )
+    return (damping + math.sqrt(discriminant)) / (2.0 * slope)
+
+
+# ----- the measurement ----------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class DampingMeasurement:
+    """Damping read off one sine-current run of the non-linear model, SI.
+
+    Every damping is a first-harmonic force amplitude over the velocity amplitude |V_1|:
+
+    - ``damping``: the force driving the damper orifice (N s/m), reconstructed by the ram's
+      force balance, F = A_p (P_L - P_R) - m dv/dt - b v + F_friction (eq. 3.19);
+    - ``load_cell_damping``: that plus the damper's own seal friction (its share of the ram's
+      friction, ``seal_friction`` / slip), what a load cell between pneumatic cylinder and
+      damper reads, as in the thesis's test (N s/m);
+    - ``total_damping``: everything the piston pushes against except inertia, the orifice,
+      all seals and the viscous b (N s/m): the actuator's own damping when the damper is off;
+    - ``describing_function``: 8 c |V_1| / (3 pi), the prediction for ``damping`` (N s/m);
+    - ``linearized``: eq. 5.7, 2 c |V_1|, the tangent at v_ss = |V_1| (N s/m);
+    - ``predicted_load_cell_damping``: describing function plus 4 F_seal / (pi |V_1|).
+
+    ``opening`` is a_d (None with the damper removed); ``current_amplitude`` A and
+    ``frequency`` Hz the sine current's; ``velocity_amplitude`` |V_1| m/s;
+    ``damper_force_amplitude`` the orifice force's first harmonic, N; ``force_coefficient``
+    c, N/(m/s)^2; ``seal_friction`` N; ``stuck_fraction`` the share of the window the ram was
+    held by friction; ``velocity_distortion`` the RMS of velocity less its fundamental over
+    the fundamental's RMS. ``result`` is the run itself.
+    """
+
+    opening: float | None
+    current_amplitude: float
+    frequency: float
+    velocity_amplitude: float
+    damper_force_amplitude: float
+    damping: float
+    load_cell_damping: float
+    total_damping: float
+    force_coefficient: float
+    seal_friction: float
+    stuck_fraction: float
+    velocity_distortion: float
+    result: SimulationResult | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def describing_function(self) -> float:
+        """8 c V / (3 pi) at the measured velocity amplitude, N s/m."""
+        return describing_function_damping(self.force_coefficient, self.velocity_amplitude)
+
+    @property
+    def linearized(self) -> float:
+        """Eq. 5.7 at v_ss = the measured velocity amplitude, 2 c V, N s/m."""
+        return linearized_damping(self.force_coefficient, self.velocity_amplitude)
+
+    @property
+    def predicted_load_cell_damping(self) -> float:
+        """Describing function of orifice plus damper seals, 8cV/(3 pi) + 4 F_seal/(pi V)."""
+        return self.describing_function + coulomb_describing_function_damping(
+            self.seal_friction, self.velocity_amplitude)
+
+    def as_dict(self) -> dict[str, float | None]:
+        """JSON-ready SI values, the derived predictions included."""
+        names = ("opening", "current_amplitude", "frequency", "velocity_amplitude",
+                 "damper_force_amplitude", "damping", "load_cell_damping", "total_damping",
+                 "force_coefficient", "seal_friction", "stuck_fraction", "velocity_distortion",
+                 "describing_function", "linearized", "predicted_load_cell_damping")
+        return {name: getattr(self, name) for name in names}
+
+
+def _configured(actuator: ActuatorParameters, opening: float | None) -> ActuatorParameters:
+    if opening is None:
+        return actuator
+    return actuator.with_overrides(damper_installed=True, damper_opening=_check_opening(opening))
+
+
+def _check_current(actuator: ActuatorParameters, amplitude: float, name: str) -> float:
+    rated = actuator.rated_current
+    if isinstance(amplitude, bool) or not math.isfinite(amplitude) or amplitude <= 0.0:
+        raise ParameterError(name, amplitude, "must be a finite current > 0 A")
+    if amplitude > rated:
+        raise ParameterError(
+            name, amplitude,
+            f"exceeds the rated current {rated:.6g} A, where the spool reaches its travel "
+            "limit; use at most the rated current",
+        )
+    return float(amplitude)
+
+
+def _check_cycles(name: str, value: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
+        raise ParameterError(name, value, "must be a whole number of periods >= 1")
+
+
+def _damper_rate(actuator: ActuatorParameters) -> float:
+    """Fastest rate (1/s) the damper sets: its tangent damping over the ram's mass.
+
+    Eq. 5.7 at the fastest the ram can go against the damper alone, where the largest piston
+    force A_p (P_s - P_atm) equals c v^2 (but not above v*). Sizing the step at v* instead,
+    as ``default_step`` does, would cost a nearly closed damper a hundred times more steps.
+    """
+    c = actuator.damper_force_coefficient
+    if c == 0.0:
+        return 0.0
+    largest_force = actuator.piston_area * (
+        actuator.supply_pressure - actuator.atmospheric_pressure)
+    fastest = min(reference_variables(actuator).velocity, math.sqrt(largest_force / c))
+    return linearized_damping(c, fastest) / actuator.actuator_mass
+
+
+def _step(actuators: Sequence[ActuatorParameters]) -> float:
+    rates = []
+    for a in actuators:
+        bare = a.with_overrides(damper_installed=False)
+        rates.append(max(fastest_rate(bare, a.actuator_mass), _damper_rate(a)))
+    return 1.0 / (STEPS_PER_TIME_SCALE * max(rates))
+
+
+def _solver(solver: RK4 | None, actuators: Sequence[ActuatorParameters], frequency: float) -> RK4:
+    interval = 1.0 / (SAMPLES_PER_PERIOD * frequency)
+    if solver is None:
+        solver = RK4()
+    if not isinstance(solver, RK4):
+        raise ParameterError("solver", type(solver).__name__,
+                             "must be an RK4: the runs go as one RK4 batch")
+    if solver.record_interval is None:
+        solver = replace(solver, record_interval=interval)
+    elif solver.record_interval > 1.0 / (16.0 * frequency):
+        raise ParameterError("solver.record_interval", solver.record_interval,
+                             f"records fewer than 16 samples per period at {frequency:g} Hz; "
+                             f"use at most {1.0 / (16.0 * frequency):.3g} s")
+    if solver.step is None:
+        step = _step(actuators)
+        span = solver.record_interval
+        solver = replace(solver, step=span / math.ceil(span / step - 1e-9))
+    return solver
+
+
+def _harmonics(result: SimulationResult, frequency: float, cycles: int) -> dict[str, complex]:
+    time = result.time
+    start = time[-1] - cycles / frequency
+    return {
+        name: fundamental(time, result[name], frequency, start, cycles)
+        for name in ("velocity", "piston_force", "friction_force", "current")
+    }
+
+
+def _friction_share(actuator: ActuatorParameters) -> float:
+    """Fraction of the ram's friction that belongs to the damper's seals (0 without one)."""
+    slip = actuator.slip
+    return damper_seal_friction(actuator) / slip if slip > 0.0 else 0.0
+
+
+def damper_input_force(result: SimulationResult) -> np.ndarray:
+    """Force driving the damper orifice at each sample, N, from the recorded channels.
+
+    The ram's force balance (eq. 3.19) solved for the orifice force:
+    A_p (P_L - P_R) - m dv/dt - b v + F_friction, with dv/dt by central differences. Equals
+    eq. 5.6's c |v| v to the differencing error; zero (to it) with the damper removed.
+    """
+    actuator = result.simulation.actuator
+    velocity = result["velocity"]
+    acceleration = np.gradient(velocity, result.time)
+    return (result["piston_force"] - actuator.actuator_mass * acceleration
+            - actuator.viscous_damping * velocity + result["friction_force"])
+
+
+def _measurement(result: SimulationResult, amplitude: float, frequency: float,
+                 cycles: int, name: str) -> DampingMeasurement:
+    actuator = result.simulation.actuator
+    if np.any(np.abs(result["position"]) >= (1.0 - END_STOP_MARGIN) * actuator.half_stroke):
+        raise ParameterError(
+            name, amplitude,
+            f"the ram reached an end stop at {frequency:g} Hz (stroke amplitude ~ velocity / "
+            "(2 pi f)); lower the current amplitude or raise the frequency",
+        )
+    h = _harmonics(result, frequency, cycles)
+    velocity = h["velocity"]
+    start = result.time[-1] - cycles / frequency
+    window = result.time >= start
+    speed = result["velocity"][window]
+    stuck = float(np.mean(np.abs(speed) <= 1e-9))
+    if abs(velocity) == 0.0 or stuck >= HALTED_STUCK_FRACTION:
+        raise ParameterError(
+            name, amplitude,
+            f"friction held the ram {stuck:.0%} of the time: no velocity to measure; raise the "
+            "current amplitude",
+        )
+    omega = 2.0 * math.pi * frequency
+    inertia = 1j * omega * actuator.actuator_mass * velocity
+    # The fundamental of dv/dt over whole periods of a periodic motion is exactly j w V_1.
+    into_orifice = (h["piston_force"] - inertia - actuator.viscous_damping * velocity
+                    + h["friction_force"])
+    load_cell = into_orifice - _friction_share(actuator) * h["friction_force"]
+    total = h["piston_force"] - inertia
+    fitted = (velocity * np.exp(1j * omega * result.time[window])).real
+    fundamental_rms = abs(velocity) / math.sqrt(2.0)
+    return DampingMeasurement(
+        opening=actuator.damper_opening if actuator.damper_installed else None,
+        current_amplitude=amplitude,
+        frequency=frequency,
+        velocity_amplitude=abs(velocity),
+        damper_force_amplitude=abs(into_orifice),
+        damping=abs(into_orifice) / abs(velocity),
+        load_cell_damping=abs(load_cell) / abs(velocity),
+        total_damping=abs(total) / abs(velocity),
+        force_coefficient=actuator.damper_force_coefficient,
+        seal_friction=damper_seal_friction(actuator),
+        stuck_fraction=stuck,
+        velocity_distortion=float(np.sqrt(np.mean((speed - fitted) ** 2)) / fundamental_rms),
+        result=result,
+    )
+
+
+def measure_dampings(
+    actuators: Sequence[ActuatorParameters],
+    current_amplitudes: Sequence[float],
+    *,
+    frequency: float,
+    settle_cycles: int = DEFAULT_SETTLE_CYCLES,
+    measure_cycles: int = DEFAULT_MEASURE_CYCLES,
+    solver: RK4 | None = None,
+) -> list[DampingMeasurement]:
+    """``measure_damping`` for many cases at one ``frequency`` (Hz), run as one batch.
+
+    ``actuators[i]`` (each with its own damper configuration) is driven with
+    ``current_amplitudes[i]`` A. See ``measure_damping`` for the measurement and the errors.
+    """
+    actuators, amplitudes = list(actuators), list(current_amplitudes)
+    if not actuators or len(actuators) != len(amplitudes):
+        raise ParameterError(
+            "current_amplitudes", amplitudes,
+            f"give one current amplitude per actuator ({len(actuators)} actuators, at least 1)",
+        )
+    if isinstance(frequency, bool) or not math.isfinite(frequency) or frequency <= 0.0:
+        raise ParameterError("frequency", frequency, "must be a finite frequency > 0 Hz")
+    _check_cycles("settle_cycles", settle_cycles)
+    _check_cycles("measure_cycles", measure_cycles)
+    names = ["current_amplitude" if len(amplitudes) == 1 else f"current_amplitudes[{i}]"
+             for i in range(len(amplitudes))]
+    for a, amplitude, name in zip(actuators, amplitudes, names, strict=True):
+        _check_current(a, amplitude, name)
+    solver = _solver(solver, actuators, frequency)
+    simulations = [
+        # The cosine gives a zero-mean stroke about the centre (the current's integral);
+        # the chambers start where a zero-mean sine leaves them on average.
+        Simulation(a, RigidPayload(), OpenLoop(Sine(amplitude, frequency, math.pi / 2)),
+                   InitialState.at_pressure(balance_pressure(a)))
+        for a, amplitude in zip(actuators, amplitudes, strict=True)
+    ]
+    duration = (settle_cycles + measure_cycles) / frequency + solver.record_interval
+    results = run_batch(simulations, duration, solver)
+    return [
+        _measurement(result, amplitude, frequency, measure_cycles, name)
+        for result, amplitude, name in zip(results, amplitudes, names, strict=True)
+    ]
+
+
+def measure_damping(
+    actuator: ActuatorParameters,
+    *,
+    current_amplitude: float,
+    frequency: float,
+    opening: float | None = None,
+    settle_cycles: int = DEFAULT_SETTLE_CYCLES,
+    measure_cycles: int = DEFAULT_MEASURE_CYCLES,
+    solver: RK4 | None = None,
+) -> DampingMeasurement:
+    """Measure the damper's damping on the non-linear model, the thesis's way (Sec. 5.2.2).
+
+    Open loop, no payload, the servovalve driven with ``current_amplitude`` A (at most the
+    rated current) at ``frequency`` Hz, so that the pneumatic cylinder acts as a force
+    generator on the damper at ``opening`` a_d (in (0, 1]; None keeps the actuator's own
+    configuration, the damper removed included). After ``settle_cycles`` periods the
+    fundamentals of force and velocity over ``measure_cycles`` periods give the damping (see
+    ``DampingMeasurement`` for which forces). ``solver`` defaults to RK4 with a step from the
+    damper's and air spring's rates and ``SAMPLES_PER_PERIOD`` samples per period.
+
+    Raises ParameterError for an opening outside (0, 1], a current <= 0 or above the rated
+    current, a frequency <= 0, fewer than one cycle, a ram that reaches an end stop (lower the
+    current or raise the frequency) or one that friction holds (raise the current).
+    """
+    configured = _configured(actuator, opening)
+    return measure_dampings(
+        [configured], [current_amplitude], frequency=frequency, settle_cycles=settle_cycles,
+        measure_cycles=measure_cycles, solver=solver,
+    )[0]

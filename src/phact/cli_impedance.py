@@ -1,0 +1,453 @@
+"""The ``phact`` commands of chapter 5's impedance: ``impedance-map`` and ``stiffness``.
+
+``impedance-map`` sweeps the impedance controller (eq. 5.11) over a grid of gains and supplies
+and measures each setting with a step-force test of the non-linear model
+(``phact.analysis.impedance_map``); ``stiffness`` gives the open-loop air stiffness of eqs.
+5.2-5.3 (``phact.analysis.air_stiffness``), and with ``--measure`` the model's. Both register
+on :data:`phact.cli.app`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from phact.cli import _fmt, app, user_errors
+from phact.errors import ParameterError
+
+if TYPE_CHECKING:
+    from phact.analysis.impedance_map import ImpedanceMap
+    from phact.parameters import ActuatorParameters
+
+__all__ = ["impedance_map_command", "parse_list", "stiffness_command"]
+
+DEFAULT_SET = "thesis1983"
+DEFAULT_PAYLOAD = "10 lb"
+"""Payload when the parameter set has no [payload] table (Section 5.5.2's 10 lb mass)."""
+
+SetArgument = Annotated[
+    str, typer.Argument(help="A shipped parameter set (e.g. thesis1983) or a .toml file.")
+]
+JsonOption = Annotated[
+    bool, typer.Option("--json", help="Print the results as one JSON document (SI) and nothing "
+                       "else on stdout.")
+]
+
+
+def _out() -> Console:
+    # Built per call (test runners swap sys.stdout); no markup: units like [N/m] are text.
+    return Console(highlight=False, markup=False)
+
+
+def _progress_console() -> Console:
+    # The bar goes to stderr so that --json leaves stdout one JSON document.
+    return Console(stderr=True, highlight=False)
+
+
+def _finite(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {key: _finite(item) for key, item in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(item) for item in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _print_json(document: dict[str, Any]) -> None:
+    typer.echo(json.dumps(_finite(document), indent=2, allow_nan=False))
+
+
+def _convert(value: float, si_unit: str, unit: str) -> float:
+    from phact.units import convert
+
+    return convert(value, si_unit, unit) if math.isfinite(value) else value
+
+
+def parse_list(text: str, dimension: str, option: str) -> list[float]:
+    """Comma-separated quantities as SI floats: "100,300,1000 lbf/ft" (the last item's unit
+    serves every bare number) or "100 lbf/ft, 5 kN/m". ParameterError names ``option``."""
+    from phact.units import parse_quantity
+
+    items = [item.strip() for item in text.split(",")]
+    if not text.strip() or any(item == "" for item in items):
+        raise ParameterError(option, text, 'must be a comma-separated list such as '
+                             '"100,300 lbf/ft", without empty items')
+    last = items[-1]
+    unit = last.split(None, 1)[1] if len(last.split(None, 1)) == 2 else ""
+    values = []
+    for item in items:
+        bare = len(item.split(None, 1)) == 1 and unit and item[-1:].isdigit()
+        values.append(parse_quantity(f"{item} {unit}" if bare else item, dimension, option))
+    return values
+
+
+def _payload_mass(name: str, payload: str | None) -> float:
+    from phact.parameters import load_payload
+    from phact.units import parse_quantity
+
+    if payload is not None:
+        mass = parse_quantity(payload, "[mass]", "--payload")
+    else:
+        found = load_payload(name)
+        mass = found.mass if found is not None else parse_quantity(DEFAULT_PAYLOAD, "[mass]",
+                                                                    "--payload")
+    if mass < 0.0:
+        raise ParameterError("--payload", payload, 'must be a mass >= 0, e.g. "10 lb"')
+    return mass
+
+
+# ----- phact impedance-map -----------------------------------------------------------------------
+
+_COLUMNS = (  # key, header, SI unit, thesis unit
+    ("stiffness", "K_x", "N/m", "lbf/ft"),
+    ("damping", "K_v", "N*s/m", "lbf*s/ft"),
+    ("force_gain", "K_aK_F", "A/N", "mA/lbf"),
+    ("supply_pressure", "P_s", "Pa", "psi"),  # absolute: psia
+    ("measured_stiffness", "K static", "N/m", "lbf/ft"),
+    ("dynamic_stiffness", "K fit", "N/m", "lbf/ft"),
+    ("measured_damping", "B fit", "N*s/m", "lbf*s/ft"),
+)
+
+
+def _map_table(grid: ImpedanceMap) -> Table:
+    """One row per test: settings and measurements in lbf-ft units with SI beside; stable
+    rows green, unstable red."""
+    table = Table(title=f"Impedance map ({len(grid.rows)} tests, {grid.duration:g} s each)")
+    for _, header, _, thesis in _COLUMNS[:4]:
+        table.add_column(f"{header} [{thesis}]", justify="right")
+    table.add_column("verdict")
+    for _, header, si, thesis in _COLUMNS[4:]:
+        table.add_column(f"{header} [{thesis}] ([{si}])", justify="right")
+    table.add_column("fit err", justify="right")
+    table.add_column("settle [s]", justify="right")
+    for row in grid.rows:
+        cells = [_fmt(_convert(row[key], si, thesis)) for key, _, si, thesis in _COLUMNS[:4]]
+        cells.append(row["verdict"])
+        for key, _, si, thesis in _COLUMNS[4:]:
+            value = row[key]
+            cells.append(f"{_fmt(_convert(value, si, thesis))} ({_fmt(value)})"
+                         if math.isfinite(value) else "—")
+        cells += [_fmt(row["fit_error"], 2), _fmt(row["settling_time"], 3)]
+        style = "green" if row["settled"] else "dark_green" if row["stable"] else "red"
+        table.add_row(*cells, style=style)
+    return table
+
+
+def _summary_lines(grid: ImpedanceMap) -> list[str]:
+    lines = []
+    for label, row, key, si, thesis in (
+        ("stiffest settled", grid.max_stable_stiffness(), "measured_stiffness", "N/m",
+         "lbf/ft"),
+        ("softest settled", grid.min_stiffness(), "measured_stiffness", "N/m", "lbf/ft"),
+        ("least damped (fit)", grid.min_damping(), "measured_damping", "N*s/m", "lbf*s/ft"),
+    ):
+        if row is None:
+            lines.append(f"{label}: none")
+            continue
+        lines.append(
+            f"{label}: {_fmt(row[key])} {si} = {_fmt(_convert(row[key], si, thesis))} {thesis} "
+            f"at K_x = {_fmt(_convert(row['stiffness'], 'N/m', 'lbf/ft'))} lbf/ft, K_v = "
+            f"{_fmt(_convert(row['damping'], 'N*s/m', 'lbf*s/ft'))} lbf*s/ft, K_aK_F = "
+            f"{_fmt(_convert(row['force_gain'], 'A/N', 'mA/lbf'))} mA/lbf, P_s = "
+            f"{_fmt(_convert(row['supply_pressure'], 'Pa', 'psi'))} psia"
+        )
+    stable = sum(1 for r in grid.rows if r["stable"])
+    settled = sum(1 for r in grid.rows if r["settled"])
+    lines.append(f"{stable} of {len(grid.rows)} stable, {settled} settled within the window.")
+    return lines
+
+
+def _write_outputs(grid: ImpedanceMap, out: Path) -> list[Path]:
+    """map.csv (one row per test, quantity_unit SI headers) and map.json in ``out``."""
+    import csv
+
+    from phact.result import column_name
+
+    out.mkdir(parents=True, exist_ok=True)
+    csv_path, json_path = out / "map.csv", out / "map.json"
+    headers = [column_name(k, u.replace("*", "_")) if u else k for k, u in grid.COLUMNS.items()]
+    with csv_path.open("w", newline="") as stream:
+        writer = csv.writer(stream)
+        writer.writerow(headers)
+        for row in grid.rows:
+            writer.writerow([f"{row[k]:.9g}" if isinstance(row[k], float) else row[k]
+                             for k in grid.COLUMNS])
+    json_path.write_text(json.dumps(_finite(grid.as_json()), indent=2, allow_nan=False))
+    return [csv_path, json_path]
+
+
+def _supplies(text: str | None, actuator: ActuatorParameters) -> list[float]:
+    if text is None:
+        return [actuator.supply_pressure]
+    return parse_list(text, "[pressure]", "--supply")
+
+
+@app.command("impedance-map")
+def impedance_map_command(
+    parameters: SetArgument = DEFAULT_SET,
+    stiffness: Annotated[
+        str, typer.Option("--stiffness", help="Commanded stiffnesses K_x, comma-separated.")
+    ] = "100,300,1000,2050 lbf/ft",
+    damping: Annotated[
+        str, typer.Option("--damping", help="Commanded dampings K_v, comma-separated.")
+    ] = "0 lbf*s/ft",
+    force_gain: Annotated[
+        str, typer.Option("--force-gain", help="Force gains K_aK_F, comma-separated.")
+    ] = "0.01,0.03,0.1,0.3,1 mA/lbf",
+    supply: Annotated[
+        str | None, typer.Option("--supply", help='Absolute supply pressures, comma-separated '
+                                 '(e.g. "125,24.7 psi") [default: the set\'s].')
+    ] = None,
+    payload: Annotated[
+        str | None, typer.Option("--payload", help="Rigid payload mass [default: the set's "
+                                 f"[payload], else {DEFAULT_PAYLOAD}].")
+    ] = None,
+    position: Annotated[
+        str, typer.Option("--position", help="Ram position and set-point.")
+    ] = "0 in",
+    duration: Annotated[
+        str, typer.Option("--duration", help="Length of each test.")
+    ] = "3 s",
+    out: Annotated[
+        Path | None, typer.Option("--out", "-o", help="Folder for map.csv and map.json.")
+    ] = None,
+    plot: Annotated[
+        Path | None, typer.Option("--plot", help="Draw the stable regions to this PNG.")
+    ] = None,
+    as_json: JsonOption = False,
+) -> None:
+    """Sweep the impedance controller (eq. 5.11) and measure each setting's stiffness and
+    damping with a step-force test of the non-linear model (Section 5.5.1, Table 5-I)."""
+    from phact.analysis.impedance_map import check_duration, impedance_map, impedance_tests
+    from phact.parameters import load_parameter_set
+    from phact.units import parse_quantity
+
+    options = {
+        "stiffnesses": ("--stiffness", stiffness), "dampings": ("--damping", damping),
+        "force_gains": ("--force-gain", force_gain), "supply_pressures": ("--supply", supply),
+        "payload_mass": ("--payload", payload), "position": ("--position", position),
+        "duration": ("--duration", duration),
+    }
+    with user_errors():
+        actuator = load_parameter_set(parameters)
+        grids = {
+            "stiffnesses": parse_list(stiffness, "[mass]/[time]**2", "--stiffness"),
+            "dampings": parse_list(damping, "[mass]/[time]", "--damping"),
+            "force_gains": parse_list(force_gain, "[current]/[force]", "--force-gain"),
+            "supply_pressures": _supplies(supply, actuator),
+        }
+        mass = _payload_mass(parameters, payload)
+        where = parse_quantity(position, "[length]", "--position")
+        window = parse_quantity(duration, "[time]", "--duration")
+        try:  # checked before the bar starts, and reported against the option given
+            impedance_tests(actuator, payload_mass=mass, positions=(where,), **grids)
+            check_duration(window)
+        except ParameterError as exc:
+            option, text = options.get(exc.field, (exc.field, exc.value))
+            raise ParameterError(option, text, exc.allowed) from exc
+        columns = (TextColumn("impedance map"), BarColumn(), MofNCompleteColumn(),
+                   TimeElapsedColumn())
+        with Progress(*columns, console=_progress_console(), transient=as_json) as bar:
+            task = bar.add_task("tests", total=None)
+
+            def advance(done: int, total: int) -> None:
+                bar.update(task, completed=done, total=total)
+
+            grid = impedance_map(actuator, payload_mass=mass, position=where, duration=window,
+                                 progress=advance, **grids)
+        written = _write_outputs(grid, out) if out is not None else []
+        if plot is not None:
+            from phact.report.figures_map import plot_map_grid
+
+            plot_map_grid(grid, plot, f"impedance map: {actuator.name}")
+    if as_json:
+        document = grid.as_json()
+        document.update(parameters=actuator.name, position=where,
+                        summary={"max_stable_stiffness": grid.max_stable_stiffness(),
+                                 "min_stiffness": grid.min_stiffness(),
+                                 "min_damping": grid.min_damping()},
+                        files=[str(p) for p in written],
+                        plot=None if plot is None else str(plot))
+        _print_json(document)
+        return
+    console = _out()
+    console.print(f"Parameter set {actuator.name}; payload {_fmt(mass)} kg = "
+                  f"{_fmt(_convert(mass, 'kg', 'lb'))} lb; x = {_fmt(where)} m")
+    console.print(_map_table(grid))
+    for line in _summary_lines(grid):
+        console.print(line)
+    for path in written:
+        console.print(f"Written: {path}")
+    if plot is not None:
+        console.print(f"Plot: {plot}")
+
+
+# ----- phact stiffness ---------------------------------------------------------------------------
+
+
+def _static_curve(actuator: ActuatorParameters, position: float, pressure: float,
+                  exponent: float, points: int = 201):
+    """Displacements across the free stroke and eq. 5.2's force there, SI."""
+    import numpy as np
+
+    from phact.analysis.air_stiffness import static_force
+
+    lower, upper = -actuator.half_stroke - position, actuator.half_stroke - position
+    displacement = np.linspace(0.98 * lower, 0.98 * upper, points)
+    force = static_force(actuator, displacement, position=position, chamber_pressure=pressure,
+                         exponent=exponent)
+    return displacement, force
+
+
+def _draw_stiffness(path: Path, actuator: ActuatorParameters, position: float, pressure: float,
+                    exponent: float, stiffness: float) -> None:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from phact.units import convert
+
+    displacement, force = _static_curve(actuator, position, pressure, exponent)
+    fig = Figure(figsize=(7.5, 5.0), layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.subplots()
+    ax.plot(displacement * 1e3, force, label=f"eq. 5.2 (n = {exponent:g})")
+    ax.plot(displacement * 1e3, stiffness * displacement, "--",
+            label=f"eq. 5.3: {stiffness:.4g} N/m = {convert(stiffness, 'N/m', 'lbf/ft'):.4g} "
+            "lbf/ft")
+    ax.set_xlabel("displacement from equilibrium x (mm)")
+    ax.set_ylabel("external force F (N)")
+    ax.secondary_xaxis("top", functions=(lambda v: v / 25.4, lambda v: v * 25.4)).set_xlabel(
+        "x (in)")
+    to_lbf = convert(1.0, "N", "lbf")
+    ax.secondary_yaxis("right", functions=(lambda v: v * to_lbf, lambda v: v / to_lbf)) \
+        .set_ylabel("F (lbf)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"{actuator.name}: sealed cylinder at x = {position * 1e3:.3g} mm, "
+                 f"P_i = {convert(pressure, 'Pa', 'psi'):.4g} psia", fontsize=10)
+    fig.savefig(path, dpi=110)
+
+
+def _measured(actuator: ActuatorParameters, position: float, pressure: float,
+              force: float | None) -> dict[str, Any]:
+    from phact.analysis.air_stiffness import measure_stiffness, natural_stiffness
+
+    if force is None:
+        clearance = actuator.half_stroke - abs(position)
+        linear = natural_stiffness(actuator, position=position, chamber_pressure=pressure)
+        # Five times stiction makes the ram slide most of each cycle (chapter5_stiffness).
+        force = min(max(0.05 * clearance * linear, 5.0 * actuator.stiction),
+                    0.3 * clearance * linear)
+    found = measure_stiffness(actuator, position=position, chamber_pressure=pressure,
+                              force_amplitude=force)
+    return {"stiffness": found.stiffness, "expected": found.expected,
+            "force_amplitude": found.force_amplitude,
+            "displacement_amplitude": found.displacement_amplitude,
+            "stuck_fraction": found.stuck_fraction, "end_stop": found.end_stop,
+            "frequency": found.test.frequency}
+
+
+@app.command("stiffness")
+def stiffness_command(
+    parameters: SetArgument = DEFAULT_SET,
+    position: Annotated[
+        str, typer.Option("--position", help="Equilibrium ram position.")
+    ] = "0 in",
+    pressure: Annotated[
+        str | None, typer.Option("--pressure", help="Initial chamber pressure P_i, absolute "
+                                 "[default: 80 % of supply].")
+    ] = None,
+    exponent: Annotated[
+        float | None, typer.Option("--exponent", help="Polytropic exponent n, 1 (isothermal) "
+                                   "to k (isentropic) [default: k].")
+    ] = None,
+    measure: Annotated[
+        bool, typer.Option("--measure", help="Also measure the non-linear model's air "
+                           "stiffness with an oscillating force (Section 5.2.1).")
+    ] = False,
+    force: Annotated[
+        str | None, typer.Option("--force", help="Force amplitude of --measure [default: "
+                                 "5 x stiction or 5 % of the clearance's spring force].")
+    ] = None,
+    plot: Annotated[
+        Path | None, typer.Option("--plot", help="Draw eq. 5.2's force against displacement "
+                                  "and eq. 5.3's line to this PNG.")
+    ] = None,
+    as_json: JsonOption = False,
+) -> None:
+    """The open-loop air cylinder's natural stiffness n P_i A_p^2 (1/V_L + 1/V_R) (eq. 5.3)."""
+    from phact.analysis.air_stiffness import natural_stiffness
+    from phact.parameters import load_parameter_set
+    from phact.simulation import NULL_PRESSURE_FRACTION
+    from phact.units import parse_quantity
+
+    with user_errors():
+        actuator = load_parameter_set(parameters)
+        where = parse_quantity(position, "[length]", "--position")
+        charged = (NULL_PRESSURE_FRACTION * actuator.supply_pressure if pressure is None
+                   else parse_quantity(pressure, "[pressure]", "--pressure"))
+        n = actuator.heat_capacity_ratio if exponent is None else exponent
+        try:
+            stiffness = natural_stiffness(actuator, position=where, chamber_pressure=charged,
+                                          exponent=n)
+        except ParameterError as exc:
+            option = {"position": "--position", "chamber_pressure": "--pressure",
+                      "exponent": "--exponent"}.get(exc.field, exc.field)
+            raise ParameterError(option, exc.value, exc.allowed) from exc
+        model = natural_stiffness(actuator, position=where,
+                                  chamber_pressure=actuator.average_pressure,
+                                  exponent=actuator.heat_capacity_ratio)
+        amplitude = None if force is None else parse_quantity(force, "[force]", "--force")
+        measured = _measured(actuator, where, charged, amplitude) if measure else None
+        if plot is not None:
+            _draw_stiffness(plot, actuator, where, charged, n, stiffness)
+    document = {
+        "parameters": actuator.name, "position": where, "chamber_pressure": charged,
+        "exponent": n, "stiffness": stiffness,
+        "stiffness_lbf_per_ft": _convert(stiffness, "N/m", "lbf/ft"),
+        "model_stiffness": model, "model_stiffness_lbf_per_ft": _convert(model, "N/m", "lbf/ft"),
+        "measured": measured, "plot": None if plot is None else str(plot),
+    }
+    if as_json:
+        _print_json(document)
+        return
+    _print_stiffness(actuator, document)
+
+
+def _print_stiffness(actuator: ActuatorParameters, doc: dict[str, Any]) -> None:
+    console = _out()
+    table = Table(title=f"Natural air stiffness of {actuator.name} (eq. 5.3)")
+    for column in ("", "SI", "thesis units"):
+        table.add_column(column, justify="right")
+    table.add_row("position x", f"{_fmt(doc['position'])} m",
+                  f"{_fmt(_convert(doc['position'], 'm', 'in'))} in")
+    table.add_row("chamber pressure P_i", f"{_fmt(doc['chamber_pressure'])} Pa",
+                  f"{_fmt(_convert(doc['chamber_pressure'], 'Pa', 'psi'))} psia")
+    table.add_row("exponent n", _fmt(doc["exponent"]), "")
+    table.add_row("stiffness n P_i A_p² (1/V_L + 1/V_R)", f"{_fmt(doc['stiffness'])} N/m",
+                  f"{_fmt(doc['stiffness_lbf_per_ft'])} lbf/ft")
+    table.add_row("the model's own, k P_av A_p² (1/V_L + 1/V_R)",
+                  f"{_fmt(doc['model_stiffness'])} N/m",
+                  f"{_fmt(doc['model_stiffness_lbf_per_ft'])} lbf/ft")
+    measured = doc["measured"]
+    if measured is not None:
+        table.add_section()
+        table.add_row(f"measured at {_fmt(measured['frequency'])} Hz (Re F/X + M ω²)",
+                      f"{_fmt(measured['stiffness'])} N/m",
+                      f"{_fmt(_convert(measured['stiffness'], 'N/m', 'lbf/ft'))} lbf/ft")
+        table.add_row("linear model's prediction", f"{_fmt(measured['expected'])} N/m",
+                      f"{_fmt(_convert(measured['expected'], 'N/m', 'lbf/ft'))} lbf/ft")
+        table.add_row("force amplitude", f"{_fmt(measured['force_amplitude'])} N",
+                      f"{_fmt(_convert(measured['force_amplitude'], 'N', 'lbf'))} lbf")
+        table.add_row("share of the window stuck", _fmt(measured["stuck_fraction"], 2), "")
+    console.print(table)
+    if doc["plot"] is not None:
+        console.print(f"Plot: {doc['plot']}")

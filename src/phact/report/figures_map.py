@@ -1,0 +1,254 @@
+"""The report's Table 5-I figure: the reachable impedance map, natural against controlled."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.colors import LogNorm
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.ticker import NullFormatter
+
+from phact.analysis.impedance_map import FIT_TOLERANCE, ImpedanceMap, NaturalRange
+from phact.experiments.base import Reproduction
+from phact.report.canvas import DPI as _DPI
+from phact.report.canvas import canvas as _canvas
+from phact.report.canvas import figure_title as _title
+from phact.units import convert
+
+__all__ = ["VERDICT_STYLE", "plot_impedance_map", "plot_map_grid"]
+
+_LBF_FT = convert(1.0, "N/m", "lbf/ft")
+_LBF_S_FT = convert(1.0, "N*s/m", "lbf*s/ft")
+_MA_LBF = convert(1.0, "A/N", "mA/lbf")
+_IN = convert(1.0, "m", "in")
+_PSI = convert(1.0, "Pa", "psi")
+
+VERDICT_STYLE: dict[str, dict[str, Any]] = {
+    "decays": {"marker": "o", "color": "tab:green", "label": "settled"},
+    "rings": {"marker": "o", "color": "tab:green", "fillstyle": "none",
+              "label": "stable, still ringing"},
+    "creeps": {"marker": "o", "color": "tab:olive", "fillstyle": "none",
+               "label": "stable, still creeping"},
+    "limit cycle": {"marker": "^", "color": "tab:orange", "label": "limit cycle"},
+    "grows": {"marker": "x", "color": "tab:red", "label": "grows"},
+    "end stop": {"marker": "s", "color": "k", "label": "hits an end stop"},
+    "chamber emptied": {"marker": "D", "color": "tab:purple", "label": "chamber emptied"},
+    "diverged": {"marker": "D", "color": "tab:purple", "fillstyle": "none", "label": "diverged"},
+    "stuck": {"marker": ".", "color": "0.5", "label": "never broke away"},
+}
+"""Marker of each verdict in the stability maps."""
+
+_DAMPING_MARKERS = ("o", "s", "^", "v", "D", "P")
+
+_SYMLOG_THRESHOLD = 10.0
+"""K_v (N s/m) below which the damping axis is linear, so that K_v = 0 has a place."""
+
+
+def _secondary_y(ax: Axes, factor: float, label: str) -> None:
+    axis = ax.secondary_yaxis("right", functions=(lambda v: v * factor, lambda v: v / factor))
+    axis.set_ylabel(label)
+    axis.yaxis.set_minor_formatter(NullFormatter())  # log minor labels collide
+
+
+def _secondary_x(ax: Axes, factor: float, label: str) -> None:
+    axis = ax.secondary_xaxis("top", functions=(lambda v: v * factor, lambda v: v / factor))
+    axis.set_xlabel(label)
+    axis.xaxis.set_minor_formatter(NullFormatter())
+
+
+def _rows(grid: ImpedanceMap, supply: float) -> list[dict[str, Any]]:
+    return [r for r in grid.rows if math.isclose(r["supply_pressure"], supply)]
+
+
+def _gain_colours(rows: list[dict[str, Any]]) -> LogNorm:
+    gains = [r["force_gain"] for r in rows if r["force_gain"] > 0.0]
+    return LogNorm(min(gains) * _MA_LBF, max(gains) * _MA_LBF)
+
+
+def _draw_stiffness(ax: Axes, rep: Reproduction, supply: float) -> None:
+    """(a) Measured static stiffness against the commanded K_x, coloured by K_aK_F."""
+    grid: ImpedanceMap = rep.data["map"]
+    rows = _rows(grid, supply)
+    norm = _gain_colours(rows)
+    dampings = sorted({r["damping"] for r in rows})
+    scatter = None
+    for index, damping in enumerate(dampings):
+        chosen = [r for r in rows if r["damping"] == damping and r["settled"]]
+        if not chosen:
+            continue
+        scatter = ax.scatter(
+            [r["stiffness"] for r in chosen], [r["measured_stiffness"] for r in chosen],
+            c=[r["force_gain"] * _MA_LBF for r in chosen], norm=norm, cmap="viridis",
+            marker=_DAMPING_MARKERS[index % len(_DAMPING_MARKERS)], s=30,
+            label=f"settled, K_v = {damping * _LBF_S_FT:g} lbf s/ft",
+        )
+    unstable = [r for r in rows if not r["stable"] and r["verdict"] != "stuck"]
+    ax.scatter([r["stiffness"] for r in unstable], [r["stiffness"] for r in unstable],
+               marker="x", color="tab:red", alpha=0.35, s=18,
+               label="unstable (drawn at K = K_x)")
+    span = np.array([min(r["stiffness"] for r in rows), max(r["stiffness"] for r in rows)])
+    ax.plot(span, span, "k-", linewidth=0.8, label="K = K_x (eq. 5.13)")
+    _natural_band(ax, rep.data["natural"], supply, rep.data["natural_eq_5_3"])
+    ax.axhline(rep.data["thesis_max_stiffness"], color="k", linestyle=":",
+               label="thesis: 2050 lbf/ft")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("commanded stiffness K_x (N/m)")
+    ax.set_ylabel("measured static stiffness F/x (N/m)")
+    _secondary_y(ax, _LBF_FT, "(lbf/ft)")
+    _secondary_x(ax, _LBF_FT, "K_x (lbf/ft)")
+    if scatter is not None:
+        ax.figure.colorbar(scatter, ax=ax, label="force gain K_aK_F (mA/lbf)",
+                           location="bottom", shrink=0.8)
+    ax.grid(True, which="both", alpha=0.25)
+    ax.legend(fontsize=6.5, loc="upper left")
+    ax.set_title(f"(a) stiffness at {supply * _PSI:.3g} psia", fontsize=10)
+
+
+def _natural_band(ax: Axes, natural: NaturalRange, supply: float, eq_5_3: float) -> None:
+    values = [r["dynamic_stiffness"] for r in natural.rows
+              if math.isclose(r["supply_pressure"], supply)
+              and math.isfinite(r["dynamic_stiffness"])]
+    if values:
+        ax.axhspan(min(values), max(values), color="tab:blue", alpha=0.12,
+                   label="natural (open loop), x = ±0.8 stroke")
+    ax.axhline(eq_5_3, color="tab:blue", linestyle="--", linewidth=0.9,
+               label="eq. 5.3, centred, 80 % of supply")
+
+
+def _draw_damping(ax: Axes, rep: Reproduction, supply: float) -> None:
+    """(b) Fitted damping against the commanded K_v, coloured by K_aK_F."""
+    grid: ImpedanceMap = rep.data["map"]
+    rows = [r for r in _rows(grid, supply)
+            if r["stable"] and r["fit_error"] <= FIT_TOLERANCE]
+    if rows:
+        norm = _gain_colours(_rows(grid, supply))
+        jitter = np.array([r["stiffness"] for r in rows])
+        spread = 1.0 + 0.08 * (np.log10(jitter) - np.log10(jitter).mean())
+        ax.scatter([r["damping"] * s for r, s in zip(rows, spread, strict=True)],
+                   [r["measured_damping"] for r in rows],
+                   c=[r["force_gain"] * _MA_LBF for r in rows], norm=norm, cmap="viridis", s=22)
+        top = max(r["damping"] for r in rows)
+        if top > _SYMLOG_THRESHOLD:
+            line = np.geomspace(_SYMLOG_THRESHOLD, top, 50)
+            ax.plot(line, line, "k-", linewidth=0.8, label="B = K_v + b_L (eq. 5.13, b_L = 0)")
+    natural = rep.data["natural"]
+    values = [r["measured_damping"] for r in natural.rows
+              if math.isclose(r["supply_pressure"], supply) and r["position"] == 0.0
+              and math.isfinite(r["measured_damping"])]
+    if values:
+        ax.axhspan(min(values), max(values), color="tab:blue", alpha=0.15,
+                   label="natural, centred (damper removed to a_d = 0.63)")
+    ax.axhline(convert(7.0, "lbf*s/ft", "N*s/m"), color="k", linestyle=":",
+               label="thesis: natural ≈ 7 lbf s/ft")
+    ax.set_xscale("symlog", linthresh=_SYMLOG_THRESHOLD)
+    ax.set_yscale("log")
+    ax.set_xlabel("commanded damping K_v (N s/m)")
+    ax.set_ylabel("fitted damping B (N s/m)")
+    _secondary_y(ax, _LBF_S_FT, "(lbf s/ft)")
+    ax.grid(True, which="both", alpha=0.25)
+    ax.legend(fontsize=6.5, loc="upper left")
+    ax.set_title(f"(b) damping (fits within {FIT_TOLERANCE:.0%}), colour: K_aK_F",
+                 fontsize=10)
+
+
+def _draw_natural(ax: Axes, rep: Reproduction) -> None:
+    """(c) The open-loop air spring against position, per supply (Fig. 5-3's axes)."""
+    natural: NaturalRange = rep.data["natural"]
+    supplies = sorted({r["supply_pressure"] for r in natural.rows})
+    for index, supply in enumerate(supplies):
+        rows = sorted((r for r in natural.rows if r["supply_pressure"] == supply
+                       and r["damper_opening"] == 1.0), key=lambda r: r["position"])
+        x = np.array([r["position"] for r in rows])
+        colour = f"C{index}"
+        ax.plot(x, [r["model_stiffness"] for r in rows], "--", color=colour, linewidth=0.9)
+        ax.plot(x, [r["dynamic_stiffness"] for r in rows], "o", color=colour,
+                label=f"{supply * _PSI:.3g} psia: measured (o), k P_av A_p² ΣV⁻¹ (--)")
+    ax.set_yscale("log")
+    ax.set_xlabel("ram position x (m)")
+    ax.set_ylabel("natural stiffness (N/m)")
+    _secondary_y(ax, _LBF_FT, "(lbf/ft)")
+    _secondary_x(ax, _IN, "x (in)")
+    ax.grid(True, which="both", alpha=0.25)
+    ax.legend(fontsize=6.5, loc="upper center")
+    ax.set_title("(c) natural air spring, damper full open", fontsize=10)
+
+
+def _draw_region(ax: Axes, rows: list[dict[str, Any]], title: str) -> None:
+    """Verdicts in the (K_x, K_aK_F) plane."""
+    for verdict, style in VERDICT_STYLE.items():
+        chosen = [r for r in rows if r["verdict"] == verdict]
+        if not chosen:
+            continue
+        options = {k: v for k, v in style.items() if k != "label"}
+        ax.plot([r["stiffness"] for r in chosen], [r["force_gain"] for r in chosen],
+                linestyle="none", markersize=6, **options)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("K_x (N/m)")
+    ax.set_ylabel("K_aK_F (A/N)")
+    _secondary_x(ax, _LBF_FT, "K_x (lbf/ft)")
+    _secondary_y(ax, _MA_LBF, "(mA/lbf)")
+    ax.grid(True, which="both", alpha=0.25)
+    ax.set_title(title, fontsize=9)
+
+
+def _region_legend(fig: Figure, rows: list[dict[str, Any]]) -> None:
+    seen = {r["verdict"] for r in rows}
+    handles = []
+    for verdict, style in VERDICT_STYLE.items():
+        if verdict in seen:
+            options = {k: v for k, v in style.items() if k != "label"}
+            handles.append(Line2D([], [], linestyle="none", **options, label=style["label"]))
+    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8)
+
+
+def plot_map_grid(grid: ImpedanceMap, path: Path, title: str = "Impedance map") -> Path:
+    """Stability regions of any sweep: one panel per (supply, K_v), verdicts in (K_x, K_aK_F)."""
+    supplies = sorted({r["supply_pressure"] for r in grid.rows}, reverse=True)
+    dampings = sorted({r["damping"] for r in grid.rows})
+    fig = _canvas(title, (3.6 * len(dampings) + 1.0, 3.3 * len(supplies) + 0.8))
+    axes = np.atleast_2d(fig.subplots(len(supplies), len(dampings), squeeze=False))
+    for i, supply in enumerate(supplies):
+        for j, damping in enumerate(dampings):
+            rows = [r for r in grid.rows if r["supply_pressure"] == supply
+                    and r["damping"] == damping]
+            _draw_region(axes[i][j], rows, f"{supply * _PSI:.3g} psia, K_v = "
+                         f"{damping * _LBF_S_FT:g} lbf s/ft")
+    _region_legend(fig, grid.rows)
+    fig.savefig(path, dpi=_DPI)
+    return Path(path)
+
+
+def plot_impedance_map(rep: Reproduction, path: Path) -> Path:
+    """Table 5-I as a figure: (a) stiffness, (b) damping, (c) natural air spring; below, the
+    stable region in the (K_x, K_aK_F) plane for each K_v at each supply."""
+    grid: ImpedanceMap = rep.data["map"]
+    supplies = sorted({r["supply_pressure"] for r in grid.rows}, reverse=True)
+    dampings = sorted({r["damping"] for r in grid.rows})
+    columns = max(3, len(dampings))
+    fig = _canvas(_title(rep), (4.6 * columns, 4.2 * (1 + len(supplies)) + 0.6))
+    panels = fig.subfigures(2, 1, height_ratios=[1.25, len(supplies)])
+    top = panels[0].subplots(1, 3)
+    _draw_stiffness(top[0], rep, supplies[0])
+    _draw_damping(top[1], rep, supplies[0])
+    _draw_natural(top[2], rep)
+    below = np.atleast_2d(panels[1].subplots(len(supplies), columns, squeeze=False))
+    for i, supply in enumerate(supplies):
+        for j in range(columns):
+            ax = below[i][j]
+            if j >= len(dampings):
+                ax.set_visible(False)
+                continue
+            rows = [r for r in grid.rows if r["supply_pressure"] == supply
+                    and r["damping"] == dampings[j]]
+            _draw_region(ax, rows, f"stable region, {supply * _PSI:.3g} psia, K_v = "
+                         f"{dampings[j] * _LBF_S_FT:g} lbf s/ft")
+    _region_legend(panels[1], grid.rows)
+    fig.savefig(path, dpi=_DPI)
+    return Path(path)
