@@ -64,9 +64,10 @@ def user_errors() -> Iterator[None]:
 
 
 def _fmt(value: float | None, digits: int = 4) -> str:
-    if value is None:
+    """``value`` to ``digits`` figures; a number that does not exist (None, NaN) is a dash."""
+    if value is None or math.isnan(value):
         return "—"
-    return "NaN" if math.isnan(value) else f"{value:.{digits}g}"
+    return f"{value:.{digits}g}"
 
 
 # ----- reproduce ------------------------------------------------------------------------------

@@ -74,8 +74,6 @@ NATURAL_DAMPERS: tuple[float | None, ...] = (None, 1.0, 0.63)
 
 THESIS_MAX_STIFFNESS_LBF_PER_FT = 2050.0
 THESIS_RATIO = 3.0
-THESIS_NATURAL_DAMPING_LBF_S_PER_FT = 7.0
-
 _SI = {"lbf/ft": "N/m", "lbf*s/ft": "N*s/m", "mA/lbf": "A/N", "psi": "Pa"}
 
 
@@ -199,10 +197,12 @@ def _natural_metrics(natural: NaturalRange, actuator: ActuatorParameters) -> lis
                 note=f"at x = {stiffest['position'] / actuator.half_stroke:+.1f} half stroke, "
                 f"{convert(stiffest['supply_pressure'], 'Pa', 'psi'):.3g} psia supply"),
         _metric("impedance.natural.min_damping", _value(open_damper, "measured_damping"),
-                "N*s/m", "lbf*s/ft", "Sec. 5.2.2, p. 88: 'a minimum of approximately 7 "
-                "lb_f-sec/ft with the damper valve full open'",
-                thesis=convert(THESIS_NATURAL_DAMPING_LBF_S_PER_FT, "lbf*s/ft", "N*s/m"),
-                note="fitted B of the open-loop step test, centred, damper full open (a_d = 1): "
+                "N*s/m", "lbf*s/ft", "Sec. 5.2.2, p. 88 (the damper alone: about 7 "
+                "lb_f-sec/ft full open, compared in damping.passive_minimum); Table 4-I B_o",
+                thesis=None,
+                note="the whole ram's damping, not the damper's alone, so not set against the "
+                "thesis's 7 lbf s/ft: "
+                "fitted B of the open-loop step test, centred, damper full open (a_d = 1): "
                 "viscous b = 0.40 b* (5.75 lbf s/ft), the damper's |v| v law at the test's "
                 "velocities, and the stiction that stops the swing; damper removed "
                 f"{convert(_value(removed, 'measured_damping'), 'N*s/m', 'lbf*s/ft'):.3g} "
