@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from phact.analysis.air_stiffness import model_stiffness
 from phact.analysis.energy import air_energy, mechanical_energy
 from phact.control import OpenLoop
 from phact.control.impedance import ImpedanceController
@@ -17,7 +18,6 @@ from phact.experiments.chapter5_dynamics import (
     CATCH_MASS,
     CONTACT_STIFFNESS,
     catch_simulation,
-    natural_air_stiffness,
     summarize_catch,
 )
 from phact.loads import RigidPayload
@@ -99,7 +99,7 @@ def test_air_energy_is_half_k_x_squared_for_small_motions(lossless):
     pressures = [p0 - k_pav * math.log((v0 + s * lossless.piston_area * x) / v0)
                  for s in (1.0, -1.0)]
     stored = air_energy(lossless, np.array(x), *pressures, 0.0, p0, p0)
-    assert float(stored) == pytest.approx(0.5 * natural_air_stiffness(lossless) * x**2,
+    assert float(stored) == pytest.approx(0.5 * model_stiffness(lossless) * x**2,
                                           rel=0.02)
 
 
@@ -141,7 +141,7 @@ def test_force_feedback_cannot_lower_the_spike(thesis):
     # The spike lasts ~0.65 ms; the spool's time constant is 8 ms, so the valve cannot act
     # during it, whatever the force gain (sec. 5.5.2 reports "slightly" lower spikes).
     actuator = thesis.with_overrides(damper_installed=False)
-    stiffness = natural_air_stiffness(actuator)
+    stiffness = model_stiffness(actuator)
     spikes = []
     for controller in (OpenLoop(Step(0.0)),
                        ImpedanceController(Step(0.0), stiffness=stiffness,
@@ -154,7 +154,7 @@ def test_force_feedback_cannot_lower_the_spike(thesis):
 def test_natural_stiffness_is_eq_5_3_with_k_p_av(thesis):
     # 2 k P_av A_p^2/V* = 2 x 1.4 x 11520 lbf/ft^2 x (7.5e-3 ft^2)^2 / 3.5e-3 ft^3.
     by_hand = 2 * 1.4 * 11520 * 7.5e-3**2 / 3.5e-3
-    assert convert(natural_air_stiffness(thesis), "N/m", "lbf/ft") == pytest.approx(
+    assert convert(model_stiffness(thesis), "N/m", "lbf/ft") == pytest.approx(
         by_hand, rel=1e-3)
     assert by_hand == pytest.approx(518.4, rel=1e-4)
 

@@ -384,7 +384,7 @@ def stiffness_command(
     as_json: JsonOption = False,
 ) -> None:
     """The open-loop air cylinder's natural stiffness n P_i A_p^2 (1/V_L + 1/V_R) (eq. 5.3)."""
-    from phact.analysis.air_stiffness import natural_stiffness
+    from phact.analysis.air_stiffness import model_stiffness, natural_stiffness
     from phact.parameters import load_parameter_set
     from phact.simulation import NULL_PRESSURE_FRACTION
     from phact.units import parse_quantity
@@ -402,9 +402,7 @@ def stiffness_command(
             option = {"position": "--position", "chamber_pressure": "--pressure",
                       "exponent": "--exponent"}.get(exc.field, exc.field)
             raise ParameterError(option, exc.value, exc.allowed) from exc
-        model = natural_stiffness(actuator, position=where,
-                                  chamber_pressure=actuator.average_pressure,
-                                  exponent=actuator.heat_capacity_ratio)
+        model = model_stiffness(actuator, position=where)
         amplitude = None if force is None else parse_quantity(force, "[force]", "--force")
         measured = _measured(actuator, where, charged, amplitude) if measure else None
         if plot is not None:

@@ -562,28 +562,29 @@ _IMPEDANCE_LOOPS = (
 
 
 def _impedance_controller(table: Mapping[str, Any], params: ActuatorParameters) -> Controller:
-    stiffness, damping, force = (
-        loop.key(table, required=loop is not _IMPEDANCE_LOOPS[1]) for loop in _IMPEDANCE_LOOPS
-    )
-    command = _command(table)
     ref = reference_variables(params)
-    values = {
-        key: _quantity(table, "control", key, loop.quantity if key == loop.gain else _RATIO)
-        for loop, key in zip(_IMPEDANCE_LOOPS, (stiffness, damping, force), strict=True)
-        if key is not None
-    }
-    scale = {"kx": ref.stiffness, "kv": ref.damping, "kf": ref.current / ref.force}
-    si = {key: value * scale.get(key, 1.0) for key, value in values.items()}
-    field = {"kx": "stiffness", "kv": "damping", "kf": "force_gain"}
+    per_unit = {"kx": ref.stiffness, "kv": ref.damping, "kf": ref.current / ref.force}
+    values = {}
+    for loop in _IMPEDANCE_LOOPS:  # the damping loop may be left out (K_v = 0)
+        key = loop.key(table, required=loop is not _IMPEDANCE_LOOPS[1])
+        if key == loop.gain:
+            values[loop.gain] = _quantity(table, "control", key, loop.quantity)
+        elif key is not None:
+            values[loop.gain] = _quantity(table, "control", key, _RATIO) * per_unit[key]
+    command = _command(table)
     try:
         return ImpedanceController(
-            command,
-            **{field.get(key, key): value for key, value in si.items()},
+            command, **values,
             velocity_setpoint=_quantity(table, "control", "velocity_setpoint", _VELOCITY, 0.0),
         )
     except ParameterError as exc:
+        # The controller names its own field; the file may have written the dimensionless key.
         name = exc.field.removeprefix("control.")
-        written = next((k for k, f in field.items() if f == name and k in table), name)
+        written = next(
+            (loop.dimensionless for loop in _IMPEDANCE_LOOPS
+             if loop.gain == name and loop.dimensionless in table),
+            name,
+        )
         raise _rekey(exc, f"control.{written}", table.get(written, _MISSING)) from exc
 
 

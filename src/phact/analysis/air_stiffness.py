@@ -62,6 +62,7 @@ __all__ = [
     "measure_stiffness",
     "measure_stiffness_batch",
     "model_static_force",
+    "model_stiffness",
     "natural_stiffness",
     "polytropic_pressure",
     "static_force",
@@ -229,6 +230,19 @@ def natural_stiffness(
     """
     pressure, n = _resolve(actuator, position, chamber_pressure, exponent)
     return linear_stiffness(actuator, position, pressure, n)
+
+
+def model_stiffness(actuator: ActuatorParameters, position: float = 0.0) -> float:
+    """The non-linear model's own air stiffness with the ports sealed, N/m.
+
+    k P_av A_p^2 (1/V_L + 1/V_R): eq. 5.3 with n P_i = k P_av, since the chamber law (eqs.
+    3.20-3.21) takes its compliance V/(k P_av) about the mean pressure, not the chamber's.
+    Centred this is A_p^2/C_air (eq. 4.4): 518 lbf/ft for thesis1983.
+    """
+    return natural_stiffness(
+        actuator, position=position, chamber_pressure=actuator.average_pressure,
+        exponent=actuator.heat_capacity_ratio,
+    )
 
 
 def _check_dimensionless_position(s_x: np.ndarray | float) -> np.ndarray:

@@ -35,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from phact.errors import ParameterError
+from phact.model.chamber import chamber_volumes
 from phact.parameters import ActuatorParameters
 from phact.result import SimulationResult
 
@@ -59,13 +60,13 @@ def air_energy(
     stiffness_pressure = actuator.heat_capacity_ratio * actuator.average_pressure
     x = np.asarray(position, float)
     total = np.zeros_like(x)
-    for side, pressure, reference_pressure in (
-        (1.0, pressure_left, initial_pressure_left),
-        (-1.0, pressure_right, initial_pressure_right),
+    for volume, reference_volume, pressure, reference_pressure in zip(
+        chamber_volumes.py_func(centre, area, x),
+        chamber_volumes.py_func(centre, area, initial_position),
+        (pressure_left, pressure_right),
+        (initial_pressure_left, initial_pressure_right),
+        strict=True,
     ):
-        # eqs. 3.23-3.24: +x enlarges the left chamber.
-        volume = centre + side * area * x
-        reference_volume = centre + side * area * initial_position
         total = total + (
             reference_pressure * reference_volume
             - np.asarray(pressure, float) * volume

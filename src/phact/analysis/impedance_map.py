@@ -23,7 +23,8 @@ from typing import Any, ClassVar
 import numpy as np
 from scipy.optimize import least_squares
 
-from phact.analysis.air_stiffness import natural_stiffness
+from phact.analysis.air_stiffness import model_stiffness, natural_stiffness
+from phact.analysis.second_order_fit import free_response
 from phact.control import Controller, ImpedanceController, OpenLoop
 from phact.engine import RK4
 from phact.errors import ParameterError, PhysicalRangeError
@@ -303,16 +304,15 @@ def _settling_time(time: np.ndarray, deflection: np.ndarray, final: float, peak:
 
 def _step_and_ramp(time: np.ndarray, omega: float, zeta: float) -> tuple[np.ndarray, np.ndarray]:
     """Unit step response s(t) of omega^2/(s^2 + 2 zeta omega s + omega^2) from rest, and its
-    integral r(t) (the unit ramp response), for any damping ratio."""
-    root = np.sqrt(complex(zeta * zeta - 1.0))
-    if abs(root) < 1e-6:  # critically damped: the two poles merge
-        root = 1e-6
-    fast = omega * (-zeta - root)
-    slow = omega * omega / fast  # the product of the poles is omega^2 (no cancellation)
-    e_slow, e_fast = np.exp(slow * time), np.exp(fast * time)
-    step = 1.0 + (fast * e_slow - slow * e_fast) / (slow - fast)
-    ramp = time + (fast * (e_slow - 1.0) / slow - slow * (e_fast - 1.0) / fast) / (slow - fast)
-    return step.real, ramp.real
+    integral r(t) (the unit ramp response), for any damping ratio.
+
+    Each is its particular solution plus the free response that starts it at rest:
+    s = 1 + x_free(X_0 = -1, V_0 = 0), r = t - 2 zeta/omega + x_free(X_0 = 2 zeta/omega, V_0 = -1).
+    """
+    lag = 2.0 * zeta / omega
+    step = 1.0 + free_response(time, omega, zeta, -1.0, 0.0)
+    ramp = time - lag + free_response(time, omega, zeta, lag, -1.0)
+    return step, ramp
 
 
 @dataclass(frozen=True)
@@ -769,9 +769,7 @@ def natural_range(
         for pressure in pressures:
             supplied = _at_supply(fitted, pressure)
             for position in positions:
-                model = natural_stiffness(
-                    supplied, position=position, chamber_pressure=supplied.average_pressure
-                )
+                model = model_stiffness(supplied, position=position)
                 force = toward_centre(position) * disturbance_for(
                     supplied, model, through_valve=False
                 )

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -10,8 +9,12 @@ import numpy as np
 from numba import njit
 
 from phact.control.open_loop import _stateless
-from phact.control.position import _position_error_current, check_position_gain, dimensional_gain
-from phact.errors import ParameterError
+from phact.control.position import (
+    _position_error_current,
+    check_non_negative,
+    check_position_gain,
+    dimensional_gain,
+)
 from phact.parameters.reference import ReferenceVariables
 from phact.signals import Signal
 
@@ -45,13 +48,11 @@ _FORCE = "the sensor force (it drives the chamber pressures to supply and exhaus
 
 def _check_rate_gain(field: str, gain: float, unit: str, measured: str) -> None:
     """Raise ParameterError unless a velocity or force gain is finite and >= 0."""
-    if not math.isfinite(gain) or gain < 0.0:
-        raise ParameterError(
-            field,
-            gain,
-            f"must be a finite gain >= 0 {unit}; a negative gain is positive feedback of "
-            f"{measured}, which feeds the motion or force it measures instead of opposing it",
-        )
+    check_non_negative(
+        field, gain, unit,
+        f"a negative gain is positive feedback of {measured}, which feeds the motion or force "
+        "it measures instead of opposing it",
+    )
 
 
 @dataclass(frozen=True)

@@ -14,6 +14,7 @@ import numpy as np
 from numba import njit
 
 from phact.control.open_loop import _stateless
+from phact.control.position import check_non_negative
 from phact.errors import ParameterError
 from phact.parameters.reference import ReferenceVariables
 from phact.signals import Signal
@@ -39,9 +40,11 @@ def _impedance_current(
     return p[at + 2] * (desired_force - sensor_force)
 
 
-def _check_non_negative(field: str, value: float, unit: str, meaning: str) -> None:
-    if not math.isfinite(value) or value < 0.0:
-        raise ParameterError(field, value, f"must be a finite value >= 0 {unit}; {meaning}")
+_STIFFNESS = (
+    "zero asks for a backdrivable ram (pure force control), a negative stiffness pushes the "
+    "ram away from its set-point"
+)
+_DAMPING = "a negative damping feeds the motion it measures"
 
 
 @dataclass(frozen=True)
@@ -71,14 +74,11 @@ class ImpedanceController:
     derivatives: ClassVar = _stateless
 
     def __post_init__(self) -> None:
-        _check_non_negative(
-            "control.stiffness", self.stiffness, 'in N/m (e.g. "300 lbf/ft")',
-            "zero asks for a backdrivable ram (pure force control), a negative stiffness "
-            "pushes the ram away from its set-point",
+        check_non_negative(
+            "control.stiffness", self.stiffness, 'in N/m (e.g. "300 lbf/ft")', _STIFFNESS
         )
-        _check_non_negative(
-            "control.damping", self.damping, 'in N s/m (e.g. "5 lbf*s/ft")',
-            "a negative damping feeds the motion it measures",
+        check_non_negative(
+            "control.damping", self.damping, 'in N s/m (e.g. "5 lbf*s/ft")', _DAMPING
         )
         if not math.isfinite(self.force_gain) or self.force_gain <= 0.0:
             raise ParameterError(
@@ -109,8 +109,8 @@ class ImpedanceController:
         (not B.3's k_x, which the text says it reuses; docs/thesis-errata.md); k_f =
         K_aK_F A_p P*/I* as in B.3. ``reference`` is ``reference_variables(params)``.
         """
-        _check_non_negative("control.kx", kx, "(dimensionless k_x = K_x/K*)", "see stiffness")
-        _check_non_negative("control.kv", kv, "(dimensionless k_v = K_v/b*)", "see damping")
+        check_non_negative("control.kx", kx, "(dimensionless k_x = K_x/K*)", _STIFFNESS)
+        check_non_negative("control.kv", kv, "(dimensionless k_v = K_v/b*)", _DAMPING)
         if not math.isfinite(kf) or kf <= 0.0:
             raise ParameterError(
                 "control.kf", kf, "must be a positive k_f = K_a K_F A_p P*/I* (B.3), e.g. 2"

@@ -46,6 +46,13 @@ def check_position_gain(field: str, gain: float, unit: str) -> None:
         )
 
 
+def check_non_negative(field: str, value: float, unit: str, why: str) -> None:
+    """Raise ParameterError naming ``field`` unless ``value`` (given ``unit``) is finite and
+    >= 0; ``why`` says what a negative one would do. For the loops that may be left open."""
+    if not math.isfinite(value) or value < 0.0:
+        raise ParameterError(field, value, f"must be a finite value >= 0 {unit}; {why}")
+
+
 def dimensional_gain(gain: float, reference_measurement: float, reference_current: float) -> float:
     """K_a K = k I*/m*: a dimensionless gain of eq. 3.32/B.3 made dimensional, SI.
 

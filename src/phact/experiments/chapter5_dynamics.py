@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
+from phact.analysis.air_stiffness import model_stiffness
 from phact.analysis.energy import mechanical_energy
 from phact.analysis.impedance_linear import (
     critical_force_gain,
@@ -72,7 +73,6 @@ __all__ = [
     "environment_loop_transfer_function",
     "held_state",
     "initial_condition_responses",
-    "natural_air_stiffness",
     "release_simulation",
     "summarize_catch",
     "summarize_tracking",
@@ -212,16 +212,6 @@ def held_state(actuator: ActuatorParameters, position: float, piston_force: floa
                 "a smaller force (a smaller displacement or stiffness)",
             )
     return InitialState(left, right, position=position)
-
-
-def natural_air_stiffness(actuator: ActuatorParameters) -> float:
-    """The model's own air stiffness with the ram centred and the ports sealed [N/m].
-
-    A_p^2/C_air = 2 k P_av A_p^2/V* (eqs. 3.16, 5.3 with n P_i = k P_av: the model's chamber
-    law takes its compliance about P_av, not the chamber pressure), 518 lbf/ft for thesis1983.
-    """
-    lp = linearize(actuator)
-    return lp.piston_area**2 / lp.air_compliance
 
 
 def dominant_equivalent(lp: LinearParameters, stiffness: float, damping: float,
@@ -679,7 +669,7 @@ def catch_open_loop() -> Reproduction:
     result = catch_simulation(actuator, OpenLoop(Step(0.0))).run(
         CATCH_DURATION, RK4(record_interval=CATCH_RECORD_INTERVAL))
     summary = summarize_catch(result)
-    natural = natural_air_stiffness(actuator)
+    natural = model_stiffness(actuator)
     source = "Sec. 5.5.2, p. 99 (Fig. 5-7)"
     metrics = [
         *_catch_metrics("fig5_7", "", summary, source),
@@ -707,7 +697,7 @@ def catch_impedance(force_gains: tuple[float, ...] = CATCH_FORCE_GAINS) -> Repro
     """Fig. 5-8: the impedance controller, tuned to the natural stiffness with K_v = 0,
     catches the same mass at each force gain [A/N]."""
     actuator = _actuator()
-    stiffness = natural_air_stiffness(actuator)
+    stiffness = model_stiffness(actuator)
     free_ram = linearize(actuator)
     with_mass = linearize(actuator, RigidPayload(mass=CATCH_MASS))
     sims, labels = [], []

@@ -19,6 +19,7 @@ import math
 
 import numpy as np
 
+from phact.analysis.air_stiffness import model_stiffness
 from phact.analysis.linearize import OperatingPoint, linearize
 from phact.control import PositionFeedback
 from phact.engine import RK4
@@ -44,7 +45,6 @@ __all__ = [
     "HOLD_CASES",
     "LOAD_CASES",
     "THESIS_RESTORING_FORCE",
-    "air_column_stiffness",
     "balance_linearization",
     "initial_force_rate",
     "leakage_balance_load_pressure",
@@ -103,13 +103,6 @@ def _orifice_constant(actuator: ActuatorParameters) -> float:
 def maximum_force(actuator: ActuatorParameters) -> float:
     """A_p (P_s - P_atm) [N]: one chamber at supply, the other at atmosphere."""
     return actuator.piston_area * (actuator.supply_pressure - actuator.atmospheric_pressure)
-
-
-def air_column_stiffness(actuator: ActuatorParameters) -> float:
-    """The sealed, centred air column's stiffness 2 k P_av A_p^2/V* [N/m] (eq. 5.3 with the
-    model's compliance V/(k P_av))."""
-    return (2.0 * actuator.heat_capacity_ratio * actuator.average_pressure
-            * actuator.piston_area**2 / actuator.centre_chamber_volume)
 
 
 def leakage_balance_load_pressure(actuator: ActuatorParameters, spool_opening: float) -> float:
@@ -268,7 +261,7 @@ def _load_metrics(actuator: ActuatorParameters, runs: dict) -> list[Metric]:
                     "the orifice drop D/2 where the loaded exhaust has (D - |P_pl|)/2"),
             _metric(f"{key}.static_stiffness", force / ours, "N/m", "lbf/ft", source,
                     note="F_ext over the steady displacement; the sealed air column is "
-                    f"{convert(air_column_stiffness(smooth), 'N/m', 'lbf/ft'):.0f} lbf/ft"),
+                    f"{convert(model_stiffness(smooth), 'N/m', 'lbf/ft'):.0f} lbf/ft"),
         ]
     for kx, f in FRICTION_CASES:
         run = runs[f"load k_x = {kx:g}, {f:g} lbf, with friction"]
