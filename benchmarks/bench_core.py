@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from phact.control import PositionFeedback
-from phact.engine import RK4, ScipyReference
+from phact.engine import RK4, Recording, ScipyReference
 from phact.experiments.chapter3 import THESIS_SET
 from phact.loads import RigidPayload
 from phact.model import actuator as model
@@ -186,7 +186,7 @@ def spread_subset(scales: list, count: int) -> list:
 
 
 def lsoda_solver() -> ScipyReference:
-    return ScipyReference(method="LSODA", rtol=ADAPTIVE_RTOL, record_interval=SAMPLE_INTERVAL)
+    return ScipyReference(method="LSODA", rtol=ADAPTIVE_RTOL), Recording(interval=SAMPLE_INTERVAL)
 
 
 # --------------------------------------------------------------------------- helpers
@@ -371,14 +371,14 @@ def benchmark(settings: Settings, log: Callable[[str], None]) -> Report:
     start = time.perf_counter()
     sim.run(0.01, ScipyReference(rtol=1e-6))
     info["compile_kernels_for_python_calls_s"] = time.perf_counter() - start
-    fine = sim.run(DURATION, ScipyReference(rtol=REFERENCE_RTOL, record_interval=dt / 2))
+    fine = sim.run(DURATION, ScipyReference(rtol=REFERENCE_RTOL), Recording(interval=dt / 2))
     coarse_wall, _ = best_of(
         lambda: sim.run(
-            DURATION, ScipyReference(rtol=REFERENCE_RTOL, record_interval=SAMPLE_INTERVAL)
+            DURATION, ScipyReference(rtol=REFERENCE_RTOL), Recording(interval=SAMPLE_INTERVAL)
         ),
         1,
     )
-    check = sim.run(DURATION, ScipyReference("DOP853", 1e-12, record_interval=dt / 2))
+    check = sim.run(DURATION, ScipyReference("DOP853", 1e-12), Recording(interval=dt / 2))
     ref_t, ref_x = fine.time, fine["position"]
     info["reference_wall_s"] = coarse_wall
     info["reference_dop853_1e-12_difference_percent_stroke"] = max_error_percent(
@@ -395,7 +395,7 @@ def benchmark(settings: Settings, log: Callable[[str], None]) -> Report:
     rk4_error = math.nan
     for factor in STEP_FACTORS:
         step = factor * dt
-        trace = sim.run(DURATION, RK4(step=step, record_interval=step))
+        trace = sim.run(DURATION, RK4(step=step), Recording(interval=step))
         error = max_error_percent(trace.time, trace["position"], ref_t, ref_x, stroke)
         wall, _ = best_of(lambda s=step: sim.run(DURATION, RK4(step=s)), settings.rk4_repeats)
         if factor == 1.0:

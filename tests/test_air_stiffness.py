@@ -213,7 +213,7 @@ def test_shaken_payload_pushes_with_its_sine():
     load = ShakenPayload(mass=1.0, damping=3.0, force_offset=2.0, force_amplitude=5.0,
                          frequency=4.0)
     t, v = 0.0625, 0.5  # a quarter period: sin = 1
-    force = ShakenPayload.force.py_func(t, 0.0, v, np.zeros(5), 5, load.parameters(), 0)
+    force = ShakenPayload.force.py_func(t, 0.0, v, (), load.kernel_parameters())
     assert force == pytest.approx(-3.0 * v + 2.0 + 5.0, rel=1e-12)
     assert load.applied_force(np.array([0.0, t]))[1] == pytest.approx(7.0, rel=1e-12)
 

@@ -10,7 +10,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from phact.control import OpenLoop
-from phact.engine import ScipyReference
+from phact.engine import Recording, ScipyReference
 from phact.loads import RigidPayload
 from phact.parameters.reference import dimensionless_parameters, reference_variables
 from phact.signals import Step
@@ -63,7 +63,7 @@ def test_appendix_a_gives_the_models_trajectories(frictionless, opening) -> None
         velocity=0.02 * ref.velocity,
     )
     sim = Simulation(params, load, OpenLoop(Step(current_ratio * ref.current)), initial)
-    model = sim.run(0.2, ScipyReference(rtol=1e-11, record_interval=2e-3)).dimensionless()
+    model = sim.run(0.2, ScipyReference(rtol=1e-11), Recording(interval=2e-3)).dimensionless()
 
     start = [
         initial.position / ref.position,

@@ -11,7 +11,7 @@ from phact.analysis.air_stiffness import model_stiffness
 from phact.analysis.energy import air_energy, mechanical_energy
 from phact.control import OpenLoop
 from phact.control.impedance import ImpedanceController
-from phact.engine import RK4
+from phact.engine import RK4, Recording
 from phact.errors import ParameterError
 from phact.experiments.chapter5_dynamics import (
     APPROACH_SPEED,
@@ -41,7 +41,7 @@ def lossless(frictionless):
 def lossless_catch(lossless):
     """Zero current keeps the critically lapped spool at null: the chambers are sealed."""
     sim = catch_simulation(lossless, OpenLoop(Step(0.0)), contact_damping=0.0)
-    return sim.run(DURATION, RK4(record_interval=2e-5))
+    return sim.run(DURATION, RK4(), Recording(interval=2e-5))
 
 
 @pytest.fixture(scope="module")
@@ -49,7 +49,7 @@ def lossy_catch(thesis):
     """The thesis rig (friction, viscous damping, leakage; damper removed), damped contact."""
     actuator = thesis.with_overrides(damper_installed=False)
     return catch_simulation(actuator, OpenLoop(Step(0.0))).run(
-        DURATION, RK4(record_interval=2e-5))
+        DURATION, RK4(), Recording(interval=2e-5))
 
 
 def test_energy_is_conserved_without_dissipation(lossless_catch):
@@ -146,7 +146,7 @@ def test_force_feedback_cannot_lower_the_spike(thesis):
     for controller in (OpenLoop(Step(0.0)),
                        ImpedanceController(Step(0.0), stiffness=stiffness,
                                            force_gain=convert(1.0, "mA/lbf", "A/N"))):
-        run = catch_simulation(actuator, controller).run(0.01, RK4(record_interval=2e-5))
+        run = catch_simulation(actuator, controller).run(0.01, RK4(), Recording(interval=2e-5))
         spikes.append(summarize_catch(run).peak_force)
     assert spikes[1] == pytest.approx(spikes[0], rel=0.01)
 

@@ -13,7 +13,7 @@ from phact.analysis.impedance_linear import critical_force_gain, static_stiffnes
 from phact.analysis.linearize import linearize
 from phact.analysis.second_order_fit import fit_free_response, free_response
 from phact.analysis.stability import critical_gain
-from phact.engine import RK4
+from phact.engine import RK4, Recording
 from phact.errors import ParameterError
 from phact.experiments.chapter5_dynamics import (
     BUNGEE_REST_POSITION,
@@ -99,7 +99,7 @@ def test_released_payload_looks_like_the_commanded_spring(smooth_rig, payload):
     stiffness, damping = _lbf_ft(300.0), _lbf_s_ft(5.0)
     rigid = RigidPayload(payload.mass)
     run = release_simulation(smooth_rig, rigid, stiffness, damping, RESPONSE_FORCE_GAIN).run(
-        1.5, RK4(record_interval=1e-3))
+        1.5, RK4(), Recording(interval=1e-3))
     fit = fit_free_response(run.time, run["position"], mass=payload.mass)
     linear_k, linear_b = dominant_equivalent(linearize(smooth_rig, rigid), stiffness, damping,
                                               RESPONSE_FORCE_GAIN)
@@ -135,7 +135,7 @@ def test_error_times_stiffness_is_the_interaction_force(rig):
     # error against force must be 1/K_x within 3 % (Coulomb friction scatters the points).
     stiffness = _lbf_ft(50.0)
     run = tracking_simulation(rig, stiffness, _lbf_s_ft(5.0), convert(1.0, "mA/lbf", "A/N")
-                              ).run(20.0, RK4(record_interval=1e-2))
+                              ).run(20.0, RK4(), Recording(interval=1e-2))
     summary = summarize_tracking(run)
     assert summary.stiffness_from_slope == pytest.approx(stiffness, rel=0.03)
     # The ram sits between set-point and cord: x = (K_x x_set + K_e x_e)/(K_x + K_e), so the
@@ -155,7 +155,7 @@ def test_stiff_setting_is_softened_by_leakage_as_eq_5_12_says(rig, payload):
     gain = 0.5 * critical_gain(with_bungee).gain
     assert gain < limit.gain  # the cord makes it no less stable
     run = tracking_simulation(rig, stiffness, damping, gain).run(
-        20.0, RK4(record_interval=1e-2))
+        20.0, RK4(), Recording(interval=1e-2))
     predicted = static_stiffness(lp, stiffness, damping, gain)
     assert summarize_tracking(run).stiffness_from_slope == pytest.approx(predicted, rel=0.05)
     assert predicted < 0.8 * stiffness

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from phact.control import OpenLoop, PositionFeedback
-from phact.engine import RK4, ScipyReference
+from phact.engine import RK4, Recording, ScipyReference
 from phact.errors import ParameterError, PhysicalRangeError
-from phact.loads import Immobilized
+from phact.loads import FreeMass, Immobilized
 from phact.parameters.reference import reference_variables
 from phact.signals import Step
 from phact.simulation import InitialState, Simulation, run_batch
@@ -33,18 +33,18 @@ def _max_error(result, reference, channel):
 
 def test_rk4_matches_scipy_reference_without_friction(frictionless, payload) -> None:
     sim = _moving(frictionless, payload)
-    reference = sim.run(0.15, ScipyReference(rtol=1e-10, record_interval=1e-3))
-    result = sim.run(0.15, RK4(step=5e-5, record_interval=1e-3))
+    reference = sim.run(0.15, ScipyReference(rtol=1e-10), Recording(interval=1e-3))
+    result = sim.run(0.15, RK4(step=5e-5), Recording(interval=1e-3))
     assert _max_error(result, reference, "position") < 1e-7 * frictionless.half_stroke * 2
     assert _max_error(result, reference, "pressure_left") < 1e-6 * frictionless.supply_pressure
 
 
 def test_rk4_error_falls_at_fourth_order(frictionless, payload) -> None:
     sim = _moving(frictionless, payload)
-    reference = sim.run(0.05, ScipyReference(rtol=1e-12, record_interval=1e-3))
+    reference = sim.run(0.05, ScipyReference(rtol=1e-12), Recording(interval=1e-3))
     errors = []
     for step in (1e-3, 5e-4, 2.5e-4):
-        result = sim.run(0.05, RK4(step=step, record_interval=1e-3))
+        result = sim.run(0.05, RK4(step=step), Recording(interval=1e-3))
         errors.append(_max_error(result, reference, "velocity"))
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     # Fourth order: halving the step divides the error by 2^4 = 16.
@@ -57,8 +57,8 @@ def test_immobilized_rk4_matches_reference(thesis) -> None:
         thesis, Immobilized(), OpenLoop(Step(0.6 * ref.current)),
         InitialState.at_pressure(0.8 * thesis.supply_pressure, position=0.05),
     )
-    reference = sim.run(0.1, ScipyReference(rtol=1e-10, record_interval=1e-3))
-    result = sim.run(0.1, RK4(record_interval=1e-3))
+    reference = sim.run(0.1, ScipyReference(rtol=1e-10), Recording(interval=1e-3))
+    result = sim.run(0.1, RK4(), Recording(interval=1e-3))
     assert _max_error(result, reference, "sensor_force") < 1e-4 * thesis.piston_area * (
         thesis.supply_pressure
     )
@@ -74,8 +74,8 @@ def test_rk4_with_stick_slip_stays_close_to_event_located_reference(thesis, payl
     sim = Simulation(
         thesis, payload, controller, InitialState.at_pressure(0.8 * thesis.supply_pressure)
     )
-    reference = sim.run(2.0, ScipyReference(rtol=1e-10, record_interval=1e-3))
-    result = sim.run(2.0, RK4(record_interval=1e-3))
+    reference = sim.run(2.0, ScipyReference(rtol=1e-10), Recording(interval=1e-3))
+    result = sim.run(2.0, RK4(), Recording(interval=1e-3))
     assert _max_error(result, reference, "position") < 1e-3 * 2 * thesis.half_stroke
     # It is a limit cycle, not a rest: the ram keeps jumping across the command.
     late = result.time > 1.0
@@ -90,10 +90,10 @@ def test_batch_runs_equal_single_runs(thesis, payload) -> None:
         )
         for s in (0.9, 1.0, 1.1)
     ]
-    solver = RK4(step=2e-4, record_interval=1e-3)
-    batch = run_batch(sims, 0.2, solver)
+    solver, recording = RK4(step=2e-4), Recording(interval=1e-3)
+    batch = run_batch(sims, 0.2, solver, recording=recording)
     for sim, result in zip(sims, batch, strict=True):
-        single = sim.run(0.2, solver)
+        single = sim.run(0.2, solver, recording)
         assert np.array_equal(single["position"], result["position"])
     assert batch[0]["position"][-1] != batch[2]["position"][-1]
 
@@ -114,23 +114,38 @@ def test_batch_keeps_a_failed_member_when_asked(thesis, payload) -> None:
         run_batch([calm, flung], 0.05, solver)
 
 
-def test_batch_rejects_mixed_compositions(thesis, payload) -> None:
+def test_a_batch_of_mixed_compositions_equals_its_single_runs(thesis, payload) -> None:
+    """One compiled system runs every composition, so one batch may mix them: a held ram, a
+    sliding one and a closed loop with a free mass, each bit for bit its own single run."""
+    ref = reference_variables(thesis)
     moving = _moving(thesis, payload)
     held = Simulation(
-        thesis, Immobilized(), OpenLoop(Step(0.0)), InitialState.at_pressure(5e5)
+        thesis, Immobilized(), OpenLoop(Step(0.6 * ref.current)), InitialState.at_pressure(5e5)
     )
-    with pytest.raises(ParameterError, match=r"simulations\[1\]"):
-        run_batch([moving, held], 0.01, RK4(step=1e-4))
+    caught = Simulation(
+        thesis, FreeMass(mass=2.0, position=0.002, velocity=-0.3, contact_stiffness=1e6),
+        PositionFeedback.from_dimensionless(Step(0.0), 1.0, ref.position, ref.current),
+        InitialState.at_null(thesis),
+    )
+    solver, recording = RK4(step=2e-5), Recording(interval=1e-3)
+    batch = run_batch([moving, held, caught], 0.05, solver, recording=recording)
+    for sim, result in zip((moving, held, caught), batch, strict=True):
+        single = sim.run(0.05, solver, recording)
+        assert single.channels.keys() == result.channels.keys()
+        for name, values in single.channels.items():
+            assert np.array_equal(values, result[name]), name
+    assert batch[2]["mass_velocity"][-1] != -0.3  # the mass was caught and pushed back
 
 
 @pytest.mark.parametrize(
-    ("solver_kwargs", "field"),
-    [({"step": -1e-5}, "step"), ({"step": float("nan")}, "step"),
-     ({"record_interval": 0.0}, "record_interval")],
+    ("make", "field"),
+    [(lambda: RK4(step=-1e-5), "step"), (lambda: RK4(step=float("nan")), "step"),
+     (lambda: Recording(interval=0.0), "record_interval"),
+     (lambda: Recording(samples=1), "samples")],
 )
-def test_bad_solver_settings_are_named(solver_kwargs, field) -> None:
+def test_bad_solver_and_recording_settings_are_named(make, field) -> None:
     with pytest.raises(ParameterError, match=field):
-        RK4(**solver_kwargs)
+        make()
 
 
 def test_bad_duration_and_step_are_named(thesis) -> None:

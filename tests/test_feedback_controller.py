@@ -13,7 +13,7 @@ from scipy.signal import find_peaks
 from phact.analysis.linearize import linearize
 from phact.analysis.stability import critical_gain
 from phact.control import PositionFeedback, PositionVelocityForceFeedback
-from phact.engine import RK4
+from phact.engine import RK4, Recording
 from phact.errors import ParameterError, ScenarioError
 from phact.loads import Immobilized, RigidPayload
 from phact.model.chamber import leakage_flow
@@ -63,13 +63,13 @@ def test_position_gain_alone_is_position_feedback(thesis, payload) -> None:
     ref = reference_variables(thesis)
     command = Step(0.1 * ref.position, 0.01)
     initial = InitialState.at_null(thesis)
-    solver = RK4(record_interval=1e-3)
+    solver, recording = RK4(), Recording(interval=1e-3)
     old = Simulation(
         thesis, payload, PositionFeedback.from_dimensionless(command, 1.7, ref.position,
                                                              ref.current), initial,
-    ).run(0.5, solver)
+    ).run(0.5, solver, recording)
     controller = PositionVelocityForceFeedback.from_dimensionless(command, 1.7, reference=ref)
-    new = Simulation(thesis, payload, controller, initial).run(0.5, solver)
+    new = Simulation(thesis, payload, controller, initial).run(0.5, solver, recording)
     assert controller.velocity_gain == controller.force_gain == 0.0
     assert new.time.shape == old.time.shape
     for name in ("position", "velocity", "pressure_left", "pressure_right", "spool_position",
@@ -86,7 +86,7 @@ def test_recorded_current_is_the_law_on_the_recorded_measurements(thesis, payloa
         Step(0.1 * ref.position, 0.01), 1.7, kv=0.5, kf=0.5, reference=ref
     )
     result = Simulation(thesis, payload, controller, InitialState.at_null(thesis)).run(
-        0.5, RK4(record_interval=1e-3)
+        0.5, RK4(), Recording(interval=1e-3)
     )
     terms = np.abs(controller.position_gain * (result["command"] - result["position"]))
     terms += np.abs(controller.velocity_gain * result["velocity"])
@@ -128,7 +128,7 @@ def _oscillation(
     command = Step(0.01 * ref.position, 0.01)
     controller = PositionVelocityForceFeedback.from_dimensionless(command, kx, kv, reference=ref)
     result = Simulation(actuator, payload, controller, InitialState.at_null(actuator)).run(
-        1.5, RK4(record_interval=1e-3)
+        1.5, RK4(), Recording(interval=1e-3)
     )
     error = result["position"] - command.amplitude
     peaks, _ = find_peaks(error)
@@ -263,7 +263,7 @@ def _hold(actuator: ActuatorParameters, kf: float) -> tuple[float, float, float]
     mean = 0.5 * (actuator.supply_pressure + actuator.atmospheric_pressure)
     result = Simulation(
         actuator, Immobilized(), controller, InitialState.at_pressure(mean, position=position)
-    ).run(1.0, RK4(record_interval=1e-2))
+    ).run(1.0, RK4(), Recording(interval=1e-2))
     target = controller.position_gain * (0.0 - position) / controller.force_gain
     return target, _held_force(actuator, controller, position), float(result["sensor_force"][-1])
 

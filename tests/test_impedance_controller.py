@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from phact.control import ImpedanceController, PositionVelocityForceFeedback
-from phact.engine import RK4
+from phact.engine import RK4, Recording
 from phact.errors import ParameterError, ScenarioError
 from phact.loads import FreeMass, RigidPayload, TetheredPayload
 from phact.parameters import ActuatorParameters, reference_variables
@@ -70,7 +70,7 @@ def test_static_stiffness_is_the_commanded_one_without_friction(
                                      damping=convert(5.0, "lbf*s/ft", "N*s/m"))
     load = RigidPayload(mass=TEN_POUNDS, external_force=push)
     result = Simulation(frictionless, load, controller, InitialState.at_null(frictionless)).run(
-        3.0, RK4(record_interval=0.01)
+        3.0, RK4(), Recording(interval=0.01)
     )
     assert push / result["position"][-1] == pytest.approx(STIFFNESS, rel=0.02)
     # The sensor reads the whole push once the payload is still (F_td = -F_ext).
@@ -128,7 +128,7 @@ def test_tethered_payload_settles_where_spring_and_push_balance(
                            damping=200.0, external_force=push)
     result = Simulation(frictionless, load, OpenLoop(Step(0.0)),
                         InitialState.at_null(frictionless, position=0.01)).run(
-        20.0, RK4(record_interval=0.05)
+        20.0, RK4(), Recording(interval=0.05)
     )
     assert result["position"][-1] == pytest.approx(0.01 + push / tether, rel=0.02)
 
@@ -150,7 +150,7 @@ def test_free_mass_coasts_until_contact(thesis: ActuatorParameters) -> None:
     from phact.control import OpenLoop
 
     result = Simulation(thesis, load, OpenLoop(Step(0.0)), InitialState.at_null(thesis)).run(
-        0.015, RK4(record_interval=1e-3)
+        0.015, RK4(), Recording(interval=1e-3)
     )
     np.testing.assert_allclose(result["mass_velocity"], speed, rtol=1e-12)
     np.testing.assert_allclose(result["mass_position"], gap + speed * result.time, atol=1e-12)

@@ -1,45 +1,107 @@
-"""Generated kernel modules: one per composition, named by a hash of sources and bindings."""
+"""Generated kernel modules: one compiled system, named by what it compiles, safe to share."""
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+import phact
 from phact import system_kernels
-from phact.control import OpenLoop, PositionFeedback
-from phact.kernel_cache import generate_module, source_fingerprint
-from phact.loads import Immobilized, RigidPayload
-from phact.signals import Pulse, Step
-from phact.system import build_kernels
+from phact.components import kinds
+from phact.kernel_cache import generate_module
+from phact.system import compiled_system, kernel_dependencies
+
+SOURCE = Path(phact.__file__).resolve().parent
 
 
-def _bindings(locked: bool) -> dict[str, object]:
-    return {
-        "LOCKED": locked,
-        "N_STATES": 5,
-        "load_force": RigidPayload.force,
-        "signal_value": Step.value,
+def test_every_composition_runs_in_the_one_compiled_system(thesis) -> None:
+    from phact.scenario import load_scenario
+
+    examples = sorted((SOURCE.parents[1] / "examples").glob("*.toml"))
+    compositions = {
+        (type(s.load), type(s.controller), type(s.controller.signal))
+        for s in (load_scenario(path).simulation for path in examples)
     }
+    assert len(compositions) >= 5
+    # The system's dispatchers hold every registered kind: nothing is compiled per composition.
+    module = sys.modules[compiled_system().module_name]
+    for slot in ("load", "control", "signal"):
+        assert len(kinds(slot)) >= 3
+        assert callable(getattr(module, f"{slot}_parameters"))
+    assert module.load_force is not system_kernels.load_force
 
 
-def test_same_bindings_give_the_same_module_and_others_a_new_one() -> None:
-    first = generate_module("system", system_kernels, _bindings(False))
-    again = generate_module("system", system_kernels, _bindings(False))
-    other = generate_module("system", system_kernels, _bindings(True))
-    assert first is again
-    assert first.__name__ != other.__name__
-    assert first.LOCKED is False and other.LOCKED is True
-    assert source_fingerprint()[:8] not in ("", "00000000")
+def test_the_system_depends_on_the_kernel_sources_only() -> None:
+    files = {path.relative_to(SOURCE).as_posix() for path in kernel_dependencies()}
+    for needed in (
+        "system_kernels.py", "model/actuator.py", "model/orifice.py", "model/friction.py",
+        "loads/mass.py", "loads/free_mass.py", "control/impedance.py", "signals/sine.py",
+    ):
+        assert needed in files, needed
+    # An edit to the report, the CLI, an analysis or an experiment recompiles nothing.
+    for path in files:
+        assert not path.startswith(("report/", "cli", "analysis/", "experiments/")), path
+    assert "scenario/__init__.py" not in files and "reproduce.py" not in files
 
 
-def test_generated_module_binds_the_components_kernels() -> None:
-    module = generate_module("system", system_kernels, _bindings(False))
-    assert module.load_force is RigidPayload.force
-    assert module.signal_value is Step.value
-    # The template itself stays unbound.
-    assert system_kernels.load_force is not RigidPayload.force
+def test_a_changed_dependency_gives_a_new_module_and_an_unchanged_one_the_same(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("PHACT_CACHE_DIR", str(tmp_path / "cache"))
+    from phact import kernel_cache
+
+    kernel_cache.cache_dir.cache_clear()
+    try:
+        dependency = tmp_path / "kernel.py"
+        dependency.write_text("def f(x):\n    return x\n")
+        source = "VALUE = 1\n"
+        first = generate_module("probe", source, [dependency])
+        assert generate_module("probe", source, [dependency]) is first
+        assert Path(first.__file__).parent == tmp_path / "cache"
+        dependency.write_text("def f(x):\n    return 2 * x\n")
+        second = generate_module("probe", source, [dependency])
+        assert second.__name__ != first.__name__
+        assert second.VALUE == 1
+        # The same source text under a changed one is yet another module.
+        assert generate_module("probe", "VALUE = 2\n", [dependency]).VALUE == 2
+    finally:
+        kernel_cache.cache_dir.cache_clear()
 
 
-def test_each_composition_gets_its_own_kernels() -> None:
-    held = build_kernels(Immobilized, OpenLoop, Step, 0, 0)
-    moving = build_kernels(RigidPayload, PositionFeedback, Pulse, 3, 1)
-    assert held.module_name != moving.module_name
-    assert held.rhs is not moving.rhs
-    assert build_kernels(Immobilized, OpenLoop, Step, 0, 0) is held
+_RUN = textwrap.dedent(
+    """
+    from phact.scenario import load_scenario
+    scenario = load_scenario({path!r})
+    result = scenario.simulation.run(0.02)
+    print(repr(float(result["position"][-1])), repr(float(result["sensor_force"][-1])))
+    """
+)
+
+
+@pytest.mark.slow
+def test_two_processes_on_an_empty_cache_both_succeed_and_agree(tmp_path: Path) -> None:
+    example = SOURCE.parents[1] / "examples" / "closed_loop_position_step.toml"
+    env = {**os.environ, "PHACT_CACHE_DIR": str(tmp_path / "cache")}
+    code = _RUN.format(path=str(example))
+    first, second = (
+        subprocess.Popen(
+            [sys.executable, "-c", code], env=env, stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE, text=True,
+        )
+        for _ in range(2)
+    )
+    outputs = [process.communicate(timeout=600) for process in (first, second)]
+    assert first.returncode == 0, outputs[0][1]
+    assert second.returncode == 0, outputs[1][1]
+    assert outputs[0][0] == outputs[1][0]
+    # A third process loads what they wrote, and agrees too.
+    third = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600,
+    )
+    assert third.returncode == 0, third.stderr
+    assert third.stdout == outputs[0][0]

@@ -16,13 +16,14 @@ from hypothesis import strategies as st
 from phact.control import OpenLoop, PositionFeedback, PositionVelocityForceFeedback
 from phact.errors import ParameterError, PhactError, ScenarioError
 from phact.loads import Immobilized, RigidPayload
+from phact.model.orifice import NULL_PRESSURE_FRACTION
 from phact.parameters import (
     dimensionless_position_gain,
     dimensionless_velocity_gain,
     load_parameter_set,
     reference_variables,
 )
-from phact.scenario import NULL_PRESSURE_FRACTION, Scenario, load_scenario, parse_scenario
+from phact.scenario import Scenario, load_scenario, parse_scenario
 from phact.signals import Pulse, Sine, Step
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -150,7 +151,7 @@ def test_issue_example_converts_to_si() -> None:
     assert scenario.duration == pytest.approx(0.3)
     assert scenario.source is None
     assert scenario.solver.step is None  # the simulation chooses its default step
-    assert scenario.solver.record_interval is None
+    assert scenario.recording.interval is None
     assert sim.initial.pressure_left == pytest.approx(689475.7, abs=0.05)
     assert sim.initial.pressure_right == pytest.approx(689475.7, abs=0.05)
     assert sim.initial.position == 0.0
@@ -178,7 +179,7 @@ def test_solver_values_and_defaults() -> None:
     del data["initial"]
     scenario = parse_scenario(data)
     assert scenario.solver.step == pytest.approx(20e-6)
-    assert scenario.solver.record_interval == pytest.approx(1e-4)
+    assert scenario.recording.interval == pytest.approx(1e-4)
     supply = scenario.simulation.actuator.supply_pressure
     assert scenario.simulation.initial.pressure_left == pytest.approx(
         NULL_PRESSURE_FRACTION * supply

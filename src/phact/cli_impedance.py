@@ -385,8 +385,8 @@ def stiffness_command(
 ) -> None:
     """The open-loop air cylinder's natural stiffness n P_i A_p^2 (1/V_L + 1/V_R) (eq. 5.3)."""
     from phact.analysis.air_stiffness import model_stiffness, natural_stiffness
+    from phact.model.orifice import NULL_PRESSURE_FRACTION
     from phact.parameters import load_parameter_set
-    from phact.simulation import NULL_PRESSURE_FRACTION
     from phact.units import parse_quantity
 
     with user_errors():

@@ -1,12 +1,13 @@
-"""Composed kernels written out as real modules, so that numba caches them across processes.
+"""Generated kernel modules on disk, named by what they compile, so that numba caches them.
 
 numba caches a compiled function on disk only if everything it captures is a module global
-that pickles by reference; closures over other closures miss the cache every time. So each
-composition (a load, a controller and a signal type, or an integrator for a system) is a
-*template* module of ordinary compiled functions whose globals are placeholders, followed by
-a bindings block that names this composition's components. The file's name carries a hash of
-phact's own sources, numba's version and the bindings, so a changed model never reuses a
-stale cache. The first run of a composition compiles (seconds); later processes load it.
+that pickles by reference, and it checks only the function's own file for staleness, not the
+files of the functions it calls. So the one compiled system (``phact.system``) and its
+integrators (``phact.engine.rk4``) are written out as real modules whose names carry a hash
+of their own source, of the source files of every compiled function they reach (found by
+walking the calls), and of numba's, numpy's and Python's versions: a changed kernel gives a new name
+and is compiled afresh, while an edit to anything no kernel uses (the report, the CLI, the
+analyses) changes nothing here. The first process compiles (seconds); later ones load.
 """
 
 from __future__ import annotations
@@ -16,26 +17,25 @@ import importlib.util
 import os
 import sys
 import tempfile
+import types
+from collections.abc import Iterable
 from functools import cache
 from pathlib import Path
 from types import ModuleType
 
 import numba
+import numpy as np
+from numba.core.registry import CPUDispatcher
 
-_PACKAGE_DIR = Path(__file__).resolve().parent
+__all__ = ["CACHE_ENV", "cache_dir", "generate_module", "import_line", "kernel_files"]
+
 CACHE_ENV = "PHACT_CACHE_DIR"
 """Environment variable naming the folder for generated kernel modules and numba's cache."""
 
-
-@cache
-def source_fingerprint() -> str:
-    """Hash of every phact source file and of numba's and Python's versions."""
-    digest = hashlib.sha256()
-    digest.update(f"{numba.__version__} {sys.version}".encode())
-    for path in sorted(_PACKAGE_DIR.rglob("*.py")):
-        digest.update(path.relative_to(_PACKAGE_DIR).as_posix().encode())
-        digest.update(path.read_bytes())
-    return digest.hexdigest()
+_STAMP = 1_000_000_000
+"""Modification time given to every generated file (s since the epoch). numba stamps its cache
+with the source file's time and size; content named by its own hash and a fixed time make any
+rewrite by a concurrent process harmless."""
 
 
 @cache
@@ -49,8 +49,9 @@ def cache_dir() -> Path:
     for folder in candidates:
         try:
             folder.mkdir(parents=True, exist_ok=True)
-            probe = folder / ".writable"
+            probe = folder / f".writable.{os.getpid()}"
             probe.write_text("")
+            probe.unlink()
             return folder
         except OSError:
             continue
@@ -63,31 +64,65 @@ def import_line(function: object, alias: str) -> str:
     return f"from {original.__module__} import {original.__name__} as {alias}"
 
 
-def generate_module(kind: str, template: ModuleType, bindings: dict[str, object]) -> ModuleType:
-    """Import the generated module: ``template``'s source followed by ``bindings``.
+def _names(code: types.CodeType) -> set[str]:
+    names = set(code.co_names)
+    for constant in code.co_consts:
+        if isinstance(constant, types.CodeType):
+            names |= _names(constant)
+    return names
 
-    A binding's value is a compiled function (imported by reference), a module name given as
-    ``("module", name, attribute)`` for a function of another generated module, or a Python
-    literal (int, float, bool).
+
+def kernel_files(roots: Iterable[object]) -> list[Path]:
+    """Source files of every compiled function reachable from ``roots``, sorted.
+
+    From each compiled function it follows the globals its code names: other compiled
+    functions, and compiled functions reached as attributes of a module it names
+    (``model.piston_force``). Plain Python, numpy and the standard library are not followed.
     """
-    lines = ["", "# ---- bindings of this composition (generated) ----"]
-    for name, value in bindings.items():
-        if isinstance(value, tuple) and value[:1] == ("module",):
-            _, module_name, attribute = value
-            lines.append(f"from {module_name} import {attribute} as {name}")
-        elif isinstance(value, bool | int | float):
-            lines.append(f"{name} = {value!r}")
-        else:
-            lines.append(import_line(value, name))
-    source = Path(template.__file__).read_text() + "\n".join(lines) + "\n"
-    key = hashlib.sha256((source_fingerprint() + source).encode()).hexdigest()[:20]
-    module_name = f"phact_kernels_{kind}_{key}"
+    files: set[Path] = set()
+    seen: set[int] = set()
+    pending = [root for root in roots if isinstance(root, CPUDispatcher)]
+    while pending:
+        item = pending.pop()
+        if id(item) in seen:
+            continue
+        seen.add(id(item))
+        function = item.py_func
+        files.add(Path(function.__code__.co_filename).resolve())
+        names = _names(function.__code__)
+        for name in names:
+            value = function.__globals__.get(name)
+            if isinstance(value, CPUDispatcher):
+                pending.append(value)
+            elif isinstance(value, ModuleType):
+                pending.extend(
+                    attribute for attribute in (getattr(value, n, None) for n in names)
+                    if isinstance(attribute, CPUDispatcher)
+                )
+    return sorted(files)
+
+
+def _fingerprint(source: str, dependencies: Iterable[Path]) -> str:
+    digest = hashlib.sha256()
+    digest.update(f"{numba.__version__} {np.__version__} {sys.version}\n".encode())
+    digest.update(source.encode())
+    for path in sorted(set(dependencies)):
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:20]
+
+
+def generate_module(kind: str, source: str, dependencies: Iterable[Path]) -> ModuleType:
+    """Import the generated module of ``source``, compiled code depending on the files
+    ``dependencies`` (see :func:`kernel_files`); written to :func:`cache_dir` if new."""
+    module_name = f"phact_kernels_{kind}_{_fingerprint(source, dependencies)}"
     if module_name in sys.modules:
         return sys.modules[module_name]
     path = cache_dir() / f"{module_name}.py"
     if not path.exists() or path.read_text() != source:
         staging = path.with_suffix(f".{os.getpid()}.tmp")
         staging.write_text(source)
+        os.utime(staging, (_STAMP, _STAMP))
         staging.replace(path)  # atomic: concurrent processes never read half a file
     spec = importlib.util.spec_from_file_location(module_name, path)
     module = importlib.util.module_from_spec(spec)

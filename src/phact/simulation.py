@@ -1,31 +1,37 @@
 """A simulation: an actuator, a load, a controller and an initial state meet a solver.
 
 Model, parameter values, experiment and solver are separate values (as in PyBaMM): build a
-``Simulation`` from them, then ``run`` it with any solver, or ``run_batch`` many of the same
-composition (different parameter values) in parallel over the cores.
+``Simulation`` from them, then ``run`` it with any solver and any recording, or ``run_batch``
+many (of any compositions) in parallel over the cores.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
 from phact.control import Controller
-from phact.engine import RK4, RawTrajectory
+from phact.engine import RK4, RawTrajectory, Recording, Solver
 from phact.errors import ParameterError, PhysicalRangeError
 from phact.loads import Load
 from phact.model import actuator as model
+from phact.model.orifice import null_pressure
 from phact.model.timescales import default_step
 from phact.parameters import ActuatorParameters
 from phact.result import SimulationResult
-from phact.system import OUTPUT_NAMES, OUTPUT_UNITS, SystemKernels, build_kernels
+from phact.system import (
+    OUTPUT_NAMES,
+    OUTPUT_UNITS,
+    SystemKernels,
+    compiled_system,
+    n_states,
+    parameter_vector,
+)
+from phact.validation import finite, positive, within
 
-NULL_PRESSURE_FRACTION = 0.8
-"""Chamber pressures with the spool at null, as a fraction of supply: the servovalve's leakage
-at null equalizes them near 80 % of supply (Section 3.3.5.2). The default initial state."""
+__all__ = ["InitialState", "Simulation", "run_batch"]
 
 
 @dataclass(frozen=True)
@@ -45,8 +51,8 @@ class InitialState:
 
     @classmethod
     def at_null(cls, params: ActuatorParameters, **others: float) -> InitialState:
-        """Both chambers at the null-leakage equilibrium, ``NULL_PRESSURE_FRACTION`` of supply."""
-        return cls.at_pressure(NULL_PRESSURE_FRACTION * params.supply_pressure, **others)
+        """Both chambers at the null-leakage equilibrium (``phact.model.orifice.null_pressure``)."""
+        return cls.at_pressure(null_pressure(params.supply_pressure), **others)
 
 
 _STATUS_STATE = {
@@ -70,48 +76,36 @@ class Simulation:
     def _check_initial_state(self) -> None:
         a, s = self.actuator, self.initial
         for name in ("pressure_left", "pressure_right"):
-            value = getattr(s, name)
-            if not math.isfinite(value) or value <= 0.0:
-                raise ParameterError(
-                    f"initial.{name}", value,
-                    "must be a positive absolute pressure, e.g. \"100 psi\"",
-                )
-        if not math.isfinite(s.position) or abs(s.position) > a.half_stroke:
-            raise ParameterError(
-                "initial.position", s.position,
-                f"must lie within the stroke, |x| <= {a.half_stroke:.6g} m (half_stroke)",
+            positive(
+                f"initial.{name}", getattr(s, name),
+                'must be a positive absolute pressure, e.g. "100 psi"',
             )
-        if not math.isfinite(s.velocity):
-            raise ParameterError("initial.velocity", s.velocity, "must be finite")
+        within(
+            "initial.position", s.position, -a.half_stroke, a.half_stroke,
+            f"must lie within the stroke, |x| <= {a.half_stroke:.6g} m (half_stroke)",
+        )
+        finite("initial.velocity", s.velocity, "must be finite")
         if self.load.locked and s.velocity != 0.0:
             raise ParameterError("initial.velocity", s.velocity, "an immobilized ram cannot move")
-        if not math.isfinite(s.spool_position) or abs(s.spool_position) > a.max_spool_position:
-            raise ParameterError(
-                "initial.spool_position", s.spool_position,
-                f"must lie within the spool travel, |z| <= {a.max_spool_position:.6g} m",
-            )
+        within(
+            "initial.spool_position", s.spool_position, -a.max_spool_position,
+            a.max_spool_position,
+            f"must lie within the spool travel, |z| <= {a.max_spool_position:.6g} m",
+        )
 
     @property
     def kernels(self) -> SystemKernels:
-        """The compiled kernels of this composition (built once per composition)."""
-        return build_kernels(
-            type(self.load),
-            type(self.controller),
-            type(self.controller.signal),
-            self.load.parameters().size,
-            self.controller.parameters().size,
-        )
+        """The compiled kernels (one program for every composition, compiled once)."""
+        return compiled_system()
+
+    @property
+    def n_states(self) -> int:
+        """States of this composition: the actuator's five, then the load's and controller's."""
+        return n_states(self.load, self.controller)
 
     def parameter_vector(self) -> np.ndarray:
-        """[actuator | load | controller | signal] parameters as one SI array."""
-        return np.concatenate(
-            [
-                model.pack_actuator(self.actuator),
-                self.load.parameters(),
-                self.controller.parameters(),
-                self.controller.signal.parameters(),
-            ]
-        )
+        """[actuator | layout | load | controller | signal] parameters as one SI array."""
+        return parameter_vector(model.pack_actuator(self.actuator), self.load, self.controller)
 
     def state_vector(self) -> np.ndarray:
         """Initial [x, v, P_L, P_R, z | load | controller] states."""
@@ -131,8 +125,7 @@ class Simulation:
         """Typical magnitude of each state, for absolute tolerances of adaptive solvers."""
         a = self.actuator
         own = [a.half_stroke, 1.0, a.supply_pressure, a.supply_pressure, a.max_spool_position]
-        extra = self.kernels.n_states - model.N_STATES
-        return np.array(own + [1.0] * extra)
+        return np.array(own + [1.0] * (self.n_states - model.N_STATES))
 
     def output_names(self) -> tuple[str, ...]:
         """Names of the recorded channels."""
@@ -141,8 +134,7 @@ class Simulation:
     def output_units(self) -> tuple[str, ...]:
         """SI units of the recorded channels."""
         extra = tuple(
-            getattr(part, "STATE_UNITS", ("",) * len(part.STATE_NAMES))
-            for part in (self.load, self.controller)
+            part.STATE_UNITS or ("",) * part.N_STATES for part in (self.load, self.controller)
         )
         units = tuple(u if u is not None else self.controller.COMMAND_UNIT for u in OUTPUT_UNITS)
         return units + extra[0] + extra[1]
@@ -151,9 +143,7 @@ class Simulation:
         """Mass moving with the ram (actuator plus rigidly coupled load), kg; None if locked."""
         if self.load.locked:
             return None
-        added_mass = type(self.load).added_mass
-        added = getattr(added_mass, "py_func", added_mass)(self.load.parameters(), 0)
-        return self.actuator.actuator_mass + added
+        return self.actuator.actuator_mass + self.load.coupled_mass()
 
     def default_step(self) -> float:
         """The RK4 step used when none is given, s (``phact.model.timescales``).
@@ -161,40 +151,35 @@ class Simulation:
         A load with a fast mode of its own (a stiff spring, a contact) shortens it.
         """
         moving_mass = self.moving_mass()
-        own_rate = getattr(self.load, "fastest_rate", None)
-        load_rate = None if own_rate is None or moving_mass is None else own_rate(moving_mass)
+        load_rate = None if moving_mass is None else self.load.fastest_rate(moving_mass)
         return default_step(self.actuator, moving_mass, load_rate)
 
-    def resolve_solver(self, solver=None, duration: float | None = None, step: float | None = None):
-        """``solver`` with its step filled in (RK4 at the default step if None).
-
-        The default step (or ``step``, if given) is shortened so that it divides the record
-        interval, if one is set, or else the ``duration``: samples fall on steps and the run
-        ends exactly at ``duration``.
-        """
-        solver = RK4() if solver is None else solver
-        if isinstance(solver, RK4) and solver.step is None:
-            step = self.default_step() if step is None else step
-            span = solver.record_interval or duration
-            if span is not None and span > step:
-                step = span / math.ceil(span / step - 1e-9)
-            solver = replace(solver, step=step)
-        return solver
-
-    def run(self, duration: float, solver=None) -> SimulationResult:
-        """Simulate ``duration`` seconds with ``solver`` (default: RK4 at the default step)."""
-        solver = self.resolve_solver(solver, duration)
+    def run(
+        self,
+        duration: float,
+        solver: Solver | None = None,
+        recording: Recording | None = None,
+    ) -> SimulationResult:
+        """Simulate ``duration`` seconds with ``solver`` (default: RK4 at the default step),
+        keeping what ``recording`` says (default: every channel, about 2000 samples)."""
+        recording = Recording() if recording is None else recording
+        solver = (RK4() if solver is None else solver).for_run(
+            self.default_step(), duration, recording
+        )
         raw = solver.integrate(
             self.kernels, self.state_vector(), self.mode_vector(), self.parameter_vector(),
-            duration, scale=self.state_scale(),
+            duration, recording, scale=self.state_scale(),
         )
-        return self._result(raw, solver)
+        return self._result(raw, solver, recording)
 
-    def _result(self, raw: RawTrajectory, solver) -> SimulationResult:
+    def _result(self, raw: RawTrajectory, solver: Solver, recording: Recording) -> SimulationResult:
         if raw.failed:
             self._raise_range_error(raw)
+        names, units = self.output_names(), self.output_units()
+        kept = recording.keep(names)
         return SimulationResult.from_rows(
-            raw.outputs, self.output_names(), self.output_units(), simulation=self, solver=solver
+            raw.outputs[:, kept], [names[i] for i in kept], [units[i] for i in kept],
+            simulation=self, solver=solver,
         )
 
     def _raise_range_error(self, raw: RawTrajectory) -> None:
@@ -216,45 +201,49 @@ class Simulation:
         )
 
 
+def _stacked(rows: Sequence[np.ndarray]) -> np.ndarray:
+    """Rows of different lengths as one array, zero-padded (the layout says what is used)."""
+    width = max(row.size for row in rows)
+    stacked = np.zeros((len(rows), width))
+    for index, row in enumerate(rows):
+        stacked[index, : row.size] = row
+    return stacked
+
+
 def run_batch(
     simulations: Sequence[Simulation],
     duration: float,
-    solver: RK4 | None = None,
+    solver: Solver | None = None,
     errors: str = "raise",
+    recording: Recording | None = None,
 ) -> list[SimulationResult | PhysicalRangeError]:
-    """Run many simulations of one composition in parallel (compiled, over all cores).
+    """Run many simulations in parallel (compiled, over all cores); results come in order.
 
-    All simulations must share the load, controller and signal types; their parameter values
-    and initial states may differ. Results come back in order. Without a step, the batch runs
-    at the smallest default step of its members. ``errors="raise"`` raises the first
-    member's ``PhysicalRangeError``; ``errors="keep"`` returns it in that member's place.
+    The simulations may differ in anything, the kinds of load, controller and signal
+    included. Without a step, the batch runs at the smallest default step of its members.
+    ``errors="raise"`` raises the first member's ``PhysicalRangeError``; ``errors="keep"``
+    returns it in that member's place.
     """
     if errors not in ("raise", "keep"):
         raise ParameterError("errors", errors, 'must be "raise" or "keep"')
     if not simulations:
         return []
-    first = simulations[0]
-    kernels = first.kernels
-    for index, sim in enumerate(simulations):
-        if sim.kernels is not kernels:
-            raise ParameterError(
-                f"simulations[{index}]", type(sim.load).__name__,
-                "every simulation of a batch must have the same load, controller and signal "
-                "kinds as the first",
-            )
+    recording = Recording() if recording is None else recording
     smallest = min(sim.default_step() for sim in simulations)
-    solver = first.resolve_solver(solver, duration, step=smallest)
+    solver = (RK4() if solver is None else solver).for_run(smallest, duration, recording)
     raws = solver.integrate_batch(
-        kernels,
-        np.stack([s.state_vector() for s in simulations]),
+        compiled_system(),
+        _stacked([s.state_vector() for s in simulations]),
         np.stack([s.mode_vector() for s in simulations]),
-        np.stack([s.parameter_vector() for s in simulations]),
+        _stacked([s.parameter_vector() for s in simulations]),
         duration,
+        recording,
+        scales=[s.state_scale() for s in simulations],
     )
     results: list[SimulationResult | PhysicalRangeError] = []
     for sim, raw in zip(simulations, raws, strict=True):
         try:
-            results.append(sim._result(raw, solver))
+            results.append(sim._result(raw, solver, recording))
         except PhysicalRangeError as failure:
             if errors == "raise":
                 raise

@@ -1,23 +1,56 @@
-"""Composition of actuator, load, controller and input signal into one set of compiled kernels.
+"""The one compiled system: actuator, load, controller and signal wired into kernels.
 
 This is where the thesis's block diagram is wired: the load and the ram's own forces give
 the ram's motion and the sensor force; the signal gives the command; the controller turns
 command and measurements into servo current; the model gives every state's rate. The
 integrators (``phact.engine``) only ever see the kernels built here.
 
+One compiled program serves every composition: the kernels switch on the kind codes of the
+component registry (``phact.components``), read from the *layout* block of the parameter
+array. So a new user's first run compiles once, whatever the thesis's experiments compose,
+and a batch may mix kinds.
+
 State array: [x, v, P_L, P_R, z | load states | controller states].
-Parameter array: [actuator | load | controller | signal]; the actuator block starts at 0,
-so the model reads it with its own indices, and each component gets its block's offset.
+Parameter array: [actuator | layout | load | controller | signal]; the actuator block starts
+at 0, so the model reads it with its own indices, and each component gets its block's offset.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cache
+from pathlib import Path
 
+import numpy as np
+
+# The built-in components register themselves on import: the system composes them all.
+import phact.control
+import phact.loads
+import phact.signals
 from phact import system_kernels
-from phact.kernel_cache import generate_module
+from phact.components import (
+    Component,
+    Role,
+    Slot,
+    component_class,
+    kind_code,
+    kinds,
+    registered,
+    registry_version,
+)
+from phact.kernel_cache import generate_module, import_line, kernel_files
 from phact.model import actuator as model
+
+__all__ = [
+    "N_BASE_OUTPUTS",
+    "OUTPUT_NAMES",
+    "OUTPUT_UNITS",
+    "SystemKernels",
+    "compiled_system",
+    "kernel_dependencies",
+    "layout_vector",
+    "n_states",
+]
 
 OUTPUT_NAMES = (
     "time",
@@ -33,65 +66,200 @@ OUTPUT_NAMES = (
     "friction_force",
 )
 OUTPUT_UNITS = ("s", "m", "m/s", "Pa", "Pa", "m", "A", None, "N", "N", "N")
-N_BASE_OUTPUTS = len(OUTPUT_NAMES)
-N_GUARDS = 5
+N_BASE_OUTPUTS = system_kernels.N_BASE_OUTPUTS
+N_GUARDS = system_kernels.N_GUARDS
+LAYOUT_AT = system_kernels.LAYOUT_AT
+N_LAYOUT = system_kernels.N_LAYOUT
 
 
 @dataclass(frozen=True)
 class SystemKernels:
-    """Compiled kernels of one composition, and the sizes the engine needs."""
+    """The compiled kernels of the one system, and the sizes the engine needs."""
 
     rhs: object
     post_step: object
     outputs: object
     guards: object
-    n_states: int
-    n_outputs: int
-    module_name: str = ""
+    module_name: str
     n_guards: int = N_GUARDS
+
+    @staticmethod
+    def n_states(p: np.ndarray) -> int:
+        """States of the composition whose parameter array is ``p`` (from its layout)."""
+        return int(p[system_kernels.N_STATES])
+
+    @staticmethod
+    def n_outputs(p: np.ndarray) -> int:
+        """Recorded channels of the composition whose parameter array is ``p``."""
+        return N_BASE_OUTPUTS + int(p[system_kernels.N_STATES]) - model.N_STATES
+
+
+def n_states(load: phact.loads.Load, controller: phact.control.Controller) -> int:
+    """Number of states of a composition: the actuator's five, the load's, the controller's."""
+    return model.N_STATES + load.N_STATES + controller.N_STATES
+
+
+def layout_vector(load: phact.loads.Load, controller: phact.control.Controller) -> np.ndarray:
+    """The layout block: each component's kind code and where its parameters and states start.
+
+    The component blocks follow the actuator's parameters and this block, in the order load,
+    controller, signal (see :func:`parameter_vector`).
+    """
+    signal = controller.signal
+    load_at = LAYOUT_AT + N_LAYOUT
+    controller_at = load_at + load.parameters().size
+    layout = np.zeros(N_LAYOUT)
+    values = {
+        system_kernels.LOAD_KIND: kind_code(type(load)),
+        system_kernels.LOAD_AT: load_at,
+        system_kernels.LOAD_STATES_AT: model.N_STATES,
+        system_kernels.LOCKED: 1.0 if load.LOCKED else 0.0,
+        system_kernels.CONTROLLER_KIND: kind_code(type(controller)),
+        system_kernels.CONTROLLER_AT: controller_at,
+        system_kernels.CONTROLLER_STATES_AT: model.N_STATES + load.N_STATES,
+        system_kernels.SIGNAL_KIND: kind_code(type(signal)),
+        system_kernels.SIGNAL_AT: controller_at + controller.parameters().size,
+        system_kernels.N_STATES: n_states(load, controller),
+    }
+    for index, value in values.items():
+        layout[index - LAYOUT_AT] = value
+    return layout
+
+
+def parameter_vector(
+    actuator: np.ndarray, load: phact.loads.Load, controller: phact.control.Controller
+) -> np.ndarray:
+    """[actuator | layout | load | controller | signal] as one SI array (``actuator`` packed
+    by ``phact.model.actuator.pack_actuator``)."""
+    return np.concatenate(
+        [
+            actuator,
+            layout_vector(load, controller),
+            load.parameters(),
+            controller.parameters(),
+            controller.signal.parameters(),
+        ]
+    )
+
+
+def _default_kernel(cls: type[Component], role: Role) -> object:
+    base = next(c for c in cls.__mro__ if "SLOT" in c.__dict__)
+    return getattr(base, role.name, None)
+
+
+def _tuple(array: str, start: str, size: int, last: str) -> str:
+    """Source of the tuple (array[start + 0], ...) of ``size`` elements, each index clamped to
+    ``last`` (a shorter component's tuple reads past its block, never past the array)."""
+    items = [f"{array}[min({start} + {i}, {last})]" for i in range(size)]
+    return f"({items[0]},)" if size == 1 else f"({', '.join(items)})"
+
+
+def _reader(name: str, array: str, start: str, width: int) -> list[str]:
+    """Source of ``name(array, start)``: the fixed-width tuple a slot's dispatchers take."""
+    return [
+        "",
+        "",
+        '@njit(error_model="numpy", cache=True, inline="always")',
+        f"def {name}({array}, {start}):",
+        f"    last = {array}.size - 1",
+        f"    return {_tuple(array, start, width, 'last')}",
+    ]
+
+
+def _widths(slot: Slot) -> tuple[int, int]:
+    """(parameters, states) every dispatcher of ``slot`` takes: the largest of its kinds (>= 1)."""
+    classes = [component_class(slot.name, kind) for kind in kinds(slot.name)]
+    return (
+        max([1, *(len(cls.PACKED) for cls in classes)]),
+        max([1, *(cls.N_STATES for cls in classes)]),
+    )
+
+
+def _dispatcher(slot: Slot, role: Role) -> tuple[list[str], list[str], list[object]]:
+    """Source of ``<slot>_<role>(kind, ...)``, its imports, and the kernels it calls.
+
+    Each kind's branch passes that component's own share of the slot's state and parameter
+    tuples to its kernel: components' kernels see numbers only, never the arrays (which
+    keeps reference counting out of the compiled code). Kinds that keep the slot's default
+    kernel get the fallback; a rates role pads its tuple to the slot's state width.
+    """
+    name = f"{slot.name}_{role.name}"
+    _, state_width = _widths(slot)
+    branches: dict[tuple[object, int, int], list[int]] = {}
+    for kind in kinds(slot.name):
+        cls = component_class(slot.name, kind)
+        kernel = cls.kernel(role)
+        if kernel is None or kernel is _default_kernel(cls, role):
+            continue
+        if role.rates and not cls.N_STATES:
+            continue
+        branches.setdefault((kernel, len(cls.PACKED), cls.N_STATES), []).append(kind_code(cls))
+    padding = ", ".join(["0.0"] * state_width)
+    fallback = f"({padding},)" if role.rates else role.fallback
+    imports, body = [], []
+    for number, ((kernel, n_parameters, n_states_of_kind), codes) in enumerate(
+        branches.items()
+    ):
+        alias = f"_{name}_{number}"
+        imports.append(import_line(kernel, alias))
+        call = role.arguments.replace("parameters", f"parameters[:{n_parameters}]")
+        call = call.replace("states", f"states[:{n_states_of_kind}]")
+        body.append(f"    if {' or '.join(f'kind == {float(code)!r}' for code in codes)}:")
+        if role.rates:
+            rates = ", ".join(
+                [f"rates[{i}]" for i in range(n_states_of_kind)]
+                + ["0.0"] * (state_width - n_states_of_kind)
+            )
+            body += [f"        rates = {alias}({call})", f"        return ({rates},)"]
+        else:
+            body.append(f"        return {alias}({call})")
+    body.append(f"    return {fallback}")
+    source = [
+        "",
+        "",
+        '@njit(error_model="numpy", cache=True, inline="always")',
+        f"def {name}(kind, {role.arguments}):",
+        *body,
+    ]
+    return source, imports, [kernel for kernel, _, _ in branches]
+
+
+def _system_source() -> tuple[str, list[object]]:
+    imports: list[str] = []
+    functions: list[str] = []
+    kernels: list[object] = []
+    for slot in sorted({s for s, _ in registered()}, key=lambda s: s.order):
+        parameter_width, state_width = _widths(slot)
+        functions += _reader(f"{slot.name}_parameters", "p", "at", parameter_width)
+        functions += _reader(f"{slot.name}_states", "y", "offset", state_width)
+        for role in slot.roles:
+            source, wanted, called = _dispatcher(slot, role)
+            functions += source
+            imports += wanted
+            kernels += called
+    template = Path(system_kernels.__file__).read_text()
+    generated = ["", "# ---- dispatchers of the component registry (generated) ----", *imports,
+                 *functions]
+    return template + "\n".join(generated) + "\n", kernels
+
+
+def kernel_dependencies() -> list[Path]:
+    """Source files the compiled system is built from: an edit to any of them recompiles it,
+    an edit anywhere else (the report, the CLI, an analysis) does not."""
+    _, kernels = _system_source()
+    return kernel_files([*kernels, *vars(system_kernels).values()])
 
 
 @cache
-def build_kernels(
-    load_type: type,
-    controller_type: type,
-    signal_type: type,
-    n_load_parameters: int,
-    n_controller_parameters: int,
-) -> SystemKernels:
-    """Compose (and cache) the kernels for these component types and parameter sizes."""
-    load_at = model.N_PARAMETERS
-    controller_at = load_at + n_load_parameters
-    load_states_at = model.N_STATES
-    controller_states_at = load_states_at + load_type.N_STATES
-    n_states = controller_states_at + controller_type.N_STATES
-    module = generate_module(
-        "system",
-        system_kernels,
-        {
-            "LOCKED": bool(load_type.locked),
-            "LOAD_AT": load_at,
-            "CONTROLLER_AT": controller_at,
-            "SIGNAL_AT": controller_at + n_controller_parameters,
-            "LOAD_STATES_AT": load_states_at,
-            "CONTROLLER_STATES_AT": controller_states_at,
-            "N_STATES": n_states,
-            "N_BASE_OUTPUTS": N_BASE_OUTPUTS,
-            "load_force": load_type.force,
-            "load_mass": load_type.added_mass,
-            "load_derivatives": load_type.derivatives,
-            "controller_current": controller_type.current,
-            "controller_derivatives": controller_type.derivatives,
-            "signal_value": signal_type.value,
-            "signal_switch": signal_type.switch,
-        },
-    )
+def _compiled(version: int) -> SystemKernels:
+    source, kernels = _system_source()
+    dependencies = kernel_files([*kernels, *vars(system_kernels).values()])
+    module = generate_module("system", source, dependencies)
     return SystemKernels(
-        module.rhs,
-        module.post_step,
-        module.outputs,
-        module.guards,
-        n_states,
-        N_BASE_OUTPUTS + n_states - model.N_STATES,
-        module_name=module.__name__,
+        module.rhs, module.post_step, module.outputs, module.guards, module.__name__
     )
+
+
+def compiled_system() -> SystemKernels:
+    """The compiled kernels of every registered component (built once per registry)."""
+    return _compiled(registry_version())

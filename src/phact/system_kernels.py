@@ -1,9 +1,13 @@
-"""Template of a composed system's compiled kernels (see ``phact.system``).
+"""Template of the one compiled system that runs every composition (see ``phact.system``).
 
-Never compiled as it stands: ``phact.kernel_cache.generate_module`` writes this source out
-followed by the bindings of one composition (which load, controller and signal kernels, and
-where their blocks start in the state and parameter arrays), and that module is compiled and
-cached by numba. The placeholders below only keep this file importable and readable.
+Never compiled as it stands: ``phact.system`` writes this source out followed by one
+dispatcher per slot and role (``load_force(kind, ...)`` switches on the load's kind code to
+that load's own ``force`` kernel) and the readers of each slot's state and parameter tuples
+(``load_states(y, offset)``, ``load_parameters(p, at)``), and that module is compiled once and
+cached by numba. Which components a run composes, and where their blocks start in the state
+and parameter arrays, is read at run time from the *layout* block of the parameter array,
+right after the actuator's. Only numbers and tuples cross into the components' kernels.
+The placeholders below only keep this file importable and readable.
 """
 
 from __future__ import annotations
@@ -13,59 +17,88 @@ from numba import njit
 
 from phact.model import actuator as model
 
+# The layout block of the parameter array, after the actuator's own parameters.
+LAYOUT_AT = model.N_PARAMETERS
+LOAD_KIND = LAYOUT_AT
+LOAD_AT = LAYOUT_AT + 1
+LOAD_STATES_AT = LAYOUT_AT + 2
+LOCKED = LAYOUT_AT + 3
+CONTROLLER_KIND = LAYOUT_AT + 4
+CONTROLLER_AT = LAYOUT_AT + 5
+CONTROLLER_STATES_AT = LAYOUT_AT + 6
+SIGNAL_KIND = LAYOUT_AT + 7
+SIGNAL_AT = LAYOUT_AT + 8
+N_STATES = LAYOUT_AT + 9
+N_LAYOUT = 10
+N_BASE_OUTPUTS = 11
+N_GUARDS = 5
+
 
 def _unbound(*args):
-    raise RuntimeError("template kernel called without the bindings of a composition")
+    raise RuntimeError("template kernel called without the dispatchers of the registry")
 
 
-# ---- placeholders, rebound by the generated module ----
-LOCKED = False
-LOAD_AT = model.N_PARAMETERS
-CONTROLLER_AT = LOAD_AT
-SIGNAL_AT = LOAD_AT
-LOAD_STATES_AT = model.N_STATES
-CONTROLLER_STATES_AT = LOAD_STATES_AT
-N_STATES = model.N_STATES
-N_BASE_OUTPUTS = 11
-load_force = load_mass = load_derivatives = _unbound
-controller_current = controller_derivatives = _unbound
+# ---- placeholders, defined by the generated module ----
+load_added_mass = load_force = load_derivatives = _unbound
+control_current = control_derivatives = _unbound
 signal_value = signal_switch = _unbound
+load_states = load_parameters = control_states = control_parameters = _unbound
+signal_parameters = _unbound
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def is_locked(p):
+    """Whether the load holds the ram fixed (an immobilized ram)."""
+    return p[LOCKED] != 0.0
 
 
 @njit(error_model="numpy", cache=True, inline="always")
 def force_from_load(t, x, v, y, p):
     """Force the load exerts on the ram besides inertia, N (none for a locked ram)."""
-    if LOCKED:
+    if is_locked(p):
         return 0.0
-    return load_force(t, x, v, y, LOAD_STATES_AT, p, LOAD_AT)
+    return load_force(
+        p[LOAD_KIND], t, x, v, load_states(y, int(p[LOAD_STATES_AT])),
+        load_parameters(p, int(p[LOAD_AT])),
+    )
 
 
 @njit(error_model="numpy", cache=True, inline="always")
-def evaluate(t, y, mode, p, dy):
-    """Every state rate into ``dy`` (eqs. 3.18-3.22 with the load and controller);
-    returns (current A, command, sensor force N, friction N)."""
+def command_at(t, p):
+    """The signal's value at ``t``: the command or open-loop current."""
+    return signal_value(p[SIGNAL_KIND], t, signal_parameters(p, int(p[SIGNAL_AT])))
+
+
+# Not inlined into its callers: inlining a function that takes arrays and branches makes numba
+# keep reference counts on them, which would cost more than the call.
+@njit(error_model="numpy", cache=True, _nrt=False)
+def rhs(t, y, mode, p, dy):
+    """Every state rate into ``dy`` (eqs. 3.18-3.22 with the load and controller), the
+    right-hand side the integrators call; returns (current A, command, sensor force N,
+    friction N)."""
     x = y[model.POSITION]
     v = y[model.VELOCITY]
     pressure_left = y[model.PRESSURE_LEFT]
     pressure_right = y[model.PRESSURE_RIGHT]
+    load_kind = p[LOAD_KIND]
+    load_states_at = int(p[LOAD_STATES_AT])
+    load_state = load_states(y, load_states_at)
+    load_parameter = load_parameters(p, int(p[LOAD_AT]))
+    controller_kind = p[CONTROLLER_KIND]
+    controller_states_at = int(p[CONTROLLER_STATES_AT])
+    controller_state = control_states(y, controller_states_at)
+    controller_parameter = control_parameters(p, int(p[CONTROLLER_AT]))
+    locked = is_locked(p)
+    load_push = 0.0 if locked else load_force(load_kind, t, x, v, load_state, load_parameter)
     own_force = model.actuator_side_force(p, v, pressure_left, pressure_right)
     acceleration, friction = model.ram_motion(
-        p, mode, own_force + force_from_load(t, x, v, y, p), load_mass(p, LOAD_AT), LOCKED
+        p, mode, own_force + load_push, load_added_mass(load_kind, load_parameter), locked
     )
     measured_force = model.sensor_force(p, own_force, friction, acceleration)
-    command = signal_value(t, p, SIGNAL_AT)
-    current = controller_current(
-        t,
-        command,
-        x,
-        v,
-        measured_force,
-        pressure_left,
-        pressure_right,
-        y,
-        CONTROLLER_STATES_AT,
-        p,
-        CONTROLLER_AT,
+    command = command_at(t, p)
+    current = control_current(
+        controller_kind, t, command, x, v, measured_force, pressure_left, pressure_right,
+        controller_state, controller_parameter,
     )
     rate_left, rate_right = model.pressure_rates(
         p, x, v, pressure_left, pressure_right, y[model.SPOOL]
@@ -75,28 +108,16 @@ def evaluate(t, y, mode, p, dy):
     dy[model.PRESSURE_LEFT] = rate_left
     dy[model.PRESSURE_RIGHT] = rate_right
     dy[model.SPOOL] = model.spool_velocity(p, y[model.SPOOL], current)
-    load_derivatives(t, x, v, y, LOAD_STATES_AT, p, LOAD_AT, dy)
-    controller_derivatives(
-        t,
-        command,
-        x,
-        v,
-        measured_force,
-        pressure_left,
-        pressure_right,
-        y,
-        CONTROLLER_STATES_AT,
-        p,
-        CONTROLLER_AT,
-        dy,
+    load_rates = load_derivatives(load_kind, t, x, v, load_state, load_parameter)
+    for j in range(controller_states_at - load_states_at):
+        dy[load_states_at + j] = load_rates[j]
+    controller_rates = control_derivatives(
+        controller_kind, t, command, x, v, measured_force, pressure_left, pressure_right,
+        controller_state, controller_parameter,
     )
+    for j in range(int(p[N_STATES]) - controller_states_at):
+        dy[controller_states_at + j] = controller_rates[j]
     return current, command, measured_force, friction
-
-
-@njit(error_model="numpy", cache=True, inline="always")
-def rhs(t, y, mode, p, dy):
-    """State rates into ``dy``: the right-hand side the integrators call."""
-    evaluate(t, y, mode, p, dy)
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -107,23 +128,24 @@ def force_at_rest(t, y, p):
     return own + force_from_load(t, x, 0.0, y, p)
 
 
-@njit(error_model="numpy", cache=True, inline="always")
+@njit(error_model="numpy", cache=True, _nrt=False)
 def post_step(t, y, mode, p):
     """Apply the discrete events after a (partial) step; returns the status (0 = ok)."""
+    locked = is_locked(p)
     resting = mode[model.MODE_STUCK] != 0.0 or y[model.VELOCITY] * mode[model.MODE_DIRECTION] <= 0.0
-    force = force_at_rest(t, y, p) if resting and not LOCKED else 0.0
-    model.update_modes(p, y, mode, force, LOCKED)
-    for j in range(N_STATES):
+    force = force_at_rest(t, y, p) if resting and not locked else 0.0
+    model.update_modes(p, y, mode, force, locked)
+    for j in range(int(p[N_STATES])):
         if not np.isfinite(y[j]):
             mode[model.MODE_STATUS] = model.STATUS_NOT_FINITE
     return mode[model.MODE_STATUS]
 
 
 # Called only when a sample is recorded: not inlined, to keep the integrator small.
-@njit(error_model="numpy", cache=True)
+@njit(error_model="numpy", cache=True, _nrt=False)
 def outputs(t, y, mode, p, out, scratch):
     """One recorded row: time, the states, current, command and the forces."""
-    current, command, measured_force, friction = evaluate(t, y, mode, p, scratch)
+    current, command, measured_force, friction = rhs(t, y, mode, p, scratch)
     out[0] = t
     for j in range(model.N_STATES):
         out[1 + j] = y[j]
@@ -132,19 +154,19 @@ def outputs(t, y, mode, p, out, scratch):
     out[8] = model.piston_force(p, y[model.PRESSURE_LEFT], y[model.PRESSURE_RIGHT])
     out[9] = measured_force
     out[10] = friction
-    for j in range(model.N_STATES, N_STATES):
+    for j in range(model.N_STATES, int(p[N_STATES])):
         out[N_BASE_OUTPUTS + j - model.N_STATES] = y[j]
 
 
-@njit(error_model="numpy", cache=True, inline="always")
+@njit(error_model="numpy", cache=True, _nrt=False)
 def guards(t, y, mode, p, g):
     """Continuous functions whose sign change calls for ``post_step`` (event location)."""
     g[0] = 1.0
     g[1] = 1.0
     g[2] = 1.0
     g[3] = min(y[model.PRESSURE_LEFT], y[model.PRESSURE_RIGHT])
-    g[4] = signal_switch(t, p, SIGNAL_AT)
-    if LOCKED:
+    g[4] = signal_switch(p[SIGNAL_KIND], t, signal_parameters(p, int(p[SIGNAL_AT])))
+    if is_locked(p):
         return
     if mode[model.MODE_STUCK] != 0.0:
         force = force_at_rest(t, y, p)

@@ -4,14 +4,31 @@ from __future__ import annotations
 
 import math
 import re
+from dataclasses import dataclass
 
 import pint
 
 from phact.errors import ParameterError
 
 __all__ = [
+    "ANGLE",
+    "CURRENT",
+    "DAMPING",
     "DIMENSION_EXAMPLES",
+    "FORCE",
+    "FORCE_GAIN",
+    "FREQUENCY",
+    "LENGTH",
+    "MASS",
+    "POSITION_GAIN",
+    "PRESSURE",
+    "RATIO",
+    "STIFFNESS",
+    "TIME",
+    "VELOCITY",
+    "VELOCITY_GAIN",
     "Quantity",
+    "QuantityKind",
     "convert",
     "describe_dimension",
     "format_si",
@@ -56,6 +73,40 @@ DIMENSION_EXAMPLES: dict[str, str] = {
     "[force]": 'a force such as "6.0 lbf"',
     "[current]/[length]": 'a gain such as "28 mA/ft"',
 }
+
+
+@dataclass(frozen=True)
+class QuantityKind:
+    """How a value of one kind is written: its pint dimension and an example, for messages."""
+
+    dimension: str
+    """pint dimensionality ("[length]/[time]"); "" for a dimensionless number."""
+    description: str
+    """In words, with an example: 'a velocity such as "0 in/s"'."""
+
+    @property
+    def example(self) -> str:
+        """The example alone: '"0 in/s"'."""
+        return self.description.split(" such as ")[-1]
+
+
+TIME = QuantityKind("[time]", 'a time such as "0.3 s" or "20 us"')
+LENGTH = QuantityKind("[length]", 'a length such as "1 in" or "25 mm"')
+VELOCITY = QuantityKind("[length]/[time]", 'a velocity such as "0 in/s"')
+PRESSURE = QuantityKind("[pressure]", 'an absolute pressure such as "100 psi"')
+MASS = QuantityKind("[mass]", 'a mass such as "0.32 slug"')
+DAMPING = QuantityKind("[mass]/[time]", 'a viscous damping such as "5 lbf*s/ft"')
+FORCE = QuantityKind("[force]", 'a force such as "0 lbf"')
+STIFFNESS = QuantityKind("[force]/[length]", 'a stiffness such as "300 lbf/ft"')
+CURRENT = QuantityKind("[current]", 'a current such as "10 mA"')
+FREQUENCY = QuantityKind("1/[time]", 'a frequency such as "5 Hz"')
+ANGLE = QuantityKind("", 'an angle such as "0 deg" or "1.57 rad" (a bare number is radians)')
+POSITION_GAIN = QuantityKind("[current]/[length]", 'a position gain such as "28 mA/ft"')
+VELOCITY_GAIN = QuantityKind(
+    "[current]*[time]/[length]", 'a velocity gain such as "0.5 mA/(ft/s)"'
+)
+FORCE_GAIN = QuantityKind("[current]/[force]", 'a force gain such as "0.1 mA/lbf"')
+RATIO = QuantityKind("", "a dimensionless number such as 1.3")
 
 
 def _dimensionality(dimension: str) -> pint.util.UnitsContainer:

@@ -30,16 +30,17 @@ import numpy as np
 from phact.analysis.frequency_test import fundamental
 from phact.analysis.linearize import OperatingPoint, linearize
 from phact.control import OpenLoop
-from phact.engine import RK4
+from phact.engine import Recording, Solver
 from phact.errors import ParameterError
 from phact.loads import Immobilized
 from phact.loads.shaker import ShakenPayload
 from phact.model.chamber import chamber_volumes
 from phact.model.linear import open_loop
+from phact.model.orifice import NULL_PRESSURE_FRACTION
 from phact.parameters import ActuatorParameters, Payload
 from phact.result import SimulationResult
 from phact.signals import Step
-from phact.simulation import NULL_PRESSURE_FRACTION, InitialState, Simulation, run_batch
+from phact.simulation import InitialState, Simulation, run_batch
 
 __all__ = [
     "DEFAULT_CLEARANCE_FRACTION",
@@ -377,7 +378,8 @@ def held_displacement_decay(
     position: float = 0.0,
     chamber_pressure: float | None = None,
     duration: float | None = None,
-    solver: RK4 | None = None,
+    solver: Solver | None = None,
+    recording: Recording | None = None,
 ) -> LeakageDecay:
     """Displace the sealed ram suddenly by ``displacement`` m from equilibrium at
     ``position`` and hold it there (spool at null, zero current): the restoring force decays.
@@ -410,8 +412,10 @@ def held_displacement_decay(
     duration = 3.0 * derived if duration is None else duration
     if not math.isfinite(duration) or duration <= 0.0:
         raise ParameterError("duration", duration, "must be a positive time, s")
-    solver = RK4(record_interval=derived / 200.0) if solver is None else solver
-    result = Simulation(actuator, Immobilized(), _null_current(), initial).run(duration, solver)
+    recording = Recording(interval=derived / 200.0) if recording is None else recording
+    result = Simulation(actuator, Immobilized(), _null_current(), initial).run(
+        duration, solver, recording
+    )
     force = np.abs(result["piston_force"])
     fitted = float(_decay_time_constant(result.time, force))
     return LeakageDecay(fitted, derived, float(result["piston_force"][0]), displacement, result)
@@ -457,7 +461,8 @@ def creep_under_constant_force(
     position: float = 0.0,
     chamber_pressure: float | None = None,
     payload_mass: float = 0.0,
-    solver: RK4 | None = None,
+    solver: Solver | None = None,
+    recording: Recording | None = None,
 ) -> CreepTest:
     """Push the sealed ram (spool at null) with a constant ``force`` N from t = 0 and watch it
     creep: the static restoring force of the air spring leaks away (Section 5.2.1).
@@ -473,8 +478,8 @@ def creep_under_constant_force(
         raise ParameterError("duration", duration, "must be a positive time, s")
     load = ShakenPayload(mass=payload_mass, force_offset=force)
     initial = InitialState.at_pressure(pressure, position=position)
-    solver = RK4(record_interval=duration / 1000.0) if solver is None else solver
-    result = Simulation(actuator, load, _null_current(), initial).run(duration, solver)
+    recording = Recording(interval=duration / 1000.0) if recording is None else recording
+    result = Simulation(actuator, load, _null_current(), initial).run(duration, solver, recording)
     time, x = result.time, result["position"] - position
     late = time >= 0.5 * duration
     velocity, intercept = (float(c) for c in np.polyfit(time[late], x[late], 1))
@@ -705,21 +710,26 @@ def _analyse(test: StiffnessTest, result: SimulationResult) -> StiffnessMeasurem
 
 
 def measure_stiffness_batch(
-    tests: Sequence[StiffnessTest], solver: RK4 | None = None
+    tests: Sequence[StiffnessTest],
+    solver: Solver | None = None,
+    recording: Recording | None = None,
 ) -> list[StiffnessMeasurement]:
     """Run ``tests`` in parallel (one compiled batch, ``run_batch``) and measure each.
 
     The batch lasts as long as its longest test; each is measured over its own last
-    ``measure_cycles`` periods. ``solver`` defaults to RK4 at the default step, recording
-    ``SAMPLES_PER_PERIOD`` samples per period of the highest frequency.
+    ``measure_cycles`` periods. ``solver`` defaults to RK4 at the default step, ``recording``
+    to ``SAMPLES_PER_PERIOD`` samples per period of the highest frequency.
     """
     if not tests:
         return []
     highest = max(test.frequency for test in tests)
-    solver = RK4(record_interval=1.0 / (SAMPLES_PER_PERIOD * highest)) if solver is None else solver
+    if recording is None:
+        recording = Recording(interval=1.0 / (SAMPLES_PER_PERIOD * highest))
     # One record interval more: the last sample may fall up to one interval before the end.
-    duration = max(test.duration() for test in tests) + (solver.record_interval or 0.0)
-    results = run_batch([test.simulation() for test in tests], duration, solver)
+    duration = max(test.duration() for test in tests) + (recording.interval or 0.0)
+    results = run_batch(
+        [test.simulation() for test in tests], duration, solver, recording=recording
+    )
     return [_analyse(test, result) for test, result in zip(tests, results, strict=True)]
 
 
@@ -734,7 +744,8 @@ def measure_stiffness(
     own_average_pressure: bool = False,
     settle_cycles: int = DEFAULT_SETTLE_CYCLES,
     measure_cycles: int = DEFAULT_MEASURE_CYCLES,
-    solver: RK4 | None = None,
+    solver: Solver | None = None,
+    recording: Recording | None = None,
 ) -> StiffnessMeasurement:
     """The air stiffness of the non-linear model measured the thesis's way (Section 5.2.1).
 
@@ -759,4 +770,4 @@ def measure_stiffness(
         own_average_pressure=own_average_pressure, settle_cycles=settle_cycles,
         measure_cycles=measure_cycles,
     )
-    return measure_stiffness_batch([test], solver)[0]
+    return measure_stiffness_batch([test], solver, recording)[0]

@@ -14,7 +14,7 @@ from __future__ import annotations
 import csv
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +22,7 @@ from scipy.interpolate import CubicSpline
 
 from phact.analysis.linearize import linearize
 from phact.control.open_loop import OpenLoop
-from phact.engine import RK4
+from phact.engine import RK4, Recording, Solver
 from phact.errors import ParameterError
 from phact.loads import Load
 from phact.model.linear import open_loop
@@ -375,31 +375,26 @@ def _check_load(load: Load) -> None:
         )
 
 
-def _solver(solver: RK4 | None, highest: float) -> RK4:
-    """The solver with a record interval of ``SAMPLES_PER_PERIOD`` at ``highest`` Hz."""
-    interval = 1.0 / (SAMPLES_PER_PERIOD * highest)
-    if solver is None:
-        return RK4(record_interval=interval)
-    if not isinstance(solver, RK4):
-        raise ParameterError(
-            "solver", type(solver).__name__, "must be an RK4: the sweep runs as one RK4 batch"
-        )
-    if solver.record_interval is None:
-        solver = replace(solver, record_interval=interval)
-    spacing = solver.record_interval
-    if solver.step is not None:
-        spacing = max(1, round(solver.record_interval / solver.step)) * solver.step
+def _recording(recording: Recording | None, solver: Solver, highest: float) -> Recording:
+    """The recording, by default ``SAMPLES_PER_PERIOD`` samples a period at ``highest`` Hz;
+    refused if it gives fewer than ``MIN_SAMPLES_PER_PERIOD``."""
+    if recording is None or recording.interval is None:
+        recording = Recording(interval=1.0 / (SAMPLES_PER_PERIOD * highest))
+    spacing = recording.interval
+    step = getattr(solver, "step", None)
+    if step is not None:
+        spacing = max(1, round(recording.interval / step)) * step
     if spacing * highest * MIN_SAMPLES_PER_PERIOD > 1.0 + 1e-9:
         raise ParameterError(
-            "solver.record_interval", spacing,
+            "recording.interval", spacing,
             f"records fewer than {MIN_SAMPLES_PER_PERIOD} samples per period at {highest:g} Hz; "
             f"use at most {1.0 / (MIN_SAMPLES_PER_PERIOD * highest):.3g} s",
         )
-    return solver
+    return recording
 
 
-def _check_size(duration: float, solver: RK4, count: int, n_outputs: int) -> None:
-    values = duration / solver.record_interval * count * n_outputs
+def _check_size(duration: float, recording: Recording, count: int, n_outputs: int) -> None:
+    values = duration / recording.interval * count * n_outputs
     if values > MAX_RECORDED_VALUES:
         raise ParameterError(
             "frequencies", f"{count} from a {duration:.3g} s run",
@@ -444,9 +439,10 @@ def simulate_frequency_response(
     settle_cycles: int = DEFAULT_SETTLE_CYCLES,
     measure_cycles: int = DEFAULT_MEASURE_CYCLES,
     initial: InitialState | None = None,
-    solver: RK4 | None = None,
+    solver: Solver | None = None,
     min_settle: float | None = None,
     label: str | None = None,
+    recording: Recording | None = None,
 ) -> SimulatedFrequencyResponse:
     """The velocity frequency response of the non-linear model to a sine servo current.
 
@@ -461,7 +457,7 @@ def simulate_frequency_response(
     ``initial`` defaults to the ram centred at rest with both chambers at
     :func:`balance_pressure`, where a zero-mean sine leaves them, so that no slow drift of
     the mean pressure has to be waited out. ``solver`` defaults to RK4 at phact's default
-    step recording ``SAMPLES_PER_PERIOD`` samples per period of the highest frequency.
+    step, ``recording`` to ``SAMPLES_PER_PERIOD`` samples per period of the highest frequency.
 
     Raises ParameterError for empty, non-finite or non-positive frequencies, an amplitude
     <= 0 or above the rated current, |offset| + amplitude above it (the spool would
@@ -476,7 +472,8 @@ def simulate_frequency_response(
         min_settle = minimum_settle_time(actuator, load)
     elif not math.isfinite(min_settle) or min_settle < 0.0:
         raise ParameterError("min_settle", min_settle, "must be a finite time >= 0 s")
-    solver = _solver(solver, float(values.max()))
+    solver = RK4() if solver is None else solver
+    recording = _recording(recording, solver, float(values.max()))
     if initial is None:
         initial = InitialState.at_pressure(balance_pressure(actuator))
     simulations = [
@@ -485,9 +482,9 @@ def simulate_frequency_response(
     ]
     settle = np.maximum(settle_cycles / values, min_settle)
     # One record interval more: the last sample may fall up to one interval before the end.
-    duration = float(np.max(settle + measure_cycles / values)) + solver.record_interval
-    _check_size(duration, solver, values.size, simulations[0].kernels.n_outputs)
-    results = run_batch(simulations, duration, solver)
+    duration = float(np.max(settle + measure_cycles / values)) + recording.interval
+    _check_size(duration, recording, values.size, len(simulations[0].output_names()))
+    results = run_batch(simulations, duration, solver, recording=recording)
     measured = [
         _measure(result, f, measure_cycles, actuator.half_stroke)
         for result, f in zip(results, values, strict=True)

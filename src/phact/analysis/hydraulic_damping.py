@@ -21,13 +21,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from phact.analysis.frequency_test import balance_pressure, fundamental
 from phact.control.open_loop import OpenLoop
-from phact.engine import RK4
+from phact.engine import RK4, Recording, Solver
 from phact.errors import ParameterError
 from phact.loads import RigidPayload
 from phact.model.damper import damper_force as _damper_force_on_ram
@@ -346,24 +346,24 @@ def _step(actuators: Sequence[ActuatorParameters]) -> float:
     return 1.0 / (STEPS_PER_TIME_SCALE * max(rates))
 
 
-def _solver(solver: RK4 | None, actuators: Sequence[ActuatorParameters], frequency: float) -> RK4:
-    interval = 1.0 / (SAMPLES_PER_PERIOD * frequency)
-    if solver is None:
-        solver = RK4()
-    if not isinstance(solver, RK4):
-        raise ParameterError("solver", type(solver).__name__,
-                             "must be an RK4: the runs go as one RK4 batch")
-    if solver.record_interval is None:
-        solver = replace(solver, record_interval=interval)
-    elif solver.record_interval > 1.0 / (16.0 * frequency):
-        raise ParameterError("solver.record_interval", solver.record_interval,
+def _solver(
+    solver: Solver | None,
+    recording: Recording | None,
+    actuators: Sequence[ActuatorParameters],
+    frequency: float,
+) -> tuple[Solver, Recording]:
+    """RK4 at a step the damper needs, recording ``SAMPLES_PER_PERIOD`` samples a period."""
+    if recording is None or recording.interval is None:
+        recording = Recording(interval=1.0 / (SAMPLES_PER_PERIOD * frequency))
+    elif recording.interval > 1.0 / (16.0 * frequency):
+        raise ParameterError("recording.interval", recording.interval,
                              f"records fewer than 16 samples per period at {frequency:g} Hz; "
                              f"use at most {1.0 / (16.0 * frequency):.3g} s")
-    if solver.step is None:
+    if solver is None:
         step = _step(actuators)
-        span = solver.record_interval
-        solver = replace(solver, step=span / math.ceil(span / step - 1e-9))
-    return solver
+        span = recording.interval
+        solver = RK4(step=span / math.ceil(span / step - 1e-9))
+    return solver, recording
 
 
 def _harmonics(result: SimulationResult, frequency: float, cycles: int) -> dict[str, complex]:
@@ -449,7 +449,8 @@ def measure_dampings(
     frequency: float,
     settle_cycles: int = DEFAULT_SETTLE_CYCLES,
     measure_cycles: int = DEFAULT_MEASURE_CYCLES,
-    solver: RK4 | None = None,
+    solver: Solver | None = None,
+    recording: Recording | None = None,
 ) -> list[DampingMeasurement]:
     """``measure_damping`` for many cases at one ``frequency`` (Hz), run as one batch.
 
@@ -470,7 +471,7 @@ def measure_dampings(
              for i in range(len(amplitudes))]
     for a, amplitude, name in zip(actuators, amplitudes, names, strict=True):
         _check_current(a, amplitude, name)
-    solver = _solver(solver, actuators, frequency)
+    solver, recording = _solver(solver, recording, actuators, frequency)
     simulations = [
         # The cosine gives a zero-mean stroke about the centre (the current's integral);
         # the chambers start where a zero-mean sine leaves them on average.
@@ -478,8 +479,8 @@ def measure_dampings(
                    InitialState.at_pressure(balance_pressure(a)))
         for a, amplitude in zip(actuators, amplitudes, strict=True)
     ]
-    duration = (settle_cycles + measure_cycles) / frequency + solver.record_interval
-    results = run_batch(simulations, duration, solver)
+    duration = (settle_cycles + measure_cycles) / frequency + recording.interval
+    results = run_batch(simulations, duration, solver, recording=recording)
     return [
         _measurement(result, amplitude, frequency, measure_cycles, name)
         for result, amplitude, name in zip(results, amplitudes, names, strict=True)
@@ -494,7 +495,8 @@ def measure_damping(
     opening: float | None = None,
     settle_cycles: int = DEFAULT_SETTLE_CYCLES,
     measure_cycles: int = DEFAULT_MEASURE_CYCLES,
-    solver: RK4 | None = None,
+    solver: Solver | None = None,
+    recording: Recording | None = None,
 ) -> DampingMeasurement:
     """Measure the damper's damping on the non-linear model, the thesis's way (Sec. 5.2.2).
 
@@ -513,5 +515,5 @@ def measure_damping(
     configured = _configured(actuator, opening)
     return measure_dampings(
         [configured], [current_amplitude], frequency=frequency, settle_cycles=settle_cycles,
-        measure_cycles=measure_cycles, solver=solver,
+        measure_cycles=measure_cycles, solver=solver, recording=recording,
     )[0]

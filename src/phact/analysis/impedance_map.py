@@ -26,7 +26,7 @@ from scipy.optimize import least_squares
 from phact.analysis.air_stiffness import model_stiffness, natural_stiffness
 from phact.analysis.second_order_fit import free_response
 from phact.control import Controller, ImpedanceController, OpenLoop
-from phact.engine import RK4
+from phact.engine import Recording
 from phact.errors import ParameterError, PhysicalRangeError
 from phact.loads import RigidPayload
 from phact.parameters import ActuatorParameters
@@ -450,18 +450,21 @@ def measure_impedances(
     check_duration(duration)
     if not tests:
         return []
-    solver = RK4(record_interval=RECORD_INTERVAL)
+    recording = Recording(interval=RECORD_INTERVAL)
     simulations = [test.simulation() for test in tests]
-    groups: dict[int, list[int]] = {}
+    # Grouped by composition: a batch runs at its members' smallest default step, and an
+    # open loop's is longer than a closed one's.
+    groups: dict[tuple[type, ...], list[int]] = {}
     for index, sim in enumerate(simulations):
-        groups.setdefault(id(sim.kernels), []).append(index)
+        kinds = (type(sim.load), type(sim.controller), type(sim.controller.signal))
+        groups.setdefault(kinds, []).append(index)
     results: list[ImpedanceMeasurement | None] = [None] * len(tests)
     done = 0
     for members in groups.values():
         for start in range(0, len(members), CHUNK):
             chunk = members[start:start + CHUNK]
-            runs = run_batch([simulations[i] for i in chunk], duration, solver=solver,
-                             errors="keep")
+            runs = run_batch([simulations[i] for i in chunk], duration, errors="keep",
+                             recording=recording)
             for index, run in zip(chunk, runs, strict=True):
                 test = tests[index]
                 results[index] = _failure(test, run) if isinstance(run, PhysicalRangeError) \
@@ -874,13 +877,13 @@ def coast(
         if gain > 0.0 else Simulation(actuator, load, OpenLoop(Step(0.0)), initial)
         for gain in gains
     ]
-    solver = RK4(record_interval=RECORD_INTERVAL)
+    recording = Recording(interval=RECORD_INTERVAL)
     closed = [i for i, g in enumerate(gains) if g > 0.0]
     opened = [i for i, g in enumerate(gains) if g == 0.0]
     runs: dict[int, Any] = {}
     for members in (closed, opened):
         if members:
-            batch = run_batch([simulations[i] for i in members], duration, solver=solver)
+            batch = run_batch([simulations[i] for i in members], duration, recording=recording)
             runs.update(zip(members, batch, strict=True))
     mass = actuator.actuator_mass + payload_mass
     measured = []

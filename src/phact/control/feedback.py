@@ -3,24 +3,26 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
 
-import numpy as np
 from numba import njit
 
-from phact.control.open_loop import _stateless
-from phact.control.position import (
-    _position_error_current,
-    check_non_negative,
+from phact.components import Dimensionless, Key
+from phact.control.base import (
+    Controller,
+    check_open_loop_gain,
     check_position_gain,
     dimensional_gain,
 )
+from phact.control.position import COMMAND_KEY, KX, position_error_current
 from phact.parameters.reference import ReferenceVariables
 from phact.signals import Signal
+from phact.units import FORCE_GAIN, POSITION_GAIN, VELOCITY_GAIN
+
+__all__ = ["PositionVelocityForceFeedback"]
 
 
 @njit(error_model="numpy", cache=True, inline="always")
-def _feedback_current(
+def feedback_current(
     t: float,
     command: float,
     x: float,
@@ -28,18 +30,17 @@ def _feedback_current(
     sensor_force: float,
     pressure_left: float,
     pressure_right: float,
-    y: np.ndarray,
-    offset: int,
-    p: np.ndarray,
-    at: int,
+    states: tuple,
+    parameters: tuple,
 ) -> float:
     # Eq. B.1 with v_o = 0 and x_o = x_set. The position term is PositionFeedback's own kernel
-    # (it reads K_a K_x at p[at]); K_a K_v and K_a K_F follow it. With both zero the result is
-    # the position term minus exact zeros, so a pure position loop is the same arithmetic.
-    position_term = _position_error_current(
-        t, command, x, v, sensor_force, pressure_left, pressure_right, y, offset, p, at
+    # (it reads K_a K_x packed first). With K_a K_v and K_a K_F zero the result is the
+    # position term minus exact zeros, so a pure position loop is the same arithmetic.
+    _position_gain, velocity_gain, force_gain = parameters
+    position_term = position_error_current(
+        t, command, x, v, sensor_force, pressure_left, pressure_right, states, parameters
     )
-    return position_term - p[at + 1] * v - p[at + 2] * sensor_force
+    return position_term - velocity_gain * v - force_gain * sensor_force
 
 
 _VELOCITY = "velocity (negative damping)"
@@ -48,15 +49,23 @@ _FORCE = "the sensor force (it drives the chamber pressures to supply and exhaus
 
 def _check_rate_gain(field: str, gain: float, unit: str, measured: str) -> None:
     """Raise ParameterError unless a velocity or force gain is finite and >= 0."""
-    check_non_negative(
+    check_open_loop_gain(
         field, gain, unit,
         f"a negative gain is positive feedback of {measured}, which feeds the motion or force "
         "it measures instead of opposing it",
     )
 
 
+KV = Dimensionless(
+    "kv", "dimensionless k_v = K_a K_v v*/I*, B.3", lambda ref: ref.current / ref.velocity
+)
+KF = Dimensionless(
+    "kf", "dimensionless k_f = K_a K_F A_p P*/I*, B.3", lambda ref: ref.current / ref.force
+)
+
+
 @dataclass(frozen=True)
-class PositionVelocityForceFeedback:
+class PositionVelocityForceFeedback(Controller):
     """Servo current from position error, velocity and sensor force (eq. B.1, Section 4.4).
 
     I = K_aK_x (x_set - x) - K_aK_v v - K_aK_F F_td, with ``position_gain`` K_aK_x (A/m),
@@ -76,11 +85,15 @@ class PositionVelocityForceFeedback:
     velocity_gain: float = 0.0
     force_gain: float = 0.0
 
-    N_STATES: ClassVar[int] = 0
-    STATE_NAMES: ClassVar[tuple[str, ...]] = ()
-    COMMAND_UNIT: ClassVar[str] = "m"
-    current: ClassVar = _feedback_current
-    derivatives: ClassVar = _stateless
+    KIND = "feedback"
+    KEYS = (
+        COMMAND_KEY,
+        Key("position_gain", POSITION_GAIN, "position gain K_aK_x", dimensionless=KX),
+        Key("velocity_gain", VELOCITY_GAIN, "velocity gain K_aK_v", 0.0, dimensionless=KV),
+        Key("force_gain", FORCE_GAIN, "force gain K_aK_F", 0.0, dimensionless=KF),
+    )
+    PACKED = ("position_gain", "velocity_gain", "force_gain")
+    current = feedback_current
 
     def __post_init__(self) -> None:
         check_position_gain(
@@ -124,11 +137,3 @@ class PositionVelocityForceFeedback:
     def loop_gains(self) -> tuple[float, float, float]:
         """(K_aK_x [A/m], K_aK_v [A/(m/s)], K_aK_F [A/N]) of eq. B.1."""
         return (self.position_gain, self.velocity_gain, self.force_gain)
-
-    def parameters(self) -> np.ndarray:
-        """Packed [K_aK_x, K_aK_v, K_aK_F] (A/m, A/(m/s), A/N) for the compiled kernel."""
-        return np.array([self.position_gain, self.velocity_gain, self.force_gain])
-
-    def initial_state(self) -> np.ndarray:
-        """No states of its own."""
-        return np.zeros(0)

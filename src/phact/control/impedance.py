@@ -6,22 +6,24 @@ eq. B.4; F_td is the force the ram passes to its environment, +x, as in eq. B.1)
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
-from typing import ClassVar
 
-import numpy as np
 from numba import njit
 
-from phact.control.open_loop import _stateless
-from phact.control.position import check_non_negative
-from phact.errors import ParameterError
+from phact.components import Dimensionless, Key
+from phact.control.base import Controller, check_open_loop_gain
+from phact.control.feedback import KF
+from phact.control.position import COMMAND_KEY
 from phact.parameters.reference import ReferenceVariables
 from phact.signals import Signal
+from phact.units import DAMPING, FORCE_GAIN, STIFFNESS, VELOCITY
+from phact.validation import finite, positive
+
+__all__ = ["ImpedanceController"]
 
 
 @njit(error_model="numpy", cache=True, inline="always")
-def _impedance_current(
+def impedance_current(
     t: float,
     command: float,
     x: float,
@@ -29,15 +31,14 @@ def _impedance_current(
     sensor_force: float,
     pressure_left: float,
     pressure_right: float,
-    y: np.ndarray,
-    offset: int,
-    p: np.ndarray,
-    at: int,
+    states: tuple,
+    parameters: tuple,
 ) -> float:
-    # The bracket is the force error: the force the environment should feel, -K_x (x - x_set)
-    # - K_v (v - v_set), less the force it does feel, F_td (eq. B.4).
-    desired_force = -p[at] * (x - command) - p[at + 1] * (v - p[at + 3])
-    return p[at + 2] * (desired_force - sensor_force)
+    # The bracket is the force error: the force the environment should feel,
+    # -K_x (x - x_set) - K_v (v - v_set), less the force it does feel, F_td (B.4).
+    stiffness, damping, force_gain, velocity_setpoint = parameters
+    desired_force = -stiffness * (x - command) - damping * (v - velocity_setpoint)
+    return force_gain * (desired_force - sensor_force)
 
 
 _STIFFNESS = (
@@ -45,10 +46,14 @@ _STIFFNESS = (
     "ram away from its set-point"
 )
 _DAMPING = "a negative damping feeds the motion it measures"
+_FORCE_GAIN = (
+    'must be a positive force gain K_aK_F in A/N (e.g. "0.5 mA/lbf"); without the inner force '
+    "loop the outer stiffness and damping have no effect"
+)
 
 
 @dataclass(frozen=True)
-class ImpedanceController:
+class ImpedanceController(Controller):
     """Servo current that makes the ram feel like a spring and damper (eqs. 5.11, B.4).
 
     ``signal`` is the set-point position x_set (m); ``stiffness`` K_x (N/m) and ``damping``
@@ -67,30 +72,33 @@ class ImpedanceController:
     damping: float = 0.0
     velocity_setpoint: float = 0.0
 
-    N_STATES: ClassVar[int] = 0
-    STATE_NAMES: ClassVar[tuple[str, ...]] = ()
-    COMMAND_UNIT: ClassVar[str] = "m"
-    current: ClassVar = _impedance_current
-    derivatives: ClassVar = _stateless
+    KIND = "impedance"
+    KEYS = (
+        COMMAND_KEY,
+        Key("stiffness", STIFFNESS, "stiffness K_x asked of the port", dimensionless=Dimensionless(
+            "kx", "dimensionless k_x = K_x/K*, B.5, e.g. 2", lambda ref: ref.stiffness
+        )),
+        Key("damping", DAMPING, "damping K_v asked of the port", 0.0, dimensionless=Dimensionless(
+            "kv", "dimensionless k_v = K_v/b*, B.5", lambda ref: ref.damping
+        )),
+        Key("force_gain", FORCE_GAIN, "inner force-loop gain K_aK_F", dimensionless=KF),
+        Key("velocity_setpoint", VELOCITY, "velocity v_set the damping acts about", 0.0),
+    )
+    PACKED = ("stiffness", "damping", "force_gain", "velocity_setpoint")
+    current = impedance_current
 
     def __post_init__(self) -> None:
-        check_non_negative(
+        check_open_loop_gain(
             "control.stiffness", self.stiffness, 'in N/m (e.g. "300 lbf/ft")', _STIFFNESS
         )
-        check_non_negative(
+        check_open_loop_gain(
             "control.damping", self.damping, 'in N s/m (e.g. "5 lbf*s/ft")', _DAMPING
         )
-        if not math.isfinite(self.force_gain) or self.force_gain <= 0.0:
-            raise ParameterError(
-                "control.force_gain", self.force_gain,
-                'must be a positive force gain K_aK_F in A/N (e.g. "0.5 mA/lbf"); without the '
-                "inner force loop the outer stiffness and damping have no effect",
-            )
-        if not math.isfinite(self.velocity_setpoint):
-            raise ParameterError(
-                "control.velocity_setpoint", self.velocity_setpoint,
-                'must be a finite velocity (e.g. "0 in/s")',
-            )
+        positive("control.force_gain", self.force_gain, _FORCE_GAIN)
+        finite(
+            "control.velocity_setpoint", self.velocity_setpoint,
+            'must be a finite velocity (e.g. "0 in/s")',
+        )
 
     @classmethod
     def from_dimensionless(
@@ -109,12 +117,9 @@ class ImpedanceController:
         (not B.3's k_x, which the text says it reuses; docs/thesis-errata.md); k_f =
         K_aK_F A_p P*/I* as in B.3. ``reference`` is ``reference_variables(params)``.
         """
-        check_non_negative("control.kx", kx, "(dimensionless k_x = K_x/K*)", _STIFFNESS)
-        check_non_negative("control.kv", kv, "(dimensionless k_v = K_v/b*)", _DAMPING)
-        if not math.isfinite(kf) or kf <= 0.0:
-            raise ParameterError(
-                "control.kf", kf, "must be a positive k_f = K_a K_F A_p P*/I* (B.3), e.g. 2"
-            )
+        check_open_loop_gain("control.kx", kx, "(dimensionless k_x = K_x/K*)", _STIFFNESS)
+        check_open_loop_gain("control.kv", kv, "(dimensionless k_v = K_v/b*)", _DAMPING)
+        positive("control.kf", kf, "must be a positive k_f = K_a K_F A_p P*/I* (B.3), e.g. 2")
         return cls(
             signal=signal,
             stiffness=kx * reference.stiffness,
@@ -131,13 +136,3 @@ class ImpedanceController:
             self.force_gain * self.damping,
             self.force_gain,
         )
-
-    def parameters(self) -> np.ndarray:
-        """Packed [K_x, K_v, K_aK_F, v_set] (N/m, N s/m, A/N, m/s) for the compiled kernel."""
-        return np.array(
-            [self.stiffness, self.damping, self.force_gain, self.velocity_setpoint]
-        )
-
-    def initial_state(self) -> np.ndarray:
-        """No states of its own."""
-        return np.zeros(0)

@@ -3,16 +3,19 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
 
-import numpy as np
 from numba import njit
 
+from phact.components import Key
+from phact.control.base import Controller
 from phact.signals import Signal
+from phact.units import CURRENT
+
+__all__ = ["OpenLoop"]
 
 
 @njit(error_model="numpy", cache=True, inline="always")
-def _current_is_command(
+def current_is_command(
     t: float,
     command: float,
     x: float,
@@ -20,53 +23,19 @@ def _current_is_command(
     sensor_force: float,
     pressure_left: float,
     pressure_right: float,
-    y: np.ndarray,
-    offset: int,
-    p: np.ndarray,
-    at: int,
+    states: tuple,
+    parameters: tuple,
 ) -> float:
     return command
 
 
-@njit(error_model="numpy", cache=True, inline="always")
-def _stateless(
-    t: float,
-    command: float,
-    x: float,
-    v: float,
-    sensor_force: float,
-    pressure_left: float,
-    pressure_right: float,
-    y: np.ndarray,
-    offset: int,
-    p: np.ndarray,
-    at: int,
-    dy: np.ndarray,
-) -> None:
-    return None
-
-
 @dataclass(frozen=True)
-class OpenLoop:
+class OpenLoop(Controller):
     """Drive the servovalve with the current ``signal`` (A)."""
 
     signal: Signal
 
-    N_STATES: ClassVar[int] = 0
-    STATE_NAMES: ClassVar[tuple[str, ...]] = ()
-    COMMAND_UNIT: ClassVar[str] = "A"
-    current: ClassVar = _current_is_command
-    derivatives: ClassVar = _stateless
-
-    @property
-    def loop_gains(self) -> None:
-        """No feedback loop (see PositionVelocityForceFeedback.loop_gains)."""
-        return None
-
-    def parameters(self) -> np.ndarray:
-        """No parameters of its own."""
-        return np.zeros(0)
-
-    def initial_state(self) -> np.ndarray:
-        """No states of its own."""
-        return np.zeros(0)
+    KIND = "open_loop"
+    KEYS = (Key("current", CURRENT, "the servo current I", field="signal", signal=True),)
+    COMMAND_UNIT = "A"
+    current = current_is_command

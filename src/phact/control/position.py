@@ -2,20 +2,20 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
-from typing import ClassVar
 
-import numpy as np
 from numba import njit
 
-from phact.control.open_loop import _stateless
-from phact.errors import ParameterError
+from phact.components import Dimensionless, Key
+from phact.control.base import Controller, check_position_gain, dimensional_gain
 from phact.signals import Signal
+from phact.units import LENGTH, POSITION_GAIN
+
+__all__ = ["COMMAND_KEY", "KX", "PositionFeedback", "position_error_current"]
 
 
 @njit(error_model="numpy", cache=True, inline="always")
-def _position_error_current(
+def position_error_current(
     t: float,
     command: float,
     x: float,
@@ -23,48 +23,26 @@ def _position_error_current(
     sensor_force: float,
     pressure_left: float,
     pressure_right: float,
-    y: np.ndarray,
-    offset: int,
-    p: np.ndarray,
-    at: int,
+    states: tuple,
+    parameters: tuple,
 ) -> float:
-    return p[at] * (command - x)
+    """K_aK_x (x_set - x) with the position gain K_aK_x packed first, A."""
+    return parameters[0] * (command - x)
 
 
-def check_position_gain(field: str, gain: float, unit: str) -> None:
-    """Raise ParameterError naming ``field`` unless ``gain`` (given ``unit``) is finite and > 0.
+COMMAND_KEY = Key(
+    "command", LENGTH, "the command position x_set", field="signal", signal=True
+)
+"""The command position of every closed position loop: a signal in metres."""
 
-    Shared by every controller with a position loop: a negative position gain is positive
-    feedback, a zero one no loop at all.
-    """
-    if not math.isfinite(gain) or gain <= 0.0:
-        raise ParameterError(
-            field,
-            gain,
-            f"must be a positive position gain {unit}; a negative gain is positive feedback "
-            "and drives the ram into an end stop",
-        )
-
-
-def check_non_negative(field: str, value: float, unit: str, why: str) -> None:
-    """Raise ParameterError naming ``field`` unless ``value`` (given ``unit``) is finite and
-    >= 0; ``why`` says what a negative one would do. For the loops that may be left open."""
-    if not math.isfinite(value) or value < 0.0:
-        raise ParameterError(field, value, f"must be a finite value >= 0 {unit}; {why}")
-
-
-def dimensional_gain(gain: float, reference_measurement: float, reference_current: float) -> float:
-    """K_a K = k I*/m*: a dimensionless gain of eq. 3.32/B.3 made dimensional, SI.
-
-    ``reference_measurement`` m* is the reference of what the loop measures (x* in m, v* in
-    m/s, A_p P* in N) and ``reference_current`` I* is in A; the result is in A per unit of the
-    measurement. The inverse is ``phact.parameters.reference.dimensionless_*_gain``.
-    """
-    return gain * reference_current / reference_measurement
+KX = Dimensionless(
+    "kx", "dimensionless k_x = K_a K_x x*/I*, eq. 3.32/B.3, e.g. 1.7",
+    lambda ref: ref.current / ref.position,
+)
 
 
 @dataclass(frozen=True)
-class PositionFeedback:
+class PositionFeedback(Controller):
     """Servo current proportional to the position error: ``gain`` A/m times (x_set - x).
 
     ``signal`` is the command position x_set (m). The thesis's dimensionless gain is
@@ -75,11 +53,10 @@ class PositionFeedback:
     signal: Signal
     gain: float
 
-    N_STATES: ClassVar[int] = 0
-    STATE_NAMES: ClassVar[tuple[str, ...]] = ()
-    COMMAND_UNIT: ClassVar[str] = "m"
-    current: ClassVar = _position_error_current
-    derivatives: ClassVar = _stateless
+    KIND = "position"
+    KEYS = (COMMAND_KEY, Key("gain", POSITION_GAIN, "position gain K_aK_x", dimensionless=KX))
+    PACKED = ("gain",)
+    current = position_error_current
 
     def __post_init__(self) -> None:
         check_position_gain("control.gain", self.gain, 'in A/m (e.g. "28 mA/ft")')
@@ -96,11 +73,3 @@ class PositionFeedback:
     def loop_gains(self) -> tuple[float, float, float]:
         """(K_aK_x, K_aK_v, K_aK_F) of eq. B.1, SI: this law's position loop alone."""
         return (self.gain, 0.0, 0.0)
-
-    def parameters(self) -> np.ndarray:
-        """Packed [gain] for the compiled kernel."""
-        return np.array([self.gain])
-
-    def initial_state(self) -> np.ndarray:
-        """No states of its own."""
-        return np.zeros(0)

@@ -9,16 +9,19 @@ RK4 engine uses decides the new modes.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from phact.engine.rk4 import DEFAULT_RECORD_INTERVAL, RawTrajectory
+from phact.engine.solver import RawTrajectory, Recording, check_duration
 from phact.errors import ParameterError, PhactError
+from phact.validation import within
+
+__all__ = ["ScipyReference"]
 
 _MAX_EVENTS = 200_000
+_METHODS = ("LSODA", "RK45", "DOP853", "Radau", "BDF", "RK23")
 
 
 @dataclass(frozen=True)
@@ -26,30 +29,47 @@ class ScipyReference:
     """``solve_ivp`` with ``method`` at relative tolerance ``rtol``.
 
     The absolute tolerance of each state is ``rtol`` times its scale (given by the system).
+    Samples are interpolated at the recording's instants from the dense output.
     """
 
     method: str = "LSODA"
     rtol: float = 1e-9
-    record_interval: float = DEFAULT_RECORD_INTERVAL
     event_nudge: float = 1e-8
 
     def __post_init__(self) -> None:
-        if self.method not in ("LSODA", "RK45", "DOP853", "Radau", "BDF", "RK23"):
-            raise ParameterError("method", self.method, "must be a solve_ivp method name")
-        if not (0.0 < self.rtol < 1e-2):
-            raise ParameterError("rtol", self.rtol, "must lie in (0, 0.01)")
+        if self.method not in _METHODS:
+            raise ParameterError("method", self.method, f"must be a solve_ivp method: {_METHODS}")
+        within("rtol", self.rtol, 0.0, 1e-2, "must lie in (0, 0.01)", include_low=False,
+               include_high=False)
 
-    def integrate(self, kernels, y0, mode0, p, duration: float, scale=None) -> RawTrajectory:
+    def for_run(self, default_step: float, duration: float, recording: Recording):
+        """Itself: an adaptive method needs nothing from the simulation."""
+        return self
+
+    def integrate_batch(
+        self, kernels, y0s, mode0s, ps, duration: float, recording: Recording, scales=None
+    ) -> list[RawTrajectory]:
+        """Each row in turn (SciPy has no compiled batch)."""
+        scales = [None] * len(y0s) if scales is None else scales
+        return [
+            self.integrate(kernels, y0, mode0, p, duration, recording, scale)
+            for y0, mode0, p, scale in zip(y0s, mode0s, ps, scales, strict=True)
+        ]
+
+    def integrate(
+        self, kernels, y0, mode0, p, duration: float, recording: Recording, scale=None
+    ) -> RawTrajectory:
         """Integrate one system from ``y0`` for ``duration`` s."""
-        if not math.isfinite(duration) or duration <= 0.0:
-            raise ParameterError("duration", duration, "must be a positive time")
-        y = np.array(y0, dtype=float)
-        mode = np.array(mode0, dtype=float)
+        check_duration(duration)
         p = np.ascontiguousarray(p, dtype=float)
-        scale = np.ones_like(y) if scale is None else np.asarray(scale, dtype=float)
+        n_states = kernels.n_states(p)
+        y = np.array(y0, dtype=float)[:n_states]
+        mode = np.array(mode0, dtype=float)
+        scale = np.ones_like(y) if scale is None else np.asarray(scale, dtype=float)[:n_states]
         atol = self.rtol * scale
-        record_times = np.arange(0.0, duration + 0.5 * self.record_interval, self.record_interval)
-        rows = np.full((record_times.size + 1, kernels.n_outputs), np.nan)
+        spacing = recording.spacing(duration)
+        record_times = np.arange(0.0, duration + 0.5 * spacing, spacing)
+        rows = np.full((record_times.size + 1, kernels.n_outputs(p)), np.nan)
         next_row = 0
         t = 0.0
         status = kernels.post_step(t, y, mode, p)

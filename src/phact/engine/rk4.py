@@ -9,84 +9,68 @@ exactly stuck. The compiled loops themselves are in ``phact.engine.rk4_kernels``
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cache
+from pathlib import Path
 
 import numpy as np
 
 from phact.engine import rk4_kernels
+from phact.engine.solver import RawTrajectory, Recording, check_duration
 from phact.errors import ParameterError
-from phact.kernel_cache import generate_module
+from phact.kernel_cache import generate_module, kernel_files
+from phact.validation import positive
 
-DEFAULT_RECORD_INTERVAL = 1e-4
-"""Spacing of recorded samples of the SciPy reference, s."""
-
-DEFAULT_SAMPLES = 2000
-"""Recorded samples per run when no record interval is given."""
-
-
-@dataclass(frozen=True)
-class RawTrajectory:
-    """What an integrator returns: recorded output rows, final state and how it ended."""
-
-    outputs: np.ndarray
-    final_state: np.ndarray
-    final_modes: np.ndarray
-    steps_done: int
-    steps_planned: int
-
-    @property
-    def failed(self) -> bool:
-        """True if a post-step check stopped the run early."""
-        return self.steps_done < self.steps_planned
+__all__ = ["RK4", "compile_rk4"]
 
 
 @cache
 def compile_rk4(kernels) -> tuple:
-    """The compiled single-run and batch integrators for one system's kernels (cached on
-    disk by numba through a generated module, see ``phact.kernel_cache``)."""
-    module = generate_module(
-        "rk4",
-        rk4_kernels,
-        {
-            "N_STATES": kernels.n_states,
-            "N_GUARDS": kernels.n_guards,
-            "rhs": ("module", kernels.module_name, "rhs"),
-            "post_step": ("module", kernels.module_name, "post_step"),
-            "outputs": ("module", kernels.module_name, "outputs"),
-            "guards": ("module", kernels.module_name, "guards"),
-        },
-    )
+    """The compiled single-run and batch integrators of a system's kernels (cached on disk by
+    numba through a generated module, see ``phact.kernel_cache``)."""
+    bindings = [
+        "",
+        "# ---- bindings of this system (generated) ----",
+        f"N_GUARDS = {kernels.n_guards!r}",
+        *(
+            f"from {kernels.module_name} import {name} as {name}"
+            for name in ("rhs", "post_step", "outputs", "guards")
+        ),
+    ]
+    source = Path(rk4_kernels.__file__).read_text() + "\n".join(bindings) + "\n"
+    dependencies = kernel_files(vars(rk4_kernels).values())
+    module = generate_module("rk4", source, dependencies)
     return module.integrate, module.integrate_batch
 
 
 @dataclass(frozen=True)
 class RK4:
-    """Fixed-step RK4 solver: ``step`` (s) and the spacing of recorded samples (s).
+    """Fixed-step RK4 solver with a ``step`` (s).
 
     ``step=None`` lets the simulation choose one from the system's fastest time scale
-    (``phact.model.timescales.default_step``), shortened so that it divides
-    ``record_interval``; ``record_interval=None`` records about ``DEFAULT_SAMPLES`` samples
-    per run. Samples are taken every whole number of steps nearest the interval.
+    (``phact.model.timescales.default_step``), shortened so that it divides the record
+    interval (or the duration): samples fall on steps and a run ends exactly at its duration.
     """
 
     step: float | None = None
-    record_interval: float | None = None
 
     def __post_init__(self) -> None:
-        if self.step is not None and (not math.isfinite(self.step) or self.step <= 0.0):
-            raise ParameterError("step", self.step, "must be a positive time step, e.g. \"20 us\"")
-        if self.record_interval is not None and (
-            not math.isfinite(self.record_interval) or self.record_interval <= 0.0
-        ):
-            raise ParameterError(
-                "record_interval", self.record_interval, "must be a positive time, e.g. \"0.1 ms\""
-            )
+        if self.step is not None:
+            positive("step", self.step, 'must be a positive time step, e.g. "20 us"')
 
-    def plan(self, duration: float) -> tuple[int, int, int]:
+    def for_run(self, default_step: float, duration: float, recording: Recording) -> RK4:
+        """This solver with its step filled in (``default_step`` s if it has none)."""
+        if self.step is not None:
+            return self
+        step = default_step
+        span = recording.interval or duration
+        if span is not None and span > step:
+            step = span / math.ceil(span / step - 1e-9)
+        return replace(self, step=step)
+
+    def plan(self, duration: float, recording: Recording) -> tuple[int, int, int]:
         """(steps, record every how many steps, recorded rows) for ``duration`` seconds."""
-        if not math.isfinite(duration) or duration <= 0.0:
-            raise ParameterError("duration", duration, "must be a positive time, e.g. \"0.3 s\"")
+        check_duration(duration)
         if self.step is None:
             raise ParameterError("step", None, "must be set (Simulation.run chooses a default)")
         if self.step > duration:
@@ -94,17 +78,18 @@ class RK4:
                 "step", self.step, f"must not exceed the duration ({duration} s)"
             )
         n_steps = round(duration / self.step)
-        interval = self.record_interval or duration / DEFAULT_SAMPLES
-        record_every = max(1, round(interval / self.step))
+        record_every = max(1, round(recording.spacing(duration) / self.step))
         rows = n_steps // record_every + 1 + 1
         return n_steps, record_every, rows
 
-    def integrate(self, kernels, y0, mode0, p, duration: float, scale=None) -> RawTrajectory:
+    def integrate(
+        self, kernels, y0, mode0, p, duration: float, recording: Recording, scale=None
+    ) -> RawTrajectory:
         """Integrate one system from ``y0`` for ``duration`` s (``scale`` is unused: a
         fixed-step method has no tolerances)."""
         integrate, _ = compile_rk4(kernels)
-        n_steps, record_every, rows = self.plan(duration)
-        out = np.full((rows, kernels.n_outputs), np.nan)
+        n_steps, record_every, rows = self.plan(duration, recording)
+        out = np.full((rows, kernels.n_outputs(p)), np.nan)
         y, mode, done = integrate(
             np.ascontiguousarray(y0, dtype=float),
             np.ascontiguousarray(mode0, dtype=float),
@@ -118,13 +103,16 @@ class RK4:
         recorded = out[~np.isnan(out[:, 0])]
         return RawTrajectory(recorded, y, mode, int(done), n_steps)
 
-    def integrate_batch(self, kernels, y0s, mode0s, ps, duration: float) -> list[RawTrajectory]:
-        """Integrate many parameter sets of one system in parallel over the cores."""
+    def integrate_batch(
+        self, kernels, y0s, mode0s, ps, duration: float, recording: Recording, scales=None
+    ) -> list[RawTrajectory]:
+        """Integrate many parameter sets in parallel over the cores (rows of the arrays)."""
         _, integrate_batch = compile_rk4(kernels)
-        n_steps, record_every, rows = self.plan(duration)
+        n_steps, record_every, rows = self.plan(duration, recording)
         count = y0s.shape[0]
-        outs = np.full((count, rows, kernels.n_outputs), np.nan)
-        finals = np.empty((count, kernels.n_states))
+        width = max(kernels.n_outputs(p) for p in ps)
+        outs = np.full((count, rows, width), np.nan)
+        finals = np.empty((count, y0s.shape[1]))
         modes = np.empty((count, mode0s.shape[1]))
         done = np.zeros(count, dtype=np.int64)
         integrate_batch(
@@ -142,7 +130,11 @@ class RK4:
         )
         return [
             RawTrajectory(
-                outs[b][~np.isnan(outs[b][:, 0])], finals[b], modes[b], int(done[b]), n_steps
+                outs[b][~np.isnan(outs[b][:, 0])][:, : kernels.n_outputs(ps[b])],
+                finals[b][: kernels.n_states(ps[b])],
+                modes[b],
+                int(done[b]),
+                n_steps,
             )
             for b in range(count)
         ]

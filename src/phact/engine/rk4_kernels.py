@@ -1,8 +1,9 @@
-"""Template of the compiled RK4 integrators for one system (see ``phact.engine.rk4``).
+"""Template of the compiled RK4 integrators of a system (see ``phact.engine.rk4``).
 
-Never compiled as it stands: ``phact.kernel_cache.generate_module`` writes this source out
-followed by the bindings of one system (its ``rhs``, ``post_step``, ``outputs`` and ``guards``
-kernels and sizes), and that module is compiled and cached by numba.
+Never compiled as it stands: ``phact.engine.rk4`` writes this source out followed by the
+bindings of one system (its ``rhs``, ``post_step``, ``outputs`` and ``guards`` kernels and its
+number of guards), and that module is compiled and cached by numba. The number of states is
+the length of the state array.
 
 Events: the system's guard functions are evaluated after every step; if one changes sign,
 the step is redone to the (linearly interpolated) crossing, ``post_step`` switches the modes
@@ -25,26 +26,26 @@ def _unbound(*args):
 
 
 # ---- placeholders, rebound by the generated module ----
-N_STATES = 5
 N_GUARDS = 1
 rhs = post_step = outputs = guards = _unbound
 
 
 @njit(error_model="numpy", cache=True, inline="always")
 def advance(t, y0, y, mode, p, h, k1, k2, k3, k4, stage):
+    n_states = y0.size
     half = 0.5 * h
     rhs(t, y0, mode, p, k1)
-    for j in range(N_STATES):
+    for j in range(n_states):
         stage[j] = y0[j] + half * k1[j]
     rhs(t + half, stage, mode, p, k2)
-    for j in range(N_STATES):
+    for j in range(n_states):
         stage[j] = y0[j] + half * k2[j]
     rhs(t + half, stage, mode, p, k3)
-    for j in range(N_STATES):
+    for j in range(n_states):
         stage[j] = y0[j] + h * k3[j]
     rhs(t + h, stage, mode, p, k4)
     sixth = h / 6.0
-    for j in range(N_STATES):
+    for j in range(n_states):
         y[j] = y0[j] + sixth * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
 
@@ -55,14 +56,15 @@ advance_to_event = njit(error_model="numpy", cache=True)(getattr(advance, "py_fu
 
 @njit(error_model="numpy", cache=True)
 def integrate(y0, mode0, p, t0, dt, n_steps, record_every, out):
+    n_states = y0.size
     y = y0.copy()
     start = y0.copy()
     mode = mode0.copy()
-    k1 = np.empty(N_STATES)
-    k2 = np.empty(N_STATES)
-    k3 = np.empty(N_STATES)
-    k4 = np.empty(N_STATES)
-    stage = np.empty(N_STATES)
+    k1 = np.zeros(n_states)
+    k2 = np.zeros(n_states)
+    k3 = np.zeros(n_states)
+    k4 = np.zeros(n_states)
+    stage = np.empty(n_states)
     before = np.empty(N_GUARDS)
     after = np.empty(N_GUARDS)
     outputs(t0, y, mode, p, out[0], k1)
@@ -70,7 +72,7 @@ def integrate(y0, mode0, p, t0, dt, n_steps, record_every, out):
     guards(t0, y, mode, p, before)
     for i in range(n_steps):
         t = t0 + i * dt
-        for j in range(N_STATES):
+        for j in range(n_states):
             start[j] = y[j]
         advance(t, start, y, mode, p, dt, k1, k2, k3, k4, stage)
         guards(t + dt, y, mode, p, after)
@@ -86,7 +88,7 @@ def integrate(y0, mode0, p, t0, dt, n_steps, record_every, out):
             advance_to_event(t, start, y, mode, p, h, k1, k2, k3, k4, stage)
             status = post_step(t + h, y, mode, p)
             if status == 0.0:
-                for j in range(N_STATES):
+                for j in range(n_states):
                     start[j] = y[j]
                 advance_to_event(t + h, start, y, mode, p, dt - h, k1, k2, k3, k4, stage)
         status = post_step(t + dt, y, mode, p)

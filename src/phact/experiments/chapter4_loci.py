@@ -18,7 +18,7 @@ from phact.analysis.linearize import linearize
 from phact.analysis.response import limit_cycle
 from phact.analysis.stability import critical_gain, gain_locus, marginal_poles, parameter_locus
 from phact.control import PositionVelocityForceFeedback
-from phact.control.position import dimensional_gain
+from phact.control.base import dimensional_gain
 from phact.experiments.base import Metric, Reproduction
 from phact.experiments.base import thesis_metric as _metric
 from phact.loads import RigidPayload

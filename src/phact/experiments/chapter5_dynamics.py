@@ -36,7 +36,7 @@ from phact.analysis.second_order_fit import SecondOrderFit, fit_free_response
 from phact.analysis.stability import critical_gain
 from phact.control import Controller, OpenLoop
 from phact.control.impedance import ImpedanceController
-from phact.engine import RK4
+from phact.engine import Recording
 from phact.errors import ParameterError
 from phact.experiments.base import Metric, Reproduction
 from phact.experiments.base import thesis_metric as _metric
@@ -44,11 +44,12 @@ from phact.loads import RigidPayload
 from phact.loads.free_mass import FreeMass
 from phact.loads.tethered import TetheredPayload
 from phact.model.linear import open_loop, to_transfer_function
+from phact.model.orifice import NULL_PRESSURE_FRACTION
 from phact.parameters import ActuatorParameters, LinearParameters, load_parameter_set, load_payload
 from phact.parameters.reference import dimensionless_force_gain
 from phact.result import SimulationResult
 from phact.signals import Sine, Step
-from phact.simulation import NULL_PRESSURE_FRACTION, InitialState, Simulation, run_batch
+from phact.simulation import InitialState, Simulation, run_batch
 from phact.units import convert
 
 __all__ = [
@@ -317,7 +318,7 @@ def initial_condition_responses(
         stiffness, damping = _si(stiffness_lbf_ft, "lbf/ft"), _si(damping_lbf_s_ft, "lbf*s/ft")
         sims.append(release_simulation(actuator, payload, stiffness, damping, force_gain))
         labels.append((stiffness_lbf_ft, damping_lbf_s_ft, stiffness, damping))
-    results = run_batch(sims, RESPONSE_DURATION, RK4(record_interval=1e-3))
+    results = run_batch(sims, RESPONSE_DURATION, recording=Recording(interval=1e-3))
     runs, fits, metrics, linear = {}, {}, [], {}
     for (kx_t, kv_t, stiffness, damping), result in zip(labels, results, strict=True):
         label = _setting_label(kx_t, kv_t)
@@ -483,7 +484,7 @@ def bungee_tracking() -> Reproduction:
     lp = linearize(actuator, _payload())
     settings, limit = _tracking_settings(lp)
     sims = [tracking_simulation(actuator, *gains) for gains in settings.values()]
-    results = run_batch(sims, TRACKING_DURATION, RK4(record_interval=1e-2))
+    results = run_batch(sims, TRACKING_DURATION, recording=Recording(interval=1e-2))
     runs, summaries, static, metrics = {}, {}, {}, []
     for (name, (stiffness, damping, gain)), result in zip(settings.items(), results,
                                                            strict=True):
@@ -667,7 +668,7 @@ def catch_open_loop() -> Reproduction:
     """Fig. 5-7: the sealed, open-loop air spring catches the free mass."""
     actuator = _actuator()
     result = catch_simulation(actuator, OpenLoop(Step(0.0))).run(
-        CATCH_DURATION, RK4(record_interval=CATCH_RECORD_INTERVAL))
+        CATCH_DURATION, recording=Recording(interval=CATCH_RECORD_INTERVAL))
     summary = summarize_catch(result)
     natural = model_stiffness(actuator)
     source = "Sec. 5.5.2, p. 99 (Fig. 5-7)"
@@ -705,7 +706,7 @@ def catch_impedance(force_gains: tuple[float, ...] = CATCH_FORCE_GAINS) -> Repro
         controller = ImpedanceController(Step(0.0), stiffness=stiffness, force_gain=gain)
         sims.append(catch_simulation(actuator, controller))
         labels.append(f"K_aK_F = {_milliamp_per_lbf(gain):.3g} mA/lbf")
-    results = run_batch(sims, CATCH_DURATION, RK4(record_interval=CATCH_RECORD_INTERVAL))
+    results = run_batch(sims, CATCH_DURATION, recording=Recording(interval=CATCH_RECORD_INTERVAL))
     runs, summaries, metrics = {}, {}, []
     source = "Sec. 5.5.2, pp. 99-100 (Fig. 5-8)"
     for label, gain, result in zip(labels, force_gains, results, strict=True):

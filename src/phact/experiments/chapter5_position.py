@@ -22,7 +22,7 @@ import numpy as np
 from phact.analysis.air_stiffness import model_stiffness
 from phact.analysis.linearize import OperatingPoint, linearize
 from phact.control import PositionFeedback
-from phact.engine import RK4
+from phact.engine import Recording
 from phact.errors import ParameterError
 from phact.experiments.base import Metric, Reproduction
 from phact.experiments.base import thesis_metric as _metric
@@ -215,7 +215,7 @@ def _load_runs(actuator: ActuatorParameters) -> dict[str, SimulationResult]:
                    PositionFeedback(Step(0.0), _gain(act, kx)), InitialState.at_null(act))
         for kx, f, act, _ in cases
     ]
-    results = run_batch(sims, LOAD_DURATION, RK4(record_interval=RECORD_INTERVAL))
+    results = run_batch(sims, LOAD_DURATION, recording=Recording(interval=RECORD_INTERVAL))
     return {f"load k_x = {kx:g}, {f:g} lbf{how}": run
             for (kx, f, _, how), run in zip(cases, results, strict=True)}
 
@@ -226,7 +226,7 @@ def _hold_runs(actuator: ActuatorParameters) -> dict[str, SimulationResult]:
                    InitialState.at_null(actuator, position=convert(x0, "in", "m")))
         for kx, x0 in HOLD_CASES
     ]
-    results = run_batch(sims, HOLD_DURATION, RK4(record_interval=RECORD_INTERVAL))
+    results = run_batch(sims, HOLD_DURATION, recording=Recording(interval=RECORD_INTERVAL))
     return {f"hold k_x = {kx:g}, {x0:g} in": run
             for (kx, x0), run in zip(HOLD_CASES, results, strict=True)}
 

@@ -34,9 +34,9 @@ from phact.analysis.air_stiffness import (
 )
 from phact.engine import RK4
 from phact.experiments.base import Metric, Reproduction
+from phact.model.orifice import NULL_PRESSURE_FRACTION
 from phact.parameters import ActuatorParameters, load_parameter_set
 from phact.parameters.reference import reference_variables
-from phact.simulation import NULL_PRESSURE_FRACTION
 from phact.units import convert
 
 __all__ = [

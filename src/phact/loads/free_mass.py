@@ -4,47 +4,54 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import ClassVar
 
 import numpy as np
 from numba import njit
 
+from phact.components import Key
 from phact.errors import ParameterError
-from phact.loads.immobilized import _no_mass
+from phact.loads.base import Load
+from phact.units import DAMPING, LENGTH, MASS, STIFFNESS, VELOCITY
+from phact.validation import finite, non_negative, positive
 
-MASS_POSITION = 0
-MASS_VELOCITY = 1
-
+__all__ = ["FreeMass"]
 
 @njit(error_model="numpy", cache=True, inline="always")
-def _contact_push(x: float, v: float, y: np.ndarray, offset: int, p: np.ndarray, at: int) -> float:
+def contact_push(x: float, v: float, states: tuple, parameters: tuple) -> float:
     """Force the contact pushes the mass with, along ``side`` (>= 0: a contact cannot pull), N."""
-    # [mass, contact_stiffness, contact_damping, side]
-    side = p[at + 3]
-    compression = side * (x - y[offset + MASS_POSITION])
+    _mass, contact_stiffness, contact_damping, side = parameters
+    mass_position, mass_velocity = states
+    compression = side * (x - mass_position)
     if compression <= 0.0:
         return 0.0
-    closing_speed = side * (v - y[offset + MASS_VELOCITY])
-    return max(0.0, p[at + 1] * compression + p[at + 2] * closing_speed)
+    closing_speed = side * (v - mass_velocity)
+    return max(0.0, contact_stiffness * compression + contact_damping * closing_speed)
 
 
 @njit(error_model="numpy", cache=True, inline="always")
-def _free_mass_force(
-    t: float, x: float, v: float, y: np.ndarray, offset: int, p: np.ndarray, at: int
-) -> float:
-    return -p[at + 3] * _contact_push(x, v, y, offset, p, at)
+def free_mass_force(t: float, x: float, v: float, states: tuple, parameters: tuple) -> float:
+    """The contact's push on the ram, N (it pushes the ram away from the mass)."""
+    side = parameters[3]
+    return -side * contact_push(x, v, states, parameters)
 
 
 @njit(error_model="numpy", cache=True, inline="always")
-def _free_mass_derivatives(
-    t: float, x: float, v: float, y: np.ndarray, offset: int, p: np.ndarray, at: int, dy: np.ndarray
-) -> None:
-    dy[offset + MASS_POSITION] = y[offset + MASS_VELOCITY]
-    dy[offset + MASS_VELOCITY] = p[at + 3] * _contact_push(x, v, y, offset, p, at) / p[at]
+def free_mass_derivatives(
+    t: float, x: float, v: float, states: tuple, parameters: tuple
+) -> tuple[float, float]:
+    """(velocity, acceleration) of the free mass: pushed by the contact alone."""
+    mass, side = parameters[0], parameters[3]
+    return states[1], side * contact_push(x, v, states, parameters) / mass
+
+
+_POSITIVE = (
+    "must be a finite, positive number (SI); a contact of the thesis's load cell is "
+    '"500 lbf / 0.005 in"'
+)
 
 
 @dataclass(frozen=True)
-class FreeMass:
+class FreeMass(Load):
     """A mass of ``mass`` kg moving freely until it strikes the ram's force sensor.
 
     ``position`` (m) is where the mass's contact face starts, in the ram's coordinate (the
@@ -63,32 +70,32 @@ class FreeMass:
     contact_damping: float = 0.0
     side: int = 1
 
-    locked: ClassVar[bool] = False
-    N_STATES: ClassVar[int] = 2
-    STATE_NAMES: ClassVar[tuple[str, ...]] = ("mass_position", "mass_velocity")
-    STATE_UNITS: ClassVar[tuple[str, ...]] = ("m", "m/s")
-    added_mass: ClassVar = _no_mass
-    force: ClassVar = _free_mass_force
-    derivatives: ClassVar = _free_mass_derivatives
+    KIND = "free_mass"
+    KEYS = (
+        Key("mass", MASS, "mass of the free body"),
+        Key("mass_position", LENGTH, "where its contact face starts (ram coordinate)", 0.0,
+            field="position"),
+        Key("mass_velocity", VELOCITY, "its initial velocity", 0.0, field="velocity"),
+        Key("contact_stiffness", STIFFNESS, "stiffness of the contact (the load cell)"),
+        Key("contact_damping", DAMPING, "damping of the contact", 0.0),
+        Key("side", None, "side of the ram it lies on: +1 (x > ram) or -1", 1, choices=(1, -1)),
+    )
+    PACKED = ("mass", "contact_stiffness", "contact_damping", "side")
+    N_STATES = 2
+    STATE_NAMES = ("mass_position", "mass_velocity")
+    STATE_UNITS = ("m", "m/s")
+    force = free_mass_force
+    derivatives = free_mass_derivatives
 
     def __post_init__(self) -> None:
-        for field, value in (
-            ("mass", self.mass), ("contact_stiffness", self.contact_stiffness)
-        ):
-            if not math.isfinite(value) or value <= 0.0:
-                raise ParameterError(
-                    f"load.{field}", value,
-                    "must be a finite, positive number (SI); a contact of the thesis's load "
-                    'cell is "500 lbf / 0.005 in"',
-                )
-        if not math.isfinite(self.contact_damping) or self.contact_damping < 0.0:
-            raise ParameterError(
-                "load.contact_damping", self.contact_damping, "must be finite and >= 0 (N s/m)"
-            )
-        for field, value in (("position", self.position), ("velocity", self.velocity)):
-            if not math.isfinite(value):
-                raise ParameterError(f"load.{field}", value, "must be finite (SI)")
-        if self.side not in (1, -1):
+        positive("load.mass", self.mass, _POSITIVE)
+        positive("load.contact_stiffness", self.contact_stiffness, _POSITIVE)
+        non_negative(
+            "load.contact_damping", self.contact_damping, "must be finite and >= 0 (N s/m)"
+        )
+        finite("load.position", self.position, "must be finite (SI)")
+        finite("load.velocity", self.velocity, "must be finite (SI)")
+        if self.side not in (1, -1) or isinstance(self.side, bool):
             raise ParameterError(
                 "load.side", self.side, "must be +1 (mass on the +x side) or -1 (on the -x side)"
             )
@@ -103,12 +110,6 @@ class FreeMass:
     def kinetic_energy(self) -> float:
         """Kinetic energy the mass arrives with, J."""
         return 0.5 * self.mass * self.velocity**2
-
-    def parameters(self) -> np.ndarray:
-        """Packed [mass, contact_stiffness, contact_damping, side] for the kernels."""
-        return np.array(
-            [self.mass, self.contact_stiffness, self.contact_damping, float(self.side)]
-        )
 
     def initial_state(self) -> np.ndarray:
         """[position, velocity] of the mass at t = 0."""

@@ -2,46 +2,45 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
-from typing import ClassVar
 
-import numpy as np
 from numba import njit
 
-from phact.errors import ParameterError
-from phact.loads.immobilized import _no_states
+from phact.components import Key
+from phact.loads.base import Load, payload_mass
+from phact.units import DAMPING, FORCE, MASS
+from phact.validation import finite, non_negative
+
+__all__ = ["PAYLOAD_KEYS", "RigidPayload", "check_payload"]
+
+_NON_NEGATIVE = "must be a finite, non-negative number (SI)"
+
+PAYLOAD_KEYS = (
+    Key("mass", MASS, "payload mass M_L", payload=True),
+    Key("damping", DAMPING, "payload viscous damping b_L", 0.0, payload=True),
+    Key("external_force", FORCE, "constant external force F_ext along +x", 0.0),
+)
+"""The keys every payload on the ram shares: M_L and b_L (or "thesis") and F_ext."""
 
 
 @njit(error_model="numpy", cache=True, inline="always")
-def _payload_mass(p: np.ndarray, at: int) -> float:
-    return p[at]
+def payload_force(t: float, x: float, v: float, states: tuple, parameters: tuple) -> float:
+    """Drag -b_L v and the push F_ext on the ram, N (eq. 3.19)."""
+    _mass, damping, external_force = parameters
+    return -damping * v + external_force
 
 
-@njit(error_model="numpy", cache=True, inline="always")
-def _payload_force(
-    t: float, x: float, v: float, y: np.ndarray, offset: int, p: np.ndarray, at: int
-) -> float:
-    return -p[at + 1] * v + p[at + 2]
-
-
-def check_load_values(load: object, non_negative: tuple[str, ...], finite: tuple[str, ...]) -> None:
-    """Raise ParameterError naming ``load.<field>`` unless the named fields are finite (SI),
-    and those in ``non_negative`` also >= 0 (masses, dampings, stiffnesses)."""
-    for field in non_negative:
-        value = getattr(load, field)
-        if not math.isfinite(value) or value < 0.0:
-            raise ParameterError(
-                f"load.{field}", value, "must be a finite, non-negative number (SI)"
-            )
-    for field in finite:
-        value = getattr(load, field)
-        if not math.isfinite(value):
-            raise ParameterError(f"load.{field}", value, "must be finite (SI)")
+def check_payload(load: object, *non_negative_fields: str, finite_fields: tuple = ()) -> None:
+    """Raise ParameterError naming ``load.<field>`` unless the masses, dampings and
+    stiffnesses named are finite and >= 0 and the other fields finite (SI)."""
+    for name in non_negative_fields:
+        non_negative(f"load.{name}", getattr(load, name), _NON_NEGATIVE)
+    for name in finite_fields:
+        finite(f"load.{name}", getattr(load, name), "must be finite (SI)")
 
 
 @dataclass(frozen=True)
-class RigidPayload:
+class RigidPayload(Load):
     """Payload of ``mass`` kg and viscous ``damping`` N s/m, pushed by ``external_force`` N.
 
     The sensor between ram and payload reads F_td = M_L dv/dt + b_L v - F_ext (eq. 4.9).
@@ -51,20 +50,11 @@ class RigidPayload:
     damping: float = 0.0
     external_force: float = 0.0
 
-    locked: ClassVar[bool] = False
-    N_STATES: ClassVar[int] = 0
-    STATE_NAMES: ClassVar[tuple[str, ...]] = ()
-    added_mass: ClassVar = _payload_mass
-    force: ClassVar = _payload_force
-    derivatives: ClassVar = _no_states
+    KIND = "mass"
+    KEYS = PAYLOAD_KEYS
+    PACKED = ("mass", "damping", "external_force")
+    added_mass = payload_mass
+    force = payload_force
 
     def __post_init__(self) -> None:
-        check_load_values(self, ("mass", "damping"), ("external_force",))
-
-    def parameters(self) -> np.ndarray:
-        """Packed [mass, damping, external_force] for the compiled kernels."""
-        return np.array([self.mass, self.damping, self.external_force])
-
-    def initial_state(self) -> np.ndarray:
-        """No states of its own: it moves with the ram."""
-        return np.zeros(0)
+        check_payload(self, "mass", "damping", finite_fields=("external_force",))

@@ -9,26 +9,28 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import ClassVar
 
 import numpy as np
 from numba import njit
 
-from phact.errors import ParameterError
-from phact.loads.immobilized import _no_states
-from phact.loads.mass import _payload_mass, check_load_values
+from phact.components import Key
+from phact.loads.base import Load, payload_mass
+from phact.loads.mass import check_payload
+from phact.units import DAMPING, FORCE, FREQUENCY, MASS
+from phact.validation import positive
+
+__all__ = ["ShakenPayload"]
 
 
 @njit(error_model="numpy", cache=True, inline="always")
-def _shaken_force(
-    t: float, x: float, v: float, y: np.ndarray, offset: int, p: np.ndarray, at: int
-) -> float:
-    # [mass, damping, force_offset, force_amplitude, frequency]
-    return -p[at + 1] * v + p[at + 2] + p[at + 3] * math.sin(2.0 * math.pi * p[at + 4] * t)
+def shaken_force(t: float, x: float, v: float, states: tuple, parameters: tuple) -> float:
+    """Drag and the sinusoidal disturbance on the ram, N."""
+    _mass, damping, force_offset, force_amplitude, frequency = parameters
+    return -damping * v + force_offset + force_amplitude * math.sin(2.0 * math.pi * frequency * t)
 
 
 @dataclass(frozen=True)
-class ShakenPayload:
+class ShakenPayload(Load):
     """Payload of ``mass`` kg and viscous ``damping`` N s/m on the ram, pushed along +x by
     ``force_offset + force_amplitude sin(2 pi frequency t)`` N (``frequency`` in Hz).
 
@@ -43,31 +45,23 @@ class ShakenPayload:
     force_amplitude: float = 0.0
     frequency: float = 1.0
 
-    locked: ClassVar[bool] = False
-    N_STATES: ClassVar[int] = 0
-    STATE_NAMES: ClassVar[tuple[str, ...]] = ()
-    added_mass: ClassVar = _payload_mass
-    force: ClassVar = _shaken_force
-    derivatives: ClassVar = _no_states
+    KIND = "shaken"
+    KEYS = (
+        Key("mass", MASS, "payload mass M_L", 0.0, payload=True),
+        Key("damping", DAMPING, "payload viscous damping b_L", 0.0, payload=True),
+        Key("force_offset", FORCE, "steady part of the disturbance force, along +x", 0.0),
+        Key("force_amplitude", FORCE, "amplitude of its sinusoidal part", 0.0),
+        Key("frequency", FREQUENCY, "frequency of its sinusoidal part", 1.0),
+    )
+    PACKED = ("mass", "damping", "force_offset", "force_amplitude", "frequency")
+    added_mass = payload_mass
+    force = shaken_force
 
     def __post_init__(self) -> None:
-        check_load_values(self, ("mass", "damping"), ("force_offset", "force_amplitude"))
-        if not math.isfinite(self.frequency) or self.frequency <= 0.0:
-            raise ParameterError(
-                "load.frequency", self.frequency, "must be a finite frequency > 0 Hz"
-            )
+        check_payload(self, "mass", "damping", finite_fields=("force_offset", "force_amplitude"))
+        positive("load.frequency", self.frequency, "must be a finite frequency > 0 Hz")
 
     def applied_force(self, time: np.ndarray) -> np.ndarray:
         """The disturbance force F(t) at ``time`` (s), N, without the payload's drag."""
         t = np.asarray(time, dtype=float)
         return self.force_offset + self.force_amplitude * np.sin(2.0 * np.pi * self.frequency * t)
-
-    def parameters(self) -> np.ndarray:
-        """Packed [mass, damping, force_offset, force_amplitude, frequency] for the kernels."""
-        return np.array(
-            [self.mass, self.damping, self.force_offset, self.force_amplitude, self.frequency]
-        )
-
-    def initial_state(self) -> np.ndarray:
-        """No states of its own: it moves with the ram."""
-        return np.zeros(0)

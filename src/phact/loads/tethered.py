@@ -4,25 +4,26 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import ClassVar
 
-import numpy as np
 from numba import njit
 
-from phact.loads.immobilized import _no_states
-from phact.loads.mass import _payload_mass, check_load_values
+from phact.components import Key
+from phact.loads.base import Load, payload_mass
+from phact.loads.mass import PAYLOAD_KEYS, check_payload
+from phact.units import LENGTH, STIFFNESS
+
+__all__ = ["TetheredPayload"]
 
 
 @njit(error_model="numpy", cache=True, inline="always")
-def _tethered_force(
-    t: float, x: float, v: float, y: np.ndarray, offset: int, p: np.ndarray, at: int
-) -> float:
-    # [mass, damping, stiffness, rest_position, external_force]
-    return -p[at + 1] * v - p[at + 2] * (x - p[at + 3]) + p[at + 4]
+def tethered_force(t: float, x: float, v: float, states: tuple, parameters: tuple) -> float:
+    """Drag, the spring to ground and the push on the ram, N."""
+    _mass, damping, stiffness, rest_position, external_force = parameters
+    return -damping * v - stiffness * (x - rest_position) + external_force
 
 
 @dataclass(frozen=True)
-class TetheredPayload:
+class TetheredPayload(Load):
     """Payload of ``mass`` kg rigidly on the ram, held to ground by a spring and a damper.
 
     The spring (``stiffness`` N/m) is unstretched with the ram at ``rest_position`` m: the
@@ -38,28 +39,21 @@ class TetheredPayload:
     damping: float = 0.0
     external_force: float = 0.0
 
-    locked: ClassVar[bool] = False
-    N_STATES: ClassVar[int] = 0
-    STATE_NAMES: ClassVar[tuple[str, ...]] = ()
-    added_mass: ClassVar = _payload_mass
-    force: ClassVar = _tethered_force
-    derivatives: ClassVar = _no_states
+    KIND = "tethered"
+    KEYS = (
+        *PAYLOAD_KEYS,
+        Key("stiffness", STIFFNESS, "spring to ground K_e (the bungee cord)"),
+        Key("rest_position", LENGTH, "ram position x_e where the spring is unstretched", 0.0),
+    )
+    PACKED = ("mass", "damping", "stiffness", "rest_position", "external_force")
+    added_mass = payload_mass
+    force = tethered_force
 
     def __post_init__(self) -> None:
-        check_load_values(
-            self, ("mass", "damping", "stiffness"), ("rest_position", "external_force")
+        check_payload(
+            self, "mass", "damping", "stiffness", finite_fields=("rest_position", "external_force")
         )
 
     def fastest_rate(self, moving_mass: float) -> float:
         """The spring's own rate sqrt(K_e/M), 1/s, with ``moving_mass`` kg on it."""
         return math.sqrt(self.stiffness / moving_mass)
-
-    def parameters(self) -> np.ndarray:
-        """Packed [mass, damping, stiffness, rest_position, external_force] for the kernels."""
-        return np.array(
-            [self.mass, self.damping, self.stiffness, self.rest_position, self.external_force]
-        )
-
-    def initial_state(self) -> np.ndarray:
-        """No states of its own: it moves with the ram."""
-        return np.zeros(0)

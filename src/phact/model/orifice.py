@@ -54,3 +54,13 @@ def servovalve_flows(
         discharge_coefficient, area, density, source_right, pressure_right
     )
     return flow_left, flow_right
+
+
+NULL_PRESSURE_FRACTION = 0.8
+"""Chamber pressures with the spool at null, as a fraction of supply: the servovalve's leakage
+at null equalizes them near 80 % of supply (Section 3.3.5.2, p. 52)."""
+
+
+def null_pressure(supply_pressure: float) -> float:
+    """Both chambers' pressure with the spool held at null, Pa (absolute): 0.8 P_s (p. 52)."""
+    return NULL_PRESSURE_FRACTION * supply_pressure

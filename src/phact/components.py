@@ -1,0 +1,299 @@
+"""The registry of components: each load, controller and signal declares itself and registers.
+
+A component is one module holding a frozen dataclass (SI values) that subclasses its slot's
+base class (:class:`phact.loads.Load`, :class:`phact.control.Controller`,
+:class:`phact.signals.Signal`) and declares, as class constants:
+
+- ``KIND``: its name in scenario files (``kind = "tethered"``); defining it registers the class;
+- ``KEYS``: its scenario keys, each a :class:`Key` with its unit (see below);
+- ``PACKED``: the fields its compiled kernels read, in order, from the parameter array;
+- ``N_STATES``, ``STATE_NAMES``, ``STATE_UNITS``: states of its own, after the actuator's;
+- one compiled kernel per *role* of its slot (the slot's base class gives defaults): a pure
+  function of numbers, with the arguments the role states, its own states and its ``PACKED``
+  parameters passed as tuples (``mass, damping = parameters``).
+
+The compiled system (``phact.system``, which imports the built-in components) dispatches on the
+kind codes this registry assigns, so every composition runs in one compiled program; scenario
+files (``phact.scenario``) and the docs' table of kinds (:func:`kinds_table`) read the same
+declarations.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from phact.errors import ParameterError
+from phact.units import QuantityKind
+
+__all__ = [
+    "REQUIRED",
+    "Component",
+    "Dimensionless",
+    "Key",
+    "Role",
+    "Slot",
+    "component_class",
+    "kind_code",
+    "kinds",
+    "kinds_table",
+    "registry_version",
+    "slots",
+]
+
+
+@dataclass(frozen=True)
+class Role:
+    """One compiled kernel the components of a slot provide, and how the system calls it.
+
+    Kernels are pure functions of numbers: ``arguments`` is the kernel's argument list, in
+    which ``states`` is the tuple of the component's own states and ``parameters`` the tuple
+    of its ``PACKED`` values. ``fallback`` is what the system's dispatcher returns for a kind
+    that keeps its slot's default kernel. A ``rates`` kernel returns the tuple of its states'
+    rates (only components with states give one).
+    """
+
+    name: str
+    arguments: str
+    fallback: str
+    rates: bool = False
+
+
+@dataclass(frozen=True)
+class Slot:
+    """A place in the composition a component fills: ``load``, ``controller`` or ``signal``.
+
+    ``order`` places it in listings (the docs' table of kinds).
+    """
+
+    name: str
+    description: str
+    roles: tuple[Role, ...]
+    order: int
+
+
+class _Required:
+    def __repr__(self) -> str:
+        return "REQUIRED"
+
+
+REQUIRED: Any = _Required()
+"""Default of a :class:`Key` that a scenario must give."""
+
+
+@dataclass(frozen=True)
+class Dimensionless:
+    """A dimensionless alternative to a dimensional key, such as the thesis's ``kx``.
+
+    ``per_unit(reference)`` is the SI value of 1.0 of it, from the actuator's
+    :class:`~phact.parameters.ReferenceVariables` (for k_x = K_a K_x x*/I*: I*/x*).
+    """
+
+    name: str
+    meaning: str
+    per_unit: Callable[[Any], float]
+
+
+@dataclass(frozen=True)
+class Key:
+    """One scenario key of a component: its name, how it is written, its default and meaning.
+
+    ``quantity`` says how the value is written (a pint dimension and an example); None for a
+    plain TOML value among ``choices``. ``field`` is the dataclass field it fills (default: the
+    key's own name). ``signal`` marks a key whose value is itself a signal (a unit string for a
+    step at t = 0, or a table with a ``kind``) in the unit of ``quantity``. ``payload`` lets the
+    value be ``"thesis"``: the parameter set's ``[payload]`` entry of that name.
+    """
+
+    name: str
+    quantity: QuantityKind | None
+    doc: str
+    default: Any = REQUIRED
+    field: str | None = None
+    dimensionless: Dimensionless | None = None
+    signal: bool = False
+    payload: bool = False
+    choices: tuple[Any, ...] = ()
+
+    @property
+    def target(self) -> str:
+        """The dataclass field this key fills."""
+        return self.field or self.name
+
+    @property
+    def required(self) -> bool:
+        """Whether a scenario must give this key (or its dimensionless alternative)."""
+        return self.default is REQUIRED
+
+
+_REGISTRY: dict[str, dict[str, type[Component]]] = {}
+_SLOTS: dict[str, Slot] = {}
+_VERSION = [0]
+
+
+class Component:
+    """Base of every registered component (through its slot's base class).
+
+    Subclasses that define ``KIND`` register themselves in their ``SLOT``. ``parameters()``
+    packs ``PACKED`` in order; ``initial_state()`` is zero for each of ``N_STATES``.
+    """
+
+    SLOT: ClassVar[Slot]
+    KIND: ClassVar[str]
+    KEYS: ClassVar[tuple[Key, ...]] = ()
+    PACKED: ClassVar[tuple[str, ...]] = ()
+    N_STATES: ClassVar[int] = 0
+    STATE_NAMES: ClassVar[tuple[str, ...]] = ()
+    STATE_UNITS: ClassVar[tuple[str, ...]] = ()
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if "SLOT" in cls.__dict__:
+            _SLOTS.setdefault(cls.SLOT.name, cls.SLOT)
+            _REGISTRY.setdefault(cls.SLOT.name, {})
+        if "KIND" in cls.__dict__:
+            _register(cls)
+
+    def parameters(self) -> np.ndarray:
+        """The packed float array (SI) the compiled kernels read, ``PACKED`` in order."""
+        return np.array([float(getattr(self, name)) for name in self.PACKED], dtype=float)
+
+    def kernel_parameters(self) -> tuple[float, ...]:
+        """``parameters()`` as the tuple a kernel takes, to call one from Python."""
+        return tuple(float(value) for value in self.parameters())
+
+    def initial_state(self) -> np.ndarray:
+        """Its own states at t = 0 (zero unless the component says otherwise)."""
+        return np.zeros(self.N_STATES)
+
+    @classmethod
+    def kernel(cls, role: Role) -> Callable[..., Any]:
+        """The compiled kernel this component gives for ``role``."""
+        return getattr(cls, role.name)
+
+    @classmethod
+    def scenario_keys(cls) -> tuple[Key, ...]:
+        """Every key its scenario table takes besides ``kind`` (its slot may add some)."""
+        return cls.KEYS
+
+
+def _register(cls: type[Component]) -> None:
+    slot = cls.SLOT.name
+    existing = _REGISTRY[slot].get(cls.KIND)
+    if existing is not None and existing.__qualname__ != cls.__qualname__:
+        raise ParameterError(
+            f"{slot}.kind", cls.KIND,
+            f"is already registered by {existing.__module__}.{existing.__qualname__}; "
+            "give the new component another KIND",
+        )
+    declared = set(cls.__dataclass_fields__) if hasattr(cls, "__dataclass_fields__") else None
+    _check_declarations(cls, declared)
+    _REGISTRY[slot][cls.KIND] = cls
+    _VERSION[0] += 1
+
+
+def _check_declarations(cls: type[Component], declared: set[str] | None) -> None:
+    """A component's declarations must agree with each other (checked at import)."""
+    if len(cls.STATE_NAMES) != cls.N_STATES:
+        raise TypeError(f"{cls.__qualname__}: STATE_NAMES must name each of its N_STATES")
+    if cls.STATE_UNITS and len(cls.STATE_UNITS) != cls.N_STATES:
+        raise TypeError(f"{cls.__qualname__}: STATE_UNITS must give a unit per state")
+    for role in cls.SLOT.roles:
+        if getattr(cls, role.name, None) is None and (not role.rates or cls.N_STATES):
+            raise TypeError(f"{cls.__qualname__}: no kernel for the role {role.name!r}")
+
+
+def slots() -> tuple[Slot, ...]:
+    """Every slot a component can fill, in the order the compiled system composes them."""
+    return tuple(sorted(_SLOTS.values(), key=lambda s: (s.order, s.name)))
+
+
+def kinds(slot: str) -> tuple[str, ...]:
+    """The registered kinds of ``slot``, sorted (their order gives the kind codes)."""
+    return tuple(sorted(_REGISTRY.get(slot, {})))
+
+
+def component_class(slot: str, kind: str) -> type[Component]:
+    """The class registered as ``kind`` in ``slot`` (KeyError if none)."""
+    return _REGISTRY[slot][kind]
+
+
+def kind_code(cls: type[Component]) -> int:
+    """The compiled system's code for a registered class: 1 + its place among its slot's
+    sorted kinds (0 is no component)."""
+    return 1 + kinds(cls.SLOT.name).index(cls.KIND)
+
+
+def registry_version() -> int:
+    """Grows whenever a component registers: the compiled system is rebuilt on change."""
+    return _VERSION[0]
+
+
+def registered() -> Iterator[tuple[Slot, type[Component]]]:
+    """Every (slot, class) in kind-code order."""
+    for slot in slots():
+        for kind in kinds(slot.name):
+            yield slot, _REGISTRY[slot.name][kind]
+
+
+
+
+def _key_row(key: Key) -> str:
+    if key.quantity is None:
+        written = " or ".join(repr(c) for c in key.choices)
+    else:
+        written = key.quantity.description.removeprefix("a ").removeprefix("an ")
+        if key.signal:
+            written = f"a signal in {written.split(' such as ')[0]}s (see [signal])"
+    default = "required" if key.required else _default_text(key.default)
+    alternative = f"; or `{key.dimensionless.name}`: {key.dimensionless.meaning}" if (
+        key.dimensionless
+    ) else ""
+    thesis = '; or "thesis" (the set\'s [payload])' if key.payload else ""
+    return f"| `{key.name}` | {written}{thesis}{alternative} | {default} | {key.doc} |"
+
+
+def _default_text(value: Any) -> str:
+    if isinstance(value, float) and value == 0.0:
+        return "0"
+    return repr(value) if isinstance(value, str) else f"{value:g}" if isinstance(
+        value, float
+    ) else str(value)
+
+
+def kinds_table() -> str:
+    """Markdown of every registered kind with its keys, units and defaults (docs/components.md)."""
+    lines = [
+        "# Components",
+        "",
+        "Generated by `phact kinds --markdown` from the component registry (`phact.components`);",
+        "a test fails when this file and the registry disagree. Each kind is one module.",
+        "",
+    ]
+    for slot in slots():
+        lines += [f"## [{slot.name}]", "", slot.description, ""]
+        for kind in kinds(slot.name):
+            cls = _REGISTRY[slot.name][kind]
+            summary = (cls.__doc__ or "").strip().splitlines()[0]
+            lines += [
+                f"### `kind = \"{kind}\"`: {cls.__name__}",
+                "",
+                f"{summary} (`{cls.__module__}`)",
+                "",
+            ]
+            keys = cls.scenario_keys()
+            if keys:
+                lines += ["| key | written as | default | meaning |", "|---|---|---|---|"]
+                lines += [_key_row(key) for key in keys]
+            else:
+                lines.append("No keys besides `kind`.")
+            if cls.N_STATES:
+                states = ", ".join(
+                    f"`{n}` ({u})" for n, u in zip(cls.STATE_NAMES, cls.STATE_UNITS, strict=True)
+                )
+                lines += ["", f"States of its own: {states}."]
+            lines.append("")
+    return "\n".join(lines)

@@ -1,0 +1,110 @@
+"""What every solver is (a value behind one small protocol), what a run records, what it returns.
+
+A solver integrates a system given as compiled kernels (``phact.system.SystemKernels``) with
+a state array, a discrete-mode array and a parameter array; it knows nothing of actuators.
+``Simulation.run`` asks a solver only for the three methods of :class:`Solver`, so a new
+integrator is a new module and nothing else changes. What to keep of a run, and how often,
+is a separate value, :class:`Recording`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from phact.errors import ParameterError
+from phact.validation import positive, whole_number
+
+__all__ = ["DEFAULT_SAMPLES", "RawTrajectory", "Recording", "Solver"]
+
+DEFAULT_SAMPLES = 2000
+"""Recorded samples per run when no record interval is given."""
+
+
+@dataclass(frozen=True)
+class Recording:
+    """What a run keeps: a sample every ``interval`` s, or about ``samples`` per run if None.
+
+    ``channels`` names the recorded channels to keep (``time`` is always kept); None keeps
+    every channel. Samples fall on whole steps of a fixed-step solver, the nearest to the
+    interval.
+    """
+
+    interval: float | None = None
+    samples: int = DEFAULT_SAMPLES
+    channels: tuple[str, ...] | None = None
+
+    def __post_init__(self) -> None:
+        if self.interval is not None:
+            positive("record_interval", self.interval, 'must be a positive time, e.g. "0.1 ms"')
+        whole_number("samples", self.samples, 2, "must be a whole number of samples >= 2")
+        if self.channels is not None:
+            object.__setattr__(self, "channels", tuple(self.channels))
+
+    def spacing(self, duration: float) -> float:
+        """The time between samples for a run of ``duration`` s."""
+        return self.interval if self.interval is not None else duration / self.samples
+
+    def keep(self, names: Sequence[str]) -> list[int]:
+        """Indices of the recorded channels ``names`` this recording keeps."""
+        if self.channels is None:
+            return list(range(len(names)))
+        unknown = [c for c in self.channels if c not in names]
+        if unknown:
+            raise ParameterError(
+                "recording.channels", unknown[0], f"is not a channel; channels are {list(names)}"
+            )
+        return [i for i, name in enumerate(names) if name == "time" or name in self.channels]
+
+
+@dataclass(frozen=True)
+class RawTrajectory:
+    """What an integrator returns: recorded output rows, final state and how it ended."""
+
+    outputs: np.ndarray
+    final_state: np.ndarray
+    final_modes: np.ndarray
+    steps_done: int
+    steps_planned: int
+
+    @property
+    def failed(self) -> bool:
+        """True if a post-step check stopped the run early."""
+        return self.steps_done < self.steps_planned
+
+
+@runtime_checkable
+class Solver(Protocol):
+    """An integrator of compiled systems.
+
+    ``for_run`` returns the solver ready for one run (a fixed-step solver fills in its step
+    from ``default_step``, the simulation's own, in s); ``integrate`` runs one system and
+    ``integrate_batch`` many of the same kernels (state and parameter arrays stacked by row).
+    """
+
+    def for_run(self, default_step: float, duration: float, recording: Recording) -> Solver:
+        """This solver, with whatever it needs for a run of ``duration`` s filled in."""
+        ...
+
+    def integrate(
+        self, kernels, y0, mode0, p, duration: float, recording: Recording, scale=None
+    ) -> RawTrajectory:
+        """Integrate one system from ``y0`` for ``duration`` s."""
+        ...
+
+    def integrate_batch(
+        self, kernels, y0s, mode0s, ps, duration: float, recording: Recording, scales=None
+    ) -> list[RawTrajectory]:
+        """Integrate every row of ``y0s``/``mode0s``/``ps`` for ``duration`` s."""
+        ...
+
+
+def check_duration(duration: float) -> float:
+    """``duration`` if it is a positive, finite time, else ParameterError."""
+    if not isinstance(duration, int | float) or not math.isfinite(duration) or duration <= 0.0:
+        raise ParameterError("duration", duration, 'must be a positive time, e.g. "0.3 s"')
+    return float(duration)
