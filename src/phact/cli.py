@@ -74,9 +74,10 @@ def _fmt(value: float | None, digits: int = 4) -> str:
 
 
 def _run_with_progress(
-    console: Console, entries: Sequence[Entry], out: Path
+    console: Console, entries: Sequence[Entry], out: Path, jobs: int | None = None
 ) -> tuple[list[Section], ReportFiles]:
     """Run the entries under a rich progress bar, one task per reproduction."""
+    from phact.reproduce import default_jobs
     from phact.reproduce import reproduce as run_all
 
     columns = (
@@ -97,7 +98,10 @@ def _run_with_progress(
             count = len(section.reproduction.metrics)
             progress.update(tasks[entry.key], completed=1, status=f"{count} metrics")
 
-        return run_all(out, entries, on_start=started, on_done=done)
+        return run_all(
+            out, entries, on_start=started, on_done=done,
+            jobs=default_jobs() if jobs is None else jobs,
+        )
 
 
 def summary_table(reproductions: Sequence[Reproduction]) -> Table:
@@ -129,6 +133,13 @@ def reproduce(
         list[str] | None,
         typer.Option("--only", help="Run only this reproduction (repeatable), e.g. fig3_12."),
     ] = None,
+    jobs: Annotated[
+        int | None,
+        typer.Option(
+            "--jobs", "-j", min=1,
+            help="Worker processes (default: one per core); the numbers do not depend on it.",
+        ),
+    ] = None,
 ) -> None:
     """Reproduce the thesis's tables and figures: write index.html, PNGs and metrics.json."""
     from phact.reproduce import select
@@ -140,7 +151,7 @@ def reproduce(
     console = _out()
     start = time.perf_counter()
     with user_errors():
-        sections, files = _run_with_progress(console, entries, out)
+        sections, files = _run_with_progress(console, entries, out, jobs)
     console.print(summary_table([s.reproduction for s in sections]))
     console.print(
         "Yellow: known thesis misprint (see thesis-errata.html); red: unexplained, over 10 %."

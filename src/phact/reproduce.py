@@ -7,10 +7,20 @@ function that draws its figure (runs without one get :func:`phact.report.figures
 
 from __future__ import annotations
 
+import multiprocessing
+import os
+import queue
+import signal
+import threading
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import NamedTuple
 
+import numba
+
+from phact.control import OpenLoop
+from phact.engine.rk4 import precompile
+from phact.errors import ParameterError
 from phact.experiments import (
     chapter3,
     chapter4_frequency,
@@ -23,6 +33,8 @@ from phact.experiments import (
     chapter5_stiffness,
 )
 from phact.experiments.base import Metric, Reproduction
+from phact.kernel_cache import CACHE_ENV, cache_dir
+from phact.loads import Immobilized
 from phact.parameters import load_parameter_set, load_payload
 from phact.parameters.reference import dimensionless_parameters, reference_variables
 from phact.report import ReportFiles, Section, write_report
@@ -33,11 +45,14 @@ from phact.report import figures_impedance as fig_impedance
 from phact.report import figures_linear as fig4
 from phact.report import figures_map as fig_map
 from phact.report import figures_stiffness as fig_stiffness
+from phact.signals import Step
+from phact.simulation import InitialState, Simulation
 from phact.units import convert
 
 __all__ = [
     "REGISTRY",
     "Entry",
+    "default_jobs",
     "reproduce",
     "run_entry",
     "select",
@@ -158,11 +173,16 @@ def table3_4() -> Reproduction:
 
 
 class Entry(NamedTuple):
-    """One registered reproduction: key, builder and (optionally) its figure's plotter."""
+    """One registered reproduction: key, builder and (optionally) its figure's plotter.
+
+    ``cost`` is its rough run time in seconds (build and figure, one core), used only to
+    start the longest first when entries run in parallel.
+    """
 
     key: str
     build: Callable[[], Reproduction]
     plot: fig.Plotter | None = None
+    cost: float = 0.5
 
 
 REGISTRY: tuple[Entry, ...] = (
@@ -171,9 +191,9 @@ REGISTRY: tuple[Entry, ...] = (
     Entry("fig3_12", chapter3.force_immobilized, fig.plot_fig3_12),
     Entry("fig3_13", chapter3.velocity_open_loop, fig.plot_fig3_13),
     Entry("fig3_14", chapter3.position_closed_loop, fig.plot_fig3_14),
-    Entry("fig4_3", chapter4_frequency.mass_family, fig4.plot_bode_family),
-    Entry("fig4_4", chapter4_frequency.pressure_family, fig4.plot_bode_family),
-    Entry("fig4_5", chapter4_frequency.damping_family, fig4.plot_bode_family),
+    Entry("fig4_3", chapter4_frequency.mass_family, fig4.plot_bode_family, cost=1.5),
+    Entry("fig4_4", chapter4_frequency.pressure_family, fig4.plot_bode_family, cost=0.9),
+    Entry("fig4_5", chapter4_frequency.damping_family, fig4.plot_bode_family, cost=1.1),
     Entry("fig4_6", chapter4_frequency.fitted_poles, fig4.plot_pole_map),
     Entry("table4_1", chapter4_loci.table4_1, fig4.plot_pole_map),
     Entry("fig4_8", chapter4_loci.position_locus, fig4.plot_locus_with_steps),
@@ -182,13 +202,15 @@ REGISTRY: tuple[Entry, ...] = (
     Entry("fig4_11", chapter4_loci.force_locus, fig4.plot_locus_with_steps),
     Entry("parameter_loci", chapter4_loci.parameter_loci, fig4.plot_parameter_loci),
     Entry("fig5_1", chapter5_stiffness.stiffness_curves, fig_stiffness.plot_fig5_1),
-    Entry("fig5_2", chapter5_stiffness.stiffness_vs_pressure, fig_stiffness.plot_fig5_2),
+    Entry("fig5_2", chapter5_stiffness.stiffness_vs_pressure, fig_stiffness.plot_fig5_2,
+          cost=1.3),
     Entry("fig5_3", chapter5_stiffness.stiffness_vs_position, fig_stiffness.plot_fig5_3),
-    Entry("damping_5_2_2", chapter5_damping.passive_damping, fig_damping.plot_passive_damping),
+    Entry("damping_5_2_2", chapter5_damping.passive_damping, fig_damping.plot_passive_damping,
+          cost=2.2),
     Entry("position_stiffness_5_3", chapter5_position.position_feedback_stiffness,
           fig_impedance.plot_position_stiffness),
     Entry("fig5_5", chapter5_loci.impedance_loci, fig_impedance.plot_impedance_loci),
-    Entry("table5_1", chapter5_map.reachable_impedance, fig_map.plot_impedance_map),
+    Entry("table5_1", chapter5_map.reachable_impedance, fig_map.plot_impedance_map, cost=9.0),
     Entry("fig5_6", chapter5_dynamics.initial_condition_responses,
           fig_dynamics.plot_initial_condition_responses),
     Entry("tracking_5_5_2", chapter5_dynamics.bungee_tracking, fig_dynamics.plot_bungee_tracking),
@@ -228,22 +250,128 @@ def run_entry(entry: Entry, out_dir: str | Path) -> Section:
     return Section(reproduction, name)
 
 
+def default_jobs() -> int:
+    """Worker processes ``reproduce`` uses by default: one per core the process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def _start_worker(cache: str) -> None:
+    # A worker shares the parent's kernel cache (its compiled code is already there) and
+    # runs its batches on one thread: the workers themselves fill the cores. Ctrl-C is the
+    # parent's to handle: it stops the workers.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    os.environ[CACHE_ENV] = cache
+    cache_dir.cache_clear()
+    numba.set_num_threads(1)
+
+
+def _precompile() -> None:
+    """Compile the one system and its integrators in this process, so workers only load them."""
+    params = load_parameter_set(THESIS_SET)
+    simulation = Simulation(
+        params, Immobilized(), OpenLoop(Step(0.0)), InitialState.at_null(params)
+    )
+    precompile(
+        simulation.kernels, simulation.state_vector(), simulation.mode_vector(),
+        simulation.parameter_vector(),
+    )
+
+
 def reproduce(
     out_dir: str | Path,
     entries: Sequence[Entry] = REGISTRY,
     on_start: Callable[[Entry], None] | None = None,
     on_done: Callable[[Entry, Section], None] | None = None,
+    jobs: int = 1,
 ) -> tuple[list[Section], ReportFiles]:
-    """Run ``entries`` in order and write the report into ``out_dir``.
+    """Run ``entries`` and write the report into ``out_dir``; sections keep registry order.
 
-    ``on_start`` / ``on_done`` are called around each entry (for progress display).
+    With ``jobs`` > 1 (``phact reproduce`` uses :func:`default_jobs`) the entries run in that
+    many worker processes, longest first; each entry's numbers are the same however it runs.
+    Worker processes are spawned: a script that asks for them must guard its own work with
+    ``if __name__ == "__main__":``. ``on_start`` / ``on_done`` are called around each entry
+    (for progress display).
     """
-    sections = []
-    for entry in entries:
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise ParameterError("jobs", jobs, "must be a whole number of worker processes >= 1")
+    if jobs == 1 or len(entries) < 2:
+        sections = []
+        for entry in entries:
+            if on_start is not None:
+                on_start(entry)
+            section = run_entry(entry, out_dir)
+            sections.append(section)
+            if on_done is not None:
+                on_done(entry, section)
+        return sections, write_report(out_dir, sections)
+    return _reproduce_in_parallel(out_dir, entries, on_start, on_done, jobs)
+
+
+def _reproduce_in_parallel(
+    out_dir: str | Path,
+    entries: Sequence[Entry],
+    on_start: Callable[[Entry], None] | None,
+    on_done: Callable[[Entry, Section], None] | None,
+    jobs: int,
+) -> tuple[list[Section], ReportFiles]:
+    """This process is one of the ``jobs`` workers, spawned processes the others: it starts on
+    the longest entry while they are still importing, and a worker that finishes is handed
+    the next entry at once. Ctrl-C stops them all (figures are written whole or not at all)."""
+    _precompile()
+    waiting = sorted(range(len(entries)), key=lambda i: -entries[i].cost)
+    lock = threading.Lock()
+    done: dict[int, Section] = {}
+    failures: queue.Queue = queue.Queue()
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)  # as in the workers: the processes themselves fill the cores
+    context = multiprocessing.get_context("spawn")
+
+    def next_entry() -> int | None:
+        with lock:
+            if not waiting:
+                return None
+            index = waiting.pop(0)
         if on_start is not None:
-            on_start(entry)
-        section = run_entry(entry, out_dir)
-        sections.append(section)
+            on_start(entries[index])
+        return index
+
+    def finish(index: int, section: Section) -> None:
+        done[index] = section
         if on_done is not None:
-            on_done(entry, section)
+            on_done(entries[index], section)
+
+    try:
+        with context.Pool(jobs - 1, _start_worker, (str(cache_dir()),)) as pool:
+
+            def hand_out() -> None:
+                index = next_entry()
+                if index is None:
+                    return
+
+                def succeeded(section: Section, index: int = index) -> None:
+                    finish(index, section)
+                    hand_out()
+
+                pool.apply_async(
+                    run_entry, (entries[index], out_dir),
+                    callback=succeeded, error_callback=failures.put,
+                )
+
+            mine = next_entry()  # the longest, before the workers have even started
+            for _ in range(jobs - 1):
+                hand_out()
+            while mine is not None:
+                finish(mine, run_entry(entries[mine], out_dir))
+                mine = next_entry()
+            while len(done) < len(entries):
+                try:
+                    raise failures.get(timeout=0.05)
+                except queue.Empty:
+                    continue
+    finally:
+        numba.set_num_threads(threads)
+    sections = [done[i] for i in range(len(entries))]
     return sections, write_report(out_dir, sections)

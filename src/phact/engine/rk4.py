@@ -21,7 +21,7 @@ from phact.errors import ParameterError
 from phact.kernel_cache import generate_module, kernel_files
 from phact.validation import positive
 
-__all__ = ["RK4", "compile_rk4"]
+__all__ = ["RK4", "compile_rk4", "precompile"]
 
 
 @cache
@@ -41,6 +41,15 @@ def compile_rk4(kernels) -> tuple:
     dependencies = kernel_files(vars(rk4_kernels).values())
     module = generate_module("rk4", source, dependencies)
     return module.integrate, module.integrate_batch
+
+
+def precompile(kernels, y0, mode0, p) -> None:
+    """Compile (or load from the disk cache) the single-run and batch integrators of
+    ``kernels`` now, with one step of the system ``y0``/``mode0``/``p``: worker processes
+    started afterwards load them instead of compiling them again."""
+    solver, recording = RK4(step=1e-6), Recording(interval=1e-6)
+    solver.integrate(kernels, y0, mode0, p, 1e-6, recording)
+    solver.integrate_batch(kernels, y0[None, :], mode0[None, :], p[None, :], 1e-6, recording)
 
 
 @dataclass(frozen=True)

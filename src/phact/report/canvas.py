@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from matplotlib.axes import Axes
@@ -30,9 +31,18 @@ def figure_title(rep: Reproduction) -> str:
 
 
 def save(fig: Figure, path: Path) -> Path:
-    """Write ``fig`` as a PNG at the report's resolution; returns the path."""
-    fig.savefig(path, dpi=DPI)
-    return Path(path)
+    """Write ``fig`` as a PNG at the report's resolution; returns the path.
+
+    Written under a temporary name and renamed: an interrupted run leaves whole figures only.
+    """
+    path = Path(path)
+    partial = path.with_name(f".{path.name}.{os.getpid()}.partial")
+    try:
+        fig.savefig(partial, dpi=DPI, format="png")
+        partial.replace(path)
+    finally:
+        partial.unlink(missing_ok=True)
+    return path
 
 
 def complex_plane(ax: Axes) -> None:
