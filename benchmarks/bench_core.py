@@ -19,10 +19,10 @@ import numpy as np
 
 from phact.control import PositionFeedback
 from phact.engine import RK4, Recording, ScipyReference
-from phact.experiments.chapter3 import THESIS_SET
 from phact.loads import RigidPayload
 from phact.model import actuator as model
 from phact.parameters import (
+    THESIS_SET,
     ActuatorParameters,
     Payload,
     load_parameter_set,

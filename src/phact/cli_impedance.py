@@ -21,6 +21,7 @@ from rich.table import Table
 
 from phact.cli import _fmt, app, user_errors
 from phact.errors import ParameterError
+from phact.parameters import THESIS_SET
 
 if TYPE_CHECKING:
     from phact.analysis.impedance_map import ImpedanceMap
@@ -28,7 +29,6 @@ if TYPE_CHECKING:
 
 __all__ = ["impedance_map_command", "parse_list", "stiffness_command"]
 
-DEFAULT_SET = "thesis1983"
 DEFAULT_PAYLOAD = "10 lb"
 """Payload when the parameter set has no [payload] table (Section 5.5.2's 10 lb mass)."""
 
@@ -192,7 +192,7 @@ def _supplies(text: str | None, actuator: ActuatorParameters) -> list[float]:
 
 @app.command("impedance-map")
 def impedance_map_command(
-    parameters: SetArgument = DEFAULT_SET,
+    parameters: SetArgument = THESIS_SET,
     stiffness: Annotated[
         str, typer.Option("--stiffness", help="Commanded stiffnesses K_x, comma-separated.")
     ] = "100,300,1000,2050 lbf/ft",
@@ -357,7 +357,7 @@ def _measured(actuator: ActuatorParameters, position: float, pressure: float,
 
 @app.command("stiffness")
 def stiffness_command(
-    parameters: SetArgument = DEFAULT_SET,
+    parameters: SetArgument = THESIS_SET,
     position: Annotated[
         str, typer.Option("--position", help="Equilibrium ram position.")
     ] = "0 in",

@@ -23,6 +23,7 @@ from rich.table import Table
 
 from phact.cli import _fmt, app, user_errors
 from phact.errors import ParameterError
+from phact.parameters import THESIS_SET
 
 if TYPE_CHECKING:
     import control
@@ -45,8 +46,6 @@ __all__ = [
     "rlocus",
 ]
 
-REFERENCE_SET = "thesis1983"
-"""The actuator whose reference variables (Table 3-II) scale the gains of a linear set."""
 
 PLOT_POINTS = 400
 """Frequencies (Bode) or gains (root locus) a plot is drawn through."""
@@ -285,8 +284,8 @@ def _references(source: LinearSource) -> tuple[ReferenceVariables, str]:
 
     if source.actuator is not None:
         return reference_variables(source.actuator), source.actuator.name
-    note = f"{REFERENCE_SET} (a linear set has no actuator of its own)"
-    return reference_variables(load_parameter_set(REFERENCE_SET)), note
+    note = f"{THESIS_SET} (a linear set has no actuator of its own)"
+    return reference_variables(load_parameter_set(THESIS_SET)), note
 
 
 # ----- shared options and output ---------------------------------------------------------------

@@ -35,7 +35,7 @@ from phact.experiments import (
 from phact.experiments.base import Metric, Reproduction
 from phact.kernel_cache import CACHE_ENV, cache_dir
 from phact.loads import Immobilized
-from phact.parameters import load_parameter_set, load_payload
+from phact.parameters import THESIS_SET, load_parameter_set, load_payload
 from phact.parameters.reference import dimensionless_parameters, reference_variables
 from phact.report import ReportFiles, Section, write_report
 from phact.report import figures as fig
@@ -60,7 +60,6 @@ __all__ = [
     "table3_4",
 ]
 
-THESIS_SET = "thesis1983"
 
 # Table 3-II, p. 54, the foot (lbf-ft-slug) column as printed, in the units of
 # ReferenceVariables.as_rows(); the formula printed for b* is a misprint (errata item 7).

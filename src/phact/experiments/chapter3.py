@@ -22,12 +22,10 @@ from phact.control import OpenLoop, PositionFeedback
 from phact.experiments.base import Metric, Reproduction
 from phact.loads import Immobilized, RigidPayload
 from phact.model.orifice import NULL_PRESSURE_FRACTION
-from phact.parameters import ActuatorParameters, load_parameter_set, load_payload
+from phact.parameters import THESIS_SET, ActuatorParameters, load_parameter_set, load_payload
 from phact.parameters.reference import reference_variables
 from phact.signals import Pulse, Step
 from phact.simulation import InitialState, Simulation
-
-THESIS_SET = "thesis1983"
 
 
 def _thesis_parameters(params: ActuatorParameters | None) -> ActuatorParameters:

@@ -22,7 +22,12 @@ from phact.errors import ParameterError
 from phact.experiments.base import Metric, Reproduction
 from phact.loads import RigidPayload
 from phact.model.linear import open_loop
-from phact.parameters import ActuatorParameters, load_linear_parameters, load_parameter_set
+from phact.parameters import (
+    THESIS_SET,
+    ActuatorParameters,
+    load_linear_parameters,
+    load_parameter_set,
+)
 from phact.parameters import load_payload as _load_payload
 from phact.parameters.reference import air_compliance
 from phact.units import convert
@@ -35,7 +40,6 @@ __all__ = [
     "pressure_family",
 ]
 
-ACTUATOR_SET = "thesis1983"
 LINEAR_SET = "thesis1983_linear"
 FREQUENCIES = tuple(float(f) for f in np.geomspace(1.0, 40.0, 14))
 """Test frequencies, Hz: the thesis's responses reach past the ~20 Hz where friction halts the
@@ -64,11 +68,11 @@ class Variant:
 
 
 def _base() -> ActuatorParameters:
-    return load_parameter_set(ACTUATOR_SET)
+    return load_parameter_set(THESIS_SET)
 
 
 def _thesis_payload_mass() -> float:
-    return _load_payload(ACTUATOR_SET).mass
+    return _load_payload(THESIS_SET).mass
 
 
 def _fit(variant: Variant, response: SimulatedFrequencyResponse, order: int):

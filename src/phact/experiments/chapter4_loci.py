@@ -24,6 +24,7 @@ from phact.experiments.base import thesis_metric as _metric
 from phact.loads import RigidPayload
 from phact.model.linear import closed_loop, loop_transfer_function, open_loop
 from phact.parameters import (
+    THESIS_SET,
     ActuatorParameters,
     LinearParameters,
     linear_cases,
@@ -50,7 +51,6 @@ __all__ = [
 ]
 
 LINEAR_SET = "thesis1983_linear"
-ACTUATOR_SET = "thesis1983"
 CASE_WORDS = {"no_damper": "damper removed", "damper_1.0": "a_d = 1.0",
               "damper_0.63": "a_d = 0.63"}
 DAMPER_OPENING = {"no_damper": None, "damper_1.0": 1.0, "damper_0.63": 0.63}
@@ -62,7 +62,7 @@ STEP_DURATION = 1.5
 
 @cache
 def _thesis_actuator() -> ActuatorParameters:
-    return load_parameter_set(ACTUATOR_SET)
+    return load_parameter_set(THESIS_SET)
 
 
 def _kx(gain: float) -> float:
@@ -130,13 +130,13 @@ def table4_1() -> Reproduction:
         "unstable without the damper (Fig. 4-8d) is consistent. Below: Table 4-I's printed "
         "values against the same quantities computed from the thesis1983 actuator set.",
         metrics=metrics, data={"poles": poles},
-        settings={"linear set": LINEAR_SET, "actuator set": ACTUATOR_SET},
+        settings={"linear set": LINEAR_SET, "actuator set": THESIS_SET},
     )
 
 
 def _table4_1_against_actuator_set() -> list[Metric]:
-    actuator = load_parameter_set(ACTUATOR_SET)
-    payload = load_payload(ACTUATOR_SET)
+    actuator = load_parameter_set(THESIS_SET)
+    payload = load_payload(THESIS_SET)
     table = load_linear_parameters(LINEAR_SET, "no_damper")
     at_rest = linearize(actuator.with_overrides(damper_installed=False), payload)
     bare = math.sqrt(table.air_stiffness / table.actuator_mass)
@@ -177,7 +177,7 @@ def _steps(key: str, case: str, lp: LinearParameters, gains: list[tuple[str, flo
            spool_dynamics: bool = True):
     """Non-linear runs and linear responses to the command step at each (label, K_x, K_v)."""
     actuator = _actuator_for(case)
-    payload = load_payload(ACTUATOR_SET)
+    payload = load_payload(THESIS_SET)
     step = Step(amplitude=STEP_FRACTION * reference_variables(actuator).position,
                 start=STEP_START)
     runs, linear, metrics = {}, {}, []
@@ -254,7 +254,7 @@ def position_locus(kx_points: tuple[float, ...] = (0.2, 0.4, 0.7, 1.7)) -> Repro
         data={"loci": {CASE_WORDS[case]: _locus(loop, limit.gain)},
               "marks": _marks(loop, [(g[0], g[1]) for g in gains]),
               "linear_steps": linear, "limit": limit, "gain_unit": "A/m"},
-        settings={"linear set": f"{LINEAR_SET}, {case}", "non-linear set": ACTUATOR_SET,
+        settings={"linear set": f"{LINEAR_SET}, {case}", "non-linear set": THESIS_SET,
                   "command": f"{STEP_FRACTION:g} x* step at {STEP_START:g} s"},
     )
 
@@ -380,7 +380,7 @@ def force_locus() -> Reproduction:
 
 
 def _linearized(actuator: ActuatorParameters, payload_mass: float | None = None):
-    payload = load_payload(ACTUATOR_SET)
+    payload = load_payload(THESIS_SET)
     if payload_mass is not None:
         payload = payload.with_overrides(mass=payload_mass)
     return linearize(actuator, payload, damping_velocity=DAMPING_VELOCITY)
@@ -402,7 +402,7 @@ def parameter_loci(kx: float = 1.3) -> Reproduction:
             np.linspace(0.4, 1.0, 13) * base.supply_pressure,
             lambda p: _linearized(base.with_supply_pressure(p)), "Pa"),
         "payload mass": (
-            np.linspace(0.0, 2.0, 11) * load_payload(ACTUATOR_SET).mass,
+            np.linspace(0.0, 2.0, 11) * load_payload(THESIS_SET).mass,
             lambda m: _linearized(base, payload_mass=m), "kg"),
         "damper opening": (
             np.linspace(0.3, 1.0, 8),

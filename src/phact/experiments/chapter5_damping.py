@@ -28,7 +28,12 @@ from phact.analysis.hydraulic_damping import (
 from phact.design import damper_valve
 from phact.experiments.base import Metric, Reproduction
 from phact.experiments.base import thesis_metric as _metric
-from phact.parameters import ActuatorParameters, load_linear_parameters, load_parameter_set
+from phact.parameters import (
+    THESIS_SET,
+    ActuatorParameters,
+    load_linear_parameters,
+    load_parameter_set,
+)
 from phact.units import convert
 
 __all__ = [
@@ -41,7 +46,6 @@ __all__ = [
     "valve_selection_chart",
 ]
 
-ACTUATOR_SET = "thesis1983"
 LINEAR_SET = "thesis1983_linear"
 THESIS_MINIMUM_DAMPING = convert(7.0, "lbf*s/ft", "N*s/m")
 """Sec. 5.2.2, p. 87: 'a minimum of approximately 7 lbf-sec/ft with the damper valve full
@@ -236,7 +240,7 @@ def passive_damping(
     ``sweep_currents`` (A) to show how the measured damping grows with velocity amplitude.
     ``params`` defaults to ``thesis1983`` (with its friction). All runs go in one batch.
     """
-    params = load_parameter_set(ACTUATOR_SET) if params is None else params
+    params = load_parameter_set(THESIS_SET) if params is None else params
     cases = [params.with_overrides(damper_installed=True, damper_opening=a) for a in openings]
     cases.append(params.with_overrides(damper_installed=False))
     full_open = params.with_overrides(damper_installed=True, damper_opening=1.0)
@@ -308,7 +312,7 @@ def valve_selection_chart(
     ``velocities_ft_s``. The thesis's own valve is marked by the rated flow its orifice
     C_do A_d* would have.
     """
-    params = load_parameter_set(ACTUATOR_SET) if params is None else params
+    params = load_parameter_set(THESIS_SET) if params is None else params
     area = params.hydraulic_piston_area
     drop = damper_valve.RATED_PRESSURE_DROP
     flows = np.geomspace(*(damper_valve.parse_rated_flow(f"{q} gpm") for q in flows_gpm),

@@ -45,7 +45,13 @@ from phact.loads.free_mass import FreeMass
 from phact.loads.tethered import TetheredPayload
 from phact.model.linear import open_loop, to_transfer_function
 from phact.model.orifice import NULL_PRESSURE_FRACTION
-from phact.parameters import ActuatorParameters, LinearParameters, load_parameter_set, load_payload
+from phact.parameters import (
+    THESIS_SET,
+    ActuatorParameters,
+    LinearParameters,
+    load_parameter_set,
+    load_payload,
+)
 from phact.parameters.reference import dimensionless_force_gain
 from phact.result import SimulationResult
 from phact.signals import Sine, Step
@@ -80,7 +86,6 @@ __all__ = [
     "tracking_simulation",
 ]
 
-ACTUATOR_SET = "thesis1983"
 
 
 def _si(value: float, unit: str) -> float:
@@ -172,12 +177,12 @@ limit at this stiffness without velocity feedback (about 0.35 mA/lbf)."""
 
 def _actuator() -> ActuatorParameters:
     """The thesis rig without its damper, friction kept: the stand-in for the hardware."""
-    return load_parameter_set(ACTUATOR_SET).with_overrides(damper_installed=False)
+    return load_parameter_set(THESIS_SET).with_overrides(damper_installed=False)
 
 
 def _payload() -> RigidPayload:
     """The 10 lb mass of Fig. 5-6: Table 4-I's M_L = 10.3 lb_m = 0.32 slug."""
-    payload = load_payload(ACTUATOR_SET)
+    payload = load_payload(THESIS_SET)
     return RigidPayload(mass=payload.mass, damping=payload.damping)
 
 
@@ -348,7 +353,7 @@ def initial_condition_responses(
         data={"fits": fits, "linear_equivalent": linear, "release": RELEASE_DISPLACEMENT,
               "families": _families(settings)},
         settings={
-            "actuator": f"{ACTUATOR_SET}, damper removed, friction kept",
+            "actuator": f"{THESIS_SET}, damper removed, friction kept",
             "payload": "0.32 slug (Table 4-I M_L), rigid",
             "release": "held 1 in from x_set = 0 with the spool at null, released at rest",
             "force gain": f"K_aK_F = {_milliamp_per_lbf(force_gain):.3g} mA/lbf "
@@ -376,7 +381,7 @@ def tracking_simulation(
     It starts at rest where controller and bungee balance with x_set = 0: the static
     K_x (x_set - x) = K_e (x - x_e) at x = K_e x_e/(K_x + K_e), the force in the chambers.
     """
-    payload = load_payload(ACTUATOR_SET)
+    payload = load_payload(THESIS_SET)
     load = TetheredPayload(mass=payload.mass, stiffness=environment_stiffness,
                            rest_position=rest_position, damping=payload.damping)
     controller = ImpedanceController(Sine(amplitude=amplitude, frequency=frequency),
@@ -524,7 +529,7 @@ def bungee_tracking() -> Reproduction:
                       f"{convert(BUNGEE_REST_POSITION, 'm', 'in'):g} in",
             "set-point": f"{convert(SETPOINT_AMPLITUDE, 'm', 'in'):g} in sine at "
                          f"{SETPOINT_FREQUENCY:g} Hz",
-            "actuator": f"{ACTUATOR_SET}, damper removed, friction kept; 0.32 slug payload",
+            "actuator": f"{THESIS_SET}, damper removed, friction kept; 0.32 slug payload",
         },
     )
 
@@ -654,7 +659,7 @@ def _catch_metrics(key: str, label: str, summary: CatchSummary, source: str) -> 
 
 def _catch_settings(actuator: ActuatorParameters) -> dict[str, str]:
     return {
-        "actuator": f"{ACTUATOR_SET}, damper removed, friction kept; ram centred, chambers at "
+        "actuator": f"{THESIS_SET}, damper removed, friction kept; ram centred, chambers at "
                     "80 % of supply",
         "mass": f"{convert(CATCH_MASS, 'kg', 'slug'):g} slug at "
                 f"{convert(APPROACH_SPEED, 'm/s', 'ft/s'):g} ft/s toward the ram",

@@ -28,6 +28,7 @@ from phact.analysis.linearize import linearize
 from phact.experiments.base import Metric, Reproduction
 from phact.experiments.base import thesis_metric as _metric
 from phact.parameters import (
+    THESIS_SET,
     LinearParameters,
     load_linear_parameters,
     load_parameter_set,
@@ -47,7 +48,6 @@ __all__ = [
 LINEAR_SET = "thesis1983_linear"
 CASE = "no_damper"
 DAMPED_CASE = "damper_1.0"
-ACTUATOR_SET = "thesis1983"
 STIFFNESSES_LBF_FT = (300.0, 1000.0, 2050.0)
 """Desired stiffnesses K_x of the loci, lbf/ft (sec. 5.5.1: 300; sec. 5.5.2: 2050)."""
 FORCE_GAINS = np.concatenate([[0.0], np.geomspace(1e-9, 1e-2, 500)])
@@ -68,14 +68,14 @@ def _label(lbf_per_ft: float) -> str:
 
 def _kf(gain: float) -> float:
     """k_f = K_aK_F A_p P*/I* (B.3) with the thesis1983 references."""
-    return dimensionless_force_gain(load_parameter_set(ACTUATOR_SET), gain)
+    return dimensionless_force_gain(load_parameter_set(THESIS_SET), gain)
 
 
 def linearized_actuator() -> LinearParameters:
     """phact's own linear model of the thesis1983 rig (damper removed, 0.32 slug payload),
     at rest with 80 % of supply: C_1 = R_al, the piston leakage, where Table 4-I has 0."""
-    actuator = load_parameter_set(ACTUATOR_SET).with_overrides(damper_installed=False)
-    return linearize(actuator, load_payload(ACTUATOR_SET))
+    actuator = load_parameter_set(THESIS_SET).with_overrides(damper_installed=False)
+    return linearize(actuator, load_payload(THESIS_SET))
 
 
 def _dominant(poles: np.ndarray) -> complex:

@@ -34,7 +34,7 @@ from phact.analysis.impedance_map import (
 from phact.errors import ParameterError
 from phact.experiments.base import Metric, Reproduction
 from phact.experiments.base import thesis_metric as _metric
-from phact.parameters import ActuatorParameters, load_parameter_set, load_payload
+from phact.parameters import THESIS_SET, ActuatorParameters, load_parameter_set, load_payload
 from phact.units import convert
 
 __all__ = [
@@ -46,7 +46,6 @@ __all__ = [
     "reachable_impedance",
 ]
 
-THESIS_SET = "thesis1983"
 
 STIFFNESSES_LBF_PER_FT = (30.0, 100.0, 300.0, 1000.0, 2050.0, 3000.0, 6000.0)
 """K_x of the default grid, lbf/ft: from near backdrivable to three times the thesis's 2050

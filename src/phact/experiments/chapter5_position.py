@@ -28,6 +28,7 @@ from phact.experiments.base import Metric, Reproduction
 from phact.experiments.base import thesis_metric as _metric
 from phact.loads import Immobilized, RigidPayload
 from phact.parameters import (
+    THESIS_SET,
     ActuatorParameters,
     LinearParameters,
     load_linear_parameters,
@@ -56,7 +57,6 @@ __all__ = [
     "steady_displacement",
 ]
 
-ACTUATOR_SET = "thesis1983"
 LINEAR_SET = "thesis1983_linear"
 LOAD_CASES = ((0.7, 10.0), (1.3, 10.0), (0.7, 50.0), (1.3, 50.0))
 """(k_x, F_ext in lbf) of experiment (a): a steady force on the payload, friction off."""
@@ -189,7 +189,7 @@ def balance_linearization(actuator: ActuatorParameters) -> LinearParameters:
     """phact's linear model at the pressure a position loop settles to, (P_s + P_atm)/2 in
     both chambers, with the thesis payload: there C_1 = R_al and C_z is the orifice slope."""
     balance = 0.5 * (actuator.supply_pressure + actuator.atmospheric_pressure)
-    return linearize(actuator, load_payload(ACTUATOR_SET),
+    return linearize(actuator, load_payload(THESIS_SET),
                      OperatingPoint.at_rest(actuator, chamber_pressure=balance))
 
 
@@ -207,7 +207,7 @@ def _settled(run: SimulationResult, channel: str) -> float:
 
 
 def _load_runs(actuator: ActuatorParameters) -> dict[str, SimulationResult]:
-    payload = load_payload(ACTUATOR_SET)
+    payload = load_payload(THESIS_SET)
     cases = [(kx, f, actuator.without_friction(), "") for kx, f in LOAD_CASES]
     cases += [(kx, f, actuator, ", with friction") for kx, f in FRICTION_CASES]
     sims = [
@@ -339,7 +339,7 @@ def _hold_metrics(actuator: ActuatorParameters, runs: dict) -> list[Metric]:
 
 def position_feedback_stiffness() -> Reproduction:
     """Sec. 5.3: position feedback against a steady force (a) and a held displacement (b)."""
-    actuator = load_parameter_set(ACTUATOR_SET)
+    actuator = load_parameter_set(THESIS_SET)
     runs = _load_runs(actuator) | _hold_runs(actuator)
     linear = balance_linearization(actuator.without_friction())
     leak_time = linear.air_compliance / linear.leakage
@@ -375,7 +375,7 @@ def position_feedback_stiffness() -> Reproduction:
                       actuator.spool_gain * _gain(actuator, kx) * convert(x0, "in", "m"),
                       actuator.max_spool_position))
                   for kx, x0 in HOLD_CASES}},
-        settings={"actuator set": f"{ACTUATOR_SET} (damper a_d = 1.0)",
+        settings={"actuator set": f"{THESIS_SET} (damper a_d = 1.0)",
                   "(a) loads": "; ".join(f"k_x = {kx:g}, {f:g} lbf" for kx, f in LOAD_CASES)
                   + " (friction off), and 50 lbf with friction",
                   "(b) held displacements": "; ".join(f"k_x = {kx:g}, {x0:g} in"

@@ -35,7 +35,7 @@ from phact.analysis.air_stiffness import (
 from phact.engine import RK4
 from phact.experiments.base import Metric, Reproduction
 from phact.model.orifice import NULL_PRESSURE_FRACTION
-from phact.parameters import ActuatorParameters, load_parameter_set
+from phact.parameters import THESIS_SET, ActuatorParameters, load_parameter_set
 from phact.parameters.reference import reference_variables
 from phact.units import convert
 
@@ -50,7 +50,6 @@ __all__ = [
     "stiffness_vs_pressure",
 ]
 
-THESIS_SET = "thesis1983"
 
 EXPONENTS = (1.0, 1.4)
 """The extremes of the polytropic exponent that Fig. 5-1 compares (isothermal, isentropic)."""

@@ -10,6 +10,7 @@ from phact.errors import ParameterError
 from phact.parameters.actuator import OVERRIDE_SOURCE, ActuatorParameters, Payload
 from phact.parameters.files import (
     SET_FIELD,
+    THESIS_SET,
     available_parameter_sets,
     is_parameter_file,
     read_document,
@@ -46,6 +47,7 @@ __all__ = [
     "ACTUATOR_FIELDS",
     "FIELD_BY_NAME",
     "PAYLOAD_FIELDS",
+    "THESIS_SET",
     "ActuatorParameters",
     "DimensionlessParameters",
     "FieldSpec",

@@ -13,6 +13,7 @@ from phact.parameters.schema import FieldSpec, parse_field, unknown_field_error
 
 __all__ = [
     "SET_FIELD",
+    "THESIS_SET",
     "available_parameter_sets",
     "is_parameter_file",
     "read_document",
@@ -20,6 +21,10 @@ __all__ = [
 ]
 
 SET_FIELD = "parameter_set"
+
+THESIS_SET = "thesis1983"
+"""The thesis's own parameter set (Tables 3-II to 3-IV made dimensional): the default everywhere
+phact needs one, and the set every reproduction runs."""
 _ENTRY_KEYS = ("value", "source")
 
 
