@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 import phact
-from phact import system_kernels
+from phact import _system_kernels
 from phact.components import kinds
 from phact.kernel_cache import generate_module
 from phact.system import compiled_system, kernel_dependencies
@@ -33,13 +33,13 @@ def test_every_composition_runs_in_the_one_compiled_system(thesis) -> None:
     for slot in ("load", "control", "signal"):
         assert len(kinds(slot)) >= 3
         assert callable(getattr(module, f"{slot}_parameters"))
-    assert module.load_force is not system_kernels.load_force
+    assert module.load_force is not _system_kernels.load_force
 
 
 def test_the_system_depends_on_the_kernel_sources_only() -> None:
     files = {path.relative_to(SOURCE).as_posix() for path in kernel_dependencies()}
     for needed in (
-        "system_kernels.py", "model/actuator.py", "model/orifice.py", "model/friction.py",
+        "_system_kernels.py", "model/actuator.py", "model/orifice.py", "model/friction.py",
         "loads/mass.py", "loads/free_mass.py", "control/impedance.py", "signals/sine.py",
     ):
         assert needed in files, needed

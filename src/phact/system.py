@@ -27,7 +27,7 @@ import numpy as np
 import phact.control
 import phact.loads
 import phact.signals
-from phact import system_kernels
+from phact import _system_kernels
 from phact.components import (
     Component,
     Role,
@@ -66,10 +66,10 @@ OUTPUT_NAMES = (
     "friction_force",
 )
 OUTPUT_UNITS = ("s", "m", "m/s", "Pa", "Pa", "m", "A", None, "N", "N", "N")
-N_BASE_OUTPUTS = system_kernels.N_BASE_OUTPUTS
-N_GUARDS = system_kernels.N_GUARDS
-LAYOUT_AT = system_kernels.LAYOUT_AT
-N_LAYOUT = system_kernels.N_LAYOUT
+N_BASE_OUTPUTS = _system_kernels.N_BASE_OUTPUTS
+N_GUARDS = _system_kernels.N_GUARDS
+LAYOUT_AT = _system_kernels.LAYOUT_AT
+N_LAYOUT = _system_kernels.N_LAYOUT
 
 
 @dataclass(frozen=True)
@@ -86,12 +86,12 @@ class SystemKernels:
     @staticmethod
     def n_states(p: np.ndarray) -> int:
         """States of the composition whose parameter array is ``p`` (from its layout)."""
-        return int(p[system_kernels.N_STATES])
+        return int(p[_system_kernels.N_STATES])
 
     @staticmethod
     def n_outputs(p: np.ndarray) -> int:
         """Recorded channels of the composition whose parameter array is ``p``."""
-        return N_BASE_OUTPUTS + int(p[system_kernels.N_STATES]) - model.N_STATES
+        return N_BASE_OUTPUTS + int(p[_system_kernels.N_STATES]) - model.N_STATES
 
 
 def n_states(load: phact.loads.Load, controller: phact.control.Controller) -> int:
@@ -110,16 +110,16 @@ def layout_vector(load: phact.loads.Load, controller: phact.control.Controller) 
     controller_at = load_at + load.parameters().size
     layout = np.zeros(N_LAYOUT)
     values = {
-        system_kernels.LOAD_KIND: kind_code(type(load)),
-        system_kernels.LOAD_AT: load_at,
-        system_kernels.LOAD_STATES_AT: model.N_STATES,
-        system_kernels.LOCKED: 1.0 if load.LOCKED else 0.0,
-        system_kernels.CONTROLLER_KIND: kind_code(type(controller)),
-        system_kernels.CONTROLLER_AT: controller_at,
-        system_kernels.CONTROLLER_STATES_AT: model.N_STATES + load.N_STATES,
-        system_kernels.SIGNAL_KIND: kind_code(type(signal)),
-        system_kernels.SIGNAL_AT: controller_at + controller.parameters().size,
-        system_kernels.N_STATES: n_states(load, controller),
+        _system_kernels.LOAD_KIND: kind_code(type(load)),
+        _system_kernels.LOAD_AT: load_at,
+        _system_kernels.LOAD_STATES_AT: model.N_STATES,
+        _system_kernels.LOCKED: 1.0 if load.LOCKED else 0.0,
+        _system_kernels.CONTROLLER_KIND: kind_code(type(controller)),
+        _system_kernels.CONTROLLER_AT: controller_at,
+        _system_kernels.CONTROLLER_STATES_AT: model.N_STATES + load.N_STATES,
+        _system_kernels.SIGNAL_KIND: kind_code(type(signal)),
+        _system_kernels.SIGNAL_AT: controller_at + controller.parameters().size,
+        _system_kernels.N_STATES: n_states(load, controller),
     }
     for index, value in values.items():
         layout[index - LAYOUT_AT] = value
@@ -237,7 +237,7 @@ def _system_source() -> tuple[str, list[object]]:
             functions += source
             imports += wanted
             kernels += called
-    template = Path(system_kernels.__file__).read_text()
+    template = Path(_system_kernels.__file__).read_text()
     generated = ["", "# ---- dispatchers of the component registry (generated) ----", *imports,
                  *functions]
     return template + "\n".join(generated) + "\n", kernels
@@ -247,13 +247,13 @@ def kernel_dependencies() -> list[Path]:
     """Source files the compiled system is built from: an edit to any of them recompiles it,
     an edit anywhere else (the report, the CLI, an analysis) does not."""
     _, kernels = _system_source()
-    return kernel_files([*kernels, *vars(system_kernels).values()])
+    return kernel_files([*kernels, *vars(_system_kernels).values()])
 
 
 @cache
 def _compiled(version: int) -> SystemKernels:
     source, kernels = _system_source()
-    dependencies = kernel_files([*kernels, *vars(system_kernels).values()])
+    dependencies = kernel_files([*kernels, *vars(_system_kernels).values()])
     module = generate_module("system", source, dependencies)
     return SystemKernels(
         module.rhs, module.post_step, module.outputs, module.guards, module.__name__

@@ -3,7 +3,7 @@
 As in the thesis, the step is fixed. Discrete events (stick/slip, end stops, input jumps,
 range checks) are located inside the step from the system's guard functions and applied by
 its ``post_step`` kernel, with the modes held constant between events, so a stuck ram stays
-exactly stuck. The compiled loops themselves are in ``phact.engine.rk4_kernels``.
+exactly stuck. The compiled loops themselves are in ``phact.engine._rk4_kernels``.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from phact.engine import rk4_kernels
+from phact.engine import _rk4_kernels
 from phact.engine.solver import RawTrajectory, Recording, check_duration
 from phact.errors import ParameterError
 from phact.kernel_cache import generate_module, kernel_files
@@ -37,8 +37,8 @@ def compile_rk4(kernels) -> tuple:
             for name in ("rhs", "post_step", "outputs", "guards")
         ),
     ]
-    source = Path(rk4_kernels.__file__).read_text() + "\n".join(bindings) + "\n"
-    dependencies = kernel_files(vars(rk4_kernels).values())
+    source = Path(_rk4_kernels.__file__).read_text() + "\n".join(bindings) + "\n"
+    dependencies = kernel_files(vars(_rk4_kernels).values())
     module = generate_module("rk4", source, dependencies)
     return module.integrate, module.integrate_batch
 
