@@ -185,7 +185,8 @@ def spread_subset(scales: list, count: int) -> list:
     return [scales[i] for i in picks]
 
 
-def lsoda_solver() -> ScipyReference:
+def lsoda_solver() -> tuple[ScipyReference, Recording]:
+    """The plain-Python comparison: LSODA at ``ADAPTIVE_RTOL``, samples every 1 ms."""
     return ScipyReference(method="LSODA", rtol=ADAPTIVE_RTOL), Recording(interval=SAMPLE_INTERVAL)
 
 
@@ -262,7 +263,7 @@ def control_response(sim: Simulation, sample_times: np.ndarray) -> tuple[float, 
     kernels = sim.kernels
     mode = sim.mode_vector()
     p = sim.parameter_vector()
-    dy = np.empty(kernels.n_states)
+    dy = np.empty(sim.n_states)
     calls = [0]
 
     def update(t, x, u, params):
@@ -278,8 +279,8 @@ def control_response(sim: Simulation, sample_times: np.ndarray) -> tuple[float, 
         update,
         None,
         inputs=0,
-        outputs=kernels.n_states,
-        states=kernels.n_states,
+        outputs=sim.n_states,
+        states=sim.n_states,
         name="phact_fig3_14",
     )
     x0 = sim.state_vector()
@@ -302,12 +303,12 @@ def lsoda_worker(spec: dict) -> dict:
     sim = build_simulation()
     kernels = sim.kernels
     plain = not hasattr(kernels.rhs, "py_func")
-    solver = lsoda_solver()
-    best, result = best_of(lambda: sim.run(DURATION, solver), spec["repeats"])
+    solver, recording = lsoda_solver()
+    best, result = best_of(lambda: sim.run(DURATION, solver, recording), spec["repeats"])
     batch_walls = []
     for supply_scale, mass_scale in spec["scales"]:
         member = build_simulation(supply_scale, mass_scale)
-        wall, _ = best_of(lambda m=member: m.run(DURATION, solver), 1)
+        wall, _ = best_of(lambda m=member: m.run(DURATION, solver, recording), 1)
         batch_walls.append(wall)
     return {
         "jit_disabled": bool(numba.config.DISABLE_JIT),
@@ -434,12 +435,14 @@ def benchmark(settings: Settings, log: Callable[[str], None]) -> Report:
         min(m.default_step() for m in members),
         max(m.default_step() for m in members),
     ]
-    batch_solver = RK4(step=batch_step, record_interval=BATCH_RECORD_INTERVAL)
+    batch_solver = RK4(step=batch_step)
+    batch_recording = Recording(interval=BATCH_RECORD_INTERVAL)
     start = time.perf_counter()
-    run_batch(members[:2], DURATION, batch_solver)
+    run_batch(members[:2], DURATION, batch_solver, recording=batch_recording)
     info["compile_rk4_batch_s"] = time.perf_counter() - start
     batch_wall, results = best_of(
-        lambda: run_batch(members, DURATION, batch_solver), settings.batch_repeats
+        lambda: run_batch(members, DURATION, batch_solver, recording=batch_recording),
+        settings.batch_repeats,
     )
     batch_throughput = settings.batch_size * DURATION / batch_wall
     info["batch_final_time_range_s"] = [
@@ -450,7 +453,7 @@ def benchmark(settings: Settings, log: Callable[[str], None]) -> Report:
 
     def serial_loop():
         for member in serial:
-            member.run(DURATION, batch_solver)
+            member.run(DURATION, batch_solver, batch_recording)
 
     serial_wall, _ = best_of(serial_loop, 3)
     serial_throughput = len(serial) * DURATION / serial_wall

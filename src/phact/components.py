@@ -244,24 +244,28 @@ def registered() -> Iterator[tuple[Slot, type[Component]]]:
 def _key_row(key: Key) -> str:
     if key.quantity is None:
         written = " or ".join(repr(c) for c in key.choices)
+    elif key.signal:
+        written = f"a signal: {key.quantity.description} (a step at t = 0), or a [signal] table"
     else:
-        written = key.quantity.description.removeprefix("a ").removeprefix("an ")
-        if key.signal:
-            written = f"a signal in {written.split(' such as ')[0]}s (see [signal])"
+        written = key.quantity.description
+    if key.payload:
+        written += ', or "thesis" (the set\'s [payload])'
+    if key.dimensionless is not None:
+        written += f"; or `{key.dimensionless.name}`: {key.dimensionless.meaning}"
     default = "required" if key.required else _default_text(key.default)
-    alternative = f"; or `{key.dimensionless.name}`: {key.dimensionless.meaning}" if (
-        key.dimensionless
-    ) else ""
-    thesis = '; or "thesis" (the set\'s [payload])' if key.payload else ""
-    return f"| `{key.name}` | {written}{thesis}{alternative} | {default} | {key.doc} |"
+    return f"| `{key.name}` | {written} | {default} | {key.doc} |"
 
 
 def _default_text(value: Any) -> str:
-    if isinstance(value, float) and value == 0.0:
-        return "0"
-    return repr(value) if isinstance(value, str) else f"{value:g}" if isinstance(
-        value, float
-    ) else str(value)
+    if isinstance(value, float):
+        return f"{value:g}"
+    return repr(value) if isinstance(value, str) else str(value)
+
+
+def _summary(cls: type) -> str:
+    """The first paragraph of a class's docstring, on one line."""
+    paragraph = (cls.__doc__ or "").strip().split("\n\n")[0]
+    return " ".join(line.strip() for line in paragraph.splitlines())
 
 
 def kinds_table() -> str:
@@ -277,11 +281,10 @@ def kinds_table() -> str:
         lines += [f"## [{slot.name}]", "", slot.description, ""]
         for kind in kinds(slot.name):
             cls = _REGISTRY[slot.name][kind]
-            summary = (cls.__doc__ or "").strip().splitlines()[0]
             lines += [
                 f"### `kind = \"{kind}\"`: {cls.__name__}",
                 "",
-                f"{summary} (`{cls.__module__}`)",
+                f"{_summary(cls)} (`{cls.__module__}`)",
                 "",
             ]
             keys = cls.scenario_keys()
