@@ -13,7 +13,7 @@ from phact.control import OpenLoop
 from phact.control.impedance import ImpedanceController
 from phact.engine import RK4, Recording
 from phact.errors import ParameterError
-from phact.experiments.chapter5_dynamics import (
+from phact.experiments.chapter5_catch import (
     APPROACH_SPEED,
     CATCH_MASS,
     CONTACT_STIFFNESS,

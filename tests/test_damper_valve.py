@@ -11,7 +11,7 @@ from phact.analysis.hydraulic_damping import damper_coefficient
 from phact.analysis.hydraulic_damping import linearized_damping as eq_5_7
 from phact.design import damper_valve as dv
 from phact.errors import ParameterError
-from phact.experiments.chapter5_damping import valve_selection_chart
+from phact.experiments.chapter5_damping import ValveChart, valve_selection_chart
 from phact.units import convert
 
 A_H = convert(0.0014, "ft**2", "m**2")
@@ -94,8 +94,8 @@ def test_chart_reproduction():
     assert metrics["fig6_3.eq6_3_constant"].ours == pytest.approx(2.9e10, rel=0.01)
     assert metrics["fig6_3.pressure_drop_scaling"].relative_difference == pytest.approx(0.0,
                                                                                      abs=1e-9)
-    assert rep.data["damping"].shape == (len(rep.data["steady_velocities"]),
-                                         len(rep.data["rated_flows"]))
+    chart = rep.figure_data(ValveChart)
+    assert chart.damping.shape == (len(chart.steady_velocities), len(chart.rated_flows))
 
 
 def test_bad_inputs_name_the_field(thesis):

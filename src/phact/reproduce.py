@@ -25,6 +25,7 @@ from phact.experiments import (
     chapter3,
     chapter4_frequency,
     chapter4_loci,
+    chapter5_catch,
     chapter5_damping,
     chapter5_dynamics,
     chapter5_loci,
@@ -213,8 +214,8 @@ REGISTRY: tuple[Entry, ...] = (
     Entry("fig5_6", chapter5_dynamics.initial_condition_responses,
           fig_dynamics.plot_initial_condition_responses),
     Entry("tracking_5_5_2", chapter5_dynamics.bungee_tracking, fig_dynamics.plot_bungee_tracking),
-    Entry("fig5_7", chapter5_dynamics.catch_open_loop, fig_dynamics.plot_catch),
-    Entry("fig5_8", chapter5_dynamics.catch_impedance, fig_dynamics.plot_catch),
+    Entry("fig5_7", chapter5_catch.catch_open_loop, fig_dynamics.plot_catch),
+    Entry("fig5_8", chapter5_catch.catch_impedance, fig_dynamics.plot_catch),
     Entry("fig6_1", chapter5_loci.force_control_loci_with_spool, fig_impedance.plot_impedance_loci),
     Entry("fig6_3", chapter5_damping.valve_selection_chart, fig_damping.plot_valve_selection_chart),
 )

@@ -1,10 +1,10 @@
-"""What a reproduction of one thesis figure or table returns: runs, metrics and notes."""
+"""What a reproduction of one thesis figure or table returns: runs, metrics, figure data, notes."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TypeVar
 
 from phact.result import SimulationResult
 from phact.units import convert
@@ -58,6 +58,19 @@ class Metric:
 
 
 @dataclass(frozen=True)
+class FigureData:
+    """What a figure draws besides simulation runs; each kind of figure subclasses it.
+
+    The kinds live beside the experiments that produce them (``BodeFamily`` in
+    ``chapter4_frequency``, ``RootLocus`` in ``poles`` ...), each a frozen dataclass whose
+    fields say their units.
+    """
+
+
+Data = TypeVar("Data", bound=FigureData)
+
+
+@dataclass(frozen=True)
 class Reproduction:
     """One thesis figure or table reproduced: its runs, its numbers, what can be compared."""
 
@@ -68,8 +81,21 @@ class Reproduction:
     runs: dict[str, SimulationResult] = field(default_factory=dict)
     metrics: list[Metric] = field(default_factory=list)
     settings: dict[str, str] = field(default_factory=dict)
-    data: dict[str, Any] = field(default_factory=dict)
-    """What the figure draws besides simulation runs: frequency responses, loci, fits."""
+    data: FigureData | None = None
+    """What the figure draws besides simulation runs (frequency responses, loci, fits), or
+    None where it draws runs only."""
+
+    def figure_data(self, kind: type[Data]) -> Data:
+        """``data`` as a ``kind``; TypeError if this reproduction carries another kind or none.
+
+        A plotter asks for the kind it draws, so a figure handed the wrong reproduction says so.
+        """
+        if not isinstance(self.data, kind):
+            raise TypeError(
+                f"reproduction {self.key} carries {type(self.data).__name__} figure data, "
+                f"not {kind.__name__}"
+            )
+        return self.data
 
 
 def thesis_metric(

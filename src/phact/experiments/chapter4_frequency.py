@@ -19,7 +19,8 @@ from phact.analysis.frequency_test import SimulatedFrequencyResponse, simulate_f
 from phact.analysis.frf_data import FrequencyResponseData
 from phact.analysis.frf_fit import FrequencyResponseFit, fit_velocity_response
 from phact.errors import ParameterError
-from phact.experiments.base import Metric, Reproduction
+from phact.experiments.base import FigureData, Metric, Reproduction
+from phact.experiments.poles import PoleMap
 from phact.loads import RigidPayload
 from phact.model.linear import open_loop
 from phact.parameters import (
@@ -34,6 +35,7 @@ from phact.units import convert
 
 __all__ = [
     "FREQUENCIES",
+    "BodeFamily",
     "damping_family",
     "fitted_poles",
     "mass_family",
@@ -54,6 +56,22 @@ FIT_MAX_DISTORTION = 0.25
 """Points where friction holds the ram for more than a quarter of the time, or bends the
 velocity that far from a sine, are no linear response: the fits leave them out, as the
 thesis says such points are 'difficult to evaluate' (Sec. 4.3)."""
+
+
+@dataclass(frozen=True)
+class BodeFamily(FigureData):
+    """Figs. 4-3 to 4-5: a family of the non-linear model's frequency responses, the models
+    fitted to each, and the fitted second order drawn on a fine grid."""
+
+    responses: dict[str, SimulatedFrequencyResponse]
+    """Each curve's simulated sine test by its legend label: v/I [m/(s A)] at each test
+    frequency [Hz], with the flags of the points friction halted or an end stop touched."""
+    fits: dict[tuple[str, int], FrequencyResponseFit]
+    """(label, order) -> the fit to that curve: order 2 is eq. 4.7, order 3 eq. 4.6 with
+    the spool lag; a fit that failed is absent."""
+    models: dict[str, tuple[np.ndarray, np.ndarray]]
+    """label -> (frequency [Hz], v/I [complex, m/(s A)]) of its second-order fit on a fine
+    grid, drawn as lines."""
 
 
 @dataclass(frozen=True)
@@ -159,7 +177,7 @@ def _reproduction(key: str, title: str, caption: str, note: str, variants: list[
     responses, fits, metrics = _run_family(key, variants)
     return Reproduction(
         key, title, caption, note, metrics=metrics,
-        data={"responses": responses, "fits": fits, "models": _models(fits)},
+        data=BodeFamily(responses, fits, _models(fits)),
         settings={"current": f"{AMPLITUDE * 1e3:g} mA sine, open loop",
                   "frequencies": f"{FREQUENCIES[0]:g} to {FREQUENCIES[-1]:g} Hz, "
                   f"{len(FREQUENCIES)} points", **settings},
@@ -198,7 +216,8 @@ def mass_family() -> Reproduction:
 
 
 def _amplitude_ratio(rep: Reproduction, small: str, large: str) -> float:
-    low, high = rep.data["responses"][small], rep.data["responses"][large]
+    responses = rep.figure_data(BodeFamily).responses
+    low, high = responses[small], responses[large]
     band = (low.frequency >= 2.0) & (low.frequency <= 10.0)
     return float(np.mean(np.abs(low.response[band]) / np.abs(high.response[band])))
 
@@ -248,7 +267,7 @@ def fitted_poles() -> Reproduction:
     family = damping_family()
     poles, metrics = {}, []
     table_poles = {}
-    for (label, order), fit in family.data["fits"].items():
+    for (label, order), fit in family.figure_data(BodeFamily).fits.items():
         if order != 2:
             continue
         poles[f"fit: {label}"] = fit.poles
@@ -266,5 +285,5 @@ def fitted_poles() -> Reproduction:
         "responses.",
         "Poles of eq. 4.7 fitted to the non-linear model's responses (circles) beside those of "
         "Table 4-I (crosses), which the thesis fitted to its hardware.",
-        metrics=metrics, data={"poles": table_poles, "fitted": poles},
+        metrics=metrics, data=PoleMap(table_poles, poles),
     )

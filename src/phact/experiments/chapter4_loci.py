@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from functools import cache
 
 import control
@@ -16,11 +17,18 @@ import numpy as np
 
 from phact.analysis.linearize import linearize
 from phact.analysis.response import limit_cycle
-from phact.analysis.stability import critical_gain, gain_locus, marginal_poles, parameter_locus
+from phact.analysis.stability import (
+    StabilityLimit,
+    critical_gain,
+    gain_locus,
+    marginal_poles,
+    parameter_locus,
+)
 from phact.control import PositionVelocityForceFeedback
 from phact.control.base import dimensional_gain
-from phact.experiments.base import Metric, Reproduction
+from phact.experiments.base import FigureData, Metric, Reproduction
 from phact.experiments.base import thesis_metric as _metric
+from phact.experiments.poles import PoleMap, RootLocus
 from phact.loads import RigidPayload
 from phact.model.linear import closed_loop, loop_transfer_function, open_loop
 from phact.parameters import (
@@ -42,6 +50,9 @@ from phact.simulation import InitialState, Simulation
 from phact.units import convert
 
 __all__ = [
+    "LocusFigure",
+    "ParameterLoci",
+    "ParameterSweep",
     "damped_position_loci",
     "force_locus",
     "parameter_loci",
@@ -58,6 +69,50 @@ STEP_FRACTION = 0.1
 """Command step as a fraction of x* (0.56 in), as for Fig. 3-14 (errata item 29)."""
 STEP_START = 0.01
 STEP_DURATION = 1.5
+
+
+@dataclass(frozen=True)
+class LocusFigure(FigureData):
+    """Figs. 4-8 to 4-11: root loci against one gain, the closed-loop poles at the gains the
+    steps were run at, and the linear model's step response at each."""
+
+    loci: dict[str, RootLocus]
+    """Each locus by its legend label (the damping case)."""
+    gain_unit: str
+    """SI unit of the gain along the loci ("A/m", "A s/m", "A/N"), named in the title."""
+    marks: list[tuple[str, np.ndarray]] = field(default_factory=list)
+    """(label, closed-loop poles [complex, 1/s]) at each gain a step was run at, drawn as
+    squares; empty where no steps were run (Fig. 4-11)."""
+    linear_steps: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+    """The linear model's response to the command step by the run's label: (time [s],
+    position [m]), dashed beside the non-linear run."""
+    limit: StabilityLimit | None = None
+    """The one loop's stability limit where the figure has one loop (Figs. 4-8, 4-9)."""
+
+
+@dataclass(frozen=True)
+class ParameterSweep:
+    """Closed-loop poles and the critical position gain as one physical parameter changes."""
+
+    values: np.ndarray
+    """The parameter's values, in ``unit``."""
+    poles: np.ndarray
+    """Closed-loop poles [complex, 1/s] at each value, shape (values, poles), columns
+    matched branch by branch."""
+    critical_gain: np.ndarray
+    """Critical K_aK_x [A/m] of pure position feedback at each value (inf: stable at any)."""
+    unit: str
+    """SI unit of ``values``: "Pa", "kg" or "1"."""
+
+
+@dataclass(frozen=True)
+class ParameterLoci(FigureData):
+    """The loci against physical parameters (beyond the thesis): one sweep per parameter."""
+
+    sweeps: dict[str, ParameterSweep]
+    """Each sweep by the parameter's name ("supply pressure", "payload mass", ...)."""
+    kx: float
+    """The dimensionless position gain k_x = K_aK_x x*/I* [-] (eq. 3.32) of the poles."""
 
 
 @cache
@@ -129,7 +184,7 @@ def table4_1() -> Reproduction:
         "at which each loop goes unstable. The thesis prints neither; its k_x = 1.7 being "
         "unstable without the damper (Fig. 4-8d) is consistent. Below: Table 4-I's printed "
         "values against the same quantities computed from the thesis1983 actuator set.",
-        metrics=metrics, data={"poles": poles},
+        metrics=metrics, data=PoleMap(poles),
         settings={"linear set": LINEAR_SET, "actuator set": THESIS_SET},
     )
 
@@ -210,11 +265,10 @@ def _steps(key: str, case: str, lp: LinearParameters, gains: list[tuple[str, flo
     return runs, linear, metrics
 
 
-def _locus(loop, limit_gain: float, points: int = 400) -> dict:
+def _locus(loop, limit_gain: float, points: int = 400) -> RootLocus:
     top = limit_gain * 4.0 if math.isfinite(limit_gain) and limit_gain > 0 else 1.0
     gains = np.concatenate([[0.0], np.geomspace(top * 1e-4, top, points)])
-    return {"gains": gains, "poles": gain_locus(loop, gains), "zeros": loop.zeros(),
-            "open_loop_poles": loop.poles()}
+    return RootLocus(gains, gain_locus(loop, gains), loop.zeros(), loop.poles())
 
 
 def _marks(loop, gains: list[tuple[str, float]]) -> list[tuple[str, np.ndarray]]:
@@ -251,9 +305,8 @@ def position_locus(kx_points: tuple[float, ...] = (0.2, 0.4, 0.7, 1.7)) -> Repro
         "model (dashed) beside the non-linear model with friction (solid), which stands in "
         "for the lost hardware traces.",
         runs=runs, metrics=metrics,
-        data={"loci": {CASE_WORDS[case]: _locus(loop, limit.gain)},
-              "marks": _marks(loop, [(g[0], g[1]) for g in gains]),
-              "linear_steps": linear, "limit": limit, "gain_unit": "A/m"},
+        data=LocusFigure({CASE_WORDS[case]: _locus(loop, limit.gain)}, "A/m",
+                         _marks(loop, [(g[0], g[1]) for g in gains]), linear, limit),
         settings={"linear set": f"{LINEAR_SET}, {case}", "non-linear set": THESIS_SET,
                   "command": f"{STEP_FRACTION:g} x* step at {STEP_START:g} s"},
     )
@@ -298,9 +351,8 @@ def velocity_locus(kx: float = 1.7, multiples: tuple[float, ...] = (0.5, 1.5, 3.
         "non-linear model (solid); as the thesis says, larger velocity gains "
         "slow the rise.",
         runs=runs, metrics=metrics,
-        data={"loci": {CASE_WORDS[case]: _locus(loop, 4 * base)},
-              "marks": _marks(loop, [(g[0], g[2]) for g in gains]),
-              "linear_steps": linear, "limit": limit, "gain_unit": "A s/m"},
+        data=LocusFigure({CASE_WORDS[case]: _locus(loop, 4 * base)}, "A s/m",
+                         _marks(loop, [(g[0], g[2]) for g in gains]), linear, limit),
         settings={"k_x": f"{kx:g} ({convert(position_gain, 'A/m', 'mA/ft'):.3g} mA/ft)"},
     )
 
@@ -333,8 +385,7 @@ def damped_position_loci(kx_points: tuple[float, ...] = (0.5, 1.0, 1.3, 1.7)) ->
         "Loci of the three Table 4-I cases against K_aK_x (spool dynamics included) and the "
         "steps with the damper at a_d = 1.0: linear (dashed) beside non-linear (solid).",
         runs=runs, metrics=metrics + step_metrics,
-        data={"loci": loci, "marks": _marks(loop, [(g[0], g[1]) for g in gains]),
-              "linear_steps": linear, "gain_unit": "A/m"},
+        data=LocusFigure(loci, "A/m", _marks(loop, [(g[0], g[1]) for g in gains]), linear),
         settings={"steps": f"{CASE_WORDS[case]}, command {STEP_FRACTION:g} x*"},
     )
 
@@ -371,8 +422,7 @@ def force_locus() -> Reproduction:
         "Figure 4-11: Force feedback root locus. No servovalve dynamics/no hydraulic damping.",
         "Locus of the Table 4-I model against K_aK_F with K_x = K_v = 0: one pole stays at "
         "the origin, one goes to minus infinity, one approaches the origin (eq. 4.10).",
-        metrics=metrics, data={"loci": {"damper removed": locus}, "marks": [],
-                               "gain_unit": "A/N"},
+        metrics=metrics, data=LocusFigure({"damper removed": locus}, "A/N"),
     )
 
 
@@ -409,13 +459,13 @@ def parameter_loci(kx: float = 1.3) -> Reproduction:
             lambda a: _linearized(base.with_overrides(damper_installed=True,
                                                       damper_opening=a)), "1"),
     }
-    data, metrics = {}, []
+    found, metrics = {}, []
     for name, (values, build, unit) in sweeps.items():
         loci = parameter_locus(lambda v, b=build: closed_loop(b(v), gain), values)
         limits = np.array([
             critical_gain(loop_transfer_function(build(v), "position")).gain for v in values
         ])
-        data[name] = {"values": values, "poles": loci, "critical_gain": limits, "unit": unit}
+        found[name] = ParameterSweep(values, loci, limits, unit)
         metrics.append(_metric(
             f"parameter_loci.{name.replace(' ', '_')}.critical_position_gain_range_low",
             float(np.min(limits)), "A/m", "mA/ft", "Sec. 4.3 (trends of Figs. 4-3 to 4-5)",
@@ -427,5 +477,5 @@ def parameter_loci(kx: float = 1.3) -> Reproduction:
         f"Closed-loop poles with pure position feedback at k_x = {kx:g} as one physical "
         "parameter changes, for phact's linearization of the thesis1983 actuator (at rest, "
         "80 % of supply, damper about 0.88 ft/s): what python-control's gain loci cannot draw.",
-        metrics=metrics, data={"sweeps": data, "kx": kx},
+        metrics=metrics, data=ParameterLoci(found, kx),
     )

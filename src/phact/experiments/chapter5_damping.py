@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -26,7 +27,7 @@ from phact.analysis.hydraulic_damping import (
     velocity_for_damping,
 )
 from phact.design import damper_valve
-from phact.experiments.base import Metric, Reproduction
+from phact.experiments.base import FigureData, Metric, Reproduction
 from phact.experiments.base import thesis_metric as _metric
 from phact.parameters import (
     THESIS_SET,
@@ -42,6 +43,9 @@ __all__ = [
     "OPENINGS",
     "SWEEP_CURRENTS",
     "THESIS_MINIMUM_DAMPING",
+    "DampingLoop",
+    "PassiveDamping",
+    "ValveChart",
     "passive_damping",
     "valve_selection_chart",
 ]
@@ -70,6 +74,50 @@ CHART_FLOWS = (0.1, 100.0)
 """Range of rated flows drawn in Fig. 6-3, gpm at 1000 psi: small to three-stage servovalves."""
 
 
+@dataclass(frozen=True)
+class DampingLoop:
+    """One force-velocity loop of the damper over the last period of a sine test."""
+
+    velocity: np.ndarray
+    """Ram velocity [m/s] over the period."""
+    force: np.ndarray
+    """Force into the damper [N], rebuilt from the force balance."""
+    force_coefficient: float
+    """c of the orifice law F = c |v| v (eq. 5.6) [N s^2/m^2], drawn dashed beside it."""
+
+
+@dataclass(frozen=True)
+class PassiveDamping(FigureData):
+    """Sec. 5.2.2's figure: loops, damping against velocity and against the opening."""
+
+    openings: list[DampingMeasurement]
+    """The test at each damper opening, the damper removed last (``opening`` None)."""
+    sweep: list[DampingMeasurement]
+    """The valve full open at each sweep current: damping against velocity amplitude."""
+    loops: dict[str, DampingLoop]
+    """Each opening's force-velocity loop by its label ("a_d = 1.00", "damper removed")."""
+    thesis_minimum: float
+    """The thesis's 'approximately 7 lbf-sec/ft' full open [N s/m] (p. 87)."""
+
+
+@dataclass(frozen=True)
+class ValveChart(FigureData):
+    """Fig. 6-3: the linearized damping of a valve against its rated flow, per velocity."""
+
+    rated_flows: np.ndarray
+    """Rated flows Q_rated at 1000 psi [m^3/s] along the chart."""
+    steady_velocities: np.ndarray
+    """Steady velocities v_ss [m/s], one line each."""
+    damping: np.ndarray
+    """b_h [N s/m] (eqs. 6.1-6.2), shape (velocities, flows)."""
+    thesis_valve_flow: float
+    """Rated flow at 1000 psi [m^3/s] of the thesis damper's orifice full open."""
+    thesis_minimum: float
+    """The thesis's 7 lbf s/ft [N s/m] (Sec. 5.2.2)."""
+    hydraulic_piston_area: float
+    """The oil cylinder's area A_h [m^2] the chart is drawn for."""
+
+
 def _lbf_s_ft(value: float) -> float:
     return convert(value, "N*s/m", "lbf*s/ft")
 
@@ -86,12 +134,13 @@ def _key(opening: float | None) -> str:
     return "damper_removed" if opening is None else f"a_d_{opening:.2f}"
 
 
-def _loop(measurement: DampingMeasurement) -> tuple[np.ndarray, np.ndarray]:
-    """(velocity m/s, force into the damper N) over the last period of the run."""
+def _loop(measurement: DampingMeasurement) -> DampingLoop:
+    """Velocity and force into the damper over the last period of the run."""
     result = measurement.result
     force = damper_input_force(result)
     last = result.time >= result.time[-1] - 1.0 / measurement.frequency
-    return np.asarray(result["velocity"])[last], force[last]
+    return DampingLoop(np.asarray(result["velocity"])[last], force[last],
+                       measurement.force_coefficient)
 
 
 def _crossing(measurements: list[DampingMeasurement], attribute: str, target: float) -> float:
@@ -289,13 +338,12 @@ def passive_damping(
             "payload": "none ('minimal inertial loading')",
             "friction": "thesis1983 (Table 3-IV), damper seals = slip with less without damper",
         },
-        data={
-            "openings": by_opening,
-            "sweep": sweep,
-            "loops": {_label(m.opening): _loop(m) for m in by_opening},
-            "force_coefficients": {_label(m.opening): m.force_coefficient for m in by_opening},
-            "thesis_minimum": THESIS_MINIMUM_DAMPING,
-        },
+        data=PassiveDamping(
+            openings=by_opening,
+            sweep=sweep,
+            loops={_label(m.opening): _loop(m) for m in by_opening},
+            thesis_minimum=THESIS_MINIMUM_DAMPING,
+        ),
     )
 
 
@@ -374,12 +422,12 @@ def valve_selection_chart(
             "v_ss": ", ".join(f"{v:g}" for v in velocities_ft_s) + " ft/s",
             "rated pressure drop": "1000 psi",
         },
-        data={
-            "rated_flows": flows,
-            "steady_velocities": velocities,
-            "damping": chart,
-            "thesis_valve_flow": thesis_valve,
-            "thesis_minimum": target,
-            "hydraulic_piston_area": area,
-        },
+        data=ValveChart(
+            rated_flows=flows,
+            steady_velocities=velocities,
+            damping=chart,
+            thesis_valve_flow=thesis_valve,
+            thesis_minimum=target,
+            hydraulic_piston_area=area,
+        ),
     )

@@ -12,6 +12,7 @@ lag; the three stiffnesses are drawn with the lag as well.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -25,8 +26,9 @@ from phact.analysis.impedance_linear import (
     static_stiffness,
 )
 from phact.analysis.linearize import linearize
-from phact.experiments.base import Metric, Reproduction
+from phact.experiments.base import FigureData, Metric, Reproduction
 from phact.experiments.base import thesis_metric as _metric
+from phact.experiments.poles import RootLocus
 from phact.parameters import (
     THESIS_SET,
     LinearParameters,
@@ -40,6 +42,8 @@ from phact.units import convert
 __all__ = [
     "FORCE_GAINS",
     "STIFFNESSES_LBF_FT",
+    "CriticalGainCurve",
+    "ImpedanceLoci",
     "force_control_loci_with_spool",
     "impedance_loci",
     "linearized_actuator",
@@ -56,6 +60,35 @@ FORCE_GAINS = np.concatenate([[0.0], np.geomspace(1e-9, 1e-2, 500)])
 LIMIT_GAIN = 1.0
 """The force gain [A/N] standing in for K_aK_F -> infinity (4448 mA/lbf, far beyond any
 usable gain: the dominant poles are then within 1e-5 of eq. 5.13's limit)."""
+
+
+@dataclass(frozen=True)
+class CriticalGainCurve:
+    """Fig. 5-5's side panel: how far the force gain may go at each desired stiffness, and
+    how close the static stiffness comes to K_x at each force gain."""
+
+    stiffness: np.ndarray
+    """Desired stiffnesses K_x [N/m], from just above the marginal stiffness up."""
+    critical_without_spool: np.ndarray
+    """Critical K_aK_F [A/N] at each K_x, no spool dynamics (eq. 5.12)."""
+    critical_with_spool: np.ndarray
+    """Critical K_aK_F [A/N] at each K_x with the 8 ms spool lag."""
+    gains: np.ndarray
+    """Force gains K_aK_F [A/N] of the static-stiffness inset."""
+    static_ratio: np.ndarray
+    """(F_ext/x)/K_x [-] at s = 0 at each of ``gains``, phact's linearization (C_1 = R_al)."""
+    marginal_stiffness: float
+    """M_L A_p^2/(C_air M_T) [N/m]: above it a finite force gain destabilizes the loop."""
+
+
+@dataclass(frozen=True)
+class ImpedanceLoci(FigureData):
+    """Figs. 5-5 and 6-1: root loci of the impedance loop against the force gain K_aK_F."""
+
+    loci: dict[str, RootLocus]
+    """Each locus (gains in A/N, with its critical gain) by the desired stiffness's label."""
+    curve: CriticalGainCurve | None = None
+    """Fig. 5-5's critical gain against stiffness; None for Fig. 6-1, which draws loci only."""
 
 
 def _stiffness(lbf_per_ft: float) -> float:
@@ -84,16 +117,12 @@ def _dominant(poles: np.ndarray) -> complex:
     return complex(upper[np.argmin(np.abs(upper))])
 
 
-def _locus(lp: LinearParameters, stiffness: float, spool_dynamics: bool) -> dict:
+def _locus(lp: LinearParameters, stiffness: float, spool_dynamics: bool) -> RootLocus:
     loop = impedance_loop_transfer_function(lp, stiffness, 0.0, spool_dynamics)
-    return {
-        "gains": FORCE_GAINS,
-        "poles": force_gain_locus(lp, stiffness, 0.0, spool_dynamics, FORCE_GAINS),
-        "zeros": loop.zeros(),
-        "open_loop_poles": loop.poles(),
-        "limit": critical_force_gain(lp, stiffness, 0.0, spool_dynamics),
-        "stiffness": stiffness,
-    }
+    return RootLocus(
+        FORCE_GAINS, force_gain_locus(lp, stiffness, 0.0, spool_dynamics, FORCE_GAINS),
+        loop.zeros(), loop.poles(), critical_force_gain(lp, stiffness, 0.0, spool_dynamics),
+    )
 
 
 def _critical_metrics(key: str, lp: LinearParameters, spool: bool, words: str,
@@ -177,8 +206,7 @@ def impedance_loci() -> Reproduction:
         "K_x with Table 4-I's C_1 = 0, but with phact's own linearization (C_1 = piston "
         "leakage) 1 % short of K_x only above K_aK_F = 99 C_1/G_o.",
         metrics=metrics,
-        data={"loci": loci, "gain_unit": "A/N", "payload_mass": lp.payload_mass,
-              "marginal_stiffness": marginal, "stiffness_curve": _stiffness_curve()},
+        data=ImpedanceLoci(loci, _stiffness_curve()),
         settings={"linear set": f"{LINEAR_SET}, {CASE}",
                   "stiffnesses": ", ".join(f"{s:g} lbf/ft" for s in STIFFNESSES_LBF_FT),
                   "velocity gain": "K_v = 0", "spool dynamics": "none (eq. 5.12)"},
@@ -208,11 +236,12 @@ def _linearized_metrics() -> list[Metric]:
     return metrics
 
 
-def _stiffness_curve() -> dict:
+def _stiffness_curve() -> CriticalGainCurve:
     """Critical force gain against desired stiffness, with and without the spool lag, and the
     static stiffness ratio against force gain for phact's linearization."""
     lp = load_linear_parameters(LINEAR_SET, CASE)
-    stiffnesses = np.linspace(1.02, 12.0, 60) * marginal_stiffness(lp)
+    marginal = marginal_stiffness(lp)
+    stiffnesses = np.linspace(1.02, 12.0, 60) * marginal
     critical = {
         spool: np.array([critical_force_gain(lp, k, 0.0, spool).gain for k in stiffnesses])
         for spool in (False, True)
@@ -220,8 +249,8 @@ def _stiffness_curve() -> dict:
     linearized = linearized_actuator()
     gains = np.geomspace(1e-8, 1e-2, 200)
     ratio = np.array([static_stiffness(linearized, 1.0, 0.0, g) for g in gains])
-    return {"stiffness": stiffnesses, "critical_without_spool": critical[False],
-            "critical_with_spool": critical[True], "gains": gains, "static_ratio": ratio}
+    return CriticalGainCurve(stiffnesses, critical[False], critical[True], gains, ratio,
+                             marginal)
 
 
 # ----- Fig. 6-1 ---------------------------------------------------------------------------------
@@ -285,8 +314,7 @@ def force_control_loci_with_spool() -> Reproduction:
         "(a_d = 1.0) the linear model's critical gains rise (they scale with B_o), and the "
         "marginal stiffness M_L A_p^2/(C_air M_T) does not depend on damping at all: the "
         "harm the thesis saw from the actuator-side damper is not in the linear model.",
-        metrics=metrics, data={"loci": loci, "gain_unit": "A/N",
-                               "payload_mass": lp.payload_mass},
+        metrics=metrics, data=ImpedanceLoci(loci),
         settings={"linear set": f"{LINEAR_SET}, {CASE} (and {DAMPED_CASE} for comparison)",
                   "stiffnesses": "0, " + ", ".join(f"{s:g} lbf/ft" for s in STIFFNESSES_LBF_FT),
                   "spool time constant": f"{lp.spool_time_constant * 1e3:g} ms"},

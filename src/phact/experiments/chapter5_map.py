@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 from phact.analysis.air_stiffness import natural_stiffness
@@ -23,6 +24,7 @@ from phact.analysis.impedance_map import (
     END_FRACTION,
     FIT_TOLERANCE,
     PUSH_VELOCITY,
+    CoastMeasurement,
     ImpedanceMap,
     NaturalRange,
     Progress,
@@ -32,7 +34,7 @@ from phact.analysis.impedance_map import (
     natural_range,
 )
 from phact.errors import ParameterError
-from phact.experiments.base import Metric, Reproduction
+from phact.experiments.base import FigureData, Metric, Reproduction
 from phact.experiments.base import thesis_metric as _metric
 from phact.parameters import THESIS_SET, ActuatorParameters, load_parameter_set, load_payload
 from phact.units import convert
@@ -43,6 +45,7 @@ __all__ = [
     "LOW_SUPPLY_PSIA",
     "STIFFNESSES_LBF_PER_FT",
     "SUPPLIES_PSIA",
+    "ReachableImpedance",
     "reachable_impedance",
 ]
 
@@ -74,6 +77,24 @@ NATURAL_DAMPERS: tuple[float | None, ...] = (None, 1.0, 0.63)
 THESIS_MAX_STIFFNESS_LBF_PER_FT = 2050.0
 THESIS_RATIO = 3.0
 _SI = {"lbf/ft": "N/m", "lbf*s/ft": "N*s/m", "mA/lbf": "A/N", "psi": "Pa"}
+
+
+@dataclass(frozen=True)
+class ReachableImpedance(FigureData):
+    """Table 5-I as a figure: the step-force map of the controller and the natural range."""
+
+    grid: ImpedanceMap
+    """Every (K_x, K_v, K_aK_F, supply) test of the impedance controller, centred."""
+    ends: ImpedanceMap
+    """The settled centred tests without velocity feedback repeated near both ends."""
+    natural: NaturalRange
+    """The open-loop air spring by supply, position and damper opening."""
+    coasts: dict[str, CoastMeasurement]
+    """The coast tests: "nominal", "low" (about 10 psig) and each's open loop "..._open"."""
+    natural_eq_5_3: float
+    """Eq. 5.3 centred at 80 % of supply, n = k [N/m]: the natural stiffness line."""
+    thesis_max_stiffness: float
+    """The thesis's 2050 lbf/ft [N/m] (p. 97)."""
 
 
 def _si(values: Sequence[float], unit: str) -> list[float]:
@@ -211,7 +232,7 @@ def _natural_metrics(natural: NaturalRange, actuator: ActuatorParameters) -> lis
 
 
 def _low_supply_metrics(grid: ImpedanceMap, low: ActuatorParameters,
-                        coasts: dict[str, Any]) -> list[Metric]:
+                        coasts: dict[str, CoastMeasurement]) -> list[Metric]:
     best = _max_settled(_at(grid.rows, low.supply_pressure))
     low_coast, open_coast, nominal_coast = coasts["low"], coasts["low_open"], coasts["nominal"]
     return [
@@ -266,7 +287,7 @@ def _end_metrics(centre: list[dict[str, Any]], ends: ImpedanceMap) -> list[Metri
 
 
 def _coasts(actuator: ActuatorParameters, low: ActuatorParameters, grid: ImpedanceMap,
-            payload_mass: float) -> dict[str, Any]:
+            payload_mass: float) -> dict[str, CoastMeasurement]:
     """The coast test at each supply at the highest force gain stable with the softest K_x."""
     found = {}
     for key, supplied in (("nominal", actuator), ("low", low)):
@@ -337,10 +358,11 @@ def reachable_impedance(
         "lacks the rig's high-frequency instability (Sec. 4.4.2), is stable well past 2050 "
         "lbf/ft.",
         metrics=metrics,
-        data={"map": grid, "ends": ends, "natural": natural, "coasts": coasts,
-              "natural_eq_5_3": natural_stiffness(actuator),
-              "thesis_max_stiffness": convert(THESIS_MAX_STIFFNESS_LBF_PER_FT, "lbf/ft", "N/m"),
-              "half_stroke": actuator.half_stroke},
+        data=ReachableImpedance(
+            grid=grid, ends=ends, natural=natural, coasts=coasts,
+            natural_eq_5_3=natural_stiffness(actuator),
+            thesis_max_stiffness=convert(THESIS_MAX_STIFFNESS_LBF_PER_FT, "lbf/ft", "N/m"),
+        ),
         settings={
             "parameter set": f"{THESIS_SET} (damper fitted, a_d = {actuator.damper_opening:g})",
             "payload": f"{convert(payload_mass, 'kg', 'lb'):.3g} lb rigid (Table 4-I)",

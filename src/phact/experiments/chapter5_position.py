@@ -16,6 +16,7 @@ D = P_s - P_atm (Coulomb friction aside).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -24,7 +25,7 @@ from phact.analysis.linearize import OperatingPoint, linearize
 from phact.control import PositionFeedback
 from phact.engine import Recording
 from phact.errors import ParameterError
-from phact.experiments.base import Metric, Reproduction
+from phact.experiments.base import FigureData, Metric, Reproduction
 from phact.experiments.base import thesis_metric as _metric
 from phact.loads import Immobilized, RigidPayload
 from phact.parameters import (
@@ -40,12 +41,14 @@ from phact.result import SimulationResult
 from phact.signals import Step
 from phact.simulation import InitialState, Simulation, run_batch
 from phact.units import convert
+from phact.validation import positive, within
 
 __all__ = [
     "FRICTION_CASES",
     "HOLD_CASES",
     "LOAD_CASES",
     "THESIS_RESTORING_FORCE",
+    "PositionStiffness",
     "balance_linearization",
     "initial_force_rate",
     "leakage_balance_load_pressure",
@@ -75,6 +78,22 @@ SETTLED_WINDOW = 0.5
 THESIS_RESTORING_FORCE = convert(120.0, "lbf", "N")
 """Sec. 5.3, p. 89: 'the displaced ram, with a 120 lb_f restoring force behind it'."""
 
+_POSITION_GAIN = "must be a positive position gain K_aK_x in A/m"
+
+
+@dataclass(frozen=True)
+class PositionStiffness(FigureData):
+    """Sec. 5.3's figure: what the leakage balance predicts beside each run, and the limits."""
+
+    balance_displacements: dict[str, float]
+    """x - x_set [m] the leakage balance predicts for each loaded run, by the run's label."""
+    balance_forces: dict[str, float]
+    """A_p |P_L - P_R| [N] the leakage balance predicts for each held run, by its label."""
+    maximum_force: float
+    """A_p (P_s - P_atm) [N]: one chamber at supply, the other at atmosphere."""
+    thesis_force: float
+    """The thesis's 120 lbf restoring force [N] (Sec. 5.3, p. 89)."""
+
 
 # ----- the static relations ---------------------------------------------------------------------
 
@@ -85,9 +104,7 @@ def position_feedback_static_stiffness(lp: LinearParameters, position_gain: floa
     ``position_gain`` K_aK_x in A/m. ``math.inf`` when C_1 = 0 (Table 4-I): with no leak the
     integrating air column holds any load at zero error.
     """
-    if not math.isfinite(position_gain) or position_gain <= 0.0:
-        raise ParameterError("position_gain", position_gain,
-                             "must be a positive position gain K_aK_x in A/m")
+    positive("position_gain", position_gain, _POSITION_GAIN)
     if lp.leakage == 0.0:
         return math.inf
     return lp.flow_gain * position_gain / lp.leakage
@@ -111,12 +128,9 @@ def leakage_balance_load_pressure(actuator: ActuatorParameters, spool_opening: f
     Solves R_al u = c |z| sqrt((D - u)/2) (module docstring) for u: below D = P_s - P_atm
     for any leak, D itself without one.
     """
-    if not math.isfinite(spool_opening) or not 0.0 <= spool_opening <= actuator.max_spool_position:
-        raise ParameterError(
-            "spool_opening", spool_opening,
-            f"must be an opening |z| between 0 and max_spool_position = "
-            f"{actuator.max_spool_position:.6g} m",
-        )
+    within("spool_opening", spool_opening, 0.0, actuator.max_spool_position,
+           f"must be an opening |z| between 0 and max_spool_position = "
+           f"{actuator.max_spool_position:.6g} m")
     span = actuator.supply_pressure - actuator.atmospheric_pressure
     leak = actuator.leakage_coefficient
     if spool_opening == 0.0:
@@ -133,12 +147,11 @@ def leakage_balance_spool_opening(actuator: ActuatorParameters, load_pressure: f
     the piston leak: R_al |P_pl| / (c sqrt((D - |P_pl|)/2)), the inverse of
     :func:`leakage_balance_load_pressure`."""
     span = actuator.supply_pressure - actuator.atmospheric_pressure
-    held = abs(load_pressure)
-    if not math.isfinite(held) or held >= span:
-        raise ParameterError(
-            "load_pressure", load_pressure,
-            f"must be smaller in size than P_s - P_atm = {span:.6g} Pa: no opening holds more",
-        )
+    held = abs(within(
+        "load_pressure", load_pressure, -span, span,
+        f"must be smaller in size than P_s - P_atm = {span:.6g} Pa: no opening holds more",
+        include_low=False, include_high=False,
+    ))
     opening = (actuator.leakage_coefficient * held
                / (_orifice_constant(actuator) * math.sqrt(0.5 * (span - held))))
     if opening > actuator.max_spool_position:
@@ -155,9 +168,7 @@ def steady_displacement(
     """x - x_set [m] at which position feedback holds a steady ``external_force`` [N] on the
     non-linear model (friction aside): the error whose current K_aK_x |x - x_set| opens the
     spool to :func:`leakage_balance_spool_opening` of |F_ext|/A_p. Same sign as F_ext."""
-    if not math.isfinite(position_gain) or position_gain <= 0.0:
-        raise ParameterError("position_gain", position_gain,
-                             "must be a positive position gain K_aK_x in A/m")
+    positive("position_gain", position_gain, _POSITION_GAIN)
     opening = leakage_balance_spool_opening(actuator, external_force / actuator.piston_area)
     return math.copysign(opening / (actuator.spool_gain * position_gain), external_force)
 
@@ -363,18 +374,20 @@ def position_feedback_stiffness() -> Reproduction:
         "it gets there.",
         runs=runs,
         metrics=_load_metrics(actuator, runs) + _hold_metrics(actuator, runs),
-        data={"maximum_force": maximum_force(actuator),
-              "thesis_force": THESIS_RESTORING_FORCE,
-              "balance_displacements": {
-                  f"load k_x = {kx:g}, {f:g} lbf": steady_displacement(
-                      actuator.without_friction(), _gain(actuator, kx), convert(f, "lbf", "N"))
-                  for kx, f in LOAD_CASES},
-              "balance_forces": {
-                  f"hold k_x = {kx:g}, {x0:g} in": actuator.piston_area
-                  * leakage_balance_load_pressure(actuator, min(
-                      actuator.spool_gain * _gain(actuator, kx) * convert(x0, "in", "m"),
-                      actuator.max_spool_position))
-                  for kx, x0 in HOLD_CASES}},
+        data=PositionStiffness(
+            balance_displacements={
+                f"load k_x = {kx:g}, {f:g} lbf": steady_displacement(
+                    actuator.without_friction(), _gain(actuator, kx), convert(f, "lbf", "N"))
+                for kx, f in LOAD_CASES},
+            balance_forces={
+                f"hold k_x = {kx:g}, {x0:g} in": actuator.piston_area
+                * leakage_balance_load_pressure(actuator, min(
+                    actuator.spool_gain * _gain(actuator, kx) * convert(x0, "in", "m"),
+                    actuator.max_spool_position))
+                for kx, x0 in HOLD_CASES},
+            maximum_force=maximum_force(actuator),
+            thesis_force=THESIS_RESTORING_FORCE,
+        ),
         settings={"actuator set": f"{THESIS_SET} (damper a_d = 1.0)",
                   "(a) loads": "; ".join(f"k_x = {kx:g}, {f:g} lbf" for kx, f in LOAD_CASES)
                   + " (friction off), and 50 lbf with friction",

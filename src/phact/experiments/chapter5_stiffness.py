@@ -14,12 +14,15 @@ relaxes, and a pushed ram creeps, with the time constant C_air/R_al.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import brentq
 
 from phact.analysis.air_stiffness import (
     DEFAULT_FREQUENCY,
+    CreepTest,
+    LeakageDecay,
     StiffnessMeasurement,
     StiffnessTest,
     creep_under_constant_force,
@@ -33,7 +36,7 @@ from phact.analysis.air_stiffness import (
     natural_stiffness,
 )
 from phact.engine import RK4
-from phact.experiments.base import Metric, Reproduction
+from phact.experiments.base import FigureData, Metric, Reproduction
 from phact.model.orifice import NULL_PRESSURE_FRACTION
 from phact.parameters import THESIS_SET, ActuatorParameters, load_parameter_set
 from phact.parameters.reference import reference_variables
@@ -45,6 +48,10 @@ __all__ = [
     "FRICTION_FORCE_MULTIPLE",
     "PRESSURES_PSIA",
     "STROKE_FRACTIONS",
+    "LeakageDemonstration",
+    "StiffnessAgainstPosition",
+    "StiffnessAgainstPressure",
+    "StiffnessCurves",
     "stiffness_curves",
     "stiffness_vs_position",
     "stiffness_vs_pressure",
@@ -72,6 +79,82 @@ open-loop air cylinder"."""
 
 _LBF_PER_FT = convert(1.0, "N/m", "lbf/ft")
 _PSI = convert(1.0, "psi", "Pa")
+
+
+@dataclass(frozen=True)
+class StiffnessCurves(FigureData):
+    """Fig. 5-1: dimensionless force f = F/(A_p P*) [-] against s_x = x/x* [-]."""
+
+    s_x: np.ndarray
+    """The dimensionless displacements [-] over the set's stroke."""
+    non_linear: dict[float, np.ndarray]
+    """Eq. 5.4 at each s_x, by polytropic exponent n."""
+    linear: dict[float, np.ndarray]
+    """Eq. 5.5, f = 2 n s_x, by the same exponents."""
+    model_law: np.ndarray
+    """The non-linear model's own chamber law, compliance about P*, at each s_x."""
+    model_exponent: float
+    """k, the heat capacity ratio of that law [-]."""
+
+
+@dataclass(frozen=True)
+class LeakageDemonstration:
+    """Beside Fig. 5-2: a held ram's force relaxing and a pushed ram creeping, both sealed."""
+
+    held: LeakageDecay
+    """The ram held 5 % of x* off centre, its restoring force decaying."""
+    creep: CreepTest
+    """The ram pushed by a constant force giving that displacement at first."""
+    stiffness: float
+    """The sealed air spring K [N/m] (eq. 5.3 at the set's P_av) the push is sized by."""
+
+
+@dataclass(frozen=True)
+class StiffnessAgainstPressure(FigureData):
+    """Fig. 5-2: the model's air stiffness [N/m] against the initial chamber pressure P_i."""
+
+    pressures: np.ndarray
+    """Chamber pressures P_i [Pa, absolute]."""
+    measured: np.ndarray
+    """Measured stiffness [N/m] at each P_i, compliance about P_i, no friction."""
+    measured_own_average_pressure: np.ndarray
+    """Measured stiffness [N/m] with the set's own P_av instead."""
+    own_average_pressures: np.ndarray
+    """That P_av [Pa] at each point."""
+    expected: np.ndarray
+    """The linear model's prediction with leakage (eqs. 4.3-4.5) [N/m]."""
+    friction_pressure: float
+    """P_i [Pa] of the one point shaken with the set's Coulomb friction."""
+    friction_stiffness: float
+    """Its measured stiffness [N/m]."""
+    ideal: dict[float, np.ndarray]
+    """Eq. 5.3 [N/m] at each P_i, by polytropic exponent n."""
+    measurements: list[StiffnessMeasurement]
+    """Every test: compliance about P_i, then own P_av, then the friction point."""
+    leakage: LeakageDemonstration
+    """The leakage panels."""
+
+
+@dataclass(frozen=True)
+class StiffnessAgainstPosition(FigureData):
+    """Fig. 5-3: the model's air stiffness [N/m] against the equilibrium position."""
+
+    positions: np.ndarray
+    """Equilibrium positions x [m] from centre."""
+    measured: np.ndarray
+    """Measured stiffness [N/m] at each x, compliance about P_i, no friction."""
+    measured_own_average_pressure: np.ndarray
+    """Measured stiffness [N/m] with the set's own P_av instead."""
+    expected: np.ndarray
+    """The linear model's prediction with leakage (eqs. 4.3-4.5) [N/m]."""
+    line_positions: np.ndarray
+    """Positions [m] of the eq. 5.3 lines, nearly stop to stop."""
+    ideal: dict[float, np.ndarray]
+    """Eq. 5.3 [N/m] along ``line_positions``, by polytropic exponent n."""
+    chamber_pressure: float
+    """P_i [Pa, absolute] of every test."""
+    measurements: list[StiffnessMeasurement]
+    """Every test: compliance about P_i, then own P_av."""
 
 
 def _thesis_parameters(params: ActuatorParameters | None) -> ActuatorParameters:
@@ -117,11 +200,8 @@ def stiffness_curves(
     ref = reference_variables(params)
     reach = params.half_stroke / ref.position
     s_x = np.linspace(-reach, reach, points)
-    curves = {
-        n: {"non_linear": dimensionless_static_force(s_x, n),
-            "linear": dimensionless_linear_force(s_x, n)}
-        for n in exponents
-    }
+    non_linear = {n: dimensionless_static_force(s_x, n) for n in exponents}
+    linear = {n: dimensionless_linear_force(s_x, n) for n in exponents}
     supply = params.with_overrides(average_pressure=params.supply_pressure)
     model = model_static_force(supply, s_x * ref.position) / (params.piston_area * ref.pressure)
     metrics = []
@@ -166,7 +246,7 @@ def stiffness_curves(
             "exponents": ", ".join(f"{n:g}" for n in exponents),
             "range": f"|s_x| <= {reach:.3f} (the set's half stroke over x*)",
         },
-        {"s_x": s_x, "curves": curves, "model_law": model, "exponent_model": k},
+        StiffnessCurves(s_x, non_linear, linear, model, k),
     )
 
 
@@ -230,8 +310,8 @@ def stiffness_vs_pressure(
     metrics = _pressure_metrics(params, pressures, at_pi, own, with_friction, ideal)
     metrics += _leakage_metrics(params, leakage)
     runs = {m.test.label: m.result for m in (at_pi[-1], own[-1], with_friction)}
-    runs["held displacement"] = leakage["held"].result
-    runs["constant force"] = leakage["creep"].result
+    runs["held displacement"] = leakage.held.result
+    runs["constant force"] = leakage.creep.result
     return Reproduction(
         "fig5_2",
         "Air stiffness against chamber pressure",
@@ -252,17 +332,18 @@ def stiffness_vs_pressure(
             f"{FRICTION_FORCE_MULTIPLE:g} x stiction",
             "moving mass": f"ram only, {params.actuator_mass:.3g} kg",
         },
-        {
-            "pressures": pressures,
-            "measured": np.array([m.stiffness for m in at_pi]),
-            "measured_own_average_pressure": np.array([m.stiffness for m in own]),
-            "own_average_pressures": np.array([m.average_pressure for m in own]),
-            "expected": np.array([m.expected for m in at_pi]),
-            "with_friction": (top, with_friction.stiffness),
-            "ideal": ideal,
-            "measurements": measured,
-            "leakage": leakage,
-        },
+        StiffnessAgainstPressure(
+            pressures=pressures,
+            measured=np.array([m.stiffness for m in at_pi]),
+            measured_own_average_pressure=np.array([m.stiffness for m in own]),
+            own_average_pressures=np.array([m.average_pressure for m in own]),
+            expected=np.array([m.expected for m in at_pi]),
+            friction_pressure=top,
+            friction_stiffness=with_friction.stiffness,
+            ideal=ideal,
+            measurements=measured,
+            leakage=leakage,
+        ),
     )
 
 
@@ -335,7 +416,7 @@ def _pressure_metrics(
 # ----- leakage --------------------------------------------------------------------------------
 
 
-def _leakage_demonstration(params: ActuatorParameters) -> dict:
+def _leakage_demonstration(params: ActuatorParameters) -> LeakageDemonstration:
     """A held, displaced ram and a pushed one, both sealed, with the set as it is."""
     ref = reference_variables(params)
     held = held_displacement_decay(params, displacement=0.05 * ref.position)
@@ -346,11 +427,11 @@ def _leakage_demonstration(params: ActuatorParameters) -> dict:
     )
     force = 0.05 * ref.position * stiffness
     creep = creep_under_constant_force(smooth, force=force, duration=held.derived)
-    return {"held": held, "creep": creep, "stiffness": stiffness}
+    return LeakageDemonstration(held, creep, stiffness)
 
 
-def _leakage_metrics(params: ActuatorParameters, leakage: dict) -> list[Metric]:
-    held, creep = leakage["held"], leakage["creep"]
+def _leakage_metrics(params: ActuatorParameters, leakage: LeakageDemonstration) -> list[Metric]:
+    held, creep = leakage.held, leakage.creep
     physical = leakage_time_constant(params)
     return [
         Metric(
@@ -443,16 +524,16 @@ def stiffness_vs_position(
             "positions": f"{len(positions)} from {stroke_fractions[0]:+g} to "
             f"{stroke_fractions[-1]:+g} x half stroke ({params.half_stroke * 1e3:.0f} mm)",
         },
-        {
-            "positions": positions,
-            "measured": stiffness,
-            "measured_own_average_pressure": np.array([m.stiffness for m in own]),
-            "expected": expected,
-            "line_positions": line,
-            "ideal": ideal,
-            "chamber_pressure": pressure,
-            "measurements": measured,
-        },
+        StiffnessAgainstPosition(
+            positions=positions,
+            measured=stiffness,
+            measured_own_average_pressure=np.array([m.stiffness for m in own]),
+            expected=expected,
+            line_positions=line,
+            ideal=ideal,
+            chamber_pressure=pressure,
+            measurements=measured,
+        ),
     )
 
 

@@ -13,6 +13,7 @@ from phact.analysis.hydraulic_damping import (
     damper_force,
 )
 from phact.experiments.base import Reproduction
+from phact.experiments.chapter5_damping import PassiveDamping, ValveChart
 from phact.report.canvas import canvas as _canvas
 from phact.report.canvas import save as _save
 from phact.units import convert
@@ -37,14 +38,13 @@ def _top(ax: Axes, factor: float, label: str) -> None:
                        ).set_xlabel(label)
 
 
-def _draw_loops(ax: Axes, rep: Reproduction) -> None:
-    coefficients = rep.data["force_coefficients"]
-    for index, (label, (velocity, force)) in enumerate(rep.data["loops"].items()):
+def _draw_loops(ax: Axes, data: PassiveDamping) -> None:
+    for index, (label, loop) in enumerate(data.loops.items()):
         colour = f"C{index}"
-        ax.plot(velocity, force, color=colour, linewidth=1.2, label=label)
-        span = np.linspace(velocity.min(), velocity.max(), 101)
-        ax.plot(span, damper_force(coefficients[label], span), color=colour, linestyle="--",
-                linewidth=0.8)
+        ax.plot(loop.velocity, loop.force, color=colour, linewidth=1.2, label=label)
+        span = np.linspace(loop.velocity.min(), loop.velocity.max(), 101)
+        ax.plot(span, damper_force(loop.force_coefficient, span), color=colour,
+                linestyle="--", linewidth=0.8)
     ax.set_xlabel("ram velocity v (m/s)")
     ax.set_ylabel("force into the damper F_d (N)")
     _right(ax, _FORCE, "F_d (lbf)")
@@ -54,8 +54,8 @@ def _draw_loops(ax: Axes, rep: Reproduction) -> None:
     ax.legend(fontsize=7, loc="upper left")
 
 
-def _draw_sweep(ax: Axes, rep: Reproduction) -> None:
-    sweep = sorted(rep.data["sweep"], key=lambda m: m.velocity_amplitude)
+def _draw_sweep(ax: Axes, data: PassiveDamping) -> None:
+    sweep = sorted(data.sweep, key=lambda m: m.velocity_amplitude)
     speed = np.array([m.velocity_amplitude for m in sweep])
     c, seal = sweep[0].force_coefficient, sweep[0].seal_friction
     grid = np.linspace(0.5 * speed.min(), 1.1 * speed.max(), 200)
@@ -69,9 +69,9 @@ def _draw_sweep(ax: Axes, rep: Reproduction) -> None:
     ax.plot(grid, with_seals, color="C0", linewidth=1.0, label="8cV/(3π) + 4F_seal/(πV)")
     ax.plot(grid, 2.0 * c * grid, color="C2", linestyle="--", linewidth=1.0,
             label="eq. 5.7 at v_ss = V")
-    ax.axhline(rep.data["thesis_minimum"], color="k", linestyle=":", label="thesis: ≈ 7 lbf s/ft")
-    ax.set_ylim(0.0, 1.3 * max(rep.data["thesis_minimum"], max(m.load_cell_damping
-                                                                for m in sweep[1:])))
+    ax.axhline(data.thesis_minimum, color="k", linestyle=":", label="thesis: ≈ 7 lbf s/ft")
+    ax.set_ylim(0.0, 1.3 * max(data.thesis_minimum,
+                               max(m.load_cell_damping for m in sweep[1:])))
     ax.set_xlabel("velocity amplitude V (m/s)")
     ax.set_ylabel("damping b (N s/m)")
     _right(ax, _DAMPING, "b (lbf s/ft)")
@@ -81,8 +81,8 @@ def _draw_sweep(ax: Axes, rep: Reproduction) -> None:
     ax.legend(fontsize=7, loc="upper left")
 
 
-def _draw_openings(ax: Axes, rep: Reproduction) -> None:
-    fitted = [m for m in rep.data["openings"] if m.opening is not None]
+def _draw_openings(ax: Axes, data: PassiveDamping) -> None:
+    fitted = [m for m in data.openings if m.opening is not None]
     opening = np.array([m.opening for m in fitted])
     ax.loglog(opening, [m.load_cell_damping for m in fitted], "s-", color="C0",
               label="measured: orifice + damper seals")
@@ -92,9 +92,9 @@ def _draw_openings(ax: Axes, rep: Reproduction) -> None:
               label="describing function at the measured V")
     ax.loglog(opening, [m.total_damping for m in fitted], "^-", color="C2",
               label="total (viscous, all seals, damper)")
-    ax.plot([1.0], [rep.data["thesis_minimum"]], "*", color="k", markersize=10,
+    ax.plot([1.0], [data.thesis_minimum], "*", color="k", markersize=10,
             label="thesis: ≈ 7 lbf s/ft full open")
-    removed = [m for m in rep.data["openings"] if m.opening is None]
+    removed = [m for m in data.openings if m.opening is None]
     if removed:
         ax.axhline(removed[0].total_damping, color="C2", linestyle=":", linewidth=0.9,
                    label="total, damper removed")
@@ -129,9 +129,10 @@ def plot_passive_damping(rep: Reproduction, path: Path) -> Path:
     """Sec. 5.2.2: force-velocity loops, damping against velocity and against opening."""
     fig = _canvas("Section 5.2.2: passive hydraulic damping (phact)", (12.0, 9.0))
     grid = fig.subplots(2, 2)
-    _draw_loops(grid[0][0], rep)
-    _draw_sweep(grid[0][1], rep)
-    _draw_openings(grid[1][0], rep)
+    data = rep.figure_data(PassiveDamping)
+    _draw_loops(grid[0][0], data)
+    _draw_sweep(grid[0][1], data)
+    _draw_openings(grid[1][0], data)
     _draw_table(grid[1][1], rep)
     return _save(fig, path)
 
@@ -140,21 +141,22 @@ def plot_valve_selection_chart(rep: Reproduction, path: Path) -> Path:
     """Fig. 6-3: b_h against the rated flow at 1000 psi, one line per steady velocity."""
     fig = _canvas("Figure 6-3: Damper valve selection chart (phact)", (8.0, 6.5))
     ax = fig.subplots()
-    flows = _GPM * np.asarray(rep.data["rated_flows"])
-    for index, (velocity, row) in enumerate(zip(rep.data["steady_velocities"],
-                                                rep.data["damping"], strict=True)):
+    data = rep.figure_data(ValveChart)
+    flows = _GPM * np.asarray(data.rated_flows)
+    for index, (velocity, row) in enumerate(zip(data.steady_velocities, data.damping,
+                                                strict=True)):
         ax.loglog(flows, row, color=f"C{index}",
                   label=f"v_ss = {velocity * _VELOCITY:g} ft/s ({velocity:.3g} m/s)")
-    valve = _GPM * rep.data["thesis_valve_flow"]
+    valve = _GPM * data.thesis_valve_flow
     ax.axvline(valve, color="k", linestyle="--", linewidth=0.9,
                label=f"thesis damper valve full open ≈ {valve:.2g} gpm")
-    ax.axhline(rep.data["thesis_minimum"], color="k", linestyle=":", linewidth=0.9,
+    ax.axhline(data.thesis_minimum, color="k", linestyle=":", linewidth=0.9,
                label="7 lbf s/ft (thesis, sec. 5.2.2)")
     ax.set_xlabel("rated flow Q_rated at 1000 psi (gpm)")
     ax.set_ylabel("linearized damping b_h (N s/m)")
     _right(ax, _DAMPING, "b_h (lbf s/ft)")
     _top(ax, _LPM_PER_GPM, "Q_rated at 1000 psi (L/min)")
-    area = convert(rep.data["hydraulic_piston_area"], "m**2", "ft**2")
+    area = convert(data.hydraulic_piston_area, "m**2", "ft**2")
     ax.set_title(f"b_h = 2 A_h³ v_ss ΔP_rated / Q_rated² (eqs. 6.1-6.2), A_h = {area:.2g} ft²",
                  fontsize=9)
     ax.grid(True, which="both", alpha=0.3)

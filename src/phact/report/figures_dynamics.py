@@ -10,6 +10,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from phact.experiments.base import Reproduction
+from phact.experiments.chapter5_catch import Catches
+from phact.experiments.chapter5_dynamics import ReleaseResponses, Tracking
 from phact.report.canvas import save as _save
 from phact.units import convert
 
@@ -55,10 +57,11 @@ def _force_axis(ax: Axes, label: str = "interaction force F_td") -> None:
 def plot_initial_condition_responses(rep: Reproduction, path: Path) -> Path:
     """Fig. 5-6: released-payload positions with their fitted second orders, by family, and
     the interaction forces."""
-    families = rep.data.get("families") or {"responses": list(rep.runs)}
+    data = rep.figure_data(ReleaseResponses)
+    families = data.families or {"responses": list(rep.runs)}
     fig = _canvas(rep, (8.5, 3.2 * (len(families) + 1)))
     axes = fig.subplots(len(families) + 1, 1, sharex=True)
-    fits = rep.data.get("fits", {})
+    fits = data.fits
     colours = {label: f"C{i}" for i, label in enumerate(rep.runs)}
     for ax, (family, labels) in zip(axes, families.items(), strict=False):
         for label in labels:
@@ -87,7 +90,7 @@ def plot_bungee_tracking(rep: Reproduction, path: Path) -> Path:
     linear model's static stiffness."""
     fig = _canvas(rep, (8.5, 3.3 * (len(rep.runs) + 1)))
     motion, *panels = fig.subplots(len(rep.runs) + 1, 1)
-    static = rep.data.get("static_stiffness", {})
+    static = rep.figure_data(Tracking).static_stiffness
     for index, ((label, run), panel) in enumerate(zip(rep.runs.items(), panels, strict=True)):
         colour = f"C{index}"
         motion.plot(run.time, 1e3 * np.asarray(run["position"]), color=colour, label=label)
@@ -119,7 +122,7 @@ def plot_catch(rep: Reproduction, path: Path) -> Path:
     """Figs. 5-7, 5-8: ram and mass positions, the interaction force, and the impact(s)."""
     fig = _canvas(rep, (8.5, 10.0))
     positions, forces, spike = fig.subplots(3, 1)
-    summaries = rep.data.get("summaries", {})
+    summaries = rep.figure_data(Catches).summaries
     for index, (label, run) in enumerate(rep.runs.items()):
         colour = f"C{index}"
         t = np.asarray(run.time)

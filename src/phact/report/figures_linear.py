@@ -8,6 +8,9 @@ import numpy as np
 from matplotlib.axes import Axes
 
 from phact.experiments.base import Reproduction
+from phact.experiments.chapter4_frequency import BodeFamily
+from phact.experiments.chapter4_loci import LocusFigure, ParameterLoci
+from phact.experiments.poles import PoleMap, RootLocus
 from phact.report.canvas import canvas as _canvas
 from phact.report.canvas import complex_plane as _complex_plane
 from phact.report.canvas import figure_title as _title
@@ -22,22 +25,21 @@ __all__ = [
 ]
 
 
-
-def _draw_locus(ax: Axes, locus: dict, colour: str, label: str) -> None:
-    poles = np.asarray(locus["poles"])
+def _draw_locus(ax: Axes, locus: RootLocus, colour: str, label: str) -> None:
+    poles = np.asarray(locus.poles)
     for branch in range(poles.shape[1]):
         ax.plot(poles[:, branch].real, poles[:, branch].imag, color=colour, linewidth=1.0,
                 label=label if branch == 0 else None)
-    start = np.asarray(locus["open_loop_poles"])
+    start = np.asarray(locus.open_loop_poles)
     ax.plot(start.real, start.imag, "x", color=colour, markersize=8)
-    zeros = np.asarray(locus["zeros"])
+    zeros = np.asarray(locus.zeros)
     if zeros.size:
         ax.plot(zeros.real, zeros.imag, "o", color=colour, fillstyle="none", markersize=8)
 
 
-def _view(ax: Axes, loci: dict) -> None:
+def _view(ax: Axes, loci: dict[str, RootLocus]) -> None:
     """Frame the interesting part: the open-loop poles and the imaginary-axis crossings."""
-    points = np.concatenate([np.asarray(lc["open_loop_poles"]) for lc in loci.values()])
+    points = np.concatenate([np.asarray(lc.open_loop_poles) for lc in loci.values()])
     reach = max(60.0, 2.5 * float(np.max(np.abs(points))))
     ax.set_xlim(-reach, 0.4 * reach)
     ax.set_ylim(-reach, reach)
@@ -48,12 +50,13 @@ def plot_pole_map(rep: Reproduction, path: Path) -> Path:
     fig = _canvas(_title(rep), (8.0, 6.0))
     ax = fig.subplots()
     _complex_plane(ax)
-    for index, (case, sets) in enumerate(rep.data["poles"].items()):
+    data = rep.figure_data(PoleMap)
+    for index, (case, sets) in enumerate(data.poles.items()):
         for marker, (which, poles) in zip(("x", "+"), sets.items(), strict=False):
             poles = np.asarray(poles)
             ax.plot(poles.real, poles.imag, marker, color=f"C{index}", markersize=9,
                     label=f"{case}, {which}")
-    for name, poles in rep.data.get("fitted", {}).items():
+    for name, poles in data.fitted.items():
         poles = np.asarray(poles)
         ax.plot(poles.real, poles.imag, "o", fillstyle="none", markersize=9, label=name)
     ax.legend(fontsize=8)
@@ -67,23 +70,23 @@ def plot_locus_with_steps(rep: Reproduction, path: Path) -> Path:
     axes = fig.subplots(2 if has_steps else 1, 1)
     locus_ax = axes[0] if has_steps else axes
     _complex_plane(locus_ax)
-    loci = rep.data["loci"]
+    data = rep.figure_data(LocusFigure)
+    loci = data.loci
     for index, (label, locus) in enumerate(loci.items()):
         _draw_locus(locus_ax, locus, f"C{index}", label)
-    for index, (label, poles) in enumerate(rep.data.get("marks", [])):
+    for index, (label, poles) in enumerate(data.marks):
         locus_ax.plot(poles.real, poles.imag, "s", color=f"C{index + 3}", markersize=6,
                       label=label)
     _view(locus_ax, loci)
     locus_ax.legend(fontsize=8, loc="upper left")
-    locus_ax.set_title(f"root locus against the gain ({rep.data.get('gain_unit', '')})",
-                       fontsize=10)
+    locus_ax.set_title(f"root locus against the gain ({data.gain_unit})", fontsize=10)
     if has_steps:
-        _draw_steps(axes[1], rep)
+        _draw_steps(axes[1], rep, data.linear_steps)
     return _save(fig, path)
 
 
-def _draw_steps(ax: Axes, rep: Reproduction) -> None:
-    linear = rep.data.get("linear_steps", {})
+def _draw_steps(ax: Axes, rep: Reproduction,
+                linear: dict[str, tuple[np.ndarray, np.ndarray]]) -> None:
     for index, (label, run) in enumerate(rep.runs.items()):
         colour = f"C{index + 3}"
         ax.plot(run.time, np.asarray(run["position"]) * 1e3, color=colour,
@@ -107,23 +110,24 @@ def _draw_steps(ax: Axes, rep: Reproduction) -> None:
 
 def plot_parameter_loci(rep: Reproduction, path: Path) -> Path:
     """Closed-loop poles against each physical parameter, and the critical gain against it."""
-    sweeps = rep.data["sweeps"]
+    data = rep.figure_data(ParameterLoci)
+    sweeps = data.sweeps
     fig = _canvas(_title(rep), (11.0, 7.5))
     grid = fig.subplots(2, len(sweeps))
     for column, (name, sweep) in enumerate(sweeps.items()):
-        values, poles = np.asarray(sweep["values"]), np.asarray(sweep["poles"])
-        shown, unit = _display(values, sweep["unit"])
+        values, poles = np.asarray(sweep.values), np.asarray(sweep.poles)
+        shown, unit = _display(values, sweep.unit)
         ax = grid[0][column]
         _complex_plane(ax)
         colours = ax.scatter(poles.real.ravel(), poles.imag.ravel(),
                              c=np.repeat(shown, poles.shape[1]), s=12, cmap="viridis")
         fig.colorbar(colours, ax=ax, label=f"{name} ({unit})")
-        ax.set_title(f"poles at k_x = {rep.data['kx']:g}", fontsize=10)
+        ax.set_title(f"poles at k_x = {data.kx:g}", fontsize=10)
         reach = 1.3 * float(np.max(np.abs(poles[np.abs(poles) < 1e3]), initial=100.0))
         ax.set_xlim(-reach, 0.3 * reach)
         ax.set_ylim(-reach, reach)
         limit = grid[1][column]
-        limit.plot(shown, convert(1.0, "A/m", "mA/ft") * np.asarray(sweep["critical_gain"]),
+        limit.plot(shown, convert(1.0, "A/m", "mA/ft") * np.asarray(sweep.critical_gain),
                    "o-")
         limit.set_xlabel(f"{name} ({unit})")
         limit.set_ylabel("critical K_aK_x (mA/ft)")
@@ -144,7 +148,8 @@ def plot_bode_family(rep: Reproduction, path: Path) -> Path:
     fig = _canvas(_title(rep), (8.0, 8.0))
     magnitude, phase = fig.subplots(2, 1, sharex=True)
     factor = convert(1.0, "m/s/A", "ft/s/mA")
-    for index, (label, response) in enumerate(rep.data["responses"].items()):
+    data = rep.figure_data(BodeFamily)
+    for index, (label, response) in enumerate(data.responses.items()):
         colour = f"C{index}"
         valid = np.asarray(response.usable())
         touched = np.asarray(response.end_stop)
@@ -155,7 +160,7 @@ def plot_bode_family(rep: Reproduction, path: Path) -> Path:
                              fillstyle="none")
         phase.semilogx(f[valid], np.asarray(response.phase_deg())[valid], "o", color=colour)
         magnitude.set_ylim(bottom=1e-3)
-        model = rep.data.get("models", {}).get(label)
+        model = data.models.get(label)
         if model is not None:
             grid, values = model
             magnitude.loglog(grid, factor * np.abs(values), "-", color=colour, linewidth=0.9)

@@ -15,6 +15,7 @@ from matplotlib.ticker import NullFormatter
 
 from phact.analysis.impedance_map import FIT_TOLERANCE, ImpedanceMap, NaturalRange
 from phact.experiments.base import Reproduction
+from phact.experiments.chapter5_map import ReachableImpedance
 from phact.report.canvas import DPI as _DPI
 from phact.report.canvas import canvas as _canvas
 from phact.report.canvas import figure_title as _title
@@ -72,7 +73,8 @@ def _gain_colours(rows: list[dict[str, Any]]) -> LogNorm:
 
 def _draw_stiffness(ax: Axes, rep: Reproduction, supply: float) -> None:
     """(a) Measured static stiffness against the commanded K_x, coloured by K_aK_F."""
-    grid: ImpedanceMap = rep.data["map"]
+    data = rep.figure_data(ReachableImpedance)
+    grid = data.grid
     rows = _rows(grid, supply)
     norm = _gain_colours(rows)
     dampings = sorted({r["damping"] for r in rows})
@@ -93,8 +95,8 @@ def _draw_stiffness(ax: Axes, rep: Reproduction, supply: float) -> None:
                label="unstable (drawn at K = K_x)")
     span = np.array([min(r["stiffness"] for r in rows), max(r["stiffness"] for r in rows)])
     ax.plot(span, span, "k-", linewidth=0.8, label="K = K_x (eq. 5.13)")
-    _natural_band(ax, rep.data["natural"], supply, rep.data["natural_eq_5_3"])
-    ax.axhline(rep.data["thesis_max_stiffness"], color="k", linestyle=":",
+    _natural_band(ax, data.natural, supply, data.natural_eq_5_3)
+    ax.axhline(data.thesis_max_stiffness, color="k", linestyle=":",
                label="thesis: 2050 lbf/ft")
     ax.set_xscale("log")
     ax.set_yscale("log")
@@ -123,7 +125,8 @@ def _natural_band(ax: Axes, natural: NaturalRange, supply: float, eq_5_3: float)
 
 def _draw_damping(ax: Axes, rep: Reproduction, supply: float) -> None:
     """(b) Fitted damping against the commanded K_v, coloured by K_aK_F."""
-    grid: ImpedanceMap = rep.data["map"]
+    data = rep.figure_data(ReachableImpedance)
+    grid = data.grid
     rows = [r for r in _rows(grid, supply)
             if r["stable"] and r["fit_error"] <= FIT_TOLERANCE]
     if rows:
@@ -137,7 +140,7 @@ def _draw_damping(ax: Axes, rep: Reproduction, supply: float) -> None:
         if top > _SYMLOG_THRESHOLD:
             line = np.geomspace(_SYMLOG_THRESHOLD, top, 50)
             ax.plot(line, line, "k-", linewidth=0.8, label="B = K_v + b_L (eq. 5.13, b_L = 0)")
-    natural = rep.data["natural"]
+    natural = data.natural
     values = [r["measured_damping"] for r in natural.rows
               if math.isclose(r["supply_pressure"], supply) and r["position"] == 0.0
               and math.isfinite(r["measured_damping"])]
@@ -159,7 +162,7 @@ def _draw_damping(ax: Axes, rep: Reproduction, supply: float) -> None:
 
 def _draw_natural(ax: Axes, rep: Reproduction) -> None:
     """(c) The open-loop air spring against position, per supply (Fig. 5-3's axes)."""
-    natural: NaturalRange = rep.data["natural"]
+    natural = rep.figure_data(ReachableImpedance).natural
     supplies = sorted({r["supply_pressure"] for r in natural.rows})
     for index, supply in enumerate(supplies):
         rows = sorted((r for r in natural.rows if r["supply_pressure"] == supply
@@ -228,7 +231,7 @@ def plot_map_grid(grid: ImpedanceMap, path: Path, title: str = "Impedance map") 
 def plot_impedance_map(rep: Reproduction, path: Path) -> Path:
     """Table 5-I as a figure: (a) stiffness, (b) damping, (c) natural air spring; below, the
     stable region in the (K_x, K_aK_F) plane for each K_v at each supply."""
-    grid: ImpedanceMap = rep.data["map"]
+    grid = rep.figure_data(ReachableImpedance).grid
     supplies = sorted({r["supply_pressure"] for r in grid.rows}, reverse=True)
     dampings = sorted({r["damping"] for r in grid.rows})
     columns = max(3, len(dampings))

@@ -8,6 +8,12 @@ import numpy as np
 from matplotlib.axes import Axes
 
 from phact.experiments.base import Reproduction
+from phact.experiments.chapter5_stiffness import (
+    LeakageDemonstration,
+    StiffnessAgainstPosition,
+    StiffnessAgainstPressure,
+    StiffnessCurves,
+)
 from phact.report.canvas import canvas as _canvas
 from phact.report.canvas import figure_title as _title
 from phact.report.canvas import save as _save
@@ -37,16 +43,17 @@ def plot_fig5_1(rep: Reproduction, path: Path) -> Path:
     """f = F/(A_p P*) against s_x: eq. 5.4 (solid), eq. 5.5 (dashed), the model's law."""
     fig = _canvas(_title(rep), (8.0, 6.0))
     ax = fig.subplots()
-    s_x = np.asarray(rep.data["s_x"])
-    for index, (n, curve) in enumerate(rep.data["curves"].items()):
+    data = rep.figure_data(StiffnessCurves)
+    s_x = np.asarray(data.s_x)
+    for index, (n, non_linear) in enumerate(data.non_linear.items()):
         colour = f"C{index}"
-        ax.plot(s_x, curve["non_linear"], color=colour,
+        ax.plot(s_x, non_linear, color=colour,
                 label=f"non-linear, eq. 5.4, {_exponent_label(n)}")
-        ax.plot(s_x, curve["linear"], color=colour, linestyle="--",
+        ax.plot(s_x, data.linear[n], color=colour, linestyle="--",
                 label=f"linear, eq. 5.5, {_exponent_label(n)}")
-    ax.plot(s_x, rep.data["model_law"], color="k", linestyle=":",
+    ax.plot(s_x, data.model_law, color="k", linestyle=":",
             label=f"phact's chamber law, dP = -k P_av dV/V, P_av = P* "
-            f"(k = {rep.data['exponent_model']:g})")
+            f"(k = {data.model_exponent:g})")
     ax.set_xlabel("dimensionless displacement s_x = x/x*")
     ax.set_ylabel("dimensionless force f = F/(A_p P*)")
     ax.set_ylim(-10.0, 10.0)
@@ -57,19 +64,20 @@ def plot_fig5_1(rep: Reproduction, path: Path) -> Path:
     return _save(fig, path)
 
 
-def _draw_ideal(ax: Axes, x: np.ndarray, ideal: dict) -> None:
+def _draw_ideal(ax: Axes, x: np.ndarray, ideal: dict[float, np.ndarray]) -> None:
     for n, values in ideal.items():
         ax.plot(x, np.asarray(values) / 1e3, color="k",
                 linestyle="-" if n != 1.0 else "--", linewidth=1.0,
                 label=f"eq. 5.3, {_exponent_label(n)}")
 
 
-def _draw_measured(ax: Axes, x: np.ndarray, data: dict) -> None:
-    ax.plot(x, np.asarray(data["measured"]) / 1e3, "o", color="C0",
+def _draw_measured(ax: Axes, x: np.ndarray,
+                   data: StiffnessAgainstPressure | StiffnessAgainstPosition) -> None:
+    ax.plot(x, np.asarray(data.measured) / 1e3, "o", color="C0",
             label="measured on the model, compliance about P_i")
-    ax.plot(x, np.asarray(data["measured_own_average_pressure"]) / 1e3, "s", color="C1",
+    ax.plot(x, np.asarray(data.measured_own_average_pressure) / 1e3, "s", color="C1",
             fillstyle="none", label="measured on the model, the set's own P_av")
-    ax.plot(x, np.asarray(data["expected"]) / 1e3, "+", color="C2", markersize=9,
+    ax.plot(x, np.asarray(data.expected) / 1e3, "+", color="C2", markersize=9,
             label="linear model with leakage (eqs. 4.3-4.5)")
 
 
@@ -79,14 +87,13 @@ def plot_fig5_2(rep: Reproduction, path: Path) -> Path:
     grid = fig.subplot_mosaic([["sweep", "sweep"], ["held", "creep"]],
                               height_ratios=[1.3, 1.0])
     ax = grid["sweep"]
-    data = rep.data
-    pressures = np.asarray(data["pressures"]) / 1e3
+    data = rep.figure_data(StiffnessAgainstPressure)
+    pressures = np.asarray(data.pressures) / 1e3
     line = np.linspace(0.0, pressures.max() * 1.05, 2)
-    ideal = {n: line / pressures[-1] * np.asarray(v)[-1] for n, v in data["ideal"].items()}
+    ideal = {n: line / pressures[-1] * np.asarray(v)[-1] for n, v in data.ideal.items()}
     _draw_ideal(ax, line, ideal)
     _draw_measured(ax, pressures, data)
-    top, friction = data["with_friction"]
-    ax.plot([top / 1e3], [friction / 1e3], "^", color="C3",
+    ax.plot([data.friction_pressure / 1e3], [data.friction_stiffness / 1e3], "^", color="C3",
             label="measured with the set's Coulomb friction")
     ax.set_xlabel("initial chamber pressure P_i (kPa, absolute)")
     upper = ax.secondary_xaxis("top", functions=(lambda p: p * _PSI_PER_KPA,
@@ -96,13 +103,13 @@ def plot_fig5_2(rep: Reproduction, path: Path) -> Path:
     ax.set_xlim(0.0, line[-1])
     ax.set_ylim(bottom=0.0)
     ax.legend(fontsize=8, loc="upper left")
-    _draw_held(grid["held"], data["leakage"])
-    _draw_creep(grid["creep"], data["leakage"])
+    _draw_held(grid["held"], data.leakage)
+    _draw_creep(grid["creep"], data.leakage)
     return _save(fig, path)
 
 
-def _draw_held(ax: Axes, leakage: dict) -> None:
-    held = leakage["held"]
+def _draw_held(ax: Axes, leakage: LeakageDemonstration) -> None:
+    held = leakage.held
     run = held.result
     force = np.abs(np.asarray(run["piston_force"]))
     ax.semilogy(run.time, force, color="C0", label="model: held ram, ports at null")
@@ -119,10 +126,10 @@ def _draw_held(ax: Axes, leakage: dict) -> None:
     ax.legend(fontsize=7)
 
 
-def _draw_creep(ax: Axes, leakage: dict) -> None:
-    creep = leakage["creep"]
-    stiffness = leakage["stiffness"]
-    tau = leakage["held"].derived
+def _draw_creep(ax: Axes, leakage: LeakageDemonstration) -> None:
+    creep = leakage.creep
+    stiffness = leakage.stiffness
+    tau = leakage.held.derived
     time = np.asarray(creep.time)
     shown = time > 0.05 * time[-1]
     ax.plot(time[shown], np.asarray(creep.apparent_stiffness)[shown] / 1e3, color="C0",
@@ -141,16 +148,16 @@ def plot_fig5_3(rep: Reproduction, path: Path) -> Path:
     """Stiffness against equilibrium position: eq. 5.3 lines, measured points."""
     fig = _canvas(_title(rep), (8.0, 6.0))
     ax = fig.subplots()
-    data = rep.data
-    _draw_ideal(ax, np.asarray(data["line_positions"]) * 1e3, data["ideal"])
-    _draw_measured(ax, np.asarray(data["positions"]) * 1e3, data)
+    data = rep.figure_data(StiffnessAgainstPosition)
+    _draw_ideal(ax, np.asarray(data.line_positions) * 1e3, data.ideal)
+    _draw_measured(ax, np.asarray(data.positions) * 1e3, data)
     ax.set_xlabel("equilibrium position x (mm from centre)")
     upper = ax.secondary_xaxis("top", functions=(lambda x: x * _IN_PER_MM,
                                                  lambda x: x / _IN_PER_MM))
     upper.set_xlabel("x (in)")
     _stiffness_axis(ax)
-    ax.set_ylim(0.0, 1.1 * float(np.max(data["measured"])) / 1e3)
+    ax.set_ylim(0.0, 1.1 * float(np.max(data.measured)) / 1e3)
     ax.legend(fontsize=8, loc="upper center",
-              title=f"chambers at {data['chamber_pressure'] * _PSI_PER_KPA / 1e3:.0f} psia",
+              title=f"chambers at {data.chamber_pressure * _PSI_PER_KPA / 1e3:.0f} psia",
               title_fontsize=8)
     return _save(fig, path)
