@@ -1,15 +1,16 @@
-"""Shared fixtures: the thesis's parameter set and payload, and small builders of runs."""
+"""Shared fixtures (the thesis's parameter set and payload) and the lookup of a metric."""
 
 from __future__ import annotations
 
+import json
+import math
+from pathlib import Path
+
 import pytest
 
+from phact.experiments.base import Metric, Reproduction
 from phact.loads import RigidPayload
 from phact.parameters import ActuatorParameters, load_parameter_set, load_payload
-
-
-def pytest_configure(config: pytest.Config) -> None:
-    config.addinivalue_line("markers", "slow: runs a full reproduction (minutes)")
 
 
 @pytest.fixture(scope="session")
@@ -29,3 +30,31 @@ def payload() -> RigidPayload:
     """The thesis's payload (Table 4-I, 0.32 slug)."""
     thesis_payload = load_payload("thesis1983")
     return RigidPayload(mass=thesis_payload.mass, damping=thesis_payload.damping)
+
+
+def metric(source: Reproduction | Path, *name: str) -> Metric:
+    """The metric called ``name`` in a reproduction or in a ``metrics.json`` file.
+
+    ``name`` is the metric's name or its dot-separated parts as separate keys,
+    ``metric(rep, "table4_1", case, "damping_ratio")``; a JSON ``null`` comes back as NaN
+    for ``ours`` and None elsewhere. A name not there fails the test, naming what is.
+    """
+    wanted = ".".join(name)
+    if isinstance(source, Reproduction):
+        found = {m.name: m for m in source.metrics}
+    else:
+        found = {r["name"]: _from_record(r) for r in json.loads(Path(source).read_text())}
+    if wanted not in found:
+        pytest.fail(f"no metric {wanted!r}; there are: {', '.join(found)}")
+    return found[wanted]
+
+
+def _from_record(record: dict) -> Metric:
+    ours = record["ours"]
+    return Metric(
+        record["name"], math.nan if ours is None else ours, record["unit"], record["source"],
+        thesis=record["thesis"], note=record.get("note", ""),
+        thesis_unit=record.get("thesis_unit", ""),
+        ours_in_thesis_unit=record.get("ours_in_thesis_unit"),
+        thesis_in_thesis_unit=record.get("thesis_in_thesis_unit"),
+    )

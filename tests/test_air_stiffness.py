@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import metric
 
 from phact.analysis import air_stiffness as air
 from phact.errors import ParameterError
@@ -255,10 +256,6 @@ def test_bad_input_names_the_field(thesis, call, field):
 # ----- the reproductions ----------------------------------------------------------------------
 
 
-def _by_name(rep):
-    return {m.name: m for m in rep.metrics}
-
-
 @pytest.fixture(scope="module")
 def fig5_2():
     return chapter5_stiffness.stiffness_vs_pressure()
@@ -271,40 +268,36 @@ def fig5_3():
 
 def test_fig5_1_metrics_and_plot(tmp_path):
     rep = chapter5_stiffness.stiffness_curves()
-    metrics = _by_name(rep)
-    for n in (1.0, 1.4):
-        slope = metrics[f"fig5_1.slope_at_zero.n_{n:.1f}"]
-        assert slope.ours == pytest.approx(2.0 * n, rel=1e-6)
+    for n, tag in ((1.0, "n_1.0"), (1.4, "n_1.4")):
+        assert metric(rep, "fig5_1.slope_at_zero", tag).ours == pytest.approx(2.0 * n, rel=1e-6)
     # The isentropic curve leaves the linear one sooner: its cubic coefficient is larger.
-    assert (metrics["fig5_1.linear_within_10pct.n_1.4"].ours
-            < metrics["fig5_1.linear_within_10pct.n_1.0"].ours)
+    assert (metric(rep, "fig5_1.linear_within_10pct.n_1.4").ours
+            < metric(rep, "fig5_1.linear_within_10pct.n_1.0").ours)
     # f/(2 n s) - 1 = (n + 1)(n + 2)/6 s^2 + ... = 0.10: s = sqrt(0.1) = 0.32 for n = 1.
-    assert metrics["fig5_1.linear_within_10pct.n_1.0"].ours == pytest.approx(0.316, rel=0.1)
+    assert metric(rep, "fig5_1.linear_within_10pct.n_1.0").ours == pytest.approx(0.316, rel=0.1)
     assert plot_fig5_1(rep, tmp_path / "fig5_1.png").read_bytes()[:8] == PNG
 
 
 def test_fig5_2_against_eq_5_3_and_the_thesis(fig5_2, tmp_path):
-    metrics = _by_name(fig5_2)
-    natural = metrics["stiffness.natural_centred"]
+    natural = metric(fig5_2, "stiffness.natural_centred")
     assert natural.ours_in_thesis_unit == pytest.approx(648.0, rel=1e-4)
-    assert metrics["stiffness.controlled_over_natural"].ours > 3.0
+    assert metric(fig5_2, "stiffness.controlled_over_natural").ours > 3.0
     # Compliance about P_i: eq. 5.3 less the leak's 1/(1 + 1/(omega tau)^2), under 1 %.
-    assert metrics["fig5_2.measured_over_eq5_3.centred_100psia"].ours == pytest.approx(
+    assert metric(fig5_2, "fig5_2.measured_over_eq5_3.centred_100psia").ours == pytest.approx(
         1.0, abs=0.015)
     # The set's P_av is 0.64 of supply = 0.8 P_i: the model is then 0.8 times as stiff.
-    assert metrics["fig5_2.measured_own_average_pressure_over_eq5_3.centred_100psia"].ours == (
-        pytest.approx(0.8, rel=0.015))
-    assert metrics["fig5_2.stiffness_per_pressure.measured_over_eq5_3"].ours == pytest.approx(
-        1.0, abs=0.015)
-    assert metrics["fig5_2.leakage.held_over_derived"].ours == pytest.approx(1.0, rel=0.01)
+    own = metric(fig5_2, "fig5_2.measured_own_average_pressure_over_eq5_3.centred_100psia")
+    assert own.ours == pytest.approx(0.8, rel=0.015)
+    per_pressure = metric(fig5_2, "fig5_2.stiffness_per_pressure.measured_over_eq5_3")
+    assert per_pressure.ours == pytest.approx(1.0, abs=0.015)
+    assert metric(fig5_2, "fig5_2.leakage.held_over_derived").ours == pytest.approx(1.0, rel=0.01)
     assert plot_fig5_2(fig5_2, tmp_path / "fig5_2.png").read_bytes()[:8] == PNG
 
 
 def test_fig5_3_lowest_centred_and_follows_the_linear_model(fig5_3, tmp_path):
-    metrics = _by_name(fig5_3)
-    assert metrics["fig5_3.lowest_at_centre"].ours == 1.0
-    assert metrics["fig5_3.measured_over_linear_model.largest_deviation"].ours < 0.02
+    assert metric(fig5_3, "fig5_3.lowest_at_centre").ours == 1.0
+    assert metric(fig5_3, "fig5_3.measured_over_linear_model.largest_deviation").ours < 0.02
     # At 0.9 of the half stroke eq. 5.3 is 2.8 x the centred value; leakage takes some off.
-    ratio = metrics["fig5_3.end_over_centre.measured"].ours
+    ratio = metric(fig5_3, "fig5_3.end_over_centre.measured").ours
     assert 2.4 < ratio < 2.9
     assert plot_fig5_3(fig5_3, tmp_path / "fig5_3.png").read_bytes()[:8] == PNG

@@ -21,6 +21,7 @@ from phact.experiments.chapter5_catch import (
     summarize_catch,
 )
 from phact.loads import RigidPayload
+from phact.parameters.reference import air_compliance
 from phact.signals import Step
 from phact.simulation import InitialState, Simulation
 from phact.units import convert
@@ -134,7 +135,8 @@ def test_the_impact_spike_is_the_ram_mass_on_the_load_cell(lossless_catch, lossl
     # touches meet it at other relative speeds.
     first = lossless_catch.time < summary.impact_times[1]
     assert np.max(lossless_catch["sensor_force"][first]) == pytest.approx(expected, rel=0.02)
-    assert convert(expected, "N", "lbf") == pytest.approx(233.0, rel=0.01)
+    # The summary's first spike is the same contact's peak.
+    assert summary.impact_peaks[0] == pytest.approx(expected, rel=0.02)
 
 
 def test_force_feedback_cannot_lower_the_spike(thesis):
@@ -152,11 +154,18 @@ def test_force_feedback_cannot_lower_the_spike(thesis):
 
 
 def test_natural_stiffness_is_eq_5_3_with_k_p_av(thesis):
-    # 2 k P_av A_p^2/V* = 2 x 1.4 x 11520 lbf/ft^2 x (7.5e-3 ft^2)^2 / 3.5e-3 ft^3.
-    by_hand = 2 * 1.4 * 11520 * 7.5e-3**2 / 3.5e-3
-    assert convert(model_stiffness(thesis), "N/m", "lbf/ft") == pytest.approx(
-        by_hand, rel=1e-3)
-    assert by_hand == pytest.approx(518.4, rel=1e-4)
+    # The sealed, centred air column the mass meets is 2 k P_av A_p^2/V* = 2 k p_av K* with
+    # Table 3-II's K* = A_p^2 P*/V* = 290 lbf/ft and Table 3-IV's k = 1.4, p_av = 0.64: K*
+    # is printed to two figures (285 to 295 lbf/ft), which bounds the stiffness.
+    ours = convert(model_stiffness(thesis), "N/m", "lbf/ft")
+    assert 2 * 1.4 * 0.64 * 285.0 <= ours <= 2 * 1.4 * 0.64 * 295.0
+    # Table 4-I's air compliance C_air = 1.1e-7 ft^5/lbf (two figures) is the same spring
+    # in the linear model: A_p^2/C_air with A_p = 7.5e-3 ft^2.
+    area = convert(thesis.piston_area, "m**2", "ft**2")
+    assert area**2 / 1.15e-7 <= ours <= area**2 / 1.05e-7
+    # ... and phact's linear model (eq. 4.4) agrees with its chamber law to rounding.
+    assert model_stiffness(thesis) == pytest.approx(
+        thesis.piston_area**2 / air_compliance(thesis), rel=1e-12)
 
 
 def test_bad_catches_are_refused(thesis, payload):

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import json
 import math
 
 import pytest
+from conftest import metric
 
 from phact.experiments import chapter4_frequency, chapter4_loci
 from phact.parameters import load_linear_parameters
@@ -21,10 +21,6 @@ def table():
     return chapter4_loci.table4_1()
 
 
-def _by_name(rep):
-    return {m.name: m for m in rep.metrics}
-
-
 def test_chapter_4_is_registered_in_thesis_order():
     keys = [entry.key for entry in REGISTRY]
     for key in ("fig4_3", "fig4_4", "fig4_5", "fig4_6", "table4_1", "fig4_8", "fig4_9",
@@ -35,45 +31,42 @@ def test_chapter_4_is_registered_in_thesis_order():
 
 def test_metrics_json_has_the_table4_1_records(table, tmp_path):
     path = write_metrics_json(tmp_path / "metrics.json", [table])
-    records = json.loads(path.read_text())
-    names = {r["name"]: r for r in (records if isinstance(records, list) else records["metrics"])}
     for case in CASES:
         for quantity, unit in (("natural_frequency", "rad/s"), ("damping_ratio", "1"),
                                ("critical_position_gain", "A/m"),
                                ("critical_position_gain_with_spool", "A/m")):
-            record = names[f"table4_1.{case}.{quantity}"]
-            assert record["unit"] == unit
-            assert math.isfinite(record["ours"])
+            record = metric(path, "table4_1", case, quantity)
+            assert record.unit == unit
+            assert math.isfinite(record.ours)
 
 
 def test_table4_1_numbers_follow_the_printed_coefficients(table):
-    metrics = _by_name(table)
     for case in CASES:
         lp = load_linear_parameters("thesis1983_linear", case)
         omega = math.sqrt(lp.piston_area**2 / (lp.air_compliance * lp.total_mass))
-        assert metrics[f"table4_1.{case}.natural_frequency"].ours == pytest.approx(omega)
+        assert metric(table, "table4_1", case, "natural_frequency").ours == pytest.approx(omega)
         zeta = lp.damping / lp.total_mass / (2 * omega)
-        assert metrics[f"table4_1.{case}.damping_ratio"].ours == pytest.approx(zeta)
+        assert metric(table, "table4_1", case, "damping_ratio").ours == pytest.approx(zeta)
         routh = lp.damping * lp.piston_area**2 / (lp.total_mass * lp.flow_gain)
-        assert metrics[f"table4_1.{case}.critical_position_gain"].ours == pytest.approx(routh)
-        assert (metrics[f"table4_1.{case}.critical_position_gain_with_spool"].ours
-                < metrics[f"table4_1.{case}.critical_position_gain"].ours)
+        critical = metric(table, "table4_1", case, "critical_position_gain").ours
+        assert critical == pytest.approx(routh)
+        assert metric(table, "table4_1", case, "critical_position_gain_with_spool").ours < critical
     # k_x = K x*/I*: the damper-less limit is 0.75, below the thesis's unstable 1.7 (Fig. 4-8d)
-    no_damper = metrics["table4_1.no_damper.critical_position_gain"]
+    no_damper = metric(table, "table4_1.no_damper.critical_position_gain")
     assert convert(no_damper.ours, "A/m", "mA/ft") * 0.4667 / 10 == pytest.approx(0.752, abs=2e-3)
 
 
 def test_thesis_8_hz_claim_is_flagged_against_table4_1(table):
     # Sec. 4.3 quotes 8 Hz for M_L = 0; Table 4-I's C_air and m give 16 Hz (errata item 32).
-    metric = _by_name(table)["table4_1.natural_frequency_without_payload"]
-    assert metric.ours / (2 * math.pi) == pytest.approx(16.1, abs=0.1)
-    assert metric.relative_difference > 0.9
+    bare = metric(table, "table4_1.natural_frequency_without_payload")
+    assert bare.ours / (2 * math.pi) == pytest.approx(16.1, abs=0.1)
+    assert bare.relative_difference > 0.9
 
 
 def test_force_locus_numbers():
-    metrics = _by_name(chapter4_loci.force_locus())
-    assert metrics["fig4_11.immobile_poles"].ours == 1.0
-    assert math.isinf(metrics["fig4_11.critical_force_gain"].ours)
+    rep = chapter4_loci.force_locus()
+    assert metric(rep, "fig4_11.immobile_poles").ours == 1.0
+    assert math.isinf(metric(rep, "fig4_11.critical_force_gain").ours)
 
 
 @pytest.mark.slow
@@ -81,9 +74,8 @@ def test_damping_family_fits_see_the_damper():
     # The fitted B_o must grow as the damper valve closes (eq. 5.7: b_h ~ 1/a_d^2), as Table
     # 4-I's 7.0 < 11.8 < 16.7 lbf s/ft do; friction halts the ram by 20 Hz at 2 mA.
     rep = chapter4_frequency.damping_family()
-    metrics = _by_name(rep)
-    damping = [metrics[f"fig4_5.{tag}.fitted_damping"].ours
+    damping = [metric(rep, "fig4_5", tag, "fitted_damping").ours
                for tag in ("damperremoved", "a_d_1.0", "a_d_0.63")]
     assert damping[0] < damping[1] < damping[2]
     for tag in ("damperremoved", "a_d_1.0", "a_d_0.63"):
-        assert metrics[f"fig4_5.{tag}.lowest_halted_frequency"].ours <= 20.0
+        assert metric(rep, "fig4_5", tag, "lowest_halted_frequency").ours <= 20.0

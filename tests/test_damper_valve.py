@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import metric
 
 from phact.analysis.hydraulic_damping import damper_coefficient
 from phact.analysis.hydraulic_damping import linearized_damping as eq_5_7
@@ -90,10 +91,9 @@ def test_thesis_damper_valve_and_the_7_lbf_s_per_ft(thesis):
 
 def test_chart_reproduction():
     rep = valve_selection_chart()
-    metrics = {m.name: m for m in rep.metrics}
-    assert metrics["fig6_3.eq6_3_constant"].ours == pytest.approx(2.9e10, rel=0.01)
-    assert metrics["fig6_3.pressure_drop_scaling"].relative_difference == pytest.approx(0.0,
-                                                                                     abs=1e-9)
+    assert metric(rep, "fig6_3.eq6_3_constant").ours == pytest.approx(2.9e10, rel=0.01)
+    scaling = metric(rep, "fig6_3.pressure_drop_scaling")
+    assert scaling.relative_difference == pytest.approx(0.0, abs=1e-9)
     chart = rep.figure_data(ValveChart)
     assert chart.damping.shape == (len(chart.steady_velocities), len(chart.rated_flows))
 

@@ -18,6 +18,7 @@ from phact.analysis.frequency_test import (
     fundamental,
     simulate_frequency_response,
 )
+from phact.analysis.frf_data import read_frequency_response
 from phact.errors import ParameterError
 from phact.loads import Immobilized, RigidPayload
 from phact.parameters import ActuatorParameters
@@ -271,8 +272,7 @@ def test_frequency_response_csv_keeps_usable_points(tmp_path) -> None:
     _, table = _read(path)
     # Dropped: the end-stop point (1 Hz) and the halted one (40 Hz).
     np.testing.assert_allclose(table[:, 0], [2.0, 5.0, 10.0, 20.0])
-    frf_data = pytest.importorskip("phact.analysis.frf_data")
-    data = frf_data.read_frequency_response(path)
+    data = read_frequency_response(path)
     np.testing.assert_allclose(data.response, sweep.response[1:5], rtol=1e-10)
 
 

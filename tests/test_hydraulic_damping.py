@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import metric
 
 from phact.analysis.frequency_test import fourier_coefficient, fundamental
 from phact.analysis.hydraulic_damping import (
@@ -202,14 +203,13 @@ def test_a_stroke_past_the_stops_is_refused(thesis):
 
 def test_passive_damping_reproduction_metrics():
     rep = passive_damping(openings=(1.0, 0.25), sweep_currents=(3e-3, 10e-3))
-    metrics = {m.name: m for m in rep.metrics}
-    headline = metrics["damping.passive_minimum"]
+    headline = metric(rep, "damping.passive_minimum")
     assert headline.thesis == pytest.approx(convert(7.0, "lbf*s/ft", "N*s/m"))
     assert headline.thesis_unit == "lbf*s/ft"
     # Orifice plus seals at 0.56 m/s: 8cV/(3 pi) + 4 F_seal/(pi V) = 62 + 19 = 81 N s/m.
     assert headline.ours == pytest.approx(81.0, rel=0.05)
-    assert metrics["damping.falls_as_the_valve_opens"].ours == 1.0
+    assert metric(rep, "damping.falls_as_the_valve_opens").ours == 1.0
     # The actuator's total damping with the damper removed against Table 4-I's 7.0 lbf s/ft.
-    assert metrics["damping.total.damper_removed"].ours_in_thesis_unit == pytest.approx(
-        7.0, rel=0.1)
+    removed = metric(rep, "damping.total.damper_removed")
+    assert removed.ours_in_thesis_unit == pytest.approx(7.0, rel=0.1)
     assert set(rep.runs) == {"a_d = 1.00", "a_d = 0.25", "damper removed"}

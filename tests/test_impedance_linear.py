@@ -8,6 +8,7 @@ import math
 import control
 import numpy as np
 import pytest
+from conftest import metric
 
 from phact.analysis.impedance_linear import (
     critical_force_gain,
@@ -233,42 +234,43 @@ def test_bad_inputs_name_the_field(table):
 
 @pytest.fixture(scope="module")
 def fig5_5():
-    return {m.name: m for m in chapter5_loci.impedance_loci().metrics}
+    return chapter5_loci.impedance_loci()
 
 
 @pytest.fixture(scope="module")
 def fig6_1():
-    return {m.name: m for m in chapter5_loci.force_control_loci_with_spool().metrics}
+    return chapter5_loci.force_control_loci_with_spool()
 
 
 def test_fig5_5_metrics(fig5_5, table):
-    assert math.isinf(fig5_5["fig5_5.critical_force_gain.300"].ours)
-    stiff, stiffer = (fig5_5[f"fig5_5.critical_force_gain.{k}"] for k in ("1000", "2050"))
+    assert math.isinf(metric(fig5_5, "fig5_5.critical_force_gain.300").ours)
     # Routh: g_c = C_air B_o A_p^2 / (G_o (C_air M_T K_x - M_L A_p^2))
-    for metric, lbf in ((stiff, 1000.0), (stiffer, 2050.0)):
-        k = convert(lbf, "lbf/ft", "N/m")
+    for lbf in ("1000", "2050"):
+        k = convert(float(lbf), "lbf/ft", "N/m")
         routh = (table.air_compliance * table.damping * table.piston_area**2
                  / (table.flow_gain * (table.air_compliance * table.total_mass * k
                                        - table.payload_mass * table.piston_area**2)))
-        assert metric.ours == pytest.approx(routh, rel=1e-8)
+        critical = metric(fig5_5, "fig5_5.critical_force_gain", lbf)
+        assert critical.ours == pytest.approx(routh, rel=1e-8)
     for lbf in ("300", "1000", "2050"):
-        metric = fig5_5[f"fig5_5.limit_pole_frequency.{lbf}"]
-        assert abs(metric.relative_difference) < 1e-5
-    assert fig5_5["fig5_5.linearized.force_gain_for_1pct_stiffness"].ours_in_thesis_unit == (
-        pytest.approx(0.80, abs=0.01))
+        limit = metric(fig5_5, "fig5_5.limit_pole_frequency", lbf)
+        assert abs(limit.relative_difference) < 1e-5
+    one_percent = metric(fig5_5, "fig5_5.linearized.force_gain_for_1pct_stiffness")
+    assert one_percent.ours_in_thesis_unit == pytest.approx(0.80, abs=0.01)
 
 
 def test_fig6_1_metrics(fig6_1, table):
-    assert math.isinf(fig6_1["fig6_1.critical_force_gain.0"].ours)
-    assert math.isinf(fig6_1["fig6_1.critical_force_gain.300"].ours)
+    assert math.isinf(metric(fig6_1, "fig6_1.critical_force_gain.0").ours)
+    assert math.isinf(metric(fig6_1, "fig6_1.critical_force_gain.300").ours)
     for lbf in ("1000", "2050"):
         # the damper (a_d = 1.0) raises the linear model's limit: B_o 7.0 -> 11.8 lbf s/ft
-        assert (fig6_1[f"fig6_1.damper_1.0.critical_force_gain.{lbf}"].ours
-                > fig6_1[f"fig6_1.critical_force_gain.{lbf}"].ours)
+        assert (metric(fig6_1, "fig6_1.damper_1.0.critical_force_gain", lbf).ours
+                > metric(fig6_1, "fig6_1.critical_force_gain", lbf).ours)
     for lbf in ("300", "1000", "2050"):
-        assert math.isfinite(fig6_1[f"fig6_1.breakaway_force_gain.{lbf}"].ours)
+        assert math.isfinite(metric(fig6_1, "fig6_1.breakaway_force_gain", lbf).ours)
     centroid = -(1 / table.spool_time_constant + table.damping / table.total_mass) / 2
-    assert fig6_1["fig6_1.asymptote_real_part"].ours == pytest.approx(centroid, rel=1e-12)
+    assert metric(fig6_1, "fig6_1.asymptote_real_part").ours == pytest.approx(centroid,
+                                                                             rel=1e-12)
 
 
 def test_transfer_functions_are_python_control_objects(table):

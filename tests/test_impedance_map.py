@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import metric
 from typer.testing import CliRunner
 
 import phact.cli_impedance  # noqa: F401  (registers the commands on phact.cli.app)
@@ -255,19 +256,19 @@ def test_bad_single_tests_name_their_field(thesis):
 # ----- the reproduction -------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_reproduction_reports_table5_1_metrics(tmp_path):
     rep = reachable_impedance(stiffnesses=(300.0, 2050.0), dampings=(0.0,),
                               force_gains=(0.01, 0.3), supplies=(125.0, 24.7))
-    metrics = {m.name: m for m in rep.metrics}
-    top = metrics["impedance.max_stable_stiffness"]
+    top = metric(rep, "impedance.max_stable_stiffness")
     # 2050 lbf/ft at 0.01 mA/lbf settles, at about half of K_x: the leakage shortfall of
     # eq. 5.12 at that gain, G K_F/(G K_F + C_1) = 0.55.
     assert top.thesis_in_thesis_unit == pytest.approx(2050.0)
     assert 0.4 * 2050.0 < top.ours_in_thesis_unit < 0.7 * 2050.0
-    ratio = metrics["impedance.stiffness_ratio_to_natural"]
+    ratio = metric(rep, "impedance.stiffness_ratio_to_natural")
     assert ratio.ours == pytest.approx(top.ours_in_thesis_unit / 648.0, rel=2e-3)
     assert ratio.thesis == 3.0
-    centred = metrics["impedance.natural.centred_stiffness"].ours_in_thesis_unit
+    centred = metric(rep, "impedance.natural.centred_stiffness").ours_in_thesis_unit
     assert centred == pytest.approx(518.4, rel=0.10)
     assert rep.key == "table5_1"
     path = plot_impedance_map(rep, tmp_path / "table5_1.png")

@@ -23,7 +23,7 @@ from phact.parameters import (
 )
 from phact.parameters.export import write_parameter_set
 from phact.parameters.schema import ACTUATOR_FIELDS, FIELD_BY_NAME
-from phact.units import convert, format_si, parse_quantity
+from phact.units import convert, format_si, parse_quantity, ureg
 
 SET_FILE = (
     Path(__file__).resolve().parents[1]
@@ -612,35 +612,76 @@ def valid_parameters(draw: st.DrawFn) -> ActuatorParameters:
     )
 
 
+# Table 3-II, p. 54, the foot (lbf-ft-slug) column as printed, two figures each; the formula
+# printed for b* is a misprint but its value stands (errata item 7).
+TABLE_3_II = {
+    "pressure": (1.8e4, "lbf/ft**2"),
+    "temperature": (520.0, "degR"),
+    "density": (0.020, "slug/ft**3"),
+    "volume": (3.5e-3, "ft**3"),
+    "spool_position": (1.7e-3, "ft"),
+    "position": (0.47, "ft"),
+    "velocity": (9.4, "ft/s"),
+    "current": (10.0, "mA"),
+    "damper_orifice_area": (1.9e-4, "ft**2"),
+    "hydraulic_load_pressure": (4.4e3, "lbf/ft**2"),
+    "stiffness": (290.0, "lbf/ft"),
+    "damping": (14.0, "lbf*s/ft"),
+    "natural_frequency": (76.0, "rad/s"),
+    "damping_ratio": (1.9, ""),
+}
+
+
+def test_every_reference_variable_rounds_to_table_3_ii(thesis: ActuatorParameters) -> None:
+    rows = {name: (si, si_unit) for name, _, si, si_unit, *_ in reference_variables(thesis)
+            .as_rows()}
+    assert set(TABLE_3_II) <= set(rows)
+    for name, (shown, unit) in TABLE_3_II.items():
+        si, si_unit = rows[name]
+        value = convert(si, si_unit, unit) if unit else si
+        assert printed(value, shown, 2), (name, value, shown)
+
+
+_unit_scale = st.floats(min_value=0.1, max_value=10.0, allow_nan=False)
+_BASE_DIMENSIONS = ("[length]", "[mass]", "[time]", "[temperature]", "[current]")
+
+
+def _scaling(dimensionality: dict[str, float], scales: dict[str, float]) -> float:
+    """How a quantity of ``dimensionality`` scales when each base unit is scaled."""
+    return math.prod(scales[d] ** power for d, power in dimensionality.items())
+
+
+def _field_dimensionality(dimension: str) -> dict[str, float]:
+    return dict(ureg.get_dimensionality(dimension)) if dimension else {}
+
+
+def _unit_dimensionality(unit: str) -> dict[str, float]:
+    return dict(ureg.Quantity(1.0, unit).dimensionality) if unit else {}
+
+
 @settings(max_examples=200, deadline=None)
 @given(
     p=valid_parameters(),
     payload_mass=st.floats(min_value=0.0, max_value=100.0),
     payload_damping=st.floats(min_value=0.0, max_value=1e4),
 )
-def test_reference_variables_obey_definitions(
+def test_reference_variables_obey_the_physics(
     p: ActuatorParameters, payload_mass: float, payload_damping: float
 ) -> None:
     ref = reference_variables(p)
     rel = 1e-12
-    assert ref.density == pytest.approx(
-        p.supply_pressure / (p.gas_constant * p.supply_temperature), rel=rel
-    )
-    assert ref.position == pytest.approx(p.centre_chamber_volume / p.piston_area, rel=rel)
-    assert ref.stiffness == pytest.approx(
-        p.piston_area**2 * p.supply_pressure / p.centre_chamber_volume, rel=rel
-    )
-    assert ref.natural_frequency**2 == pytest.approx(ref.stiffness / p.actuator_mass, rel=rel)
-    assert ref.damping_ratio == pytest.approx(
-        ref.damping / (2 * math.sqrt(ref.stiffness * p.actuator_mass)), rel=rel
-    )
-    # F* = K* x* = b* v*, and 1/(2 zeta*) = m omega_n*/b* (the coefficient of eq. A.2).
+    # The reference system is a mass-spring-damper: omega_n* = sqrt(K*/m), the damping ratio
+    # zeta* = b*/(2 sqrt(K* m)), and tau = omega_n* t is the dimensionless time.
+    assert ref.natural_frequency**2 * p.actuator_mass == pytest.approx(ref.stiffness, rel=rel)
+    assert 2 * ref.damping_ratio * math.sqrt(ref.stiffness * p.actuator_mass) == (
+        pytest.approx(ref.damping, rel=rel))
+    assert ref.time * ref.natural_frequency == pytest.approx(1.0, rel=rel)
+    # One reference force by every route: F* = A_p P* = K* x* = b* v*.
+    assert ref.force == pytest.approx(p.piston_area * ref.pressure, rel=rel)
     assert ref.stiffness * ref.position == pytest.approx(ref.force, rel=rel)
     assert ref.damping * ref.velocity == pytest.approx(ref.force, rel=rel)
-    assert 1 / (2 * ref.damping_ratio) == pytest.approx(
-        p.actuator_mass * ref.natural_frequency / ref.damping, rel=rel
-    )
-    assert ref.time * ref.natural_frequency == pytest.approx(1.0, rel=rel)
+    # The supply air is an ideal gas: P* = rho* R T*.
+    assert ref.density * p.gas_constant * ref.temperature == pytest.approx(ref.pressure, rel=rel)
     assert p.chamber_volume_at_stop > 0.0
     d = dimensionless_parameters(p, payload_mass, payload_damping)
     for name, _symbol, value, *_ in d.as_rows():
@@ -650,10 +691,37 @@ def test_reference_variables_obey_definitions(
     assert d.r_b >= 1.0
     assert 0.0 < d.p_atm < d.p_av * (1 + 1e-12) <= 1.0 + 1e-12
     assert d.f_slip_with_damper <= d.f_stat_with_damper
-    assert d.delta_h == pytest.approx(
-        (p.hydraulic_piston_area / p.piston_area) * ref.hydraulic_load_pressure / ref.pressure,
-        rel=rel,
-    )
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    p=valid_parameters(),
+    payload_mass=st.floats(min_value=0.0, max_value=100.0),
+    payload_damping=st.floats(min_value=0.0, max_value=1e4),
+    scales=st.fixed_dictionaries({d: _unit_scale for d in _BASE_DIMENSIONS}),
+)
+def test_reference_variables_are_dimensionally_consistent(
+    p: ActuatorParameters, payload_mass: float, payload_damping: float,
+    scales: dict[str, float],
+) -> None:
+    # The same rig measured in other base units (each of length, mass, time, temperature and
+    # current scaled): every reference variable must scale as its own unit, and every
+    # dimensionless group must not change. A formula with a wrong power of anything fails.
+    scaled = p.with_overrides(**{
+        spec.name: getattr(p, spec.name) * _scaling(_field_dimensionality(spec.dimension), scales)
+        for spec in ACTUATOR_FIELDS if spec.dimension
+    })
+    before = reference_variables(p).as_rows()
+    after = reference_variables(scaled).as_rows()
+    for (name, _, value, unit, *_), (_, _, moved, *_) in zip(before, after, strict=True):
+        expected = value * _scaling(_unit_dimensionality(unit), scales)
+        assert moved == pytest.approx(expected, rel=1e-9), name
+    mass = payload_mass * scales["[mass]"]
+    damping = payload_damping * scales["[mass]"] / scales["[time]"]
+    groups = dimensionless_parameters(p, payload_mass, payload_damping).as_rows()
+    scaled_groups = dimensionless_parameters(scaled, mass, damping).as_rows()
+    for (name, _, value, *_), (_, _, moved, *_) in zip(groups, scaled_groups, strict=True):
+        assert moved == pytest.approx(value, rel=1e-9), name
 
 
 def test_field_table_is_complete() -> None:

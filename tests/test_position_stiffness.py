@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import metric
 
 from phact.analysis.impedance_linear import port_static_stiffness
 from phact.errors import ParameterError
@@ -21,9 +22,25 @@ def reproduction():
     return c5.position_feedback_stiffness()
 
 
-@pytest.fixture(scope="module")
-def metrics(reproduction):
-    return {m.name: m for m in reproduction.metrics}
+LOADS = {"kx_0.7_10lbf": (0.7, 10.0), "kx_1.3_10lbf": (1.3, 10.0),
+         "kx_0.7_50lbf": (0.7, 50.0), "kx_1.3_50lbf": (1.3, 50.0)}
+"""Experiment (a)'s metric tag of each (k_x, F_ext lbf) case."""
+HOLDS = {"kx_1.3_1in": (1.3, 1.0), "kx_1.3_2in": (1.3, 2.0), "kx_0.7_2in": (0.7, 2.0),
+         "kx_1.7_4in": (1.7, 4.0)}
+"""Experiment (b)'s metric tag of each (k_x, displacement in) case."""
+
+
+def _load(reproduction, tag: str, quantity: str):
+    return metric(reproduction, "position_stiffness_5_3", "load", tag, quantity)
+
+
+def _hold(reproduction, tag: str, quantity: str):
+    return metric(reproduction, "position_stiffness_5_3", "hold", tag, quantity)
+
+
+def test_the_tags_name_every_case():
+    assert sorted(LOADS.values()) == sorted(c5.LOAD_CASES)
+    assert sorted(HOLDS.values()) == sorted(c5.HOLD_CASES)
 
 
 def _gain(actuator, kx: float) -> float:
@@ -77,25 +94,25 @@ def test_static_relations_refuse_impossible_input(thesis):
 # ----- (a) a steady external force --------------------------------------------------------------
 
 
-@pytest.mark.parametrize("kx, pounds", c5.LOAD_CASES)
-def test_steady_error_is_the_leakage_balance(metrics, kx, pounds):
-    key = f"position_stiffness_5_3.load.kx_{kx:g}_{pounds:g}lbf"
-    ours = metrics[f"{key}.steady_displacement"].ours
+@pytest.mark.parametrize("tag", LOADS)
+def test_steady_error_is_the_leakage_balance(reproduction, tag):
+    ours = _load(reproduction, tag, "steady_displacement").ours
     # the run settles (30 s) onto the orifice law's balance, friction off
-    assert ours == pytest.approx(metrics[f"{key}.leakage_balance_displacement"].ours, rel=2e-3)
+    balance = _load(reproduction, tag, "leakage_balance_displacement").ours
+    assert ours == pytest.approx(balance, rel=2e-3)
     # many times the sealed air column's stiffness (518 lbf/ft): 'a very stiff actuator'
-    stiffness = metrics[f"{key}.static_stiffness"].ours_in_thesis_unit
+    stiffness = _load(reproduction, tag, "static_stiffness").ours_in_thesis_unit
     assert stiffness > 2.5 * 518.0
 
 
-@pytest.mark.parametrize("kx, pounds", c5.LOAD_CASES)
-def test_steady_error_against_eq_5_10(metrics, frictionless, kx, pounds):
+@pytest.mark.parametrize("tag", LOADS)
+def test_steady_error_against_eq_5_10(reproduction, frictionless, tag):
     # Eq. 5.10 (linearized at (P_s + P_atm)/2) takes the orifice drop D/2; the loaded
     # chamber's is (D - |P_pl|)/2, so the true error is larger by sqrt(D/(D - |P_pl|)):
     # 4.5 % at 10 lbf, 31 % at 50 lbf.
-    key = f"position_stiffness_5_3.load.kx_{kx:g}_{pounds:g}lbf"
-    ours = metrics[f"{key}.steady_displacement"].ours
-    linear = metrics[f"{key}.eq_5_10_displacement"].ours
+    _, pounds = LOADS[tag]
+    ours = _load(reproduction, tag, "steady_displacement").ours
+    linear = _load(reproduction, tag, "eq_5_10_displacement").ours
     span = frictionless.supply_pressure - frictionless.atmospheric_pressure
     held = convert(pounds, "lbf", "N") / frictionless.piston_area
     assert ours / linear == pytest.approx(math.sqrt(span / (span - held)), rel=3e-3)
@@ -103,50 +120,49 @@ def test_steady_error_against_eq_5_10(metrics, frictionless, kx, pounds):
         assert ours == pytest.approx(linear, rel=0.05)
 
 
-def test_steady_error_scales_with_load_over_gain(metrics):
+def test_steady_error_scales_with_load_over_gain(reproduction):
     # The small-load errors follow eq. 5.10's C_1 F/(G_o K): inverse in the gain.
-    low = metrics["position_stiffness_5_3.load.kx_0.7_10lbf.steady_displacement"].ours
-    high = metrics["position_stiffness_5_3.load.kx_1.3_10lbf.steady_displacement"].ours
+    low = _load(reproduction, "kx_0.7_10lbf", "steady_displacement").ours
+    high = _load(reproduction, "kx_1.3_10lbf", "steady_displacement").ours
     assert low / high == pytest.approx(1.3 / 0.7, rel=5e-3)
 
 
 # ----- (b) a held displacement ------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("kx, inches", c5.HOLD_CASES)
-def test_restoring_force_winds_up_monotonically_and_saturates(reproduction, metrics, thesis,
-                                                             kx, inches):
+@pytest.mark.parametrize("tag", HOLDS)
+def test_restoring_force_winds_up_monotonically_and_saturates(reproduction, thesis, tag):
+    kx, inches = HOLDS[tag]
     run = reproduction.runs[f"hold k_x = {kx:g}, {inches:g} in"]
     maximum = c5.maximum_force(thesis)
     for channel in ("piston_force", "sensor_force"):
         force = c5.restoring_force(run, channel)
         assert np.all(np.diff(force) >= -1e-9 * maximum)
         assert force[-1] < maximum
-    key = f"position_stiffness_5_3.hold.kx_{kx:g}_{inches:g}in"
     opening = min(thesis.spool_gain * _gain(thesis, kx) * convert(inches, "in", "m"),
                   thesis.max_spool_position)
     balance = thesis.piston_area * c5.leakage_balance_load_pressure(thesis, opening)
-    assert metrics[f"{key}.final_piston_force"].ours == pytest.approx(balance, rel=1e-3)
+    piston = _hold(reproduction, tag, "final_piston_force").ours
+    assert piston == pytest.approx(balance, rel=1e-3)
     # the fixture feels the piston force less the seals' stiction (eq. 3.31)
-    assert (metrics[f"{key}.final_piston_force"].ours
-            - metrics[f"{key}.final_sensor_force"].ours) == pytest.approx(thesis.stiction,
-                                                                          rel=1e-6)
+    sensor = _hold(reproduction, tag, "final_sensor_force").ours
+    assert piston - sensor == pytest.approx(thesis.stiction, rel=1e-6)
     bound = c5.initial_force_rate(thesis, _gain(thesis, kx), convert(inches, "in", "m"),
                                   0.8 * thesis.supply_pressure)
-    assert metrics[f"{key}.initial_force_rate"].ours < bound
+    assert _hold(reproduction, tag, "initial_force_rate").ours < bound
 
 
-def test_gain_times_displacement_sets_the_rate(metrics):
+def test_gain_times_displacement_sets_the_rate(reproduction):
     # k_x = 0.7 at 2 in and 1.3 at 1 in ask nearly the same current (1.4 : 1.3)
-    slow = metrics["position_stiffness_5_3.hold.kx_1.3_1in.initial_force_rate"].ours
-    same = metrics["position_stiffness_5_3.hold.kx_0.7_2in.initial_force_rate"].ours
-    double = metrics["position_stiffness_5_3.hold.kx_1.3_2in.initial_force_rate"].ours
+    slow = _hold(reproduction, "kx_1.3_1in", "initial_force_rate").ours
+    same = _hold(reproduction, "kx_0.7_2in", "initial_force_rate").ours
+    double = _hold(reproduction, "kx_1.3_2in", "initial_force_rate").ours
     assert same / slow == pytest.approx(1.4 / 1.3, rel=0.05)
     assert double / slow == pytest.approx(2.0, rel=0.05)
 
 
-def test_saturated_spool_holds_near_the_thesis_120_lbf(metrics, thesis):
-    metric = metrics["position_stiffness_5_3.max_restoring_force"]
-    assert metric.ours == pytest.approx(c5.maximum_force(thesis), rel=0.015)
-    assert metric.ours < c5.maximum_force(thesis)
-    assert abs(metric.relative_difference) < 0.02  # 118 lbf against the thesis's 120
+def test_saturated_spool_holds_near_the_thesis_120_lbf(reproduction, thesis):
+    held = metric(reproduction, "position_stiffness_5_3.max_restoring_force")
+    assert held.ours == pytest.approx(c5.maximum_force(thesis), rel=0.015)
+    assert held.ours < c5.maximum_force(thesis)
+    assert abs(held.relative_difference) < 0.02  # 118 lbf against the thesis's 120

@@ -8,6 +8,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from conftest import metric
 
 from phact.experiments.base import Metric, Reproduction
 from phact.parameters import load_parameter_set
@@ -213,18 +214,18 @@ def test_registry_order_and_selection():
 def test_real_table_entries(tmp_path):
     sections, files = reproduce(tmp_path, select(["table3_2", "table3_4"]))
     assert all(s.figure is None for s in sections)
-    records = {r["name"]: r for r in json.loads(files.metrics.read_text())}
-    omega = records["table3_2.natural_frequency"]
-    assert omega["thesis"] == 76.0 and omega["ours"] == pytest.approx(76.27, abs=0.01)
-    assert omega["source"] == "Table 3-II, p. 54"
-    stiffness = records["table3_2.stiffness"]
-    assert stiffness["unit"] == "N/m" and stiffness["thesis_unit"] == "lbf/ft"
-    assert stiffness["thesis_in_thesis_unit"] == 290.0
-    assert stiffness["ours_in_thesis_unit"] == pytest.approx(289.3, abs=0.05)
-    assert records["table3_4.delta_h"]["thesis"] == 0.76
-    assert records["table3_4.delta_h"]["ours"] == pytest.approx(0.0455, abs=1e-4)
-    assert records["table3_4.r_m"]["ours"] == pytest.approx(7.43, abs=0.01)
-    assert records["table3_4.delta_b"]["source"] == "Table 3-IV, p. 57"
+    omega = metric(files.metrics, "table3_2.natural_frequency")
+    assert omega.thesis == 76.0 and omega.ours == pytest.approx(76.27, abs=0.01)
+    assert omega.source == "Table 3-II, p. 54"
+    stiffness = metric(files.metrics, "table3_2.stiffness")
+    assert stiffness.unit == "N/m" and stiffness.thesis_unit == "lbf/ft"
+    assert stiffness.thesis_in_thesis_unit == 290.0
+    assert stiffness.ours_in_thesis_unit == pytest.approx(289.3, abs=0.05)
+    delta_h = metric(files.metrics, "table3_4.delta_h")
+    assert delta_h.thesis == 0.76
+    assert delta_h.ours == pytest.approx(0.0455, abs=1e-4)
+    assert metric(files.metrics, "table3_4.r_m").ours == pytest.approx(7.43, abs=0.01)
+    assert metric(files.metrics, "table3_4.delta_b").source == "Table 3-IV, p. 57"
     flagged = {
         m.name for s in sections for m in s.reproduction.metrics if metric_row(m).flagged
     }
