@@ -7,10 +7,23 @@ import math
 import numpy as np
 import pytest
 
-from phact.analysis import air_stiffness as air
+from phact.analysis.laws.air_spring import (
+    chamber_volumes_at,
+    leakage_time_constant,
+    linear_stiffness,
+    model_static_force,
+    natural_stiffness,
+    static_force,
+)
+from phact.analysis.testbench.leakage_test import (
+    creep_under_constant_force,
+    held_displacement_decay,
+)
+from phact.analysis.testbench.stiffness_test import at_chamber_pressure, measure_stiffness
 from phact.errors import ParameterError
 from phact.experiments import chapter5_stiffness
 from phact.loads.shaker import ShakenPayload
+from phact.model.air_spring import dimensionless_linear_force, dimensionless_static_force
 from phact.parameters import air_compliance, reference_variables
 from phact.report.figures_stiffness import plot_fig5_1, plot_fig5_2, plot_fig5_3
 from phact.units import convert
@@ -29,11 +42,11 @@ def leak_free(frictionless):
 
 def test_natural_stiffness_of_the_thesis_rig_is_648_lbf_per_ft(thesis):
     # 1.4 x 14400 lbf/ft^2 x (7.5e-3 ft^2)^2 x 2/3.5e-3 ft^3 = 648.0 lbf/ft (eq. 5.3).
-    stiffness = air.natural_stiffness(thesis)
+    stiffness = natural_stiffness(thesis)
     assert convert(stiffness, "N/m", "lbf/ft") == pytest.approx(648.0, rel=1e-4)
     # Section 5.5.1: 2050 lbf/ft controlled is "more than three times" the natural one.
     assert convert(2050.0, "lbf/ft", "N/m") / stiffness > 3.0
-    isothermal = air.natural_stiffness(thesis, exponent=1.0)
+    isothermal = natural_stiffness(thesis, exponent=1.0)
     assert isothermal == pytest.approx(stiffness / 1.4, rel=1e-12)
 
 
@@ -44,17 +57,17 @@ def test_linear_stiffness_is_the_slope_of_the_polytropic_law(thesis, exponent, f
     position = fraction * thesis.half_stroke
     pressure = convert(90.0, "psi", "Pa")
     h = 1e-6
-    forces = air.static_force(
+    forces = static_force(
         thesis, np.array([-h, h]), position=position, chamber_pressure=pressure,
         exponent=exponent,
     )
     slope = (forces[1] - forces[0]) / (2.0 * h)
-    expected = air.linear_stiffness(thesis, position, pressure, exponent)
+    expected = linear_stiffness(thesis, position, pressure, exponent)
     assert slope == pytest.approx(expected, rel=1e-6)
 
 
 def test_static_force_is_zero_at_equilibrium_and_restores(thesis):
-    forces = air.static_force(thesis, np.array([-0.02, 0.0, 0.02]), position=0.03)
+    forces = static_force(thesis, np.array([-0.02, 0.0, 0.02]), position=0.03)
     assert forces[1] == 0.0
     # A push along +x must be held against the squeezed right chamber: F/x > 0 both ways.
     assert forces[0] < 0.0 < forces[2]
@@ -67,38 +80,38 @@ def test_eq_5_4_is_eq_5_2_made_dimensionless(thesis, exponent):
     # With V_Li = V_Ri = V* (centred) and P_i = P*, F/(A_p P*) at x = s_x x* is eq. 5.4.
     ref = reference_variables(thesis)
     s_x = np.linspace(-0.85, 0.85, 35)
-    force = air.static_force(
+    force = static_force(
         thesis, s_x * ref.position, chamber_pressure=ref.pressure, exponent=exponent
     )
     f = force / (thesis.piston_area * ref.pressure)
-    np.testing.assert_allclose(f, air.dimensionless_static_force(s_x, exponent), rtol=1e-12,
+    np.testing.assert_allclose(f, dimensionless_static_force(s_x, exponent), rtol=1e-12,
                                atol=1e-15)
     # ... and eq. 5.5 is eq. 5.3 made dimensionless: K x/(A_p P*) = 2 n s_x.
-    stiffness = air.linear_stiffness(thesis, 0.0, ref.pressure, exponent)
+    stiffness = linear_stiffness(thesis, 0.0, ref.pressure, exponent)
     np.testing.assert_allclose(
         stiffness * s_x * ref.position / (thesis.piston_area * ref.pressure),
-        air.dimensionless_linear_force(s_x, exponent), rtol=1e-12, atol=1e-15,
+        dimensionless_linear_force(s_x, exponent), rtol=1e-12, atol=1e-15,
     )
 
 
 def test_eq_5_4_stiffens_beyond_the_linear_law():
     # (1 - s)^-n - (1 + s)^-n = 2 n s + n (n + 1)(n + 2)/3 s^3 + ...: above 2 n s for s > 0.
     s_x = 0.01
-    excess = air.dimensionless_static_force(s_x, 1.4) - air.dimensionless_linear_force(s_x, 1.4)
+    excess = dimensionless_static_force(s_x, 1.4) - dimensionless_linear_force(s_x, 1.4)
     assert excess == pytest.approx(1.4 * 2.4 * 3.4 / 3.0 * s_x**3, rel=1e-3)
 
 
 def test_stiffness_is_lowest_centred_and_rises_toward_the_stops(thesis):
     # eq. 5.3 with equal pressures: 1/V_L + 1/V_R = 2 V*/(V*^2 - (A_p x)^2), least at x = 0.
     positions = np.linspace(-0.98, 0.98, 99) * thesis.half_stroke
-    stiffness = np.array([air.natural_stiffness(thesis, position=x) for x in positions])
+    stiffness = np.array([natural_stiffness(thesis, position=x) for x in positions])
     centre = len(positions) // 2
     assert np.argmin(stiffness) == centre
     assert np.all(np.diff(stiffness[centre:]) > 0.0)
     assert np.all(np.diff(stiffness[:centre + 1]) < 0.0)
     np.testing.assert_allclose(stiffness, stiffness[::-1], rtol=1e-12)
     # At the stop 11 % of V* is left: K/K_centre = (1/0.107 + 1/1.893)/2 = 4.93.
-    at_stop = air.natural_stiffness(thesis, position=thesis.half_stroke)
+    at_stop = natural_stiffness(thesis, position=thesis.half_stroke)
     volume_left = thesis.chamber_volume_at_stop / thesis.centre_chamber_volume
     ratio = 0.5 * (1.0 / volume_left + 1.0 / (2.0 - volume_left))
     assert at_stop / stiffness[centre] == pytest.approx(ratio, rel=1e-12)
@@ -109,8 +122,8 @@ def test_the_models_chamber_law_has_eq_5_3s_slope_with_p_av(thesis):
     # dP = -k P_av dV/V (eqs. 3.20-3.21) linearizes to eq. 5.3 with n = k and P_i = P_av.
     h = 1e-6
     position = 0.05
-    forces = air.model_static_force(thesis, np.array([-h, h]), position=position)
-    expected = air.linear_stiffness(
+    forces = model_static_force(thesis, np.array([-h, h]), position=position)
+    expected = linear_stiffness(
         thesis, position, thesis.average_pressure, thesis.heat_capacity_ratio
     )
     assert (forces[1] - forces[0]) / (2.0 * h) == pytest.approx(expected, rel=1e-6)
@@ -118,7 +131,7 @@ def test_the_models_chamber_law_has_eq_5_3s_slope_with_p_av(thesis):
 
 def test_at_chamber_pressure_keeps_the_density_to_pressure_ratio(thesis):
     pressure = convert(100.0, "psi", "Pa")
-    moved = air.at_chamber_pressure(thesis, pressure)
+    moved = at_chamber_pressure(thesis, pressure)
     assert moved.average_pressure == pressure
     assert moved.average_density / moved.average_pressure == pytest.approx(
         thesis.average_density / thesis.average_pressure, rel=1e-12
@@ -130,21 +143,21 @@ def test_at_chamber_pressure_keeps_the_density_to_pressure_ratio(thesis):
 
 def test_leakage_time_constant_is_c_air_over_r_al(thesis):
     # Centred, with the model's compliance: A_p^2/(R_al K) = V*/(2 k P_av R_al) = C_air/R_al.
-    tau = air.leakage_time_constant(
+    tau = leakage_time_constant(
         thesis, chamber_pressure=thesis.average_pressure, exponent=thesis.heat_capacity_ratio
     )
     assert tau == pytest.approx(air_compliance(thesis) / thesis.leakage_coefficient, rel=1e-12)
     # Table 4-I's C_air = 1.1e-7 ft^5/lbf over Table 3-IV's R_al = 1.956e-7 ft^5/(lbf s).
     assert tau == pytest.approx(1.1e-7 / 1.956e-7, rel=0.02)
     leak_free = thesis.with_overrides(leakage_coefficient=0.0)
-    assert math.isinf(air.leakage_time_constant(leak_free))
+    assert math.isinf(leakage_time_constant(leak_free))
 
 
 def test_held_ram_loses_its_restoring_force_with_tau(thesis):
     ref = reference_variables(thesis)
-    decay = air.held_displacement_decay(thesis, displacement=0.05 * ref.position)
+    decay = held_displacement_decay(thesis, displacement=0.05 * ref.position)
     # The initial force is eq. 5.2's (isentropic) for the same displacement.
-    expected_force = air.static_force(thesis, 0.05 * ref.position)
+    expected_force = static_force(thesis, 0.05 * ref.position)
     assert -decay.initial_force == pytest.approx(expected_force, rel=1e-9)
     # Exponential relaxation with C_air/R_al; 0.25 % off centre changes C_air by 0.25 %.
     centred = air_compliance(thesis) / thesis.leakage_coefficient
@@ -158,7 +171,7 @@ def test_pushed_ram_creeps_at_r_al_f_over_a_p_squared(frictionless):
     # Steady creep under F: P_pl = -F/A_p, so A_p v = R_al F/A_p, less what viscous friction
     # takes (F = (b + A_p^2/R_al) v); x(t) = (F/K)(1 + t/tau) with tau = C_air/R_al.
     force = 40.0
-    creep = air.creep_under_constant_force(frictionless, force=force, duration=0.6)
+    creep = creep_under_constant_force(frictionless, force=force, duration=0.6)
     leak_damping = frictionless.piston_area**2 / frictionless.leakage_coefficient
     expected = force / (frictionless.viscous_damping + leak_damping)
     assert creep.creep_velocity == pytest.approx(expected, rel=0.01)
@@ -175,10 +188,10 @@ def test_measured_stiffness_of_sealed_leak_free_model_is_k_p_av_a_squared(leak_f
     # With the set's own P_av the model's small-signal stiffness is k P_av A_p^2 (1/V_L+1/V_R)
     # whatever the chambers hold; the amplitude ratio with M omega^2 added back finds it.
     position = fraction * leak_free.half_stroke
-    volume_left, volume_right = air.chamber_volumes_at(leak_free, position)
+    volume_left, volume_right = chamber_volumes_at(leak_free, position)
     expected = (leak_free.heat_capacity_ratio * leak_free.average_pressure
                 * leak_free.piston_area**2 * (1.0 / volume_left + 1.0 / volume_right))
-    measured = air.measure_stiffness(leak_free, position=position, own_average_pressure=True)
+    measured = measure_stiffness(leak_free, position=position, own_average_pressure=True)
     assert measured.stiffness == pytest.approx(expected, rel=0.02)
     assert not measured.end_stop
     assert measured.stuck_fraction == 0.0
@@ -186,9 +199,9 @@ def test_measured_stiffness_of_sealed_leak_free_model_is_k_p_av_a_squared(leak_f
 
 def test_measurement_linearized_at_chamber_pressure_follows_eq_5_3(leak_free):
     pressure = convert(60.0, "psi", "Pa")
-    measured = air.measure_stiffness(leak_free, chamber_pressure=pressure)
+    measured = measure_stiffness(leak_free, chamber_pressure=pressure)
     assert measured.average_pressure == pressure
-    expected = air.natural_stiffness(leak_free, chamber_pressure=pressure)
+    expected = natural_stiffness(leak_free, chamber_pressure=pressure)
     assert measured.stiffness == pytest.approx(expected, rel=0.02)
     # The in-phase force is the spring less the inertia of the ram: Re(F/X) = K - M omega^2.
     assert measured.dynamic_stiffness.real == pytest.approx(
@@ -199,9 +212,9 @@ def test_measurement_linearized_at_chamber_pressure_follows_eq_5_3(leak_free):
 def test_leakage_softens_the_measured_stiffness_as_a_maxwell_element(frictionless):
     # Air spring K in series with the leak dashpot K tau: Re = K (w tau)^2/(1 + (w tau)^2).
     position = 0.8 * frictionless.half_stroke
-    measured = air.measure_stiffness(frictionless, position=position, frequency=2.0)
-    stiffness = air.natural_stiffness(frictionless, position=position)
-    tau = air.leakage_time_constant(frictionless, position=position)
+    measured = measure_stiffness(frictionless, position=position, frequency=2.0)
+    stiffness = natural_stiffness(frictionless, position=position)
+    tau = leakage_time_constant(frictionless, position=position)
     wt = 2.0 * math.pi * 2.0 * tau
     maxwell = stiffness * wt**2 / (1.0 + wt**2)
     assert maxwell < 0.95 * stiffness  # the effect is large enough to see here
@@ -224,23 +237,23 @@ def test_shaken_payload_pushes_with_its_sine():
 @pytest.mark.parametrize(
     ("call", "field"),
     [
-        (lambda p: air.natural_stiffness(p, position=0.2), "position"),
-        (lambda p: air.natural_stiffness(p, chamber_pressure=0.0), "chamber_pressure"),
-        (lambda p: air.natural_stiffness(p, chamber_pressure=-1e5), "chamber_pressure"),
-        (lambda p: air.natural_stiffness(p, exponent=0.9), "exponent"),
-        (lambda p: air.natural_stiffness(p, exponent=1.6), "exponent"),
-        (lambda p: air.static_force(p, 0.01, position=0.12), "displacement"),
-        (lambda p: air.linear_stiffness(p, 0.0, math.nan, 1.4), "chamber_pressure"),
-        (lambda p: air.dimensionless_static_force(1.0, 1.4), "s_x"),
-        (lambda p: air.dimensionless_linear_force(0.5, 0.5), "exponent"),
-        (lambda p: air.measure_stiffness(p, frequency=0.0), "frequency"),
-        (lambda p: air.measure_stiffness(p, force_amplitude=-1.0), "force_amplitude"),
-        (lambda p: air.measure_stiffness(p, position=p.half_stroke), "position"),
-        (lambda p: air.measure_stiffness(p, chamber_pressure=1.1 * p.supply_pressure),
+        (lambda p: natural_stiffness(p, position=0.2), "position"),
+        (lambda p: natural_stiffness(p, chamber_pressure=0.0), "chamber_pressure"),
+        (lambda p: natural_stiffness(p, chamber_pressure=-1e5), "chamber_pressure"),
+        (lambda p: natural_stiffness(p, exponent=0.9), "exponent"),
+        (lambda p: natural_stiffness(p, exponent=1.6), "exponent"),
+        (lambda p: static_force(p, 0.01, position=0.12), "displacement"),
+        (lambda p: linear_stiffness(p, 0.0, math.nan, 1.4), "chamber_pressure"),
+        (lambda p: dimensionless_static_force(1.0, 1.4), "s_x"),
+        (lambda p: dimensionless_linear_force(0.5, 0.5), "exponent"),
+        (lambda p: measure_stiffness(p, frequency=0.0), "frequency"),
+        (lambda p: measure_stiffness(p, force_amplitude=-1.0), "force_amplitude"),
+        (lambda p: measure_stiffness(p, position=p.half_stroke), "position"),
+        (lambda p: measure_stiffness(p, chamber_pressure=1.1 * p.supply_pressure),
          "chamber_pressure"),
-        (lambda p: air.measure_stiffness(p, settle_cycles=0), "settle_cycles"),
-        (lambda p: air.held_displacement_decay(p, displacement=0.0), "displacement"),
-        (lambda p: air.creep_under_constant_force(p, force=10.0, duration=-1.0), "duration"),
+        (lambda p: measure_stiffness(p, settle_cycles=0), "settle_cycles"),
+        (lambda p: held_displacement_decay(p, displacement=0.0), "displacement"),
+        (lambda p: creep_under_constant_force(p, force=10.0, duration=-1.0), "duration"),
         (lambda p: ShakenPayload(mass=-1.0), "load.mass"),
         (lambda p: ShakenPayload(frequency=0.0), "load.frequency"),
         (lambda p: ShakenPayload(force_amplitude=math.inf), "load.force_amplitude"),

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from phact.analysis.air_stiffness import model_stiffness
-from phact.analysis.energy import air_energy, mechanical_energy
+from phact.analysis.laws.air_spring import model_stiffness
+from phact.analysis.testbench.energy import air_energy, mechanical_energy
 from phact.control import OpenLoop
 from phact.control.impedance import ImpedanceController
 from phact.engine import RK4, Recording

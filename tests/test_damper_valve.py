@@ -7,11 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from phact.analysis.hydraulic_damping import damper_coefficient
-from phact.analysis.hydraulic_damping import linearized_damping as eq_5_7
+from phact.analysis.laws.damper import damper_coefficient
 from phact.design import damper_valve as dv
 from phact.errors import ParameterError
 from phact.experiments.chapter5_damping import valve_selection_chart
+from phact.model.damper import linearized_damping as eq_5_7
 from phact.units import convert
 
 A_H = convert(0.0014, "ft**2", "m**2")

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from phact.analysis.impedance_linear import critical_force_gain, static_stiffness
-from phact.analysis.linearize import linearize
-from phact.analysis.second_order_fit import fit_free_response, free_response
-from phact.analysis.stability import critical_gain
+from phact.analysis.linear.impedance import critical_force_gain, static_stiffness
+from phact.analysis.linear.linearize import linearize
+from phact.analysis.linear.stability import critical_gain
+from phact.analysis.testbench.second_order_fit import fit_free_response, free_response
 from phact.engine import RK4, Recording
 from phact.errors import ParameterError
 from phact.experiments.chapter5_dynamics import (

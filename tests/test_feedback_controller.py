@@ -10,8 +10,8 @@ import pytest
 from scipy.optimize import brentq
 from scipy.signal import find_peaks
 
-from phact.analysis.linearize import linearize
-from phact.analysis.stability import critical_gain
+from phact.analysis.linear.linearize import linearize
+from phact.analysis.linear.stability import critical_gain
 from phact.control import PositionFeedback, PositionVelocityForceFeedback
 from phact.engine import RK4, Recording
 from phact.errors import ParameterError, ScenarioError

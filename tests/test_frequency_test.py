@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from phact.analysis.frequency_test import (
+from phact.analysis.testbench.frequency_test import (
     CSV_COLUMNS,
     FREQUENCY_RESPONSE_COLUMNS,
     SimulatedFrequencyResponse,
@@ -271,7 +271,7 @@ def test_frequency_response_csv_keeps_usable_points(tmp_path) -> None:
     _, table = _read(path)
     # Dropped: the end-stop point (1 Hz) and the halted one (40 Hz).
     np.testing.assert_allclose(table[:, 0], [2.0, 5.0, 10.0, 20.0])
-    frf_data = pytest.importorskip("phact.analysis.frf_data")
+    frf_data = pytest.importorskip("phact.analysis.linear.frf_data")
     data = frf_data.read_frequency_response(path)
     np.testing.assert_allclose(data.response, sweep.response[1:5], rtol=1e-10)
 

@@ -10,8 +10,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from phact.analysis.frf_data import CSV_HEADER, FrequencyResponseData, read_frequency_response
-from phact.analysis.frf_fit import FrequencyResponseFit, fit_velocity_response
+from phact.analysis.linear.frf_data import (
+    CSV_HEADER,
+    FrequencyResponseData,
+    read_frequency_response,
+)
+from phact.analysis.linear.frf_fit import FrequencyResponseFit, fit_velocity_response
 from phact.errors import ParameterError
 from phact.units import convert
 

@@ -8,24 +8,25 @@ import math
 import numpy as np
 import pytest
 
-from phact.analysis.frequency_test import fourier_coefficient, fundamental
-from phact.analysis.hydraulic_damping import (
+from phact.analysis.laws.damper import damper_coefficient, damper_seal_friction
+from phact.analysis.testbench.damping_test import (
+    damper_input_force,
+    measure_damping,
+    measure_dampings,
+)
+from phact.analysis.testbench.frequency_test import fourier_coefficient, fundamental
+from phact.errors import ParameterError
+from phact.experiments.chapter5_damping import passive_damping
+from phact.model.damper import (
     DESCRIBING_FUNCTION_FACTOR,
     coulomb_describing_function_damping,
-    damper_coefficient,
-    damper_force,
-    damper_input_force,
-    damper_seal_friction,
+    damper_driving_force,
     describing_function_damping,
     dimensionless_damper_force,
     dimensionless_linearized_damper_force,
     linearized_damping,
-    measure_damping,
-    measure_dampings,
     velocity_for_damping,
 )
-from phact.errors import ParameterError
-from phact.experiments.chapter5_damping import passive_damping
 from phact.parameters.reference import reference_variables
 from phact.units import convert
 
@@ -59,7 +60,7 @@ def test_linearization_is_the_slope_of_the_damper_law(thesis):
     c = damper_coefficient(thesis, 0.63)
     for v_ss in (0.05, 0.3, -0.8):
         h = 1e-6 * abs(v_ss)
-        slope = (damper_force(c, v_ss + h) - damper_force(c, v_ss - h)) / (2.0 * h)
+        slope = (damper_driving_force(c, v_ss + h) - damper_driving_force(c, v_ss - h)) / (2.0 * h)
         assert linearized_damping(c, v_ss) == pytest.approx(slope, rel=1e-8)
     # Eq. 5.7 as printed: rho A_h^3 v_ss / (C_do A_d)^2 at a_d = 0.63.
     area = 0.63 * thesis.damper_max_orifice_area
@@ -77,7 +78,7 @@ def test_dimensionless_forms_match_the_dimensional_laws(thesis):
     s_v, s_ss = velocity / ref.velocity, steady / ref.velocity
     # Eq. 5.8 times A_h P_hl* is eq. 5.6; the corrected 5.9 times it is eq. 5.7.
     assert scale * dimensionless_damper_force(s_v, opening, c_do) == pytest.approx(
-        damper_force(c, velocity), rel=1e-12)
+        damper_driving_force(c, velocity), rel=1e-12)
     assert scale * dimensionless_linearized_damper_force(s_v, s_ss, opening, c_do) == (
         pytest.approx(linearized_damping(c, steady) * velocity, rel=1e-12))
 
@@ -86,7 +87,7 @@ def test_describing_function_is_the_first_harmonic_of_the_law():
     c, amplitude, cycles, count = 130.0, 0.6, 3, 3000
     phase = 2.0 * np.pi * cycles * np.arange(count) / count
     velocity = amplitude * np.sin(phase)
-    first = fourier_coefficient(damper_force(c, velocity), cycles)
+    first = fourier_coefficient(damper_driving_force(c, velocity), cycles)
     assert abs(first) / amplitude == pytest.approx(
         describing_function_damping(c, amplitude), rel=1e-6)
     # What an amplitude-ratio test sees is 4/(3 pi) of eq. 5.7 at v_ss = V.
@@ -134,7 +135,7 @@ def test_force_balance_rebuilds_the_damper_law(frictionless_runs):
     m = frictionless_runs[0]
     result, cycles = m.result, 8
     start = result.time[-1] - cycles / m.frequency
-    law = fundamental(result.time, damper_force(m.force_coefficient, result["velocity"]),
+    law = fundamental(result.time, damper_driving_force(m.force_coefficient, result["velocity"]),
                       m.frequency, start, cycles)
     assert m.damper_force_amplitude == pytest.approx(abs(law), rel=2e-3)
     rebuilt = fundamental(result.time, damper_input_force(result), m.frequency, start, cycles)

@@ -252,7 +252,7 @@ def test_impedance_scenario_mistakes_name_their_key(
 def test_unstable_impedance_is_predicted_in_its_own_words(thesis: ActuatorParameters) -> None:
     """2050 lbf/ft without velocity feedback lies beyond the marginal stiffness (M_L/M_T)
     A_p^2/C_air of the linearized rig at K_aK_F = 1 mA/lbf; 300 lbf/ft lies below it."""
-    from phact.analysis.stability import predicted_instability
+    from phact.analysis.linear.simulation_stability import predicted_instability
 
     load = RigidPayload(mass=TEN_POUNDS)
     initial = InitialState.at_null(thesis)

@@ -9,7 +9,7 @@ import control
 import numpy as np
 import pytest
 
-from phact.analysis.impedance_linear import (
+from phact.analysis.linear.impedance import (
     critical_force_gain,
     force_gain_locus,
     impedance_closed_loop,

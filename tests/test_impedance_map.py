@@ -15,9 +15,11 @@ import pytest
 from typer.testing import CliRunner
 
 import phact.cli_impedance  # noqa: F401  (registers the commands on phact.cli.app)
-from phact.analysis import impedance_map as im
-from phact.analysis.air_stiffness import natural_stiffness
-from phact.analysis.linearize import linearize
+from phact.analysis.laws.air_spring import natural_stiffness
+from phact.analysis.linear.linearize import linearize
+from phact.analysis.testbench import impedance_test as im
+from phact.analysis.testbench.coast_test import PUSH_VELOCITY, coast
+from phact.analysis.testbench.impedance_map import END_FRACTION, impedance_map
 from phact.cli import EXIT_USER_ERROR, app
 from phact.cli_impedance import parse_list
 from phact.control import ImpedanceController, OpenLoop
@@ -60,7 +62,7 @@ LEAKAGE_GAINS = (0.01, 0.1, 0.3)
 @pytest.fixture(scope="module")
 def measured(thesis, frictionless, mass):
     """Every closed-loop test of this file, run as one batch (one composition)."""
-    end = im.END_FRACTION * thesis.half_stroke
+    end = END_FRACTION * thesis.half_stroke
     tests = {
         "modest": _test(thesis, K_300, _gain(0.3), mass),
         "unstable": _test(thesis, K_2050, _gain(0.3), mass),
@@ -147,10 +149,10 @@ def test_pure_force_control_lets_the_payload_coast(thesis, mass):
     # Open loop, the air spring stops the pushed payload within v0 sqrt(M/K) (friction only
     # shortens it); pure force control (K_x = K_v = 0) at 3 mA/lbf cancels spring and friction
     # so that the payload's inertia carries it more than five times as far (Sec. 4.4.2).
-    closed, opened = im.coast(thesis, force_gains=[_gain(3.0), 0.0], payload_mass=mass)
+    closed, opened = coast(thesis, force_gains=[_gain(3.0), 0.0], payload_mass=mass)
     moving = thesis.actuator_mass + mass
     spring = natural_stiffness(thesis, chamber_pressure=thesis.average_pressure)
-    reach = im.PUSH_VELOCITY * math.sqrt(moving / spring)
+    reach = PUSH_VELOCITY * math.sqrt(moving / spring)
     assert 0.0 < opened.coast_distance <= reach
     assert closed.coast_distance > 5.0 * reach
 
@@ -228,7 +230,7 @@ def _grid(thesis, **changes):
 ])
 def test_bad_grids_name_their_field(thesis, changes, field):
     with pytest.raises(ParameterError) as raised:
-        im.impedance_map(thesis, **_grid(thesis, **changes))
+        impedance_map(thesis, **_grid(thesis, **changes))
     assert raised.value.field == field
 
 
@@ -236,7 +238,7 @@ def test_supply_below_atmosphere_is_refused(thesis):
     # Below atmospheric is refused like any supply whose mean pressure 0.64 P_s would be
     # below atmospheric (23 psia for thesis1983).
     with pytest.raises(ParameterError, match="23 psia") as raised:
-        im.impedance_map(thesis, **_grid(thesis, supply_pressures=[0.9e5]))
+        impedance_map(thesis, **_grid(thesis, supply_pressures=[0.9e5]))
     assert raised.value.field == "supply_pressures"
 
 

@@ -10,7 +10,12 @@ import control
 import numpy as np
 import pytest
 
-from phact.analysis.stability import critical_gain, gain_locus, marginal_poles, parameter_locus
+from phact.analysis.linear.stability import (
+    critical_gain,
+    gain_locus,
+    marginal_poles,
+    parameter_locus,
+)
 from phact.errors import ParameterError
 from phact.model.linear import (
     closed_loop,

@@ -8,7 +8,7 @@ import control
 import numpy as np
 import pytest
 
-from phact.analysis.linearize import OperatingPoint, linearize
+from phact.analysis.linear.linearize import OperatingPoint, linearize
 from phact.control import OpenLoop
 from phact.errors import ParameterError
 from phact.loads import RigidPayload
@@ -149,7 +149,8 @@ def test_simulate_warns_of_a_loop_the_linear_model_calls_unstable(thesis, payloa
     # Damper removed, k_x = 2.5: the thesis1983 linearization at rest puts the limit near
     # k_x = 1.8 (its flow gain is 0.37 of Table 4-I's), so 2.5 is predicted unstable and 1.3
     # stable; the warning quotes the same critical gain as critical_gain itself.
-    from phact.analysis.stability import critical_gain, predicted_instability
+    from phact.analysis.linear.simulation_stability import predicted_instability
+    from phact.analysis.linear.stability import critical_gain
     from phact.control import PositionFeedback
     from phact.model.linear import loop_transfer_function
     from phact.parameters import reference_variables

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from phact.analysis.impedance_linear import port_static_stiffness
+from phact.analysis.linear.impedance import port_static_stiffness
 from phact.errors import ParameterError
 from phact.experiments import chapter5_position as c5
 from phact.model.linear import closed_loop

@@ -223,7 +223,7 @@ def simulate(
     ] = False,
 ) -> None:
     """Run one scenario file and write every recorded channel to CSV (SI units)."""
-    from phact.analysis.stability import predicted_instability
+    from phact.analysis.linear.simulation_stability import predicted_instability
     from phact.scenario import load_scenario
 
     csv = out if out is not None else scenario.with_suffix(".csv")

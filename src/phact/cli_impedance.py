@@ -24,7 +24,7 @@ from phact.errors import ParameterError
 from phact.parameters import THESIS_SET
 
 if TYPE_CHECKING:
-    from phact.analysis.impedance_map import ImpedanceMap
+    from phact.analysis.testbench.impedance_map import ImpedanceMap
     from phact.parameters import ActuatorParameters
 
 __all__ = ["impedance_map_command", "parse_list", "stiffness_command"]
@@ -226,7 +226,8 @@ def impedance_map_command(
 ) -> None:
     """Sweep the impedance controller (eq. 5.11) and measure each setting's stiffness and
     damping with a step-force test of the non-linear model (Section 5.5.1, Table 5-I)."""
-    from phact.analysis.impedance_map import check_duration, impedance_map, impedance_tests
+    from phact.analysis.testbench.impedance_map import impedance_map, impedance_tests
+    from phact.analysis.testbench.impedance_test import check_duration
     from phact.parameters import load_parameter_set
     from phact.units import parse_quantity
 
@@ -298,7 +299,7 @@ def _static_curve(actuator: ActuatorParameters, position: float, pressure: float
     """Displacements across the free stroke and eq. 5.2's force there, SI."""
     import numpy as np
 
-    from phact.analysis.air_stiffness import static_force
+    from phact.analysis.laws.air_spring import static_force
 
     lower, upper = -actuator.half_stroke - position, actuator.half_stroke - position
     displacement = np.linspace(0.98 * lower, 0.98 * upper, points)
@@ -338,7 +339,8 @@ def _draw_stiffness(path: Path, actuator: ActuatorParameters, position: float, p
 
 def _measured(actuator: ActuatorParameters, position: float, pressure: float,
               force: float | None) -> dict[str, Any]:
-    from phact.analysis.air_stiffness import measure_stiffness, natural_stiffness
+    from phact.analysis.laws.air_spring import natural_stiffness
+    from phact.analysis.testbench.stiffness_test import measure_stiffness
 
     if force is None:
         clearance = actuator.half_stroke - abs(position)
@@ -384,7 +386,7 @@ def stiffness_command(
     as_json: JsonOption = False,
 ) -> None:
     """The open-loop air cylinder's natural stiffness n P_i A_p^2 (1/V_L + 1/V_R) (eq. 5.3)."""
-    from phact.analysis.air_stiffness import model_stiffness, natural_stiffness
+    from phact.analysis.laws.air_spring import model_stiffness, natural_stiffness
     from phact.model.orifice import NULL_PRESSURE_FRACTION
     from phact.parameters import load_parameter_set
     from phact.units import parse_quantity

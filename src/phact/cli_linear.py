@@ -30,10 +30,10 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from phact.analysis.frf_data import FrequencyResponseData
-    from phact.analysis.frf_fit import FrequencyResponseFit
-    from phact.analysis.linearize import OperatingPoint
-    from phact.analysis.stability import StabilityLimit
+    from phact.analysis.linear.frf_data import FrequencyResponseData
+    from phact.analysis.linear.frf_fit import FrequencyResponseFit
+    from phact.analysis.linear.linearize import OperatingPoint
+    from phact.analysis.linear.stability import StabilityLimit
     from phact.parameters import ActuatorParameters, LinearParameters, Payload
     from phact.parameters.reference import ReferenceVariables
 
@@ -186,7 +186,7 @@ def _operating_point(
     velocity: str | None,
 ) -> tuple[OperatingPoint, float | None]:
     """The point to linearize at and the damper's linearization velocity [m/s], from options."""
-    from phact.analysis.linearize import OperatingPoint
+    from phact.analysis.linear.linearize import OperatingPoint
     from phact.units import parse_quantity
 
     speed = "[length]/[time]"
@@ -236,7 +236,7 @@ def _linear_source(
     and the damper taken about ``damping_velocity`` ("0.88 ft/s", eq. 5.7), or at the steady
     ``velocity`` ("0.5 ft/s"). Every problem raises ParameterError naming the option.
     """
-    from phact.analysis.linearize import linearize
+    from phact.analysis.linear.linearize import linearize
     from phact.parameters import load_parameter_set, load_payload
 
     kind = _source_kind(source)
@@ -397,7 +397,7 @@ def _pole_text(poles: Sequence[complex] | np.ndarray) -> str:
 
 def _stability(poles: Sequence[complex] | np.ndarray, ignore_origin: int = 0) -> str:
     """"stable", "marginal" or "unstable"; ``ignore_origin`` poles nearest 0 are left out."""
-    from phact.analysis.stability import STABILITY_TOLERANCE
+    from phact.analysis.linear.stability import STABILITY_TOLERANCE
 
     poles = np.asarray(poles, complex)
     if ignore_origin:
@@ -535,7 +535,7 @@ def linearize_command(
     as_json: JsonOption = False,
 ) -> None:
     """The linear model (eqs. 4.3-4.5) of SOURCE: coefficients, A, B, C, D and poles."""
-    from phact.analysis.stability import is_stable
+    from phact.analysis.linear.stability import is_stable
     from phact.model.linear import closed_loop, open_loop
 
     with user_errors():
@@ -719,7 +719,7 @@ def bode(
                     "holds a velocity-per-current response (v/I); use it with --output "
                     "velocity --input current",
                 )
-            from phact.analysis.frf_data import read_frequency_response
+            from phact.analysis.linear.frf_data import read_frequency_response
 
             measured = read_frequency_response(data)
         found = _linear_source(source, case, pressure, damping_velocity, velocity)
@@ -857,7 +857,7 @@ def _draw_locus(
 ) -> None:
     """The root locus in the complex plane: branches, open-loop poles (x), zeros (o), the
     imaginary-axis crossing at the critical gain (star) and the design gain's poles (square)."""
-    from phact.analysis.stability import gain_locus
+    from phact.analysis.linear.stability import gain_locus
 
     dense = _plot_gains(limit, gains, unit_gain)
     loci = gain_locus(loop_tf, dense)
@@ -944,7 +944,7 @@ def rlocus(
     Gains default to the scenario's (a scenario source), else 0; the gain given for the moved
     loop itself is the design gain, whose poles are listed and marked.
     """
-    from phact.analysis.stability import critical_gain, gain_locus, marginal_poles
+    from phact.analysis.linear.stability import critical_gain, gain_locus, marginal_poles
     from phact.model.linear import loop_transfer_function
 
     name = loop.value
@@ -1107,8 +1107,8 @@ def fit_frf(
     as_json: JsonOption = False,
 ) -> None:
     """Fit G_o, B_o (and C_1) of eq. 4.7 (or 4.6) to a measured v/I frequency response."""
-    from phact.analysis.frf_data import read_frequency_response
-    from phact.analysis.frf_fit import fit_velocity_response
+    from phact.analysis.linear.frf_data import read_frequency_response
+    from phact.analysis.linear.frf_fit import fit_velocity_response
 
     with user_errors():
         measured = read_frequency_response(data)

@@ -69,7 +69,7 @@ class SimulationResult:
         from phact.parameters.reference import reference_variables
 
         ref = reference_variables(self.simulation.actuator)
-        force = ref.pressure * self.simulation.actuator.piston_area
+        force = ref.force
         c = self.channels
         return pd.DataFrame(
             {

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from phact.analysis.response import (
+from phact.analysis.testbench.response import (
     deceleration_time,
     limit_cycle,
     peak,

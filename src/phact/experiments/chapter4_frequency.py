@@ -15,9 +15,12 @@ from functools import cache
 
 import numpy as np
 
-from phact.analysis.frequency_test import SimulatedFrequencyResponse, simulate_frequency_response
-from phact.analysis.frf_data import FrequencyResponseData
-from phact.analysis.frf_fit import FrequencyResponseFit, fit_velocity_response
+from phact.analysis.linear.frf_data import FrequencyResponseData
+from phact.analysis.linear.frf_fit import FrequencyResponseFit, fit_velocity_response
+from phact.analysis.testbench.frequency_test import (
+    SimulatedFrequencyResponse,
+    simulate_frequency_response,
+)
 from phact.errors import ParameterError
 from phact.experiments.base import Metric, Reproduction
 from phact.loads import RigidPayload

@@ -14,9 +14,14 @@ from functools import cache
 import control
 import numpy as np
 
-from phact.analysis.linearize import linearize
-from phact.analysis.response import limit_cycle
-from phact.analysis.stability import critical_gain, gain_locus, marginal_poles, parameter_locus
+from phact.analysis.linear.linearize import linearize
+from phact.analysis.linear.stability import (
+    critical_gain,
+    gain_locus,
+    marginal_poles,
+    parameter_locus,
+)
+from phact.analysis.testbench.response import limit_cycle
 from phact.control import PositionVelocityForceFeedback
 from phact.control.base import dimensional_gain
 from phact.experiments.base import Metric, Reproduction

@@ -14,20 +14,21 @@ import math
 
 import numpy as np
 
-from phact.analysis.hydraulic_damping import (
-    DESCRIBING_FUNCTION_FACTOR,
+from phact.analysis.laws.damper import damper_coefficient, damper_seal_friction
+from phact.analysis.testbench.damping_test import (
     DampingMeasurement,
-    coulomb_describing_function_damping,
-    damper_coefficient,
     damper_input_force,
-    damper_seal_friction,
-    linearized_damping,
     measure_dampings,
-    velocity_for_damping,
 )
 from phact.design import damper_valve
 from phact.experiments.base import Metric, Reproduction
 from phact.experiments.base import thesis_metric as _metric
+from phact.model.damper import (
+    DESCRIBING_FUNCTION_FACTOR,
+    coulomb_describing_function_damping,
+    linearized_damping,
+    velocity_for_damping,
+)
 from phact.parameters import (
     THESIS_SET,
     ActuatorParameters,

@@ -24,16 +24,16 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from phact.analysis.air_stiffness import model_stiffness
-from phact.analysis.energy import mechanical_energy
-from phact.analysis.impedance_linear import (
+from phact.analysis.laws.air_spring import model_stiffness
+from phact.analysis.linear.impedance import (
     critical_force_gain,
     impedance_closed_loop,
     static_stiffness,
 )
-from phact.analysis.linearize import linearize
-from phact.analysis.second_order_fit import SecondOrderFit, fit_free_response
-from phact.analysis.stability import critical_gain
+from phact.analysis.linear.linearize import linearize
+from phact.analysis.linear.stability import critical_gain
+from phact.analysis.testbench.energy import mechanical_energy
+from phact.analysis.testbench.second_order_fit import SecondOrderFit, fit_free_response
 from phact.control import Controller, OpenLoop
 from phact.control.impedance import ImpedanceController
 from phact.engine import Recording

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from phact.analysis.impedance_linear import (
+from phact.analysis.linear.impedance import (
     breakaway_gains,
     critical_force_gain,
     force_gain_locus,
@@ -24,7 +24,7 @@ from phact.analysis.impedance_linear import (
     routh_critical_force_gain,
     static_stiffness,
 )
-from phact.analysis.linearize import linearize
+from phact.analysis.linear.linearize import linearize
 from phact.experiments.base import Metric, Reproduction
 from phact.experiments.base import thesis_metric as _metric
 from phact.parameters import (

@@ -17,20 +17,17 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
-from phact.analysis.air_stiffness import natural_stiffness
-from phact.analysis.impedance_map import (
-    DEFAULT_DURATION,
+from phact.analysis.laws.air_spring import natural_stiffness
+from phact.analysis.testbench.coast_test import PUSH_VELOCITY, coast
+from phact.analysis.testbench.impedance_map import (
     END_FRACTION,
-    FIT_TOLERANCE,
-    PUSH_VELOCITY,
     ImpedanceMap,
     NaturalRange,
-    Progress,
-    coast,
     end_of_travel,
     impedance_map,
     natural_range,
 )
+from phact.analysis.testbench.impedance_test import DEFAULT_DURATION, FIT_TOLERANCE, Progress
 from phact.errors import ParameterError
 from phact.experiments.base import Metric, Reproduction
 from phact.experiments.base import thesis_metric as _metric

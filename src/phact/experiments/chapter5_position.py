@@ -19,14 +19,16 @@ import math
 
 import numpy as np
 
-from phact.analysis.air_stiffness import model_stiffness
-from phact.analysis.linearize import OperatingPoint, linearize
+from phact.analysis.laws.air_spring import model_stiffness
+from phact.analysis.linear.linearize import OperatingPoint, linearize
 from phact.control import PositionFeedback
 from phact.engine import Recording
 from phact.errors import ParameterError
 from phact.experiments.base import Metric, Reproduction
 from phact.experiments.base import thesis_metric as _metric
 from phact.loads import Immobilized, RigidPayload
+from phact.model.chamber import chamber_volumes
+from phact.model.orifice import null_pressure
 from phact.parameters import (
     THESIS_SET,
     ActuatorParameters,
@@ -177,8 +179,9 @@ def initial_force_rate(
                   actuator.max_spool_position)
     # Displaced toward +x the ram calls for -x force: the enlarged (+x side) chamber exhausts,
     # the shrunken one fills.
-    large = actuator.centre_chamber_volume + actuator.piston_area * abs(displacement)
-    small = actuator.centre_chamber_volume - actuator.piston_area * abs(displacement)
+    large, small = chamber_volumes.py_func(
+        actuator.centre_chamber_volume, actuator.piston_area, abs(displacement)
+    )
     drops = (math.sqrt(chamber_pressure - actuator.atmospheric_pressure) / large
              + math.sqrt(actuator.supply_pressure - chamber_pressure) / small)
     stiffness = actuator.heat_capacity_ratio * actuator.average_pressure  # eq. 3.20
@@ -306,7 +309,9 @@ def _hold_metrics(actuator: ActuatorParameters, runs: dict) -> list[Metric]:
         half = float(times[np.argmax(piston >= 0.5 * piston[-1])])
         balance = actuator.piston_area * leakage_balance_load_pressure(actuator, opening)
         finals.append(piston[-1])
-        bound = initial_force_rate(actuator, gain, displacement, 0.8 * actuator.supply_pressure)
+        bound = initial_force_rate(
+            actuator, gain, displacement, null_pressure(actuator.supply_pressure)
+        )
         key = f"position_stiffness_5_3.hold.{_key(kx, x0, 'in')}"
         metrics += [
             _metric(f"{key}.final_piston_force", float(piston[-1]), "N", "lbf", source,

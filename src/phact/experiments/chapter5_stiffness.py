@@ -18,22 +18,25 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
-from phact.analysis.air_stiffness import (
-    DEFAULT_FREQUENCY,
-    StiffnessMeasurement,
-    StiffnessTest,
-    creep_under_constant_force,
-    dimensionless_linear_force,
-    dimensionless_static_force,
-    held_displacement_decay,
+from phact.analysis.laws.air_spring import (
     leakage_time_constant,
     linear_stiffness,
-    measure_stiffness_batch,
     model_static_force,
     natural_stiffness,
 )
+from phact.analysis.testbench.leakage_test import (
+    creep_under_constant_force,
+    held_displacement_decay,
+)
+from phact.analysis.testbench.stiffness_test import (
+    DEFAULT_FREQUENCY,
+    StiffnessMeasurement,
+    StiffnessTest,
+    measure_stiffness_batch,
+)
 from phact.engine import RK4
 from phact.experiments.base import Metric, Reproduction
+from phact.model.air_spring import dimensionless_linear_force, dimensionless_static_force
 from phact.model.orifice import NULL_PRESSURE_FRACTION
 from phact.parameters import THESIS_SET, ActuatorParameters, load_parameter_set
 from phact.parameters.reference import reference_variables

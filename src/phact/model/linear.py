@@ -9,7 +9,6 @@ velocity model (third or second order).
 
 from __future__ import annotations
 
-import math
 import warnings
 from contextlib import contextmanager
 
@@ -19,6 +18,7 @@ from scipy.signal import BadCoefficients
 
 from phact.errors import ParameterError
 from phact.parameters.linear import LinearParameters
+from phact.validation import non_negative
 
 __all__ = [
     "FEEDBACK_INPUTS",
@@ -181,12 +181,11 @@ def velocity_transfer_function(
 def _check_gains(position_gain: float, velocity_gain: float, force_gain: float) -> None:
     for name, value in (("position_gain", position_gain), ("velocity_gain", velocity_gain),
                         ("force_gain", force_gain)):
-        if not math.isfinite(value) or value < 0.0:
-            raise ParameterError(
-                name, value,
-                "must be a finite, non-negative feedback gain (A/m, A/(m/s), A/N): a negative "
-                "gain is positive feedback",
-            )
+        non_negative(
+            name, value,
+            "must be a finite, non-negative feedback gain (A/m, A/(m/s), A/N): a negative "
+            "gain is positive feedback",
+        )
 
 
 def closed_loop(

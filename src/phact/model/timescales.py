@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import math
 
+from phact.model.air_spring import air_spring_stiffness
+from phact.model.chamber import chamber_volumes
+from phact.model.damper import linearized_damping
 from phact.parameters import ActuatorParameters
 from phact.parameters.reference import reference_variables
 
@@ -21,17 +24,17 @@ def fastest_rate(params: ActuatorParameters, moving_mass: float | None) -> float
     """
     rates = [1.0 / params.spool_time_constant]
     if moving_mass is not None:
-        small = params.chamber_volume_at_stop
-        large = params.centre_chamber_volume + params.piston_area * params.half_stroke
-        stiffness = (
-            params.heat_capacity_ratio
-            * params.average_pressure
-            * params.piston_area**2
-            * (1.0 / small + 1.0 / large)
+        large, small = chamber_volumes.py_func(
+            params.centre_chamber_volume, params.piston_area, params.half_stroke
+        )
+        stiffness = air_spring_stiffness(
+            params.heat_capacity_ratio, params.average_pressure, params.piston_area, large, small
         )
         rates.append(math.sqrt(stiffness / moving_mass))
         velocity = reference_variables(params).velocity
-        damping = params.viscous_damping + 2.0 * params.damper_force_coefficient * velocity
+        damping = params.viscous_damping + linearized_damping(
+            params.damper_force_coefficient, velocity
+        )
         rates.append(damping / moving_mass)
     return max(rates)
 

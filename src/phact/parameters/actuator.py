@@ -7,6 +7,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from phact.errors import ParameterError
+from phact.model.chamber import chamber_volumes
+from phact.model.damper import damper_force_coefficient
 from phact.parameters.schema import (
     ACTUATOR_FIELDS,
     FIELD_BY_NAME,
@@ -118,8 +120,10 @@ class ActuatorParameters:
         """
         if not self.damper_installed:
             return 0.0
-        cda = self.damper_discharge_coefficient * self.damper_orifice_area
-        return self.hydraulic_piston_area**3 * self.oil_density / (2.0 * cda**2)
+        return damper_force_coefficient(
+            self.hydraulic_piston_area, self.oil_density, self.damper_discharge_coefficient,
+            self.damper_orifice_area,
+        )
 
     @property
     def stiction(self) -> float:
@@ -134,7 +138,10 @@ class ActuatorParameters:
     @property
     def chamber_volume_at_stop(self) -> float:
         """V* - A_p half_stroke, the smaller chamber's volume at an end stop [m^3]."""
-        return self.centre_chamber_volume - self.piston_area * self.half_stroke
+        _, smaller = chamber_volumes.py_func(
+            self.centre_chamber_volume, self.piston_area, self.half_stroke
+        )
+        return smaller
 
     # ----- modification -------------------------------------------------------------------
 

@@ -9,7 +9,7 @@ from typing import Any
 
 from phact.errors import ParameterError
 from phact.parameters.files import read_document, table_entries
-from phact.parameters.schema import FieldSpec, _check_fields, unknown_field_error
+from phact.parameters.schema import FieldSpec, check_fields, unknown_field_error
 
 __all__ = [
     "CASE_FIELDS",
@@ -108,7 +108,7 @@ class LinearParameters:
 
     def __post_init__(self) -> None:
         values = {spec.name: getattr(self, spec.name) for spec in LINEAR_FIELDS}
-        _check_fields(values, None, LINEAR_FIELDS, f"the linear parameters {self.name!r}")
+        check_fields(values, None, LINEAR_FIELDS, f"the linear parameters {self.name!r}")
         for spec in LINEAR_FIELDS:
             object.__setattr__(self, spec.name, float(values[spec.name]))
         if self.damping < self.payload_damping:
@@ -167,7 +167,8 @@ def _read(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
         raise ParameterError(
             "kind", document.get("kind"),
             f'{label} is not a linear parameter set: it must declare kind = "{LINEAR_KIND}" '
-            "(an actuator parameter set is linearized with phact.analysis.linearize instead)",
+            "(an actuator parameter set is linearized with phact.analysis.linear.linearize "
+            "instead)",
         )
     for key in document:
         if key not in _TOP_KEYS:

@@ -8,6 +8,7 @@ from dataclasses import dataclass, fields
 from phact.errors import ParameterError
 from phact.parameters.actuator import ActuatorParameters
 from phact.units import convert
+from phact.validation import non_negative
 
 __all__ = [
     "DimensionlessParameters",
@@ -219,8 +220,7 @@ def dimensionless_parameters(
     ParameterError if r_b = (b + b_L)/b is undefined (b = 0 < b_L) or the payload is negative.
     """
     for name, value in (("payload_mass", payload_mass), ("payload_damping", payload_damping)):
-        if not (math.isfinite(value) and value >= 0.0):
-            raise ParameterError(name, value, "must be a finite SI value >= 0")
+        non_negative(name, value, "must be a finite SI value >= 0")
     ref = reference_variables(p)
     b = p.viscous_damping
     if b == 0.0:
@@ -266,7 +266,7 @@ def air_compliance(p: ActuatorParameters) -> float:
 
 def dimensionless_position_gain(p: ActuatorParameters, ka_kx: float) -> float:
     """k_x = K_a K_x x* / I* (eq. 3.32, B.3) for a position gain ``ka_kx`` [A/m]."""
-    return ka_kx * (p.centre_chamber_volume / p.piston_area) / p.rated_current
+    return ka_kx * reference_variables(p).position / p.rated_current
 
 
 def dimensionless_velocity_gain(p: ActuatorParameters, ka_kv: float) -> float:

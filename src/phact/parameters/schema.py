@@ -10,6 +10,7 @@ from typing import Literal
 
 from phact.errors import ParameterError
 from phact.units import convert, parse_quantity
+from phact.validation import non_negative, positive, within
 
 __all__ = [
     "ACTUATOR_FIELDS",
@@ -18,6 +19,7 @@ __all__ = [
     "PAYLOAD_FIELD_BY_NAME",
     "Constraint",
     "FieldSpec",
+    "check_fields",
     "closest_name",
     "parse_field",
     "unknown_field_error",
@@ -216,12 +218,27 @@ def _in_units(spec: FieldSpec, value_si: float) -> str:
     return text
 
 
-def _check_fields(
+_RANGE_CHECKS = {
+    "positive": positive,
+    "nonnegative": non_negative,
+    "fraction": lambda field, value, allowed: within(
+        field, value, 0.0, 1.0, allowed, include_low=False
+    ),
+    "at_least_one": lambda field, value, allowed: within(field, value, 1.0, math.inf, allowed),
+}
+"""Constraint -> the phact.validation check of a number field."""
+
+
+def check_fields(
     values: Mapping[str, object],
     raw: Mapping[str, object] | None,
     specs: tuple[FieldSpec, ...],
     where: str,
 ) -> None:
+    """Check a mapping of field -> SI value against ``specs``: no unknown or missing field,
+    each of its type and in its range (:data:`Constraint`). ``raw`` maps fields to the values
+    as the user wrote them, shown in the messages; ``where`` names the table. Raises
+    ParameterError naming the first offending field."""
     by_name = {spec.name: spec for spec in specs}
     for name in values:
         if name not in by_name:
@@ -237,15 +254,11 @@ def _check_fields(
             continue
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise ParameterError(spec.name, shown, f"{spec.allowed} (an SI float here)")
-        x = float(value)
-        ok = math.isfinite(x) and {
-            "positive": x > 0.0,
-            "nonnegative": x >= 0.0,
-            "fraction": 0.0 < x <= 1.0,
-            "at_least_one": x >= 1.0,
-        }[spec.constraint]
-        if not ok:
-            raise ParameterError(spec.name, shown, spec.allowed)
+        try:
+            _RANGE_CHECKS[spec.constraint](spec.name, float(value), spec.allowed)
+        except ParameterError:
+            # The message shows the value as the user wrote it ("-5 psi"), not its SI float.
+            raise ParameterError(spec.name, shown, spec.allowed) from None
 
 
 def validate_values(
@@ -259,7 +272,7 @@ def validate_values(
     pair, and half_stroke < centre_chamber_volume / piston_area (no chamber volume reaches 0).
     Raises ParameterError naming the offending field.
     """
-    _check_fields(values, raw, ACTUATOR_FIELDS, "the parameter set")
+    check_fields(values, raw, ACTUATOR_FIELDS, "the parameter set")
     v = {name: float(x) for name, x in values.items() if not isinstance(x, bool)}
 
     def shown(name: str) -> object:
@@ -299,4 +312,4 @@ def validate_payload_values(
     values: Mapping[str, object], raw: Mapping[str, object] | None = None
 ) -> None:
     """Check a complete payload mapping (mass, damping in SI); raise ParameterError if not."""
-    _check_fields(values, raw, PAYLOAD_FIELDS, "the [payload] table")
+    check_fields(values, raw, PAYLOAD_FIELDS, "the [payload] table")

@@ -7,12 +7,12 @@ from pathlib import Path
 import numpy as np
 from matplotlib.axes import Axes
 
-from phact.analysis.hydraulic_damping import (
+from phact.experiments.base import Reproduction
+from phact.model.damper import (
     DESCRIBING_FUNCTION_FACTOR,
     coulomb_describing_function_damping,
-    damper_force,
+    damper_driving_force,
 )
-from phact.experiments.base import Reproduction
 from phact.report.canvas import canvas as _canvas
 from phact.report.canvas import save as _save
 from phact.units import convert
@@ -43,7 +43,7 @@ def _draw_loops(ax: Axes, rep: Reproduction) -> None:
         colour = f"C{index}"
         ax.plot(velocity, force, color=colour, linewidth=1.2, label=label)
         span = np.linspace(velocity.min(), velocity.max(), 101)
-        ax.plot(span, damper_force(coefficients[label], span), color=colour, linestyle="--",
+        ax.plot(span, damper_driving_force(coefficients[label], span), color=colour, linestyle="--",
                 linewidth=0.8)
     ax.set_xlabel("ram velocity v (m/s)")
     ax.set_ylabel("force into the damper F_d (N)")

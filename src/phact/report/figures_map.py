@@ -13,7 +13,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.ticker import NullFormatter
 
-from phact.analysis.impedance_map import FIT_TOLERANCE, ImpedanceMap, NaturalRange
+from phact.analysis.testbench.impedance_map import ImpedanceMap, NaturalRange
+from phact.analysis.testbench.impedance_test import FIT_TOLERANCE
 from phact.experiments.base import Reproduction
 from phact.report.canvas import DPI as _DPI
 from phact.report.canvas import canvas as _canvas

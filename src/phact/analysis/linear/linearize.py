@@ -25,19 +25,19 @@ from dataclasses import dataclass
 from scipy.optimize import brentq
 
 from phact.errors import ParameterError
-from phact.model.damper import damper_force
-from phact.model.orifice import orifice_volume_flow, servovalve_flows
+from phact.model.chamber import chamber_volumes
+from phact.model.damper import damper_driving_force, linearized_damping
+from phact.model.orifice import null_pressure, orifice_volume_flow, servovalve_flows
 from phact.parameters import ActuatorParameters, Payload
 from phact.parameters.linear import LinearParameters
+from phact.parameters.reference import reference_variables
+from phact.validation import finite, within
 
 __all__ = ["EQUILIBRIUM_TOLERANCE", "OperatingPoint", "linearize"]
 
 EQUILIBRIUM_TOLERANCE = 1e-6
 """Largest net force (relative to A_p P_s) and net chamber inflow (relative to the valve's
 full flow) that still counts as an equilibrium."""
-
-_DEFAULT_NULL_FRACTION = 0.8  # the null-leakage chamber pressure (Section 3.3.5.2)
-
 
 @dataclass(frozen=True)
 class OperatingPoint:
@@ -82,7 +82,7 @@ class OperatingPoint:
         """The stationary point: at rest, spool at null, both chambers at ``chamber_pressure``
         (absolute Pa; default 80 % of supply, the null-leakage pressure of Section 3.3.5.2)."""
         pressure = (
-            _DEFAULT_NULL_FRACTION * actuator.supply_pressure
+            null_pressure(actuator.supply_pressure)
             if chamber_pressure is None else chamber_pressure
         )
         return cls(pressure, pressure, position=position)
@@ -95,8 +95,7 @@ class OperatingPoint:
         """The static point at a constant ``velocity`` (m/s): the load pressure that balances
         damping and ``external_force`` (eq. 3.19 without Coulomb friction) and the spool
         position and mean pressure at which both chambers' flows sustain the motion."""
-        if not math.isfinite(velocity):
-            raise ParameterError("velocity", velocity, "must be a finite velocity in m/s")
+        finite("velocity", velocity, "must be a finite velocity in m/s")
         load_pressure = _balancing_load_pressure(actuator, payload, velocity, external_force)
         required = actuator.piston_area * velocity + actuator.leakage_coefficient * load_pressure
         low = actuator.atmospheric_pressure + 0.5 * abs(load_pressure)
@@ -136,15 +135,11 @@ def _moving(actuator: ActuatorParameters, payload: Payload | None) -> tuple[floa
     return actuator.actuator_mass + payload.mass, payload.damping
 
 
-def _damper_force(actuator: ActuatorParameters, velocity: float) -> float:
-    """Force resisting the motion, N (eq. 3.25 x A_h; the model's sign says it opposes)."""
-    return -damper_force.py_func(actuator.damper_force_coefficient, velocity)
-
-
 def _balancing_load_pressure(actuator, payload, velocity, external_force) -> float:
     _, payload_damping = _moving(actuator, payload)
     resisting = (actuator.viscous_damping + payload_damping) * velocity
-    return (resisting + _damper_force(actuator, velocity) - external_force) / actuator.piston_area
+    damper = float(damper_driving_force(actuator.damper_force_coefficient, velocity))
+    return (resisting + damper - external_force) / actuator.piston_area
 
 
 def _orifice(actuator: ActuatorParameters, opening: float, upstream: float, chamber: float):
@@ -201,30 +196,27 @@ def _pressure_sensitivity(actuator, spool, upstream, chamber, field: str) -> flo
 
 def _check_point(actuator: ActuatorParameters, point: OperatingPoint) -> None:
     for name in ("pressure_left", "pressure_right"):
-        value = getattr(point, name)
-        if not (math.isfinite(value)
-                and actuator.atmospheric_pressure < value < actuator.supply_pressure):
-            raise ParameterError(
-                f"operating_point.{name}", value,
-                "must be an absolute pressure strictly between atmospheric "
-                f"({actuator.atmospheric_pressure:.6g} Pa) and supply "
-                f"({actuator.supply_pressure:.6g} Pa): at either end the orifice law's "
-                "derivatives are singular",
-            )
-    if not (math.isfinite(point.spool_position)
-            and abs(point.spool_position) <= actuator.max_spool_position):
-        raise ParameterError(
-            "operating_point.spool_position", point.spool_position,
-            f"must lie within the spool travel, |z| <= {actuator.max_spool_position:.6g} m",
+        within(
+            f"operating_point.{name}", getattr(point, name),
+            actuator.atmospheric_pressure, actuator.supply_pressure,
+            "must be an absolute pressure strictly between atmospheric "
+            f"({actuator.atmospheric_pressure:.6g} Pa) and supply "
+            f"({actuator.supply_pressure:.6g} Pa): at either end the orifice law's "
+            "derivatives are singular",
+            include_low=False, include_high=False,
         )
-    if not (math.isfinite(point.position) and abs(point.position) < actuator.half_stroke):
-        raise ParameterError(
-            "operating_point.position", point.position,
-            f"must lie inside the stroke, |x| < {actuator.half_stroke:.6g} m (half_stroke)",
-        )
+    travel = actuator.max_spool_position
+    within(
+        "operating_point.spool_position", point.spool_position, -travel, travel,
+        f"must lie within the spool travel, |z| <= {travel:.6g} m",
+    )
+    within(
+        "operating_point.position", point.position, -actuator.half_stroke, actuator.half_stroke,
+        f"must lie inside the stroke, |x| < {actuator.half_stroke:.6g} m (half_stroke)",
+        include_low=False, include_high=False,
+    )
     for name in ("velocity", "external_force"):
-        if not math.isfinite(getattr(point, name)):
-            raise ParameterError(f"operating_point.{name}", getattr(point, name), "must be finite")
+        finite(f"operating_point.{name}", getattr(point, name), "must be finite")
 
 
 def _equilibrium_residuals(actuator, payload, point: OperatingPoint) -> tuple[float, float, float]:
@@ -241,7 +233,7 @@ def _equilibrium_residuals(actuator, payload, point: OperatingPoint) -> tuple[fl
 
 def _require_equilibrium(actuator, payload, point: OperatingPoint) -> None:
     net_force, inflow_left, inflow_right = _equilibrium_residuals(actuator, payload, point)
-    force_scale = actuator.piston_area * actuator.supply_pressure
+    force_scale = reference_variables(actuator).force
     flow_scale = abs(_orifice(actuator, actuator.max_spool_position, actuator.supply_pressure,
                               actuator.atmospheric_pressure))
     if (abs(net_force) <= EQUILIBRIUM_TOLERANCE * force_scale
@@ -261,8 +253,9 @@ def _require_equilibrium(actuator, payload, point: OperatingPoint) -> None:
 
 
 def _air_compliance(actuator: ActuatorParameters, position: float) -> float:
-    volume_left = actuator.centre_chamber_volume + actuator.piston_area * position
-    volume_right = actuator.centre_chamber_volume - actuator.piston_area * position
+    volume_left, volume_right = chamber_volumes.py_func(
+        actuator.centre_chamber_volume, actuator.piston_area, position
+    )
     series = volume_left * volume_right / (volume_left + volume_right)
     return series / (actuator.heat_capacity_ratio * actuator.average_pressure)  # eq. 4.4
 
@@ -313,8 +306,7 @@ def linearize(
     _check_point(actuator, point)
     _require_equilibrium(actuator, payload, point)
     if damping_velocity is not None:
-        if not math.isfinite(damping_velocity):
-            raise ParameterError("damping_velocity", damping_velocity, "must be finite (m/s)")
+        finite("damping_velocity", damping_velocity, "must be finite (m/s)")
         if point.velocity != 0.0:
             raise ParameterError(
                 "damping_velocity", damping_velocity,
@@ -323,7 +315,7 @@ def linearize(
             )
     damper_velocity = point.velocity if damping_velocity is None else damping_velocity
     mass, payload_damping = _moving(actuator, payload)
-    damper = 2.0 * actuator.damper_force_coefficient * abs(damper_velocity)  # eq. 5.7
+    damper = linearized_damping(actuator.damper_force_coefficient, damper_velocity)  # eq. 5.7
     flow_coefficient = _flow_coefficient(actuator, point)
     how = f"linearized at {point.describe()}"
     if damping_velocity is not None:
@@ -341,5 +333,5 @@ def linearize(
         damping=actuator.viscous_damping + damper + payload_damping,
         leakage=_leakage(actuator, point),
         operating_point=how,
-        sources={"all": f"phact.analysis.linearize of {actuator.name}: {how}"},
+        sources={"all": f"phact.analysis.linear.linearize of {actuator.name}: {how}"},
     )

@@ -27,6 +27,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from phact.errors import ParameterError
+from phact.validation import positive
 
 __all__ = ["SecondOrderFit", "fit_free_response", "free_response"]
 
@@ -133,9 +134,8 @@ def _known(mass: float | None, stiffness: float | None) -> tuple[str, float]:
             "B) must be known",
         )
     name, value = ("mass", mass) if mass is not None else ("stiffness", stiffness)
-    if not math.isfinite(value) or value <= 0.0:
-        unit = "kg" if name == "mass" else "N/m"
-        raise ParameterError(name, value, f"must be a positive {name} in {unit}")
+    unit = "kg" if name == "mass" else "N/m"
+    positive(name, value, f"must be a positive {name} in {unit}")
     return name, value
 
 

@@ -23,8 +23,9 @@ import control
 import numpy as np
 from scipy.optimize import least_squares
 
-from phact.analysis.frf_data import FrequencyResponseData
+from phact.analysis.linear.frf_data import FrequencyResponseData
 from phact.errors import ParameterError
+from phact.validation import positive
 
 __all__ = ["PARAMETER_UNITS", "FrequencyResponseFit", "fit_velocity_response"]
 
@@ -290,9 +291,7 @@ def _result(
 def _positive(name: str, value: float, unit: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float | np.floating):
         raise ParameterError(name, value, f"must be a number in SI, {unit}")
-    if not math.isfinite(value) or value <= 0.0:
-        raise ParameterError(name, value, f"must be a finite value > 0, {unit}")
-    return float(value)
+    return positive(name, float(value), f"must be a finite value > 0, {unit}")
 
 
 def _checked_weights(

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from phact.analysis.linearize import linearize
+from phact.analysis.linear.linearize import linearize
 from phact.control.open_loop import OpenLoop
 from phact.engine import RK4, Recording, Solver
 from phact.errors import ParameterError
@@ -30,6 +30,7 @@ from phact.parameters import ActuatorParameters
 from phact.result import SimulationResult
 from phact.signals import Sine
 from phact.simulation import InitialState, Simulation, run_batch
+from phact.validation import finite, non_negative, positive, whole_number
 
 __all__ = [
     "CSV_COLUMNS",
@@ -42,6 +43,7 @@ __all__ = [
     "fundamental",
     "minimum_settle_time",
     "simulate_frequency_response",
+    "whole_periods",
 ]
 
 DEFAULT_SETTLE_CYCLES = 4
@@ -276,7 +278,7 @@ class SimulatedFrequencyResponse:
 
     def to_frequency_response_csv(self, path: str | Path, *, usable_only: bool = True) -> Path:
         """Write only ``FREQUENCY_RESPONSE_COLUMNS`` (frequency, magnitude, phase), the format
-        ``phact.analysis.frf_data`` reads; returns the path.
+        ``phact.analysis.linear.frf_data`` reads; returns the path.
 
         By default only the :meth:`usable` points: that reader takes every row as a response
         and refuses a zero magnitude or a NaN phase, which a halted ram gives. With
@@ -335,25 +337,20 @@ def _checked_frequencies(frequencies: Sequence[float]) -> np.ndarray:
     if values.size == 0:
         raise ParameterError("frequencies", list(values), "give at least one frequency, Hz")
     for index, value in enumerate(values):
-        if not math.isfinite(value) or value <= 0.0:
-            raise ParameterError(
-                f"frequencies[{index}]", float(value), "must be a finite frequency > 0 Hz"
-            )
+        positive(f"frequencies[{index}]", float(value), "must be a finite frequency > 0 Hz")
     return values
 
 
 def _check_current(actuator: ActuatorParameters, amplitude: float, offset: float) -> None:
     rated = actuator.rated_current
-    if not math.isfinite(amplitude) or amplitude <= 0.0:
-        raise ParameterError("amplitude", amplitude, "must be a finite current > 0 A")
+    positive("amplitude", amplitude, "must be a finite current > 0 A")
     if amplitude > rated:
         raise ParameterError(
             "amplitude", amplitude,
             f"exceeds the rated current {rated:.6g} A: the spool would saturate at its travel "
             "limit; use at most rated_current",
         )
-    if not math.isfinite(offset):
-        raise ParameterError("offset", offset, "must be a finite current, A")
+    finite("offset", offset, "must be a finite current, A")
     if abs(offset) + amplitude > rated:
         raise ParameterError(
             "offset", offset,
@@ -362,9 +359,12 @@ def _check_current(actuator: ActuatorParameters, amplitude: float, offset: float
         )
 
 
-def _check_cycles(name: str, value: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-        raise ParameterError(name, value, "must be a whole number of periods >= 1")
+def whole_periods(name: str, value: int) -> int:
+    """``value`` as an int if it is a whole number of periods >= 1 (a numpy integer too), else
+    ParameterError(``name``)."""
+    if isinstance(value, np.integer):
+        value = int(value)
+    return whole_number(name, value, 1, "must be a whole number of periods >= 1")
 
 
 def _check_load(load: Load) -> None:
@@ -465,13 +465,13 @@ def simulate_frequency_response(
     """
     values = _checked_frequencies(frequencies)
     _check_current(actuator, amplitude, offset)
-    _check_cycles("settle_cycles", settle_cycles)
-    _check_cycles("measure_cycles", measure_cycles)
+    whole_periods("settle_cycles", settle_cycles)
+    whole_periods("measure_cycles", measure_cycles)
     _check_load(load)
     if min_settle is None:
         min_settle = minimum_settle_time(actuator, load)
-    elif not math.isfinite(min_settle) or min_settle < 0.0:
-        raise ParameterError("min_settle", min_settle, "must be a finite time >= 0 s")
+    else:
+        non_negative("min_settle", min_settle, "must be a finite time >= 0 s")
     solver = RK4() if solver is None else solver
     recording = _recording(recording, solver, float(values.max()))
     if initial is None:

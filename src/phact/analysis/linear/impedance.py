@@ -28,10 +28,11 @@ from collections.abc import Sequence
 import control
 import numpy as np
 
-from phact.analysis.stability import StabilityLimit, critical_gain, gain_locus
+from phact.analysis.linear.stability import StabilityLimit, critical_gain, gain_locus
 from phact.errors import ParameterError
 from phact.model.linear import closed_loop, open_loop, to_transfer_function
 from phact.parameters.linear import LinearParameters
+from phact.validation import non_negative, positive
 
 __all__ = [
     "breakaway_gains",
@@ -54,21 +55,19 @@ _OUTPUTS = ("velocity", "position")
 
 def _check_impedance(stiffness: float, damping: float) -> None:
     for name, value, unit in (("stiffness", stiffness, "N/m"), ("damping", damping, "N s/m")):
-        if not math.isfinite(value) or value < 0.0:
-            raise ParameterError(
-                name, value,
-                f"must be a finite desired {name} >= 0 in {unit}; a negative one asks the "
-                "controller to feed the motion it measures",
-            )
+        non_negative(
+            name, value,
+            f"must be a finite desired {name} >= 0 in {unit}; a negative one asks the "
+            "controller to feed the motion it measures",
+        )
 
 
 def _check_force_gain(force_gain: float) -> None:
-    if not math.isfinite(force_gain) or force_gain <= 0.0:
-        raise ParameterError(
-            "force_gain", force_gain,
-            "must be a positive force gain K_aK_F in A/N (e.g. 2e-6 A/N = 0.009 mA/lbf); "
-            "without the inner force loop the stiffness and damping have no effect",
-        )
+    positive(
+        "force_gain", force_gain,
+        "must be a positive force gain K_aK_F in A/N (e.g. 2e-6 A/N = 0.009 mA/lbf); "
+        "without the inner force loop the stiffness and damping have no effect",
+    )
 
 
 def impedance_gains(
@@ -229,7 +228,8 @@ def critical_force_gain(
     lp: LinearParameters, stiffness: float, damping: float = 0.0, spool_dynamics: bool = False
 ) -> StabilityLimit:
     """The force gain K_aK_F [A/N] at which the impedance loop first goes unstable (exact,
-    :func:`phact.analysis.stability.critical_gain`); ``gain`` is ``math.inf`` if none does."""
+    :func:`phact.analysis.linear.stability.critical_gain`); ``gain`` is ``math.inf`` if none
+    does."""
     return critical_gain(impedance_loop_transfer_function(lp, stiffness, damping,
                                                           spool_dynamics))
 

@@ -1,11 +1,8 @@
-"""Passive hydraulic damping (Sec. 5.2.2): the orifice damper's laws, and its damping measured.
+"""The damping test (Sec. 5.2.2): the passive hydraulic damper's damping measured on the model.
 
-The damper is a closed oil cylinder of bore A_h whose oil is pushed through a valve orifice
-C_do A_d. The incompressible orifice (Euler) equation gives the non-linear law of eq. 5.6,
-F_d = c |v| v with c = rho_oil A_h^3 / (2 (C_do A_d)^2) (``phact.model.damper``), and its
-tangent about a steady velocity, b = 2 c |v_ss| (eq. 5.7). An amplitude-ratio measurement with
-a sinusoidal velocity of amplitude V sees neither: it sees the first harmonic of c |v| v, the
-describing function b_eq = 8 c V / (3 pi) (= 0.42 of eq. 5.7 at v_ss = V).
+The damper's laws (eq. 5.6, F_d = c |v| v; its tangent b = 2 c |v_ss|, eq. 5.7; the describing
+function b_eq = 8 c V / (3 pi) an amplitude-ratio measurement sees) are
+:mod:`phact.model.damper`'s; this test measures what the non-linear model gives beside them.
 
 The thesis measured its damper "with the pneumatic portion acting as a force generator": a sine
 current into the servovalve, minimal inertial load, the load cell reading the force that drives
@@ -25,41 +22,34 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from phact.analysis.frequency_test import balance_pressure, fundamental
+from phact.analysis.laws.damper import damper_seal_friction
+from phact.analysis.testbench.frequency_test import balance_pressure, fundamental, whole_periods
 from phact.control.open_loop import OpenLoop
 from phact.engine import RK4, Recording, Solver
 from phact.errors import ParameterError
 from phact.loads import RigidPayload
-from phact.model.damper import damper_force as _damper_force_on_ram
-from phact.model.damper import damper_force_coefficient as _damper_force_coefficient
+from phact.model.damper import (
+    coulomb_describing_function_damping,
+    damper_opening,
+    describing_function_damping,
+    linearized_damping,
+)
 from phact.model.timescales import STEPS_PER_TIME_SCALE, fastest_rate
 from phact.parameters import ActuatorParameters
 from phact.parameters.reference import reference_variables
 from phact.result import SimulationResult
 from phact.signals import Sine
 from phact.simulation import InitialState, Simulation, run_batch
+from phact.validation import positive
 
 __all__ = [
     "DEFAULT_MEASURE_CYCLES",
     "DEFAULT_SETTLE_CYCLES",
-    "DESCRIBING_FUNCTION_FACTOR",
     "DampingMeasurement",
-    "coulomb_describing_function_damping",
-    "damper_coefficient",
-    "damper_force",
     "damper_input_force",
-    "damper_seal_friction",
-    "describing_function_damping",
-    "dimensionless_damper_force",
-    "dimensionless_linearized_damper_force",
-    "linearized_damping",
     "measure_damping",
     "measure_dampings",
-    "velocity_for_damping",
 ]
-
-DESCRIBING_FUNCTION_FACTOR = 8.0 / (3.0 * math.pi)
-"""b_eq / (c V): the first harmonic of c |V sin wt| V sin wt is (8 / 3 pi) c V^2 sin wt."""
 
 DEFAULT_SETTLE_CYCLES = 4
 """Periods discarded before measuring: the start-up transient (spool lag, air spring, the mean
@@ -67,7 +57,7 @@ chamber pressure settling from its balance value) is gone after a few."""
 
 DEFAULT_MEASURE_CYCLES = 8
 """Periods measured; even, so that a period-doubled stick-slip pattern does not leak into the
-fundamental (as in ``phact.analysis.frequency_test``)."""
+fundamental (as in ``phact.analysis.testbench.frequency_test``)."""
 
 SAMPLES_PER_PERIOD = 128
 """Recorded samples per period: the force-velocity loops are drawn from them."""
@@ -77,158 +67,6 @@ END_STOP_MARGIN = 1e-3
 
 HALTED_STUCK_FRACTION = 0.9
 """A ram stuck this much of the time gives no velocity amplitude worth dividing by."""
-
-
-# ----- the damper's laws -------------------------------------------------------------------
-
-
-def _check_opening(opening: float) -> float:
-    if (isinstance(opening, bool) or not isinstance(opening, int | float | np.floating)
-            or not math.isfinite(opening) or not 0.0 < opening <= 1.0):
-        raise ParameterError(
-            "opening", opening,
-            "the damper opening a_d = A_d/A_d* must lie in (0, 1] (1 = valve full open); "
-            "to remove the damper use damper_installed=False",
-        )
-    return float(opening)
-
-
-def _check_non_negative(field_name: str, value: float, unit: str) -> float:
-    if isinstance(value, bool) or not math.isfinite(value) or value < 0.0:
-        raise ParameterError(field_name, value, f"must be a finite number >= 0 {unit}")
-    return float(value)
-
-
-def damper_coefficient(actuator: ActuatorParameters, opening: float | None = None) -> float:
-    """c of eq. 5.6, F_d = c |v| v, N/(m/s)^2, for the actuator's damper at ``opening``.
-
-    c = rho_oil A_h^3 / (2 (C_do a_d A_d*)^2). ``opening`` (a_d, in (0, 1]) defaults to the
-    actuator's own; with ``opening=None`` and the damper removed, c = 0.
-    """
-    if opening is None:
-        return actuator.damper_force_coefficient
-    return _damper_force_coefficient(
-        actuator.hydraulic_piston_area, actuator.oil_density,
-        actuator.damper_discharge_coefficient,
-        _check_opening(opening) * actuator.damper_max_orifice_area,
-    )
-
-
-def damper_force(coefficient: float, velocity: float | np.ndarray) -> float | np.ndarray:
-    """F_d = c |v| v of eq. 5.6, N: the force that drives the damper rod at ``velocity`` m/s.
-
-    Positive along the velocity (the damper resists with its negative,
-    ``phact.model.damper.damper_force``). ``coefficient`` is c, N/(m/s)^2.
-    """
-    _check_non_negative("coefficient", coefficient, "N/(m/s)^2")
-    return -_damper_force_on_ram.py_func(coefficient, np.asarray(velocity, dtype=float))
-
-
-def linearized_damping(coefficient: float, steady_velocity: float) -> float:
-    """b = dF_d/dv at v_ss = 2 c |v_ss|, N s/m: eq. 5.7, rho A_h^3 |v_ss| / (C_do A_d)^2.
-
-    The tangent of eq. 5.6 about a steady velocity ``steady_velocity`` (m/s).
-    """
-    _check_non_negative("coefficient", coefficient, "N/(m/s)^2")
-    if not math.isfinite(steady_velocity):
-        raise ParameterError("steady_velocity", steady_velocity, "must be a finite velocity, m/s")
-    return 2.0 * coefficient * abs(steady_velocity)
-
-
-def describing_function_damping(coefficient: float, velocity_amplitude: float) -> float:
-    """b_eq = 8 c V / (3 pi), N s/m: first-harmonic force over velocity for v = V sin(wt).
-
-    What an amplitude-ratio measurement of the eq. 5.6 damper sees at velocity amplitude V
-    (``velocity_amplitude``, m/s); 4/(3 pi) = 0.42 of eq. 5.7 taken at v_ss = V.
-    """
-    _check_non_negative("coefficient", coefficient, "N/(m/s)^2")
-    _check_non_negative("velocity_amplitude", velocity_amplitude, "m/s")
-    return DESCRIBING_FUNCTION_FACTOR * coefficient * velocity_amplitude
-
-
-def coulomb_describing_function_damping(friction: float, velocity_amplitude: float) -> float:
-    """4 F_c / (pi V), N s/m: the first-harmonic damping of a sliding friction ``friction`` N.
-
-    A Coulomb force F_c sgn(v) against v = V sin(wt) has the first harmonic (4/pi) F_c sin(wt);
-    it falls as the velocity amplitude V (m/s) grows.
-    """
-    _check_non_negative("friction", friction, "N")
-    if not math.isfinite(velocity_amplitude) or velocity_amplitude <= 0.0:
-        raise ParameterError("velocity_amplitude", velocity_amplitude,
-                             "must be a finite velocity > 0 m/s")
-    return 4.0 * friction / (math.pi * velocity_amplitude)
-
-
-def dimensionless_damper_force(
-    velocity_ratio: float | np.ndarray, opening: float, discharge_coefficient: float
-) -> float | np.ndarray:
-    """f_d = F_d / (A_h P_hl*) = |s_v| s_v / (C_do a_d)^2 (eq. 5.8), s_v = v/v*, a_d = A_d/A_d*.
-
-    The thesis prints A_d and v_x for a_d and s_v (errata item 22).
-    """
-    _check_opening(opening)
-    _check_non_negative("discharge_coefficient", discharge_coefficient, "")
-    s_v = np.asarray(velocity_ratio, dtype=float)
-    return np.abs(s_v) * s_v / (discharge_coefficient * opening) ** 2
-
-
-def dimensionless_linearized_damper_force(
-    velocity_ratio: float | np.ndarray,
-    steady_velocity_ratio: float,
-    opening: float,
-    discharge_coefficient: float,
-) -> float | np.ndarray:
-    """f_d = 2 |s_v,ss| s_v / (C_do a_d)^2: eq. 5.9 as corrected (errata item 22).
-
-    The printed 5.9 drops the steady velocity s_v,ss = v_ss/v*; dividing the dimensional
-    eq. 5.7 by A_h P_hl* restores it.
-    """
-    _check_opening(opening)
-    _check_non_negative("discharge_coefficient", discharge_coefficient, "")
-    if not math.isfinite(steady_velocity_ratio):
-        raise ParameterError("steady_velocity_ratio", steady_velocity_ratio, "must be finite")
-    s_v = np.asarray(velocity_ratio, dtype=float)
-    return 2.0 * abs(steady_velocity_ratio) * s_v / (discharge_coefficient * opening) ** 2
-
-
-def damper_seal_friction(actuator: ActuatorParameters) -> float:
-    """Sliding friction of the damper's own seals, N: slip with the damper less slip without.
-
-    Table 3-IV gives the rig's friction with and without the damper; the difference is what
-    fitting the damper added (1.89 lbf for thesis1983), and what a load cell between the
-    pneumatic cylinder and the damper carries besides the orifice force. Never below zero; zero
-    with the damper removed.
-    """
-    if not actuator.damper_installed:
-        return 0.0
-    return max(0.0, actuator.slip_with_damper - actuator.slip_without_damper)
-
-
-def velocity_for_damping(coefficient: float, damping: float, seal_friction: float = 0.0) -> float:
-    """Velocity amplitude V (m/s) at which the measured damping is ``damping`` N s/m.
-
-    Solves 8 c V/(3 pi) + 4 F_c/(pi V) = b: the describing function of the orifice
-    (``coefficient`` c, N/(m/s)^2) plus that of a sliding ``seal_friction`` F_c (N). With seal
-    friction the damping has a least value 2 sqrt(8 c 4 F_c / (3 pi^2)) at V = sqrt(3 F_c/(2 c));
-    the root above it (where the orifice dominates) is returned.
-    """
-    _check_non_negative("coefficient", coefficient, "N/(m/s)^2")
-    _check_non_negative("seal_friction", seal_friction, "N")
-    if not math.isfinite(damping) or damping <= 0.0:
-        raise ParameterError("damping", damping, "must be a finite damping > 0 N s/m")
-    if coefficient == 0.0:
-        raise ParameterError("coefficient", coefficient, "a damper with c = 0 has no damping")
-    slope = DESCRIBING_FUNCTION_FACTOR * coefficient
-    friction_term = 4.0 * seal_friction / math.pi
-    discriminant = damping**2 - 4.0 * slope * friction_term
-    if discriminant < 0.0:
-        least = 2.0 * math.sqrt(slope * friction_term)
-        raise ParameterError(
-            "damping", damping,
-            f"is below the least first-harmonic damping of this damper, {least:.4g} N s/m "
-            "(orifice plus seal friction), at any velocity",
-        )
-    return (damping + math.sqrt(discriminant)) / (2.0 * slope)
 
 
 # ----- the measurement ----------------------------------------------------------------------
@@ -301,13 +139,12 @@ class DampingMeasurement:
 def _configured(actuator: ActuatorParameters, opening: float | None) -> ActuatorParameters:
     if opening is None:
         return actuator
-    return actuator.with_overrides(damper_installed=True, damper_opening=_check_opening(opening))
+    return actuator.with_overrides(damper_installed=True, damper_opening=damper_opening(opening))
 
 
 def _check_current(actuator: ActuatorParameters, amplitude: float, name: str) -> float:
     rated = actuator.rated_current
-    if isinstance(amplitude, bool) or not math.isfinite(amplitude) or amplitude <= 0.0:
-        raise ParameterError(name, amplitude, "must be a finite current > 0 A")
+    positive(name, amplitude, "must be a finite current > 0 A")
     if amplitude > rated:
         raise ParameterError(
             name, amplitude,
@@ -315,11 +152,6 @@ def _check_current(actuator: ActuatorParameters, amplitude: float, name: str) ->
             "limit; use at most the rated current",
         )
     return float(amplitude)
-
-
-def _check_cycles(name: str, value: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-        raise ParameterError(name, value, "must be a whole number of periods >= 1")
 
 
 def _damper_rate(actuator: ActuatorParameters) -> float:
@@ -463,10 +295,9 @@ def measure_dampings(
             "current_amplitudes", amplitudes,
             f"give one current amplitude per actuator ({len(actuators)} actuators, at least 1)",
         )
-    if isinstance(frequency, bool) or not math.isfinite(frequency) or frequency <= 0.0:
-        raise ParameterError("frequency", frequency, "must be a finite frequency > 0 Hz")
-    _check_cycles("settle_cycles", settle_cycles)
-    _check_cycles("measure_cycles", measure_cycles)
+    positive("frequency", frequency, "must be a finite frequency > 0 Hz")
+    whole_periods("settle_cycles", settle_cycles)
+    whole_periods("measure_cycles", measure_cycles)
     names = ["current_amplitude" if len(amplitudes) == 1 else f"current_amplitudes[{i}]"
              for i in range(len(amplitudes))]
     for a, amplitude, name in zip(actuators, amplitudes, names, strict=True):

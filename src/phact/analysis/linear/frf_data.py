@@ -22,6 +22,7 @@ import pint
 
 from phact.errors import ParameterError
 from phact.units import ureg
+from phact.validation import positive
 
 __all__ = [
     "CSV_HEADER",
@@ -106,10 +107,7 @@ def _checked_frequency(values: object) -> np.ndarray:
             "measure more frequencies",
         )
     for index, value in enumerate(frequency):
-        if not math.isfinite(value) or value <= 0.0:
-            raise ParameterError(
-                f"frequency[{index}]", float(value), "must be a finite frequency > 0 Hz"
-            )
+        positive(f"frequency[{index}]", float(value), "must be a finite frequency > 0 Hz")
     return frequency
 
 
