@@ -9,7 +9,8 @@ import math
 import numpy as np
 import pytest
 
-from phact.analysis.frequency_test import (
+from phact.analysis.linear.frf_data import read_frequency_response
+from phact.analysis.testbench.frequency_test import (
     CSV_COLUMNS,
     FREQUENCY_RESPONSE_COLUMNS,
     SimulatedFrequencyResponse,
@@ -18,7 +19,6 @@ from phact.analysis.frequency_test import (
     fundamental,
     simulate_frequency_response,
 )
-from phact.analysis.frf_data import read_frequency_response
 from phact.errors import ParameterError
 from phact.loads import Immobilized, RigidPayload
 from phact.parameters import ActuatorParameters

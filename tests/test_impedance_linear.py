@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from conftest import metric
 
-from phact.analysis.impedance_linear import (
+from phact.analysis.linear.impedance import (
     critical_force_gain,
     force_gain_locus,
     impedance_closed_loop,

@@ -15,10 +15,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from phact.analysis.air_stiffness import model_stiffness
-from phact.analysis.energy import mechanical_energy
-from phact.analysis.impedance_linear import critical_force_gain
-from phact.analysis.linearize import linearize
+from phact.analysis.laws.air_spring import model_stiffness
+from phact.analysis.linear.impedance import critical_force_gain
+from phact.analysis.linear.linearize import linearize
+from phact.analysis.testbench.energy import mechanical_energy
 from phact.control import Controller, OpenLoop
 from phact.control.impedance import ImpedanceController
 from phact.engine import Recording
@@ -142,7 +142,7 @@ class CatchSummary:
     departure_velocity: float
     """The mass's velocity at the end, + away from the ram [m/s]."""
     energy_lost: float
-    """Initial minus final total mechanical energy (``phact.analysis.energy``) [J]."""
+    """Initial minus final total mechanical energy (``phact.analysis.testbench.energy``) [J]."""
 
     @property
     def impacts(self) -> int:

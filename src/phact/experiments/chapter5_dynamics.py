@@ -5,11 +5,11 @@ Coulomb friction and the damper removed (sec. 6.2.3.1: the actuator-side damper 
 force control; as for the loci of Figs. 5-5 and 6-1), driven by the impedance law of eq. 5.11
 (``phact.control.impedance.ImpedanceController``). Where the text gives no setting (it gives
 none of the gains, displacements or velocities), the choices are the module's constants below,
-each checked against the linear model's stability limits (``phact.analysis.impedance_linear``).
+each checked against the linear model's stability limits (``phact.analysis.linear.impedance``).
 
 - Fig. 5-6: the 10 lb payload rigidly on the ram, held 1 in from the set-point by the
   controller's own restoring force and released; the equivalent mass-spring-damper is fitted
-  to each response (``phact.analysis.second_order_fit``).
+  to each response (``phact.analysis.testbench.second_order_fit``).
 - Tracking (no figure number, p. 97): the payload tied to ground by a bungee, the set-point
   moved slowly; the position error times K_x is the interaction force.
 
@@ -24,14 +24,14 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from phact.analysis.impedance_linear import (
+from phact.analysis.linear.impedance import (
     critical_force_gain,
     impedance_closed_loop,
     static_stiffness,
 )
-from phact.analysis.linearize import linearize
-from phact.analysis.second_order_fit import SecondOrderFit, fit_free_response
-from phact.analysis.stability import StabilityLimit, critical_gain
+from phact.analysis.linear.linearize import linearize
+from phact.analysis.linear.stability import StabilityLimit, critical_gain
+from phact.analysis.testbench.second_order_fit import SecondOrderFit, fit_free_response
 from phact.control.impedance import ImpedanceController
 from phact.engine import Recording
 from phact.errors import ParameterError
@@ -460,7 +460,7 @@ def _tracking_metrics(name: str, label: str, summary: TrackingSummary, predicted
         _metric(f"{prefix}.static_stiffness_linear", predicted, "N/m", "lbf/ft",
                 "eq. 5.12 at s = 0", thesis=stiffness,
                 note=f"{label}: the linear model's F_ext/x at s = 0 "
-                "(phact.analysis.impedance_linear.static_stiffness)"),
+                "(phact.analysis.linear.impedance.static_stiffness)"),
         _metric(f"{prefix}.peak_position_error", summary.peak_error, "m", "in", source,
                 note=f"{label}: largest |x_set - x| after the start-up"),
         _metric(f"{prefix}.peak_interaction_force", summary.peak_force, "N", "lbf", source,

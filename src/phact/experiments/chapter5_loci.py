@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from phact.analysis.impedance_linear import (
+from phact.analysis.linear.impedance import (
     breakaway_gains,
     critical_force_gain,
     force_gain_locus,
@@ -25,7 +25,7 @@ from phact.analysis.impedance_linear import (
     routh_critical_force_gain,
     static_stiffness,
 )
-from phact.analysis.linearize import linearize
+from phact.analysis.linear.linearize import linearize
 from phact.experiments.base import FigureData, Metric, Reproduction
 from phact.experiments.base import thesis_metric as _metric
 from phact.experiments.poles import RootLocus

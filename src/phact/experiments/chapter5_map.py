@@ -8,7 +8,8 @@ stiffness "does not vary with ram position" (p. 93); natural damping from about 
 with the damper valve full open (p. 88). Here the non-linear model (thesis1983, damper fitted
 full open as shipped, the 0.32 slug payload) is pushed by a step force at every setting of a
 grid of the impedance controller's gains (eq. 5.11) and at two supplies, as a test engineer
-would (``phact.analysis.impedance_map``); the open-loop air spring is measured the same way.
+would (``phact.analysis.testbench.impedance_map``); the open-loop air spring is measured the
+same way.
 """
 
 from __future__ import annotations
@@ -18,21 +19,17 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from phact.analysis.air_stiffness import natural_stiffness
-from phact.analysis.impedance_map import (
-    DEFAULT_DURATION,
+from phact.analysis.laws.air_spring import natural_stiffness
+from phact.analysis.testbench.coast_test import PUSH_VELOCITY, CoastMeasurement, coast
+from phact.analysis.testbench.impedance_map import (
     END_FRACTION,
-    FIT_TOLERANCE,
-    PUSH_VELOCITY,
-    CoastMeasurement,
     ImpedanceMap,
     NaturalRange,
-    Progress,
-    coast,
     end_of_travel,
     impedance_map,
     natural_range,
 )
+from phact.analysis.testbench.impedance_test import DEFAULT_DURATION, FIT_TOLERANCE, Progress
 from phact.errors import ParameterError
 from phact.experiments.base import FigureData, Metric, Reproduction
 from phact.experiments.base import thesis_metric as _metric

@@ -2,7 +2,7 @@
 
 Fig. 5-1 is pure theory (eqs. 5.4-5.5). For Figs. 5-2 and 5-3 the thesis shook its sealed
 hardware and compared force and displacement amplitudes; here the non-linear model stands in
-for the hardware (``phact.analysis.air_stiffness.measure_stiffness``), on the set without
+for the hardware (``phact.analysis.testbench.stiffness_test.measure_stiffness``), on the set without
 Coulomb friction so that small forces still move the ram (one point with the friction is
 shown beside it), and with the model's chamber compliance taken about the chamber pressure
 P_i so that the measurement can be laid against eq. 5.3 at P_i; the set's own P_av is
@@ -19,24 +19,27 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from phact.analysis.air_stiffness import (
-    DEFAULT_FREQUENCY,
-    CreepTest,
-    LeakageDecay,
-    StiffnessMeasurement,
-    StiffnessTest,
-    creep_under_constant_force,
-    dimensionless_linear_force,
-    dimensionless_static_force,
-    held_displacement_decay,
+from phact.analysis.laws.air_spring import (
     leakage_time_constant,
     linear_stiffness,
-    measure_stiffness_batch,
     model_static_force,
     natural_stiffness,
 )
+from phact.analysis.testbench.leakage_test import (
+    CreepTest,
+    LeakageDecay,
+    creep_under_constant_force,
+    held_displacement_decay,
+)
+from phact.analysis.testbench.stiffness_test import (
+    DEFAULT_FREQUENCY,
+    StiffnessMeasurement,
+    StiffnessTest,
+    measure_stiffness_batch,
+)
 from phact.engine import RK4
 from phact.experiments.base import FigureData, Metric, Reproduction
+from phact.model.air_spring import dimensionless_linear_force, dimensionless_static_force
 from phact.model.orifice import NULL_PRESSURE_FRACTION
 from phact.parameters import THESIS_SET, ActuatorParameters, load_parameter_set
 from phact.parameters.reference import reference_variables

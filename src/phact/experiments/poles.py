@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from phact.analysis.stability import StabilityLimit
+from phact.analysis.linear.stability import StabilityLimit
 from phact.experiments.base import FigureData
 
 __all__ = ["PoleMap", "RootLocus"]

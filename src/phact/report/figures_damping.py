@@ -7,13 +7,13 @@ from pathlib import Path
 import numpy as np
 from matplotlib.axes import Axes
 
-from phact.analysis.hydraulic_damping import (
-    DESCRIBING_FUNCTION_FACTOR,
-    coulomb_describing_function_damping,
-    damper_force,
-)
 from phact.experiments.base import Reproduction
 from phact.experiments.chapter5_damping import PassiveDamping, ValveChart
+from phact.model.damper import (
+    DESCRIBING_FUNCTION_FACTOR,
+    coulomb_describing_function_damping,
+    damper_driving_force,
+)
 from phact.report.canvas import canvas as _canvas
 from phact.report.canvas import save as _save
 from phact.units import convert
@@ -43,7 +43,7 @@ def _draw_loops(ax: Axes, data: PassiveDamping) -> None:
         colour = f"C{index}"
         ax.plot(loop.velocity, loop.force, color=colour, linewidth=1.2, label=label)
         span = np.linspace(loop.velocity.min(), loop.velocity.max(), 101)
-        ax.plot(span, damper_force(loop.force_coefficient, span), color=colour,
+        ax.plot(span, damper_driving_force(loop.force_coefficient, span), color=colour,
                 linestyle="--", linewidth=0.8)
     ax.set_xlabel("ram velocity v (m/s)")
     ax.set_ylabel("force into the damper F_d (N)")
