@@ -1,3 +1,124 @@
-"""phact: model, simulate and design the impedance control of pneumatic/hydraulic actuators."""
+"""phact: model, simulate and design the impedance control of pneumatic/hydraulic actuators.
+
+``import phact`` gives the names a user needs (``__all__``, documented in docs/api.md): the
+parameter sets, the components (loads, controllers, signals), ``Simulation`` and its solvers,
+scenario files, the linear analysis, the virtual tests of the non-linear model, and
+``reproduce``. Each is loaded the first time it is used, so ``import phact`` itself is quick;
+every other module of the package is phact's own and may change between versions.
+"""
+
+from __future__ import annotations
+
+from importlib import import_module
+from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
+
+_PUBLIC = {
+    # parameter sets (data)
+    "phact.parameters": (
+        "THESIS_SET", "ActuatorParameters", "LinearParameters", "Payload",
+        "available_parameter_sets", "dimensionless_parameters", "load_linear_parameters",
+        "load_parameter_set", "load_payload", "reference_variables",
+    ),
+    "phact.units": ("convert",),
+    # components
+    "phact.loads": (
+        "FreeMass", "Immobilized", "Load", "RigidPayload", "ShakenPayload", "TetheredPayload",
+    ),
+    "phact.control": (
+        "Controller", "ImpedanceController", "OpenLoop", "PositionFeedback",
+        "PositionVelocityForceFeedback",
+    ),
+    "phact.signals": ("Pulse", "Signal", "Sine", "Step"),
+    "phact.system": ("kinds",),
+    # simulating
+    "phact.simulation": ("InitialState", "Simulation", "run_batch"),
+    "phact.result": ("SimulationResult",),
+    "phact.engine": ("RK4", "Recording", "ScipyReference", "Solver"),
+    "phact.scenario": ("Scenario", "load_scenario", "parse_scenario"),
+    # the linear model and its analysis (chapter 4, Section 5.4)
+    "phact.model.linear": ("closed_loop", "loop_transfer_function", "open_loop"),
+    "phact.analysis.linear.linearize": ("OperatingPoint", "linearize"),
+    "phact.analysis.linear.stability": ("critical_gain",),
+    "phact.analysis.linear.impedance": ("critical_force_gain",),
+    "phact.analysis.linear.frf_data": ("read_frequency_response",),
+    "phact.analysis.linear.frf_fit": ("fit_velocity_response",),
+    # the non-linear model on a virtual test bench (chapter 5)
+    "phact.analysis.laws.air_spring": ("natural_stiffness",),
+    "phact.analysis.testbench.frequency_test": ("simulate_frequency_response",),
+    "phact.analysis.testbench.stiffness_test": ("measure_stiffness",),
+    "phact.analysis.testbench.damping_test": ("measure_damping",),
+    "phact.analysis.testbench.impedance_test": ("measure_impedance",),
+    "phact.analysis.testbench.impedance_map": ("impedance_map",),
+    # the thesis reproduced
+    "phact.reproduce": ("reproduce",),
+    # errors
+    "phact.errors": ("ParameterError", "PhactError", "PhysicalRangeError", "ScenarioError"),
+}
+_HOME = {name: module for module, names in _PUBLIC.items() for name in names}
+
+__all__ = sorted(_HOME)
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _HOME:
+        raise AttributeError(f"module 'phact' has no attribute {name!r}")
+    value = getattr(import_module(_HOME[name]), name)
+    globals()[name] = value  # the next lookup does not come here
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})
+
+
+if TYPE_CHECKING:  # for type checkers and editors; at run time the names load on first use
+    from phact.analysis.laws.air_spring import natural_stiffness
+    from phact.analysis.linear.frf_data import read_frequency_response
+    from phact.analysis.linear.frf_fit import fit_velocity_response
+    from phact.analysis.linear.impedance import critical_force_gain
+    from phact.analysis.linear.linearize import OperatingPoint, linearize
+    from phact.analysis.linear.stability import critical_gain
+    from phact.analysis.testbench.damping_test import measure_damping
+    from phact.analysis.testbench.frequency_test import simulate_frequency_response
+    from phact.analysis.testbench.impedance_map import impedance_map
+    from phact.analysis.testbench.impedance_test import measure_impedance
+    from phact.analysis.testbench.stiffness_test import measure_stiffness
+    from phact.system import kinds
+    from phact.control import (
+        Controller,
+        ImpedanceController,
+        OpenLoop,
+        PositionFeedback,
+        PositionVelocityForceFeedback,
+    )
+    from phact.engine import RK4, Recording, ScipyReference, Solver
+    from phact.errors import ParameterError, PhactError, PhysicalRangeError, ScenarioError
+    from phact.loads import (
+        FreeMass,
+        Immobilized,
+        Load,
+        RigidPayload,
+        ShakenPayload,
+        TetheredPayload,
+    )
+    from phact.model.linear import closed_loop, loop_transfer_function, open_loop
+    from phact.parameters import (
+        THESIS_SET,
+        ActuatorParameters,
+        LinearParameters,
+        Payload,
+        available_parameter_sets,
+        dimensionless_parameters,
+        load_linear_parameters,
+        load_parameter_set,
+        load_payload,
+        reference_variables,
+    )
+    from phact.reproduce import reproduce
+    from phact.result import SimulationResult
+    from phact.scenario import Scenario, load_scenario, parse_scenario
+    from phact.signals import Pulse, Signal, Sine, Step
+    from phact.simulation import InitialState, Simulation, run_batch
+    from phact.units import convert

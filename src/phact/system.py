@@ -48,6 +48,7 @@ __all__ = [
     "SystemKernels",
     "compiled_system",
     "kernel_dependencies",
+    "kinds",
     "layout_vector",
     "n_states",
 ]
