@@ -34,7 +34,7 @@ def test_every_public_name_resolves_and_is_documented(name: str) -> None:
 
 def test_the_api_page_lists_every_public_name() -> None:
     page = (ROOT / "docs" / "api.md").read_text()
-    listed = set(re.findall(r"`phact\.(\w+)`", page))
+    listed = set(re.findall(r"^\| `phact\.(\w+)` \|", page, flags=re.MULTILINE))
     assert listed == set(phact.__all__), sorted(listed ^ set(phact.__all__))
 
 

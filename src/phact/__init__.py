@@ -85,7 +85,6 @@ if TYPE_CHECKING:  # for type checkers and editors; at run time the names load o
     from phact.analysis.testbench.impedance_map import impedance_map
     from phact.analysis.testbench.impedance_test import measure_impedance
     from phact.analysis.testbench.stiffness_test import measure_stiffness
-    from phact.system import kinds
     from phact.control import (
         Controller,
         ImpedanceController,
@@ -121,4 +120,5 @@ if TYPE_CHECKING:  # for type checkers and editors; at run time the names load o
     from phact.scenario import Scenario, load_scenario, parse_scenario
     from phact.signals import Pulse, Signal, Sine, Step
     from phact.simulation import InitialState, Simulation, run_batch
+    from phact.system import kinds
     from phact.units import convert
