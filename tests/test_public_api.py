@@ -46,3 +46,7 @@ def test_an_unknown_name_is_an_attribute_error() -> None:
 def test_the_registry_is_complete_through_the_api() -> None:
     assert {"immobilized", "mass", "tethered", "free_mass", "shaken"} <= set(phact.kinds("load"))
     assert {"open_loop", "position", "feedback", "impedance"} <= set(phact.kinds("control"))
+
+
+def test_all_lists_exactly_the_names_with_a_home() -> None:
+    assert phact.__all__ == sorted(phact._HOME)  # the literal list and the map agree
