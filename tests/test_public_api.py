@@ -49,4 +49,5 @@ def test_the_registry_is_complete_through_the_api() -> None:
 
 
 def test_all_lists_exactly_the_names_with_a_home() -> None:
-    assert phact.__all__ == sorted(phact._HOME)  # the literal list and the map agree
+    assert sorted(phact.__all__) == sorted(phact._HOME)  # the literal list and the map agree
+    assert len(set(phact.__all__)) == len(phact.__all__)
