@@ -1,4 +1,4 @@
-"""The phact command line: parameters, simulate (good and bad files) and a quick reproduce."""
+"""The phact command line: parameters, kinds, simulate (good and bad files), a quick reproduce."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from phact.cli import EXIT_USER_ERROR, app
+from phact.cli import app
 
 runner = CliRunner()
 
@@ -33,33 +33,22 @@ pressure_right = "100 psi"
 """
 
 
-def _flat(text: str) -> str:
-    """Output with rich's line wrapping undone."""
-    return " ".join(text.split())
 
 
-def _assert_user_error(result, *expected: str) -> None:
-    assert result.exit_code == EXIT_USER_ERROR, result.output
-    assert isinstance(result.exception, SystemExit)
-    assert "Traceback" not in result.output
-    flat = _flat(result.stderr)
-    assert flat.startswith("error:")
-    for text in expected:
-        assert text in flat
 
 
-def test_parameters_thesis1983():
+def test_parameters_thesis1983(flat):
     result = runner.invoke(app, ["parameters", "thesis1983"])
     assert result.exit_code == 0, result.output
-    flat = _flat(result.stdout)
+    printed = flat(result.stdout)
     for text in ("piston_area", "Table 3-II, p. 54", "lbf", "Reference variables",
                  "omega_n*", "76.27 rad/s", "Dimensionless groups", "0.04554", "Payload"):
-        assert text in flat
+        assert text in printed
 
 
-def test_parameters_unknown_set_is_a_user_error():
+def test_parameters_unknown_set_is_a_user_error(assert_user_error):
     result = runner.invoke(app, ["parameters", "nosuch"])
-    _assert_user_error(result, "nosuch", "thesis1983")
+    assert_user_error(result, "nosuch", "thesis1983")
 
 
 @pytest.mark.parametrize(
@@ -72,20 +61,20 @@ def test_parameters_unknown_set_is_a_user_error():
         ("duration = \n", ("scenario",)),
     ],
 )
-def test_simulate_bad_file_exits_2_naming_the_key(tmp_path, text, expected):
+def test_simulate_bad_file_exits_2_naming_the_key(tmp_path, text, expected, assert_user_error):
     scenario = tmp_path / "bad.toml"
     scenario.write_text(text)
     result = runner.invoke(app, ["simulate", str(scenario), "--out", str(tmp_path / "x.csv")])
-    _assert_user_error(result, *expected)
+    assert_user_error(result, *expected)
     assert not (tmp_path / "x.csv").exists()
 
 
-def test_simulate_missing_file_exits_2(tmp_path):
+def test_simulate_missing_file_exits_2(tmp_path, assert_user_error):
     result = runner.invoke(app, ["simulate", str(tmp_path / "none.toml")])
-    _assert_user_error(result, "no such scenario file")
+    assert_user_error(result, "no such scenario file")
 
 
-def test_simulate_good_scenario_writes_csv_and_plot(tmp_path):
+def test_simulate_good_scenario_writes_csv_and_plot(tmp_path, flat):
     scenario = tmp_path / "good.toml"
     scenario.write_text(GOOD)
     csv, png = tmp_path / "run.csv", tmp_path / "run.png"
@@ -95,27 +84,27 @@ def test_simulate_good_scenario_writes_csv_and_plot(tmp_path):
     assert list(frame.columns) == CSV_COLUMNS
     assert frame["time_s"].iloc[-1] == pytest.approx(0.02)
     assert png.read_bytes()[:4] == b"\x89PNG"
-    flat = _flat(result.stdout)
+    printed = flat(result.stdout)
     for text in ("duration", "0.02 s", "step", "ms (RK4)", "sensor force", "lbf", "psia"):
-        assert text in flat
+        assert text in printed
 
 
-def test_reproduce_tables_only(tmp_path):
+def test_reproduce_tables_only(tmp_path, flat):
     out = tmp_path / "rep"
     result = runner.invoke(
         app, ["reproduce", "--out", str(out), "--only", "table3_2", "--only", "table3_4"]
     )
     assert result.exit_code == 0, result.output
-    flat = _flat(result.stdout)
-    assert "table3_4.delta_h" in flat and "diff %" in flat
+    printed = flat(result.stdout)
+    assert "table3_4.delta_h" in printed and "diff %" in printed
     assert str(out / "index.html") in "".join(result.stdout.split())
     names = {r["name"] for r in json.loads((out / "metrics.json").read_text())}
     assert "table3_2.natural_frequency" in names
 
 
-def test_reproduce_unknown_key_is_a_user_error(tmp_path):
+def test_reproduce_unknown_key_is_a_user_error(tmp_path, assert_user_error):
     result = runner.invoke(app, ["reproduce", "--out", str(tmp_path), "--only", "fig9_9"])
-    _assert_user_error(result, "fig9_9", "fig3_12")
+    assert_user_error(result, "fig9_9", "fig3_12")
 
 
 @pytest.mark.slow
@@ -168,3 +157,39 @@ def test_parameters_export_writes_a_loadable_file(tmp_path):
     assert load_parameter_set(path).piston_area == pytest.approx(
         load_parameter_set("thesis1983").piston_area, rel=1e-8
     )
+
+
+# ----- kinds ----------------------------------------------------------------------------------
+
+SLOTS = ("load", "control", "signal")
+
+
+def test_kinds_markdown_is_the_registry_table():
+    import phact.system  # noqa: F401  (registers the built-in components)
+    from phact.components import kinds, kinds_table
+
+    result = runner.invoke(app, ["kinds", "--markdown"])
+    assert result.exit_code == 0, result.output
+    assert result.stdout == kinds_table() + "\n"
+    for slot in SLOTS:
+        assert f"## [{slot}]" in result.stdout
+        assert kinds(slot), slot
+        for kind in kinds(slot):
+            assert f'### `kind = "{kind}"`' in result.stdout
+
+
+def test_kinds_table_lists_every_kind_with_its_keys(flat):
+    import phact.system  # noqa: F401  (registers the built-in components)
+    from phact.components import component_class, kinds
+
+    result = runner.invoke(app, ["kinds"], env={"COLUMNS": "200"})
+    assert result.exit_code == 0, result.output
+    printed = flat(result.stdout)
+    for slot in SLOTS:
+        assert f"[{slot}]" in printed
+        for kind in kinds(slot):
+            assert f"│ {kind} " in result.stdout
+            for key in component_class(slot, kind).scenario_keys():
+                assert key.name in printed
+    # Units and defaults: a mass is written with its unit; the payload mass is required.
+    assert 'mass such as "0.32 slug"' in printed and "required" in printed

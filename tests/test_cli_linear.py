@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from phact.cli import EXIT_USER_ERROR, app
+from phact.cli import app
 from phact.parameters import load_linear_parameters, load_parameter_set
 from phact.parameters.reference import reference_variables
 from phact.units import convert
@@ -26,25 +26,6 @@ CLOSED_LOOP = EXAMPLES / "closed_loop_position_step.toml"
 def table4_1():
     """Table 4-I's no-damper case, SI."""
     return load_linear_parameters("thesis1983_linear", "no_damper")
-
-
-def _json(args: list[str]) -> dict:
-    result = runner.invoke(app, args)
-    assert result.exit_code == 0, result.output
-    return json.loads(result.stdout)  # fails unless stdout is one JSON document and nothing else
-
-
-def _flat(text: str) -> str:
-    return " ".join(text.split())
-
-
-def _assert_user_error(result, *expected: str) -> None:
-    assert result.exit_code == EXIT_USER_ERROR, result.output
-    assert "Traceback" not in result.output
-    flat = _flat(result.stderr)
-    assert flat.startswith("error:")
-    for text in expected:
-        assert text in flat
 
 
 def _eq_4_7(lp, frequency_hz: np.ndarray) -> np.ndarray:
@@ -68,8 +49,9 @@ def _write_frf(path: Path, frequency_hz: np.ndarray, response: np.ndarray) -> Pa
 # ----- linearize ---------------------------------------------------------------------------------
 
 
-def test_linearize_table4_1_poles_are_the_air_spring(table4_1):
-    doc = _json(["linearize", "thesis1983_linear", "--case", "no_damper", "--no-spool", "--json"])
+def test_linearize_table4_1_poles_are_the_air_spring(table4_1, cli_json):
+    doc = cli_json(["linearize", "thesis1983_linear", "--case", "no_damper", "--no-spool",
+                    "--json"])
     assert doc["states"] == ["position", "velocity", "load_pressure"]
     assert doc["inputs"] == ["current", "external_force"]
     assert doc["outputs"] == ["position", "velocity", "sensor_force"]
@@ -89,15 +71,15 @@ def test_linearize_table4_1_poles_are_the_air_spring(table4_1):
     assert doc["closed_loop"] is None
 
 
-def test_linearize_spool_adds_the_spool_pole(table4_1):
-    doc = _json(["linearize", "thesis1983_linear", "--json"])
+def test_linearize_spool_adds_the_spool_pole(table4_1, cli_json):
+    doc = cli_json(["linearize", "thesis1983_linear", "--json"])
     assert doc["states"][-1] == "spool_position"
     poles = [complex(re, im) for re, im in doc["poles"]]
     assert min(abs(p + 1.0 / table4_1.spool_time_constant) for p in poles) < 1e-9
 
 
-def test_linearize_scenario_reports_closed_loop_poles():
-    doc = _json(["linearize", str(CLOSED_LOOP), "--json"])
+def test_linearize_scenario_reports_closed_loop_poles(cli_json):
+    doc = cli_json(["linearize", str(CLOSED_LOOP), "--json"])
     closed = doc["closed_loop"]
     assert closed is not None
     # The scenario's k_x = 1.7 made dimensional with thesis1983's x* and I* (eq. 3.32).
@@ -116,11 +98,11 @@ def test_linearize_scenario_reports_closed_loop_poles():
     assert doc["parameters"]["payload_mass"] == pytest.approx(convert(0.32, "slug", "kg"))
 
 
-def test_linearize_actuator_set_options_reach_the_operating_point():
-    at_rest = _json(["linearize", "thesis1983", "--pressure", "100 psi", "--json"])
+def test_linearize_actuator_set_options_reach_the_operating_point(cli_json):
+    at_rest = cli_json(["linearize", "thesis1983", "--pressure", "100 psi", "--json"])
     assert "P_L = 100 psia" in at_rest["operating_point"]
-    damped = _json(["linearize", "thesis1983", "--pressure", "100 psi",
-                    "--damping-velocity", "0.88 ft/s", "--json"])
+    damped = cli_json(["linearize", "thesis1983", "--pressure", "100 psi",
+                       "--damping-velocity", "0.88 ft/s", "--json"])
     # Eq. 5.7: the damper linearized about v_ss adds b_h = 2 c |v_ss|.
     actuator = load_parameter_set("thesis1983")
     added = 2.0 * actuator.damper_force_coefficient * convert(0.88, "ft/s", "m/s")
@@ -128,20 +110,20 @@ def test_linearize_actuator_set_options_reach_the_operating_point():
     assert difference == pytest.approx(added, rel=1e-9)
 
 
-def test_linearize_prints_both_unit_systems():
+def test_linearize_prints_both_unit_systems(flat):
     result = runner.invoke(app, ["linearize", "thesis1983_linear", "--no-spool"])
     assert result.exit_code == 0, result.output
-    flat = _flat(result.stdout)
+    printed = flat(result.stdout)
     for text in ("G_o", "6.6e-05 ft⁵/(s·mA)", "7 lbf·s/ft", "0.37 slug", "Open-loop poles",
                  "load_pressure", "37.18"):
-        assert text in flat
+        assert text in printed
 
 
 # ----- rlocus ------------------------------------------------------------------------------------
 
 
-def test_rlocus_critical_gain_is_routh(table4_1):
-    doc = _json(["rlocus", "thesis1983_linear", "--case", "no_damper", "--no-spool", "--json"])
+def test_rlocus_critical_gain_is_routh(table4_1, cli_json):
+    doc = cli_json(["rlocus", "thesis1983_linear", "--case", "no_damper", "--no-spool", "--json"])
     lp = table4_1
     # L = (G_o/(C M_T)) / (s (s^2 + (B_o/M_T) s + A_p^2/(C M_T))); Routh on
     # s^3 + a2 s^2 + a1 s + K b0: K_c = a2 a1 / b0 = B_o A_p^2 / (M_T G_o), w_c^2 = a1.
@@ -162,37 +144,37 @@ def test_rlocus_critical_gain_is_routh(table4_1):
     assert [row["stability"] for row in doc["loci"]][-1] == "unstable"
 
 
-def test_rlocus_takes_the_scenarios_gains_and_dimensionless_options():
+def test_rlocus_takes_the_scenarios_gains_and_dimensionless_options(cli_json):
     ref = reference_variables(load_parameter_set("thesis1983"))
-    doc = _json(["rlocus", str(CLOSED_LOOP), "--loop", "velocity", "--json"])
+    doc = cli_json(["rlocus", str(CLOSED_LOOP), "--loop", "velocity", "--json"])
     assert doc["gains"]["position_gain"] == pytest.approx(1.7 * ref.current / ref.position)
     assert doc["loop"] == "velocity"
-    given = _json(["rlocus", "thesis1983_linear", "--loop", "velocity", "--kx", "1.7",
-                   "--kv", "0.5", "--json"])
+    given = cli_json(["rlocus", "thesis1983_linear", "--loop", "velocity", "--kx", "1.7",
+                      "--kv", "0.5", "--json"])
     assert given["gains"]["position_gain"] == pytest.approx(1.7 * ref.current / ref.position)
     assert given["design_gain"] == pytest.approx(0.5 * ref.current / ref.velocity)
     assert "thesis1983" in given["references"]["from"]
 
 
-def test_rlocus_plot_and_table(tmp_path):
+def test_rlocus_plot_and_table(tmp_path, flat):
     png = tmp_path / "locus.png"
     result = runner.invoke(app, ["rlocus", "thesis1983_linear", "--no-spool", "--kx", "1.7",
                                  "--plot", str(png)])
     assert result.exit_code == 0, result.output
     assert png.read_bytes()[:4] == b"\x89PNG"
-    flat = _flat(result.stdout)
+    printed = flat(result.stdout)
     for text in ("critical gain", "0.0529 A/m", "16.12 mA/ft", "(critical)", "(design)",
                  "unstable"):
-        assert text in flat
+        assert text in printed
 
 
 # ----- bode --------------------------------------------------------------------------------------
 
 
-def test_bode_matches_eq_4_7_and_writes_png(tmp_path, table4_1):
+def test_bode_matches_eq_4_7_and_writes_png(tmp_path, table4_1, cli_json):
     png = tmp_path / "bode.png"
-    doc = _json(["bode", "thesis1983_linear", "--no-spool", "--fmin", "0.5 Hz", "--fmax",
-                 "50 Hz", "--plot", str(png), "--json"])
+    doc = cli_json(["bode", "thesis1983_linear", "--no-spool", "--fmin", "0.5 Hz", "--fmax",
+                    "50 Hz", "--plot", str(png), "--json"])
     assert png.read_bytes()[:4] == b"\x89PNG"
     frequency = np.array(doc["frequency_hz"])
     assert len(frequency) == 12
@@ -204,21 +186,21 @@ def test_bode_matches_eq_4_7_and_writes_png(tmp_path, table4_1):
     np.testing.assert_allclose(doc["magnitude_db"], 20 * np.log10(np.abs(expected)), atol=1e-9)
 
 
-def test_bode_angular_frequency_and_table(tmp_path):
+def test_bode_angular_frequency_and_table(tmp_path, flat):
     result = runner.invoke(app, ["bode", "thesis1983_linear", "--fmin", "2 rad/s", "--fmax",
                                  "20 Hz", "--points", "3"])
     assert result.exit_code == 0, result.output
-    flat = _flat(result.stdout)
+    printed = flat(result.stdout)
     # 2 rad/s is 0.3183 Hz; the thesis's units are (ft/s)/mA.
     for text in ("0.3183", "(ft/s)/mA", "(m/s)/A", "phase"):
-        assert text in flat
+        assert text in printed
 
 
-def test_bode_overlays_data(tmp_path, table4_1):
+def test_bode_overlays_data(tmp_path, table4_1, cli_json):
     frequency = np.geomspace(1.0, 20.0, 8)
     data = _write_frf(tmp_path / "frf.csv", frequency, _eq_4_7(table4_1, frequency))
-    doc = _json(["bode", "thesis1983_linear", "--no-spool", "--data", str(data), "--plot",
-                 str(tmp_path / "b.png"), "--json"])
+    doc = cli_json(["bode", "thesis1983_linear", "--no-spool", "--data", str(data), "--plot",
+                    str(tmp_path / "b.png"), "--json"])
     assert doc["data"]["rms_relative_difference"] < 1e-9
     assert (tmp_path / "b.png").is_file()
 
@@ -226,11 +208,11 @@ def test_bode_overlays_data(tmp_path, table4_1):
 # ----- fit-frf -----------------------------------------------------------------------------------
 
 
-def test_fit_frf_recovers_table4_1(tmp_path, table4_1):
+def test_fit_frf_recovers_table4_1(tmp_path, table4_1, cli_json):
     frequency = np.geomspace(0.5, 30.0, 25)
     data = _write_frf(tmp_path / "no_damper.csv", frequency, _eq_4_7(table4_1, frequency))
-    doc = _json(["fit-frf", str(data), "--source", "thesis1983_linear", "--case", "no_damper",
-                 "--json"])
+    doc = cli_json(["fit-frf", str(data), "--source", "thesis1983_linear", "--case", "no_damper",
+                    "--json"])
     fitted = doc["parameters"]
     assert fitted["flow_gain"]["value"] == pytest.approx(table4_1.flow_gain, rel=1e-6)
     assert fitted["damping"]["value"] == pytest.approx(table4_1.damping, rel=1e-6)
@@ -239,45 +221,45 @@ def test_fit_frf_recovers_table4_1(tmp_path, table4_1):
     assert doc["rms_relative_error"] < 1e-9
 
 
-def test_fit_frf_table_and_plot(tmp_path, table4_1):
+def test_fit_frf_table_and_plot(tmp_path, table4_1, flat):
     frequency = np.geomspace(0.5, 30.0, 12)
     data = _write_frf(tmp_path / "frf.csv", frequency, _eq_4_7(table4_1, frequency))
     png = tmp_path / "fit.png"
     result = runner.invoke(app, ["fit-frf", str(data), "--plot", str(png)])
     assert result.exit_code == 0, result.output
     assert png.read_bytes()[:4] == b"\x89PNG"
-    flat = _flat(result.stdout)
+    printed = flat(result.stdout)
     for text in ("G_o (fitted)", "6.6e-05", "ft⁵/(s·mA)", "B_o (fitted)", "lbf·s/ft",
                  "C_1 (held at 0)", "37.18 rad/s", "5.917 Hz", "damping ratio", "rms"):
-        assert text in flat
+        assert text in printed
 
 
 # ----- bad input ---------------------------------------------------------------------------------
 
 
-def test_unknown_case_is_a_user_error():
+def test_unknown_case_is_a_user_error(assert_user_error):
     result = runner.invoke(app, ["linearize", "thesis1983_linear", "--case", "nosuch"])
-    _assert_user_error(result, "--case", "nosuch", "no_damper")
+    assert_user_error(result, "--case", "nosuch", "no_damper")
 
 
 @pytest.mark.parametrize("pressure", ["100 psx", "100 m", "100"])
-def test_bad_pressure_unit_is_a_user_error(pressure):
+def test_bad_pressure_unit_is_a_user_error(pressure, assert_user_error):
     result = runner.invoke(app, ["linearize", "thesis1983", "--pressure", pressure])
-    _assert_user_error(result, "--pressure", pressure)
+    assert_user_error(result, "--pressure", pressure)
 
 
-def test_pressure_for_a_linear_set_is_a_user_error():
+def test_pressure_for_a_linear_set_is_a_user_error(assert_user_error):
     result = runner.invoke(app, ["bode", "thesis1983_linear", "--pressure", "100 psi"])
-    _assert_user_error(result, "--pressure", "linear set")
+    assert_user_error(result, "--pressure", "linear set")
 
 
-def test_csv_that_is_not_a_frequency_response_is_a_user_error(tmp_path):
+def test_csv_that_is_not_a_frequency_response_is_a_user_error(tmp_path, assert_user_error):
     bad = tmp_path / "bad.csv"
     bad.write_text("time [s],position [m]\n0,0\n1,1\n2,2\n3,3\n")
     result = runner.invoke(app, ["fit-frf", str(bad)])
-    _assert_user_error(result, "bad.csv")
+    assert_user_error(result, "bad.csv")
     result = runner.invoke(app, ["bode", "thesis1983_linear", "--data", str(bad)])
-    _assert_user_error(result, "bad.csv")
+    assert_user_error(result, "bad.csv")
 
 
 @pytest.mark.parametrize(
@@ -289,9 +271,9 @@ def test_csv_that_is_not_a_frequency_response_is_a_user_error(tmp_path):
         (["--kx", "1", "--position-gain", "3 mA/ft"], ("--kx", "--position-gain")),
     ],
 )
-def test_bad_gain_is_a_user_error(args, expected):
+def test_bad_gain_is_a_user_error(args, expected, assert_user_error):
     result = runner.invoke(app, ["rlocus", "thesis1983_linear", *args])
-    _assert_user_error(result, *expected)
+    assert_user_error(result, *expected)
 
 
 @pytest.mark.parametrize(
@@ -306,8 +288,8 @@ def test_bad_gain_is_a_user_error(args, expected):
         (["bode", "thesis1983_linear", "--output", "position", "--data", "x.csv"], ("--data",)),
     ],
 )
-def test_other_bad_input_is_a_user_error(args, expected):
-    _assert_user_error(runner.invoke(app, args), *expected)
+def test_other_bad_input_is_a_user_error(args, expected, assert_user_error):
+    assert_user_error(runner.invoke(app, args), *expected)
 
 
 @pytest.mark.parametrize(
@@ -318,7 +300,7 @@ def test_other_bad_input_is_a_user_error(args, expected):
         ["rlocus", "thesis1983_linear", "--loop", "force", "--no-spool"],
     ],
 )
-def test_json_is_one_valid_document(args):
-    doc = _json([*args, "--json"])
+def test_json_is_one_valid_document(args, cli_json):
+    doc = cli_json([*args, "--json"])
     assert isinstance(doc, dict)
     json.dumps(doc, allow_nan=False)  # no NaN or infinities: null stands for them

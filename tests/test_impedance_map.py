@@ -7,19 +7,17 @@ spring k P_av A_p^2 (1/V_L + 1/V_R), eq. 5.3 at 80 % of supply, or the linear mo
 
 from __future__ import annotations
 
-import json
 import math
 
 import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-import phact.cli_impedance  # noqa: F401  (registers the commands on phact.cli.app)
 from phact.analysis import impedance_map as im
 from phact.analysis.air_stiffness import natural_stiffness
 from phact.analysis.linearize import linearize
-from phact.cli import EXIT_USER_ERROR, app
-from phact.cli_impedance import parse_list
+from phact.cli import app
+from phact.cli.impedance import parse_list
 from phact.control import ImpedanceController, OpenLoop
 from phact.errors import ParameterError
 from phact.experiments.chapter5_map import reachable_impedance
@@ -277,22 +275,6 @@ def test_reproduction_reports_table5_1_metrics(tmp_path):
 # ----- the commands ---------------------------------------------------------------------------
 
 
-def _json(args):
-    result = runner.invoke(app, args)
-    assert result.exit_code == 0, result.output
-    return json.loads(result.stdout)
-
-
-def _assert_user_error(args, *expected):
-    result = runner.invoke(app, args)
-    assert result.exit_code == EXIT_USER_ERROR, result.output
-    assert "Traceback" not in result.output
-    flat = " ".join(result.stderr.split())
-    assert flat.startswith("error:")
-    for text in expected:
-        assert text in flat
-
-
 def test_parse_list_reads_one_unit_for_all_or_each_its_own():
     assert parse_list("100,300 lbf/ft", "[mass]/[time]**2", "--stiffness") == pytest.approx(
         [convert(100.0, "lbf/ft", "N/m"), convert(300.0, "lbf/ft", "N/m")])
@@ -300,9 +282,9 @@ def test_parse_list_reads_one_unit_for_all_or_each_its_own():
         [1000.0, convert(300.0, "lbf/ft", "N/m")])
 
 
-def test_impedance_map_command_json_out_and_plot(tmp_path):
-    doc = _json(["impedance-map", "--stiffness", "300 lbf/ft", "--force-gain", "0.3 mA/lbf",
-                 "--json", "--out", str(tmp_path), "--plot", str(tmp_path / "map.png")])
+def test_impedance_map_command_json_out_and_plot(tmp_path, cli_json):
+    doc = cli_json(["impedance-map", "--stiffness", "300 lbf/ft", "--force-gain", "0.3 mA/lbf",
+                    "--json", "--out", str(tmp_path), "--plot", str(tmp_path / "map.png")])
     (row,) = doc["rows"]
     assert doc["units"]["measured_stiffness"] == "N/m"
     assert row["verdict"] == "decays"
@@ -319,19 +301,19 @@ def test_impedance_map_command_json_out_and_plot(tmp_path):
     (["--force-gain", ""], ["--force-gain", "comma-separated"]),
     (["--position", "6 in"], ["--position", "stroke"]),
 ])
-def test_impedance_map_command_errors_name_the_option(args, expected):
-    _assert_user_error(["impedance-map", *args], *expected)
+def test_impedance_map_command_errors_name_the_option(args, expected, assert_user_error):
+    assert_user_error(runner.invoke(app, ["impedance-map", *args]), *expected)
 
 
-def test_stiffness_command_is_eq_5_3():
+def test_stiffness_command_is_eq_5_3(cli_json):
     # 1.4 x 100 psia x (7.5e-3 ft^2)^2 x 2/3.5e-3 ft^3 = 648 lbf/ft; the model's own, with
     # P_av = 80 psia, 518.4 lbf/ft.
-    doc = _json(["stiffness", "--json"])
+    doc = cli_json(["stiffness", "--json"])
     assert doc["stiffness_lbf_per_ft"] == pytest.approx(648.0, rel=1e-3)
     assert doc["model_stiffness_lbf_per_ft"] == pytest.approx(518.4, rel=1e-3)
     # Isothermal at 4 in from centre and 60 psia: n P_i A_p^2 (1/V_L + 1/V_R) by hand.
-    doc = _json(["stiffness", "--position", "4 in", "--pressure", "60 psi", "--exponent", "1",
-                 "--json"])
+    doc = cli_json(["stiffness", "--position", "4 in", "--pressure", "60 psi", "--exponent", "1",
+                    "--json"])
     area, volume = convert(7.5e-3, "ft**2", "m**2"), convert(3.5e-3, "ft**3", "m**3")
     offset = area * convert(4.0, "in", "m")
     expected = convert(60.0, "psi", "Pa") * area**2 * (1 / (volume + offset)
@@ -339,6 +321,7 @@ def test_stiffness_command_is_eq_5_3():
     assert doc["stiffness"] == pytest.approx(expected, rel=1e-9)
 
 
-def test_stiffness_command_errors_name_the_option():
-    _assert_user_error(["stiffness", "--exponent", "2"], "--exponent", "isentropic")
-    _assert_user_error(["stiffness", "--pressure", "-5 psi"], "--pressure")
+def test_stiffness_command_errors_name_the_option(assert_user_error):
+    assert_user_error(runner.invoke(app, ["stiffness", "--exponent", "2"]), "--exponent",
+                      "isentropic")
+    assert_user_error(runner.invoke(app, ["stiffness", "--pressure", "-5 psi"]), "--pressure")

@@ -37,6 +37,7 @@ __all__ = [
     "Role",
     "Slot",
     "component_class",
+    "key_cells",
     "kind_code",
     "kinds",
     "kinds_table",
@@ -241,7 +242,9 @@ def registered() -> Iterator[tuple[Slot, type[Component]]]:
 
 
 
-def _key_row(key: Key) -> str:
+def key_cells(key: Key) -> tuple[str, str, str, str]:
+    """A key as a table row: its name, how its value is written (unit, example and any
+    alternative, names in markdown backticks), its default ("required" if none), its meaning."""
     if key.quantity is None:
         written = " or ".join(repr(c) for c in key.choices)
     else:
@@ -253,7 +256,12 @@ def _key_row(key: Key) -> str:
         key.dimensionless
     ) else ""
     thesis = '; or "thesis" (the set\'s [payload])' if key.payload else ""
-    return f"| `{key.name}` | {written}{thesis}{alternative} | {default} | {key.doc} |"
+    return key.name, f"{written}{thesis}{alternative}", default, key.doc
+
+
+def _key_row(key: Key) -> str:
+    name, written, default, meaning = key_cells(key)
+    return f"| `{name}` | {written} | {default} | {meaning} |"
 
 
 def _default_text(value: Any) -> str:

@@ -2,9 +2,8 @@
 
 ``impedance-map`` sweeps the impedance controller (eq. 5.11) over a grid of gains and supplies
 and measures each setting with a step-force test of the non-linear model
-(``phact.analysis.impedance_map``); ``stiffness`` gives the open-loop air stiffness of eqs.
-5.2-5.3 (``phact.analysis.air_stiffness``), and with ``--measure`` the model's. Both register
-on :data:`phact.cli.app`.
+(:mod:`phact.analysis.impedance_map`); ``stiffness`` gives the open-loop air stiffness of eqs.
+5.2-5.3 (:mod:`phact.analysis.air_stiffness`), and with ``--measure`` the model's.
 """
 
 from __future__ import annotations
@@ -15,15 +14,26 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
-from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from phact.cli import _fmt, app, user_errors
+from phact.cli.common import (
+    JsonOption,
+    app,
+    fmt,
+    in_unit,
+    json_ready,
+    options_named,
+    print_json,
+    stderr_console,
+    stdout_console,
+    user_errors,
+)
 from phact.errors import ParameterError
 from phact.parameters import THESIS_SET
 
 if TYPE_CHECKING:
+    from phact.analysis.air_stiffness import StiffnessMeasurement
     from phact.analysis.impedance_map import ImpedanceMap
     from phact.parameters import ActuatorParameters
 
@@ -35,40 +45,6 @@ DEFAULT_PAYLOAD = "10 lb"
 SetArgument = Annotated[
     str, typer.Argument(help="A shipped parameter set (e.g. thesis1983) or a .toml file.")
 ]
-JsonOption = Annotated[
-    bool, typer.Option("--json", help="Print the results as one JSON document (SI) and nothing "
-                       "else on stdout.")
-]
-
-
-def _out() -> Console:
-    # Built per call (test runners swap sys.stdout); no markup: units like [N/m] are text.
-    return Console(highlight=False, markup=False)
-
-
-def _progress_console() -> Console:
-    # The bar goes to stderr so that --json leaves stdout one JSON document.
-    return Console(stderr=True, highlight=False)
-
-
-def _finite(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {key: _finite(item) for key, item in value.items()}
-    if isinstance(value, list | tuple):
-        return [_finite(item) for item in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
-def _print_json(document: dict[str, Any]) -> None:
-    typer.echo(json.dumps(_finite(document), indent=2, allow_nan=False))
-
-
-def _convert(value: float, si_unit: str, unit: str) -> float:
-    from phact.units import convert
-
-    return convert(value, si_unit, unit) if math.isfinite(value) else value
 
 
 def parse_list(text: str, dimension: str, option: str) -> list[float]:
@@ -129,13 +105,13 @@ def _map_table(grid: ImpedanceMap) -> Table:
     table.add_column("fit err", justify="right")
     table.add_column("settle [s]", justify="right")
     for row in grid.rows:
-        cells = [_fmt(_convert(row[key], si, thesis)) for key, _, si, thesis in _COLUMNS[:4]]
+        cells = [fmt(in_unit(row[key], si, thesis)) for key, _, si, thesis in _COLUMNS[:4]]
         cells.append(row["verdict"])
         for key, _, si, thesis in _COLUMNS[4:]:
             value = row[key]
-            cells.append(f"{_fmt(_convert(value, si, thesis))} ({_fmt(value)})"
+            cells.append(f"{fmt(in_unit(value, si, thesis))} ({fmt(value)})"
                          if math.isfinite(value) else "—")
-        cells += [_fmt(row["fit_error"], 2), _fmt(row["settling_time"], 3)]
+        cells += [fmt(row["fit_error"], 2), fmt(row["settling_time"], 3)]
         style = "green" if row["settled"] else "dark_green" if row["stable"] else "red"
         table.add_row(*cells, style=style)
     return table
@@ -153,11 +129,11 @@ def _summary_lines(grid: ImpedanceMap) -> list[str]:
             lines.append(f"{label}: none")
             continue
         lines.append(
-            f"{label}: {_fmt(row[key])} {si} = {_fmt(_convert(row[key], si, thesis))} {thesis} "
-            f"at K_x = {_fmt(_convert(row['stiffness'], 'N/m', 'lbf/ft'))} lbf/ft, K_v = "
-            f"{_fmt(_convert(row['damping'], 'N*s/m', 'lbf*s/ft'))} lbf*s/ft, K_aK_F = "
-            f"{_fmt(_convert(row['force_gain'], 'A/N', 'mA/lbf'))} mA/lbf, P_s = "
-            f"{_fmt(_convert(row['supply_pressure'], 'Pa', 'psi'))} psia"
+            f"{label}: {fmt(row[key])} {si} = {fmt(in_unit(row[key], si, thesis))} {thesis} "
+            f"at K_x = {fmt(in_unit(row['stiffness'], 'N/m', 'lbf/ft'))} lbf/ft, K_v = "
+            f"{fmt(in_unit(row['damping'], 'N*s/m', 'lbf*s/ft'))} lbf*s/ft, K_aK_F = "
+            f"{fmt(in_unit(row['force_gain'], 'A/N', 'mA/lbf'))} mA/lbf, P_s = "
+            f"{fmt(in_unit(row['supply_pressure'], 'Pa', 'psi'))} psia"
         )
     stable = sum(1 for r in grid.rows if r["stable"])
     settled = sum(1 for r in grid.rows if r["settled"])
@@ -180,7 +156,7 @@ def _write_outputs(grid: ImpedanceMap, out: Path) -> list[Path]:
         for row in grid.rows:
             writer.writerow([f"{row[k]:.9g}" if isinstance(row[k], float) else row[k]
                              for k in grid.COLUMNS])
-    json_path.write_text(json.dumps(_finite(grid.as_json()), indent=2, allow_nan=False))
+    json_path.write_text(json.dumps(json_ready(grid.as_json()), indent=2, allow_nan=False))
     return [csv_path, json_path]
 
 
@@ -247,15 +223,13 @@ def impedance_map_command(
         mass = _payload_mass(parameters, payload)
         where = parse_quantity(position, "[length]", "--position")
         window = parse_quantity(duration, "[time]", "--duration")
-        try:  # checked before the bar starts, and reported against the option given
+        with options_named(options):  # checked before the bar starts
             impedance_tests(actuator, payload_mass=mass, positions=(where,), **grids)
             check_duration(window)
-        except ParameterError as exc:
-            option, text = options.get(exc.field, (exc.field, exc.value))
-            raise ParameterError(option, text, exc.allowed) from exc
         columns = (TextColumn("impedance map"), BarColumn(), MofNCompleteColumn(),
                    TimeElapsedColumn())
-        with Progress(*columns, console=_progress_console(), transient=as_json) as bar:
+        # The bar goes to stderr so that --json leaves stdout one JSON document.
+        with Progress(*columns, console=stderr_console(), transient=as_json) as bar:
             task = bar.add_task("tests", total=None)
 
             def advance(done: int, total: int) -> None:
@@ -276,11 +250,11 @@ def impedance_map_command(
                                  "min_damping": grid.min_damping()},
                         files=[str(p) for p in written],
                         plot=None if plot is None else str(plot))
-        _print_json(document)
+        print_json(document)
         return
-    console = _out()
-    console.print(f"Parameter set {actuator.name}; payload {_fmt(mass)} kg = "
-                  f"{_fmt(_convert(mass, 'kg', 'lb'))} lb; x = {_fmt(where)} m")
+    console = stdout_console()
+    console.print(f"Parameter set {actuator.name}; payload {fmt(mass)} kg = "
+                  f"{fmt(in_unit(mass, 'kg', 'lb'))} lb; x = {fmt(where)} m")
     console.print(_map_table(grid))
     for line in _summary_lines(grid):
         console.print(line)
@@ -293,61 +267,7 @@ def impedance_map_command(
 # ----- phact stiffness ---------------------------------------------------------------------------
 
 
-def _static_curve(actuator: ActuatorParameters, position: float, pressure: float,
-                  exponent: float, points: int = 201):
-    """Displacements across the free stroke and eq. 5.2's force there, SI."""
-    import numpy as np
-
-    from phact.analysis.air_stiffness import static_force
-
-    lower, upper = -actuator.half_stroke - position, actuator.half_stroke - position
-    displacement = np.linspace(0.98 * lower, 0.98 * upper, points)
-    force = static_force(actuator, displacement, position=position, chamber_pressure=pressure,
-                         exponent=exponent)
-    return displacement, force
-
-
-def _draw_stiffness(path: Path, actuator: ActuatorParameters, position: float, pressure: float,
-                    exponent: float, stiffness: float) -> None:
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    from phact.units import convert
-
-    displacement, force = _static_curve(actuator, position, pressure, exponent)
-    fig = Figure(figsize=(7.5, 5.0), layout="constrained")
-    FigureCanvasAgg(fig)
-    ax = fig.subplots()
-    ax.plot(displacement * 1e3, force, label=f"eq. 5.2 (n = {exponent:g})")
-    ax.plot(displacement * 1e3, stiffness * displacement, "--",
-            label=f"eq. 5.3: {stiffness:.4g} N/m = {convert(stiffness, 'N/m', 'lbf/ft'):.4g} "
-            "lbf/ft")
-    ax.set_xlabel("displacement from equilibrium x (mm)")
-    ax.set_ylabel("external force F (N)")
-    ax.secondary_xaxis("top", functions=(lambda v: v / 25.4, lambda v: v * 25.4)).set_xlabel(
-        "x (in)")
-    to_lbf = convert(1.0, "N", "lbf")
-    ax.secondary_yaxis("right", functions=(lambda v: v * to_lbf, lambda v: v / to_lbf)) \
-        .set_ylabel("F (lbf)")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title(f"{actuator.name}: sealed cylinder at x = {position * 1e3:.3g} mm, "
-                 f"P_i = {convert(pressure, 'Pa', 'psi'):.4g} psia", fontsize=10)
-    fig.savefig(path, dpi=110)
-
-
-def _measured(actuator: ActuatorParameters, position: float, pressure: float,
-              force: float | None) -> dict[str, Any]:
-    from phact.analysis.air_stiffness import measure_stiffness, natural_stiffness
-
-    if force is None:
-        clearance = actuator.half_stroke - abs(position)
-        linear = natural_stiffness(actuator, position=position, chamber_pressure=pressure)
-        # Five times stiction makes the ram slide most of each cycle (chapter5_stiffness).
-        force = min(max(0.05 * clearance * linear, 5.0 * actuator.stiction),
-                    0.3 * clearance * linear)
-    found = measure_stiffness(actuator, position=position, chamber_pressure=pressure,
-                              force_amplitude=force)
+def _measured(found: StiffnessMeasurement) -> dict[str, Any]:
     return {"stiffness": found.stiffness, "expected": found.expected,
             "force_amplitude": found.force_amplitude,
             "displacement_amplitude": found.displacement_amplitude,
@@ -384,68 +304,74 @@ def stiffness_command(
     as_json: JsonOption = False,
 ) -> None:
     """The open-loop air cylinder's natural stiffness n P_i A_p^2 (1/V_L + 1/V_R) (eq. 5.3)."""
-    from phact.analysis.air_stiffness import model_stiffness, natural_stiffness
-    from phact.model.orifice import NULL_PRESSURE_FRACTION
+    from phact.analysis.air_spring import sliding_force_amplitude
+    from phact.analysis.air_stiffness import measure_stiffness, model_stiffness, natural_stiffness
+    from phact.model.orifice import null_pressure
     from phact.parameters import load_parameter_set
     from phact.units import parse_quantity
 
     with user_errors():
         actuator = load_parameter_set(parameters)
         where = parse_quantity(position, "[length]", "--position")
-        charged = (NULL_PRESSURE_FRACTION * actuator.supply_pressure if pressure is None
+        charged = (null_pressure(actuator.supply_pressure) if pressure is None
                    else parse_quantity(pressure, "[pressure]", "--pressure"))
         n = actuator.heat_capacity_ratio if exponent is None else exponent
-        try:
+        with options_named({"position": "--position", "chamber_pressure": "--pressure",
+                            "exponent": "--exponent"}):
             stiffness = natural_stiffness(actuator, position=where, chamber_pressure=charged,
                                           exponent=n)
-        except ParameterError as exc:
-            option = {"position": "--position", "chamber_pressure": "--pressure",
-                      "exponent": "--exponent"}.get(exc.field, exc.field)
-            raise ParameterError(option, exc.value, exc.allowed) from exc
         model = model_stiffness(actuator, position=where)
         amplitude = None if force is None else parse_quantity(force, "[force]", "--force")
-        measured = _measured(actuator, where, charged, amplitude) if measure else None
+        measured = None
+        if measure:
+            if amplitude is None:
+                amplitude = sliding_force_amplitude(actuator, where, charged)
+            measured = _measured(measure_stiffness(actuator, position=where,
+                                                   chamber_pressure=charged,
+                                                   force_amplitude=amplitude))
         if plot is not None:
-            _draw_stiffness(plot, actuator, where, charged, n, stiffness)
+            from phact.report.stiffness_curve import plot_stiffness_curve
+
+            plot_stiffness_curve(plot, actuator, where, charged, n, stiffness)
     document = {
         "parameters": actuator.name, "position": where, "chamber_pressure": charged,
         "exponent": n, "stiffness": stiffness,
-        "stiffness_lbf_per_ft": _convert(stiffness, "N/m", "lbf/ft"),
-        "model_stiffness": model, "model_stiffness_lbf_per_ft": _convert(model, "N/m", "lbf/ft"),
+        "stiffness_lbf_per_ft": in_unit(stiffness, "N/m", "lbf/ft"),
+        "model_stiffness": model, "model_stiffness_lbf_per_ft": in_unit(model, "N/m", "lbf/ft"),
         "measured": measured, "plot": None if plot is None else str(plot),
     }
     if as_json:
-        _print_json(document)
+        print_json(document)
         return
     _print_stiffness(actuator, document)
 
 
 def _print_stiffness(actuator: ActuatorParameters, doc: dict[str, Any]) -> None:
-    console = _out()
     table = Table(title=f"Natural air stiffness of {actuator.name} (eq. 5.3)")
     for column in ("", "SI", "thesis units"):
         table.add_column(column, justify="right")
-    table.add_row("position x", f"{_fmt(doc['position'])} m",
-                  f"{_fmt(_convert(doc['position'], 'm', 'in'))} in")
-    table.add_row("chamber pressure P_i", f"{_fmt(doc['chamber_pressure'])} Pa",
-                  f"{_fmt(_convert(doc['chamber_pressure'], 'Pa', 'psi'))} psia")
-    table.add_row("exponent n", _fmt(doc["exponent"]), "")
-    table.add_row("stiffness n P_i A_p² (1/V_L + 1/V_R)", f"{_fmt(doc['stiffness'])} N/m",
-                  f"{_fmt(doc['stiffness_lbf_per_ft'])} lbf/ft")
+    table.add_row("position x", f"{fmt(doc['position'])} m",
+                  f"{fmt(in_unit(doc['position'], 'm', 'in'))} in")
+    table.add_row("chamber pressure P_i", f"{fmt(doc['chamber_pressure'])} Pa",
+                  f"{fmt(in_unit(doc['chamber_pressure'], 'Pa', 'psi'))} psia")
+    table.add_row("exponent n", fmt(doc["exponent"]), "")
+    table.add_row("stiffness n P_i A_p² (1/V_L + 1/V_R)", f"{fmt(doc['stiffness'])} N/m",
+                  f"{fmt(doc['stiffness_lbf_per_ft'])} lbf/ft")
     table.add_row("the model's own, k P_av A_p² (1/V_L + 1/V_R)",
-                  f"{_fmt(doc['model_stiffness'])} N/m",
-                  f"{_fmt(doc['model_stiffness_lbf_per_ft'])} lbf/ft")
+                  f"{fmt(doc['model_stiffness'])} N/m",
+                  f"{fmt(doc['model_stiffness_lbf_per_ft'])} lbf/ft")
     measured = doc["measured"]
     if measured is not None:
         table.add_section()
-        table.add_row(f"measured at {_fmt(measured['frequency'])} Hz (Re F/X + M ω²)",
-                      f"{_fmt(measured['stiffness'])} N/m",
-                      f"{_fmt(_convert(measured['stiffness'], 'N/m', 'lbf/ft'))} lbf/ft")
-        table.add_row("linear model's prediction", f"{_fmt(measured['expected'])} N/m",
-                      f"{_fmt(_convert(measured['expected'], 'N/m', 'lbf/ft'))} lbf/ft")
-        table.add_row("force amplitude", f"{_fmt(measured['force_amplitude'])} N",
-                      f"{_fmt(_convert(measured['force_amplitude'], 'N', 'lbf'))} lbf")
-        table.add_row("share of the window stuck", _fmt(measured["stuck_fraction"], 2), "")
+        table.add_row(f"measured at {fmt(measured['frequency'])} Hz (Re F/X + M ω²)",
+                      f"{fmt(measured['stiffness'])} N/m",
+                      f"{fmt(in_unit(measured['stiffness'], 'N/m', 'lbf/ft'))} lbf/ft")
+        table.add_row("linear model's prediction", f"{fmt(measured['expected'])} N/m",
+                      f"{fmt(in_unit(measured['expected'], 'N/m', 'lbf/ft'))} lbf/ft")
+        table.add_row("force amplitude", f"{fmt(measured['force_amplitude'])} N",
+                      f"{fmt(in_unit(measured['force_amplitude'], 'N', 'lbf'))} lbf")
+        table.add_row("share of the window stuck", fmt(measured["stuck_fraction"], 2), "")
+    console = stdout_console()
     console.print(table)
     if doc["plot"] is not None:
         console.print(f"Plot: {doc['plot']}")

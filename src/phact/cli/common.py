@@ -1,0 +1,169 @@
+"""What every ``phact`` command shares: the app, bad input as exit 2, numbers and JSON in print.
+
+Command modules register on :data:`app` and import only this module (and the library); this
+module imports no command module.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from typing import Annotated, Any
+
+import numpy as np
+import typer
+from rich.console import Console
+from rich.text import Text
+
+from phact.errors import ParameterError, PhactError
+from phact.validation import relabelled
+
+__all__ = [
+    "EXIT_USER_ERROR",
+    "JsonOption",
+    "app",
+    "fail",
+    "fmt",
+    "in_unit",
+    "json_ready",
+    "num",
+    "options_named",
+    "print_json",
+    "si_and_thesis",
+    "stderr_console",
+    "stdout_console",
+    "unit_text",
+    "user_errors",
+    "warn",
+]
+
+app = typer.Typer(
+    name="phact",
+    help="Model and simulate the pneumatic/hydraulic hybrid actuator of the 1983 MIT thesis.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+EXIT_USER_ERROR = 2
+"""Exit status for bad input (any PhactError): the message is printed, never a traceback."""
+
+JsonOption = Annotated[
+    bool, typer.Option("--json", help="Print only one JSON document (SI units) to stdout.")
+]
+
+
+# ----- consoles and errors --------------------------------------------------------------------
+
+
+def stdout_console() -> Console:
+    """A console on stdout, without markup: units like [m/s] and TOML tables are text."""
+    # Built per call so that test runners that swap sys.stdout see the output.
+    return Console(highlight=False, markup=False)
+
+
+def stderr_console() -> Console:
+    """A console on stderr: messages, warnings and progress bars (stdout stays the output)."""
+    return Console(stderr=True, highlight=False, markup=False)
+
+
+def fail(message: str) -> typer.Exit:
+    """Print ``message`` in red on stderr and return the Exit(2) to raise."""
+    stderr_console().print(Text(f"error: {message}", style="bold red"))
+    return typer.Exit(EXIT_USER_ERROR)
+
+
+def warn(message: str) -> None:
+    """Print ``message`` in yellow on stderr; the command goes on."""
+    stderr_console().print(Text(f"warning: {message}", style="yellow"))
+
+
+@contextmanager
+def user_errors() -> Iterator[None]:
+    """Turn PhactError and unreadable or unwritable files into a red message and exit 2."""
+    try:
+        yield
+    except PhactError as exc:
+        raise fail(str(exc)) from None
+    except OSError as exc:
+        where = f"{exc.filename}: " if exc.filename else ""
+        raise fail(f"{where}{exc.strerror or exc}") from None
+
+
+@contextmanager
+def options_named(options: Mapping[str, str | tuple[str, object]]) -> Iterator[None]:
+    """Re-raise a ParameterError about one of ``options``' fields under the user's option.
+
+    ``options`` maps a library field (``"chamber_pressure"``) to its option (``"--pressure"``),
+    which then shows the value the library checked, or to the option and the text the user gave
+    (``("--pressure", "100 psi")``). Errors about other fields pass unchanged.
+    """
+    try:
+        yield
+    except ParameterError as exc:
+        named = options.get(exc.field)
+        if named is None:
+            raise
+        option, given = (named, exc.value) if isinstance(named, str) else named
+        with relabelled(option, given):
+            raise
+
+
+# ----- numbers and units ----------------------------------------------------------------------
+
+
+def fmt(value: float | None, digits: int = 4) -> str:
+    """``value`` to ``digits`` figures; a number that does not exist (None, NaN) is a dash."""
+    if value is None or math.isnan(value):
+        return "—"
+    return f"{value:.{digits}g}"
+
+
+def num(value: float, digits: int = 4) -> str:
+    """``value`` to ``digits`` significant figures, -0 written as 0."""
+    return fmt(float(value) + 0.0, digits)
+
+
+def unit_text(unit: str) -> str:
+    """A pint unit string as printed: superscripts and middle dots (``ft⁵/(s·mA)``)."""
+    from phact.report.metrics import pretty_unit
+
+    return pretty_unit(unit)
+
+
+def in_unit(value: float, si_unit: str, unit: str) -> float:
+    """``value`` [si_unit] converted to ``unit``; NaN and infinities pass unchanged."""
+    from phact.units import convert
+
+    return convert(value, si_unit, unit) if math.isfinite(value) else value
+
+
+def si_and_thesis(value: float, si_unit: str, thesis_unit: str, digits: int = 4) -> tuple[str, str]:
+    """``value`` [si_unit] written in SI and in thesis units, each with its unit."""
+    thesis = in_unit(value, si_unit, thesis_unit)
+    return (f"{fmt(value, digits)} {unit_text(si_unit)}",
+            f"{fmt(thesis, digits)} {unit_text(thesis_unit)}")
+
+
+# ----- JSON -----------------------------------------------------------------------------------
+
+
+def json_ready(value: Any) -> Any:
+    """``value`` with NaN and infinities replaced by None and numpy scalars by Python numbers,
+    through dicts, lists and tuples: what ``json.dumps(..., allow_nan=False)`` accepts."""
+    if isinstance(value, dict):
+        return {key: json_ready(item) for key, item in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_ready(item) for item in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def print_json(document: dict[str, Any]) -> None:
+    """Print ``document`` as the only thing on stdout (plain, never wrapped by rich)."""
+    typer.echo(json.dumps(json_ready(document), indent=2, allow_nan=False))

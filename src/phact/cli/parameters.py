@@ -1,0 +1,129 @@
+"""The ``phact parameters`` command: a parameter set in SI and thesis units, with its sources."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from phact.cli.common import app, fmt, stdout_console, unit_text, user_errors
+from phact.parameters import THESIS_SET
+
+__all__ = ["parameters"]
+
+WIDE_CONSOLE = 120
+"""From this many columns the sources sit beside the values; below, in a table of their own."""
+
+
+def _quantity(value: float, unit: str) -> str:
+    return f"{fmt(value)} {unit_text(unit) if unit else ''}".strip()
+
+
+def _field_rows(specs, record) -> list[tuple[str, str, str, str, str]]:
+    """(field, symbol, SI, thesis units, source) for each spec of a parameter record."""
+    from phact.units import convert
+
+    rows = []
+    for spec in specs:
+        value = getattr(record, spec.name)
+        if spec.dimension is None:
+            si, thesis = str(value).lower(), ""
+        else:
+            si = _quantity(value, spec.si_unit)
+            same = spec.thesis_unit == spec.si_unit
+            thesis = "" if same else _quantity(
+                convert(value, spec.si_unit, spec.thesis_unit), spec.thesis_unit
+            )
+        rows.append((spec.name, spec.symbol, si, thesis, record.sources.get(spec.name, "")))
+    return rows
+
+
+def _field_tables(title: str, rows, wide: bool) -> list[Table]:
+    """The values with their sources beside them (wide console) or in a second table."""
+    values = Table(title=title)
+    values.add_column("field", overflow="fold")
+    for column in ("symbol", "SI", "thesis units"):
+        values.add_column(column, no_wrap=True)
+    if wide:
+        values.add_column("source", ratio=1, min_width=24)
+    for row in rows:
+        values.add_row(*(row if wide else row[:4]))
+    if wide:
+        return [values]
+    sources = Table(title=f"{title}: sources")
+    sources.add_column("field", overflow="fold")
+    sources.add_column("source", ratio=1)
+    for row in rows:
+        sources.add_row(row[0], row[4])
+    return [values, sources]
+
+
+def _rows_table(title: str, rows) -> Table:
+    table = Table(title=title)
+    for column in ("name", "symbol", "SI", "thesis units"):
+        table.add_column(column)
+    for name, symbol, si, si_unit, thesis, thesis_unit in rows:
+        # The same number twice says nothing: show the thesis column only where units differ.
+        other = _quantity(thesis, thesis_unit) if thesis_unit != si_unit else ""
+        table.add_row(name, symbol, _quantity(si, si_unit), other)
+    return table
+
+
+def _groups_table(rows, with_payload: bool) -> Table:
+    payload = "with the payload" if with_payload else "no payload"
+    table = Table(title=f"Dimensionless groups (Tables 3-III/3-IV), {payload}")
+    for column in ("name", "symbol", "value"):
+        table.add_column(column)
+    for name, symbol, value, *_ in rows:
+        table.add_row(name, symbol, fmt(value))
+    return table
+
+
+@app.command()
+def parameters(
+    name_or_path: Annotated[
+        str, typer.Argument(help="A shipped set (e.g. thesis1983) or a path to a .toml file.")
+    ] = THESIS_SET,
+    export: Annotated[
+        Path | None,
+        typer.Option(
+            "--export",
+            help="Also write the set to this TOML file: a starting point for your own actuator.",
+        ),
+    ] = None,
+) -> None:
+    """Show a parameter set (SI and thesis units, sources), its reference variables and groups."""
+    from phact.parameters import (
+        ACTUATOR_FIELDS,
+        PAYLOAD_FIELDS,
+        dimensionless_parameters,
+        load_parameter_set,
+        load_payload,
+    )
+    from phact.parameters.reference import reference_variables
+
+    with user_errors():
+        params = load_parameter_set(name_or_path)
+        payload = load_payload(name_or_path)
+        mass, damping = (0.0, 0.0) if payload is None else (payload.mass, payload.damping)
+        groups = dimensionless_parameters(params, mass, damping)
+        if export is not None:
+            from phact.parameters.export import write_parameter_set
+
+            write_parameter_set(params, export, payload)
+    console = stdout_console()
+    wide = console.width >= WIDE_CONSOLE
+    tables = _field_tables(
+        f"Parameter set {params.name}", _field_rows(ACTUATOR_FIELDS, params), wide
+    )
+    if payload is not None:
+        tables += _field_tables("Payload", _field_rows(PAYLOAD_FIELDS, payload), wide)
+    for table in tables:
+        console.print(table)
+    reference = reference_variables(params).as_rows()
+    console.print(_rows_table("Reference variables (Table 3-II)", reference))
+    console.print(_groups_table(groups.as_rows(), payload is not None))
+    if export is not None:
+        console.print(f"Written: {export}")

@@ -1,0 +1,108 @@
+"""The ``phact reproduce`` command: every reproduction of the thesis, its report and a summary."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from phact.cli.common import app, fail, fmt, stdout_console, user_errors
+
+if TYPE_CHECKING:
+    from phact.experiments.base import Reproduction
+    from phact.report import ReportFiles, Section
+    from phact.reproduce import Entry
+
+__all__ = ["reproduce", "summary_table"]
+
+
+def _run_with_progress(
+    console: Console, entries: Sequence[Entry], out: Path, jobs: int | None = None
+) -> tuple[list[Section], ReportFiles]:
+    """Run the entries under a rich progress bar, one task per reproduction."""
+    from phact.reproduce import default_jobs
+    from phact.reproduce import reproduce as run_all
+
+    columns = (
+        SpinnerColumn(), TextColumn("{task.description:<10}"), BarColumn(),
+        TextColumn("{task.fields[status]}"), TimeElapsedColumn(),
+    )
+    with Progress(*columns, console=console) as progress:
+        tasks = {
+            e.key: progress.add_task(e.key, total=1, start=False, status="waiting")
+            for e in entries
+        }
+
+        def started(entry: Entry) -> None:
+            progress.start_task(tasks[entry.key])
+            progress.update(tasks[entry.key], status="running")
+
+        def done(entry: Entry, section: Section) -> None:
+            count = len(section.reproduction.metrics)
+            progress.update(tasks[entry.key], completed=1, status=f"{count} metrics")
+
+        return run_all(
+            out, entries, on_start=started, on_done=done,
+            jobs=default_jobs() if jobs is None else jobs,
+        )
+
+
+def summary_table(reproductions: Sequence[Reproduction]) -> Table:
+    """The rich table of every metric: name, thesis, ours, unit, difference (flagged red)."""
+    from phact.report.metrics import format_percent, metric_row, pretty_unit
+
+    table = Table(title="phact reproduce: ours against the thesis")
+    table.add_column("metric", overflow="fold")
+    for column, justify in (("thesis", "right"), ("ours", "right"), ("unit", "left"),
+                            ("diff %", "right")):
+        table.add_column(column, justify=justify, no_wrap=True)
+    for rep in reproductions:
+        for metric in rep.metrics:
+            row = metric_row(metric)
+            style = ("yellow" if row.erratum else "bold red") if row.flagged else None
+            table.add_row(
+                metric.name, fmt(metric.thesis), fmt(metric.ours), pretty_unit(metric.unit),
+                format_percent(row.relative_difference), style=style,
+            )
+    return table
+
+
+@app.command()
+def reproduce(
+    out: Annotated[Path, typer.Option("--out", "-o", help="Report folder.")] = Path(
+        "phact-report"
+    ),
+    only: Annotated[
+        list[str] | None,
+        typer.Option("--only", help="Run only this reproduction (repeatable), e.g. fig3_12."),
+    ] = None,
+    jobs: Annotated[
+        int | None,
+        typer.Option(
+            "--jobs", "-j", min=1,
+            help="Worker processes (default: one per core); the numbers do not depend on it.",
+        ),
+    ] = None,
+) -> None:
+    """Reproduce the thesis's tables and figures: write index.html, PNGs and metrics.json."""
+    from phact.reproduce import select
+
+    try:
+        entries = select(only)
+    except KeyError as exc:
+        raise fail(exc.args[0]) from None
+    console = stdout_console()
+    start = time.perf_counter()
+    with user_errors():
+        sections, files = _run_with_progress(console, entries, out, jobs)
+    console.print(summary_table([s.reproduction for s in sections]))
+    console.print(
+        "Yellow: known thesis misprint (see thesis-errata.html); red: unexplained, over 10 %."
+    )
+    console.print(f"Done in {time.perf_counter() - start:.0f} s. Report: {files.index}")

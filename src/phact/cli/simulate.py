@@ -1,0 +1,101 @@
+"""The ``phact simulate`` command: one scenario file run, its channels written to CSV."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
+
+import typer
+from rich.table import Table
+
+from phact.cli.common import app, stdout_console, user_errors, warn
+
+if TYPE_CHECKING:
+    from phact.result import SimulationResult
+
+__all__ = ["simulate"]
+
+
+def _step_text(result: SimulationResult) -> str:
+    step = getattr(result.solver, "step", None)
+    name = type(result.solver).__name__ if result.solver is not None else "solver"
+    return f"{step * 1e3:.4g} ms ({name})" if step else f"adaptive ({name})"
+
+
+_FINAL_STATE = (  # channel, printed SI unit, factor to it, SI unit, thesis unit
+    ("position", "mm", 1e3, "m", "in"),
+    ("velocity", "m/s", 1.0, "m/s", "ft/s"),
+    ("pressure_left", "kPa", 1e-3, "Pa", "psia"),
+    ("pressure_right", "kPa", 1e-3, "Pa", "psia"),
+    ("current", "mA", 1e3, "A", "mA"),
+    ("sensor_force", "N", 1.0, "N", "lbf"),
+)
+
+
+def _final_state_rows(result: SimulationResult) -> list[tuple[str, str, str]]:
+    """(quantity, SI, thesis units) of the last sample."""
+    from phact.units import convert
+
+    def last(name: str) -> float:
+        return float(result[name][-1])
+
+    rows = [("time", f"{last('time'):.4g} s", "")]
+    for name, si, scale, unit_si, thesis in _FINAL_STATE:
+        value = last(name)
+        rows.append((name.replace("_", " "), f"{value * scale:.4g} {si}",
+                     f"{convert(value, unit_si, thesis):.4g} {thesis}"))
+    return rows
+
+
+def _simulation_summary(scenario: Path, result: SimulationResult, csv: Path) -> Table:
+    table = Table(title=f"phact simulate {scenario.name}")
+    table.add_column("")
+    table.add_column("SI", justify="right")
+    table.add_column("thesis units", justify="right")
+    table.add_row("duration", f"{float(result.time[-1]):.4g} s", "")
+    table.add_row("step", _step_text(result), "")
+    table.add_row("samples", str(len(result.time)), "")
+    table.add_section()
+    for row in _final_state_rows(result):
+        table.add_row(*row)
+    table.add_section()
+    table.add_row("CSV", str(csv), "")
+    return table
+
+
+@app.command()
+def simulate(
+    scenario: Annotated[Path, typer.Argument(help="Scenario TOML file.")],
+    out: Annotated[
+        Path | None, typer.Option("--out", "-o", help="CSV to write [default: SCENARIO.csv].")
+    ] = None,
+    plot: Annotated[
+        Path | None, typer.Option("--plot", help="Also draw position and velocity to this PNG.")
+    ] = None,
+    dimensionless: Annotated[
+        bool,
+        typer.Option(
+            "--dimensionless", help="Add the Table 3-I dimensionless variables as columns."
+        ),
+    ] = False,
+) -> None:
+    """Run one scenario file and write every recorded channel to CSV (SI units)."""
+    from phact.analysis.stability import predicted_instability
+    from phact.scenario import load_scenario
+
+    csv = out if out is not None else scenario.with_suffix(".csv")
+    with user_errors():
+        loaded = load_scenario(scenario)
+        warning = predicted_instability(loaded.simulation)
+        if warning is not None:
+            warn(warning)
+        result = loaded.run()
+        result.to_csv(csv, dimensionless=dimensionless)
+        if plot is not None:
+            from phact.report.figures import plot_run
+
+            plot_run(result, plot, scenario.stem)
+    console = stdout_console()
+    console.print(_simulation_summary(scenario, result, csv))
+    if plot is not None:
+        console.print(f"Plot: {plot}")
