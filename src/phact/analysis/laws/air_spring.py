@@ -35,6 +35,8 @@ from phact.parameters import ActuatorParameters
 from phact.validation import within
 
 __all__ = [
+    "CURVE_POINTS",
+    "STROKE_FRACTION",
     "chamber_volumes_at",
     "displaced_position",
     "leakage_time_constant",
@@ -44,6 +46,7 @@ __all__ = [
     "natural_stiffness",
     "sealed_state",
     "static_force",
+    "static_force_curve",
     "stroke_position",
 ]
 
@@ -204,3 +207,24 @@ def leakage_time_constant(
         actuator, position=position, chamber_pressure=chamber_pressure, exponent=exponent
     )
     return relaxation_time(actuator.piston_area, actuator.leakage_coefficient, stiffness)
+
+
+STROKE_FRACTION = 0.98
+"""Share of the free travel to either end stop that the curve spans."""
+
+CURVE_POINTS = 201
+"""Displacements the curve is sampled at."""
+
+
+def static_force_curve(
+    actuator: ActuatorParameters, position: float, pressure: float, exponent: float,
+    points: int = CURVE_POINTS,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Displacements [m] from the equilibrium ``position`` [m] across the free stroke, and eq.
+    5.2's external force [N] there, for chambers charged to ``pressure`` [Pa, absolute] and
+    polytropic ``exponent`` n."""
+    lower, upper = -actuator.half_stroke - position, actuator.half_stroke - position
+    displacement = np.linspace(STROKE_FRACTION * lower, STROKE_FRACTION * upper, points)
+    force = static_force(actuator, displacement, position=position, chamber_pressure=pressure,
+                         exponent=exponent)
+    return displacement, force

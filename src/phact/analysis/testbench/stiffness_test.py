@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from phact.analysis.laws.air_spring import sealed_state
+from phact.analysis.laws.air_spring import natural_stiffness, sealed_state
 from phact.analysis.linear.dynamic_stiffness import linear_dynamic_stiffness
 from phact.analysis.testbench.frequency_test import fundamental, whole_periods
 from phact.control import OpenLoop
@@ -39,6 +39,8 @@ __all__ = [
     "DEFAULT_FREQUENCY",
     "DEFAULT_MEASURE_CYCLES",
     "DEFAULT_SETTLE_CYCLES",
+    "MAX_CLEARANCE_FRACTION",
+    "STICTION_MULTIPLE",
     "StiffnessMeasurement",
     "StiffnessTest",
     "at_chamber_pressure",
@@ -46,6 +48,7 @@ __all__ = [
     "measure_stiffness",
     "measure_stiffness_batch",
     "null_current",
+    "sliding_force_amplitude",
 ]
 
 DEFAULT_FREQUENCY = 4.0
@@ -346,3 +349,24 @@ def measure_stiffness(
         measure_cycles=measure_cycles,
     )
     return measure_stiffness_batch([test], solver, recording)[0]
+
+
+STICTION_MULTIPLE = 5.0
+"""Five times stiction makes the ram slide most of each cycle (as chapter 5's Fig. 5-2 test)."""
+
+MAX_CLEARANCE_FRACTION = 0.3
+"""The test force stays below the spring force of this share of the clearance to a stop."""
+
+
+def sliding_force_amplitude(
+    actuator: ActuatorParameters, position: float, pressure: float
+) -> float:
+    """Force amplitude [N] for measuring the air stiffness at ``position`` [m] and ``pressure``
+    [Pa, absolute]: :data:`STICTION_MULTIPLE` times stiction, but at least the spring force of
+    ``DEFAULT_CLEARANCE_FRACTION`` of the clearance to the nearer stop and at most that of
+    :data:`MAX_CLEARANCE_FRACTION` of it (eq. 5.3's stiffness)."""
+    clearance = actuator.half_stroke - abs(position)
+    linear = natural_stiffness(actuator, position=position, chamber_pressure=pressure)
+    return min(max(DEFAULT_CLEARANCE_FRACTION * clearance * linear,
+                   STICTION_MULTIPLE * actuator.stiction),
+               MAX_CLEARANCE_FRACTION * clearance * linear)
