@@ -2,8 +2,9 @@
 
 The gains come from the loop's :class:`~phact.analysis.linear.stability.StabilityLimit`:
 fractions of its critical gain (or, for a loop no finite gain destabilizes, of the gain whose
-dimensionless value is one), where its stable range begins, and the design gain. The verdict of each gain's
-closed-loop poles is :func:`phact.analysis.linear.stability.is_stable`'s, with its tolerance.
+dimensionless value is one), where its stable range begins, and the design gain. The verdict
+of each gain's closed-loop poles is :func:`phact.analysis.linear.stability.is_stable`'s, with
+its tolerance.
 """
 
 from __future__ import annotations
