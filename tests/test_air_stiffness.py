@@ -21,10 +21,10 @@ from phact.analysis.testbench.leakage_test import (
     held_displacement_decay,
 )
 from phact.analysis.testbench.stiffness_test import at_chamber_pressure, measure_stiffness
+from phact.elements.air_spring import dimensionless_linear_force, dimensionless_static_force
 from phact.errors import ParameterError
 from phact.experiments import chapter5_stiffness
 from phact.loads.shaker import ShakenPayload
-from phact.model.air_spring import dimensionless_linear_force, dimensionless_static_force
 from phact.parameters import air_compliance, reference_variables
 from phact.report.figures_stiffness import plot_fig5_1, plot_fig5_2, plot_fig5_3
 from phact.units import convert

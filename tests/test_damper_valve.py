@@ -10,9 +10,9 @@ from conftest import metric
 
 from phact.analysis.laws.damper import damper_coefficient
 from phact.design import damper_valve as dv
+from phact.elements.damper import linearized_damping as eq_5_7
 from phact.errors import ParameterError
 from phact.experiments.chapter5_damping import ValveChart, valve_selection_chart
-from phact.model.damper import linearized_damping as eq_5_7
 from phact.units import convert
 
 A_H = convert(0.0014, "ft**2", "m**2")

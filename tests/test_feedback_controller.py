@@ -13,12 +13,12 @@ from scipy.signal import find_peaks
 from phact.analysis.linear.linearize import linearize
 from phact.analysis.linear.stability import critical_gain
 from phact.control import PositionFeedback, PositionVelocityForceFeedback
+from phact.elements.chamber import leakage_flow
+from phact.elements.orifice import orifice_volume_flow
 from phact.engine import RK4, Recording
 from phact.errors import ParameterError, ScenarioError
 from phact.loads import Immobilized, RigidPayload
-from phact.model.chamber import leakage_flow
 from phact.model.linear import closed_loop, loop_transfer_function
-from phact.model.orifice import orifice_volume_flow
 from phact.parameters import (
     ActuatorParameters,
     dimensionless_force_gain,

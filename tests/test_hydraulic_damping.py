@@ -16,9 +16,7 @@ from phact.analysis.testbench.damping_test import (
     measure_dampings,
 )
 from phact.analysis.testbench.frequency_test import fourier_coefficient, fundamental
-from phact.errors import ParameterError
-from phact.experiments.chapter5_damping import passive_damping
-from phact.model.damper import (
+from phact.elements.damper import (
     DESCRIBING_FUNCTION_FACTOR,
     coulomb_describing_function_damping,
     damper_driving_force,
@@ -28,6 +26,8 @@ from phact.model.damper import (
     linearized_damping,
     velocity_for_damping,
 )
+from phact.errors import ParameterError
+from phact.experiments.chapter5_damping import passive_damping
 from phact.parameters.reference import reference_variables
 from phact.units import convert
 

@@ -39,7 +39,7 @@ def test_every_composition_runs_in_the_one_compiled_system(thesis) -> None:
 def test_the_system_depends_on_the_kernel_sources_only() -> None:
     files = {path.relative_to(SOURCE).as_posix() for path in kernel_dependencies()}
     for needed in (
-        "_system_kernels.py", "model/actuator.py", "model/orifice.py", "model/friction.py",
+        "_system_kernels.py", "model/actuator.py", "elements/orifice.py", "elements/friction.py",
         "loads/mass.py", "loads/free_mass.py", "control/impedance.py", "signals/sine.py",
     ):
         assert needed in files, needed

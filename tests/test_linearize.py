@@ -10,10 +10,10 @@ import pytest
 
 from phact.analysis.linear.linearize import OperatingPoint, linearize
 from phact.control import OpenLoop
+from phact.elements.orifice import servovalve_flows
 from phact.errors import ParameterError
 from phact.loads import RigidPayload
 from phact.model.linear import open_loop
-from phact.model.orifice import servovalve_flows
 from phact.signals import Step
 from phact.simulation import InitialState, Simulation
 from phact.units import convert

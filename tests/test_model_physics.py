@@ -10,11 +10,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from phact.control import OpenLoop
+from phact.elements.damper import damper_force, damper_force_coefficient
+from phact.elements.orifice import orifice_volume_flow, servovalve_flows
 from phact.engine import RK4
 from phact.errors import PhysicalRangeError
 from phact.loads import Immobilized, RigidPayload
-from phact.model.damper import damper_force, damper_force_coefficient
-from phact.model.orifice import orifice_volume_flow, servovalve_flows
 from phact.parameters.reference import reference_variables
 from phact.signals import Pulse, Step
 from phact.simulation import InitialState, Simulation

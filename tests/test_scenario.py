@@ -14,9 +14,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from phact.control import OpenLoop, PositionFeedback, PositionVelocityForceFeedback
+from phact.elements.orifice import NULL_PRESSURE_FRACTION
 from phact.errors import ParameterError, PhactError, ScenarioError
 from phact.loads import Immobilized, RigidPayload
-from phact.model.orifice import NULL_PRESSURE_FRACTION
 from phact.parameters import (
     dimensionless_position_gain,
     dimensionless_velocity_gain,

@@ -13,11 +13,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from phact.control import Controller
+from phact.elements.orifice import null_pressure
 from phact.engine import RK4, RawTrajectory, Recording, Solver
 from phact.errors import ParameterError, PhysicalRangeError
 from phact.loads import Load
 from phact.model import actuator as model
-from phact.model.orifice import null_pressure
 from phact.model.timescales import default_step
 from phact.parameters import ActuatorParameters
 from phact.result import SimulationResult
@@ -51,7 +51,7 @@ class InitialState:
 
     @classmethod
     def at_null(cls, params: ActuatorParameters, **others: float) -> InitialState:
-        """Both chambers at the null-leakage equilibrium (``phact.model.orifice.null_pressure``)."""
+        """Both chambers at the null-leakage equilibrium, 0.8 of supply (Section 3.3.5.2)."""
         return cls.at_pressure(null_pressure(params.supply_pressure), **others)
 
 

@@ -308,7 +308,7 @@ def stiffness_command(
     """The open-loop air cylinder's natural stiffness n P_i A_p^2 (1/V_L + 1/V_R) (eq. 5.3)."""
     from phact.analysis.laws.air_spring import model_stiffness, natural_stiffness
     from phact.analysis.testbench.stiffness_test import measure_stiffness, sliding_force_amplitude
-    from phact.model.orifice import null_pressure
+    from phact.elements.orifice import null_pressure
     from phact.parameters import load_parameter_set
     from phact.units import parse_quantity
 

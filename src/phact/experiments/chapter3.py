@@ -19,9 +19,9 @@ from phact.analysis.testbench.response import (
     time_to_rest,
 )
 from phact.control import OpenLoop, PositionFeedback
+from phact.elements.orifice import NULL_PRESSURE_FRACTION
 from phact.experiments.base import Metric, Reproduction
 from phact.loads import Immobilized, RigidPayload
-from phact.model.orifice import NULL_PRESSURE_FRACTION
 from phact.parameters import THESIS_SET, ActuatorParameters, load_parameter_set, load_payload
 from phact.parameters.reference import reference_variables
 from phact.signals import Pulse, Step

@@ -22,14 +22,14 @@ from phact.analysis.testbench.damping_test import (
     measure_dampings,
 )
 from phact.design import damper_valve
-from phact.experiments.base import FigureData, Metric, Reproduction
-from phact.experiments.base import thesis_metric as _metric
-from phact.model.damper import (
+from phact.elements.damper import (
     DESCRIBING_FUNCTION_FACTOR,
     coulomb_describing_function_damping,
     linearized_damping,
     velocity_for_damping,
 )
+from phact.experiments.base import FigureData, Metric, Reproduction
+from phact.experiments.base import thesis_metric as _metric
 from phact.parameters import (
     THESIS_SET,
     ActuatorParameters,

@@ -33,6 +33,7 @@ from phact.analysis.linear.linearize import linearize
 from phact.analysis.linear.stability import StabilityLimit, critical_gain
 from phact.analysis.testbench.second_order_fit import SecondOrderFit, fit_free_response
 from phact.control.impedance import ImpedanceController
+from phact.elements.orifice import NULL_PRESSURE_FRACTION
 from phact.engine import Recording
 from phact.errors import ParameterError
 from phact.experiments.base import FigureData, Metric, Reproduction
@@ -40,7 +41,6 @@ from phact.experiments.base import thesis_metric as _metric
 from phact.loads import RigidPayload
 from phact.loads.tethered import TetheredPayload
 from phact.model.linear import open_loop, to_transfer_function
-from phact.model.orifice import NULL_PRESSURE_FRACTION
 from phact.parameters import (
     THESIS_SET,
     ActuatorParameters,

@@ -23,13 +23,13 @@ import numpy as np
 from phact.analysis.laws.air_spring import model_stiffness
 from phact.analysis.linear.linearize import OperatingPoint, linearize
 from phact.control import PositionFeedback
+from phact.elements.chamber import chamber_volumes
+from phact.elements.orifice import null_pressure
 from phact.engine import Recording
 from phact.errors import ParameterError
 from phact.experiments.base import FigureData, Metric, Reproduction
 from phact.experiments.base import thesis_metric as _metric
 from phact.loads import Immobilized, RigidPayload
-from phact.model.chamber import chamber_volumes
-from phact.model.orifice import null_pressure
 from phact.parameters import (
     THESIS_SET,
     ActuatorParameters,

@@ -37,10 +37,10 @@ from phact.analysis.testbench.stiffness_test import (
     StiffnessTest,
     measure_stiffness_batch,
 )
+from phact.elements.air_spring import dimensionless_linear_force, dimensionless_static_force
+from phact.elements.orifice import NULL_PRESSURE_FRACTION
 from phact.engine import RK4
 from phact.experiments.base import FigureData, Metric, Reproduction
-from phact.model.air_spring import dimensionless_linear_force, dimensionless_static_force
-from phact.model.orifice import NULL_PRESSURE_FRACTION
 from phact.parameters import THESIS_SET, ActuatorParameters, load_parameter_set
 from phact.parameters.reference import reference_variables
 from phact.units import convert

@@ -13,16 +13,16 @@ import math
 import numpy as np
 from numba import njit
 
-from phact.model.chamber import chamber_volumes, leakage_flow, pressure_rate
-from phact.model.damper import damper_force
-from phact.model.friction import (
+from phact.elements.chamber import chamber_volumes, leakage_flow, pressure_rate
+from phact.elements.damper import damper_force
+from phact.elements.friction import (
     breakaway_direction,
     has_come_to_rest,
     held_friction,
     sliding_friction,
 )
-from phact.model.orifice import servovalve_flows
-from phact.model.spool import spool_rate
+from phact.elements.orifice import servovalve_flows
+from phact.elements.spool import spool_rate
 from phact.parameters import ActuatorParameters
 
 STATE_NAMES = ("position", "velocity", "pressure_left", "pressure_right", "spool_position")

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import math
 
-from phact.model.air_spring import air_spring_stiffness
-from phact.model.chamber import chamber_volumes
-from phact.model.damper import linearized_damping
+from phact.elements.air_spring import air_spring_stiffness
+from phact.elements.chamber import chamber_volumes
+from phact.elements.damper import linearized_damping
 from phact.parameters import ActuatorParameters
 from phact.parameters.reference import reference_variables
 

@@ -6,9 +6,9 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
+from phact.elements.chamber import chamber_volumes
+from phact.elements.damper import damper_force_coefficient
 from phact.errors import ParameterError
-from phact.model.chamber import chamber_volumes
-from phact.model.damper import damper_force_coefficient
 from phact.parameters.schema import (
     ACTUATOR_FIELDS,
     FIELD_BY_NAME,

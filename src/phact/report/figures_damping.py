@@ -7,13 +7,13 @@ from pathlib import Path
 import numpy as np
 from matplotlib.axes import Axes
 
-from phact.experiments.base import Reproduction
-from phact.experiments.chapter5_damping import PassiveDamping, ValveChart
-from phact.model.damper import (
+from phact.elements.damper import (
     DESCRIBING_FUNCTION_FACTOR,
     coulomb_describing_function_damping,
     damper_driving_force,
 )
+from phact.experiments.base import Reproduction
+from phact.experiments.chapter5_damping import PassiveDamping, ValveChart
 from phact.report.canvas import canvas as _canvas
 from phact.report.canvas import save as _save
 from phact.units import convert

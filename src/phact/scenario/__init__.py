@@ -33,11 +33,11 @@ from pathlib import Path
 from typing import Any
 
 from phact.control import Controller
+from phact.elements.orifice import null_pressure
 from phact.engine import RK4, Recording
 from phact.errors import ParameterError, PhactError, ScenarioError
 from phact.loads import Load
 from phact.loads.base import RAM_POSITION, RAM_VELOCITY
-from phact.model.orifice import null_pressure
 from phact.parameters import (
     FIELD_BY_NAME,
     ActuatorParameters,

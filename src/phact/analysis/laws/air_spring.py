@@ -5,7 +5,7 @@ Here are the thesis's laws for them evaluated for an actuator set, with the rig'
 (ram centred, chambers at the null pressure of 80 % of supply, isentropic n = k): the
 polytropic static force (eqs. 5.1-5.2), its linear stiffness (eq. 5.3), the non-linear
 model's own static law and stiffness, and the time constant with which piston leakage
-"makes the restoring force decay with time". The formulas are :mod:`phact.model.air_spring`'s.
+"makes the restoring force decay with time". The formulas are :mod:`phact.elements.air_spring`'s.
 
 Sign convention. phact's +x enlarges the left chamber (eqs. 3.23-3.24), so an external force
 F along +x compresses the right chamber; F is the external force that holds the ram
@@ -20,8 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from phact.errors import ParameterError
-from phact.model.air_spring import (
+from phact.elements.air_spring import (
     absolute_pressure,
     air_spring_stiffness,
     model_air_force,
@@ -29,8 +28,9 @@ from phact.model.air_spring import (
     polytropic_force,
     relaxation_time,
 )
-from phact.model.chamber import chamber_volumes
-from phact.model.orifice import null_pressure
+from phact.elements.chamber import chamber_volumes
+from phact.elements.orifice import null_pressure
+from phact.errors import ParameterError
 from phact.parameters import ActuatorParameters
 from phact.validation import within
 
@@ -171,7 +171,7 @@ def model_static_force(
     position: float = 0.0,
 ) -> np.ndarray | float:
     """The non-linear model's own static law, N: the force holding its sealed, leak-free ram
-    ``displacement`` m from ``position`` (:func:`phact.model.air_spring.model_air_force`)."""
+    ``displacement`` m from ``position`` (:func:`phact.elements.air_spring.model_air_force`)."""
     stroke_position(actuator, position)
     moved = displaced_position(actuator, position, displacement)
     initial = chamber_volumes_at(actuator, position)

@@ -1,13 +1,13 @@
 """The passive hydraulic damper of a parameter set (Sec. 5.2.2): its coefficient, its seals.
 
 The damper's laws in its own numbers (eqs. 5.6-5.9, the describing functions) are
-:mod:`phact.model.damper`'s; here they meet an actuator set: the coefficient c of eq. 5.6 at
+:mod:`phact.elements.damper`'s; here they meet an actuator set: the coefficient c of eq. 5.6 at
 any valve opening, and the friction the damper's own seals add to the ram's.
 """
 
 from __future__ import annotations
 
-from phact.model.damper import damper_force_coefficient, damper_opening
+from phact.elements.damper import damper_force_coefficient, damper_opening
 from phact.parameters import ActuatorParameters
 
 __all__ = ["damper_coefficient", "damper_seal_friction"]

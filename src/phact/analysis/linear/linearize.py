@@ -24,10 +24,10 @@ from dataclasses import dataclass
 
 from scipy.optimize import brentq
 
+from phact.elements.chamber import chamber_volumes
+from phact.elements.damper import damper_driving_force, linearized_damping
+from phact.elements.orifice import null_pressure, orifice_volume_flow, servovalve_flows
 from phact.errors import ParameterError
-from phact.model.chamber import chamber_volumes
-from phact.model.damper import damper_driving_force, linearized_damping
-from phact.model.orifice import null_pressure, orifice_volume_flow, servovalve_flows
 from phact.parameters import ActuatorParameters, Payload
 from phact.parameters.linear import LinearParameters
 from phact.parameters.reference import reference_variables

@@ -2,7 +2,7 @@
 
 The damper's laws (eq. 5.6, F_d = c |v| v; its tangent b = 2 c |v_ss|, eq. 5.7; the describing
 function b_eq = 8 c V / (3 pi) an amplitude-ratio measurement sees) are
-:mod:`phact.model.damper`'s; this test measures what the non-linear model gives beside them.
+:mod:`phact.elements.damper`'s; this test measures what the non-linear model gives beside them.
 
 The thesis measured its damper "with the pneumatic portion acting as a force generator": a sine
 current into the servovalve, minimal inertial load, the load cell reading the force that drives
@@ -25,15 +25,15 @@ import numpy as np
 from phact.analysis.laws.damper import damper_seal_friction
 from phact.analysis.testbench.frequency_test import balance_pressure, fundamental, whole_periods
 from phact.control.open_loop import OpenLoop
-from phact.engine import RK4, Recording, Solver
-from phact.errors import ParameterError
-from phact.loads import RigidPayload
-from phact.model.damper import (
+from phact.elements.damper import (
     coulomb_describing_function_damping,
     damper_opening,
     describing_function_damping,
     linearized_damping,
 )
+from phact.engine import RK4, Recording, Solver
+from phact.errors import ParameterError
+from phact.loads import RigidPayload
 from phact.model.timescales import STEPS_PER_TIME_SCALE, fastest_rate
 from phact.parameters import ActuatorParameters
 from phact.parameters.reference import reference_variables

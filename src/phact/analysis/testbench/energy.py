@@ -34,8 +34,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from phact.elements.chamber import chamber_volumes
 from phact.errors import ParameterError
-from phact.model.chamber import chamber_volumes
 from phact.parameters import ActuatorParameters
 from phact.result import SimulationResult
 

@@ -69,7 +69,7 @@ decades (to 0.1 % of its start), ``minimum_settle_time``."""
 
 STUCK_VELOCITY = 1e-9
 """|v| at or below which a sample counts as stuck, m/s. The model holds a stuck ram at exactly
-zero velocity (``phact.model.friction``), so any level far below the motion works; an absolute
+zero velocity (``phact.elements.friction``), so any level far below the motion works; an absolute
 one is used because a ram stuck throughout has no motion to be relative to."""
 
 HALTED_STUCK_FRACTION = 0.9

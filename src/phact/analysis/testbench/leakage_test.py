@@ -22,11 +22,11 @@ from phact.analysis.laws.air_spring import (
     sealed_state,
 )
 from phact.analysis.testbench.stiffness_test import charged_pressure, null_current
+from phact.elements.air_spring import polytropic_pressure
 from phact.engine import Recording, Solver
 from phact.errors import ParameterError
 from phact.loads import Immobilized
 from phact.loads.shaker import ShakenPayload
-from phact.model.air_spring import polytropic_pressure
 from phact.parameters import ActuatorParameters
 from phact.result import SimulationResult
 from phact.simulation import InitialState, Simulation

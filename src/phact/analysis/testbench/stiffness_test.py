@@ -24,10 +24,10 @@ from phact.analysis.laws.air_spring import natural_stiffness, sealed_state
 from phact.analysis.linear.dynamic_stiffness import linear_dynamic_stiffness
 from phact.analysis.testbench.frequency_test import fundamental, whole_periods
 from phact.control import OpenLoop
+from phact.elements.air_spring import absolute_pressure
 from phact.engine import Recording, Solver
 from phact.errors import ParameterError
 from phact.loads.shaker import ShakenPayload
-from phact.model.air_spring import absolute_pressure
 from phact.parameters import ActuatorParameters
 from phact.result import SimulationResult
 from phact.signals import Step
