@@ -328,3 +328,7 @@ def test_stiffness_command_errors_name_the_option(assert_user_error):
     assert_user_error(runner.invoke(app, ["stiffness", "--exponent", "2"]), "--exponent",
                       "isentropic")
     assert_user_error(runner.invoke(app, ["stiffness", "--pressure", "-5 psi"]), "--pressure")
+    # 3 lbf is below the thesis set's stiction (7.02 lbf with the damper): the ram never
+    # slides, so there is no displacement to measure a stiffness from.
+    assert_user_error(runner.invoke(app, ["stiffness", "--measure", "--force", "3 lbf"]),
+                      "--force", "friction holds the ram")

@@ -51,3 +51,20 @@ def test_the_registry_is_complete_through_the_api() -> None:
 def test_all_lists_exactly_the_names_with_a_home() -> None:
     assert sorted(phact.__all__) == sorted(phact._HOME)  # the literal list and the map agree
     assert len(set(phact.__all__)) == len(phact.__all__)
+
+
+def _readme_python() -> list[str]:
+    text = (ROOT / "README.md").read_text()
+    return re.findall(r"```python\n(.*?)```", text, flags=re.DOTALL)
+
+
+@pytest.mark.parametrize("index", range(len(_readme_python())))
+def test_the_readme_python_examples_run(index: int, tmp_path, monkeypatch) -> None:
+    """Each Python block of the README runs as written, with the public API only."""
+    block = _readme_python()[index]
+    assert "import phact" in block
+    assert re.search(r"^from phact[. ]", block, flags=re.MULTILINE) is None, (
+        "README examples use `import phact`, not internal modules"
+    )
+    monkeypatch.chdir(tmp_path)
+    exec(compile(block, f"README.md python block {index}", "exec"), {})

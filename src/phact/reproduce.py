@@ -230,7 +230,7 @@ def select(keys: Iterable[str] | None, entries: Sequence[Entry] = REGISTRY) -> l
     wanted = list(keys or [])
     if not wanted:
         return list(entries)
-    known = {e.key for e in entries}
+    known = [e.key for e in entries]
     unknown = [k for k in wanted if k not in known]
     if unknown:
         raise KeyError(f"unknown reproduction {', '.join(unknown)}; known: {', '.join(known)}")

@@ -12,12 +12,16 @@ import math
 from collections.abc import Iterator
 from contextlib import contextmanager
 
+import numpy as np
+
 from phact.errors import ParameterError, ScenarioError
 
 __all__ = [
     "finite",
+    "finite_values",
     "non_negative",
     "positive",
+    "positive_values",
     "relabelled",
     "whole_number",
     "within",
@@ -81,6 +85,27 @@ def whole_number(field: str, value: object, minimum: int, allowed: str) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
         raise ParameterError(field, value, allowed)
     return int(value)
+
+
+def positive_values(field: str, values: object, allowed: str) -> np.ndarray:
+    """``values`` (a number or an array) as a float array if every element is finite and > 0,
+    else ParameterError naming the first bad element, ``field[i]`` (``field`` for a number)."""
+    array = np.asarray(values, dtype=float)
+    bad = ~(np.isfinite(array) & (array > 0.0))
+    if np.any(bad):
+        index = tuple(int(i) for i in np.argwhere(bad)[0])
+        name = f"{field}[{', '.join(map(str, index))}]" if array.ndim else field
+        raise ParameterError(name, float(array[index]), allowed)
+    return array
+
+
+def finite_values(field: str, values: object, allowed: str) -> np.ndarray:
+    """``values`` (a number or an array) as a float array if every element is finite, else
+    ParameterError(field, values, allowed)."""
+    array = np.asarray(values, dtype=float)
+    if not np.all(np.isfinite(array)):
+        raise ParameterError(field, values, allowed)
+    return array
 
 
 @contextmanager

@@ -328,9 +328,10 @@ def stiffness_command(
         if measure:
             if amplitude is None:
                 amplitude = sliding_force_amplitude(actuator, where, charged)
-            measured = _measured(measure_stiffness(actuator, position=where,
-                                                   chamber_pressure=charged,
-                                                   force_amplitude=amplitude))
+            with options_named({"force_amplitude": ("--force", force)}):
+                measured = _measured(measure_stiffness(actuator, position=where,
+                                                       chamber_pressure=charged,
+                                                       force_amplitude=amplitude))
         if plot is not None:
             from phact.report.stiffness_curve import plot_stiffness_curve
 

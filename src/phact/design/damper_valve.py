@@ -22,6 +22,7 @@ import numpy as np
 from phact.errors import ParameterError
 from phact.parameters import ActuatorParameters
 from phact.units import convert, parse_quantity
+from phact.validation import finite_values, positive_values
 
 __all__ = [
     "RATED_PRESSURE_DROP",
@@ -48,21 +49,11 @@ _FLOW_DIMENSION = "[length]**3/[time]"
 
 
 def _positive(name: str, values: float | np.ndarray, unit: str) -> np.ndarray:
-    """``values`` as a float array, each finite and > 0, else ParameterError naming it."""
-    array = np.asarray(values, dtype=float)
-    bad = ~(np.isfinite(array) & (array > 0.0))
-    if np.any(bad):
-        index = tuple(int(i) for i in np.argwhere(bad)[0])
-        field = f"{name}[{', '.join(map(str, index))}]" if array.ndim else name
-        raise ParameterError(field, float(array[index]), f"must be a finite value > 0 {unit}")
-    return array
+    return positive_values(name, values, f"must be a finite value > 0 {unit}")
 
 
 def _finite(name: str, values: float | np.ndarray, unit: str) -> np.ndarray:
-    array = np.asarray(values, dtype=float)
-    if not np.all(np.isfinite(array)):
-        raise ParameterError(name, values, f"must be finite, {unit}")
-    return array
+    return finite_values(name, values, f"must be finite, {unit}")
 
 
 def _scalar_or_array(values: np.ndarray) -> float | np.ndarray:

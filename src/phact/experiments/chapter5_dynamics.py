@@ -33,7 +33,7 @@ from phact.analysis.linear.linearize import linearize
 from phact.analysis.linear.stability import StabilityLimit, critical_gain
 from phact.analysis.testbench.second_order_fit import SecondOrderFit, fit_free_response
 from phact.control.impedance import ImpedanceController
-from phact.elements.orifice import NULL_PRESSURE_FRACTION
+from phact.elements.orifice import null_pressure
 from phact.engine import Recording
 from phact.errors import ParameterError
 from phact.experiments.base import FigureData, Metric, Reproduction
@@ -168,7 +168,7 @@ def held_state(actuator: ActuatorParameters, position: float, piston_force: floa
     other; the spool is at null. Raises ParameterError if a chamber would leave the range
     between atmospheric and supply pressure.
     """
-    mean = NULL_PRESSURE_FRACTION * actuator.supply_pressure
+    mean = null_pressure(actuator.supply_pressure)
     half = 0.5 * piston_force / actuator.piston_area
     left, right = mean + half, mean - half
     for name, value in (("pressure_left", left), ("pressure_right", right)):

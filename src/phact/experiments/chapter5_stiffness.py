@@ -38,7 +38,7 @@ from phact.analysis.testbench.stiffness_test import (
     measure_stiffness_batch,
 )
 from phact.elements.air_spring import dimensionless_linear_force, dimensionless_static_force
-from phact.elements.orifice import NULL_PRESSURE_FRACTION
+from phact.elements.orifice import NULL_PRESSURE_FRACTION, null_pressure
 from phact.engine import RK4
 from phact.experiments.base import FigureData, Metric, Reproduction
 from phact.parameters import THESIS_SET, ActuatorParameters, load_parameter_set
@@ -487,7 +487,7 @@ def stiffness_vs_position(
     P_av) and compared with eq. 5.3 for n = k and n = 1.
     """
     params = _thesis_parameters(params)
-    pressure = (NULL_PRESSURE_FRACTION * params.supply_pressure
+    pressure = (null_pressure(params.supply_pressure)
                 if chamber_pressure is None else chamber_pressure)
     positions = np.asarray(stroke_fractions, dtype=float) * params.half_stroke
     smooth = params.without_friction()

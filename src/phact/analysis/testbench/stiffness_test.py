@@ -260,6 +260,14 @@ def _analyse(test: StiffnessTest, result: SimulationResult) -> StiffnessMeasurem
     start = time[-1] - cycles / f
     displacement = fundamental(time, result["position"], f, start, cycles)
     force = fundamental(time, test.load().applied_force(time), f, start, cycles)
+    if displacement == 0.0:
+        # The ram never slid in the window: the seals' stiction took the whole force.
+        raise ParameterError(
+            "force_amplitude", abs(force),
+            f"friction holds the ram: a force of {abs(force):.4g} N does not break it free "
+            f"(stiction {test.actuator.stiction:.4g} N); give a larger force amplitude, or "
+            "measure the set without friction",
+        )
     ratio = force / displacement
     omega = 2.0 * math.pi * f
     mass = test.moving_mass()
