@@ -22,12 +22,20 @@ from collections.abc import Iterable
 from functools import cache
 from pathlib import Path
 from types import ModuleType
+from typing import Any
 
 import numba
 import numpy as np
 from numba.core.registry import CPUDispatcher
 
-__all__ = ["CACHE_ENV", "cache_dir", "generate_module", "import_line", "kernel_files"]
+__all__ = [
+    "CACHE_ENV",
+    "cache_dir",
+    "generate_module",
+    "import_line",
+    "kernel_files",
+    "plain_python",
+]
 
 CACHE_ENV = "PHACT_CACHE_DIR"
 """Environment variable naming the folder for generated kernel modules and numba's cache."""
@@ -56,6 +64,12 @@ def cache_dir() -> Path:
         except OSError:
             continue
     return Path(tempfile.mkdtemp(prefix="phact-kernels-"))
+
+
+def plain_python(kernel: Any) -> Any:
+    """A compiled kernel's own Python function (numba's ``py_func``), to evaluate a closed form
+    from Python without compiling it; the function itself when numba's JIT is disabled."""
+    return getattr(kernel, "py_func", kernel)
 
 
 def import_line(function: object, alias: str) -> str:

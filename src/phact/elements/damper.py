@@ -20,6 +20,7 @@ import numpy as np
 from numba import njit
 
 from phact.errors import ParameterError
+from phact.kernel_cache import plain_python
 from phact.validation import finite, non_negative, positive, within
 
 __all__ = [
@@ -83,7 +84,7 @@ def damper_driving_force(
     (the force on the ram). ``coefficient`` is c, N/(m/s)^2.
     """
     _non_negative("coefficient", coefficient, _COEFFICIENT_UNIT)
-    return -damper_force.py_func(coefficient, np.asarray(velocity, dtype=float))
+    return -plain_python(damper_force)(coefficient, np.asarray(velocity, dtype=float))
 
 
 def linearized_damping(coefficient: float, steady_velocity: float) -> float:

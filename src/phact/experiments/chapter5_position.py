@@ -29,6 +29,7 @@ from phact.engine import Recording
 from phact.errors import ParameterError
 from phact.experiments.base import FigureData, Metric, Reproduction
 from phact.experiments.base import thesis_metric as _metric
+from phact.kernel_cache import plain_python
 from phact.loads import Immobilized, RigidPayload
 from phact.parameters import (
     THESIS_SET,
@@ -190,7 +191,7 @@ def initial_force_rate(
                   actuator.max_spool_position)
     # Displaced toward +x the ram calls for -x force: the enlarged (+x side) chamber exhausts,
     # the shrunken one fills.
-    large, small = chamber_volumes.py_func(
+    large, small = plain_python(chamber_volumes)(
         actuator.centre_chamber_volume, actuator.piston_area, abs(displacement)
     )
     drops = (math.sqrt(chamber_pressure - actuator.atmospheric_pressure) / large

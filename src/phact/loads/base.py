@@ -20,6 +20,7 @@ from typing import ClassVar
 from numba import njit
 
 from phact.components import Component, Key, Role, Slot
+from phact.kernel_cache import plain_python
 from phact.units import LENGTH, VELOCITY
 
 __all__ = ["LOAD", "Load", "no_added_mass", "no_force", "payload_mass"]
@@ -77,7 +78,7 @@ class Load(Component):
     def coupled_mass(self) -> float:
         """Mass rigidly coupled to the ram, kg: the ``added_mass`` kernel on this load."""
         kernel = type(self).added_mass
-        return float(getattr(kernel, "py_func", kernel)(self.kernel_parameters()))
+        return float(plain_python(kernel)(self.kernel_parameters()))
 
     def fastest_rate(self, moving_mass: float) -> float | None:
         """Its own fastest rate, 1/s, with ``moving_mass`` kg on the ram; None if it has none."""

@@ -7,6 +7,7 @@ import math
 from phact.elements.air_spring import air_spring_stiffness
 from phact.elements.chamber import chamber_volumes
 from phact.elements.damper import linearized_damping
+from phact.kernel_cache import plain_python
 from phact.parameters import ActuatorParameters
 from phact.parameters.reference import reference_variables
 
@@ -24,7 +25,7 @@ def fastest_rate(params: ActuatorParameters, moving_mass: float | None) -> float
     """
     rates = [1.0 / params.spool_time_constant]
     if moving_mass is not None:
-        large, small = chamber_volumes.py_func(
+        large, small = plain_python(chamber_volumes)(
             params.centre_chamber_volume, params.piston_area, params.half_stroke
         )
         stiffness = air_spring_stiffness(

@@ -9,6 +9,7 @@ from typing import Any
 from phact.elements.chamber import chamber_volumes
 from phact.elements.damper import damper_force_coefficient
 from phact.errors import ParameterError
+from phact.kernel_cache import plain_python
 from phact.parameters.schema import (
     ACTUATOR_FIELDS,
     FIELD_BY_NAME,
@@ -138,7 +139,7 @@ class ActuatorParameters:
     @property
     def chamber_volume_at_stop(self) -> float:
         """V* - A_p half_stroke, the smaller chamber's volume at an end stop [m^3]."""
-        _, smaller = chamber_volumes.py_func(
+        _, smaller = plain_python(chamber_volumes)(
             self.centre_chamber_volume, self.piston_area, self.half_stroke
         )
         return smaller

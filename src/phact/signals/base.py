@@ -12,6 +12,7 @@ from __future__ import annotations
 from typing import ClassVar
 
 from phact.components import Component, Key, Role, Slot
+from phact.kernel_cache import plain_python
 from phact.units import TIME, QuantityKind
 from phact.validation import finite, non_negative
 
@@ -49,4 +50,4 @@ class Signal(Component):
 
     def __call__(self, t: float) -> float:
         kernel = type(self).value
-        return float(getattr(kernel, "py_func", kernel)(t, self.kernel_parameters()))
+        return float(plain_python(kernel)(t, self.kernel_parameters()))

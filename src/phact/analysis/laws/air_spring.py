@@ -31,6 +31,7 @@ from phact.elements.air_spring import (
 from phact.elements.chamber import chamber_volumes
 from phact.elements.orifice import null_pressure
 from phact.errors import ParameterError
+from phact.kernel_cache import plain_python
 from phact.parameters import ActuatorParameters
 from phact.validation import within
 
@@ -49,6 +50,8 @@ __all__ = [
     "static_force_curve",
     "stroke_position",
 ]
+
+_volumes = plain_python(chamber_volumes)  # eqs. 3.23-3.24 evaluated from Python
 
 
 # ----- checks ---------------------------------------------------------------------------------
@@ -99,7 +102,7 @@ def displaced_position(
 def chamber_volumes_at(actuator: ActuatorParameters, position: float) -> tuple[float, float]:
     """(V_L, V_R) of ``actuator`` with the ram at ``position`` m, m^3 (eqs. 3.23-3.24)."""
     stroke_position(actuator, position)
-    return chamber_volumes.py_func(actuator.centre_chamber_volume, actuator.piston_area, position)
+    return _volumes(actuator.centre_chamber_volume, actuator.piston_area, position)
 
 
 def static_force(
@@ -119,7 +122,7 @@ def static_force(
     pressure, n = sealed_state(actuator, position, chamber_pressure, exponent)
     moved = displaced_position(actuator, position, displacement)
     initial = chamber_volumes_at(actuator, position)
-    volumes = chamber_volumes.py_func(actuator.centre_chamber_volume, actuator.piston_area, moved)
+    volumes = _volumes(actuator.centre_chamber_volume, actuator.piston_area, moved)
     return polytropic_force(actuator.piston_area, pressure, initial, volumes, n)
 
 
@@ -175,7 +178,7 @@ def model_static_force(
     stroke_position(actuator, position)
     moved = displaced_position(actuator, position, displacement)
     initial = chamber_volumes_at(actuator, position)
-    volumes = chamber_volumes.py_func(actuator.centre_chamber_volume, actuator.piston_area, moved)
+    volumes = _volumes(actuator.centre_chamber_volume, actuator.piston_area, moved)
     return model_air_force(actuator.heat_capacity_ratio, actuator.average_pressure,
                            actuator.piston_area, initial, volumes)
 

@@ -28,6 +28,7 @@ from phact.elements.chamber import chamber_volumes
 from phact.elements.damper import damper_driving_force, linearized_damping
 from phact.elements.orifice import null_pressure, orifice_volume_flow, servovalve_flows
 from phact.errors import ParameterError
+from phact.kernel_cache import plain_python
 from phact.parameters import ActuatorParameters, Payload
 from phact.parameters.linear import LinearParameters
 from phact.parameters.reference import reference_variables
@@ -144,7 +145,7 @@ def _balancing_load_pressure(actuator, payload, velocity, external_force) -> flo
 
 def _orifice(actuator: ActuatorParameters, opening: float, upstream: float, chamber: float):
     """Flow into a chamber through an opening of ``opening`` m of spool travel (eq. 3.26)."""
-    return orifice_volume_flow.py_func(
+    return plain_python(orifice_volume_flow)(
         actuator.discharge_coefficient, actuator.port_width * opening,
         actuator.average_density, upstream, chamber,
     )
@@ -152,7 +153,7 @@ def _orifice(actuator: ActuatorParameters, opening: float, upstream: float, cham
 
 def _valve_flows(actuator, spool, p_left, p_right) -> tuple[float, float]:
     """(Q_L, Q_R) into the chambers, eqs. 3.26-3.27: the model's own servovalve law."""
-    return servovalve_flows.py_func(
+    return plain_python(servovalve_flows)(
         spool, p_left, p_right, actuator.supply_pressure, actuator.atmospheric_pressure,
         actuator.port_width, actuator.discharge_coefficient, actuator.average_density,
     )
@@ -253,7 +254,7 @@ def _require_equilibrium(actuator, payload, point: OperatingPoint) -> None:
 
 
 def _air_compliance(actuator: ActuatorParameters, position: float) -> float:
-    volume_left, volume_right = chamber_volumes.py_func(
+    volume_left, volume_right = plain_python(chamber_volumes)(
         actuator.centre_chamber_volume, actuator.piston_area, position
     )
     series = volume_left * volume_right / (volume_left + volume_right)

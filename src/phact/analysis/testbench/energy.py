@@ -36,6 +36,7 @@ import numpy as np
 
 from phact.elements.chamber import chamber_volumes
 from phact.errors import ParameterError
+from phact.kernel_cache import plain_python
 from phact.parameters import ActuatorParameters
 from phact.result import SimulationResult
 
@@ -61,8 +62,8 @@ def air_energy(
     x = np.asarray(position, float)
     total = np.zeros_like(x)
     for volume, reference_volume, pressure, reference_pressure in zip(
-        chamber_volumes.py_func(centre, area, x),
-        chamber_volumes.py_func(centre, area, initial_position),
+        plain_python(chamber_volumes)(centre, area, x),
+        plain_python(chamber_volumes)(centre, area, initial_position),
         (pressure_left, pressure_right),
         (initial_pressure_left, initial_pressure_right),
         strict=True,
