@@ -22,7 +22,7 @@ from phact.report.metrics import (
     relative_difference,
     write_metrics_json,
 )
-from phact.reproduce import REGISTRY, Entry, reproduce, run_entry, select
+from phact.reproduce import REGISTRY, WORTH_A_WORKER, Entry, reproduce, run_entry, select
 from phact.result import SimulationResult
 from phact.system import OUTPUT_NAMES, OUTPUT_UNITS
 
@@ -234,3 +234,20 @@ def test_real_table_entries(tmp_path):
     assert 'href="thesis-errata.html#item-8"' in html
     assert 'href="thesis-errata.html#item-9"' in html
     assert 'id="item-8"' in (tmp_path / "thesis-errata.html").read_text()
+
+
+@pytest.mark.slow
+def test_entries_give_the_same_numbers_in_worker_processes_as_in_this_one(tmp_path) -> None:
+    """``reproduce(jobs=2)`` runs entries in spawned workers (and one here); every metric is
+    the one the same entry gives run in this process, to the last bit."""
+    entries = select(["fig4_3", "fig5_2", "damping_5_2_2"])
+    assert sum(e.cost for e in entries) >= WORTH_A_WORKER  # so that they do run in workers
+    parallel, _ = reproduce(tmp_path / "parallel", entries, jobs=2)
+    serial, _ = reproduce(tmp_path / "serial", entries, jobs=1)
+    assert [s.reproduction.key for s in parallel] == [e.key for e in entries]
+    for ours, theirs in zip(parallel, serial, strict=True):
+        assert [m.as_json() for m in ours.reproduction.metrics] == [
+            m.as_json() for m in theirs.reproduction.metrics
+        ]
+    for entry in entries:
+        assert (tmp_path / "parallel" / f"{entry.key}.png").is_file()

@@ -186,8 +186,8 @@ class Entry(NamedTuple):
 
 
 REGISTRY: tuple[Entry, ...] = (
-    Entry("table3_2", table3_2),
-    Entry("table3_4", table3_4),
+    Entry("table3_2", table3_2, cost=0.05),
+    Entry("table3_4", table3_4, cost=0.05),
     Entry("fig3_12", chapter3.force_immobilized, fig.plot_fig3_12),
     Entry("fig3_13", chapter3.velocity_open_loop, fig.plot_fig3_13),
     Entry("fig3_14", chapter3.position_closed_loop, fig.plot_fig3_14),
@@ -250,6 +250,11 @@ def run_entry(entry: Entry, out_dir: str | Path) -> Section:
     return Section(reproduction, name)
 
 
+WORTH_A_WORKER = 4.0
+"""Estimated seconds of work below which the entries run in this process: starting a worker
+process (importing phact) takes about two."""
+
+
 def default_jobs() -> int:
     """Worker processes ``reproduce`` uses by default: one per core the process may use."""
     try:
@@ -297,7 +302,7 @@ def reproduce(
     """
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ParameterError("jobs", jobs, "must be a whole number of worker processes >= 1")
-    if jobs == 1 or len(entries) < 2:
+    if jobs == 1 or len(entries) < 2 or sum(e.cost for e in entries) < WORTH_A_WORKER:
         sections = []
         for entry in entries:
             if on_start is not None:
