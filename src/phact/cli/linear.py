@@ -44,6 +44,7 @@ from phact.cli.source import (
 )
 from phact.errors import ParameterError
 from phact.model.feedback_loops import LOOP_INFO, LOOPS, Gains
+from phact.validation import non_negative
 
 if TYPE_CHECKING:
     from phact.analysis.linear.root_locus import LocusTable
@@ -345,12 +346,11 @@ def _option_gain(
     if ratio is not None and text is not None:
         raise ParameterError(ratio_option, ratio, f"is given together with {gain_option}; give one")
     if ratio is not None:
-        if not math.isfinite(ratio) or ratio < 0.0:
-            raise ParameterError(
-                ratio_option, ratio,
-                f"must be a finite gain >= 0 (dimensionless {info.dimensionless}); a negative "
-                "gain is positive feedback",
-            )
+        non_negative(
+            ratio_option, ratio,
+            f"must be a finite gain >= 0 (dimensionless {info.dimensionless}); a negative "
+            "gain is positive feedback",
+        )
         return ratio * unit_gain(references, loop)
     if text is not None:
         try:

@@ -9,7 +9,6 @@ is a separate value, :class:`Recording`.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
@@ -105,6 +104,4 @@ class Solver(Protocol):
 
 def check_duration(duration: float) -> float:
     """``duration`` if it is a positive, finite time, else ParameterError."""
-    if not isinstance(duration, int | float) or not math.isfinite(duration) or duration <= 0.0:
-        raise ParameterError("duration", duration, 'must be a positive time, e.g. "0.3 s"')
-    return float(duration)
+    return positive("duration", duration, 'must be a positive time, e.g. "0.3 s"')
