@@ -190,13 +190,12 @@ def _register(cls: type[Component]) -> None:
             f"is already registered by {existing.__module__}.{existing.__qualname__}; "
             "give the new component another KIND",
         )
-    declared = set(cls.__dataclass_fields__) if hasattr(cls, "__dataclass_fields__") else None
-    _check_declarations(cls, declared)
+    _check_declarations(cls)
     _REGISTRY[slot][cls.KIND] = cls
     _VERSION[0] += 1
 
 
-def _check_declarations(cls: type[Component], declared: set[str] | None) -> None:
+def _check_declarations(cls: type[Component]) -> None:
     """A component's declarations must agree with each other (checked at import)."""
     if len(cls.STATE_NAMES) != cls.N_STATES:
         raise TypeError(f"{cls.__qualname__}: STATE_NAMES must name each of its N_STATES")
