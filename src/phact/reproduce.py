@@ -7,12 +7,11 @@ function that draws its figure (runs without one get :func:`phact.report.figures
 
 from __future__ import annotations
 
-import multiprocessing
-import os
 import queue
-import signal
 import threading
 from collections.abc import Callable, Iterable, Sequence
+from contextlib import nullcontext
+from multiprocessing.pool import Pool
 from pathlib import Path
 from typing import NamedTuple
 
@@ -34,7 +33,6 @@ from phact.experiments import (
     chapter5_stiffness,
 )
 from phact.experiments.base import Metric, Reproduction
-from phact.kernel_cache import CACHE_ENV, cache_dir
 from phact.loads import Immobilized
 from phact.parameters import THESIS_SET, load_parameter_set, load_payload
 from phact.parameters.reference import dimensionless_parameters, reference_variables
@@ -49,11 +47,11 @@ from phact.report import figures_stiffness as fig_stiffness
 from phact.signals import Step
 from phact.simulation import InitialState, Simulation
 from phact.units import convert
+from phact.workers import start_workers
 
 __all__ = [
     "REGISTRY",
     "Entry",
-    "default_jobs",
     "reproduce",
     "run_entry",
     "select",
@@ -255,24 +253,6 @@ WORTH_A_WORKER = 4.0
 process (importing phact) takes about two."""
 
 
-def default_jobs() -> int:
-    """Worker processes ``reproduce`` uses by default: one per core the process may use."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # not on Linux
-        return max(1, os.cpu_count() or 1)
-
-
-def _start_worker(cache: str) -> None:
-    # A worker shares the parent's kernel cache (its compiled code is already there) and
-    # runs its batches on one thread: the workers themselves fill the cores. Ctrl-C is the
-    # parent's to handle: it stops the workers.
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    os.environ[CACHE_ENV] = cache
-    cache_dir.cache_clear()
-    numba.set_num_threads(1)
-
-
 def _precompile() -> None:
     """Compile the one system and its integrators in this process, so workers only load them."""
     params = load_parameter_set(THESIS_SET)
@@ -291,11 +271,14 @@ def reproduce(
     on_start: Callable[[Entry], None] | None = None,
     on_done: Callable[[Entry, Section], None] | None = None,
     jobs: int = 1,
+    workers: Pool | None = None,
 ) -> tuple[list[Section], ReportFiles]:
     """Run ``entries`` and write the report into ``out_dir``; sections keep registry order.
 
-    With ``jobs`` > 1 (``phact reproduce`` uses :func:`default_jobs`) the entries run in that
-    many worker processes, longest first; each entry's numbers are the same however it runs.
+    With ``jobs`` > 1 (``phact reproduce`` uses ``phact.workers.default_jobs``) the entries
+    run in that many processes, this one and ``jobs - 1`` workers (``workers``, started by the
+    caller with ``phact.workers.start_workers``, else started here), longest first; each
+    entry's numbers are the same however it runs.
     Worker processes are spawned: a script that asks for them must guard its own work with
     ``if __name__ == "__main__":``. ``on_start`` / ``on_done`` are called around each entry
     (for progress display).
@@ -312,7 +295,7 @@ def reproduce(
             if on_done is not None:
                 on_done(entry, section)
         return sections, write_report(out_dir, sections)
-    return _reproduce_in_parallel(out_dir, entries, on_start, on_done, jobs)
+    return _reproduce_in_parallel(out_dir, entries, on_start, on_done, jobs, workers)
 
 
 def _reproduce_in_parallel(
@@ -321,6 +304,7 @@ def _reproduce_in_parallel(
     on_start: Callable[[Entry], None] | None,
     on_done: Callable[[Entry, Section], None] | None,
     jobs: int,
+    workers: Pool | None,
 ) -> tuple[list[Section], ReportFiles]:
     """This process is one of the ``jobs`` workers, spawned processes the others: it starts on
     the longest entry while they are still importing, and a worker that finishes is handed
@@ -332,7 +316,6 @@ def _reproduce_in_parallel(
     failures: queue.Queue = queue.Queue()
     threads = numba.get_num_threads()
     numba.set_num_threads(1)  # as in the workers: the processes themselves fill the cores
-    context = multiprocessing.get_context("spawn")
 
     def next_entry() -> int | None:
         with lock:
@@ -349,7 +332,9 @@ def _reproduce_in_parallel(
             on_done(entries[index], section)
 
     try:
-        with context.Pool(jobs - 1, _start_worker, (str(cache_dir()),)) as pool:
+        with nullcontext(workers) if workers is not None else start_workers(
+            jobs - 1, __name__
+        ) as pool:
 
             def hand_out() -> None:
                 index = next_entry()

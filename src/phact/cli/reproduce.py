@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
+from contextlib import nullcontext
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -15,6 +16,8 @@ from rich.table import Table
 from phact.cli.common import app, fail, fmt, stdout_console, user_errors
 
 if TYPE_CHECKING:
+    from multiprocessing.pool import Pool
+
     from phact.experiments.base import Reproduction
     from phact.report import ReportFiles, Section
     from phact.reproduce import Entry
@@ -23,10 +26,9 @@ __all__ = ["reproduce", "summary_table"]
 
 
 def _run_with_progress(
-    console: Console, entries: Sequence[Entry], out: Path, jobs: int | None = None
+    console: Console, entries: Sequence[Entry], out: Path, jobs: int, workers: Pool | None
 ) -> tuple[list[Section], ReportFiles]:
     """Run the entries under a rich progress bar, one task per reproduction."""
-    from phact.reproduce import default_jobs
     from phact.reproduce import reproduce as run_all
 
     columns = (
@@ -47,10 +49,7 @@ def _run_with_progress(
             count = len(section.reproduction.metrics)
             progress.update(tasks[entry.key], completed=1, status=f"{count} metrics")
 
-        return run_all(
-            out, entries, on_start=started, on_done=done,
-            jobs=default_jobs() if jobs is None else jobs,
-        )
+        return run_all(out, entries, on_start=started, on_done=done, jobs=jobs, workers=workers)
 
 
 def summary_table(reproductions: Sequence[Reproduction]) -> Table:
@@ -91,16 +90,23 @@ def reproduce(
     ] = None,
 ) -> None:
     """Reproduce the thesis's tables and figures: write index.html, PNGs and metrics.json."""
-    from phact.reproduce import select
+    from phact.workers import default_jobs, start_workers
 
-    try:
-        entries = select(only)
-    except KeyError as exc:
-        raise fail(exc.args[0]) from None
-    console = stdout_console()
     start = time.perf_counter()
-    with user_errors():
-        sections, files = _run_with_progress(console, entries, out, jobs)
+    jobs = default_jobs() if jobs is None else jobs
+    # The whole report is worth its workers: start them first, so that they import phact
+    # while this process does.
+    early = jobs > 1 and not only
+    with start_workers(jobs - 1, "phact.reproduce") if early else nullcontext() as workers:
+        from phact.reproduce import select
+
+        try:
+            entries = select(only)
+        except KeyError as exc:
+            raise fail(exc.args[0]) from None
+        console = stdout_console()
+        with user_errors():
+            sections, files = _run_with_progress(console, entries, out, jobs, workers)
     console.print(summary_table([s.reproduction for s in sections]))
     console.print(
         "Yellow: known thesis misprint (see thesis-errata.html); red: unexplained, over 10 %."
