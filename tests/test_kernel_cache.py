@@ -30,9 +30,9 @@ def test_every_composition_runs_in_the_one_compiled_system(thesis) -> None:
     assert len(compositions) >= 5
     # The system's dispatchers hold every registered kind: nothing is compiled per composition.
     module = sys.modules[compiled_system().module_name]
-    for slot in ("load", "control", "signal"):
+    for slot, role in (("load", "force"), ("control", "current"), ("signal", "value")):
         assert len(kinds(slot)) >= 3
-        assert callable(getattr(module, f"{slot}_parameters"))
+        assert callable(getattr(module, f"{slot}_{role}"))
     assert module.load_force is not _system_kernels.load_force
 
 

@@ -2,12 +2,14 @@
 
 Never compiled as it stands: ``phact.system`` writes this source out followed by one
 dispatcher per slot and role (``load_force(kind, ...)`` switches on the load's kind code to
-that load's own ``force`` kernel) and the readers of each slot's state and parameter tuples
-(``load_states(y, offset)``, ``load_parameters(p, at)``), and that module is compiled once and
-cached by numba. Which components a run composes, and where their blocks start in the state
-and parameter arrays, is read at run time from the *layout* block of the parameter array,
-right after the actuator's. Only numbers and tuples cross into the components' kernels.
-The placeholders below only keep this file importable and readable.
+that load's own ``force`` kernel, reading its states and parameters into the tuples it takes),
+and that module is compiled once and cached by numba. Which components a run composes, and
+where their blocks start in the state and parameter arrays, is read at run time from the
+*layout* block of the parameter array, right after the actuator's. Only numbers and tuples
+cross into the components' kernels. These kernels allocate nothing, so they are compiled
+without numba's reference counting (``_nrt=False``), which would otherwise cost atomic
+operations on every array passed through the branches of the dispatchers. The placeholders
+below only keep this file importable and readable.
 """
 
 from __future__ import annotations
@@ -42,8 +44,6 @@ def _unbound(*args):
 load_added_mass = load_force = load_derivatives = _unbound
 control_current = control_derivatives = _unbound
 signal_value = signal_switch = _unbound
-load_states = load_parameters = control_states = control_parameters = _unbound
-signal_parameters = _unbound
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -57,16 +57,13 @@ def force_from_load(t, x, v, y, p):
     """Force the load exerts on the ram besides inertia, N (none for a locked ram)."""
     if is_locked(p):
         return 0.0
-    return load_force(
-        p[LOAD_KIND], t, x, v, load_states(y, int(p[LOAD_STATES_AT])),
-        load_parameters(p, int(p[LOAD_AT])),
-    )
+    return load_force(p[LOAD_KIND], t, x, v, y, int(p[LOAD_STATES_AT]), p, int(p[LOAD_AT]))
 
 
 @njit(error_model="numpy", cache=True, inline="always")
 def command_at(t, p):
     """The signal's value at ``t``: the command or open-loop current."""
-    return signal_value(p[SIGNAL_KIND], t, signal_parameters(p, int(p[SIGNAL_AT])))
+    return signal_value(p[SIGNAL_KIND], t, p, int(p[SIGNAL_AT]))
 
 
 # Not inlined into its callers: inlining a function that takes arrays and branches makes numba
@@ -81,24 +78,22 @@ def rhs(t, y, mode, p, dy):
     pressure_left = y[model.PRESSURE_LEFT]
     pressure_right = y[model.PRESSURE_RIGHT]
     load_kind = p[LOAD_KIND]
+    load_at = int(p[LOAD_AT])
     load_states_at = int(p[LOAD_STATES_AT])
-    load_state = load_states(y, load_states_at)
-    load_parameter = load_parameters(p, int(p[LOAD_AT]))
     controller_kind = p[CONTROLLER_KIND]
+    controller_at = int(p[CONTROLLER_AT])
     controller_states_at = int(p[CONTROLLER_STATES_AT])
-    controller_state = control_states(y, controller_states_at)
-    controller_parameter = control_parameters(p, int(p[CONTROLLER_AT]))
     locked = is_locked(p)
-    load_push = 0.0 if locked else load_force(load_kind, t, x, v, load_state, load_parameter)
+    load_push = 0.0 if locked else load_force(load_kind, t, x, v, y, load_states_at, p, load_at)
     own_force = model.actuator_side_force(p, v, pressure_left, pressure_right)
     acceleration, friction = model.ram_motion(
-        p, mode, own_force + load_push, load_added_mass(load_kind, load_parameter), locked
+        p, mode, own_force + load_push, load_added_mass(load_kind, p, load_at), locked
     )
     measured_force = model.sensor_force(p, own_force, friction, acceleration)
     command = command_at(t, p)
     current = control_current(
         controller_kind, t, command, x, v, measured_force, pressure_left, pressure_right,
-        controller_state, controller_parameter,
+        y, controller_states_at, p, controller_at,
     )
     rate_left, rate_right = model.pressure_rates(
         p, x, v, pressure_left, pressure_right, y[model.SPOOL]
@@ -108,15 +103,11 @@ def rhs(t, y, mode, p, dy):
     dy[model.PRESSURE_LEFT] = rate_left
     dy[model.PRESSURE_RIGHT] = rate_right
     dy[model.SPOOL] = model.spool_velocity(p, y[model.SPOOL], current)
-    load_rates = load_derivatives(load_kind, t, x, v, load_state, load_parameter)
-    for j in range(controller_states_at - load_states_at):
-        dy[load_states_at + j] = load_rates[j]
-    controller_rates = control_derivatives(
+    load_derivatives(load_kind, t, x, v, y, load_states_at, p, load_at, dy)
+    control_derivatives(
         controller_kind, t, command, x, v, measured_force, pressure_left, pressure_right,
-        controller_state, controller_parameter,
+        y, controller_states_at, p, controller_at, dy,
     )
-    for j in range(int(p[N_STATES]) - controller_states_at):
-        dy[controller_states_at + j] = controller_rates[j]
     return current, command, measured_force, friction
 
 
@@ -141,21 +132,27 @@ def post_step(t, y, mode, p):
     return mode[model.MODE_STATUS]
 
 
-# Called only when a sample is recorded: not inlined, to keep the integrator small.
+@njit(error_model="numpy", cache=True, _nrt=False)
+def write_row(t, y, p, current, command, measured_force, friction, out, row):
+    """Row ``row`` of ``out``: time, the states, current, command and the forces; ``current``
+    ... ``friction`` are what ``rhs`` returned at (t, y)."""
+    out[row, 0] = t
+    for j in range(model.N_STATES):
+        out[row, 1 + j] = y[j]
+    out[row, 6] = current
+    out[row, 7] = command
+    out[row, 8] = model.piston_force(p, y[model.PRESSURE_LEFT], y[model.PRESSURE_RIGHT])
+    out[row, 9] = measured_force
+    out[row, 10] = friction
+    for j in range(model.N_STATES, int(p[N_STATES])):
+        out[row, N_BASE_OUTPUTS + j - model.N_STATES] = y[j]
+
+
 @njit(error_model="numpy", cache=True, _nrt=False)
 def outputs(t, y, mode, p, out, scratch):
-    """One recorded row: time, the states, current, command and the forces."""
+    """One recorded row ``out`` (1-d) at (t, y), evaluating ``rhs`` into ``scratch``."""
     current, command, measured_force, friction = rhs(t, y, mode, p, scratch)
-    out[0] = t
-    for j in range(model.N_STATES):
-        out[1 + j] = y[j]
-    out[6] = current
-    out[7] = command
-    out[8] = model.piston_force(p, y[model.PRESSURE_LEFT], y[model.PRESSURE_RIGHT])
-    out[9] = measured_force
-    out[10] = friction
-    for j in range(model.N_STATES, int(p[N_STATES])):
-        out[N_BASE_OUTPUTS + j - model.N_STATES] = y[j]
+    write_row(t, y, p, current, command, measured_force, friction, out.reshape((1, -1)), 0)
 
 
 @njit(error_model="numpy", cache=True, _nrt=False)
@@ -165,7 +162,7 @@ def guards(t, y, mode, p, g):
     g[1] = 1.0
     g[2] = 1.0
     g[3] = min(y[model.PRESSURE_LEFT], y[model.PRESSURE_RIGHT])
-    g[4] = signal_switch(p[SIGNAL_KIND], t, signal_parameters(p, int(p[SIGNAL_AT])))
+    g[4] = signal_switch(p[SIGNAL_KIND], t, p, int(p[SIGNAL_AT]))
     if is_locked(p):
         return
     if mode[model.MODE_STUCK] != 0.0:

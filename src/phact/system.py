@@ -148,44 +148,28 @@ def _default_kernel(cls: type[Component], role: Role) -> object:
     return getattr(base, role.name, None)
 
 
-def _tuple(array: str, start: str, size: int, last: str) -> str:
-    """Source of the tuple (array[start + 0], ...) of ``size`` elements, each index clamped to
-    ``last`` (a shorter component's tuple reads past its block, never past the array)."""
-    items = [f"{array}[min({start} + {i}, {last})]" for i in range(size)]
-    return f"({items[0]},)" if size == 1 else f"({', '.join(items)})"
+def _tuple(array: str, start: str, size: int) -> str:
+    """Source of the tuple (array[start + 0], ..., array[start + size - 1])."""
+    items = [f"{array}[{start} + {i}]" for i in range(size)]
+    return "()" if size == 0 else f"({items[0]},)" if size == 1 else f"({', '.join(items)})"
 
 
-def _reader(name: str, array: str, start: str, width: int) -> list[str]:
-    """Source of ``name(array, start)``: the fixed-width tuple a slot's dispatchers take."""
-    return [
-        "",
-        "",
-        '@njit(error_model="numpy", cache=True, inline="always")',
-        f"def {name}({array}, {start}):",
-        f"    last = {array}.size - 1",
-        f"    return {_tuple(array, start, width, 'last')}",
-    ]
-
-
-def _widths(slot: Slot) -> tuple[int, int]:
-    """(parameters, states) every dispatcher of ``slot`` takes: the largest of its kinds (>= 1)."""
-    classes = [component_class(slot.name, kind) for kind in kinds(slot.name)]
-    return (
-        max([1, *(len(cls.PACKED) for cls in classes)]),
-        max([1, *(cls.N_STATES for cls in classes)]),
-    )
+def dispatcher_arguments(role: Role) -> str:
+    """The argument list of the system's dispatcher for ``role``, after the kind: the kernel's
+    own, with its ``states`` and ``parameters`` tuples given as the arrays and offsets they
+    are read from (``y, offset`` and ``p, at``), and ``dy`` for a role that returns rates."""
+    arguments = role.arguments.replace("states", "y, offset").replace("parameters", "p, at")
+    return f"{arguments}, dy" if role.rates else arguments
 
 
 def _dispatcher(slot: Slot, role: Role) -> tuple[list[str], list[str], list[object]]:
     """Source of ``<slot>_<role>(kind, ...)``, its imports, and the kernels it calls.
 
-    Each kind's branch passes that component's own share of the slot's state and parameter
-    tuples to its kernel: components' kernels see numbers only, never the arrays (which
-    keeps reference counting out of the compiled code). Kinds that keep the slot's default
-    kernel get the fallback; a rates role pads its tuple to the slot's state width.
+    Each kind's branch reads that component's own states and parameters into tuples and calls
+    its kernel, so components' kernels see numbers only; a rates kernel's tuple is written into
+    ``dy``. Kinds that keep the slot's default kernel get the fallback.
     """
     name = f"{slot.name}_{role.name}"
-    _, state_width = _widths(slot)
     branches: dict[tuple[object, int, int], list[int]] = {}
     for kind in kinds(slot.name):
         cls = component_class(slot.name, kind)
@@ -195,31 +179,27 @@ def _dispatcher(slot: Slot, role: Role) -> tuple[list[str], list[str], list[obje
         if role.rates and not cls.N_STATES:
             continue
         branches.setdefault((kernel, len(cls.PACKED), cls.N_STATES), []).append(kind_code(cls))
-    padding = ", ".join(["0.0"] * state_width)
-    fallback = f"({padding},)" if role.rates else role.fallback
     imports, body = [], []
     for number, ((kernel, n_parameters, n_states_of_kind), codes) in enumerate(
         branches.items()
     ):
         alias = f"_{name}_{number}"
         imports.append(import_line(kernel, alias))
-        call = role.arguments.replace("parameters", f"parameters[:{n_parameters}]")
-        call = call.replace("states", f"states[:{n_states_of_kind}]")
+        call = role.arguments.replace("parameters", _tuple("p", "at", n_parameters))
+        call = call.replace("states", _tuple("y", "offset", n_states_of_kind))
         body.append(f"    if {' or '.join(f'kind == {float(code)!r}' for code in codes)}:")
         if role.rates:
-            rates = ", ".join(
-                [f"rates[{i}]" for i in range(n_states_of_kind)]
-                + ["0.0"] * (state_width - n_states_of_kind)
-            )
-            body += [f"        rates = {alias}({call})", f"        return ({rates},)"]
+            body.append(f"        rates = {alias}({call})")
+            body += [f"        dy[offset + {i}] = rates[{i}]" for i in range(n_states_of_kind)]
+            body.append("        return")
         else:
             body.append(f"        return {alias}({call})")
-    body.append(f"    return {fallback}")
+    body.append("    return" if role.rates else f"    return {role.fallback}")
     source = [
         "",
         "",
         '@njit(error_model="numpy", cache=True, inline="always")',
-        f"def {name}(kind, {role.arguments}):",
+        f"def {name}(kind, {dispatcher_arguments(role)}):",
         *body,
     ]
     return source, imports, [kernel for kernel, _, _ in branches]
@@ -230,9 +210,6 @@ def _system_source() -> tuple[str, list[object]]:
     functions: list[str] = []
     kernels: list[object] = []
     for slot in sorted({s for s, _ in registered()}, key=lambda s: s.order):
-        parameter_width, state_width = _widths(slot)
-        functions += _reader(f"{slot.name}_parameters", "p", "at", parameter_width)
-        functions += _reader(f"{slot.name}_states", "y", "offset", state_width)
         for role in slot.roles:
             source, wanted, called = _dispatcher(slot, role)
             functions += source

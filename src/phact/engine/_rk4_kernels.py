@@ -27,14 +27,14 @@ def _unbound(*args):
 
 # ---- placeholders, rebound by the generated module ----
 N_GUARDS = 1
-rhs = post_step = outputs = guards = _unbound
+rhs = post_step = write_row = guards = _unbound
 
 
-@njit(error_model="numpy", cache=True, inline="always")
+@njit(error_model="numpy", cache=True, _nrt=False)
 def advance(t, y0, y, mode, p, h, k1, k2, k3, k4, stage):
+    """One RK4 step of ``h`` from (t, y0) into ``y``, with ``k1`` = rhs(t, y0) given."""
     n_states = y0.size
     half = 0.5 * h
-    rhs(t, y0, mode, p, k1)
     for j in range(n_states):
         stage[j] = y0[j] + half * k1[j]
     rhs(t + half, stage, mode, p, k2)
@@ -49,26 +49,18 @@ def advance(t, y0, y, mode, p, h, k1, k2, k3, k4, stage):
         y[j] = y0[j] + sixth * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
 
-# The rarely taken event path calls a separate (not inlined) copy, keeping the hot loop
-# small.
-advance_to_event = njit(error_model="numpy", cache=True)(getattr(advance, "py_func", advance))
-
-
-@njit(error_model="numpy", cache=True)
-def integrate(y0, mode0, p, t0, dt, n_steps, record_every, out):
-    n_states = y0.size
-    y = y0.copy()
-    start = y0.copy()
-    mode = mode0.copy()
-    k1 = np.zeros(n_states)
-    k2 = np.zeros(n_states)
-    k3 = np.zeros(n_states)
-    k4 = np.zeros(n_states)
-    stage = np.empty(n_states)
-    before = np.empty(N_GUARDS)
-    after = np.empty(N_GUARDS)
-    outputs(t0, y, mode, p, out[0], k1)
+# The stepping loop allocates nothing, so it is compiled without reference counting (numba's
+# _nrt=False), and the step is a call, not inlined: arrays flowing through inlined code would
+# be counted at every step. Each step's k1 = rhs(t, y) is evaluated at the end of the step
+# before (after its events), where it also gives a recorded row's forces for free.
+@njit(error_model="numpy", cache=True, _nrt=False)
+def steps(y, start, mode, p, t0, dt, n_steps, record_every, out, k1, k2, k3, k4, stage,
+          before, after):
+    n_states = y.size
+    current, command, force, friction = rhs(t0, y, mode, p, k1)
+    write_row(t0, y, p, current, command, force, friction, out, 0)
     row = 1
+    until_record = record_every
     guards(t0, y, mode, p, before)
     for i in range(n_steps):
         t = t0 + i * dt
@@ -85,22 +77,40 @@ def integrate(y0, mode0, p, t0, dt, n_steps, record_every, out):
         if fraction < 1.0:
             fraction += EVENT_OVERSHOOT * (1.0 - fraction)
             h = fraction * dt
-            advance_to_event(t, start, y, mode, p, h, k1, k2, k3, k4, stage)
+            advance(t, start, y, mode, p, h, k1, k2, k3, k4, stage)
             status = post_step(t + h, y, mode, p)
             if status == 0.0:
                 for j in range(n_states):
                     start[j] = y[j]
-                advance_to_event(t + h, start, y, mode, p, dt - h, k1, k2, k3, k4, stage)
+                rhs(t + h, start, mode, p, k1)
+                advance(t + h, start, y, mode, p, dt - h, k1, k2, k3, k4, stage)
         status = post_step(t + dt, y, mode, p)
+        current, command, force, friction = rhs(t + dt, y, mode, p, k1)
         if status != 0.0:
             if row < out.shape[0]:
-                outputs(t + dt, y, mode, p, out[row], k1)
-            return y, mode, i + 1
+                write_row(t + dt, y, p, current, command, force, friction, out, row)
+            return i + 1
         guards(t + dt, y, mode, p, before)
-        if (i + 1) % record_every == 0 and row < out.shape[0]:
-            outputs(t + dt, y, mode, p, out[row], k1)
-            row += 1
-    return y, mode, n_steps
+        until_record -= 1
+        if until_record == 0:
+            until_record = record_every
+            if row < out.shape[0]:
+                write_row(t + dt, y, p, current, command, force, friction, out, row)
+                row += 1
+    return n_steps
+
+
+@njit(error_model="numpy", cache=True)
+def integrate(y0, mode0, p, t0, dt, n_steps, record_every, out):
+    n_states = y0.size
+    y = y0.copy()
+    mode = mode0.copy()
+    done = steps(
+        y, y0.copy(), mode, p, t0, dt, n_steps, record_every, out, np.zeros(n_states),
+        np.zeros(n_states), np.zeros(n_states), np.zeros(n_states), np.empty(n_states),
+        np.empty(N_GUARDS), np.empty(N_GUARDS),
+    )
+    return y, mode, done
 
 
 @njit(parallel=True, cache=True)

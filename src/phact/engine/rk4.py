@@ -34,7 +34,7 @@ def compile_rk4(kernels) -> tuple:
         f"N_GUARDS = {kernels.n_guards!r}",
         *(
             f"from {kernels.module_name} import {name} as {name}"
-            for name in ("rhs", "post_step", "outputs", "guards")
+            for name in ("rhs", "post_step", "write_row", "guards")
         ),
     ]
     source = Path(_rk4_kernels.__file__).read_text() + "\n".join(bindings) + "\n"
