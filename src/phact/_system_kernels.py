@@ -35,6 +35,36 @@ N_LAYOUT = 10
 N_BASE_OUTPUTS = 11
 N_GUARDS = 5
 
+# A run's summary (``phact.engine.Summary``): its figures of merit, kept instead of its
+# trajectory. Units follow the names; status and steps are counts.
+SUMMARY_NAMES = (
+    "final_time_s",
+    "final_position_m",
+    "final_velocity_m_per_s",
+    "final_pressure_left_pa",
+    "final_pressure_right_pa",
+    "final_spool_position_m",
+    "final_current_a",
+    "final_sensor_force_n",
+    "peak_abs_position_m",
+    "peak_abs_velocity_m_per_s",
+    "peak_sensor_force_n",
+    "min_chamber_pressure_pa",
+    "max_chamber_pressure_pa",
+    "peak_abs_current_a",
+    "settling_time_s",
+    "end_stop",
+    "status",
+    "steps",
+)
+(
+    FINAL_TIME, FINAL_POSITION, FINAL_VELOCITY, FINAL_PRESSURE_LEFT, FINAL_PRESSURE_RIGHT,
+    FINAL_SPOOL, FINAL_CURRENT, FINAL_SENSOR_FORCE, PEAK_POSITION, PEAK_VELOCITY,
+    PEAK_SENSOR_FORCE, MIN_PRESSURE, MAX_PRESSURE, PEAK_CURRENT, SETTLING_TIME, END_STOP,
+    STATUS, STEPS,
+) = range(len(SUMMARY_NAMES))
+N_SUMMARY = len(SUMMARY_NAMES)
+
 
 def _unbound(*args):
     raise RuntimeError("template kernel called without the dispatchers of the registry")
@@ -146,6 +176,68 @@ def write_row(t, y, p, current, command, measured_force, friction, out, row):
     out[row, 10] = friction
     for j in range(model.N_STATES, int(p[N_STATES])):
         out[row, N_BASE_OUTPUTS + j - model.N_STATES] = y[j]
+
+
+@njit(error_model="numpy", cache=True, _nrt=False)
+def track(y, mode, current, measured_force, summary, first):
+    """Fold one step's state and forces into a run's extrema (``first``: start them), and
+    note whether the ram rests against an end stop (``end_stop`` 1.0 once it has)."""
+    against = 1.0 if mode[model.MODE_END_STOP] != 0.0 else 0.0
+    position = abs(y[model.POSITION])
+    velocity = abs(y[model.VELOCITY])
+    force = abs(measured_force)
+    low = min(y[model.PRESSURE_LEFT], y[model.PRESSURE_RIGHT])
+    high = max(y[model.PRESSURE_LEFT], y[model.PRESSURE_RIGHT])
+    drive = abs(current)
+    if first:
+        summary[PEAK_POSITION] = position
+        summary[PEAK_VELOCITY] = velocity
+        summary[PEAK_SENSOR_FORCE] = force
+        summary[MIN_PRESSURE] = low
+        summary[MAX_PRESSURE] = high
+        summary[PEAK_CURRENT] = drive
+        summary[END_STOP] = against
+        return
+    summary[PEAK_POSITION] = max(summary[PEAK_POSITION], position)
+    summary[PEAK_VELOCITY] = max(summary[PEAK_VELOCITY], velocity)
+    summary[PEAK_SENSOR_FORCE] = max(summary[PEAK_SENSOR_FORCE], force)
+    summary[MIN_PRESSURE] = min(summary[MIN_PRESSURE], low)
+    summary[MAX_PRESSURE] = max(summary[MAX_PRESSURE], high)
+    summary[PEAK_CURRENT] = max(summary[PEAK_CURRENT], drive)
+    summary[END_STOP] = max(summary[END_STOP], against)
+
+
+@njit(error_model="numpy", cache=True, _nrt=False)
+def trace(y):
+    """What a run keeps of each sample for its settling time: the ram position, m."""
+    return y[model.POSITION]
+
+
+@njit(error_model="numpy", cache=True, _nrt=False)
+def close_summary(t, y, current, measured_force, summary, samples, rows, interval, band, status,
+                  done):
+    """The final values, and the settling time: from the last sample outside ``band`` times
+    the final displacement |x_f - x_0| about x_f (``samples[:rows]``, ``interval`` s apart;
+    NaN if that is in the last tenth of the run, where settling cannot be told apart from
+    not settling)."""
+    summary[FINAL_TIME] = t
+    summary[FINAL_POSITION] = y[model.POSITION]
+    summary[FINAL_VELOCITY] = y[model.VELOCITY]
+    summary[FINAL_PRESSURE_LEFT] = y[model.PRESSURE_LEFT]
+    summary[FINAL_PRESSURE_RIGHT] = y[model.PRESSURE_RIGHT]
+    summary[FINAL_SPOOL] = y[model.SPOOL]
+    summary[FINAL_CURRENT] = current
+    summary[FINAL_SENSOR_FORCE] = measured_force
+    summary[STATUS] = status
+    summary[STEPS] = done
+    final = y[model.POSITION]
+    width = band * abs(final - samples[0])
+    last_outside = -1
+    for row in range(rows):
+        if abs(samples[row] - final) > width:
+            last_outside = row
+    settled = 0.0 if last_outside < 0 else (last_outside + 1) * interval
+    summary[SETTLING_TIME] = settled if settled <= 0.9 * t else np.nan
 
 
 @njit(error_model="numpy", cache=True, _nrt=False)

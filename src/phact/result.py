@@ -1,4 +1,4 @@
-"""Simulation results: time series of every state and force, with units, and their exports."""
+"""Simulation results: time series of every state and force, summaries of many runs, exports."""
 
 from __future__ import annotations
 
@@ -85,3 +85,47 @@ class SimulationResult:
                 "f_coul": c["friction_force"] / force,
             }
         )
+
+
+@dataclass(frozen=True)
+class SummaryTable:
+    """The summaries of many runs, one row each: SI columns named ``quantity_unit``.
+
+    ``table["peak_abs_position_m"]`` gives a NumPy array over the runs; ``statuses`` says how
+    each run ended in words (``ok``, ``end stop`` if the ram met one, or the failure that
+    stopped it); ``to_dataframe()`` and ``to_csv()`` give every column.
+    """
+
+    columns: dict[str, np.ndarray]
+    status_words: dict[float, str] = field(default_factory=dict, repr=False)
+
+    def __len__(self) -> int:
+        return len(next(iter(self.columns.values()))) if self.columns else 0
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.columns[name]
+
+    @property
+    def statuses(self) -> list[str]:
+        """How each run ended, in words."""
+        words = []
+        for code, stop in zip(self.columns["status"], self.columns["end_stop"], strict=True):
+            if code == 0.0:
+                words.append("end stop" if stop == 1.0 else "ok")
+            else:
+                words.append(self.status_words.get(float(code), f"failed ({code:g})"))
+        return words
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """Every column, with ``status`` in words and ``steps`` as an integer."""
+        frame = pd.DataFrame({n: v for n, v in self.columns.items() if n != "status"})
+        frame["steps"] = frame["steps"].astype("int64")
+        frame["end_stop"] = frame["end_stop"].astype(bool)
+        frame["status"] = self.statuses
+        return frame
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write every column to ``path`` as CSV (SI, ``quantity_unit`` headers)."""
+        path = Path(path)
+        self.to_dataframe().to_csv(path, index=False, float_format="%.9g")
+        return path

@@ -7,20 +7,20 @@ many (of any compositions) in parallel over the cores.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from phact.control import Controller
 from phact.elements.orifice import null_pressure
-from phact.engine import RK4, RawTrajectory, Recording, Solver
+from phact.engine import RK4, Executor, LocalExecutor, RawTrajectory, Recording, Solver, Summary
 from phact.errors import ParameterError, PhysicalRangeError
 from phact.loads import Load
 from phact.model import actuator as model
 from phact.model.timescales import default_step
 from phact.parameters import ActuatorParameters
-from phact.result import SimulationResult
+from phact.result import SimulationResult, SummaryTable
 from phact.system import (
     OUTPUT_NAMES,
     OUTPUT_UNITS,
@@ -31,7 +31,18 @@ from phact.system import (
 )
 from phact.validation import finite, positive, within
 
-__all__ = ["InitialState", "Simulation", "run_batch"]
+__all__ = [
+    "CHUNK",
+    "InitialState",
+    "Simulation",
+    "run_batch",
+    "summarize_batch",
+    "summarize_packed",
+]
+
+CHUNK = 4096
+"""Runs per chunk of a batch: enough to amortise handing a chunk out, few enough that a chunk's
+arrays stay small (a summary batch holds one settling trace per run of the chunk)."""
 
 
 @dataclass(frozen=True)
@@ -172,6 +183,15 @@ class Simulation:
         )
         return self._result(raw, solver, recording)
 
+    def summarize(
+        self, duration: float, solver: Solver | None = None, summary: Summary | None = None
+    ) -> dict[str, float | str]:
+        """Simulate ``duration`` seconds keeping only the figures of merit of ``summary``
+        (default ``Summary()``): final values, extrema, settling time, how the run ended."""
+        table = summarize_batch([self], duration, solver, summary)
+        return {**{name: float(v[0]) for name, v in table.columns.items()},
+                "status": table.statuses[0]}
+
     def _result(self, raw: RawTrajectory, solver: Solver, recording: Recording) -> SimulationResult:
         if raw.failed:
             self._raise_range_error(raw)
@@ -249,3 +269,70 @@ def run_batch(
                 raise
             results.append(failure)
     return results
+
+
+_STATUS_WORDS = {
+    model.STATUS_PRESSURE_LEFT: "pressure_left fell to vacuum",
+    model.STATUS_PRESSURE_RIGHT: "pressure_right fell to vacuum",
+    model.STATUS_NOT_FINITE: "diverged (a state became NaN or infinite)",
+}
+
+
+def summarize_packed(work: tuple) -> np.ndarray:
+    """One chunk of a summary batch, from its packed arrays: ``(y0s, mode0s, ps, duration,
+    solver, summary)``; what an executor's workers run (it imports only what it needs)."""
+    y0s, mode0s, ps, duration, solver, summary = work
+    return solver.summarize_batch(compiled_system(), y0s, mode0s, ps, duration, summary)
+
+
+def _chunks(simulations: Sequence[Simulation], size: int, duration, solver, summary):
+    for start in range(0, len(simulations), size):
+        members = simulations[start:start + size]
+        yield (
+            _stacked([s.state_vector() for s in members]),
+            np.stack([s.mode_vector() for s in members]),
+            _stacked([s.parameter_vector() for s in members]),
+            duration, solver, summary,
+        )
+
+
+def summarize_batch(
+    simulations: Sequence[Simulation],
+    duration: float,
+    solver: Solver | None = None,
+    summary: Summary | None = None,
+    executor: Executor | None = None,
+    chunk: int = CHUNK,
+    progress: Callable[[int, int], None] | None = None,
+) -> SummaryTable:
+    """Run many simulations keeping only their summaries: one row per run, in order.
+
+    Memory is the number of runs times the number of figures (``Summary``), plus one chunk's
+    arrays: the batch goes in chunks of ``chunk`` runs to ``executor`` (default: this process,
+    each chunk over all cores), and ``progress(done, total)`` follows each chunk. Without a
+    step, the batch runs at the smallest default step of its members. A run that fails (a
+    chamber emptied) is a row with that status, not an error.
+    """
+    if not isinstance(chunk, int) or isinstance(chunk, bool) or chunk < 1:
+        raise ParameterError("chunk", chunk, "must be a whole number of runs >= 1, e.g. 4096")
+    summary = Summary() if summary is None else summary
+    kernels = compiled_system()
+    names = kernels.summary_names
+    if not simulations:
+        return SummaryTable({name: np.zeros(0) for name in names}, dict(_STATUS_WORDS))
+    smallest = min(sim.default_step() for sim in simulations)
+    solver = (RK4() if solver is None else solver).for_run(
+        smallest, duration, summary.as_recording()
+    )
+    executor = LocalExecutor() if executor is None else executor
+    parts, done = [], 0
+    work = _chunks(simulations, chunk, duration, solver, summary)
+    for part in executor.map(summarize_packed, work):
+        parts.append(part)
+        done += part.shape[0]
+        if progress is not None:
+            progress(done, len(simulations))
+    rows = np.concatenate(parts)
+    return SummaryTable(
+        {name: rows[:, i] for i, name in enumerate(names)}, dict(_STATUS_WORDS)
+    )

@@ -38,7 +38,7 @@ from phact.components import (
     registered,
     registry_version,
 )
-from phact.kernel_cache import generate_module, import_line, kernel_files
+from phact.kernel_cache import generate_module, import_line, kernel_files, plain_python
 from phact.model import actuator as model
 
 __all__ = [
@@ -83,6 +83,32 @@ class SystemKernels:
     guards: object
     module_name: str
     n_guards: int = N_GUARDS
+    summary_names: tuple[str, ...] = _system_kernels.SUMMARY_NAMES
+    """The figures of merit a summary keeps per run (``phact.engine.Summary``), in order."""
+
+    @property
+    def n_summary(self) -> int:
+        """Figures per run in a summary."""
+        return len(self.summary_names)
+
+    @staticmethod
+    def summarize_rows(rows: np.ndarray, modes: np.ndarray, band: float) -> np.ndarray:
+        """A summary from recorded output rows (``outputs``' layout) and the final modes, for
+        solvers that record rows (the SciPy reference): extrema over the rows, the end stop
+        as the final modes say."""
+        k = _system_kernels
+        summary = np.full(len(k.SUMMARY_NAMES), np.nan)
+        states = rows[:, 1:1 + model.N_STATES]
+        current, force = rows[:, 6], rows[:, 9]
+        for index, (y, i, f) in enumerate(zip(states, current, force, strict=True)):
+            plain_python(k.track)(y, modes, i, f, summary, index == 0)
+        status = modes[model.MODE_STATUS]
+        interval = float(rows[1, 0] - rows[0, 0]) if len(rows) > 1 else 0.0
+        plain_python(k.close_summary)(
+            float(rows[-1, 0]), states[-1], current[-1], force[-1], summary,
+            states[:, model.POSITION], len(rows), interval, band, status, len(rows) - 1,
+        )
+        return summary
 
     @staticmethod
     def n_states(p: np.ndarray) -> int:

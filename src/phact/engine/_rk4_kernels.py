@@ -27,7 +27,7 @@ def _unbound(*args):
 
 # ---- placeholders, rebound by the generated module ----
 N_GUARDS = 1
-rhs = post_step = write_row = guards = _unbound
+rhs = post_step = write_row = guards = track = trace = close_summary = _unbound
 
 
 @njit(error_model="numpy", cache=True, _nrt=False)
@@ -52,16 +52,30 @@ def advance(t, y0, y, mode, p, h, k1, k2, k3, k4, stage):
 # The stepping loop allocates nothing, so it is compiled without reference counting (numba's
 # _nrt=False), and the step is a call, not inlined: arrays flowing through inlined code would
 # be counted at every step. Each step's k1 = rhs(t, y) is evaluated at the end of the step
-# before (after its events), where it also gives a recorded row's forces for free.
+# before (after its events), where it also gives what is recorded its forces for free.
+@njit(error_model="numpy", cache=True, _nrt=False)
+def keep(t, y, p, current, command, force, friction, out, row, summarize, samples):
+    """Record a sample: a row of ``out``, or (``summarize``) the summary's trace value."""
+    if summarize:
+        samples[row] = trace(y)
+    else:
+        write_row(t, y, p, current, command, force, friction, out, row)
+
+
 @njit(error_model="numpy", cache=True, _nrt=False)
 def steps(y, start, mode, p, t0, dt, n_steps, record_every, out, k1, k2, k3, k4, stage,
-          before, after):
+          before, after, summarize, summary, samples, band):
     n_states = y.size
+    capacity = samples.size if summarize else out.shape[0]
     current, command, force, friction = rhs(t0, y, mode, p, k1)
-    write_row(t0, y, p, current, command, force, friction, out, 0)
+    keep(t0, y, p, current, command, force, friction, out, 0, summarize, samples)
+    if summarize:
+        track(y, mode, current, force, summary, True)
     row = 1
     until_record = record_every
     guards(t0, y, mode, p, before)
+    done = n_steps
+    status = 0.0
     for i in range(n_steps):
         t = t0 + i * dt
         for j in range(n_states):
@@ -86,18 +100,27 @@ def steps(y, start, mode, p, t0, dt, n_steps, record_every, out, k1, k2, k3, k4,
                 advance(t + h, start, y, mode, p, dt - h, k1, k2, k3, k4, stage)
         status = post_step(t + dt, y, mode, p)
         current, command, force, friction = rhs(t + dt, y, mode, p, k1)
+        if summarize:
+            track(y, mode, current, force, summary, False)
         if status != 0.0:
-            if row < out.shape[0]:
-                write_row(t + dt, y, p, current, command, force, friction, out, row)
-            return i + 1
+            if row < capacity:
+                keep(t + dt, y, p, current, command, force, friction, out, row, summarize,
+                     samples)
+                row += 1
+            done = i + 1
+            break
         guards(t + dt, y, mode, p, before)
         until_record -= 1
         if until_record == 0:
             until_record = record_every
-            if row < out.shape[0]:
-                write_row(t + dt, y, p, current, command, force, friction, out, row)
+            if row < capacity:
+                keep(t + dt, y, p, current, command, force, friction, out, row, summarize,
+                     samples)
                 row += 1
-    return n_steps
+    if summarize:
+        close_summary(t0 + done * dt, y, current, force, summary, samples, row,
+                      record_every * dt, band, status, done)
+    return done
 
 
 @njit(error_model="numpy", cache=True)
@@ -108,9 +131,32 @@ def integrate(y0, mode0, p, t0, dt, n_steps, record_every, out):
     done = steps(
         y, y0.copy(), mode, p, t0, dt, n_steps, record_every, out, np.zeros(n_states),
         np.zeros(n_states), np.zeros(n_states), np.zeros(n_states), np.empty(n_states),
-        np.empty(N_GUARDS), np.empty(N_GUARDS),
+        np.empty(N_GUARDS), np.empty(N_GUARDS), False, np.empty(0), np.empty(0), 0.0,
     )
     return y, mode, done
+
+
+@njit(error_model="numpy", cache=True)
+def summarize(y0, mode0, p, t0, dt, n_steps, record_every, samples, band, summary):
+    """A run kept as its summary (``summary``, filled in), its position sampled into
+    ``samples`` every ``record_every`` steps for the settling time."""
+    n_states = y0.size
+    y = y0.copy()
+    mode = mode0.copy()
+    steps(
+        y, y0.copy(), mode, p, t0, dt, n_steps, record_every, np.empty((0, 0)),
+        np.zeros(n_states), np.zeros(n_states), np.zeros(n_states), np.zeros(n_states),
+        np.empty(n_states), np.empty(N_GUARDS), np.empty(N_GUARDS), True, summary, samples,
+        band,
+    )
+
+
+@njit(parallel=True, cache=True)
+def summarize_batch(y0s, mode0s, ps, t0, dt, n_steps, record_every, samples, band, summaries):
+    """Every row's summary, in parallel; ``samples`` has one scratch row per member."""
+    for b in prange(y0s.shape[0]):
+        summarize(y0s[b], mode0s[b], ps[b], t0, dt, n_steps, record_every, samples[b], band,
+                  summaries[b])
 
 
 @njit(parallel=True, cache=True)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from phact.engine.solver import RawTrajectory, Recording, check_duration
+from phact.engine.solver import RawTrajectory, Recording, Summary, check_duration
 from phact.errors import ParameterError, PhactError
 from phact.validation import within
 
@@ -55,6 +55,17 @@ class ScipyReference:
             self.integrate(kernels, y0, mode0, p, duration, recording, scale)
             for y0, mode0, p, scale in zip(y0s, mode0s, ps, scales, strict=True)
         ]
+
+    def summarize_batch(
+        self, kernels, y0s, mode0s, ps, duration: float, summary: Summary, scales=None
+    ) -> np.ndarray:
+        """Each row's summary from its recorded samples (extrema over the samples)."""
+        recording = summary.as_recording()
+        raws = self.integrate_batch(kernels, y0s, mode0s, ps, duration, recording, scales)
+        return np.stack([
+            kernels.summarize_rows(raw.outputs, raw.final_modes, summary.settling_band)
+            for raw in raws
+        ])
 
     def integrate(
         self, kernels, y0, mode0, p, duration: float, recording: Recording, scale=None

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from phact.engine import _rk4_kernels
-from phact.engine.solver import RawTrajectory, Recording, check_duration
+from phact.engine.solver import RawTrajectory, Recording, Summary, check_duration
 from phact.errors import ParameterError
 from phact.kernel_cache import generate_module, kernel_files
 from phact.validation import positive
@@ -34,13 +34,15 @@ def compile_rk4(kernels) -> tuple:
         f"N_GUARDS = {kernels.n_guards!r}",
         *(
             f"from {kernels.module_name} import {name} as {name}"
-            for name in ("rhs", "post_step", "write_row", "guards")
+            for name in (
+                "rhs", "post_step", "write_row", "guards", "track", "trace", "close_summary"
+            )
         ),
     ]
     source = Path(_rk4_kernels.__file__).read_text() + "\n".join(bindings) + "\n"
     dependencies = kernel_files(vars(_rk4_kernels).values())
     module = generate_module("rk4", source, dependencies)
-    return module.integrate, module.integrate_batch
+    return module.integrate, module.integrate_batch, module.summarize_batch
 
 
 def precompile(kernels, y0, mode0, p) -> None:
@@ -50,6 +52,7 @@ def precompile(kernels, y0, mode0, p) -> None:
     solver, recording = RK4(step=1e-6), Recording(interval=1e-6)
     solver.integrate(kernels, y0, mode0, p, 1e-6, recording)
     solver.integrate_batch(kernels, y0[None, :], mode0[None, :], p[None, :], 1e-6, recording)
+    solver.summarize_batch(kernels, y0[None, :], mode0[None, :], p[None, :], 1e-6, Summary())
 
 
 @dataclass(frozen=True)
@@ -96,7 +99,7 @@ class RK4:
     ) -> RawTrajectory:
         """Integrate one system from ``y0`` for ``duration`` s (``scale`` is unused: a
         fixed-step method has no tolerances)."""
-        integrate, _ = compile_rk4(kernels)
+        integrate, _, _ = compile_rk4(kernels)
         n_steps, record_every, rows = self.plan(duration, recording)
         out = np.full((rows, kernels.n_outputs(p)), np.nan)
         y, mode, done = integrate(
@@ -116,7 +119,7 @@ class RK4:
         self, kernels, y0s, mode0s, ps, duration: float, recording: Recording, scales=None
     ) -> list[RawTrajectory]:
         """Integrate many parameter sets in parallel over the cores (rows of the arrays)."""
-        _, integrate_batch = compile_rk4(kernels)
+        _, integrate_batch, _ = compile_rk4(kernels)
         n_steps, record_every, rows = self.plan(duration, recording)
         count = y0s.shape[0]
         width = max(kernels.n_outputs(p) for p in ps)
@@ -147,3 +150,25 @@ class RK4:
             )
             for b in range(count)
         ]
+
+    def summarize_batch(
+        self, kernels, y0s, mode0s, ps, duration: float, summary: Summary, scales=None
+    ) -> np.ndarray:
+        """Every row's summary, in parallel over the cores: (rows, ``kernels.n_summary``)."""
+        _, _, summarize_batch = compile_rk4(kernels)
+        n_steps, record_every, rows = self.plan(duration, summary.as_recording())
+        count = y0s.shape[0]
+        summaries = np.full((count, kernels.n_summary), np.nan)
+        summarize_batch(
+            np.ascontiguousarray(y0s, dtype=float),
+            np.ascontiguousarray(mode0s, dtype=float),
+            np.ascontiguousarray(ps, dtype=float),
+            0.0,
+            self.step,
+            n_steps,
+            record_every,
+            np.empty((count, rows)),
+            summary.settling_band,
+            summaries,
+        )
+        return summaries

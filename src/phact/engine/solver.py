@@ -18,7 +18,7 @@ import numpy as np
 from phact.errors import ParameterError
 from phact.validation import positive, whole_number
 
-__all__ = ["DEFAULT_SAMPLES", "RawTrajectory", "Recording", "Solver"]
+__all__ = ["DEFAULT_SAMPLES", "RawTrajectory", "Recording", "Solver", "Summary"]
 
 DEFAULT_SAMPLES = 2000
 """Recorded samples per run when no record interval is given."""
@@ -61,6 +61,29 @@ class Recording:
 
 
 @dataclass(frozen=True)
+class Summary:
+    """What a run keeps when only its figures of merit are wanted, instead of its trajectory.
+
+    Final values, extrema and the settling time (the system says which: ``SUMMARY_NAMES`` of
+    ``phact.system``), reduced inside the compiled loop, so that a sweep's memory is its number
+    of runs times the number of figures. The settling time is read off ``samples`` position
+    samples a run holds while it runs: the time after which the position stays within
+    ``settling_band`` of its final displacement about its final value.
+    """
+
+    settling_band: float = 0.02
+    samples: int = 1000
+
+    def __post_init__(self) -> None:
+        positive("settling_band", self.settling_band, "must be a fraction > 0, e.g. 0.02")
+        whole_number("samples", self.samples, 2, "must be a whole number of samples >= 2")
+
+    def as_recording(self) -> Recording:
+        """The sampling of the run's position the settling time is read from."""
+        return Recording(samples=self.samples)
+
+
+@dataclass(frozen=True)
 class RawTrajectory:
     """What an integrator returns: recorded output rows, final state and how it ended."""
 
@@ -82,7 +105,8 @@ class Solver(Protocol):
 
     ``for_run`` returns the solver ready for one run (a fixed-step solver fills in its step
     from ``default_step``, the simulation's own, in s); ``integrate`` runs one system and
-    ``integrate_batch`` many of the same kernels (state and parameter arrays stacked by row).
+    ``integrate_batch`` many of the same kernels (state and parameter arrays stacked by row),
+    keeping their trajectories; ``summarize_batch`` keeps only their summaries.
     """
 
     def for_run(self, default_step: float, duration: float, recording: Recording) -> Solver:
@@ -99,6 +123,12 @@ class Solver(Protocol):
         self, kernels, y0s, mode0s, ps, duration: float, recording: Recording, scales=None
     ) -> list[RawTrajectory]:
         """Integrate every row of ``y0s``/``mode0s``/``ps`` for ``duration`` s."""
+        ...
+
+    def summarize_batch(
+        self, kernels, y0s, mode0s, ps, duration: float, summary: Summary, scales=None
+    ) -> np.ndarray:
+        """Every row's summary (one row of ``kernels.n_summary`` figures each)."""
         ...
 
 
