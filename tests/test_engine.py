@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -80,6 +81,24 @@ def test_rk4_with_stick_slip_stays_close_to_event_located_reference(thesis, payl
     # It is a limit cycle, not a rest: the ram keeps jumping across the command.
     late = result.time > 1.0
     assert np.ptp(result["position"][late]) > 0.01 * ref.position
+
+
+def test_a_ram_released_at_rest_slides_from_the_first_instant() -> None:
+    """Fig. 5-6's release: the held payload is let go under a 25 lbf spring force, well above
+    breakaway, so the ram slides from t = 0 (the reference's modes are set at the start). A
+    stick held over the whole first step would lag the reference by one step, 5e-5 m at
+    0.014 s; with the modes set the two agree to RK4's own error (< 2e-6 m, 0.004 % of the
+    stroke) and report the same release force, -M a = -87.9 N."""
+    from phact.scenario import load_scenario
+
+    example = Path(__file__).resolve().parents[1] / "examples" / "impedance_hold_mass.toml"
+    sim = load_scenario(example).simulation
+    recording = Recording(interval=sim.default_step() * 6)
+    reference = sim.run(0.1, ScipyReference(rtol=1e-10), recording)
+    result = sim.run(0.1, RK4(), recording)
+    assert _max_error(result, reference, "position") < 2e-6
+    assert result["sensor_force"][0] == pytest.approx(reference["sensor_force"][0], rel=1e-9)
+    assert reference["sensor_force"][0] == pytest.approx(-87.9, abs=0.05)
 
 
 def test_batch_runs_equal_single_runs(thesis, payload) -> None:

@@ -67,6 +67,9 @@ def steps(y, start, mode, p, t0, dt, n_steps, record_every, out, k1, k2, k3, k4,
           before, after, summarize, summary, samples, band):
     n_states = y.size
     capacity = samples.size if summarize else out.shape[0]
+    # The modes must agree with the initial state (a ram released at rest under a force above
+    # breakaway slides from t0, as in the reference), or a stick lasts a whole first step.
+    status = post_step(t0, y, mode, p)
     current, command, force, friction = rhs(t0, y, mode, p, k1)
     keep(t0, y, p, current, command, force, friction, out, 0, summarize, samples)
     if summarize:
@@ -74,9 +77,8 @@ def steps(y, start, mode, p, t0, dt, n_steps, record_every, out, k1, k2, k3, k4,
     row = 1
     until_record = record_every
     guards(t0, y, mode, p, before)
-    done = n_steps
-    status = 0.0
-    for i in range(n_steps):
+    done = n_steps if status == 0.0 else 0
+    for i in range(done):
         t = t0 + i * dt
         for j in range(n_states):
             start[j] = y[j]
