@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -175,3 +176,25 @@ def test_bad_catches_are_refused(thesis, payload):
                        InitialState.at_null(thesis)).run(0.002)
     with pytest.raises(ParameterError, match="FreeMass"):
         summarize_catch(rigid)
+
+
+def test_the_contact_closing_is_located_as_an_event() -> None:
+    """The contact's damper force (c_c times the closing speed, 613 N here) steps on as the
+    contact closes, and the stuck ram breaks away at that instant. Stepped across, the jump
+    would weigh in a whole RK4 stage, an error of the order of the step (the spike came out
+    1.2 % high at a 5 us step, 2.6 % at 10 us); located, RK4 at the default step gives the
+    reference's spike to within its own small error (1.3e-4 measured; 1e-3 allowed) and the
+    ram's travel to 1e-6 of the stroke."""
+    from phact.engine import ScipyReference
+    from phact.scenario import load_scenario
+
+    example = Path(__file__).resolve().parents[1] / "examples" / "impedance_catch.toml"
+    sim = load_scenario(example).simulation
+    recording = Recording(interval=20e-6)
+    reference = sim.run(0.02, ScipyReference(rtol=1e-10), recording)
+    result = sim.run(0.02, RK4(), recording)
+    assert np.max(result["sensor_force"]) == pytest.approx(
+        np.max(reference["sensor_force"]), rel=1e-3
+    )
+    stroke = 2.0 * sim.actuator.half_stroke
+    assert np.max(np.abs(result["position"] - reference["position"])) < 1e-6 * stroke

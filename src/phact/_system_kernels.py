@@ -33,7 +33,7 @@ SIGNAL_AT = LAYOUT_AT + 8
 N_STATES = LAYOUT_AT + 9
 N_LAYOUT = 10
 N_BASE_OUTPUTS = 11
-N_GUARDS = 5
+N_GUARDS = 6
 
 # A run's summary (``phact.engine.Summary``): its figures of merit, kept instead of its
 # trajectory. Units follow the names; status and steps are counts.
@@ -71,7 +71,7 @@ def _unbound(*args):
 
 
 # ---- placeholders, defined by the generated module ----
-load_added_mass = load_force = load_derivatives = _unbound
+load_added_mass = load_force = load_derivatives = load_guard = _unbound
 control_current = control_derivatives = _unbound
 signal_value = signal_switch = _unbound
 
@@ -255,6 +255,7 @@ def guards(t, y, mode, p, g):
     g[2] = 1.0
     g[3] = min(y[model.PRESSURE_LEFT], y[model.PRESSURE_RIGHT])
     g[4] = signal_switch(p[SIGNAL_KIND], t, p, int(p[SIGNAL_AT]))
+    g[5] = 1.0
     if is_locked(p):
         return
     if mode[model.MODE_STUCK] != 0.0:
@@ -268,3 +269,7 @@ def guards(t, y, mode, p, g):
         g[0] = y[model.VELOCITY] * mode[model.MODE_DIRECTION]
         g[1] = y[model.POSITION] - p[model.HALF_STROKE]
         g[2] = y[model.POSITION] + p[model.HALF_STROKE]
+    g[5] = load_guard(
+        p[LOAD_KIND], t, y[model.POSITION], y[model.VELOCITY], y, int(p[LOAD_STATES_AT]), p,
+        int(p[LOAD_AT]),
+    )

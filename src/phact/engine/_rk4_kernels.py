@@ -6,9 +6,12 @@ number of guards), and that module is compiled and cached by numba. The number o
 the length of the state array.
 
 Events: the system's guard functions are evaluated after every step; if one changes sign,
-the step is redone to the (linearly interpolated) crossing, ``post_step`` switches the modes
-there, and the rest of the step is taken under the new modes. Without this a stick or
-breakaway would only be noticed at the end of a step, an O(dt) timing error.
+the step is redone in three parts: up to just short of the crossing (bracketed by probes), so
+that no stage of it sees the far side of a jump in the right-hand side (a contact closing,
+whose damper force steps on), then across the crossing by a short step, where ``post_step``
+switches the modes, and the rest of the step under the new modes. Without this a stick or
+breakaway would only be noticed at the end of a step, and a jump stepped across would weigh
+in a whole stage: O(dt) errors either way.
 """
 
 from __future__ import annotations
@@ -16,9 +19,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-EVENT_OVERSHOOT = 0.01
-"""An event is placed this fraction of the remaining step past its interpolated instant, so
-that the state handed to ``post_step`` lies just beyond the switching surface."""
+EVENT_RESOLUTION = 1e-3
+"""An event is bracketed to this fraction of the step before it is stepped across."""
+
+EVENT_TRIES = 24
+"""Most probes spent bracketing one event (a guard that jumps halves the bracket each time:
+ten probes reach ``EVENT_RESOLUTION``)."""
 
 
 def _unbound(*args):
@@ -49,6 +55,66 @@ def advance(t, y0, y, mode, p, h, k1, k2, k3, k4, stage):
         y[j] = y0[j] + sixth * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
 
+@njit(error_model="numpy", cache=True, _nrt=False)
+def first_crossing(low, high, g_low, g_high):
+    """Offset in (low, high] where the first guard to change sign between ``g_low`` (at
+    ``low``) and ``g_high`` (at ``high``) crosses zero, linearly interpolated; ``high`` + 1
+    if none does."""
+    found = high + 1.0
+    for j in range(N_GUARDS):
+        if (g_low[j] < 0.0) != (g_high[j] < 0.0):
+            crossing = low + (high - low) * g_low[j] / (g_low[j] - g_high[j])
+            if crossing < found:
+                found = crossing
+    return found
+
+
+@njit(error_model="numpy", cache=True, _nrt=False)
+def step_to_event(t, start, y, mode, p, dt, crossing, k1, k2, k3, k4, stage, before, after,
+                  probe):
+    """From (t, ``start``), with a guard crossing found at offset ``crossing`` of the step
+    ``dt``, step into ``y`` just past the event and return the offset reached.
+
+    The event is bracketed first, between a near-side offset (``start``, ``before`` and
+    ``k1`` move up to it) and a far-side one: probes at the interpolated crossing, or, when
+    one end of the bracket has moved twice running (the interpolation is poor, as for a guard
+    that jumps), at its middle, until it is ``EVENT_RESOLUTION`` of ``dt`` wide. The step
+    across is then that short, which is all that a jump in the right-hand side weighs in.
+    """
+    n_states = start.size
+    low, high = 0.0, dt
+    moved, stale = 0, 0
+    for _ in range(EVENT_TRIES):
+        width = high - low
+        if width <= EVENT_RESOLUTION * dt:
+            break
+        if stale >= 2:
+            trial = low + 0.5 * width
+        else:
+            trial = min(max(crossing, low + 0.01 * width), high - 0.01 * width)
+        advance(t + low, start, y, mode, p, trial - low, k1, k2, k3, k4, stage)
+        guards(t + trial, y, mode, p, probe)
+        if first_crossing(low, trial, before, probe) <= trial:
+            side = 1
+            high = trial
+            for j in range(N_GUARDS):
+                after[j] = probe[j]
+        else:
+            side = -1
+            low = trial
+            for j in range(n_states):
+                start[j] = y[j]
+            for j in range(N_GUARDS):
+                before[j] = probe[j]
+            rhs(t + low, start, mode, p, k1)
+        stale = stale + 1 if side == moved else 1
+        moved = side
+        crossing = first_crossing(low, high, before, after)
+    reached = min(high + EVENT_RESOLUTION * dt, dt)
+    advance(t + low, start, y, mode, p, reached - low, k1, k2, k3, k4, stage)
+    return reached
+
+
 # The stepping loop allocates nothing, so it is compiled without reference counting (numba's
 # _nrt=False), and the step is a call, not inlined: arrays flowing through inlined code would
 # be counted at every step. Each step's k1 = rhs(t, y) is evaluated at the end of the step
@@ -64,7 +130,7 @@ def keep(t, y, p, current, command, force, friction, out, row, summarize, sample
 
 @njit(error_model="numpy", cache=True, _nrt=False)
 def steps(y, start, mode, p, t0, dt, n_steps, record_every, out, k1, k2, k3, k4, stage,
-          before, after, summarize, summary, samples, band):
+          before, after, probe, summarize, summary, samples, band):
     n_states = y.size
     capacity = samples.size if summarize else out.shape[0]
     # The modes must agree with the initial state (a ram released at rest under a force above
@@ -84,16 +150,10 @@ def steps(y, start, mode, p, t0, dt, n_steps, record_every, out, k1, k2, k3, k4,
             start[j] = y[j]
         advance(t, start, y, mode, p, dt, k1, k2, k3, k4, stage)
         guards(t + dt, y, mode, p, after)
-        fraction = 2.0
-        for j in range(N_GUARDS):
-            if (before[j] < 0.0) != (after[j] < 0.0):
-                crossing = before[j] / (before[j] - after[j])
-                if crossing < fraction:
-                    fraction = crossing
-        if fraction < 1.0:
-            fraction += EVENT_OVERSHOOT * (1.0 - fraction)
-            h = fraction * dt
-            advance(t, start, y, mode, p, h, k1, k2, k3, k4, stage)
+        crossing = first_crossing(0.0, dt, before, after)
+        if crossing < dt:
+            h = step_to_event(t, start, y, mode, p, dt, crossing, k1, k2, k3, k4, stage,
+                              before, after, probe)
             status = post_step(t + h, y, mode, p)
             if status == 0.0:
                 for j in range(n_states):
@@ -133,7 +193,8 @@ def integrate(y0, mode0, p, t0, dt, n_steps, record_every, out):
     done = steps(
         y, y0.copy(), mode, p, t0, dt, n_steps, record_every, out, np.zeros(n_states),
         np.zeros(n_states), np.zeros(n_states), np.zeros(n_states), np.empty(n_states),
-        np.empty(N_GUARDS), np.empty(N_GUARDS), False, np.empty(0), np.empty(0), 0.0,
+        np.empty(N_GUARDS), np.empty(N_GUARDS), np.empty(N_GUARDS), False, np.empty(0),
+        np.empty(0), 0.0,
     )
     return y, mode, done
 
@@ -148,8 +209,8 @@ def summarize(y0, mode0, p, t0, dt, n_steps, record_every, samples, band, summar
     steps(
         y, y0.copy(), mode, p, t0, dt, n_steps, record_every, np.empty((0, 0)),
         np.zeros(n_states), np.zeros(n_states), np.zeros(n_states), np.zeros(n_states),
-        np.empty(n_states), np.empty(N_GUARDS), np.empty(N_GUARDS), True, summary, samples,
-        band,
+        np.empty(n_states), np.empty(N_GUARDS), np.empty(N_GUARDS), np.empty(N_GUARDS), True,
+        summary, samples, band,
     )
 
 

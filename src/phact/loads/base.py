@@ -9,6 +9,10 @@ and velocity ``v`` (m/s), its own ``states`` and its ``parameters`` (tuples):
 - ``derivatives(t, x, v, states, parameters)``: the tuple of its states' rates (if it has
   states).
 
+A load whose force jumps where its state crosses a surface (a contact closing, its damper
+suddenly engaged) gives a ``guard`` kernel that changes sign there, so that the integrators
+locate the instant instead of stepping across the jump.
+
 ``LOCKED`` loads hold the ram fixed. A load with a fast mode of its own (a stiff spring, a
 contact) says so in ``fastest_rate``, which shortens the default integration step.
 """
@@ -23,7 +27,7 @@ from phact.components import Component, Key, Role, Slot
 from phact.kernel_cache import plain_python
 from phact.units import LENGTH, VELOCITY
 
-__all__ = ["LOAD", "Load", "no_added_mass", "no_force", "payload_mass"]
+__all__ = ["LOAD", "Load", "no_added_mass", "no_force", "no_guard", "payload_mass"]
 
 LOAD = Slot(
     "load",
@@ -34,6 +38,7 @@ LOAD = Slot(
         Role("added_mass", "parameters", "0.0"),
         Role("force", "t, x, v, states, parameters", "0.0"),
         Role("derivatives", "t, x, v, states, parameters", "()", rates=True),
+        Role("guard", "t, x, v, states, parameters", "1.0"),
     ),
     order=0,
 )
@@ -60,6 +65,12 @@ def no_force(t: float, x: float, v: float, states: tuple, parameters: tuple) -> 
     return 0.0
 
 
+@njit(error_model="numpy", cache=True, inline="always")
+def no_guard(t: float, x: float, v: float, states: tuple, parameters: tuple) -> float:
+    """No jump of the load's own: a guard that never changes sign."""
+    return 1.0
+
+
 class Load(Component):
     """Base of the environments at the interaction port (the force sensor)."""
 
@@ -69,6 +80,7 @@ class Load(Component):
     added_mass = no_added_mass
     force = no_force
     derivatives = None
+    guard = no_guard
 
     @property
     def locked(self) -> bool:

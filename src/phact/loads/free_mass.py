@@ -44,6 +44,13 @@ def free_mass_derivatives(
     return states[1], side * contact_push(x, v, states, parameters) / mass
 
 
+@njit(error_model="numpy", cache=True, inline="always")
+def free_mass_guard(t: float, x: float, v: float, states: tuple, parameters: tuple) -> float:
+    """The contact's compression, m: its sign changes as the contact closes or opens, where
+    the damper's force c_c (closing speed) steps on."""
+    return parameters[3] * (x - states[0])
+
+
 _POSITIVE = (
     "must be a finite, positive number (SI); a contact of the thesis's load cell is "
     '"500 lbf / 0.005 in"'
@@ -86,6 +93,7 @@ class FreeMass(Load):
     STATE_UNITS = ("m", "m/s")
     force = free_mass_force
     derivatives = free_mass_derivatives
+    guard = free_mass_guard
 
     def __post_init__(self) -> None:
         positive("load.mass", self.mass, _POSITIVE)

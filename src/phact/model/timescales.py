@@ -11,8 +11,11 @@ from phact.kernel_cache import plain_python
 from phact.parameters import ActuatorParameters
 from phact.parameters.reference import reference_variables
 
-STEPS_PER_TIME_SCALE = 20
-"""RK4 steps per fastest time scale: the local error is then ~(1/20)^5/120, about 3e-9."""
+STEPS_PER_TIME_SCALE = 10
+"""RK4 steps per fastest time scale: the local error is then ~(1/10)^5/120, about 1e-7, and
+h times the fastest rate, 0.1, is far inside RK4's stability limit (2.8). Measured against
+the tight reference on every example (``benchmarks/step_error.py``), the position error is
+under 1e-5 of the stroke and the sensor force under 0.02 % of its peak."""
 
 
 def fastest_rate(params: ActuatorParameters, moving_mass: float | None) -> float:
@@ -43,7 +46,7 @@ def fastest_rate(params: ActuatorParameters, moving_mass: float | None) -> float
 def default_step(
     params: ActuatorParameters, moving_mass: float | None, load_rate: float | None = None
 ) -> float:
-    """A fixed RK4 step, s: 1/20 of the fastest time scale (see ``fastest_rate``).
+    """A fixed RK4 step, s: 1/10 of the fastest time scale (see ``fastest_rate``).
 
     ``load_rate`` (1/s) is the load's own fastest rate, if it has one (a contact spring).
     """
