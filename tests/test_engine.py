@@ -167,6 +167,17 @@ def test_bad_solver_and_recording_settings_are_named(make, field) -> None:
         make()
 
 
+def test_a_run_shorter_than_the_default_step_is_one_step(thesis) -> None:
+    """0.1 ms on the immobilized ram (default step 0.8 ms): one step of 0.1 ms, not an error
+    about a step the user never chose."""
+    sim = Simulation(
+        thesis, Immobilized(), OpenLoop(Step(0.0)), InitialState.at_pressure(5e5)
+    )
+    assert sim.default_step() > 1e-4
+    result = sim.run(1e-4)
+    assert result.time[-1] == pytest.approx(1e-4, rel=1e-12)
+
+
 def test_bad_duration_and_step_are_named(thesis) -> None:
     sim = Simulation(
         thesis, Immobilized(), OpenLoop(Step(0.0)), InitialState.at_pressure(5e5)

@@ -74,7 +74,9 @@ class RK4:
         """This solver with its step filled in (``default_step`` s if it has none)."""
         if self.step is not None:
             return self
-        step = default_step
+        check_duration(duration)
+        # A run shorter than the default step is one step of its own length.
+        step = min(default_step, duration)
         span = recording.interval or duration
         if span is not None and span > step:
             step = span / math.ceil(span / step - 1e-9)
