@@ -134,12 +134,12 @@ def test_tethered_payload_settles_where_spring_and_push_balance(
 
 
 def test_free_mass_shortens_the_default_step(thesis: ActuatorParameters) -> None:
-    """The load cell's contact (1.75e7 N/m) is the fastest mode: 10 steps per 1/rate."""
+    """The load cell's contact (1.75e7 N/m) is the fastest mode: 5 steps per 1/rate."""
     load = FreeMass(mass=convert(0.53, "slug", "kg"), position=0.002, velocity=-0.3,
                     contact_stiffness=LOAD_CELL)
     sim = Simulation(thesis, load, _controller(), InitialState.at_null(thesis))
     rate = math.sqrt(LOAD_CELL * (1.0 / thesis.actuator_mass + 1.0 / load.mass))
-    assert sim.default_step() == pytest.approx(1.0 / (10.0 * rate), rel=1e-12)
+    assert sim.default_step() == pytest.approx(1.0 / (5.0 * rate), rel=1e-12)
     assert sim.output_units()[-2:] == ("m", "m/s")
 
 

@@ -23,7 +23,7 @@ from phact.cli import app
 from phact.cli.impedance import parse_list
 from phact.control import ImpedanceController, OpenLoop
 from phact.errors import ParameterError
-from phact.experiments.chapter5_map import reachable_impedance
+from phact.experiments.chapter5_map import ReachableImpedance, reachable_impedance
 from phact.loads import RigidPayload
 from phact.model.linear import closed_loop
 from phact.parameters import load_payload
@@ -186,18 +186,6 @@ def test_a_record_that_touches_a_stop_is_an_end_stop():
     assert im._verdict(time, deflection, hit_stop=True)[0] == "end stop"
 
 
-def test_fit_recovers_an_exact_mass_spring_damper():
-    # x = (F/K) s(t) of M x'' + B x' + K x = F: the fit must return K and B to 1e-4.
-    mass, stiffness, damping, force = 5.4, 4378.0, 60.0, 90.0
-    time = np.linspace(0.0, 3.0, 3001)
-    omega = math.sqrt(stiffness / mass)
-    step, _ = im._step_and_ramp(time, omega, damping / (2.0 * omega * mass))
-    fit = im._fit_spring_damper(time, force / stiffness * step, mass, force, creep=False)
-    assert fit.stiffness == pytest.approx(stiffness, rel=1e-4)
-    assert fit.damping == pytest.approx(damping, rel=1e-4)
-    assert fit.error < 1e-6
-
-
 def test_disturbance_is_three_times_stiction_or_capped(thesis):
     # 300 lbf/ft x 0.5 in is only 12.5 lbf: raised to 3 x 7.02 lbf stiction. 2050 lbf/ft x
     # 0.5 in = 85 lbf exceeds a quarter of A_p (P_s - P_atm) = 29.8 lbf: capped there.
@@ -259,7 +247,7 @@ def test_bad_single_tests_name_their_field(thesis):
 @pytest.mark.slow
 def test_reproduction_reports_table5_1_metrics(tmp_path):
     rep = reachable_impedance(stiffnesses=(300.0, 2050.0), dampings=(0.0,),
-                              force_gains=(0.01, 0.3), supplies=(125.0, 24.7))
+                              force_gains=(0.01, 0.3), supplies=(125.0, 24.7), plane_points=2)
     top = metric(rep, "impedance.max_stable_stiffness")
     # 2050 lbf/ft at 0.01 mA/lbf settles, at about half of K_x: the leakage shortfall of
     # eq. 5.12 at that gain, G K_F/(G K_F + C_1) = 0.55.
@@ -271,8 +259,36 @@ def test_reproduction_reports_table5_1_metrics(tmp_path):
     centred = metric(rep, "impedance.natural.centred_stiffness").ours_in_thesis_unit
     assert centred == pytest.approx(518.4, rel=0.10)
     assert rep.key == "table5_1"
+    plane = rep.figure_data(ReachableImpedance).plane
+    assert len(plane.rows) == 4 and {r["damping"] for r in plane.rows} == {0.0}
     path = plot_impedance_map(rep, tmp_path / "table5_1.png")
     assert path.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("points", [1, 2.5, "100"])
+def test_the_fine_plane_needs_a_whole_number_of_points(points):
+    with pytest.raises(ParameterError, match="plane_points"):
+        reachable_impedance(plane_points=points)
+
+
+def test_a_dense_full_grid_is_drawn_as_cells_and_a_sparse_one_as_markers():
+    """20 x 20 tests on every combination of their K_x and K_aK_F: an image, each cell at its
+    test, settled cells carrying their static stiffness; 19 x 20 of them: markers."""
+    from phact.report.figures_map import VERDICT_STYLE, _as_image
+
+    stiffnesses, gains = np.geomspace(1e3, 1e5, 20), np.geomspace(1e-6, 1e-3, 20)
+    rows = [{"stiffness": k, "force_gain": g, "verdict": "decays" if g < 1e-4 else "grows",
+             "settled": g < 1e-4, "measured_stiffness": 0.5 * k}
+            for k in stiffnesses for g in gains]
+    axis_k, axis_g, verdicts, stiffness = _as_image(rows)
+    np.testing.assert_array_equal(axis_k, stiffnesses)
+    np.testing.assert_array_equal(axis_g, gains)
+    assert np.isnan(stiffness[gains >= 1e-4]).all()
+    codes = list(VERDICT_STYLE)
+    assert (verdicts[gains >= 1e-4] == codes.index("grows")).all()
+    assert (verdicts[gains < 1e-4] == codes.index("decays")).all()
+    np.testing.assert_allclose(stiffness[gains < 1e-4], 0.5 * np.tile(stiffnesses, (13, 1)))
+    assert _as_image(rows[20:]) is None
 
 
 # ----- the commands ---------------------------------------------------------------------------

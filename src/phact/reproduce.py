@@ -208,7 +208,7 @@ REGISTRY: tuple[Entry, ...] = (
     Entry("position_stiffness_5_3", chapter5_position.position_feedback_stiffness,
           fig_impedance.plot_position_stiffness),
     Entry("fig5_5", chapter5_loci.impedance_loci, fig_impedance.plot_impedance_loci),
-    Entry("table5_1", chapter5_map.reachable_impedance, fig_map.plot_impedance_map, cost=9.0),
+    Entry("table5_1", chapter5_map.reachable_impedance, fig_map.plot_impedance_map, cost=17.0),
     Entry("fig5_6", chapter5_dynamics.initial_condition_responses,
           fig_dynamics.plot_initial_condition_responses),
     Entry("tracking_5_5_2", chapter5_dynamics.bungee_tracking, fig_dynamics.plot_bungee_tracking),

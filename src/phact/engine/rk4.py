@@ -77,9 +77,10 @@ class RK4:
         check_duration(duration)
         # A run shorter than the default step is one step of its own length.
         step = min(default_step, duration)
+        # The step divides the record interval (or the duration), so that samples fall on
+        # steps at the interval asked for: a shorter interval shortens the step to it.
         span = recording.interval or duration
-        if span is not None and span > step:
-            step = span / math.ceil(span / step - 1e-9)
+        step = span / math.ceil(span / step - 1e-9)
         return replace(self, step=step)
 
     def plan(self, duration: float, recording: Recording) -> tuple[int, int, int]:

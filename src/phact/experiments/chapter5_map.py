@@ -19,6 +19,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from phact.analysis.laws.air_spring import natural_stiffness
 from phact.analysis.testbench.coast_test import PUSH_VELOCITY, CoastMeasurement, coast
 from phact.analysis.testbench.impedance_map import (
@@ -40,6 +42,7 @@ __all__ = [
     "DAMPINGS_LBF_S_PER_FT",
     "FORCE_GAINS_MA_PER_LBF",
     "LOW_SUPPLY_PSIA",
+    "PLANE_POINTS",
     "STIFFNESSES_LBF_PER_FT",
     "SUPPLIES_PSIA",
     "ReachableImpedance",
@@ -58,6 +61,13 @@ damping, and four times it."""
 FORCE_GAINS_MA_PER_LBF = (0.001, 0.002, 0.004, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0)
 """K_aK_F of the default grid, mA/lbf: half-decade steps, finer at the low end where the stiff
 settings sit; at 3 mA/lbf a 7 lbf stiction error already asks for twice the rated 10 mA."""
+
+PLANE_POINTS = 100
+"""Tests along each axis of the fine (K_x, K_aK_F) plane: 100 x 100 = 10,000 in all."""
+
+PLANE_STIFFNESSES_LBF_PER_FT = (30.0, 6000.0)
+PLANE_FORCE_GAINS_MA_PER_LBF = (0.001, 3.0)
+"""Ends of the fine plane's log-spaced axes, those of the coarse grid."""
 
 SUPPLIES_PSIA = (125.0, 24.7)
 """Supplies of the map, psia: the rig's 125 psia and about 10 psig (p. 80)."""
@@ -82,6 +92,9 @@ class ReachableImpedance(FigureData):
 
     grid: ImpedanceMap
     """Every (K_x, K_v, K_aK_F, supply) test of the impedance controller, centred."""
+    plane: ImpedanceMap
+    """The fine (K_x, K_aK_F) plane without velocity feedback at the set's supply, centred:
+    ``PLANE_POINTS`` log-spaced values along each axis."""
     ends: ImpedanceMap
     """The settled centred tests without velocity feedback repeated near both ends."""
     natural: NaturalRange
@@ -148,7 +161,8 @@ def _stiff_end_metrics(grid: ImpedanceMap, actuator: ActuatorParameters,
                 "more than 2000 lbf/ft', by lowering the force gain; 2050 lbf/ft on p. 97",
                 thesis=convert(THESIS_MAX_STIFFNESS_LBF_PER_FT, "lbf/ft", "N/m"),
                 note=f"the thesis's route: no velocity feedback, the force gain lowered; "
-                f"highest settled static stiffness F/deflection over the grid at "
+                f"highest settled static stiffness F/deflection over the grid and its fine "
+                f"plane at "
                 f"{_setting(without)}; {leak}"),
         _metric("impedance.max_stable_stiffness_with_velocity_feedback",
                 _value(with_kv, "measured_stiffness"), "N/m", "lbf/ft",
@@ -303,12 +317,19 @@ def reachable_impedance(
     force_gains: Sequence[float] = FORCE_GAINS_MA_PER_LBF,
     supplies: Sequence[float] = SUPPLIES_PSIA,
     progress: Progress | None = None,
+    plane_points: int = PLANE_POINTS,
 ) -> Reproduction:
     """Table 5-I: the stiffness and damping ranges of the natural and controlled actuator.
 
     The grids are in the thesis's units (lbf/ft, lbf s/ft, mA/lbf, psia); the first supply is
-    the set's own (125 psia) and ``LOW_SUPPLY_PSIA`` must be among them.
+    the set's own (125 psia) and ``LOW_SUPPLY_PSIA`` must be among them. Without velocity
+    feedback at the set's supply the (K_x, K_aK_F) plane is also tested on a fine
+    ``plane_points`` x ``plane_points`` log grid (from which the stiff and soft ends are
+    read too).
     """
+    if not (isinstance(plane_points, int) and plane_points >= 2):
+        raise ParameterError("plane_points", plane_points,
+                             "must be a whole number of at least 2 tests per axis, e.g. 100")
     actuator = load_parameter_set(THESIS_SET)
     payload_mass = load_payload(THESIS_SET).mass
     own = convert(actuator.supply_pressure, "Pa", "psi")
@@ -325,6 +346,15 @@ def reachable_impedance(
         force_gains=_si(force_gains, "mA/lbf"), supply_pressures=_si(supplies, "psi"),
         payload_mass=payload_mass, progress=progress,
     )
+    plane = impedance_map(
+        actuator,
+        stiffnesses=np.geomspace(*_si(PLANE_STIFFNESSES_LBF_PER_FT, "lbf/ft"), plane_points),
+        dampings=[0.0],
+        force_gains=np.geomspace(*_si(PLANE_FORCE_GAINS_MA_PER_LBF, "mA/lbf"), plane_points),
+        supply_pressures=[actuator.supply_pressure], payload_mass=payload_mass,
+        progress=progress,
+    )
+    everything = ImpedanceMap(grid.rows + plane.rows, payload_mass, grid.duration)
     centre = [r for r in _at(grid.rows, actuator.supply_pressure, velocity_feedback=False)
               if r["settled"]]
     ends = end_of_travel(actuator, centre, payload_mass=payload_mass)
@@ -335,8 +365,8 @@ def reachable_impedance(
     )
     coasts = _coasts(actuator, low, grid, payload_mass)
     metrics = (
-        _stiff_end_metrics(grid, actuator, max(stiffnesses))
-        + _soft_end_metrics(grid, actuator)
+        _stiff_end_metrics(everything, actuator, max(stiffnesses))
+        + _soft_end_metrics(everything, actuator)
         + _natural_metrics(natural, actuator)
         + _low_supply_metrics(grid, low, coasts)
         + _end_metrics(centre, ends)
@@ -356,7 +386,7 @@ def reachable_impedance(
         "lbf/ft.",
         metrics=metrics,
         data=ReachableImpedance(
-            grid=grid, ends=ends, natural=natural, coasts=coasts,
+            grid=grid, plane=plane, ends=ends, natural=natural, coasts=coasts,
             natural_eq_5_3=natural_stiffness(actuator),
             thesis_max_stiffness=convert(THESIS_MAX_STIFFNESS_LBF_PER_FT, "lbf/ft", "N/m"),
         ),
@@ -367,6 +397,10 @@ def reachable_impedance(
             "K_v": ", ".join(f"{v:g}" for v in dampings) + " lbf s/ft",
             "K_aK_F": ", ".join(f"{v:g}" for v in force_gains) + " mA/lbf",
             "supply": ", ".join(f"{v:g}" for v in supplies) + " psia",
+            "fine plane": f"{plane_points} x {plane_points} (K_x log-spaced "
+            f"{PLANE_STIFFNESSES_LBF_PER_FT[0]:g}-{PLANE_STIFFNESSES_LBF_PER_FT[1]:g} lbf/ft, "
+            f"K_aK_F {PLANE_FORCE_GAINS_MA_PER_LBF[0]:g}-{PLANE_FORCE_GAINS_MA_PER_LBF[1]:g} "
+            f"mA/lbf), K_v = 0, {own:g} psia",
             "test": f"step force (disturbance_for), {DEFAULT_DURATION:g} s window",
             "ends of travel": f"x = +-{END_FRACTION} half stroke, pushed toward the centre",
         },

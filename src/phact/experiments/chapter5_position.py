@@ -22,6 +22,7 @@ import numpy as np
 
 from phact.analysis.laws.air_spring import model_stiffness
 from phact.analysis.linear.linearize import OperatingPoint, linearize
+from phact.analysis.testbench.response import crossing_time
 from phact.control import PositionFeedback
 from phact.elements.chamber import chamber_volumes
 from phact.elements.orifice import null_pressure
@@ -318,7 +319,7 @@ def _hold_metrics(actuator: ActuatorParameters, runs: dict) -> list[Metric]:
         piston = restoring_force(run, "piston_force")
         times = np.asarray(run.time)
         rate = float(np.max(np.gradient(piston, times)))
-        half = float(times[np.argmax(piston >= 0.5 * piston[-1])])
+        half = crossing_time(times, piston, 0.5 * piston[-1], rising=True)
         balance = actuator.piston_area * leakage_balance_load_pressure(actuator, opening)
         finals.append(piston[-1])
         bound = initial_force_rate(

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 from matplotlib.axes import Axes
-from matplotlib.colors import LogNorm
+from matplotlib.colors import ListedColormap, LogNorm
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.ticker import NullFormatter
@@ -183,8 +183,47 @@ def _draw_natural(ax: Axes, rep: Reproduction) -> None:
     ax.set_title("(c) natural air spring, damper full open", fontsize=10)
 
 
-def _draw_region(ax: Axes, rows: list[dict[str, Any]], title: str) -> None:
-    """Verdicts in the (K_x, K_aK_F) plane."""
+DENSE = 400
+"""A panel of at least this many tests on a full (K_x, K_aK_F) grid is drawn as an image."""
+
+def _as_image(rows: list[dict[str, Any]]):
+    """(K_x axis, K_aK_F axis, verdict codes, static stiffness) on the grid's axes, or None
+    unless ``rows`` are every combination of their K_x and K_aK_F values, densely."""
+    stiffnesses = np.unique([r["stiffness"] for r in rows])
+    gains = np.unique([r["force_gain"] for r in rows])
+    if len(rows) < DENSE or stiffnesses.size * gains.size != len(rows):
+        return None
+    codes = {verdict: index for index, verdict in enumerate(VERDICT_STYLE)}
+    verdicts = np.full((gains.size, stiffnesses.size), np.nan)
+    stiffness = np.full_like(verdicts, np.nan)
+    for row in rows:
+        i = np.searchsorted(gains, row["force_gain"])
+        j = np.searchsorted(stiffnesses, row["stiffness"])
+        verdicts[i, j] = codes[row["verdict"]]
+        if row["settled"]:
+            stiffness[i, j] = row["measured_stiffness"]
+    return stiffnesses, gains, verdicts, stiffness
+
+
+def _draw_image(ax: Axes, image) -> None:
+    """A dense panel: each test a cell, coloured by its measured static stiffness where it
+    settled and by its verdict elsewhere."""
+    stiffnesses, gains, verdicts, stiffness = image
+    colours = ListedColormap([style["color"] for style in VERDICT_STYLE.values()])
+    ax.pcolormesh(stiffnesses, gains, np.where(np.isfinite(stiffness), np.nan, verdicts),
+                  cmap=colours, vmin=-0.5, vmax=len(VERDICT_STYLE) - 0.5, shading="nearest",
+                  rasterized=True)
+    settled = stiffness * _LBF_FT
+    if np.isfinite(settled).any():
+        cells = ax.pcolormesh(stiffnesses, gains, settled, cmap="viridis", shading="nearest",
+                              norm=LogNorm(np.nanmin(settled), np.nanmax(settled)),
+                              rasterized=True)
+        ax.figure.colorbar(cells, ax=ax, label="settled: static stiffness (lbf/ft)",
+                           location="bottom", shrink=0.8)
+
+
+def _draw_markers(ax: Axes, rows: list[dict[str, Any]]) -> None:
+    """A sparse panel: each test a marker of its verdict."""
     for verdict, style in VERDICT_STYLE.items():
         chosen = [r for r in rows if r["verdict"] == verdict]
         if not chosen:
@@ -192,6 +231,16 @@ def _draw_region(ax: Axes, rows: list[dict[str, Any]], title: str) -> None:
         options = {k: v for k, v in style.items() if k != "label"}
         ax.plot([r["stiffness"] for r in chosen], [r["force_gain"] for r in chosen],
                 linestyle="none", markersize=6, **options)
+
+
+def _draw_region(ax: Axes, rows: list[dict[str, Any]], title: str) -> None:
+    """Verdicts in the (K_x, K_aK_F) plane: markers, or cells for a dense grid."""
+    image = _as_image(rows)
+    if image is None:
+        _draw_markers(ax, rows)
+    else:
+        _draw_image(ax, image)
+        title = f"{title}\n{len(rows)} tests"
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("K_x (N/m)")
@@ -231,8 +280,10 @@ def plot_map_grid(grid: ImpedanceMap, path: Path, title: str = "Impedance map") 
 
 def plot_impedance_map(rep: Reproduction, path: Path) -> Path:
     """Table 5-I as a figure: (a) stiffness, (b) damping, (c) natural air spring; below, the
-    stable region in the (K_x, K_aK_F) plane for each K_v at each supply."""
-    grid = rep.figure_data(ReachableImpedance).grid
+    stable region in the (K_x, K_aK_F) plane for each K_v at each supply (the fine plane
+    where there is one, as cells with contours of the static stiffness)."""
+    data = rep.figure_data(ReachableImpedance)
+    grid, plane = data.grid, data.plane
     supplies = sorted({r["supply_pressure"] for r in grid.rows}, reverse=True)
     dampings = sorted({r["damping"] for r in grid.rows})
     columns = max(3, len(dampings))
@@ -251,8 +302,10 @@ def plot_impedance_map(rep: Reproduction, path: Path) -> Path:
                 continue
             rows = [r for r in grid.rows if r["supply_pressure"] == supply
                     and r["damping"] == dampings[j]]
-            _draw_region(ax, rows, f"stable region, {supply * _PSI:.3g} psia, K_v = "
+            fine = [r for r in plane.rows if math.isclose(r["supply_pressure"], supply)
+                    and r["damping"] == dampings[j]]
+            _draw_region(ax, fine or rows, f"stable region, {supply * _PSI:.3g} psia, K_v = "
                          f"{dampings[j] * _LBF_S_FT:g} lbf s/ft")
-    _region_legend(panels[1], grid.rows)
+    _region_legend(panels[1], grid.rows + plane.rows)
     fig.savefig(path, dpi=_DPI)
     return Path(path)

@@ -21,9 +21,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.optimize import least_squares
 
-from phact.analysis.testbench.second_order_fit import free_response
+from phact.analysis.testbench.spring_damper_fit import fit_spring_damper
 from phact.control import Controller, OpenLoop
 from phact.engine import Recording
 from phact.errors import ParameterError, PhysicalRangeError
@@ -53,7 +52,13 @@ DEFAULT_DURATION = 3.0
 spring of the 10 lb payload), and several time constants of the slow leakage-limited pole."""
 
 RECORD_INTERVAL = 1e-3
-"""Sample spacing of the position record, s (the fastest oscillations seen are ~20 Hz)."""
+"""Sample spacing of a record at a fixed interval, s (the fastest oscillations seen are ~20 Hz):
+the coast test's."""
+
+RECORD_STEPS = 2
+"""The impedance test records every second step of its batch (1.3 ms for the thesis's set, as
+fine as the ~20 Hz oscillations need): a round interval would force the step down to one
+that divides it."""
 
 LATE_FRACTION = 0.3
 """The verdict reads the last 30 % of the window ("late") against the 30 % before it ("mid")."""
@@ -90,16 +95,6 @@ PAYLOAD_MASS_ALLOWED = 'must be finite and >= 0, a mass such as "10 lb"'
 
 CHUNK = 96
 """Simulations per batch call: a progress report every chunk."""
-
-FIT_POINTS = 600
-"""Samples the fit reads (the record is decimated to about this many)."""
-
-MIN_RATE, MAX_RATE = 0.1, 1e4
-"""Bounds of the fitted natural frequency sqrt(K/M), rad/s."""
-
-MIN_DAMPING_RATIO, MAX_DAMPING_RATIO = 1e-3, 20.0
-"""Bounds of the fitted damping ratio B / (2 sqrt(K M)): beyond 20 the response is a first-order
-creep that no spring and damper describe (the fit error says so)."""
 
 FIT_TOLERANCE = 0.05
 """A fit whose rms misfit exceeds 5 % of the peak deflection does not describe the response as a
@@ -291,79 +286,6 @@ def _settling_time(time: np.ndarray, deflection: np.ndarray, final: float, peak:
     return float(time[outside[-1] + 1])
 
 
-# ----- the equivalent mass-spring-damper -----------------------------------------------------
-
-
-def _step_and_ramp(time: np.ndarray, omega: float, zeta: float) -> tuple[np.ndarray, np.ndarray]:
-    """Unit step response s(t) of omega^2/(s^2 + 2 zeta omega s + omega^2) from rest, and its
-    integral r(t) (the unit ramp response), for any damping ratio.
-
-    Each is its particular solution plus the free response that starts it at rest:
-    s = 1 + x_free(X_0 = -1, V_0 = 0), r = t - 2 zeta/omega + x_free(X_0 = 2 zeta/omega, V_0 = -1).
-    """
-    lag = 2.0 * zeta / omega
-    step = 1.0 + free_response(time, omega, zeta, -1.0, 0.0)
-    ramp = time - lag + free_response(time, omega, zeta, lag, -1.0)
-    return step, ramp
-
-
-@dataclass(frozen=True)
-class _Fit:
-    stiffness: float
-    damping: float
-    final_deflection: float
-    creep_velocity: float
-    error: float
-
-
-def _fit_spring_damper(
-    time: np.ndarray, deflection: np.ndarray, mass: float, force: float, creep: bool
-) -> _Fit:
-    """Least-squares fit of d(t) = d_f s(t) + v_c r(t) for M x'' + B x' + K x = K (d_f + v_c t).
-
-    Free: K, B, d_f, and with ``creep`` the drift v_c (the open-loop air spring leaks).
-    """
-    every = max(1, time.size // FIT_POINTS)
-    t, d = time[::every], deflection[::every]
-    peak = float(np.max(np.abs(d)))
-    late = t >= (1.0 - LATE_FRACTION) * t[-1]
-    final_guess = float(np.mean(d[late])) if not creep else 0.5 * float(d[np.argmax(np.abs(d))])
-    stiffness_guess = abs(force / final_guess) if final_guess != 0.0 else abs(force) / peak
-
-    def residual(theta: np.ndarray) -> np.ndarray:
-        step, ramp = _step_and_ramp(t, math.exp(theta[0]), math.exp(theta[1]))
-        drift = theta[3] * ramp if creep else 0.0
-        return (theta[2] * step + drift - d) / peak
-
-    omega0 = math.sqrt(stiffness_guess / mass)
-    low = [math.log(MIN_RATE), math.log(MIN_DAMPING_RATIO), -np.inf]
-    high = [math.log(MAX_RATE), math.log(MAX_DAMPING_RATIO), np.inf]
-    if creep:
-        low, high = [*low, -np.inf], [*high, np.inf]
-    best = None
-    for zeta0 in (0.1, 0.5, 1.5):
-        start = [math.log(np.clip(omega0, 2 * MIN_RATE, MAX_RATE / 2)), math.log(zeta0),
-                 final_guess]
-        if creep:
-            start.append(0.0)
-        found = least_squares(residual, np.array(start), bounds=(low, high), x_scale="jac")
-        if best is None or found.cost < best.cost:
-            best = found
-    theta = best.x
-    omega, zeta = math.exp(theta[0]), math.exp(theta[1])
-    if not (MIN_RATE < omega < MAX_RATE and zeta < MAX_DAMPING_RATIO * (1.0 - 1e-6)):
-        # Pinned at a bound: a first-order creep (or nothing) that no spring and damper
-        # describe. Say so with NaN rather than report the bound.
-        omega = zeta = math.nan
-    return _Fit(
-        stiffness=mass * omega**2,
-        damping=2.0 * zeta * omega * mass,
-        final_deflection=float(theta[2]),
-        creep_velocity=float(theta[3]) if creep else 0.0,
-        error=float(np.sqrt(np.mean(residual(theta) ** 2))),
-    )
-
-
 def _failure(test: ImpedanceTest, failure: PhysicalRangeError) -> ImpedanceMeasurement:
     text = str(failure)
     verdict = "chamber emptied" if "emptied" in text else "diverged"
@@ -396,7 +318,7 @@ def _analyse(test: ImpedanceTest, run, keep_run: bool) -> ImpedanceMeasurement:
     stiffness = damping = error = nan
     creep_velocity = 0.0
     if verdict in STABLE_VERDICTS:
-        fit = _fit_spring_damper(time, deflection, test.moving_mass, force, test.natural)
+        fit = fit_spring_damper(time, deflection, test.moving_mass, force, test.natural)
         stiffness, damping, error = fit.stiffness, fit.damping, fit.error
         creep_velocity = fit.creep_velocity
     settling = _settling_time(time, deflection, settled_deflection, peak) if verdict == "decays" \
@@ -441,7 +363,6 @@ def measure_impedances(
     check_duration(duration)
     if not tests:
         return []
-    recording = Recording(interval=RECORD_INTERVAL)
     simulations = [test.simulation() for test in tests]
     # Grouped by composition: a batch runs at its members' smallest default step, and an
     # open loop's is longer than a closed one's.
@@ -454,8 +375,10 @@ def measure_impedances(
     for members in groups.values():
         for start in range(0, len(members), CHUNK):
             chunk = members[start:start + CHUNK]
-            runs = run_batch([simulations[i] for i in chunk], duration, errors="keep",
-                             recording=recording)
+            batch = [simulations[i] for i in chunk]
+            step = min(sim.default_step() for sim in batch)
+            recording = Recording(interval=min(RECORD_STEPS * step, duration))
+            runs = run_batch(batch, duration, errors="keep", recording=recording)
             for index, run in zip(chunk, runs, strict=True):
                 test = tests[index]
                 results[index] = _failure(test, run) if isinstance(run, PhysicalRangeError) \

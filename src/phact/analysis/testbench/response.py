@@ -22,19 +22,33 @@ def steady_value(time: np.ndarray, signal: np.ndarray, last: float = 0.05) -> fl
     return float(np.mean(signal[_window(time, time[-1] - last, None)]))
 
 
+def crossing_time(time: np.ndarray, signal: np.ndarray, level: float, rising: bool) -> float:
+    """First time (s) at which ``signal`` reaches ``level`` going up (``rising``) or down,
+    linearly interpolated between the samples either side (so that it does not depend on
+    the record's spacing to first order); NaN if it never does."""
+    direction = 1.0 if rising else -1.0
+    crossed = (np.asarray(signal) - level) * direction >= 0.0
+    if not crossed.any():
+        return float("nan")
+    index = int(np.argmax(crossed))
+    if index == 0:
+        return float(time[0])
+    before, after = signal[index - 1], signal[index]
+    share = (level - before) / (after - before)
+    return float(time[index - 1] + share * (time[index] - time[index - 1]))
+
+
 def response_time(
     time: np.ndarray, signal: np.ndarray, fraction: float = 0.9, start: float = 0.0
 ) -> float:
     """First time after ``start`` (s, measured from ``start``) at which ``signal`` has covered
-    ``fraction`` of its change from its value at ``start`` to its steady value."""
+    ``fraction`` of its change from its value at ``start`` to its steady value
+    (interpolated between samples)."""
     mask = _window(time, start, None)
     t, y = time[mask], signal[mask]
     initial, final = y[0], steady_value(time, signal)
     target = initial + fraction * (final - initial)
-    crossed = (y - target) * np.sign(final - initial) >= 0.0
-    if not crossed.any():
-        return float("nan")
-    return float(t[np.argmax(crossed)] - start)
+    return crossing_time(t, y, target, rising=final >= initial) - start
 
 
 def time_to_rest(time: np.ndarray, velocity: np.ndarray, after: float) -> float:
@@ -61,10 +75,7 @@ def deceleration_time(time: np.ndarray, velocity: np.ndarray, after: float) -> f
     moving_sign = np.sign(v[0])
     if moving_sign == 0.0:
         return 0.0
-    stopped = v * moving_sign <= 0.0
-    if not stopped.any():
-        return float("nan")
-    return float(t[np.argmax(stopped)] - after)
+    return crossing_time(t, v, 0.0, rising=moving_sign < 0.0) - after
 
 
 @dataclass(frozen=True)
