@@ -1,75 +1,79 @@
-"""Speed and accuracy of phact's compiled RK4 against SciPy and python-control (Fig. 3-14)."""
+"""Speed and accuracy of phact's compiled RK4 against what a user would otherwise write.
+
+The entry point of the core benchmark (Fig. 3-14, ``fig3_14.py``): phact's single run, batch
+and step trade-off; the hand-written numpy/SciPy LSODA model (``handwritten_model.py``),
+single and batch in one process and in one process per core, and python-control
+(``baselines.py``); the ratios and the issue's targets; how the batch cost grows with size
+and duration (``scaling.py``); and the cold compile time (``cold_start.py``).
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
 import math
-import os
-import platform
-import subprocess
 import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from functools import lru_cache
 from pathlib import Path
 
+import baselines
+import cold_start
+import handwritten_model as hand
 import numpy as np
-
-from phact.control import PositionFeedback
-from phact.engine import RK4, Recording, ScipyReference
-from phact.loads import RigidPayload
-from phact.model import actuator as model
-from phact.parameters import (
-    THESIS_SET,
-    ActuatorParameters,
-    Payload,
-    load_parameter_set,
-    load_payload,
-    reference_variables,
+import scaling as scaling_module
+from fig3_14 import (
+    ADAPTIVE_RTOL,
+    BATCH_RECORD_INTERVAL,
+    BATCH_SEED,
+    COMMAND_START,
+    DURATION,
+    MASS_SPREAD,
+    REFERENCE_RTOL,
+    SAMPLE_INTERVAL,
+    SUPPLY_SPREAD,
+    batch_scales,
+    build_simulation,
+    spread_subset,
 )
-from phact.signals import Step
-from phact.simulation import InitialState, Simulation, run_batch
+from timing import best_of, load_average, machine_info, max_error_percent
 
-DURATION = 2.0
-"""Simulated time of every run, s."""
-GAIN = 1.7
-"""Dimensionless position gain k_x of Fig. 3-14 (eq. 3.32)."""
-COMMAND_FRACTION = 0.1
-"""Command step, in units of the reference position x*."""
-COMMAND_START = 0.01
-"""Instant of the command step, s."""
-SUPPLY_SPREAD = 0.10
-"""Batch: supply pressure drawn uniformly within +-10 % of nominal."""
-MASS_SPREAD = 0.20
-"""Batch: payload mass drawn uniformly within +-20 % of nominal."""
-BATCH_SEED = 1983
-BATCH_RECORD_INTERVAL = 0.01
-"""Batch runs record every 10 ms."""
-SAMPLE_INTERVAL = 1e-3
-"""Recording interval of the LSODA and python-control runs (RK4's default: 2000 samples)."""
-ADAPTIVE_RTOL = 1e-6
-"""Relative tolerance of the LSODA and python-control comparisons (atol = rtol x state scale)."""
-REFERENCE_RTOL = 1e-10
+from phact.engine import RK4, Recording, ScipyReference
+from phact.parameters import THESIS_SET
+from phact.simulation import run_batch
+
 STEP_FACTORS = (0.5, 1.0, 2.0, 4.0, 8.0)
 """RK4 steps of the trade-off table, as multiples of the default step."""
 
-TARGET_REAL_TIME = 500.0
-TARGET_THROUGHPUT = 1000.0
+TARGET_REAL_TIME = 2000.0
+"""RK4 single run, simulated s per wall s."""
+TARGET_THROUGHPUT = 5000.0
+"""RK4 run_batch, simulated s per wall s (on this machine's 2 cores)."""
+TARGET_VS_HANDWRITTEN = 10.0
+"""RK4 single run over the hand-written LSODA single run."""
+TARGET_BATCH_VS_HANDWRITTEN = 20.0
+"""RK4 run_batch over the hand-written LSODA batch in one process."""
+TARGET_VS_CONTROL = 50.0
+"""RK4 single run over python-control."""
 TARGET_ERROR = 0.1
+"""RK4 max position error at the default step, % of the stroke."""
 
 
 @dataclass(frozen=True)
 class Settings:
-    """Repeat counts: the full run or the ``--quick`` smoke check."""
+    """Repeat counts and sizes: the full run or the ``--quick`` smoke check."""
 
     rk4_repeats: int
     batch_size: int
     batch_repeats: int
     serial_runs: int
-    adaptive_repeats: int
-    adaptive_batch_runs: int
+    control_repeats: int
+    control_batch_runs: int
+    handwritten_repeats: int
+    scaling_sizes: tuple[int, ...]
+    scaling_durations: tuple[float, ...]
+    scaling_duration_batch: int
 
 
 FULL = Settings(
@@ -77,16 +81,24 @@ FULL = Settings(
     batch_size=1000,
     batch_repeats=7,
     serial_runs=100,
-    adaptive_repeats=5,
-    adaptive_batch_runs=8,
+    control_repeats=5,
+    control_batch_runs=8,
+    handwritten_repeats=20,
+    scaling_sizes=scaling_module.SIZES,
+    scaling_durations=scaling_module.DURATIONS,
+    scaling_duration_batch=scaling_module.DURATION_BATCH,
 )
 QUICK = Settings(
     rk4_repeats=5,
     batch_size=100,
     batch_repeats=2,
     serial_runs=20,
-    adaptive_repeats=2,
-    adaptive_batch_runs=3,
+    control_repeats=2,
+    control_batch_runs=3,
+    handwritten_repeats=5,
+    scaling_sizes=scaling_module.SIZES[:3],
+    scaling_durations=scaling_module.DURATIONS[:3],
+    scaling_duration_batch=100,
 )
 
 
@@ -111,6 +123,8 @@ class Report:
     scenario: dict
     rows: list[Row] = field(default_factory=list)
     steps: list[dict] = field(default_factory=list)
+    scaling: dict = field(default_factory=dict)
+    cold_start: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
 
@@ -139,211 +153,25 @@ class Report:
                 for r in self.rows
             ],
             "rk4_step_tradeoff": self.steps,
+            "scaling": self.scaling,
+            "cold_start": self.cold_start,
             "info": self.info,
             "notes": self.notes,
         }
 
 
-# --------------------------------------------------------------------------- scenario
-
-
-@lru_cache(maxsize=1)
-def thesis_set() -> tuple[ActuatorParameters, Payload]:
-    """The thesis parameter set and payload, read once."""
-    return load_parameter_set(THESIS_SET), load_payload(THESIS_SET)
-
-
-def build_simulation(supply_scale: float = 1.0, mass_scale: float = 1.0) -> Simulation:
-    """Fig. 3-14, k_x = 1.7, damper installed (as ``chapter3.position_closed_loop`` builds it).
-
-    ``supply_scale`` and ``mass_scale`` scale the supply pressure (and with it the initial
-    chamber pressures, 80 % of supply) and the payload mass, for the batch.
-    """
-    base, payload = thesis_set()
-    params = base.with_overrides(
-        damper_installed=True, supply_pressure=supply_scale * base.supply_pressure
-    )
-    ref = reference_variables(params)
-    command = Step(amplitude=COMMAND_FRACTION * ref.position, start=COMMAND_START)
-    controller = PositionFeedback.from_dimensionless(command, GAIN, ref.position, ref.current)
-    load = RigidPayload(mass=mass_scale * payload.mass, damping=payload.damping)
-    initial = InitialState.at_null(params)
-    return Simulation(params, load, controller, initial)
-
-
-def batch_scales(count: int) -> list[tuple[float, float]]:
-    """(supply scale, payload mass scale) of each batch member, reproducible."""
-    rng = np.random.default_rng(BATCH_SEED)
-    supply = rng.uniform(1.0 - SUPPLY_SPREAD, 1.0 + SUPPLY_SPREAD, count)
-    mass = rng.uniform(1.0 - MASS_SPREAD, 1.0 + MASS_SPREAD, count)
-    return [(float(s), float(m)) for s, m in zip(supply, mass, strict=True)]
-
-
-def spread_subset(scales: list, count: int) -> list:
-    """``count`` members spread evenly over the batch."""
-    picks = np.linspace(0, len(scales) - 1, count).round().astype(int)
-    return [scales[i] for i in picks]
-
-
-def lsoda_solver() -> tuple[ScipyReference, Recording]:
-    """The plain-Python comparison: LSODA at ``ADAPTIVE_RTOL``, samples every 1 ms."""
-    return ScipyReference(method="LSODA", rtol=ADAPTIVE_RTOL), Recording(interval=SAMPLE_INTERVAL)
-
-
-# --------------------------------------------------------------------------- helpers
-
-
-def best_of(function: Callable[[], object], repeats: int) -> tuple[float, object]:
-    """Smallest wall time of ``repeats`` calls, and the last call's result."""
-    best, result = math.inf, None
-    for _ in range(repeats):
-        start = time.perf_counter()
-        result = function()
-        best = min(best, time.perf_counter() - start)
-    return best, result
-
-
-def max_error_percent(times, positions, ref_times, ref_positions, stroke: float) -> float:
-    """max |x - x_ref| over the samples within the reference's span, % of the stroke."""
-    times = np.asarray(times)
-    inside = times <= ref_times[-1] + 1e-12
-    x_ref = np.interp(times[inside], ref_times, ref_positions)
-    return float(np.max(np.abs(np.asarray(positions)[inside] - x_ref)) / stroke * 100.0)
-
-
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
-def load_average() -> str:
-    try:
-        return " ".join(f"{v:.2f}" for v in os.getloadavg())
-    except OSError:
-        return "n/a"
-
-
-def machine_info() -> dict:
-    import control
-    import numba
-    import scipy
-
-    return {
-        "cpu": cpu_model(),
-        "cores": os.cpu_count(),
-        "numba_threads": numba.get_num_threads(),
-        "python": platform.python_version(),
-        "platform": platform.platform(),
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "numba": numba.__version__,
-        "control": control.__version__,
-        "load_average_at_start": load_average(),
-    }
-
-
-# --------------------------------------------------------------------------- python-control
-
-
-def control_response(sim: Simulation, sample_times: np.ndarray) -> tuple[float, object, int]:
-    """Run ``sim`` with python-control's ``input_output_response``: wall s, response, calls.
-
-    The update function calls the compiled ``rhs``. python-control has no events, so the
-    stick/slip modes are refreshed by calling ``post_step`` on a copy of the state at every
-    evaluation (and a stuck ram's velocity is taken as zero there): an approximation of the
-    hybrid system, since the adaptive solver's trial evaluations switch the modes too.
-    """
-    import control
-
-    kernels = sim.kernels
-    mode = sim.mode_vector()
-    p = sim.parameter_vector()
-    dy = np.empty(sim.n_states)
-    calls = [0]
-
-    def update(t, x, u, params):
-        calls[0] += 1
-        y = np.array(x, dtype=float)
-        kernels.post_step(t, y, mode, p)
-        if mode[model.MODE_STUCK] != 0.0:
-            y[model.VELOCITY] = 0.0
-        kernels.rhs(t, y, mode, p, dy)
-        return dy.copy()
-
-    system = control.nlsys(
-        update,
-        None,
-        inputs=0,
-        outputs=sim.n_states,
-        states=sim.n_states,
-        name="phact_fig3_14",
-    )
-    x0 = sim.state_vector()
-    options = {"rtol": ADAPTIVE_RTOL, "atol": ADAPTIVE_RTOL * sim.state_scale()}
-    start = time.perf_counter()
-    response = control.input_output_response(
-        system, sample_times, 0.0, x0, solve_ivp_method="RK45", solve_ivp_kwargs=options
-    )
-    wall = time.perf_counter() - start
-    return wall, response, calls[0]
-
-
-# --------------------------------------------------------------------------- plain-Python worker
-
-
-def lsoda_worker(spec: dict) -> dict:
-    """In a NUMBA_DISABLE_JIT=1 process: LSODA on plain-Python kernels, nominal and batch."""
-    import numba
-
-    sim = build_simulation()
-    kernels = sim.kernels
-    plain = not hasattr(kernels.rhs, "py_func")
-    solver, recording = lsoda_solver()
-    best, result = best_of(lambda: sim.run(DURATION, solver, recording), spec["repeats"])
-    batch_walls = []
-    for supply_scale, mass_scale in spec["scales"]:
-        member = build_simulation(supply_scale, mass_scale)
-        wall, _ = best_of(lambda m=member: m.run(DURATION, solver, recording), 1)
-        batch_walls.append(wall)
-    return {
-        "jit_disabled": bool(numba.config.DISABLE_JIT),
-        "kernels_plain_python": plain,
-        "rhs_type": type(kernels.rhs).__name__,
-        "best_wall": best,
-        "time": result.time.tolist(),
-        "position": result["position"].tolist(),
-        "batch_walls": batch_walls,
-    }
-
-
-def run_lsoda_worker(settings: Settings, scales: list) -> dict:
-    spec = {
-        "repeats": settings.adaptive_repeats,
-        "scales": spread_subset(scales, settings.adaptive_batch_runs),
-    }
-    env = dict(os.environ, NUMBA_DISABLE_JIT="1")
-    completed = subprocess.run(
-        [sys.executable, str(Path(__file__).resolve()), "--lsoda-worker", json.dumps(spec)],
-        env=env,
-        capture_output=True,
-        text=True,
-        check=False,
-    )
-    if completed.returncode != 0:
-        raise RuntimeError(f"plain-Python LSODA worker failed:\n{completed.stderr}")
-    return json.loads(completed.stdout.strip().splitlines()[-1])
+def at_least(report: Report, key: str, label: str, value: float, unit: str, target: float,
+             note: str) -> None:
+    """A row with a ">= target" verdict."""
+    report.add(key, label, value, unit, f">= {target:g}", value >= target, note)
 
 
 # --------------------------------------------------------------------------- the benchmark
 
 
-def benchmark(settings: Settings, log: Callable[[str], None]) -> Report:
+def benchmark(settings: Settings, log: Callable[[str], None], large: bool = False) -> Report:
     machine = machine_info()
+    cores = machine["cores"]
     sim = build_simulation()
     dt = sim.default_step()
     stroke = 2.0 * sim.actuator.half_stroke
@@ -413,15 +241,13 @@ def benchmark(settings: Settings, log: Callable[[str], None]) -> Report:
 
     log("python-control input_output_response...")
     sample_times = np.arange(0.0, DURATION + 0.5 * SAMPLE_INTERVAL, SAMPLE_INTERVAL)
-    control_response(sim, sample_times)
+    baselines.control_response(sim, sample_times)
     control_walls, control_calls = [], 0
-    for _ in range(settings.adaptive_repeats):
-        wall, response, control_calls = control_response(sim, sample_times)
+    for _ in range(settings.control_repeats):
+        wall, response, control_calls = baselines.control_response(sim, sample_times)
         control_walls.append(wall)
     control_rtf = DURATION / min(control_walls)
-    control_error = max_error_percent(
-        response.time, response.states[model.POSITION], ref_t, ref_x, stroke
-    )
+    control_error = max_error_percent(response.time, response.states[0], ref_t, ref_x, stroke)
     info["control_rhs_calls_per_run"] = control_calls
 
     log(f"batch of {settings.batch_size} parameter sets...")
@@ -461,96 +287,117 @@ def benchmark(settings: Settings, log: Callable[[str], None]) -> Report:
     info["batch_parallel_speedup"] = batch_throughput / serial_throughput
     batch_steps = round(DURATION / batch_step)
     info["rk4_batch_ns_per_step_per_core"] = (
-        batch_wall * (os.cpu_count() or 1) / (settings.batch_size * batch_steps) * 1e9
+        batch_wall * cores / (settings.batch_size * batch_steps) * 1e9
     )
     info["rk4_serial_ns_per_step"] = serial_wall / (len(serial) * batch_steps) * 1e9
 
     control_batch = []
-    for supply_scale, mass_scale in spread_subset(scales, settings.adaptive_batch_runs):
-        wall, _, _ = control_response(build_simulation(supply_scale, mass_scale), sample_times)
+    for supply_scale, mass_scale in spread_subset(scales, settings.control_batch_runs):
+        wall, _, _ = baselines.control_response(
+            build_simulation(supply_scale, mass_scale), sample_times
+        )
         control_batch.append(wall)
     control_throughput = DURATION / float(np.mean(control_batch))
 
-    log("plain-Python LSODA (subprocess, NUMBA_DISABLE_JIT=1)...")
-    worker = run_lsoda_worker(settings, scales)
-    if not (worker["jit_disabled"] and worker["kernels_plain_python"]):
-        report.notes.append("WARNING: the LSODA worker's kernels were not plain Python.")
-    lsoda_rtf = DURATION / worker["best_wall"]
-    lsoda_error = max_error_percent(worker["time"], worker["position"], ref_t, ref_x, stroke)
-    lsoda_throughput = DURATION / float(np.mean(worker["batch_walls"]))
-    info["lsoda_worker_rhs_type"] = worker["rhs_type"]
+    log("hand-written LSODA model, single run...")
+    baselines.check_same_case(hand.thesis_values(), sim)
+    hand_wall, hand_run = baselines.handwritten_single(settings.handwritten_repeats)
+    hand_rtf = DURATION / hand_wall
+    hand_errors = hand.compare(hand_run, ref_t, ref_x, stroke)
+    info["handwritten_rhs_calls_per_run"] = hand_run.rhs_calls
+    info["handwritten_final_error_m"] = hand_errors["final_error_m"]
+    info["handwritten_max_error_m"] = hand_errors["max_error_m"]
+    odeint_wall, odeint_run = baselines.handwritten_single(
+        settings.handwritten_repeats, hand.simulate_odeint
+    )
+    odeint_rtf = DURATION / odeint_wall
+    info["handwritten_odeint_rhs_calls_per_run"] = odeint_run.rhs_calls
+    info["handwritten_odeint_error_percent_stroke"] = hand.compare(
+        odeint_run, ref_t, ref_x, stroke
+    )["max_error_percent_stroke"]
 
-    report.add(
-        "rk4_real_time_factor",
-        "RK4 compiled, single run",
-        rk4_rtf,
-        "sim s / wall s",
-        f">= {TARGET_REAL_TIME:g}",
-        rk4_rtf >= TARGET_REAL_TIME,
-        f"best of {settings.rk4_repeats}, compile excluded",
+    log(f"hand-written LSODA model, batch of {settings.batch_size}, 1 process...")
+    hand_values = [hand.thesis_values(s, m) for s, m in scales]
+    for member_values, member in zip(
+        spread_subset(hand_values, 5), spread_subset(members, 5), strict=True
+    ):
+        baselines.check_same_case(member_values, member)
+    hand_batch_wall, hand_positions = baselines.handwritten_batch(hand_values)
+    hand_batch_throughput = settings.batch_size * DURATION / hand_batch_wall
+    log(f"hand-written LSODA model, batch of {settings.batch_size}, {cores} processes...")
+    pool_wall, pool_startup, pool_positions = baselines.handwritten_batch_processes(
+        hand_values, cores
     )
-    report.add(
-        "lsoda_real_time_factor",
-        "LSODA, plain-Python rhs",
-        lsoda_rtf,
-        "sim s / wall s",
-        note=f"RK4 is {rk4_rtf / lsoda_rtf:.0f}x faster",
+    pool_throughput = settings.batch_size * DURATION / pool_wall
+    info["handwritten_pool_startup_s"] = pool_startup
+    info["handwritten_pool_same_as_one_process"] = all(
+        np.array_equal(a, b) for a, b in zip(hand_positions, pool_positions, strict=True)
     )
-    report.add(
-        "control_real_time_factor",
-        "python-control, compiled rhs",
-        control_rtf,
-        "sim s / wall s",
-        note=f"RK4 is {rk4_rtf / control_rtf:.0f}x faster; approximate",
+    hand_times = np.arange(0.0, DURATION + 0.5 * BATCH_RECORD_INTERVAL, BATCH_RECORD_INTERVAL)
+    info["handwritten_batch_vs_rk4_max_difference_percent_stroke"] = max(
+        max_error_percent(hand_times, x, r.time, r["position"], stroke)
+        for x, r in zip(hand_positions, results, strict=True)
     )
-    report.add(
-        "rk4_batch_throughput",
-        f"RK4 run_batch, {settings.batch_size} sets",
-        batch_throughput,
-        "sim s / wall s",
-        f">= {TARGET_THROUGHPUT:g}",
-        batch_throughput >= TARGET_THROUGHPUT,
-        f"best of {settings.batch_repeats}, {os.cpu_count()} cores",
+
+    log("batch scaling with size and duration...")
+    sizes = settings.scaling_sizes
+    if large:
+        sizes = (*sizes, scaling_module.LARGE_SIZE)
+    report.machine["load_average_before_scaling"] = load_average()
+    report.scaling = scaling_module.run_scaling(
+        sizes, settings.scaling_durations, settings.scaling_duration_batch, log
     )
-    report.add(
-        "lsoda_batch_throughput",
-        "LSODA, plain-Python rhs, batch",
-        lsoda_throughput,
-        "sim s / wall s",
-        note=f"EXTRAPOLATED ({len(worker['batch_walls'])} runs, 1 process); "
-        f"RK4 batch {batch_throughput / lsoda_throughput:.0f}x faster",
-    )
-    report.add(
-        "control_batch_throughput",
-        "python-control, batch",
-        control_throughput,
-        "sim s / wall s",
-        note=f"EXTRAPOLATED ({len(control_batch)} runs, 1 process); "
-        f"RK4 batch {batch_throughput / control_throughput:.0f}x faster",
-    )
-    report.add(
-        "rk4_error",
-        "RK4 error, default step",
-        rk4_error,
-        "% stroke",
-        f"< {TARGET_ERROR:g}",
-        rk4_error < TARGET_ERROR,
-        "max |x - x_ref|, every step",
-    )
-    report.add(
-        "lsoda_error",
-        "LSODA plain-Python error",
-        lsoda_error,
-        "% stroke",
-        note=f"rtol {ADAPTIVE_RTOL:g}, events located",
-    )
-    report.add(
-        "control_error",
-        "python-control error",
-        control_error,
-        "% stroke",
-        note="APPROXIMATE: no events, modes per call",
-    )
+
+    log("cold start: a fresh process with empty caches...")
+    report.machine["load_average_before_cold_start"] = load_average()
+    report.cold_start = cold_start.measure_cold_start()
+
+    at_least(report, "rk4_real_time_factor", "RK4 compiled, single run", rk4_rtf,
+             "sim s / wall s", TARGET_REAL_TIME,
+             f"best of {settings.rk4_repeats}, compile excluded")
+    report.add("handwritten_real_time_factor", "hand-written LSODA, single run", hand_rtf,
+               "sim s / wall s",
+               note=f"best of {settings.handwritten_repeats}; numpy/SciPy, tanh friction, "
+               "no events")
+    report.add("handwritten_odeint_real_time_factor", "hand-written, odeint, single run",
+               odeint_rtf, "sim s / wall s",
+               note="same rhs and tolerances; odeint runs LSODA in Fortran (no target)")
+    report.add("control_real_time_factor", "python-control, compiled rhs", control_rtf,
+               "sim s / wall s", note=f"best of {settings.control_repeats}; approximate")
+    at_least(report, "rk4_batch_throughput", f"RK4 run_batch, {settings.batch_size} sets",
+             batch_throughput, "sim s / wall s", TARGET_THROUGHPUT,
+             f"best of {settings.batch_repeats}, {cores} cores")
+    report.add("handwritten_batch_throughput", "hand-written LSODA batch, 1 process",
+               hand_batch_throughput, "sim s / wall s",
+               note=f"MEASURED: all {settings.batch_size} members in turn, once")
+    report.add("handwritten_pool_throughput",
+               f"hand-written LSODA batch, {cores} processes", pool_throughput,
+               "sim s / wall s",
+               note=f"MEASURED: all {settings.batch_size}, Pool.map, once; pool start "
+               f"{pool_startup:.1f} s excluded")
+    report.add("control_batch_throughput", "python-control, batch", control_throughput,
+               "sim s / wall s",
+               note=f"EXTRAPOLATED ({len(control_batch)} runs, 1 process)")
+    at_least(report, "ratio_single_vs_handwritten", "RK4 single / hand-written single",
+             rk4_rtf / hand_rtf, "x", TARGET_VS_HANDWRITTEN, "real-time factors")
+    report.add("ratio_single_vs_odeint", "RK4 single / hand-written odeint",
+               rk4_rtf / odeint_rtf, "x", note="real-time factors (no target)")
+    at_least(report, "ratio_batch_vs_handwritten", "RK4 batch / hand-written, 1 process",
+             batch_throughput / hand_batch_throughput, "x", TARGET_BATCH_VS_HANDWRITTEN,
+             "throughputs")
+    report.add("ratio_batch_vs_handwritten_pool",
+               f"RK4 batch / hand-written, {cores} processes",
+               batch_throughput / pool_throughput, "x", note="throughputs")
+    at_least(report, "ratio_single_vs_control", "RK4 single / python-control",
+             rk4_rtf / control_rtf, "x", TARGET_VS_CONTROL, "real-time factors")
+    report.add("rk4_error", "RK4 error, default step", rk4_error, "% stroke",
+               f"< {TARGET_ERROR:g}", rk4_error < TARGET_ERROR, "max |x - x_ref|, every step")
+    report.add("handwritten_error", "hand-written LSODA error",
+               hand_errors["max_error_percent_stroke"], "% stroke",
+               note=f"NO STICTION: no limit cycle; final {hand_errors['final_error_m'] * 1e3:.1f}"
+               " mm off")
+    report.add("control_error", "python-control error", control_error, "% stroke",
+               note="APPROXIMATE: no events, modes per call")
 
     report.notes += [
         f"Scenario: {report.scenario['name']}, {DURATION:g} s simulated, thesis payload "
@@ -563,18 +410,34 @@ def benchmark(settings: Settings, log: Callable[[str], None]) -> Report:
         f"(uniform, seed {BATCH_SEED}), record every {BATCH_RECORD_INTERVAL * 1e3:g} ms, step "
         f"= the smallest member default step ({batch_step * 1e6:.1f} us) so that every member "
         f"runs at or below its own default step.",
-        f"LSODA: solve_ivp(method='LSODA', rtol={ADAPTIVE_RTOL:g}, atol=rtol x state scale) "
-        "through ScipyReference in a subprocess with NUMBA_DISABLE_JIT=1, so every phact "
-        f"kernel is plain Python (rhs is a {worker['rhs_type']}); stick/slip by events.",
+        "Hand-written LSODA (benchmarks/handwritten_model.py): the five state equations as one "
+        "plain Python rhs(t, y) over float constants, friction F_slip tanh(v / 1 mm/s), no "
+        f"events, no end stops, solve_ivp(method='LSODA', rtol={ADAPTIVE_RTOL:g}, atol = rtol "
+        f"x state scale), t_eval every {SAMPLE_INTERVAL * 1e3:g} ms (single) or "
+        f"{BATCH_RECORD_INTERVAL * 1e3:g} ms (batch, as phact's batch records); "
+        f"{hand_run.rhs_calls} rhs calls per run. The odeint row runs the same rhs and "
+        f"tolerances through scipy.integrate.odeint ({odeint_run.rhs_calls} rhs calls), which "
+        "keeps LSODA's stepping in Fortran where solve_ivp takes every step through Python; "
+        "the targets are against solve_ivp, as the issue states them. Neither can stick, so "
+        "both miss the stiction limit cycle: their error is physics, not tolerance.",
+        f"Hand-written batch: every member of phact's batch, measured, not extrapolated: in "
+        f"this process, and over a spawned multiprocessing Pool of {cores} workers that have "
+        f"imported and run once before the clock starts (its start-up, "
+        f"{pool_startup:.1f} s, is left out). Over the batch it differs from phact's RK4 by "
+        f"up to {info['handwritten_batch_vs_rk4_max_difference_percent_stroke']:.2f} % of the "
+        "stroke.",
         f"python-control: nlsys whose update function calls the compiled rhs; "
         f"input_output_response with RK45, rtol {ADAPTIVE_RTOL:g}. It has NO event "
         "mechanism: each call runs post_step on a copy of the state to refresh the "
         "stick/slip modes (a stuck ram's velocity taken as zero), so the solver's trial "
         "evaluations switch modes and switching instants are not located. This is an "
-        "APPROXIMATION of the hybrid system; its error is mostly stick/slip timing.",
-        "Batch throughputs of LSODA and python-control are EXTRAPOLATED: simulated seconds "
-        "over the mean wall time of a few runs spread across the batch, one process (two "
-        "processes on two cores would at best double them).",
+        "APPROXIMATION of the hybrid system; its error is mostly stick/slip timing. Its batch "
+        "throughput is EXTRAPOLATED: 2 s over the mean wall time of a few runs spread across "
+        "the batch, one process.",
+        f"Scaling: run_batch with Recording(interval=duration), so only 2 samples per member "
+        f"are kept (t = 0 and the end); RK4 step {report.scaling['step_s'] * 1e6:.1f} us for "
+        "every point (the smallest default step in the spread); members built beforehand "
+        f"({report.scaling['member_build_s_per_member'] * 1e3:.2f} ms each, excluded).",
     ]
     machine["load_average_at_end"] = load_average()
     return report
@@ -608,6 +471,7 @@ def print_report(report: Report) -> None:
         f"Machine: {m['cpu']}, {m['cores']} cores ({m['numba_threads']} numba threads); "
         f"Python {m['python']}, numpy {m['numpy']}, scipy {m['scipy']}, numba {m['numba']}, "
         f"control {m['control']}; load average {m['load_average_at_start']} (start), "
+        f"{m['load_average_before_scaling']} (before scaling), "
         f"{m['load_average_at_end']} (end)",
         soft_wrap=True,
     )
@@ -636,18 +500,53 @@ def print_report(report: Report) -> None:
             verdict(entry["passed"]),
         )
     console.print(steps)
+    s = report.scaling
+    grow = Table(
+        title="run_batch cost against batch size and duration (2 samples kept per member)",
+        box=box.ASCII2,
+    )
+    for name in ("members", "duration", "wall s", "sim s / wall s", "ns/member-step/core",
+                 "repeats"):
+        grow.add_column(name, justify="right")
+    for rows in (s["by_size"], s["by_duration"]):
+        for row in rows:
+            grow.add_row(
+                f"{row['size']:,}",
+                f"{row['duration_s']:g} s",
+                f"{row['wall_s']:.4f}",
+                format_value(row["throughput"]),
+                f"{row['ns_per_member_step_per_core']:.0f}",
+                str(row["repeats"]),
+            )
+        if rows is s["by_size"]:
+            grow.add_section()
+    console.print(grow)
+    console.print(
+        f"Log-log slope of wall time (1.0 is linear): against batch size {s['slope_size']:.2f} "
+        f"({s['slope_size_largest_two']:.2f} between the two largest), against duration "
+        f"{s['slope_duration']:.2f} ({s['slope_duration_largest_two']:.2f} between the two "
+        "longest).",
+        soft_wrap=True,
+    )
+    c = report.cold_start
+    console.print(
+        f"Cold start, measured in a fresh process ({m['load_average_before_cold_start']} "
+        f"load): {cold_start.summary(c)}",
+        soft_wrap=True,
+    )
     i = report.info
     console.print(
-        f"Compile (excluded above): RK4 single {i['compile_rk4_single_s']:.1f} s, RK4 batch "
-        f"{i['compile_rk4_batch_s']:.1f} s, kernels for Python calls "
+        f"Compile in this process (excluded above): RK4 single {i['compile_rk4_single_s']:.1f} "
+        f"s, RK4 batch {i['compile_rk4_batch_s']:.1f} s, kernels for Python calls "
         f"{i['compile_kernels_for_python_calls_s']:.1f} s. RK4 {i['rk4_ns_per_step']:.0f} "
         f"ns/step ({i['rk4_steps_per_run']} steps per run). Batch step: serial loop of "
         f"Simulation.run {format_value(i['rk4_serial_loop_throughput'])} sim s / wall s "
         f"({i['rk4_serial_ns_per_step']:.0f} ns/step), run_batch "
         f"{i['batch_parallel_speedup']:.2f}x that "
         f"({i['rk4_batch_ns_per_step_per_core']:.0f} ns/step/core); reference run "
-        f"{i['reference_wall_s']:.2f} s; "
-        f"python-control {i['control_rhs_calls_per_run']} rhs calls per run.",
+        f"{i['reference_wall_s']:.2f} s; python-control {i['control_rhs_calls_per_run']} rhs "
+        f"calls per run; hand-written pool results identical to one process: "
+        f"{i['handwritten_pool_same_as_one_process']}.",
         soft_wrap=True,
     )
     for note in report.notes:
@@ -655,19 +554,28 @@ def print_report(report: Report) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__)
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="few repeats, 100-run batch")
+    parser.add_argument("--large", action="store_true",
+                        help=f"add a batch of {scaling_module.LARGE_SIZE:,} to the scaling table")
     parser.add_argument("--json", type=Path, metavar="OUT", help="write the numbers as JSON")
-    parser.add_argument("--lsoda-worker", metavar="SPEC", help=argparse.SUPPRESS)
+    parser.add_argument("--plot", type=Path, metavar="PNG",
+                        help="scaling plot (default: benchmarks/scaling.png on a full run, "
+                        "none with --quick)")
     args = parser.parse_args(argv)
-    if args.lsoda_worker is not None:
-        print(json.dumps(lsoda_worker(json.loads(args.lsoda_worker))))
-        return 0
     settings = QUICK if args.quick else FULL
     start = time.perf_counter()
-    report = benchmark(settings, lambda message: print(message, file=sys.stderr, flush=True))
+    report = benchmark(
+        settings, lambda message: print(message, file=sys.stderr, flush=True), args.large
+    )
     report.info["benchmark_wall_s"] = time.perf_counter() - start
+    plot_path = args.plot if args.plot is not None or args.quick else scaling_module.PLOT_PATH
+    if plot_path is not None:
+        scaling_module.plot(report.scaling, plot_path)
+        report.info["scaling_plot"] = str(plot_path)
     print_report(report)
+    if plot_path is not None:
+        print(f"Scaling plot written to {plot_path}.")
     if args.json is not None:
         args.json.write_text(json.dumps(report.as_json(), indent=2) + "\n")
     return 0
