@@ -2,9 +2,9 @@
 
 ``import phact`` gives the names a user needs (``__all__``, documented in docs/api.md): the
 parameter sets, the components (loads, controllers, signals), ``Simulation`` and its solvers,
-scenario files, the linear analysis, the virtual tests of the non-linear model, and
-``reproduce``. Each is loaded the first time it is used, so ``import phact`` itself is quick;
-every other module of the package is phact's own and may change between versions.
+scenario files and sweeps of them, the linear analysis, the virtual tests of the non-linear
+model, and ``reproduce``. Each is loaded the first time it is used, so ``import phact`` itself
+is quick; every other module of the package is phact's own and may change between versions.
 """
 
 from __future__ import annotations
@@ -33,10 +33,11 @@ _PUBLIC = {
     "phact.signals": ("Pulse", "Signal", "Sine", "Step"),
     "phact.system": ("kinds",),
     # simulating
-    "phact.simulation": ("InitialState", "Simulation", "run_batch"),
+    "phact.simulation": ("InitialState", "Simulation", "cluster_executor", "run_batch"),
     "phact.result": ("SimulationResult",),
     "phact.engine": ("RK4", "Recording", "ScipyReference", "Solver"),
     "phact.scenario": ("Scenario", "load_scenario", "parse_scenario"),
+    "phact.sweeps": ("sweep",),
     # the linear model and its analysis (chapter 4, Section 5.4)
     "phact.model.linear": ("closed_loop", "loop_transfer_function", "open_loop"),
     "phact.analysis.linear.linearize": ("OperatingPoint", "linearize"),
@@ -93,6 +94,7 @@ __all__ = [
     "TetheredPayload",
     "available_parameter_sets",
     "closed_loop",
+    "cluster_executor",
     "convert",
     "critical_force_gain",
     "critical_gain",
@@ -117,6 +119,7 @@ __all__ = [
     "reproduce",
     "run_batch",
     "simulate_frequency_response",
+    "sweep",
 ]
 """Every public name; each is loaded from its module (``_PUBLIC``) on first use."""
 
@@ -179,6 +182,7 @@ if TYPE_CHECKING:  # for type checkers and editors; at run time the names load o
     from phact.result import SimulationResult
     from phact.scenario import Scenario, load_scenario, parse_scenario
     from phact.signals import Pulse, Signal, Sine, Step
-    from phact.simulation import InitialState, Simulation, run_batch
+    from phact.simulation import InitialState, Simulation, cluster_executor, run_batch
+    from phact.sweeps import sweep
     from phact.system import kinds
     from phact.units import convert

@@ -26,3 +26,7 @@ class ScenarioError(ParameterError):
 
 class PhysicalRangeError(PhactError, ArithmeticError):
     """A simulated state left its physical range (a chamber pressure fell to zero, a NaN)."""
+
+
+class MissingDependencyError(PhactError, ImportError):
+    """An optional package that a feature needs is not installed (see ``phact.extras``)."""

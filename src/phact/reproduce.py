@@ -17,8 +17,6 @@ from typing import NamedTuple
 
 import numba
 
-from phact.control import OpenLoop
-from phact.engine.rk4 import precompile
 from phact.errors import ParameterError
 from phact.experiments import (
     chapter3,
@@ -33,7 +31,6 @@ from phact.experiments import (
     chapter5_stiffness,
 )
 from phact.experiments.base import Metric, Reproduction
-from phact.loads import Immobilized
 from phact.parameters import THESIS_SET, load_parameter_set, load_payload
 from phact.parameters.reference import dimensionless_parameters, reference_variables
 from phact.report import ReportFiles, Section, write_report
@@ -44,8 +41,7 @@ from phact.report import figures_impedance as fig_impedance
 from phact.report import figures_linear as fig4
 from phact.report import figures_map as fig_map
 from phact.report import figures_stiffness as fig_stiffness
-from phact.signals import Step
-from phact.simulation import InitialState, Simulation
+from phact.simulation import load_kernels
 from phact.units import convert
 from phact.workers import start_workers
 
@@ -253,18 +249,6 @@ WORTH_A_WORKER = 4.0
 process (importing phact) takes about two."""
 
 
-def _precompile() -> None:
-    """Compile the one system and its integrators in this process, so workers only load them."""
-    params = load_parameter_set(THESIS_SET)
-    simulation = Simulation(
-        params, Immobilized(), OpenLoop(Step(0.0)), InitialState.at_null(params)
-    )
-    precompile(
-        simulation.kernels, simulation.state_vector(), simulation.mode_vector(),
-        simulation.parameter_vector(),
-    )
-
-
 def reproduce(
     out_dir: str | Path,
     entries: Sequence[Entry] = REGISTRY,
@@ -309,7 +293,7 @@ def _reproduce_in_parallel(
     """This process is one of the ``jobs`` workers, spawned processes the others: it starts on
     the longest entry while they are still importing, and a worker that finishes is handed
     the next entry at once. Ctrl-C stops them all (figures are written whole or not at all)."""
-    _precompile()
+    load_kernels()  # compiled here, so that workers only load them
     waiting = sorted(range(len(entries)), key=lambda i: -entries[i].cost)
     lock = threading.Lock()
     done: dict[int, Section] = {}

@@ -20,8 +20,12 @@ _UNIT_SUFFIX = {
 
 
 def column_name(name: str, unit: str) -> str:
-    """CSV column ``quantity_unit`` in SI, e.g. ``velocity_m_per_s``."""
-    suffix = _UNIT_SUFFIX.get(unit, unit.replace("/", "_per_").lower())
+    """CSV column ``quantity_unit`` in SI, e.g. ``velocity_m_per_s``, ``damping_n_s_per_m``,
+    ``piston_area_m2`` (a plain identifier for any unit pint writes)."""
+    suffix = _UNIT_SUFFIX.get(unit)
+    if suffix is None:
+        suffix = unit.replace("**", "").replace("/", "_per_").replace("*", "_").lower()
+        suffix = "".join(c for c in suffix if c.isalnum() or c == "_")
     return f"{name}_{suffix}" if suffix else name
 
 

@@ -2,25 +2,30 @@
 
 Model, parameter values, experiment and solver are separate values (as in PyBaMM): build a
 ``Simulation`` from them, then ``run`` it with any solver and any recording, or ``run_batch``
-many (of any compositions) in parallel over the cores.
+many (of any compositions) in parallel over the cores. A batch goes in chunks to an executor
+(``phact.engine.Executor``: this process, or a cluster's workers); its step is fixed once for
+the whole batch, so that its results do not depend on where the chunks are computed.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from phact.control import Controller
+from phact.control import Controller, OpenLoop
 from phact.elements.orifice import null_pressure
 from phact.engine import RK4, Executor, LocalExecutor, RawTrajectory, Recording, Solver, Summary
+from phact.engine.rk4 import precompile
 from phact.errors import ParameterError, PhysicalRangeError
-from phact.loads import Load
+from phact.loads import Immobilized, Load
 from phact.model import actuator as model
 from phact.model.timescales import default_step
-from phact.parameters import ActuatorParameters
+from phact.parameters import THESIS_SET, ActuatorParameters, load_parameter_set
 from phact.result import SimulationResult, SummaryTable
+from phact.signals import Step
 from phact.system import (
     OUTPUT_NAMES,
     OUTPUT_UNITS,
@@ -31,10 +36,17 @@ from phact.system import (
 )
 from phact.validation import finite, positive, within
 
+if TYPE_CHECKING:
+    from phact.engine.dask_executor import DaskExecutor
+
 __all__ = [
     "CHUNK",
     "InitialState",
+    "PackedRuns",
     "Simulation",
+    "cluster_executor",
+    "integrate_packed",
+    "load_kernels",
     "run_batch",
     "summarize_batch",
     "summarize_packed",
@@ -230,36 +242,160 @@ def _stacked(rows: Sequence[np.ndarray]) -> np.ndarray:
     return stacked
 
 
+@dataclass(frozen=True)
+class PackedRuns:
+    """Many runs as the compiled batch kernels read them: a row of initial states, modes and
+    parameters (SI) each, zero-padded to one width, and each run's default step (s).
+
+    What a batch needs of its simulations, without them: 100,000 runs take some tens of MB.
+    """
+
+    states: np.ndarray
+    modes: np.ndarray
+    parameters: np.ndarray
+    default_steps: np.ndarray
+
+    @classmethod
+    def of(cls, simulations: Iterable[Simulation], block: int = CHUNK) -> PackedRuns:
+        """Pack ``simulations`` (any iterable, consumed once, ``block`` at a time)."""
+        blocks: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+        steps: list[float] = []
+        members: list[Simulation] = []
+        for sim in simulations:
+            members.append(sim)
+            steps.append(sim.default_step())
+            if len(members) == block:
+                blocks.append(_rows(members))
+                members = []
+        if members:
+            blocks.append(_rows(members))
+        if not blocks:
+            return cls(np.zeros((0, 0)), np.zeros((0, model.N_MODES)), np.zeros((0, 0)),
+                       np.zeros(0))
+        states, modes, parameters = zip(*blocks, strict=True)
+        return cls(_padded(states), np.concatenate(modes), _padded(parameters), np.array(steps))
+
+    def __len__(self) -> int:
+        return self.states.shape[0]
+
+    def rows(self, start: int, stop: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(states, modes, parameters) of runs ``start`` to ``stop``."""
+        return self.states[start:stop], self.modes[start:stop], self.parameters[start:stop]
+
+    def smallest_step(self) -> float:
+        """The smallest default step of the runs, s: the batch's step unless one is given."""
+        return float(np.min(self.default_steps))
+
+
+def _rows(members: Sequence[Simulation]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(states, modes, parameters) of ``members``, one row each."""
+    return (
+        _stacked([s.state_vector() for s in members]),
+        np.stack([s.mode_vector() for s in members]),
+        _stacked([s.parameter_vector() for s in members]),
+    )
+
+
+def _padded(blocks: Sequence[np.ndarray]) -> np.ndarray:
+    """Blocks of rows stacked, each zero-padded to the widest."""
+    width = max(block.shape[1] for block in blocks)
+    return np.concatenate([np.pad(block, ((0, 0), (0, width - block.shape[1])))
+                           for block in blocks])
+
+
+class _LazilyPacked:
+    """Simulations packed a chunk at a time, as the batch asks for them (bounded memory)."""
+
+    def __init__(self, simulations: Sequence[Simulation]) -> None:
+        self.simulations = simulations
+
+    def __len__(self) -> int:
+        return len(self.simulations)
+
+    def rows(self, start: int, stop: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return _rows(self.simulations[start:stop])
+
+    def smallest_step(self) -> float:
+        return min(sim.default_step() for sim in self.simulations)
+
+
+def integrate_packed(work: tuple) -> list[RawTrajectory]:
+    """One chunk of a batch of trajectories, from its packed arrays: ``(y0s, mode0s, ps,
+    scales, duration, solver, recording)``; what an executor's workers run."""
+    y0s, mode0s, ps, scales, duration, solver, recording = work
+    return solver.integrate_batch(
+        compiled_system(), y0s, mode0s, ps, duration, recording, scales=scales
+    )
+
+
+def _trajectory_chunks(
+    simulations: Sequence[Simulation], size: int, duration, solver, recording
+) -> Iterator[tuple]:
+    for start in range(0, len(simulations), size):
+        members = simulations[start:start + size]
+        scales = [s.state_scale() for s in members]
+        yield (*_rows(members), scales, duration, solver, recording)
+
+
+def _check_chunk(chunk: int) -> None:
+    if not isinstance(chunk, int) or isinstance(chunk, bool) or chunk < 1:
+        raise ParameterError("chunk", chunk, "must be a whole number of runs >= 1, e.g. 4096")
+
+
+def load_kernels() -> None:
+    """Compile the one system and its integrators now, or load them from the disk cache
+    (``PHACT_CACHE_DIR``): what a worker process runs once before its first chunk."""
+    params = load_parameter_set(THESIS_SET)
+    simulation = Simulation(
+        params, Immobilized(), OpenLoop(Step(0.0)), InitialState.at_null(params)
+    )
+    precompile(
+        simulation.kernels, simulation.state_vector(), simulation.mode_vector(),
+        simulation.parameter_vector(),
+    )
+
+
+def cluster_executor(address: str) -> DaskExecutor:
+    """An executor on a Dask cluster for ``run_batch``, ``summarize_batch`` and
+    ``phact.sweep``: ``"local:N"`` starts N worker processes here (one thread each),
+    ``"tcp://host:port"`` joins a running scheduler, a ``.json`` path reads a scheduler file.
+    Each worker loads the compiled kernels once first (:func:`load_kernels`). Use it as a
+    context manager (or ``close()`` it): leaving it stops a local cluster. Needs the
+    ``[dask]`` extra; results are the same as in this process, to the last bit."""
+    from phact.engine.dask_executor import connect
+
+    return connect(address, warm=load_kernels)
+
+
 def run_batch(
     simulations: Sequence[Simulation],
     duration: float,
     solver: Solver | None = None,
     errors: str = "raise",
     recording: Recording | None = None,
+    executor: Executor | None = None,
+    chunk: int = CHUNK,
 ) -> list[SimulationResult | PhysicalRangeError]:
     """Run many simulations in parallel (compiled, over all cores); results come in order.
 
     The simulations may differ in anything, the kinds of load, controller and signal
     included. Without a step, the batch runs at the smallest default step of its members.
     ``errors="raise"`` raises the first member's ``PhysicalRangeError``; ``errors="keep"``
-    returns it in that member's place.
+    returns it in that member's place. The batch goes in chunks of ``chunk`` runs to
+    ``executor`` (default: this process, each chunk over all cores); the results do not
+    depend on either.
     """
     if errors not in ("raise", "keep"):
         raise ParameterError("errors", errors, 'must be "raise" or "keep"')
+    _check_chunk(chunk)
     if not simulations:
         return []
     recording = Recording() if recording is None else recording
     smallest = min(sim.default_step() for sim in simulations)
     solver = (RK4() if solver is None else solver).for_run(smallest, duration, recording)
-    raws = solver.integrate_batch(
-        compiled_system(),
-        _stacked([s.state_vector() for s in simulations]),
-        np.stack([s.mode_vector() for s in simulations]),
-        _stacked([s.parameter_vector() for s in simulations]),
-        duration,
-        recording,
-        scales=[s.state_scale() for s in simulations],
-    )
+    executor = LocalExecutor() if executor is None else executor
+    work = _trajectory_chunks(simulations, chunk, duration, solver, recording)
+    raws = (raw for part in executor.map(integrate_packed, work) for raw in part)
     results: list[SimulationResult | PhysicalRangeError] = []
     for sim, raw in zip(simulations, raws, strict=True):
         try:
@@ -285,19 +421,13 @@ def summarize_packed(work: tuple) -> np.ndarray:
     return solver.summarize_batch(compiled_system(), y0s, mode0s, ps, duration, summary)
 
 
-def _chunks(simulations: Sequence[Simulation], size: int, duration, solver, summary):
-    for start in range(0, len(simulations), size):
-        members = simulations[start:start + size]
-        yield (
-            _stacked([s.state_vector() for s in members]),
-            np.stack([s.mode_vector() for s in members]),
-            _stacked([s.parameter_vector() for s in members]),
-            duration, solver, summary,
-        )
+def _summary_chunks(runs, size: int, duration, solver, summary) -> Iterator[tuple]:
+    for start in range(0, len(runs), size):
+        yield (*runs.rows(start, start + size), duration, solver, summary)
 
 
 def summarize_batch(
-    simulations: Sequence[Simulation],
+    simulations: Sequence[Simulation] | PackedRuns,
     duration: float,
     solver: Solver | None = None,
     summary: Summary | None = None,
@@ -311,22 +441,23 @@ def summarize_batch(
     arrays: the batch goes in chunks of ``chunk`` runs to ``executor`` (default: this process,
     each chunk over all cores), and ``progress(done, total)`` follows each chunk. Without a
     step, the batch runs at the smallest default step of its members. A run that fails (a
-    chamber emptied) is a row with that status, not an error.
+    chamber emptied) is a row with that status, not an error. ``simulations`` may come
+    packed already (:class:`PackedRuns`).
     """
-    if not isinstance(chunk, int) or isinstance(chunk, bool) or chunk < 1:
-        raise ParameterError("chunk", chunk, "must be a whole number of runs >= 1, e.g. 4096")
+    _check_chunk(chunk)
     summary = Summary() if summary is None else summary
     kernels = compiled_system()
     names = kernels.summary_names
-    if not simulations:
+    if not len(simulations):
         return SummaryTable({name: np.zeros(0) for name in names}, dict(_STATUS_WORDS))
-    smallest = min(sim.default_step() for sim in simulations)
+    if not isinstance(simulations, PackedRuns):
+        simulations = _LazilyPacked(simulations)
     solver = (RK4() if solver is None else solver).for_run(
-        smallest, duration, summary.as_recording()
+        simulations.smallest_step(), duration, summary.as_recording()
     )
     executor = LocalExecutor() if executor is None else executor
     parts, done = [], 0
-    work = _chunks(simulations, chunk, duration, solver, summary)
+    work = _summary_chunks(simulations, chunk, duration, solver, summary)
     for part in executor.map(summarize_packed, work):
         parts.append(part)
         done += part.shape[0]

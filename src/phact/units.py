@@ -33,6 +33,7 @@ __all__ = [
     "describe_dimension",
     "format_si",
     "parse_quantity",
+    "si_unit",
     "ureg",
 ]
 
@@ -189,6 +190,28 @@ def parse_quantity(text: str | float | int, dimension: str, field: str) -> float
     if not math.isfinite(value):
         raise ParameterError(field, text, f"is not finite; must be {expected}")
     return value
+
+
+_SI_NAMED = {
+    "": "",
+    "1/[time]": "Hz",
+    "[mass]/[time]": "N*s/m",
+    "[force]/[length]": "N/m",
+}
+_SI_BASE = {
+    "[length]": "m", "[mass]": "kg", "[time]": "s", "[current]": "A", "[temperature]": "K",
+    "[pressure]": "Pa", "[force]": "N",
+}
+
+
+def si_unit(dimension: str) -> str:
+    """The SI unit phact's values of ``dimension`` are in, as a unit string: ``"Pa"`` for
+    ``"[pressure]"``, ``"A/m"`` for ``"[current]/[length]"``, ``"N*s/m"`` for a damping,
+    ``"Hz"`` for ``"1/[time]"``, ``""`` dimensionless. A number in SI followed by it parses
+    back to the same number."""
+    if dimension.strip() in _SI_NAMED:
+        return _SI_NAMED[dimension.strip()]
+    return re.sub(r"\[\w+\]", lambda found: _SI_BASE[found[0]], dimension)
 
 
 def convert(value_si: float, si_unit: str, to_unit: str) -> float:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+from contextlib import nullcontext
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -199,6 +200,11 @@ def impedance_map_command(
     plot: Annotated[
         Path | None, typer.Option("--plot", help="Draw the stable regions to this PNG.")
     ] = None,
+    cluster: Annotated[
+        str | None,
+        typer.Option("--cluster", help='Run the tests on Dask: "local:N" (N worker processes '
+                     'here), "tcp://host:port" or a scheduler file .json; same numbers.'),
+    ] = None,
     as_json: JsonOption = False,
 ) -> None:
     """Sweep the impedance controller (eq. 5.11) and measure each setting's stiffness and
@@ -206,13 +212,14 @@ def impedance_map_command(
     from phact.analysis.testbench.impedance_map import impedance_map, impedance_tests
     from phact.analysis.testbench.impedance_test import check_duration
     from phact.parameters import load_parameter_set
+    from phact.simulation import cluster_executor
     from phact.units import parse_quantity
 
     options = {
         "stiffnesses": ("--stiffness", stiffness), "dampings": ("--damping", damping),
         "force_gains": ("--force-gain", force_gain), "supply_pressures": ("--supply", supply),
         "payload_mass": ("--payload", payload), "position": ("--position", position),
-        "duration": ("--duration", duration),
+        "duration": ("--duration", duration), "cluster": ("--cluster", cluster),
     }
     with user_errors():
         actuator = load_parameter_set(parameters)
@@ -230,15 +237,18 @@ def impedance_map_command(
             check_duration(window)
         columns = (TextColumn("impedance map"), BarColumn(), MofNCompleteColumn(),
                    TimeElapsedColumn())
+        with options_named(options):
+            connected = nullcontext() if cluster is None else cluster_executor(cluster)
         # The bar goes to stderr so that --json leaves stdout one JSON document.
-        with Progress(*columns, console=stderr_console(), transient=as_json) as bar:
+        with connected as executor, Progress(*columns, console=stderr_console(),
+                                             transient=as_json) as bar:
             task = bar.add_task("tests", total=None)
 
             def advance(done: int, total: int) -> None:
                 bar.update(task, completed=done, total=total)
 
             grid = impedance_map(actuator, payload_mass=mass, position=where, duration=window,
-                                 progress=advance, **grids)
+                                 progress=advance, executor=executor, **grids)
         written = _write_outputs(grid, out) if out is not None else []
         if plot is not None:
             from phact.report.figures_map import plot_map_grid

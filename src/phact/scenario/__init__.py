@@ -46,7 +46,7 @@ from phact.parameters import (
 )
 from phact.result import SimulationResult
 from phact.simulation import InitialState, Simulation
-from phact.units import LENGTH, PRESSURE, TIME
+from phact.units import LENGTH, PRESSURE, TIME, QuantityKind
 
 from .components import THESIS_PAYLOAD, BuildContext, build_component
 from .values import (
@@ -61,7 +61,15 @@ from .values import (
     written,
 )
 
-__all__ = ["THESIS_PAYLOAD", "Scenario", "load_scenario", "parse_scenario"]
+__all__ = [
+    "INITIAL_KEYS",
+    "THESIS_PAYLOAD",
+    "TOP_KEYS",
+    "Scenario",
+    "load_scenario",
+    "parse_scenario",
+    "read_scenario_document",
+]
 
 
 @dataclass(frozen=True)
@@ -83,9 +91,14 @@ class Scenario:
         return self.simulation.run(self.duration, self.solver, self.recording)
 
 
-_TOP_KEYS = ("duration", "step", "record_interval", "actuator", "load", "control", "initial")
+TOP_KEYS = ("duration", "step", "record_interval", "actuator", "load", "control", "initial")
+"""The keys and tables at the top level of a scenario."""
 _ACTUATOR_KEYS = ("parameters", *FIELD_BY_NAME)
-_INITIAL_KEYS = ("pressure_left", "pressure_right", "spool_position")
+INITIAL_KEYS: dict[str, QuantityKind] = {
+    "pressure_left": PRESSURE, "pressure_right": PRESSURE, "spool_position": LENGTH,
+}
+"""The keys of [initial] (the ram's position and velocity are [load]'s) and their kinds;
+a chamber pressure not given is the null pressure of the supply, 0.8 P_s."""
 # Simulation checks its InitialState under "initial.*"; the scenario writes the ram's
 # position and velocity in [load], so those errors must name the [load] keys.
 _INITIAL_FIELD_KEYS = {
@@ -158,14 +171,19 @@ def _initial(
     data: Mapping[str, Any], params: ActuatorParameters, position: float, velocity: float
 ) -> InitialState:
     section = optional_table(data, "", "initial") or {}
-    check_keys(section, "initial", _INITIAL_KEYS)
+    check_keys(section, "initial", list(INITIAL_KEYS))
     null = null_pressure(params.supply_pressure)
+    kinds = INITIAL_KEYS
     return InitialState(
-        pressure_left=quantity(section, "initial", "pressure_left", PRESSURE, null),
-        pressure_right=quantity(section, "initial", "pressure_right", PRESSURE, null),
+        pressure_left=quantity(section, "initial", "pressure_left", kinds["pressure_left"], null),
+        pressure_right=quantity(
+            section, "initial", "pressure_right", kinds["pressure_right"], null
+        ),
         position=position,
         velocity=velocity,
-        spool_position=quantity(section, "initial", "spool_position", LENGTH, 0.0),
+        spool_position=quantity(
+            section, "initial", "spool_position", kinds["spool_position"], 0.0
+        ),
     )
 
 
@@ -223,7 +241,7 @@ def parse_scenario(data: Mapping[str, Any], base_dir: Path | None = None) -> Sce
 
 
 def _parse(data: Mapping[str, Any], base_dir: Path | None) -> Scenario:
-    check_keys(data, "", _TOP_KEYS)
+    check_keys(data, "", TOP_KEYS)
     for section in ("actuator", "load", "control"):
         table(data, "", section)
     duration = positive_quantity(data, "", "duration", TIME)
@@ -244,13 +262,10 @@ def _parse(data: Mapping[str, Any], base_dir: Path | None) -> Scenario:
     return Scenario(simulation=simulation, duration=duration, solver=solver, recording=recording)
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read a scenario TOML file into a :class:`Scenario` (SI values, ``source`` set).
-
-    Relative paths of parameter files inside it are taken from the file's folder. Raises
-    :class:`ScenarioError` if the file is missing, unreadable, not TOML, or any key in it is
-    wrong; the message names the dotted key and the file.
-    """
+def read_scenario_document(path: str | Path) -> dict[str, Any]:
+    """The parsed TOML document of the scenario file ``path``, unvalidated (give it to
+    :func:`parse_scenario`, with the file's folder as ``base_dir``). Raises
+    :class:`ScenarioError` if the file is missing, unreadable or not TOML."""
     if not isinstance(path, str | Path):
         raise ScenarioError("scenario", path, "must be a path to a .toml scenario file")
     file = Path(path).expanduser()
@@ -265,9 +280,20 @@ def load_scenario(path: str | Path) -> Scenario:
     except OSError as exc:
         raise ScenarioError("scenario", str(file), f"cannot be read ({exc})") from exc
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError("scenario", str(file), f"is not a valid TOML file ({exc})") from exc
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read a scenario TOML file into a :class:`Scenario` (SI values, ``source`` set).
+
+    Relative paths of parameter files inside it are taken from the file's folder. Raises
+    :class:`ScenarioError` if the file is missing, unreadable, not TOML, or any key in it is
+    wrong; the message names the dotted key and the file.
+    """
+    data = read_scenario_document(path)
+    file = Path(path).expanduser()
     try:
         scenario = parse_scenario(data, base_dir=file.resolve().parent)
     except ScenarioError as exc:

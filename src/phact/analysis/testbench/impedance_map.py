@@ -28,6 +28,7 @@ from phact.analysis.testbench.impedance_test import (
     toward_centre,
 )
 from phact.control import ImpedanceController, OpenLoop
+from phact.engine import Executor
 from phact.errors import ParameterError
 from phact.parameters import ActuatorParameters
 from phact.signals import Step
@@ -221,19 +222,22 @@ def impedance_map(
     position: float = 0.0,
     duration: float = DEFAULT_DURATION,
     progress: Progress | None = None,
+    executor: Executor | None = None,
 ) -> ImpedanceMap:
     """Measure the impedance controller (eq. 5.11) over the grid of its settings.
 
     Every combination of ``stiffnesses`` K_x (N/m), ``dampings`` K_v (N s/m), ``force_gains``
     K_aK_F (A/N) and ``supply_pressures`` P_s (Pa, absolute; P_av and rho_av scale with it,
     ``ActuatorParameters.with_supply_pressure``) is tested as in ``measure_impedance`` with
-    the payload ``payload_mass`` kg at ``position`` m, pushed by ``disturbance_for`` K_x.
+    the payload ``payload_mass`` kg at ``position`` m, pushed by ``disturbance_for`` K_x; the
+    tests' chunks go to ``executor`` (``measure_impedances``).
     """
     tests = impedance_tests(
         actuator, stiffnesses=stiffnesses, dampings=dampings, force_gains=force_gains,
         supply_pressures=supply_pressures, payload_mass=payload_mass, positions=(position,),
     )
-    measured = measure_impedances(tests, duration=duration, progress=progress)
+    measured = measure_impedances(tests, duration=duration, progress=progress,
+                                  executor=executor)
     return ImpedanceMap([_row(t, m) for t, m in zip(tests, measured, strict=True)],
                         payload_mass, duration)
 

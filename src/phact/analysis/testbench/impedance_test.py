@@ -25,7 +25,7 @@ from scipy.optimize import least_squares
 
 from phact.analysis.testbench.second_order_fit import free_response
 from phact.control import Controller, OpenLoop
-from phact.engine import Recording
+from phact.engine import Executor, LocalExecutor, Recording
 from phact.errors import ParameterError, PhysicalRangeError
 from phact.loads import RigidPayload
 from phact.parameters import ActuatorParameters
@@ -43,6 +43,7 @@ __all__ = [
     "Progress",
     "check_duration",
     "disturbance_for",
+    "measure_chunk",
     "measure_impedance",
     "measure_impedances",
     "toward_centre",
@@ -425,44 +426,54 @@ def check_duration(duration: float) -> None:
     )
 
 
+def measure_chunk(work: tuple) -> list[ImpedanceMeasurement]:
+    """One chunk of tests run as one batch and measured: ``(tests, duration, keep_runs)``;
+    what an executor's workers run."""
+    tests, duration, keep_runs = work
+    runs = run_batch([test.simulation() for test in tests], duration, errors="keep",
+                     recording=Recording(interval=RECORD_INTERVAL))
+    return [_failure(test, run) if isinstance(run, PhysicalRangeError)
+            else _analyse(test, run, keep_runs) for test, run in zip(tests, runs, strict=True)]
+
+
 def measure_impedances(
     tests: Sequence[ImpedanceTest],
     *,
     duration: float = DEFAULT_DURATION,
     progress: Progress | None = None,
     keep_runs: bool = False,
+    executor: Executor | None = None,
 ) -> list[ImpedanceMeasurement]:
     """Run ``tests`` on the batch engine (parallel over the cores) and measure each.
 
-    Tests are grouped by composition (controller kind) and run in chunks of ``CHUNK``;
-    ``progress(done, total)`` follows each chunk. Results come back in the order of
-    ``tests``. A run that empties a chamber is a measurement with that verdict, not an error.
+    Tests are grouped by composition (controller kind) and run in chunks of ``CHUNK``, each
+    chunk on ``executor`` (default: this process; a Dask cluster's runs them at once, the
+    same numbers); ``progress(done, total)`` follows each chunk. Results come back in the
+    order of ``tests``. A run that empties a chamber is a measurement with that verdict, not
+    an error.
     """
     check_duration(duration)
     if not tests:
         return []
-    recording = Recording(interval=RECORD_INTERVAL)
-    simulations = [test.simulation() for test in tests]
     # Grouped by composition: a batch runs at its members' smallest default step, and an
     # open loop's is longer than a closed one's.
     groups: dict[tuple[type, ...], list[int]] = {}
-    for index, sim in enumerate(simulations):
+    for index, test in enumerate(tests):
+        sim = test.simulation()
         kinds = (type(sim.load), type(sim.controller), type(sim.controller.signal))
         groups.setdefault(kinds, []).append(index)
+    chunks = [members[start:start + CHUNK] for members in groups.values()
+              for start in range(0, len(members), CHUNK)]
+    work = (([tests[i] for i in chunk], duration, keep_runs) for chunk in chunks)
     results: list[ImpedanceMeasurement | None] = [None] * len(tests)
     done = 0
-    for members in groups.values():
-        for start in range(0, len(members), CHUNK):
-            chunk = members[start:start + CHUNK]
-            runs = run_batch([simulations[i] for i in chunk], duration, errors="keep",
-                             recording=recording)
-            for index, run in zip(chunk, runs, strict=True):
-                test = tests[index]
-                results[index] = _failure(test, run) if isinstance(run, PhysicalRangeError) \
-                    else _analyse(test, run, keep_runs)
-            done += len(chunk)
-            if progress is not None:
-                progress(done, len(tests))
+    executor = LocalExecutor() if executor is None else executor
+    for chunk, measured in zip(chunks, executor.map(measure_chunk, work), strict=True):
+        for index, measurement in zip(chunk, measured, strict=True):
+            results[index] = measurement
+        done += len(chunk)
+        if progress is not None:
+            progress(done, len(tests))
     return [r for r in results if r is not None]
 
 

@@ -1,0 +1,139 @@
+"""Running a sweep: its runs built, packed and summarized as one batch, one row each.
+
+The runs are built one after the other (``phact.sweeps.build``) and kept only as the arrays
+the compiled batch reads (``phact.simulation.PackedRuns``), so that 100,000 runs take some tens
+of MB; ``summarize_batch`` then runs them in chunks on an executor (this process, or a Dask
+cluster's workers) at one step, the smallest default step of the runs (or the scenario's
+``step``), and keeps only each run's figures of merit. A run the scenario refuses (a mass
+drawn negative) is not simulated: its row says why.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from phact.engine import Executor, Summary
+from phact.errors import ScenarioError
+from phact.scenario import Scenario, load_scenario, parse_scenario, read_scenario_document
+from phact.simulation import CHUNK, PackedRuns, Simulation, summarize_batch
+from phact.validation import whole_number
+
+from .build import RunBuilder
+from .output import INVALID
+from .plan import SweepPlan, plan_sweep
+
+__all__ = ["BUILD_REPORT_EVERY", "Progress", "sweep", "sweep_plan"]
+
+Progress = Callable[[str, int, int], None]
+"""progress(stage, done, total): ``stage`` is "build" (runs built) or "run" (runs done)."""
+
+BUILD_REPORT_EVERY = 1024
+"""Runs built between two progress reports of the build."""
+
+
+def _base(scenario: str | Path | Mapping[str, Any]) -> tuple[dict[str, Any], Path | None,
+                                                            Scenario]:
+    """(document, the folder its parameter paths are read from, its own run)."""
+    if isinstance(scenario, Mapping):
+        document = dict(scenario)
+        return document, None, parse_scenario(document)
+    if not isinstance(scenario, str | Path):
+        raise ScenarioError("scenario", scenario, "must be a scenario file or its document")
+    base = load_scenario(scenario)
+    return read_scenario_document(scenario), Path(scenario).expanduser().resolve().parent, base
+
+
+def sweep_plan(
+    scenario: str | Path | Mapping[str, Any],
+    vary: Mapping[str, str] | Sequence[str],
+    n: int | None = None,
+    seed: int = 0,
+) -> tuple[SweepPlan, RunBuilder]:
+    """The plan of a sweep and the builder of its runs, checked before anything runs."""
+    document, base_dir, base = _base(scenario)
+    plan = plan_sweep(document, vary, n, seed)
+    return plan, RunBuilder(document, base_dir, plan.targets, base)
+
+
+def _built(builder: RunBuilder, values: np.ndarray, problems: dict[int, str],
+           progress: Progress | None) -> Iterator[Simulation]:
+    total = values.shape[0]
+    for index, row in enumerate(values):
+        run = builder.build(row)
+        if isinstance(run, str):
+            problems[index] = INVALID + run
+        else:
+            yield run
+        if progress is not None and ((index + 1) % BUILD_REPORT_EVERY == 0 or index + 1 == total):
+            progress("build", index + 1, total)
+
+
+def _table(plan: SweepPlan, values: np.ndarray, problems: dict[int, str], table) -> pd.DataFrame:
+    """One row per run: the swept values (SI), then every figure, then the status."""
+    total = values.shape[0]
+    ran = np.ones(total, dtype=bool)
+    ran[list(problems)] = False
+    columns: dict[str, Any] = {t.column: values[:, i] for i, t in enumerate(plan.targets)}
+    figures = table.to_dataframe()
+    for name in figures.columns:
+        if name == "status":
+            continue
+        column = figures[name].to_numpy()
+        empty = {"b": False, "i": 0}.get(column.dtype.kind, np.nan)
+        full = np.full(total, empty, dtype=column.dtype)
+        full[ran] = column
+        columns[name] = full
+    statuses = np.empty(total, dtype=object)
+    statuses[ran] = table.statuses
+    for index, problem in problems.items():
+        statuses[index] = problem
+    columns["status"] = statuses
+    return pd.DataFrame(columns)
+
+
+def sweep(
+    scenario: str | Path | Mapping[str, Any],
+    vary: Mapping[str, str] | Sequence[str],
+    n: int | None = None,
+    seed: int = 0,
+    *,
+    executor: Executor | None = None,
+    chunk: int = CHUNK,
+    summary: Summary | None = None,
+    progress: Progress | None = None,
+) -> pd.DataFrame:
+    """Run a scenario many times with some of its values varied; one row of figures per run.
+
+    ``scenario`` is a scenario file (or its parsed document); ``vary`` maps each swept NAME
+    (a parameter of the set such as ``supply_pressure``, or a dotted key such as
+    ``load.mass``, ``control.gain``, ``initial.pressure_left``) to its SPEC:
+    ``uniform(a, b)``, ``normal(mean, sd)``, ``grid(a, b, n)`` or ``values(a, b, ...)``, with
+    units (``"uniform(90 psi, 110 psi)"``); ``"NAME=SPEC"`` strings do as well. Grids combine
+    as a product; ``n`` random draws (seeded with ``seed``) run at every grid point.
+
+    The columns are the swept values in SI (``supply_pressure_pa``, ``control_gain_a_per_m``),
+    then the figures of merit of ``summary`` (``final_position_m``, ``peak_abs_position_m``,
+    ``peak_sensor_force_n``, ``settling_time_s`` (NaN if it never settles) ...), then
+    ``status``: "ok", "end stop", how the run failed, or "invalid: ..." with the scenario's
+    own message for values it refuses. The runs go in chunks of ``chunk`` to ``executor``
+    (default: this process); the table does not depend on either. Raises ParameterError
+    (field ``vary[NAME]``, ``n``, ``seed``) for a sweep that cannot be run.
+    """
+    whole_number("chunk", chunk, 1, "must be a whole number of runs >= 1, e.g. 4096")
+    plan, builder = sweep_plan(scenario, vary, n, seed)
+    values = plan.values()
+    problems: dict[int, str] = {}
+    packed = PackedRuns.of(_built(builder, values, problems, progress), block=chunk)
+
+    def ran(done: int, total: int) -> None:
+        if progress is not None:
+            progress("run", done, total)
+
+    base = builder.base
+    table = summarize_batch(packed, base.duration, base.solver, summary, executor, chunk, ran)
+    return _table(plan, values, problems, table)
