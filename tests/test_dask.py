@@ -185,6 +185,12 @@ def test_a_running_scheduler_is_joined_by_address_or_file(cluster, tmp_path) -> 
 
 
 @pytest.mark.slow
+def test_workers_that_cannot_load_phact_are_a_clear_error(cluster) -> None:
+    with pytest.raises(ParameterError, match="its workers could not load phact"):
+        connect(cluster.client.scheduler.address, warm=lambda: 1 / 0)
+
+
+@pytest.mark.slow
 def test_no_scheduler_there_is_a_clear_error() -> None:
     with pytest.raises(ParameterError, match="cannot reach the scheduler"):
         connect("tcp://127.0.0.1:1", timeout=1.0)

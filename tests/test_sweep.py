@@ -97,6 +97,19 @@ def test_the_quick_build_is_checked_against_the_parse_first(position_step, monke
     assert same_runs(first, builder.parsed(plan.values()[0]))
 
 
+def test_objects_without_a_swept_field_give_way_to_the_parse(position_step, monkeypatch):
+    plan, builder = sweep_plan(position_step, {"load.mass": "uniform(1 kg, 2 kg)"}, 3)
+
+    def refused(values):
+        raise TypeError("RigidPayload.__init__() got an unexpected keyword argument")
+
+    monkeypatch.setattr(builder, "replaced", refused)
+    runs = [builder.build(values) for values in plan.values()]
+    assert not builder.quick
+    assert all(same_runs(run, builder.parsed(v)) for run, v in zip(runs, plan.values(),
+                                                                   strict=True))
+
+
 def test_a_sweep_is_a_row_per_run_with_the_figures_of_each(position_step) -> None:
     vary = {"supply_pressure": "values(90 psi, 110 psi)", "load.mass": "uniform(3 kg, 5 kg)"}
     frame = sweep(position_step, vary, n=3, seed=2)

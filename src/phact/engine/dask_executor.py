@@ -198,7 +198,8 @@ def connect(
 ) -> DaskExecutor:
     """A :class:`DaskExecutor` on the cluster ``address`` (:func:`parse_address`), each of
     whose workers has run ``warm`` once. ParameterError ("cluster") if no scheduler answers
-    there within ``timeout`` s; MissingDependencyError if Dask is not installed."""
+    there within ``timeout`` s or a worker fails ``warm``; MissingDependencyError if Dask is
+    not installed."""
     where = parse_address(address)
     distributed = require("dask")
     if where.kind == "local":
@@ -216,6 +217,13 @@ def connect(
         executor = DaskExecutor(client)
     try:
         executor.warm(warm)
+    except Exception as exc:
+        executor.close()
+        raise ParameterError(
+            "cluster", address,
+            f"its workers could not load phact ({type(exc).__name__}: {exc}); every worker "
+            'needs this environment: phact with its [dask] extra, the same versions',
+        ) from exc
     except BaseException:
         executor.close()
         raise

@@ -154,6 +154,8 @@ class RunBuilder:
                     return self._checked(run, values)
             except (PhactError, ValueError, ArithmeticError):
                 pass  # the scenario's parse below says what is wrong, in its own words
+            except TypeError:
+                self.quick = False  # a field the objects do not have: parse every run
         try:
             return self.parsed(values)
         except PhactError as exc:
