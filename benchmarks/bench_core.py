@@ -23,6 +23,7 @@ import cold_start
 import handwritten_model as hand
 import numpy as np
 import scaling as scaling_module
+import sweeps
 from fig3_14 import (
     ADAPTIVE_RTOL,
     BATCH_RECORD_INTERVAL,
@@ -74,6 +75,8 @@ class Settings:
     scaling_sizes: tuple[int, ...]
     scaling_durations: tuple[float, ...]
     scaling_duration_batch: int
+    map_points: int
+    sweep_members: int
 
 
 FULL = Settings(
@@ -87,6 +90,8 @@ FULL = Settings(
     scaling_sizes=scaling_module.SIZES,
     scaling_durations=scaling_module.DURATIONS,
     scaling_duration_batch=scaling_module.DURATION_BATCH,
+    map_points=sweeps.MAP_POINTS,
+    sweep_members=sweeps.SWEEP_MEMBERS,
 )
 QUICK = Settings(
     rk4_repeats=5,
@@ -99,6 +104,8 @@ QUICK = Settings(
     scaling_sizes=scaling_module.SIZES[:3],
     scaling_durations=scaling_module.DURATIONS[:3],
     scaling_duration_batch=100,
+    map_points=20,
+    sweep_members=10_000,
 )
 
 
@@ -125,6 +132,7 @@ class Report:
     steps: list[dict] = field(default_factory=list)
     scaling: dict = field(default_factory=dict)
     cold_start: dict = field(default_factory=dict)
+    sweeps: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
 
@@ -155,6 +163,7 @@ class Report:
             "rk4_step_tradeoff": self.steps,
             "scaling": self.scaling,
             "cold_start": self.cold_start,
+            "sweeps": self.sweeps,
             "info": self.info,
             "notes": self.notes,
         }
@@ -348,6 +357,11 @@ def benchmark(settings: Settings, log: Callable[[str], None], large: bool = Fals
         sizes, settings.scaling_durations, settings.scaling_duration_batch, log
     )
 
+    log(f"impedance map, {settings.map_points} x {settings.map_points}...")
+    report.sweeps["impedance_map"] = sweeps.impedance_map_timing(settings.map_points)
+    log(f"summary sweep of {settings.sweep_members:,} runs, in a fresh process...")
+    report.sweeps["summary_sweep"] = sweeps.summary_sweep(settings.sweep_members)
+
     log("cold start: a fresh process with empty caches...")
     report.machine["load_average_before_cold_start"] = load_average()
     report.cold_start = cold_start.measure_cold_start()
@@ -390,6 +404,25 @@ def benchmark(settings: Settings, log: Callable[[str], None], large: bool = Fals
                batch_throughput / pool_throughput, "x", note="throughputs")
     at_least(report, "ratio_single_vs_control", "RK4 single / python-control",
              rk4_rtf / control_rtf, "x", TARGET_VS_CONTROL, "real-time factors")
+    impedance = report.sweeps["impedance_map"]
+    full_map = impedance["points"] == sweeps.MAP_POINTS
+    report.add("impedance_map_wall", f"impedance map {impedance['points']} x "
+               f"{impedance['points']}", impedance["wall_s"], "s",
+               f"<= {sweeps.TARGET_MAP_WALL:g}" if full_map else "-",
+               impedance["wall_s"] <= sweeps.TARGET_MAP_WALL if full_map else None,
+               f"{impedance['ms_per_test']:.2f} ms per {impedance['test_duration_s']:g} s "
+               "step-force test, fits included")
+    sweep = report.sweeps["summary_sweep"]
+    full_sweep = sweep["members"] == sweeps.SWEEP_MEMBERS
+    report.add("summary_sweep_memory", f"summary sweep of {sweep['members']:,}, peak memory",
+               sweep["peak_resident_bytes"] / 1e9, "GB",
+               f"< {sweeps.TARGET_SWEEP_MEMORY / 1e9:g}" if full_sweep else "-",
+               sweep["peak_resident_bytes"] < sweeps.TARGET_SWEEP_MEMORY if full_sweep
+               else None,
+               f"whole process; the summaries {sweep['summary_bytes'] / 1e6:.1f} MB "
+               f"({sweep['figures_per_run']} per run); {sweep['wall_s']:.1f} s")
+    report.add("summary_sweep_throughput", f"summary sweep of {sweep['members']:,}",
+               sweep["throughput"], "sim s / wall s", note="summarize_batch, chunks of 4096")
     report.add("rk4_error", "RK4 error, default step", rk4_error, "% stroke",
                f"< {TARGET_ERROR:g}", rk4_error < TARGET_ERROR, "max |x - x_ref|, every step")
     report.add("handwritten_error", "hand-written LSODA error",

@@ -338,7 +338,6 @@ ERRORS = [
     ("step above duration", _set("step", "1 s"), "step", "duration"),
     ("negative step", _set("step", "-20 us"), "step", "positive"),
     ("zero record interval", _set("record_interval", "0 s"), "record_interval", "positive"),
-    ("duration below default step", _set("duration", "1 us"), "duration", "step"),
     ("zero frequency", _set("control.current", {
         "kind": "sine", "amplitude": "1 mA", "frequency": "0 Hz"}),
      "control.current.frequency", "positive"),

@@ -24,7 +24,7 @@ import numpy as np
 
 from phact.analysis.testbench.spring_damper_fit import fit_spring_damper
 from phact.control import Controller, OpenLoop
-from phact.engine import Recording
+from phact.engine import Executor, LocalExecutor, Recording
 from phact.errors import ParameterError, PhysicalRangeError
 from phact.loads import RigidPayload
 from phact.parameters import ActuatorParameters
@@ -42,6 +42,7 @@ __all__ = [
     "Progress",
     "check_duration",
     "disturbance_for",
+    "measure_chunk",
     "measure_impedance",
     "measure_impedances",
     "toward_centre",
@@ -347,45 +348,55 @@ def check_duration(duration: float) -> None:
     )
 
 
+def measure_chunk(work: tuple) -> list[ImpedanceMeasurement]:
+    """One chunk of tests run as one batch and measured: ``(tests, duration, keep_runs)``;
+    what an executor's workers run."""
+    tests, duration, keep_runs = work
+    batch = [test.simulation() for test in tests]
+    step = min(sim.default_step() for sim in batch)
+    recording = Recording(interval=min(RECORD_STEPS * step, duration))
+    runs = run_batch(batch, duration, errors="keep", recording=recording)
+    return [_failure(test, run) if isinstance(run, PhysicalRangeError)
+            else _analyse(test, run, keep_runs) for test, run in zip(tests, runs, strict=True)]
+
+
 def measure_impedances(
     tests: Sequence[ImpedanceTest],
     *,
     duration: float = DEFAULT_DURATION,
     progress: Progress | None = None,
     keep_runs: bool = False,
+    executor: Executor | None = None,
 ) -> list[ImpedanceMeasurement]:
     """Run ``tests`` on the batch engine (parallel over the cores) and measure each.
 
-    Tests are grouped by composition (controller kind) and run in chunks of ``CHUNK``;
-    ``progress(done, total)`` follows each chunk. Results come back in the order of
-    ``tests``. A run that empties a chamber is a measurement with that verdict, not an error.
+    Tests are grouped by composition (controller kind) and run in chunks of ``CHUNK``, each
+    chunk on ``executor`` (default: this process; a Dask cluster's runs them at once, the
+    same numbers); ``progress(done, total)`` follows each chunk. Results come back in the
+    order of ``tests``. A run that empties a chamber is a measurement with that verdict, not
+    an error.
     """
     check_duration(duration)
     if not tests:
         return []
-    simulations = [test.simulation() for test in tests]
     # Grouped by composition: a batch runs at its members' smallest default step, and an
     # open loop's is longer than a closed one's.
     groups: dict[tuple[type, ...], list[int]] = {}
-    for index, sim in enumerate(simulations):
-        kinds = (type(sim.load), type(sim.controller), type(sim.controller.signal))
+    for index, test in enumerate(tests):
+        kinds = (type(test.controller), type(test.controller.signal))
         groups.setdefault(kinds, []).append(index)
+    chunks = [members[start:start + CHUNK] for members in groups.values()
+              for start in range(0, len(members), CHUNK)]
+    work = (([tests[i] for i in chunk], duration, keep_runs) for chunk in chunks)
     results: list[ImpedanceMeasurement | None] = [None] * len(tests)
     done = 0
-    for members in groups.values():
-        for start in range(0, len(members), CHUNK):
-            chunk = members[start:start + CHUNK]
-            batch = [simulations[i] for i in chunk]
-            step = min(sim.default_step() for sim in batch)
-            recording = Recording(interval=min(RECORD_STEPS * step, duration))
-            runs = run_batch(batch, duration, errors="keep", recording=recording)
-            for index, run in zip(chunk, runs, strict=True):
-                test = tests[index]
-                results[index] = _failure(test, run) if isinstance(run, PhysicalRangeError) \
-                    else _analyse(test, run, keep_runs)
-            done += len(chunk)
-            if progress is not None:
-                progress(done, len(tests))
+    executor = LocalExecutor() if executor is None else executor
+    for chunk, measured in zip(chunks, executor.map(measure_chunk, work), strict=True):
+        for index, measurement in zip(chunk, measured, strict=True):
+            results[index] = measurement
+        done += len(chunk)
+        if progress is not None:
+            progress(done, len(tests))
     return [r for r in results if r is not None]
 
 
