@@ -294,6 +294,20 @@ def test_a_dense_full_grid_is_drawn_as_cells_and_a_sparse_one_as_markers():
 # ----- the commands ---------------------------------------------------------------------------
 
 
+def test_parse_list_reads_an_axis_as_the_sweep_writes_it():
+    """The 100 x 100 map's axes: loggrid gives log-spaced K_x, values a list; a random law
+    is no axis."""
+    axis = parse_list("loggrid(30 lbf/ft, 6000 lbf/ft, 100)", "[mass]/[time]**2",
+                      "--stiffness")
+    assert axis == pytest.approx(np.geomspace(convert(30.0, "lbf/ft", "N/m"),
+                                              convert(6000.0, "lbf/ft", "N/m"), 100))
+    dampings = parse_list("values(0 lbf*s/ft, 5 lbf*s/ft)", "[mass]/[time]", "--damping")
+    assert dampings == pytest.approx([0.0, convert(5.0, "lbf*s/ft", "N*s/m")])
+    with pytest.raises(ParameterError, match="--force-gain") as caught:
+        parse_list("uniform(0.1 mA/lbf, 1 mA/lbf)", "[current]/[force]", "--force-gain")
+    assert "must be an axis" in caught.value.allowed
+
+
 def test_parse_list_reads_one_unit_for_all_or_each_its_own():
     assert parse_list("100,300 lbf/ft", "[mass]/[time]**2", "--stiffness") == pytest.approx(
         [convert(100.0, "lbf/ft", "N/m"), convert(300.0, "lbf/ft", "N/m")])

@@ -48,6 +48,14 @@ def test_a_grid_keeps_its_ends_exactly() -> None:
     assert points[0] == 0.1 and points[-1] == 0.3 and points.size == 7
 
 
+def test_a_loggrid_spaces_its_points_by_ratio() -> None:
+    """loggrid(1 psi, 100 psi, 5): ratios of sqrt(10), ends exact (in SI)."""
+    points = parse_spec("loggrid(1 psi, 100 psi, 5)", PRESSURE, "f").points()
+    psi = convert(1.0, "psi", "Pa")
+    assert points[0] == pytest.approx(psi) and points[-1] == pytest.approx(100 * psi)
+    assert np.diff(np.log10(points)) == pytest.approx([0.5] * 4)
+
+
 @pytest.mark.parametrize(
     ("spec", "words"),
     [
@@ -61,7 +69,9 @@ def test_a_grid_keeps_its_ends_exactly() -> None:
         ("grid(1 psi, 2 psi)", "grid takes 3 arguments"),
         ("values()", "values takes at least one value"),
         ("unifrom(1 psi, 2 psi)", "did you mean 'uniform'?"),
-        ("100 psi", "must be one of uniform | normal | grid | values"),
+        ("100 psi", "must be one of uniform | normal | grid | loggrid | values"),
+        ("loggrid(0 psi, 2 psi, 5)", "both ends of a loggrid must be > 0"),
+        ("loggrid(1 psi, 2 psi)", "loggrid takes 3 arguments"),
         ("uniform(90 psi, 110 wibbles)", "unknown unit"),
     ],
 )

@@ -51,8 +51,13 @@ SetArgument = Annotated[
 
 def parse_list(text: str, dimension: str, option: str) -> list[float]:
     """Comma-separated quantities as SI floats: "100,300,1000 lbf/ft" (the last item's unit
-    serves every bare number) or "100 lbf/ft, 5 kN/m". ParameterError names ``option``."""
+    serves every bare number) or "100 lbf/ft, 5 kN/m"; or an axis as ``phact sweep`` writes
+    one: "loggrid(30 lbf/ft, 6000 lbf/ft, 100)", "grid(...)", "values(...)". ParameterError
+    names ``option``."""
     from phact.units import parse_quantity
+
+    if "(" in text:
+        return _axis(text, dimension, option)
 
     items = [item.strip() for item in text.split(",")]
     if not text.strip() or any(item == "" for item in items):
@@ -65,6 +70,21 @@ def parse_list(text: str, dimension: str, option: str) -> list[float]:
         bare = len(item.split(None, 1)) == 1 and unit and item[-1:].isdigit()
         values.append(parse_quantity(f"{item} {unit}" if bare else item, dimension, option))
     return values
+
+
+def _axis(text: str, dimension: str, option: str) -> list[float]:
+    """An axis written as a sweep's grid, loggrid or values (``phact.sweeps.spec``)."""
+    from phact.sweeps.spec import parse_spec
+    from phact.units import QuantityKind
+
+    example = {"[mass]/[time]**2": '"100 lbf/ft"', "[mass]/[time]": '"5 lbf*s/ft"',
+               "[current]/[force]": '"0.3 mA/lbf"', "[pressure]": '"125 psi"'}
+    kind = QuantityKind(dimension, f"a value such as {example.get(dimension, '1')}")
+    variation = parse_spec(text, kind, option)
+    if variation.random:
+        raise ParameterError(option, text, "must be an axis: loggrid(first, last, n), "
+                             "grid(first, last, n) or values(a, b, ...), not a random draw")
+    return [float(v) for v in variation.points()]
 
 
 def _payload_mass(name: str, payload: str | None) -> float:
@@ -116,6 +136,29 @@ def _map_table(grid: ImpedanceMap) -> Table:
         cells += [fmt(row["fit_error"], 2), fmt(row["settling_time"], 3)]
         style = "green" if row["settled"] else "dark_green" if row["stable"] else "red"
         table.add_row(*cells, style=style)
+    return table
+
+
+LISTED_TESTS = 100
+"""A map of more tests than this prints its verdicts counted, not a row per test (the rows
+are in --out's map.csv and in --json)."""
+
+
+def _verdict_table(grid: ImpedanceMap) -> Table:
+    """How many tests ended each way, for a map too large to list."""
+    from phact.analysis.testbench.impedance_test import VERDICTS
+
+    table = Table(title=f"Impedance map ({len(grid.rows)} tests, {grid.duration:g} s each): "
+                  "verdicts")
+    for header in ("verdict", "tests", "share", "meaning"):
+        table.add_column(header, justify="right" if header in ("tests", "share") else "left")
+    counts: dict[str, int] = {}
+    for row in grid.rows:
+        counts[row["verdict"]] = counts.get(row["verdict"], 0) + 1
+    for verdict, meaning in VERDICTS.items():
+        if verdict in counts:
+            share = counts[verdict] / len(grid.rows)
+            table.add_row(verdict, str(counts[verdict]), f"{share:.1%}", meaning)
     return table
 
 
@@ -172,13 +215,16 @@ def _supplies(text: str | None, actuator: ActuatorParameters) -> list[float]:
 def impedance_map_command(
     parameters: SetArgument = THESIS_SET,
     stiffness: Annotated[
-        str, typer.Option("--stiffness", help="Commanded stiffnesses K_x, comma-separated.")
+        str, typer.Option("--stiffness", help="Commanded stiffnesses K_x, comma-separated, "
+                          'or an axis: "loggrid(30 lbf/ft, 6000 lbf/ft, 100)".')
     ] = "100,300,1000,2050 lbf/ft",
     damping: Annotated[
-        str, typer.Option("--damping", help="Commanded dampings K_v, comma-separated.")
+        str, typer.Option("--damping", help="Commanded dampings K_v, comma-separated, or "
+                          "an axis (grid, loggrid, values).")
     ] = "0 lbf*s/ft",
     force_gain: Annotated[
-        str, typer.Option("--force-gain", help="Force gains K_aK_F, comma-separated.")
+        str, typer.Option("--force-gain", help="Force gains K_aK_F, comma-separated, or an "
+                          'axis: "loggrid(0.001 mA/lbf, 3 mA/lbf, 100)".')
     ] = "0.01,0.03,0.1,0.3,1 mA/lbf",
     supply: Annotated[
         str | None, typer.Option("--supply", help='Absolute supply pressures, comma-separated '
@@ -267,7 +313,11 @@ def impedance_map_command(
     console = stdout_console()
     console.print(f"Parameter set {actuator.name}; payload {fmt(mass)} kg = "
                   f"{fmt(in_unit(mass, 'kg', 'lb'))} lb; x = {fmt(where)} m")
-    console.print(_map_table(grid))
+    if len(grid.rows) <= LISTED_TESTS:
+        console.print(_map_table(grid))
+    else:
+        console.print(_verdict_table(grid))
+        console.print(f"({len(grid.rows)} tests: every one in --out's map.csv, or --json)")
     for line in _summary_lines(grid):
         console.print(line)
     for path in written:

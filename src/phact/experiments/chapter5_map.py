@@ -185,8 +185,7 @@ def _soft_end_metrics(grid: ImpedanceMap, actuator: ActuatorParameters) -> list[
     rows = _at(grid.rows, actuator.supply_pressure)
     settled = [r for r in rows if r["settled"]]
     softest = min(settled, key=lambda r: r["measured_stiffness"]) if settled else None
-    fitted = [r for r in rows if r["stable"] and r["fit_error"] <= FIT_TOLERANCE]
-    least = min(fitted, key=lambda r: r["measured_damping"]) if fitted else None
+    least = ImpedanceMap(rows, grid.payload_mass, grid.duration).min_damping()
     return [
         _metric("impedance.min_stiffness", _value(softest, "measured_stiffness"), "N/m",
                 "lbf/ft", "Sec. 5.5.1, p. 93: 'near a completely backdrivable mechanism'",

@@ -215,8 +215,9 @@ def _draw_image(ax: Axes, image) -> None:
                   rasterized=True)
     settled = stiffness * _LBF_FT
     if np.isfinite(settled).any():
-        cells = ax.pcolormesh(stiffnesses, gains, settled, cmap="viridis", shading="nearest",
-                              norm=LogNorm(np.nanmin(settled), np.nanmax(settled)),
+        # Blues: no verdict colour is a blue, and the softest cells stay off white.
+        cells = ax.pcolormesh(stiffnesses, gains, settled, cmap="Blues", shading="nearest",
+                              norm=LogNorm(np.nanmin(settled) / 3.0, np.nanmax(settled)),
                               rasterized=True)
         ax.figure.colorbar(cells, ax=ax, label="settled: static stiffness (lbf/ft)",
                            location="bottom", shrink=0.8)
@@ -251,29 +252,36 @@ def _draw_region(ax: Axes, rows: list[dict[str, Any]], title: str) -> None:
     ax.set_title(title, fontsize=9)
 
 
-def _region_legend(fig: Figure, rows: list[dict[str, Any]]) -> None:
+def _region_legend(fig: Figure, rows: list[dict[str, Any]], width: float) -> None:
+    """The verdicts' markers under the panels, as many to a line as ``width`` (in) holds."""
     seen = {r["verdict"] for r in rows}
     handles = []
     for verdict, style in VERDICT_STYLE.items():
         if verdict in seen:
             options = {k: v for k, v in style.items() if k != "label"}
             handles.append(Line2D([], [], linestyle="none", **options, label=style["label"]))
-    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8)
+    columns = max(1, min(len(handles), int(width / 1.7)))
+    fig.legend(handles=handles, loc="outside lower center", ncol=columns, fontsize=8)
 
 
 def plot_map_grid(grid: ImpedanceMap, path: Path, title: str = "Impedance map") -> Path:
     """Stability regions of any sweep: one panel per (supply, K_v), verdicts in (K_x, K_aK_F)."""
     supplies = sorted({r["supply_pressure"] for r in grid.rows}, reverse=True)
     dampings = sorted({r["damping"] for r in grid.rows})
-    fig = _canvas(title, (3.6 * len(dampings) + 1.0, 3.3 * len(supplies) + 0.8))
+    panels = {(supply, damping): [r for r in grid.rows if r["supply_pressure"] == supply
+                                  and r["damping"] == damping]
+              for supply in supplies for damping in dampings}
+    dense = any(_as_image(rows) is not None for rows in panels.values())
+    # A dense panel is drawn larger: its cells and its colour bar need the room.
+    width, height = (6.0, 5.6) if dense else (3.6, 3.3)
+    size = (width * len(dampings) + 1.0, height * len(supplies) + 0.8)
+    fig = _canvas(title, size)
     axes = np.atleast_2d(fig.subplots(len(supplies), len(dampings), squeeze=False))
     for i, supply in enumerate(supplies):
         for j, damping in enumerate(dampings):
-            rows = [r for r in grid.rows if r["supply_pressure"] == supply
-                    and r["damping"] == damping]
-            _draw_region(axes[i][j], rows, f"{supply * _PSI:.3g} psia, K_v = "
-                         f"{damping * _LBF_S_FT:g} lbf s/ft")
-    _region_legend(fig, grid.rows)
+            _draw_region(axes[i][j], panels[(supply, damping)], f"{supply * _PSI:.3g} psia, "
+                         f"K_v = {damping * _LBF_S_FT:g} lbf s/ft")
+    _region_legend(fig, grid.rows, size[0])
     fig.savefig(path, dpi=_DPI)
     return Path(path)
 
@@ -306,6 +314,6 @@ def plot_impedance_map(rep: Reproduction, path: Path) -> Path:
                     and r["damping"] == dampings[j]]
             _draw_region(ax, fine or rows, f"stable region, {supply * _PSI:.3g} psia, K_v = "
                          f"{dampings[j] * _LBF_S_FT:g} lbf s/ft")
-    _region_legend(panels[1], grid.rows + plane.rows)
+    _region_legend(panels[1], grid.rows + plane.rows, 4.6 * columns)
     fig.savefig(path, dpi=_DPI)
     return Path(path)

@@ -1,5 +1,5 @@
-"""How one swept value varies: ``uniform(a, b)``, ``normal(mean, sd)``, ``grid(a, b, n)`` or
-``values(a, b, ...)``, each argument with its unit, read into SI.
+"""How one swept value varies: ``uniform(a, b)``, ``normal(mean, sd)``, ``grid(a, b, n)``,
+``loggrid(a, b, n)`` or ``values(a, b, ...)``, each argument with its unit, read into SI.
 
 Every argument is written as a scenario value is (``90 psi``, ``0.3 slug``, ``28 mA/ft``; a
 bare number only where the key is dimensionless), except the number of points of a grid. A
@@ -25,6 +25,7 @@ LAWS: dict[str, str] = {
     "uniform": "uniform(low, high): drawn uniformly between low and high",
     "normal": "normal(mean, sd): drawn from a normal distribution",
     "grid": "grid(first, last, n): n evenly spaced points, first and last included",
+    "loggrid": "loggrid(first, last, n): n points evenly spaced in log, both ends > 0",
     "values": "values(a, b, ...): each value given",
 }
 """Every law of variation, as written and in words."""
@@ -55,6 +56,9 @@ class Variation:
         if self.law == "grid":
             first, last, count = self.arguments
             return np.linspace(first, last, int(count))
+        if self.law == "loggrid":
+            first, last, count = self.arguments
+            return np.geomspace(first, last, int(count))
         if self.law == "values":
             return np.array(self.arguments)
         raise ValueError(f"{self.law} is drawn at random, not an axis")
@@ -79,6 +83,7 @@ def _usage(law: str, kind: QuantityKind) -> str:
         "uniform": f"uniform(low, high), e.g. uniform({value}, ...)",
         "normal": f"normal(mean, sd), e.g. normal({value}, ...)",
         "grid": f"grid(first, last, n), e.g. grid({value}, ..., 5)",
+        "loggrid": f"loggrid(first, last, n), e.g. loggrid({value}, ..., 100)",
         "values": f"values(a, b, ...), e.g. values({value}, ...)",
     }[law]
 
@@ -119,17 +124,21 @@ def parse_spec(text: str, kind: QuantityKind, field: str) -> Variation:
             field, text, f"{law!r} is not a law of variation; {suggest(law, list(LAWS))}"
         )
     arguments = _arguments(call["arguments"])
-    counts = {"uniform": 2, "normal": 2, "grid": 3}
+    counts = {"uniform": 2, "normal": 2, "grid": 3, "loggrid": 3}
     if (law in counts and len(arguments) != counts[law]) or (law == "values" and not arguments):
         wanted = f"{counts[law]} arguments" if law in counts else "at least one value"
         raise ParameterError(field, text, f"{law} takes {wanted}: {_usage(law, kind)}")
-    if law == "grid":
+    if law in ("grid", "loggrid"):
         if not _WHOLE.match(arguments[2]) or int(arguments[2]) < 2:
             raise ParameterError(
                 field, text, f"the number of points of a grid is a whole number >= 2, no unit: "
                 f"{_usage(law, kind)}",
             )
         ends = [_quantity(a, kind, field, law, i) for i, a in enumerate(arguments[:2])]
+        if law == "loggrid" and not (ends[0] > 0.0 and ends[1] > 0.0):
+            raise ParameterError(
+                field, text, f"both ends of a loggrid must be > 0: {_usage(law, kind)}"
+            )
         return Variation(law, (*ends, float(int(arguments[2]))), text)
     values = tuple(_quantity(a, kind, field, law, i) for i, a in enumerate(arguments))
     if law == "uniform" and not values[0] < values[1]:

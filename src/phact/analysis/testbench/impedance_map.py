@@ -19,6 +19,7 @@ import numpy as np
 from phact.analysis.laws.air_spring import model_stiffness, natural_stiffness
 from phact.analysis.testbench.impedance_test import (
     DEFAULT_DURATION,
+    FIT_TOLERANCE,
     PAYLOAD_MASS_ALLOWED,
     ImpedanceMeasurement,
     ImpedanceTest,
@@ -136,8 +137,10 @@ class ImpedanceMap:
         return min(rows, key=lambda r: r["measured_stiffness"]) if rows else None
 
     def min_damping(self) -> dict[str, Any] | None:
-        """The stable row with the lowest fitted damping (None if none)."""
-        rows = [r for r in self.stable_rows() if math.isfinite(r["measured_damping"])]
+        """The stable row with the lowest fitted damping among those whose mass-spring-damper
+        fits within ``FIT_TOLERANCE`` (None if none): a poorer fit's B describes nothing."""
+        rows = [r for r in self.stable_rows() if math.isfinite(r["measured_damping"])
+                and r["fit_error"] <= FIT_TOLERANCE]
         return min(rows, key=lambda r: r["measured_damping"]) if rows else None
 
     def as_json(self) -> dict[str, Any]:

@@ -189,7 +189,7 @@ def fit_spring_damper(
     error = float(np.sqrt(np.mean(out**2)))
     omega, zeta = np.exp(np.clip(best, low, high))
     if not (MIN_RATE * (1.0 + 1e-6) < omega < MAX_RATE * (1.0 - 1e-6)
-            and zeta < MAX_DAMPING_RATIO * (1.0 - 1e-6)):
+            and MIN_DAMPING_RATIO * (1.0 + 1e-6) < zeta < MAX_DAMPING_RATIO * (1.0 - 1e-6)):
         # Pinned at a bound: say so with NaN rather than report the bound.
         omega = zeta = math.nan
     return SpringDamperFit(
