@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from phact.elements.chamber import leakage_flow
 from phact.model import actuator as model
 
 # The layout block of the parameter array, after the actuator's own parameters.
@@ -31,7 +32,15 @@ CONTROLLER_STATES_AT = LAYOUT_AT + 6
 SIGNAL_KIND = LAYOUT_AT + 7
 SIGNAL_AT = LAYOUT_AT + 8
 N_STATES = LAYOUT_AT + 9
-N_LAYOUT = 10
+VALVE_KIND = LAYOUT_AT + 10
+VALVE_AT = LAYOUT_AT + 11
+VALVE_STATES_AT = LAYOUT_AT + 12
+ORIFICE_KIND = LAYOUT_AT + 13
+ORIFICE_AT = LAYOUT_AT + 14
+CHAMBER_KIND = LAYOUT_AT + 15
+CHAMBER_AT = LAYOUT_AT + 16
+CHAMBER_STATES_AT = LAYOUT_AT + 17
+N_LAYOUT = 18
 N_BASE_OUTPUTS = 11
 N_GUARDS = 6
 
@@ -74,6 +83,8 @@ def _unbound(*args):
 load_added_mass = load_force = load_derivatives = load_guard = _unbound
 control_current = control_derivatives = _unbound
 signal_value = signal_switch = _unbound
+valve_openings = valve_spool_rate = valve_derivatives = orifice_volume_flow = _unbound
+chamber_pressure_rates = chamber_derivatives = _unbound
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -88,6 +99,38 @@ def force_from_load(t, x, v, y, p):
     if is_locked(p):
         return 0.0
     return load_force(p[LOAD_KIND], t, x, v, y, int(p[LOAD_STATES_AT]), p, int(p[LOAD_AT]))
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def valve_inflows(y, p):
+    """(Q_L, Q_R), m^3/s at rho_av: what the valve's four openings pass into each chamber
+    (supply in, exhaust out), each through the orifice law."""
+    valve_kind, valve_at = p[VALVE_KIND], int(p[VALVE_AT])
+    supply_left, left_exhaust, supply_right, right_exhaust = valve_openings(
+        valve_kind, y[model.SPOOL], p[model.PORT_WIDTH], y, int(p[VALVE_STATES_AT]), p,
+        valve_at,
+    )
+    full = p[model.PORT_WIDTH] * p[model.MAX_SPOOL]
+    pressure_left, pressure_right = y[model.PRESSURE_LEFT], y[model.PRESSURE_RIGHT]
+    return (
+        port_flow(supply_left, full, p[model.SUPPLY_PRESSURE], pressure_left, p)
+        - port_flow(left_exhaust, full, pressure_left, p[model.ATMOSPHERIC_PRESSURE], p),
+        port_flow(supply_right, full, p[model.SUPPLY_PRESSURE], pressure_right, p)
+        - port_flow(right_exhaust, full, pressure_right, p[model.ATMOSPHERIC_PRESSURE], p),
+    )
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def port_flow(area, full_area, upstream, downstream, p):
+    """One opening's flow from ``upstream`` to ``downstream`` by the orifice law, m^3/s at
+    rho_av (an opening that is shut passes nothing)."""
+    if area == 0.0:
+        return 0.0
+    return orifice_volume_flow(
+        p[ORIFICE_KIND], area, full_area, upstream, downstream,
+        p[model.DISCHARGE_COEFFICIENT], p[model.AVERAGE_DENSITY], p[model.SUPPLY_TEMPERATURE],
+        p[model.GAS_CONSTANT], p[model.HEAT_CAPACITY_RATIO], p, int(p[ORIFICE_AT]),
+    )
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -125,14 +168,37 @@ def rhs(t, y, mode, p, dy):
         controller_kind, t, command, x, v, measured_force, pressure_left, pressure_right,
         y, controller_states_at, p, controller_at,
     )
-    rate_left, rate_right = model.pressure_rates(
-        p, x, v, pressure_left, pressure_right, y[model.SPOOL]
+    inflow_left, inflow_right = valve_inflows(y, p)
+    leak = leakage_flow(p[model.LEAKAGE], pressure_left, pressure_right)
+    chamber_kind, chamber_at = p[CHAMBER_KIND], int(p[CHAMBER_AT])
+    chamber_states_at = int(p[CHAMBER_STATES_AT])
+    rate_left, rate_right = chamber_pressure_rates(
+        chamber_kind, x, v, pressure_left, pressure_right, inflow_left, inflow_right, leak,
+        p[model.PISTON_AREA], p[model.CENTRE_VOLUME], p[model.HEAT_CAPACITY_RATIO],
+        p[model.AVERAGE_PRESSURE], p[model.AVERAGE_DENSITY], p[model.GAS_CONSTANT],
+        p[model.SUPPLY_TEMPERATURE], y, chamber_states_at, p, chamber_at,
     )
     dy[model.POSITION] = v
     dy[model.VELOCITY] = acceleration
     dy[model.PRESSURE_LEFT] = rate_left
     dy[model.PRESSURE_RIGHT] = rate_right
-    dy[model.SPOOL] = model.spool_velocity(p, y[model.SPOOL], current)
+    valve_kind, valve_at = p[VALVE_KIND], int(p[VALVE_AT])
+    valve_states_at = int(p[VALVE_STATES_AT])
+    z = y[model.SPOOL]
+    dy[model.SPOOL] = valve_spool_rate(
+        valve_kind, t, z, current, p[model.SPOOL_GAIN], p[model.SPOOL_TIME_CONSTANT],
+        p[model.MAX_SPOOL], p[model.SUPPLY_PRESSURE], y, valve_states_at, p, valve_at,
+    )
+    valve_derivatives(
+        valve_kind, t, z, current, p[model.SPOOL_GAIN], p[model.SPOOL_TIME_CONSTANT],
+        p[model.MAX_SPOOL], p[model.SUPPLY_PRESSURE], y, valve_states_at, p, valve_at, dy,
+    )
+    chamber_derivatives(
+        chamber_kind, x, v, pressure_left, pressure_right, inflow_left, inflow_right, leak,
+        p[model.PISTON_AREA], p[model.CENTRE_VOLUME], p[model.HEAT_CAPACITY_RATIO],
+        p[model.AVERAGE_PRESSURE], p[model.AVERAGE_DENSITY], p[model.GAS_CONSTANT],
+        p[model.SUPPLY_TEMPERATURE], y, chamber_states_at, p, chamber_at, dy,
+    )
     load_derivatives(load_kind, t, x, v, y, load_states_at, p, load_at, dy)
     control_derivatives(
         controller_kind, t, command, x, v, measured_force, pressure_left, pressure_right,

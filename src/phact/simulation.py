@@ -33,6 +33,7 @@ from phact.system import (
     compiled_system,
     n_states,
     parameter_vector,
+    state_parts,
 )
 from phact.validation import finite, positive, within
 
@@ -124,11 +125,11 @@ class Simulation:
     @property
     def n_states(self) -> int:
         """States of this composition: the actuator's five, then the load's and controller's."""
-        return n_states(self.load, self.controller)
+        return n_states(self.actuator, self.load, self.controller)
 
     def parameter_vector(self) -> np.ndarray:
         """[actuator | layout | load | controller | signal] parameters as one SI array."""
-        return parameter_vector(model.pack_actuator(self.actuator), self.load, self.controller)
+        return parameter_vector(self.actuator, self.load, self.controller)
 
     def state_vector(self) -> np.ndarray:
         """Initial [x, v, P_L, P_R, z | load | controller] states."""
@@ -136,7 +137,8 @@ class Simulation:
         own = np.array(
             [s.position, s.velocity, s.pressure_left, s.pressure_right, s.spool_position]
         )
-        return np.concatenate([own, self.load.initial_state(), self.controller.initial_state()])
+        parts = state_parts(self.actuator, self.load, self.controller)
+        return np.concatenate([own, *(part.initial_state() for part in parts)])
 
     def mode_vector(self) -> np.ndarray:
         """Initial discrete modes: a ram at rest starts stuck."""
@@ -152,15 +154,16 @@ class Simulation:
 
     def output_names(self) -> tuple[str, ...]:
         """Names of the recorded channels."""
-        return OUTPUT_NAMES + self.load.STATE_NAMES + self.controller.STATE_NAMES
+        parts = state_parts(self.actuator, self.load, self.controller)
+        return OUTPUT_NAMES + tuple(name for part in parts for name in part.STATE_NAMES)
 
     def output_units(self) -> tuple[str, ...]:
         """SI units of the recorded channels."""
-        extra = tuple(
-            part.STATE_UNITS or ("",) * part.N_STATES for part in (self.load, self.controller)
-        )
+        parts = state_parts(self.actuator, self.load, self.controller)
+        extra = tuple(unit for part in parts
+                      for unit in (part.STATE_UNITS or ("",) * part.N_STATES))
         units = tuple(u if u is not None else self.controller.COMMAND_UNIT for u in OUTPUT_UNITS)
-        return units + extra[0] + extra[1]
+        return units + extra
 
     def moving_mass(self) -> float | None:
         """Mass moving with the ram (actuator plus rigidly coupled load), kg; None if locked."""

@@ -10,9 +10,10 @@ component registry (``phact.components``), read from the *layout* block of the p
 array. So a new user's first run compiles once, whatever the thesis's experiments compose,
 and a batch may mix kinds.
 
-State array: [x, v, P_L, P_R, z | load states | controller states].
-Parameter array: [actuator | layout | load | controller | signal]; the actuator block starts
-at 0, so the model reads it with its own indices, and each component gets its block's offset.
+State array: [x, v, P_L, P_R, z | load | controller | valve | chamber states].
+Parameter array: [actuator | layout | load | controller | signal | valve | orifice |
+chamber]; the actuator block starts at 0, so the model reads it with its own indices, and
+each component gets its block's offset.
 """
 
 from __future__ import annotations
@@ -24,9 +25,12 @@ from pathlib import Path
 import numpy as np
 
 # The built-in components register themselves on import: the system composes them all.
+import phact.chambers
 import phact.control
 import phact.loads
+import phact.orifices
 import phact.signals
+import phact.valves
 from phact import _system_kernels
 from phact.components import (
     Component,
@@ -40,6 +44,7 @@ from phact.components import (
 )
 from phact.kernel_cache import generate_module, import_line, kernel_files, plain_python
 from phact.model import actuator as model
+from phact.parameters import ActuatorParameters
 
 __all__ = [
     "N_BASE_OUTPUTS",
@@ -51,6 +56,8 @@ __all__ = [
     "kinds",
     "layout_vector",
     "n_states",
+    "parameter_vector",
+    "state_parts",
 ]
 
 OUTPUT_NAMES = (
@@ -121,20 +128,39 @@ class SystemKernels:
         return N_BASE_OUTPUTS + int(p[_system_kernels.N_STATES]) - model.N_STATES
 
 
-def n_states(load: phact.loads.Load, controller: phact.control.Controller) -> int:
-    """Number of states of a composition: the actuator's five, the load's, the controller's."""
-    return model.N_STATES + load.N_STATES + controller.N_STATES
+def state_parts(
+    actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller
+) -> tuple[Component, ...]:
+    """The components with states of their own, in the order their states follow the
+    actuator's five: load, controller, valve, chamber."""
+    return (load, controller, actuator.valve, actuator.chamber)
 
 
-def layout_vector(load: phact.loads.Load, controller: phact.control.Controller) -> np.ndarray:
+def n_states(
+    actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller
+) -> int:
+    """Number of states of a composition: the actuator's five, then its components' own."""
+    return model.N_STATES + sum(part.N_STATES
+                                for part in state_parts(actuator, load, controller))
+
+
+def layout_vector(
+    actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller
+) -> np.ndarray:
     """The layout block: each component's kind code and where its parameters and states start.
 
     The component blocks follow the actuator's parameters and this block, in the order load,
-    controller, signal (see :func:`parameter_vector`).
+    controller, signal, valve, orifice, chamber (see :func:`parameter_vector`); their states
+    follow the actuator's in the order of :func:`state_parts`.
     """
     signal = controller.signal
     load_at = LAYOUT_AT + N_LAYOUT
     controller_at = load_at + load.parameters().size
+    signal_at = controller_at + controller.parameters().size
+    valve_at = signal_at + signal.parameters().size
+    orifice_at = valve_at + actuator.valve.parameters().size
+    chamber_at = orifice_at + actuator.orifice.parameters().size
+    valve_states_at = model.N_STATES + load.N_STATES + controller.N_STATES
     layout = np.zeros(N_LAYOUT)
     values = {
         _system_kernels.LOAD_KIND: kind_code(type(load)),
@@ -145,8 +171,16 @@ def layout_vector(load: phact.loads.Load, controller: phact.control.Controller) 
         _system_kernels.CONTROLLER_AT: controller_at,
         _system_kernels.CONTROLLER_STATES_AT: model.N_STATES + load.N_STATES,
         _system_kernels.SIGNAL_KIND: kind_code(type(signal)),
-        _system_kernels.SIGNAL_AT: controller_at + controller.parameters().size,
-        _system_kernels.N_STATES: n_states(load, controller),
+        _system_kernels.SIGNAL_AT: signal_at,
+        _system_kernels.N_STATES: n_states(actuator, load, controller),
+        _system_kernels.VALVE_KIND: kind_code(type(actuator.valve)),
+        _system_kernels.VALVE_AT: valve_at,
+        _system_kernels.VALVE_STATES_AT: valve_states_at,
+        _system_kernels.ORIFICE_KIND: kind_code(type(actuator.orifice)),
+        _system_kernels.ORIFICE_AT: orifice_at,
+        _system_kernels.CHAMBER_KIND: kind_code(type(actuator.chamber)),
+        _system_kernels.CHAMBER_AT: chamber_at,
+        _system_kernels.CHAMBER_STATES_AT: valve_states_at + actuator.valve.N_STATES,
     }
     for index, value in values.items():
         layout[index - LAYOUT_AT] = value
@@ -154,17 +188,20 @@ def layout_vector(load: phact.loads.Load, controller: phact.control.Controller) 
 
 
 def parameter_vector(
-    actuator: np.ndarray, load: phact.loads.Load, controller: phact.control.Controller
+    actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller
 ) -> np.ndarray:
-    """[actuator | layout | load | controller | signal] as one SI array (``actuator`` packed
-    by ``phact.model.actuator.pack_actuator``)."""
+    """[actuator | layout | load | controller | signal | valve | orifice | chamber] as one SI
+    array (the actuator block packed by ``phact.model.actuator.pack_actuator``)."""
     return np.concatenate(
         [
-            actuator,
-            layout_vector(load, controller),
+            model.pack_actuator(actuator),
+            layout_vector(actuator, load, controller),
             load.parameters(),
             controller.parameters(),
             controller.signal.parameters(),
+            actuator.valve.parameters(),
+            actuator.orifice.parameters(),
+            actuator.chamber.parameters(),
         ]
     )
 

@@ -1,9 +1,11 @@
-"""The actuator's state equations (eqs. 3.18-3.27) assembled from its elements, in SI.
+"""The actuator's ram equations (eqs. 3.18-3.19, 3.25) and discrete modes, in SI.
 
 State: ram position x, ram velocity v, chamber pressures P_L and P_R (absolute), spool
 position z. The ram interacts with its environment (a load) through the force sensor; the
 load supplies the force it exerts and any mass rigidly coupled to the ram (eq. 3.19's M_L).
-The parameter set is packed into a flat float array so that compiled code can read it.
+The pressures' and the spool's rates are the actuator's parts' (its valve, orifice law and
+chamber law: ``phact.valves``, ``phact.orifices``, ``phact.chambers``), wired by
+``phact.system``. The parameter set is packed into a flat float array for compiled code.
 """
 
 from __future__ import annotations
@@ -13,7 +15,6 @@ import math
 import numpy as np
 from numba import njit
 
-from phact.elements.chamber import chamber_volumes, leakage_flow, pressure_rate
 from phact.elements.damper import damper_force
 from phact.elements.friction import (
     breakaway_direction,
@@ -21,8 +22,6 @@ from phact.elements.friction import (
     held_friction,
     sliding_friction,
 )
-from phact.elements.orifice import servovalve_flows
-from phact.elements.spool import spool_rate
 from phact.parameters import ActuatorParameters
 
 STATE_NAMES = ("position", "velocity", "pressure_left", "pressure_right", "spool_position")
@@ -57,8 +56,10 @@ STATUS_NOT_FINITE = 3.0
     DAMPER_COEFFICIENT,
     STICTION,
     SLIP,
-) = range(19)
-N_PARAMETERS = 19
+    SUPPLY_TEMPERATURE,
+    GAS_CONSTANT,
+) = range(21)
+N_PARAMETERS = 21
 
 
 def pack_actuator(params: ActuatorParameters) -> np.ndarray:
@@ -83,6 +84,8 @@ def pack_actuator(params: ActuatorParameters) -> np.ndarray:
     packed[DAMPER_COEFFICIENT] = params.damper_force_coefficient
     packed[STICTION] = params.stiction
     packed[SLIP] = params.slip
+    packed[SUPPLY_TEMPERATURE] = params.supply_temperature
+    packed[GAS_CONSTANT] = params.gas_constant
     return packed
 
 
@@ -131,48 +134,6 @@ def sensor_force(
 ) -> float:
     """Force the ram passes through the sensor to its environment, N (eq. 4.8 with friction)."""
     return actuator_force + friction - pa[MASS] * acceleration
-
-
-@njit(error_model="numpy", cache=True, inline="always")
-def pressure_rates(
-    pa: np.ndarray,
-    position: float,
-    velocity: float,
-    pressure_left: float,
-    pressure_right: float,
-    spool_position: float,
-) -> tuple[float, float]:
-    """dP_L/dt and dP_R/dt, Pa/s (eqs. 3.20-3.21, 3.23-3.27)."""
-    volume_left, volume_right = chamber_volumes(
-        pa[CENTRE_VOLUME], pa[PISTON_AREA], position
-    )
-    flow_left, flow_right = servovalve_flows(
-        spool_position,
-        pressure_left,
-        pressure_right,
-        pa[SUPPLY_PRESSURE],
-        pa[ATMOSPHERIC_PRESSURE],
-        pa[PORT_WIDTH],
-        pa[DISCHARGE_COEFFICIENT],
-        pa[AVERAGE_DENSITY],
-    )
-    leak = leakage_flow(pa[LEAKAGE], pressure_left, pressure_right)
-    swept = pa[PISTON_AREA] * velocity
-    rate_left = pressure_rate(
-        volume_left, pa[HEAT_CAPACITY_RATIO], pa[AVERAGE_PRESSURE], flow_left - swept - leak
-    )
-    rate_right = pressure_rate(
-        volume_right, pa[HEAT_CAPACITY_RATIO], pa[AVERAGE_PRESSURE], flow_right + swept + leak
-    )
-    return rate_left, rate_right
-
-
-@njit(error_model="numpy", cache=True, inline="always")
-def spool_velocity(pa: np.ndarray, spool_position: float, current: float) -> float:
-    """dz/dt for the servo current ``current`` (A), m/s (eq. 3.22)."""
-    return spool_rate(
-        spool_position, current, pa[SPOOL_GAIN], pa[SPOOL_TIME_CONSTANT], pa[MAX_SPOOL]
-    )
 
 
 @njit(error_model="numpy", cache=True, inline="always")

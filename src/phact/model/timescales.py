@@ -22,18 +22,24 @@ position error is under 3e-6 of the stroke and the sensor force under 0.04 % of 
 def fastest_rate(params: ActuatorParameters, moving_mass: float | None) -> float:
     """Largest characteristic rate of the actuator, 1/s.
 
-    The spool lag 1/T (eq. 3.22); and, if the ram moves (``moving_mass`` kg, actuator plus
-    payload; None for an immobilized ram), the air-spring frequency with the ram against an
-    end stop, where the smaller chamber is stiffest (eq. 5.3 with k for n), and the damping
+    The valve's spool (the lag 1/T of eq. 3.22 for the thesis's valve); and, if the ram
+    moves (``moving_mass`` kg, actuator plus payload; None for an immobilized ram), the
+    air-spring frequency with the ram against an end stop, where the smaller chamber is
+    stiffest (eq. 5.3 with the chamber law's n P: k P_av for the thesis's), and the damping
     rate (b + linearized damper at the reference velocity v*, eq. 5.7) over the mass.
     """
-    rates = [1.0 / params.spool_time_constant]
+    rates = [params.valve.fastest_rate(params.spool_time_constant, params.supply_pressure),
+             params.chamber.fastest_rate()]
     if moving_mass is not None:
         large, small = plain_python(chamber_volumes)(
             params.centre_chamber_volume, params.piston_area, params.half_stroke
         )
+        extra = params.chamber.extra_volume()
+        exponent, pressure = params.chamber.spring_terms(
+            params.heat_capacity_ratio, params.average_pressure, params.supply_pressure
+        )
         stiffness = air_spring_stiffness(
-            params.heat_capacity_ratio, params.average_pressure, params.piston_area, large, small
+            exponent, pressure, params.piston_area, large + extra, small + extra
         )
         rates.append(math.sqrt(stiffness / moving_mass))
         velocity = reference_variables(params).velocity

@@ -21,6 +21,7 @@ from phact.parameters.linear import (
     linear_cases,
     load_linear_parameters,
 )
+from phact.parameters.parts import PARTS, read_parts
 from phact.parameters.reference import (
     DimensionlessParameters,
     ReferenceVariables,
@@ -68,7 +69,7 @@ __all__ = [
     "reference_variables",
 ]
 
-_TOP_LEVEL_KEYS = ("name", "description", "parameters", "payload")
+_TOP_LEVEL_KEYS = ("name", "description", "parameters", "payload", *PARTS)
 
 
 def _read_document(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
@@ -135,7 +136,8 @@ def load_parameter_set(
         document["parameters"], "parameters", FIELD_BY_NAME, label
     )
     _apply_overrides(overrides, FIELD_BY_NAME, "the parameter set", values, raw, sources)
-    return _build_actuator(set_name, values, raw, sources, label)
+    parts, part_sources = read_parts(document, label)
+    return _build_actuator(set_name, values, raw, {**sources, **part_sources}, label, parts)
 
 
 def _build_actuator(
@@ -144,6 +146,7 @@ def _build_actuator(
     raw: dict[str, object],
     sources: dict[str, str],
     label: str,
+    parts: Mapping[str, Any],
 ) -> ActuatorParameters:
     for spec in ACTUATOR_FIELDS:
         if spec.name not in values:
@@ -154,7 +157,7 @@ def _build_actuator(
                 f'{spec.name} = {{ value = "{spec.example}", source = "..." }}',
             )
     validate_values(values, raw)
-    return ActuatorParameters(name=set_name, sources=sources, **values)
+    return ActuatorParameters(name=set_name, sources=sources, **values, **parts)
 
 
 def load_payload(

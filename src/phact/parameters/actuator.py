@@ -6,10 +6,12 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
+from phact.chambers import ChamberLaw, MeanPressureChamber
 from phact.elements.chamber import chamber_volumes
 from phact.elements.damper import damper_force_coefficient
 from phact.errors import ParameterError
 from phact.kernel_cache import plain_python
+from phact.orifices import IncompressibleOrifice, OrificeLaw
 from phact.parameters.schema import (
     ACTUATOR_FIELDS,
     FIELD_BY_NAME,
@@ -19,6 +21,7 @@ from phact.parameters.schema import (
     validate_payload_values,
     validate_values,
 )
+from phact.valves import SpoolValve, Valve
 
 __all__ = ["ActuatorParameters", "Payload"]
 
@@ -90,6 +93,12 @@ class ActuatorParameters:
     """Breakaway friction without the damper [N]."""
     slip_without_damper: float
     """Sliding friction without the damper [N]."""
+    valve: Valve = field(default_factory=SpoolValve)
+    """The servovalve (``[valve]``; default the thesis's critically lapped spool valve)."""
+    orifice: OrificeLaw = field(default_factory=IncompressibleOrifice)
+    """The law of flow through its openings (``[orifice]``; default eq. 3.26)."""
+    chamber: ChamberLaw = field(default_factory=MeanPressureChamber)
+    """The law of the chambers' pressures (``[chamber]``; default V/(k P_av), eq. 3.20)."""
     sources: dict[str, str] = field(default_factory=dict, compare=False, repr=False)
     """Provenance of each field (thesis table/equation/page, "assumed" or "override")."""
 
@@ -99,6 +108,12 @@ class ActuatorParameters:
         for spec in ACTUATOR_FIELDS:
             if spec.dimension is not None:
                 object.__setattr__(self, spec.name, float(values[spec.name]))
+        for name, base, example in (("valve", Valve, "SpoolValve()"),
+                                    ("orifice", OrificeLaw, "IsentropicNozzle()"),
+                                    ("chamber", ChamberLaw, "PolytropicChamber()")):
+            if not isinstance(getattr(self, name), base):
+                raise ParameterError(name, getattr(self, name), f"must be a {name} component "
+                                     f"(phact.{name}s), e.g. phact.{name}s.{example}")
         object.__setattr__(self, "sources", dict(self.sources))
 
     # ----- derived quantities -------------------------------------------------------------
@@ -166,6 +181,24 @@ class ActuatorParameters:
         sources.update(dict.fromkeys(values, OVERRIDE_SOURCE))
         changes: dict[str, Any] = dict(values)
         return dataclasses.replace(self, sources=sources, **changes)
+
+    def with_parts(
+        self,
+        valve: Valve | None = None,
+        orifice: OrificeLaw | None = None,
+        chamber: ChamberLaw | None = None,
+    ) -> ActuatorParameters:
+        """A copy with the given parts replaced (a valve, an orifice law, a chamber law)."""
+        changes = {name: part for name, part in
+                   (("valve", valve), ("orifice", orifice), ("chamber", chamber))
+                   if part is not None}
+        return dataclasses.replace(self, **changes)
+
+    @property
+    def thesis_parts(self) -> bool:
+        """Whether its valve, orifice law and chamber law are all the thesis's: then the
+        thesis's linear model (chapter 4) describes it."""
+        return self.valve.is_thesis and self.orifice.is_thesis and self.chamber.is_thesis
 
     def with_supply_pressure(self, pressure: float) -> ActuatorParameters:
         """A copy supplied at ``pressure`` Pa (absolute), with P_av and rho_av kept at their

@@ -11,6 +11,7 @@ import json
 from pathlib import Path
 
 from phact.parameters.actuator import ActuatorParameters, Payload
+from phact.parameters.parts import PARTS, part_tables_toml
 from phact.parameters.schema import ACTUATOR_FIELDS, PAYLOAD_FIELDS, FieldSpec
 
 
@@ -42,6 +43,7 @@ def parameter_set_toml(
     for spec in ACTUATOR_FIELDS:
         source = params.sources.get(spec.name, "unknown")
         lines.append(_entry(spec, getattr(params, spec.name), source))
+    lines += part_tables_toml({part: getattr(params, part) for part in PARTS}, params.sources)
     if payload is not None:
         lines += ["", "[payload]"]
         for spec in PAYLOAD_FIELDS:

@@ -195,6 +195,21 @@ def _pressure_sensitivity(actuator, spool, upstream, chamber, field: str) -> flo
 # ----- checks ---------------------------------------------------------------------------------
 
 
+def _require_thesis_parts(actuator: ActuatorParameters) -> None:
+    """Eqs. 4.3-4.5 describe the thesis's valve, orifice law and chamber law only."""
+    if actuator.thesis_parts:
+        return
+    others = [f"{part} = {getattr(actuator, part).KIND!r}" for part in ("valve", "orifice",
+              "chamber") if not getattr(actuator, part).is_thesis]
+    raise ParameterError(
+        "parameters", actuator.name,
+        f"chooses parts the thesis's linear model (eqs. 4.3-4.5) does not describe ("
+        f"{', '.join(others)}); linearize the set without them (the thesis's spool valve, "
+        "incompressible orifice and mean-pressure chamber), or measure the non-linear "
+        "model's frequency response and fit it (phact fit-frf)",
+    )
+
+
 def _check_point(actuator: ActuatorParameters, point: OperatingPoint) -> None:
     for name in ("pressure_left", "pressure_right"):
         within(
@@ -303,6 +318,7 @@ def linearize(
     the thesis's velocity-based damping, and is refused at a moving point (which already
     carries its velocity). The result's ``operating_point`` says what was used.
     """
+    _require_thesis_parts(actuator)
     point = OperatingPoint.at_rest(actuator) if point is None else point
     _check_point(actuator, point)
     _require_equilibrium(actuator, payload, point)

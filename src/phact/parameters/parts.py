@@ -1,0 +1,113 @@
+"""The actuator's parts a parameter set chooses: its valve, orifice law and chamber law.
+
+Each is an optional table of the set, ``[valve]``, ``[orifice]``, ``[chamber]``, naming a
+registered kind (``kind = "spool_second_order"``, see docs/components.md) and giving its keys
+as every other value is given, ``{ value = "80 Hz", source = "..." }``. A table left out is the
+thesis's part (a critically lapped spool valve with its first-order lag, the incompressible
+orifice law, the compliance at the mean pressure).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from typing import Any
+
+import phact.chambers
+import phact.orifices
+import phact.valves
+from phact.components import REQUIRED, Component, component_class, kinds
+from phact.errors import ParameterError
+from phact.units import parse_quantity, si_unit
+
+__all__ = ["DEFAULT_PARTS", "PARTS", "part_tables_toml", "read_parts"]
+
+PARTS = ("valve", "orifice", "chamber")
+"""The parts, as the tables and the ActuatorParameters fields that hold them."""
+
+DEFAULT_PARTS: dict[str, type[Component]] = {
+    "valve": phact.valves.SpoolValve,
+    "orifice": phact.orifices.IncompressibleOrifice,
+    "chamber": phact.chambers.MeanPressureChamber,
+}
+"""The thesis's part of each kind, used where a set has no table for it."""
+
+
+def _kind_class(part: str, table: Mapping[str, Any], label: str) -> type[Component]:
+    kind = table.get("kind")
+    known = ", ".join(f'"{k}"' for k in kinds(part))
+    if not isinstance(kind, str):
+        raise ParameterError(f"{part}.kind", kind,
+                             f"must name the {part}'s kind ({known}), in [{part}] of {label}")
+    try:
+        return component_class(part, kind)
+    except KeyError:
+        raise ParameterError(f"{part}.kind", kind,
+                             f"is not a {part} kind; known: {known} (in {label})") from None
+
+
+def _part(part: str, table: object, label: str) -> tuple[Component, dict[str, str]]:
+    """The component a ``[part]`` table describes, and the sources of its values."""
+    if not isinstance(table, dict):
+        raise ParameterError(part, table, f"must be a TOML table [{part}] in {label}")
+    cls = _kind_class(part, table, label)
+    keys = {key.name: key for key in cls.KEYS}
+    values: dict[str, float] = {}
+    sources: dict[str, str] = {}
+    for name, entry in table.items():
+        if name == "kind":
+            continue
+        field = f"{part}.{name}"
+        if name not in keys:
+            allowed = ", ".join(keys) or "none besides kind"
+            raise ParameterError(field, entry, f"is not a key of {part} kind {cls.KIND!r} "
+                                 f"(its keys: {allowed}), in {label}")
+        example = keys[name].quantity.example if keys[name].quantity else "1.0"
+        if not isinstance(entry, dict) or set(entry) != {"value", "source"}:
+            raise ParameterError(field, entry, f"must be {{ value = {example}, source = "
+                                 f'"..." }}, in [{part}] of {label}')
+        if not isinstance(entry["source"], str) or not entry["source"].strip():
+            raise ParameterError(field, entry["source"], "source must be a non-empty string")
+        dimension = keys[name].quantity.dimension if keys[name].quantity else ""
+        values[keys[name].target] = parse_quantity(entry["value"], dimension, field)
+        sources[field] = entry["source"]
+    for key in cls.KEYS:
+        if key.default is REQUIRED and key.target not in values:
+            raise ParameterError(f"{part}.{key.name}", None,
+                                 f"is required by {part} kind {cls.KIND!r}; give "
+                                 f'{key.name} = {{ value = {key.quantity.example}, source = '
+                                 f'"..." }} in [{part}] of {label}')
+    return cls(**values), sources
+
+
+def read_parts(document: Mapping[str, Any], label: str) -> tuple[dict[str, Component],
+                                                                  dict[str, str]]:
+    """Each part the set chooses (the thesis's where it has no table), and their sources."""
+    parts: dict[str, Component] = {}
+    sources: dict[str, str] = {}
+    for part in PARTS:
+        if part in document:
+            parts[part], found = _part(part, document[part], label)
+            sources.update(found)
+        else:
+            parts[part] = DEFAULT_PARTS[part]()
+    return parts, sources
+
+
+def part_tables_toml(parts: Mapping[str, Component], sources: Mapping[str, str]) -> list[str]:
+    """TOML lines of the parts that are not the thesis's defaults (SI units written out)."""
+    lines: list[str] = []
+    for part in PARTS:
+        component = parts[part]
+        if component == DEFAULT_PARTS[part]():
+            continue
+        lines += ["", f"[{part}]", f"kind = {json.dumps(component.KIND)}"]
+        for key in component.KEYS:
+            value = float(getattr(component, key.target))
+            unit = si_unit(key.quantity.dimension) if key.quantity else ""
+            text = f"{value:.9g} {unit}".strip()
+            source = sources.get(f"{part}.{key.name}", "default")
+            lines.append(f"{key.name} = {{ value = {json.dumps(text)}, source = "
+                         f"{json.dumps(source)} }}")
+    return lines
+

@@ -1,0 +1,61 @@
+"""The valve slot: the servovalve's port openings and its spool's dynamics.
+
+A valve gives the four orifice areas its spool position opens (supply to the left chamber,
+left chamber to exhaust, supply to the right, right to exhaust), the spool's rate for the servo
+current, and the rates of any states of its own (a second-order spool's velocity). The flow
+through each opening is the orifice law's (:mod:`phact.orifices`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import ClassVar
+
+from numba import njit
+
+from phact.components import Component, Role, Slot
+
+__all__ = ["VALVE", "Valve", "pilot_scale"]
+
+VALVE = Slot(
+    "valve",
+    "The servovalve, chosen in a parameter set's `[valve]` table (`kind`, then each value as "
+    '`{ value = "...", source = "..." }`); without one, the thesis\'s critically lapped spool '
+    "valve with its first-order spool lag (eqs. 3.5, 3.22).",
+    (
+        Role("openings", "z, port_width, states, parameters", "(0.0, 0.0, 0.0, 0.0)"),
+        Role("spool_rate", "t, z, current, spool_gain, time_constant, max_spool, supply, "
+             "states, parameters", "0.0"),
+        Role("derivatives", "t, z, current, spool_gain, time_constant, max_spool, supply, "
+             "states, parameters", "()", rates=True),
+    ),
+    order=3,
+)
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def pilot_scale(supply_pressure: float, pilot_pressure: float) -> float:
+    """How much faster the spool moves at ``supply_pressure`` than at ``pilot_pressure`` (the
+    supply its dynamics were rated at) when the pilot stage is fed from the supply: the
+    pilot's flow, and with it the spool's speed, grows as the square root of its pressure
+    drop (section 6.2.1). 1.0 when ``pilot_pressure`` is 0 (a pilot fed separately)."""
+    if pilot_pressure <= 0.0:
+        return 1.0
+    return math.sqrt(supply_pressure / pilot_pressure)
+
+
+class Valve(Component):
+    """Base of the servovalves."""
+
+    SLOT: ClassVar[Slot] = VALVE
+    derivatives = None
+
+    def fastest_rate(self, spool_time_constant: float, supply_pressure: float) -> float:
+        """The spool's fastest rate, 1/s, with the set's time constant T (s) at supply
+        ``supply_pressure`` (Pa): what the default integration step must resolve."""
+        return 1.0 / spool_time_constant
+
+    @property
+    def is_thesis(self) -> bool:
+        """Whether this is the thesis's valve, the only one the linear model describes."""
+        return False
