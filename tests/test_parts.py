@@ -317,3 +317,27 @@ def test_linearize_refuses_parts_the_thesis_linear_model_lacks(thesis) -> None:
     with pytest.raises(ParameterError, match=r"valve = 'spool_second_order'"):
         linearize(thesis.with_parts(valve=SecondOrderSpoolValve()))
     assert linearize(thesis).flow_gain > 0.0
+
+
+def test_identified_values_carry_their_uncertainty_through_load_and_export(tmp_path) -> None:
+    from phact.parameters.export import parameter_set_toml
+
+    text = _set_with(tmp_path, "").read_text().replace(
+        'port_width = { value = "0.031 ft", source',
+        'port_width = { value = "0.031 ft", uncertainty = "5 %", source').replace(
+        'viscous_damping = { value = "5.753 lbf*s/ft", source',
+        'viscous_damping = { value = "5.753 lbf*s/ft", uncertainty = "0.5 lbf*s/ft", source')
+    path = tmp_path / "sigma.toml"
+    path.write_text(text)
+    params = load_parameter_set(path)
+    assert params.uncertainties["port_width"] == pytest.approx(0.05 * params.port_width)
+    assert params.uncertainties["viscous_damping"] == pytest.approx(0.5 * 14.593903, rel=1e-6)
+    again = tmp_path / "again.toml"
+    again.write_text(parameter_set_toml(params))
+    assert load_parameter_set(again).uncertainties == pytest.approx(params.uncertainties)
+    assert "port_width" not in params.with_overrides(port_width=0.01).uncertainties
+    for bad, words in (('"-1 %"', "non-negative"), ('"1 s"', ""), ("3", "string")):
+        path.write_text(text.replace('uncertainty = "5 %"', f"uncertainty = {bad}"))
+        with pytest.raises(ParameterError, match=r"port_width\.uncertainty") as caught:
+            load_parameter_set(path)
+        assert words in str(caught.value)

@@ -29,6 +29,7 @@ from phact.experiments import (
     chapter5_map,
     chapter5_position,
     chapter5_stiffness,
+    rig,
 )
 from phact.experiments.base import Metric, Reproduction
 from phact.parameters import THESIS_SET, load_parameter_set, load_payload
@@ -40,6 +41,7 @@ from phact.report import figures_dynamics as fig_dynamics
 from phact.report import figures_impedance as fig_impedance
 from phact.report import figures_linear as fig4
 from phact.report import figures_map as fig_map
+from phact.report import figures_rig as fig_rig
 from phact.report import figures_stiffness as fig_stiffness
 from phact.simulation import load_kernels
 from phact.units import convert
@@ -212,6 +214,9 @@ REGISTRY: tuple[Entry, ...] = (
     Entry("fig5_8", chapter5_catch.catch_impedance, fig_dynamics.plot_catch),
     Entry("fig6_1", chapter5_loci.force_control_loci_with_spool, fig_impedance.plot_impedance_loci),
     Entry("fig6_3", chapter5_damping.valve_selection_chart, fig_damping.plot_valve_selection_chart),
+    Entry("rig_table4_1", rig.rig_frequency_response, fig4.plot_bode_family, cost=3.0),
+    Entry("rig_force_loop", rig.force_loop_limits, fig_rig.plot_force_loop_limits, cost=4.0),
+    Entry("rig_table5_1", rig.rig_impedance, fig_map.plot_impedance_map, cost=12.0),
 )
 """Every reproduction, in report order."""
 

@@ -39,7 +39,10 @@ from phact.units import convert
 __all__ = [
     "FREQUENCIES",
     "BodeFamily",
+    "Variant",
     "damping_family",
+    "fit_variant",
+    "fitted_models",
     "fitted_poles",
     "mass_family",
     "pressure_family",
@@ -96,7 +99,10 @@ def _thesis_payload_mass() -> float:
     return _load_payload(THESIS_SET).mass
 
 
-def _fit(variant: Variant, response: SimulatedFrequencyResponse, order: int):
+def fit_variant(variant: Variant, response: SimulatedFrequencyResponse,
+                order: int) -> FrequencyResponseFit:
+    """Eq. 4.7 (order 2) or 4.6 (order 3) fitted to one curve as the thesis fitted its
+    hardware: points friction leaves sinusoidal, up to 20 Hz for the second order."""
     usable = (response.usable() & (response.stuck_fraction <= FIT_MAX_STUCK)
               & (np.nan_to_num(response.distortion, nan=1.0) <= FIT_MAX_DISTORTION))
     if order == 2:
@@ -130,7 +136,7 @@ def _run_family(key: str, variants: list[Variant]):
         ))
         for order in (2, 3):
             try:
-                fits[(variant.label, order)] = _fit(variant, response, order)
+                fits[(variant.label, order)] = fit_variant(variant, response, order)
             except ParameterError as failure:
                 metrics.append(Metric(f"{key}.{tag}.fit_order_{order}", math.nan, "1",
                                       "eq. 4.7 / 4.6", note=f"no fit: {failure}"))
@@ -170,7 +176,8 @@ def _fit_metrics(key: str, tag: str, variant: Variant, fit: FrequencyResponseFit
     return metrics
 
 
-def _models(fits: dict, order: int = 2) -> dict:
+def fitted_models(fits: dict, order: int = 2) -> dict:
+    """label -> (frequency [Hz], v/I [complex]) of each fit of ``order`` on a fine grid."""
     grid = np.geomspace(0.5, 60.0, 200)
     return {label: (grid, fit.response(grid)) for (label, o), fit in fits.items() if o == order}
 
@@ -180,7 +187,7 @@ def _reproduction(key: str, title: str, caption: str, note: str, variants: list[
     responses, fits, metrics = _run_family(key, variants)
     return Reproduction(
         key, title, caption, note, metrics=metrics,
-        data=BodeFamily(responses, fits, _models(fits)),
+        data=BodeFamily(responses, fits, fitted_models(fits)),
         settings={"current": f"{AMPLITUDE * 1e3:g} mA sine, open loop",
                   "frequencies": f"{FREQUENCIES[0]:g} to {FREQUENCIES[-1]:g} Hz, "
                   f"{len(FREQUENCIES)} points", **settings},

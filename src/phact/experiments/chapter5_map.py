@@ -317,8 +317,11 @@ def reachable_impedance(
     supplies: Sequence[float] = SUPPLIES_PSIA,
     progress: Progress | None = None,
     plane_points: int = PLANE_POINTS,
+    parameter_set: str = THESIS_SET,
 ) -> Reproduction:
     """Table 5-I: the stiffness and damping ranges of the natural and controlled actuator.
+
+    Measured on ``parameter_set`` (the thesis's model by default) with its payload.
 
     The grids are in the thesis's units (lbf/ft, lbf s/ft, mA/lbf, psia); the first supply is
     the set's own (125 psia) and ``LOW_SUPPLY_PSIA`` must be among them. Without velocity
@@ -329,8 +332,8 @@ def reachable_impedance(
     if not (isinstance(plane_points, int) and plane_points >= 2):
         raise ParameterError("plane_points", plane_points,
                              "must be a whole number of at least 2 tests per axis, e.g. 100")
-    actuator = load_parameter_set(THESIS_SET)
-    payload_mass = load_payload(THESIS_SET).mass
+    actuator = load_parameter_set(parameter_set)
+    payload_mass = load_payload(parameter_set).mass
     own = convert(actuator.supply_pressure, "Pa", "psi")
     for needed in (own, LOW_SUPPLY_PSIA):
         if not any(math.isclose(p, needed, rel_tol=1e-6) for p in supplies):
@@ -390,7 +393,8 @@ def reachable_impedance(
             thesis_max_stiffness=convert(THESIS_MAX_STIFFNESS_LBF_PER_FT, "lbf/ft", "N/m"),
         ),
         settings={
-            "parameter set": f"{THESIS_SET} (damper fitted, a_d = {actuator.damper_opening:g})",
+            "parameter set": f"{parameter_set} (damper fitted, a_d = "
+                             f"{actuator.damper_opening:g})",
             "payload": f"{convert(payload_mass, 'kg', 'lb'):.3g} lb rigid (Table 4-I)",
             "K_x": ", ".join(f"{v:g}" for v in stiffnesses) + " lbf/ft",
             "K_v": ", ".join(f"{v:g}" for v in dampings) + " lbf s/ft",

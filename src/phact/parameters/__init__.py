@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -69,7 +70,7 @@ __all__ = [
     "reference_variables",
 ]
 
-_TOP_LEVEL_KEYS = ("name", "description", "parameters", "payload", *PARTS)
+_TOP_LEVEL_KEYS = ("name", "description", "parameters", "payload", "calibration", *PARTS)
 
 
 def _read_document(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
@@ -108,6 +109,22 @@ def _apply_overrides(
         sources[name] = OVERRIDE_SOURCE
 
 
+def _check_calibration(table: object, label: str) -> None:
+    """A ``[calibration]`` table records what was identified with a set but is not part of
+    the actuator (a test's drive amplitude): each entry a table of strings with a value and a
+    source, and an uncertainty if known."""
+    if not isinstance(table, dict):
+        raise ParameterError("calibration", table, f"must be a TOML table [calibration] in "
+                             f"{label}")
+    for name, entry in table.items():
+        if (not isinstance(entry, dict) or not {"value", "source"} <= set(entry)
+                or not set(entry) <= {"value", "source", "uncertainty"}
+                or not all(isinstance(v, str) for v in entry.values())):
+            raise ParameterError(f"calibration.{name}", entry,
+                                 'must be { value = "...", source = "...", uncertainty = '
+                                 f'"..." (optional) }}, strings, in {label}')
+
+
 def load_parameter_set(
     name_or_path: str | Path,
     overrides: Mapping[str, str | float | bool] | None = None,
@@ -124,6 +141,7 @@ def load_parameter_set(
     impossible value) raises ParameterError naming the field or the file.
     """
     document, label = _read_document(name_or_path)
+    _check_calibration(document.get("calibration", {}), label)
     set_name = document.get("name", Path(str(name_or_path)).stem)
     if not isinstance(set_name, str) or not set_name:
         raise ParameterError("name", set_name, f"must be a non-empty string, in {label}")
@@ -132,12 +150,16 @@ def load_parameter_set(
         raise ParameterError("description", description, f"must be a string, in {label}")
     if "parameters" not in document:
         raise ParameterError("parameters", None, f"the table [parameters] is missing from {label}")
+    uncertainties: dict[str, float] = {}
     values, raw, sources = table_entries(
-        document["parameters"], "parameters", FIELD_BY_NAME, label
+        document["parameters"], "parameters", FIELD_BY_NAME, label, uncertainties
     )
     _apply_overrides(overrides, FIELD_BY_NAME, "the parameter set", values, raw, sources)
     parts, part_sources = read_parts(document, label)
-    return _build_actuator(set_name, values, raw, {**sources, **part_sources}, label, parts)
+    for name in overrides or {}:
+        uncertainties.pop(name, None)
+    actuator = _build_actuator(set_name, values, raw, {**sources, **part_sources}, label, parts)
+    return dataclasses.replace(actuator, uncertainties=uncertainties) if uncertainties else actuator
 
 
 def _build_actuator(

@@ -100,6 +100,8 @@ class ActuatorParameters:
     chamber: ChamberLaw = field(default_factory=MeanPressureChamber)
     """The law of the chambers' pressures (``[chamber]``; default V/(k P_av), eq. 3.20)."""
     sources: dict[str, str] = field(default_factory=dict, compare=False, repr=False)
+    uncertainties: dict[str, float] = field(default_factory=dict, compare=False, repr=False)
+    """1-sigma uncertainty of the values that carry one (identified values), SI, by field."""
     """Provenance of each field (thesis table/equation/page, "assumed" or "override")."""
 
     def __post_init__(self) -> None:
@@ -115,6 +117,7 @@ class ActuatorParameters:
                 raise ParameterError(name, getattr(self, name), f"must be a {name} component "
                                      f"(phact.{name}s), e.g. phact.{name}s.{example}")
         object.__setattr__(self, "sources", dict(self.sources))
+        object.__setattr__(self, "uncertainties", dict(self.uncertainties))
 
     # ----- derived quantities -------------------------------------------------------------
 
@@ -179,8 +182,10 @@ class ActuatorParameters:
                 )
         sources = dict(self.sources)
         sources.update(dict.fromkeys(values, OVERRIDE_SOURCE))
+        uncertainties = {k: v for k, v in self.uncertainties.items() if k not in values}
         changes: dict[str, Any] = dict(values)
-        return dataclasses.replace(self, sources=sources, **changes)
+        return dataclasses.replace(self, sources=sources, uncertainties=uncertainties,
+                                   **changes)
 
     def with_parts(
         self,
@@ -193,6 +198,11 @@ class ActuatorParameters:
                    (("valve", valve), ("orifice", orifice), ("chamber", chamber))
                    if part is not None}
         return dataclasses.replace(self, **changes)
+
+    def with_thesis_parts(self) -> ActuatorParameters:
+        """A copy with the thesis's valve, orifice law and chamber law in place of its own."""
+        return dataclasses.replace(self, valve=SpoolValve(), orifice=IncompressibleOrifice(),
+                                   chamber=MeanPressureChamber())
 
     @property
     def thesis_parts(self) -> bool:
@@ -250,5 +260,7 @@ class Payload:
                 raise unknown_field_error(key, value, PAYLOAD_FIELD_BY_NAME, "Payload")
         sources = dict(self.sources)
         sources.update(dict.fromkeys(values, OVERRIDE_SOURCE))
+        uncertainties = {k: v for k, v in self.uncertainties.items() if k not in values}
         changes: dict[str, Any] = dict(values)
-        return dataclasses.replace(self, sources=sources, **changes)
+        return dataclasses.replace(self, sources=sources, uncertainties=uncertainties,
+                                   **changes)

@@ -22,9 +22,13 @@ def _value_text(spec: FieldSpec, value: float | bool) -> str:
     return json.dumps(f"{number} {spec.si_unit}" if spec.si_unit else number)
 
 
-def _entry(spec: FieldSpec, value: float | bool, source: str) -> str:
+def _entry(spec: FieldSpec, value: float | bool, source: str,
+           uncertainty: float | None = None) -> str:
     # json.dumps writes a valid TOML basic string (quotes and backslashes escaped).
-    return f"{spec.name} = {{ value = {_value_text(spec, value)}, source = {json.dumps(source)} }}"
+    sigma = ("" if uncertainty is None
+             else f", uncertainty = {_value_text(spec, uncertainty)}")
+    return (f"{spec.name} = {{ value = {_value_text(spec, value)}, source = "
+            f"{json.dumps(source)}{sigma} }}")
 
 
 def parameter_set_toml(
@@ -42,7 +46,8 @@ def parameter_set_toml(
     ]
     for spec in ACTUATOR_FIELDS:
         source = params.sources.get(spec.name, "unknown")
-        lines.append(_entry(spec, getattr(params, spec.name), source))
+        lines.append(_entry(spec, getattr(params, spec.name), source,
+                            params.uncertainties.get(spec.name)))
     lines += part_tables_toml({part: getattr(params, part) for part in PARTS}, params.sources)
     if payload is not None:
         lines += ["", "[payload]"]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import tomllib
 from collections.abc import Mapping
 from importlib import resources
@@ -10,6 +11,7 @@ from typing import Any
 
 from phact.errors import ParameterError
 from phact.parameters.schema import FieldSpec, parse_field, unknown_field_error
+from phact.units import parse_quantity
 
 __all__ = [
     "SET_FIELD",
@@ -88,10 +90,36 @@ def read_document(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
     return document, label
 
 
+def entry_uncertainty(name: str, text: object, spec: FieldSpec, value: float, where: str) -> float:
+    """The 1-sigma ``uncertainty`` of an entry in SI: a quantity of the field's own dimension
+    ("0.002 ft") or a share of its value ("3 %")."""
+    example = f'"{spec.example}" or "5 %"'
+    if spec.dimension is None or not isinstance(text, str):
+        raise ParameterError(f"{name}.uncertainty", text,
+                             f"must be a string such as {example} (1 sigma), in {where}")
+    share = text.strip()
+    if share.endswith("%"):
+        try:
+            sigma = abs(value) * float(share[:-1]) / 100.0
+        except ValueError:
+            raise ParameterError(f"{name}.uncertainty", text,
+                                 f'must be a percentage such as "5 %", in {where}') from None
+    else:
+        sigma = parse_quantity(text, spec.dimension, f"{name}.uncertainty")
+    if not math.isfinite(sigma) or sigma < 0.0:
+        raise ParameterError(f"{name}.uncertainty", text,
+                             f"must be a finite, non-negative 1-sigma value, in {where}")
+    return sigma
+
+
 def table_entries(
-    table: object, table_name: str, specs: Mapping[str, FieldSpec], label: str
+    table: object, table_name: str, specs: Mapping[str, FieldSpec], label: str,
+    uncertainties: dict[str, float] | None = None,
 ) -> tuple[dict[str, float | bool], dict[str, object], dict[str, str]]:
-    """Parse ``{field = {value = ..., source = ...}}`` entries; return SI, raw and sources."""
+    """Parse ``{field = {value = ..., source = ...}}`` entries; return SI, raw and sources.
+
+    An entry may carry ``uncertainty = "..."`` (1 sigma, as an identified value does): it is
+    put in ``uncertainties`` (SI) when given, and refused otherwise."""
     where = f"[{table_name}] in {label}"
     if not isinstance(table, dict):
         raise ParameterError(table_name, table, f"must be a TOML table [{table_name}] in {label}")
@@ -102,12 +130,14 @@ def table_entries(
         if name not in specs:
             raise unknown_field_error(name, entry, specs, where)
         spec = specs[name]
-        if not isinstance(entry, dict) or set(entry) != set(_ENTRY_KEYS):
+        allowed = {*_ENTRY_KEYS, "uncertainty"} if uncertainties is not None else set(_ENTRY_KEYS)
+        if not isinstance(entry, dict) or not set(_ENTRY_KEYS) <= set(entry) <= allowed:
+            also = " (and, if known, uncertainty)" if uncertainties is not None else ""
             raise ParameterError(
                 name,
                 entry,
                 f'must be an inline table {{ value = "{spec.example}", source = "..." }} '
-                f"with exactly the keys value and source, in {where}",
+                f"with the keys value and source{also}, in {where}",
             )
         source = entry["source"]
         if not isinstance(source, str) or not source.strip():
@@ -115,4 +145,7 @@ def table_entries(
         raw[name] = entry["value"]
         values[name] = parse_field(name, entry["value"], specs)
         sources[name] = source
+        if uncertainties is not None and "uncertainty" in entry:
+            uncertainties[name] = entry_uncertainty(name, entry["uncertainty"], spec,
+                                                    float(values[name]), where)
     return values, raw, sources

@@ -181,8 +181,11 @@ def minimum_settle_time(actuator: ActuatorParameters, load: Load) -> float:
     C_z ~ sqrt(P_s - P_0) + sqrt(P_0 - P_atm) is stationary there, so what is left of that
     drift changes the response only to second order.
     """
-    # At rest linearize gives exactly that: B_o = b + b_L, C_1 = R_al, C_air of eq. 4.4.
-    velocity_model = open_loop(linearize(actuator, load), spool_dynamics=True,
+    # At rest linearize gives exactly that: B_o = b + b_L, C_1 = R_al, C_air of eq. 4.4. The
+    # slow transients are the ram's and the air's, which other valve, orifice or chamber
+    # parts barely move: the thesis's parts stand in for them here.
+    velocity_model = open_loop(linearize(actuator.with_thesis_parts(), load),
+                               spool_dynamics=True,
                                with_position=False)
     slowest = float(np.min(-velocity_model.poles().real))
     return SETTLE_DECADES * math.log(10.0) / slowest
