@@ -91,9 +91,17 @@ def test_thesis_damper_valve_and_the_7_lbf_s_per_ft(thesis):
 
 def test_chart_reproduction():
     rep = valve_selection_chart()
-    assert metric(rep, "fig6_3.eq6_3_constant").ours == pytest.approx(2.9e10, rel=0.01)
+    constant = metric(rep, "fig6_3.eq6_3_constant")
+    assert constant.ours == pytest.approx(2.9e10, rel=0.01)
+    # The thesis column holds the printed 5.8e10; the corrected 1/(5.9e-6)^2 = 2.873e10 is
+    # phact's expected value, which ours (1 gpm/sqrt(1000 psi) = 5.87e-6 unrounded) meets
+    # within the rounding of the printed 5.9e-6 (1 %).
+    assert constant.thesis == 5.8e10
+    assert constant.expected == pytest.approx(2.873e10, rel=1e-3)
+    assert abs(constant.expected_difference) < 0.01
     scaling = metric(rep, "fig6_3.pressure_drop_scaling")
-    assert scaling.relative_difference == pytest.approx(0.0, abs=1e-9)
+    assert scaling.thesis is None
+    assert scaling.expected_difference == pytest.approx(0.0, abs=1e-9)
     chart = rep.figure_data(ValveChart)
     assert chart.damping.shape == (len(chart.steady_velocities), len(chart.rated_flows))
 

@@ -22,7 +22,7 @@ if TYPE_CHECKING:
     from phact.report import ReportFiles, Section
     from phact.reproduce import Entry
 
-__all__ = ["reproduce", "summary_table"]
+__all__ = ["reproduce", "status_table", "summary_table"]
 
 
 def _run_with_progress(
@@ -52,23 +52,50 @@ def _run_with_progress(
         return run_all(out, entries, on_start=started, on_done=done, jobs=jobs, workers=workers)
 
 
+_STATUS_STYLE = {"misprint": "yellow", "explained": "cyan", "unexplained": "bold red"}
+
+
 def summary_table(reproductions: Sequence[Reproduction]) -> Table:
-    """The rich table of every metric: name, thesis, ours, unit, difference (flagged red)."""
+    """The rich table of every metric: name, thesis, ours, unit, difference, status."""
     from phact.report.metrics import format_percent, metric_row, pretty_unit
 
     table = Table(title="phact reproduce: ours against the thesis")
     table.add_column("metric", overflow="fold")
     for column, justify in (("thesis", "right"), ("ours", "right"), ("unit", "left"),
-                            ("diff %", "right")):
+                            ("diff %", "right"), ("status", "left"), ("expected", "right")):
         table.add_column(column, justify=justify, no_wrap=True)
     for rep in reproductions:
         for metric in rep.metrics:
             row = metric_row(metric)
-            style = ("yellow" if row.erratum else "bold red") if row.flagged else None
+            status = row.status if row.status != "no thesis number" else ""
+            if row.status == "misprint" and row.erratum is not None:
+                status = f"misprint ({row.erratum})"
             table.add_row(
                 metric.name, fmt(metric.thesis), fmt(metric.ours), pretty_unit(metric.unit),
-                format_percent(row.relative_difference), style=style,
+                format_percent(row.relative_difference), status, fmt(metric.expected),
+                style=_STATUS_STYLE.get(row.status),
             )
+    return table
+
+
+def status_table(reproductions: Sequence[Reproduction]) -> Table:
+    """The rich table of the statuses counted per chapter, a column group per parameter set."""
+    from phact.report.status import STATUSES, status_counts
+
+    counts = status_counts(m for rep in reproductions for m in rep.metrics)
+    table = Table(title="Status of every number, per chapter")
+    table.add_column("chapter")
+    for parameter_set in counts.parameter_sets:
+        for status in (*STATUSES, "all"):
+            label = status.replace("no thesis number", "no thesis no.")
+            table.add_column(f"{parameter_set}\n{label}", justify="right")
+    for chapter in (*counts.chapters, None):
+        cells = []
+        for parameter_set in counts.parameter_sets:
+            numbers = [counts.count(parameter_set, chapter, st) for st in STATUSES]
+            cells += [str(n) for n in (*numbers, sum(numbers))]
+        table.add_row("all" if chapter is None else chapter, *cells,
+                      style="bold" if chapter is None else None)
     return table
 
 
@@ -107,8 +134,13 @@ def reproduce(
         console = stdout_console()
         with user_errors():
             sections, files = _run_with_progress(console, entries, out, jobs, workers)
-    console.print(summary_table([s.reproduction for s in sections]))
+    reproductions = [s.reproduction for s in sections]
+    console.print(summary_table(reproductions))
     console.print(
-        "Yellow: known thesis misprint (see thesis-errata.html); red: unexplained, over 10 %."
+        "Agrees: within 10 % of the thesis; yellow: a known misprint of the thesis (errata item, "
+        "see thesis-errata.html); cyan: a departure explained in the doc the metric links; "
+        "red: unexplained. 'expected' is phact's own commanded or derived number, not the "
+        "thesis's."
     )
+    console.print(status_table(reproductions))
     console.print(f"Done in {time.perf_counter() - start:.0f} s. Report: {files.index}")

@@ -3,19 +3,34 @@
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from typing import TypeVar
 
+from phact.errors import ParameterError
+from phact.parameters import THESIS_SET
 from phact.result import SimulationResult
 from phact.units import convert
+
+_DOC_LINK = re.compile(r"^docs/[\w./-]+\.md#[\w-]+$")
 
 
 @dataclass(frozen=True)
 class Metric:
     """One number compared with the thesis (``thesis`` is None where the text gives none).
 
-    ``ours`` and ``thesis`` are in ``unit`` (SI or dimensionless); ``thesis_unit_value`` may
-    carry ours in the thesis's lbf-ft-slug unit ``thesis_unit`` for the report.
+    ``ours``, ``thesis`` and ``expected`` are in ``unit`` (SI or dimensionless);
+    ``ours_in_thesis_unit`` and ``thesis_in_thesis_unit`` may carry them in the thesis's
+    lbf-ft-slug unit ``thesis_unit`` for the report.
+
+    ``thesis`` holds only a number the thesis prints (or a statement it makes in words, a
+    trend or a count, as 1 for "holds"). A number phact commands or derives to set ours
+    against (a commanded K_x, a closed form of the thesis's equation evaluated for the set)
+    is ``expected``, with ``expected_formula`` saying how it is had; it is compared apart and
+    never counts as agreement with the thesis. ``explained_by`` ("docs/impedance.md#anchor")
+    links the doc that shows why ours departs from the thesis, the note saying the reason.
+    ``parameter_set`` is the set the number was computed with, so the report counts the
+    statuses of each set apart.
     """
 
     name: str
@@ -27,6 +42,30 @@ class Metric:
     thesis_unit: str = ""
     ours_in_thesis_unit: float | None = None
     thesis_in_thesis_unit: float | None = None
+    expected: float | None = None
+    expected_formula: str = ""
+    explained_by: str = ""
+    parameter_set: str = THESIS_SET
+
+    def __post_init__(self) -> None:
+        if self.expected is not None and not self.expected_formula:
+            raise ParameterError(
+                f"{self.name}.expected_formula", self.expected_formula,
+                "a metric with an expected value must say how it is had (its formula)",
+            )
+        if self.explained_by and not _DOC_LINK.match(self.explained_by):
+            raise ParameterError(
+                f"{self.name}.explained_by", self.explained_by,
+                "must link a doc of the repository and its heading, docs/<file>.md#<anchor>",
+            )
+        if self.explained_by and not self.note:
+            raise ParameterError(
+                f"{self.name}.note", self.note,
+                "an explained metric must give its reason in the note",
+            )
+        if not self.parameter_set:
+            raise ParameterError(f"{self.name}.parameter_set", self.parameter_set,
+                                 "must name the parameter set the metric was computed with")
 
     @property
     def relative_difference(self) -> float | None:
@@ -40,8 +79,24 @@ class Metric:
             return None
         return (self.ours - self.thesis) / abs(self.thesis)
 
+    @property
+    def expected_difference(self) -> float | None:
+        """(ours - expected) / |expected|, or None without a finite, non-zero expected value.
+
+        Not a comparison with the thesis: ``expected`` is phact's own number.
+        """
+        if (
+            self.expected is None
+            or not math.isfinite(self.expected)
+            or self.expected == 0.0
+            or not math.isfinite(self.ours)
+        ):
+            return None
+        return (self.ours - self.expected) / abs(self.expected)
+
     def as_json(self) -> dict:
-        """The metrics.json record: {name, thesis, ours, unit, source} plus extras."""
+        """The metrics.json record: {name, thesis, ours, unit, source, parameter_set} plus
+        the extras a metric has (relative difference, note, expected, explained_by)."""
         ours = self.ours if math.isfinite(self.ours) else None
         record = {
             "name": self.name,
@@ -49,11 +104,19 @@ class Metric:
             "ours": ours,
             "unit": self.unit,
             "source": self.source,
+            "parameter_set": self.parameter_set,
         }
         if self.relative_difference is not None:
             record["relative_difference"] = self.relative_difference
         if self.note:
             record["note"] = self.note
+        if self.expected is not None:
+            record["expected"] = self.expected
+            record["expected_formula"] = self.expected_formula
+            if self.expected_difference is not None:
+                record["expected_difference"] = self.expected_difference
+        if self.explained_by:
+            record["explained_by"] = self.explained_by
         return record
 
 
@@ -106,10 +169,16 @@ def thesis_metric(
     source: str,
     thesis: float | None = None,
     note: str = "",
+    **fields: object,
 ) -> Metric:
-    """A metric in SI ``unit`` with ours and the thesis's value (SI) also in ``thesis_unit``."""
+    """A metric in SI ``unit`` with ours and the thesis's value (SI) also in ``thesis_unit``.
+
+    ``fields`` are further Metric fields (``expected``, ``expected_formula``,
+    ``explained_by``, ``parameter_set``).
+    """
     return Metric(
         name, ours, unit, source, thesis=thesis, note=note, thesis_unit=thesis_unit,
         ours_in_thesis_unit=convert(ours, unit, thesis_unit) if math.isfinite(ours) else None,
         thesis_in_thesis_unit=None if thesis is None else convert(thesis, unit, thesis_unit),
+        **fields,  # type: ignore[arg-type]
     )

@@ -37,8 +37,11 @@ from phact.parameters.reference import air_compliance
 from phact.units import convert
 
 __all__ = [
+    "FLOW_GAIN_DOC",
+    "FLOW_GAIN_REASON",
     "FREQUENCIES",
     "BodeFamily",
+    "damper_case_fits",
     "damping_family",
     "fitted_poles",
     "mass_family",
@@ -52,6 +55,15 @@ ram (Sec. 4.3)."""
 AMPLITUDE = 2e-3
 """Sine current amplitude, A (0.2 I*): the thesis gives none; large enough to keep the ram
 moving below ~20 Hz, small enough to stay off the stops at 1 Hz."""
+HALTING_CLAIM = 20.0
+"""Sec. 4.3, p. 72: with M_L = 0 at 110 psig, static friction halts motion 'above
+approximately 20 hz', Hz; the thesis gives no current amplitude."""
+HALTING_AMPLITUDES = (1e-3, 2e-3, 3e-3, 4e-3, 6e-3, 8e-3, 10e-3)
+"""Current amplitudes (A) across which the halting frequency is shown: 0.1 I* to the rated
+current, a plausible range for the thesis's unstated drive."""
+HALTING_FREQUENCIES = tuple(float(f) for f in np.geomspace(5.0, 60.0, 25))
+"""Test frequencies (Hz) of the halting sweep: 5 Hz (moving at every amplitude) to 60 Hz
+(halted at every amplitude), 11 % apart."""
 FIT_LIMIT = 20.0
 """Highest frequency (Hz) used in the second-order fit, as the thesis's data stopped there."""
 FIT_MAX_STUCK = 0.25
@@ -120,13 +132,13 @@ def _run_family(key: str, variants: list[Variant]):
         )
         responses[variant.label] = response
         tag = variant.label.replace(" ", "").replace("=", "_").replace(",", ".")
-        halted = response.frequency[response.halted()]
         metrics.append(Metric(
-            f"{key}.{tag}.lowest_halted_frequency",
-            float(halted.min()) if halted.size else math.inf, "Hz",
-            "Sec. 4.3, p. 72: static friction halts motion 'above approximately 20 hz'",
-            thesis=20.0,
-            note="lowest test frequency at which the ram is stuck 90 % of the time",
+            f"{key}.{tag}.lowest_halted_frequency", _lowest_halted(response), "Hz",
+            "Sec. 4.3, p. 72: static friction halts motion 'above approximately 20 hz', "
+            "stated for M_L = 0 at 110 psig",
+            note=f"lowest test frequency at which the ram is stuck 90 % of the time, at "
+            f"{variant.amplitude * 1e3:g} mA sine, {_conditions(variant)}; the thesis's 20 Hz "
+            "is for M_L = 0 at 110 psig only (fig4_3.M_L_0.00slug)",
         ))
         for order in (2, 3):
             try:
@@ -138,6 +150,64 @@ def _run_family(key: str, variants: list[Variant]):
         if fit is not None:
             metrics += _fit_metrics(key, tag, variant, fit)
     return responses, fits, metrics
+
+
+FLOW_GAIN_REASON = (  # why a fitted G_o departs from Table 4-I's, and where that is shown
+    ". The thesis fitted hardware, whose flow near null the critically lapped orifice model "
+    "of Tables 3-II/3-IV does not pass (errata item 31)"
+)
+FLOW_GAIN_DOC = "docs/thesis-errata.md#chapter-4-linear-analysis"
+
+
+def _lowest_halted(response: SimulatedFrequencyResponse) -> float:
+    halted = response.frequency[response.halted()]
+    return float(halted.min()) if halted.size else math.inf
+
+
+def _conditions(variant: Variant) -> str:
+    a = variant.actuator
+    supply = convert(a.supply_pressure - a.atmospheric_pressure, "Pa", "psi")
+    damper = f"a_d = {a.damper_opening:g}" if a.damper_installed else "damper removed"
+    return (f"M_L = {convert(variant.payload_mass, 'kg', 'slug'):.2f} slug, "
+            f"P_s = {supply:.0f} psig, {damper}")
+
+
+def _halting_metrics(actuator: ActuatorParameters, at_default: float) -> list[Metric]:
+    """The halting frequency with M_L = 0 at 110 psig, the thesis's conditions, across
+    ``HALTING_AMPLITUDES``: the headline at ``AMPLITUDE`` (``at_default``, from the family's
+    grid) against the thesis's 20 Hz, explained where the sweep brackets it."""
+    sweep = {}
+    for amplitude in HALTING_AMPLITUDES:
+        response = simulate_frequency_response(
+            actuator, RigidPayload(0.0, 0.0), HALTING_FREQUENCIES, amplitude)
+        sweep[amplitude] = _lowest_halted(response)
+    finite = [f for f in sweep.values() if math.isfinite(f)]
+    brackets = bool(finite) and min(finite) <= HALTING_CLAIM <= max(sweep.values())
+    where = [a for a, f in sweep.items() if f >= HALTING_CLAIM]
+    crossing = (f"it reaches 20 Hz from about {where[0] * 1e3:g} mA" if where
+                else "it stays below 20 Hz")
+    span = (f"across {HALTING_AMPLITUDES[0] * 1e3:g}-{HALTING_AMPLITUDES[-1] * 1e3:g} mA it "
+            f"moves from {min(sweep.values()):.3g} to {max(sweep.values()):.3g} Hz and "
+            f"{crossing} (fig4_3.halting_vs_amplitude.*)")
+    conditions = "M_L = 0, P_s = 110 psig, damper removed"
+    metrics = [Metric(
+        "fig4_3.M_L_0.00slug.lowest_halted_frequency", at_default, "Hz",
+        "Sec. 4.3, p. 72: static friction halts motion 'above approximately 20 hz' with M_L = 0 "
+        "at 110 psig", thesis=HALTING_CLAIM,
+        note=f"lowest test frequency at which the ram is stuck 90 % of the time, at "
+        f"{AMPLITUDE * 1e3:g} mA sine, {conditions}. The thesis gives no amplitude: {span}",
+        explained_by=("docs/report.md#the-friction-halting-frequency-sec-43" if brackets
+                      else ""),
+    )]
+    for amplitude, frequency in sweep.items():
+        metrics.append(Metric(
+            f"fig4_3.halting_vs_amplitude.{amplitude * 1e3:g}mA", frequency, "Hz",
+            "Sec. 4.3, p. 72 (no amplitude given)",
+            note=f"lowest of {len(HALTING_FREQUENCIES)} test frequencies "
+            f"{HALTING_FREQUENCIES[0]:g}-{HALTING_FREQUENCIES[-1]:g} Hz at which the ram is "
+            f"stuck 90 % of the time, {amplitude * 1e3:g} mA sine, {conditions}",
+        ))
+    return metrics
 
 
 def _fit_metrics(key: str, tag: str, variant: Variant, fit: FrequencyResponseFit):
@@ -156,7 +226,11 @@ def _fit_metrics(key: str, tag: str, variant: Variant, fit: FrequencyResponseFit
             f"{key}.{tag}.fitted_{name}", value, unit, source, thesis=printed,
             note=f"eq. 4.7 fitted to the non-linear model's response up to {FIT_LIMIT:g} Hz "
             f"where friction leaves it sinusoidal, C_1 = 0; ± {std:.2g} {unit} (1 σ); rms "
-            f"misfit {fit.rms_relative_error:.0%}",
+            f"misfit {fit.rms_relative_error:.0%}; {variant.amplitude * 1e3:g} mA sine, "
+            f"{_conditions(variant)}" + (FLOW_GAIN_REASON if printed is not None
+                                         and name == "flow_gain" else ""),
+            explained_by=(FLOW_GAIN_DOC if printed is not None and name == "flow_gain"
+                          else ""),
             thesis_unit=thesis_unit, ours_in_thesis_unit=convert(value, unit, thesis_unit),
             thesis_in_thesis_unit=None if printed is None else convert(printed, unit,
                                                                        thesis_unit),
@@ -211,6 +285,11 @@ def mass_family() -> Reproduction:
         "dependence the thesis reports.", variants, {"damper": "removed"},
     )
     ratio = _amplitude_ratio(rep, "M_L = 0.32 slug, 1 mA", "M_L = 0.32 slug, 4 mA")
+    headline = "fig4_3.M_L_0.00slug.lowest_halted_frequency"
+    default = next(m.ours for m in rep.metrics if m.name == headline)
+    halting = _halting_metrics(actuator, default)
+    rep = replace(rep, metrics=[halting[0] if m.name == headline else m for m in rep.metrics]
+                  + halting[1:])
     return _with_metric(rep, Metric(
         "fig4_3.amplitude_dependence", ratio, "1",
         "Sec. 4.3, p. 71: 'the response is amplitude dependent'",
@@ -262,6 +341,25 @@ def damping_family() -> Reproduction:
         _NOTE + " The fitted G_o and B_o are set beside Table 4-I's, which the thesis fitted "
         "to hardware.", variants, {"payload": "0.32 slug"},
     )
+
+
+def damper_case_fits(base: ActuatorParameters) -> dict[str, FrequencyResponseFit]:
+    """Eq. 4.7 fitted to ``base``'s responses with the damper at a_d = 1.0 and 0.63 (Table
+    4-I's damped cases, by their case name) as in Fig. 4-5: the 0.32 slug payload, the
+    family's current and frequencies. A case whose fit fails is absent."""
+    fits = {}
+    for opening, case in ((1.0, "damper_1.0"), (0.63, "damper_0.63")):
+        variant = Variant(case, base.with_overrides(damper_installed=True,
+                                                    damper_opening=opening),
+                          _thesis_payload_mass(), table_case=case)
+        response = simulate_frequency_response(
+            variant.actuator, RigidPayload(variant.payload_mass, 0.0), FREQUENCIES,
+            variant.amplitude, label=variant.label)
+        try:
+            fits[case] = _fit(variant, response, 2)
+        except ParameterError:
+            continue
+    return fits
 
 
 def fitted_poles() -> Reproduction:

@@ -201,7 +201,9 @@ def _table4_1_against_actuator_set() -> list[Metric]:
                thesis=2 * math.pi * 8.0,
                note=f"{bare / (2 * math.pi):.3g} Hz = sqrt(A_p^2/(C_air m)) with Table 4-I's "
                "C_air and m = 0.050 slug; 8 Hz would need four times the mass or a softer "
-               "air column (errata item 32)"),
+               "air column (errata item 32): the thesis's bandwidth was measured on hardware, "
+               "ours is its Table 4-I model's",
+               explained_by="docs/thesis-errata.md#chapter-4-linear-analysis"),
         _metric("table4_1.air_compliance", at_rest.air_compliance, "m**5/N", "ft**5/lbf",
                 "Table 4-I, p. 74: C_air = 1.1e-7 ft^5/lbf", thesis=table.air_compliance,
                 note="ours: V*/(2 k P_av) from Tables 3-II and 3-IV (eq. 4.4)"),
@@ -213,7 +215,8 @@ def _table4_1_against_actuator_set() -> list[Metric]:
                 thesis=table.flow_gain,
                 note="ours: C_z K_s A_p from the orifice law at rest, both chambers at 80 % of "
                 "supply (Section 4.2); the thesis fitted hardware instead, whose flow gain near "
-                "null the critically lapped orifice model does not reach (errata item 31)"),
+                "null the critically lapped orifice model does not reach (errata item 31)",
+                explained_by="docs/thesis-errata.md#chapter-4-linear-analysis"),
     ]
 
 

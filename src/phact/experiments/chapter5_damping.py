@@ -69,6 +69,10 @@ SWEEP_CURRENTS = (1e-3, 2e-3, 3e-3, 4e-3, 6e-3, 8e-3, 10e-3)
 """Current amplitudes (A) of the velocity sweep with the valve full open, up to rated."""
 TABLE_CASES = {None: "no_damper", 1.0: "damper_1.0", 0.63: "damper_0.63"}
 """Table 4-I's cases by damper opening (None: the damper removed)."""
+PRINTED_FLOW_COEFFICIENT = 5.9e-6
+"""Sec. 6.2.3.2, p. 112: C = 5.9e-6 Q_rated ft^4/(lbf^0.5 s), Q_rated in gpm at 1000 psi."""
+PRINTED_EQ6_3_CONSTANT = 5.8e10
+"""Eq. 6.3 as printed: b_h = 5.8e10 x 2 A_h^3 v_ss/Q_rated lbf s/ft (errata item 24)."""
 CHART_VELOCITIES = (0.25, 0.5, 1.0, 2.0, 4.0)
 """Steady velocities of Fig. 6-3's lines, ft/s (the figure's own values are lost)."""
 CHART_FLOWS = (0.1, 100.0)
@@ -210,7 +214,9 @@ def _trend_metrics(measurements: list[DampingMeasurement]) -> list[Metric]:
         ),
         Metric(
             "damping.opening_scaling", per_velocity(narrowest) / per_velocity(widest), "1",
-            "eq. 5.6: c ∝ 1/(C_do a_d)^2, so b/V ∝ 1/a_d^2", thesis=1.0,
+            "eq. 5.6: c ∝ 1/(C_do a_d)^2, so b/V ∝ 1/a_d^2", expected=1.0,
+            expected_formula="1: eq. 5.6's c ∝ 1/a_d^2 at equal velocity (phact's reading of "
+            "the law; the thesis prints no such ratio)",
             note=f"(b a_d^2/V) of the orifice at a_d = {narrowest.opening:g} over that at "
             f"a_d = {widest.opening:g}: 1 if damping scales as 1/a_d^2 at equal velocity",
         ),
@@ -275,6 +281,52 @@ def _velocity_metrics(actuator: ActuatorParameters,
     return metrics
 
 
+def _passive_minimum(params: ActuatorParameters, widest: DampingMeasurement,
+                     seal_damping: float, sweep: list[DampingMeasurement]) -> Metric:
+    """The full-open damping at the chosen drive against the thesis's 7 lbf s/ft, explained
+    by the unstated drive where the sweep over current amplitude brackets 7 lbf s/ft."""
+    swept = [m.load_cell_damping for m in sweep]
+    brackets = bool(swept) and min(swept) <= THESIS_MINIMUM_DAMPING <= max(swept)
+    span = (f"The thesis gives no drive: across {sweep[0].current_amplitude * 1e3:g}-"
+            f"{sweep[-1].current_amplitude * 1e3:g} mA at {widest.frequency:g} Hz it moves from "
+            f"{_lbf_s_ft(min(swept)):.3g} to {_lbf_s_ft(max(swept)):.3g} lbf s/ft "
+            "(damping.passive_minimum.at_*), with the velocity amplitude" if swept else "")
+    return _metric(
+        "damping.passive_minimum", widest.load_cell_damping, "N*s/m", "lbf*s/ft",
+        "Sec. 5.2.2, p. 87: 'a minimum of approximately 7 lbf-sec/ft with the damper valve "
+        "full open'", thesis=THESIS_MINIMUM_DAMPING,
+        note=f"a_d = {widest.opening:g}, {widest.current_amplitude * 1e3:g} mA at "
+        f"{widest.frequency:g} Hz, no payload, {_supply_psig(params)}, velocity amplitude "
+        f"{widest.velocity_amplitude:.3g} m/s ({_ft_s(widest.velocity_amplitude):.3g} ft/s): "
+        "first-harmonic force into the damper over velocity; orifice "
+        f"{_lbf_s_ft(widest.damping):.3g} lbf s/ft (describing function "
+        f"{_lbf_s_ft(widest.describing_function):.3g}) + seals {_lbf_s_ft(seal_damping):.2g}; "
+        f"eq. 5.7 at v_ss = V gives {_lbf_s_ft(widest.linearized):.3g} lbf s/ft. {span}",
+        explained_by="docs/report.md#the-passive-minimum-damping-sec-522" if brackets else "",
+    )
+
+
+def _supply_psig(a: ActuatorParameters) -> str:
+    return f"P_s = {convert(a.supply_pressure - a.atmospheric_pressure, 'Pa', 'psi'):.0f} psig"
+
+
+def _sweep_metrics(params: ActuatorParameters,
+                   sweep: list[DampingMeasurement]) -> list[Metric]:
+    """The full-open damping at each current amplitude of the sweep: how the passive
+    minimum moves with the drive the thesis does not state."""
+    return [
+        _metric(
+            f"damping.passive_minimum.at_{m.current_amplitude * 1e3:g}mA", m.load_cell_damping,
+            "N*s/m", "lbf*s/ft", "Sec. 5.2.2, p. 87 (no drive given)",
+            note=f"a_d = 1, {m.current_amplitude * 1e3:g} mA at {m.frequency:g} Hz, no payload, "
+            f"{_supply_psig(params)}: velocity amplitude {m.velocity_amplitude:.3g} m/s "
+            f"({_ft_s(m.velocity_amplitude):.3g} ft/s), friction held the ram "
+            f"{m.stuck_fraction:.0%} of the time",
+        )
+        for m in sweep
+    ]
+
+
 def passive_damping(
     params: ActuatorParameters | None = None,
     openings: tuple[float, ...] = OPENINGS,
@@ -301,19 +353,10 @@ def passive_damping(
     widest = max((m for m in by_opening if m.opening is not None), key=lambda m: m.opening)
     seal_damping = coulomb_describing_function_damping(widest.seal_friction,
                                                        widest.velocity_amplitude)
-    headline = _metric(
-        "damping.passive_minimum", widest.load_cell_damping, "N*s/m", "lbf*s/ft",
-        "Sec. 5.2.2, p. 87: 'a minimum of approximately 7 lbf-sec/ft with the damper valve "
-        "full open'", thesis=THESIS_MINIMUM_DAMPING,
-        note=f"a_d = {widest.opening:g}, {widest.current_amplitude * 1e3:g} mA at "
-        f"{widest.frequency:g} Hz, velocity amplitude {widest.velocity_amplitude:.3g} m/s "
-        f"({_ft_s(widest.velocity_amplitude):.3g} ft/s): first-harmonic force into the damper "
-        f"over velocity; orifice {_lbf_s_ft(widest.damping):.3g} lbf s/ft (describing function "
-        f"{_lbf_s_ft(widest.describing_function):.3g}) + seals {_lbf_s_ft(seal_damping):.2g}; "
-        f"eq. 5.7 at v_ss = V gives {_lbf_s_ft(widest.linearized):.3g} lbf s/ft",
-    )
-    metrics = [headline, *_opening_metrics(by_opening), *_trend_metrics(by_opening),
-               *_table_metrics(by_opening), *_velocity_metrics(params, sweep)]
+    headline = _passive_minimum(params, widest, seal_damping, sweep)
+    metrics = [headline, *_sweep_metrics(params, sweep), *_opening_metrics(by_opening),
+               *_trend_metrics(by_opening), *_table_metrics(by_opening),
+               *_velocity_metrics(params, sweep)]
     runs = {_label(m.opening): m.result for m in by_opening}
     return Reproduction(
         "damping_5_2_2",
@@ -381,13 +424,17 @@ def valve_selection_chart(
         _metric("fig6_3.flow_coefficient_per_gpm", convert(factor, "ft**4/(lbf**0.5*s)",
                                                            flow_unit), flow_unit,
                 "ft**4/(lbf**0.5*s)", "Sec. 6.2.3.2, p. 112: C = 5.9e-6 Q_rated",
-                thesis=convert(5.9e-6, "ft**4/(lbf**0.5*s)", flow_unit),
+                thesis=convert(PRINTED_FLOW_COEFFICIENT, "ft**4/(lbf**0.5*s)", flow_unit),
                 note="C of a valve rated 1 gpm at 1000 psi: 1 gpm / sqrt(1000 psi)"),
-        Metric("fig6_3.eq6_3_constant", constant, "1", "errata item 24 (eq. 6.3, p. 112)",
-               thesis=2.9e10,
-               note="1/(C per gpm)^2 in lbf-ft-gpm units: b_h = 2.9e10 x 2 A_h^3 v_ss/Q_rated^2. "
-               "The printed 5.8e10 x 2 A_h^3 v_ss/Q_rated is twice this constant with the 2 "
-               "written again, and Q_rated not squared"),
+        Metric("fig6_3.eq6_3_constant", constant, "1",
+               "eq. 6.3, p. 112: b_h = 5.8e10 x 2 A_h^3 v_ss/Q_rated (as printed)",
+               thesis=PRINTED_EQ6_3_CONSTANT, expected=1.0 / PRINTED_FLOW_COEFFICIENT**2,
+               expected_formula="1/(5.9e-6)^2: eq. 6.2 with the printed C = 5.9e-6 Q_rated "
+               "(the corrected eq. 6.3, errata item 24)",
+               note="ours: 1/(C per gpm)^2 in lbf-ft-gpm units, C = 1 gpm/sqrt(1000 psi), so "
+               "b_h = 2.9e10 x 2 A_h^3 v_ss/Q_rated^2. The printed 5.8e10 x 2 A_h^3 "
+               "v_ss/Q_rated is twice this constant with the 2 written again, and Q_rated not "
+               "squared (errata item 24)"),
         _metric("fig6_3.thesis_damper_rated_flow", thesis_valve, "m**3/s", "gallon/minute",
                 "Table 3-II/3-IV: C_do A_d* = 0.16 x 1.9e-4 ft^2, rho_oil (errata item 6)",
                 note="the rated flow at 1000 psi of a valve with the thesis damper's orifice "
@@ -404,7 +451,9 @@ def valve_selection_chart(
                 "2 c v_ss, for the same orifice"),
         Metric("fig6_3.pressure_drop_scaling", scaling, "1",
                "Sec. 6.2.3.2, p. 113: 'multiply b_h by dP_new/dP_old'",
-               thesis=convert(120, "psi", "Pa") / drop,
+               expected=convert(120, "psi", "Pa") / drop,
+               expected_formula="dP_new/dP_old = 120 psi/1000 psi, the thesis's rule (it "
+               "prints the rule, not the number)",
                note="b_h of a flow number rated at 120 psi (Bosch's 8 bar) over the chart's "
                "at 1000 psi, from eqs. 6.1-6.2: C^2 = Q^2/dP, so b_h ∝ dP at fixed Q"),
     ]

@@ -249,21 +249,23 @@ def _response_metrics(key: str, label: str, fit: SecondOrderFit, apparent: Secon
                     "lbf s/ft with M = M_L")
     return [
         _metric(f"{prefix}.fitted_stiffness", fit.stiffness, "N/m", "lbf/ft", source,
-                thesis=stiffness,
+                expected=stiffness,
+                expected_formula="the commanded K_x (eq. 5.13: the port is a spring K_x)",
                 note=f"{label}: K = M_L omega_n^2 of the fitted free response with "
-                f"M = M_L = 0.32 slug; thesis column: the commanded K_x (eq. 5.13); "
-                f"{linear_words}"),
+                f"M = M_L = 0.32 slug; {linear_words}"),
         _metric(f"{prefix}.fitted_damping", fit.damping, "N*s/m", "lbf*s/ft", source,
-                thesis=damping,
-                note=f"{label}: B = 2 zeta omega_n M_L; thesis column: K_v + b_L (eq. 5.13, "
-                "b_L = 0): the actuator's own damping b = 5.75 lbf s/ft lies inside the force "
-                "loop and is largely cancelled; what is left, and the Coulomb friction, add "
-                "to B"),
+                expected=damping,
+                expected_formula="the commanded K_v + b_L (eq. 5.13, b_L = 0)",
+                note=f"{label}: B = 2 zeta omega_n M_L; the actuator's own damping b = 5.75 "
+                "lbf s/ft lies inside the force loop and is largely cancelled; what is left, "
+                "and the Coulomb friction, add to B"),
         Metric(f"{prefix}.fit_relative_rms_error", fit.relative_rms_error, "1", source,
                note=f"{label}: RMS of (response - fitted second order) over the largest "
                     "excursion from rest"),
         _metric(f"{prefix}.apparent_mass", apparent.mass, "kg", "slug", source,
-                thesis=_payload().mass,
+                expected=_payload().mass,
+                expected_formula="M_L = 0.32 slug, the payload (Table 4-I): eq. 5.13 leaves "
+                "it alone",
                 note=f"{label}: M = K_x/omega_n^2, the moving mass that the fitted frequency "
                 "implies if the stiffness is the commanded one; eq. 5.13 leaves M_L alone"),
     ]
@@ -451,14 +453,16 @@ def _tracking_metrics(name: str, label: str, summary: TrackingSummary, predicted
     prefix = f"tracking_5_5_2.{name}"
     return [
         _metric(f"{prefix}.stiffness_from_error_force_slope", summary.stiffness_from_slope,
-                "N/m", "lbf/ft", source, thesis=stiffness,
+                "N/m", "lbf/ft", source, expected=stiffness,
+                expected_formula="the commanded K_x, as K_x (x_set - x) = F_td asks (p. 97)",
                 note=f"{label}: 1/slope of x_set - x against F_td (a velocity term fitted "
-                "beside it); thesis column: K_x, as K_x (x_set - x) = F_td asks; the linear "
+                "beside it); the linear "
                 f"model's static stiffness K_x G_o K_aK_F/(C_1 + G_o K_aK_F) is "
                 f"{_lbf_ft(predicted):.4g} lbf/ft (the piston leakage C_1 softens the port "
                 "at a small force gain)"),
         _metric(f"{prefix}.static_stiffness_linear", predicted, "N/m", "lbf/ft",
-                "eq. 5.12 at s = 0", thesis=stiffness,
+                "eq. 5.12 at s = 0", expected=stiffness,
+                expected_formula="the commanded K_x",
                 note=f"{label}: the linear model's F_ext/x at s = 0 "
                 "(phact.analysis.linear.impedance.static_stiffness)"),
         _metric(f"{prefix}.peak_position_error", summary.peak_error, "m", "in", source,

@@ -154,7 +154,9 @@ def _limit_metrics(key: str, lp: LinearParameters, spool: bool) -> list[Metric]:
             f"{key}.limit_pole_frequency.{_label(lbf)}", pole.imag, "rad/s",
             "Sec. 5.5.1, p. 94: 'In the limit as K_f -> inf, the dominant poles are purely "
             "imaginary'; eq. 5.13 puts them at +-j sqrt(K_x/M_L)",
-            thesis=math.sqrt(stiffness / lp.payload_mass),
+            expected=math.sqrt(stiffness / lp.payload_mass),
+            expected_formula=f"sqrt(K_x/M_L), eq. 5.13's zeros for the chosen K_x = {lbf:g} "
+            "lbf/ft and Table 4-I's M_L (the thesis prints no frequency)",
             note=f"dominant pole at K_aK_F = {LIMIT_GAIN:g} A/N; its real part is "
             f"{pole.real:.2e} 1/s ({pole.real / abs(pole):.1e} of its size), falling as 1/K_F",
         ))

@@ -139,6 +139,9 @@ def _value(row: dict[str, Any] | None, key: str) -> float:
     return math.nan if row is None else float(row[key])
 
 
+_REACHABLE_DOC = "docs/impedance.md#the-reachable-impedance-measured-551-table-5-i"
+
+
 def _stiff_end_metrics(grid: ImpedanceMap, actuator: ActuatorParameters,
                        top_lbf: float) -> list[Metric]:
     nominal = actuator.supply_pressure
@@ -146,6 +149,10 @@ def _stiff_end_metrics(grid: ImpedanceMap, actuator: ActuatorParameters,
     with_kv = _max_settled(_at(grid.rows, nominal))
     natural = natural_stiffness(actuator)
     best = _value(without, "measured_stiffness")
+    # The thesis's numbers here are lower bounds ("more than"): passing one explains the
+    # departure, falling short does not.
+    passes_stiffness = best >= convert(THESIS_MAX_STIFFNESS_LBF_PER_FT, "lbf/ft", "N/m")
+    passes_ratio = best / natural >= THESIS_RATIO
     at_top = with_kv is not None and math.isclose(_lbf_ft(with_kv["stiffness"]), top_lbf)
     edge = (f" (the grid's largest K_x, {top_lbf:.4g} lbf/ft: a lower bound)" if at_top
             else "")
@@ -163,7 +170,9 @@ def _stiff_end_metrics(grid: ImpedanceMap, actuator: ActuatorParameters,
                 note=f"the thesis's route: no velocity feedback, the force gain lowered; "
                 f"highest settled static stiffness F/deflection over the grid and its fine "
                 f"plane at "
-                f"{_setting(without)}; {leak}"),
+                f"{_setting(without)}; {leak}. The thesis's 'more than 2000 lbf/ft' is a "
+                "lower bound" + (" that ours passes" if passes_stiffness else " that ours misses"),
+                explained_by=_REACHABLE_DOC if passes_stiffness else ""),
         _metric("impedance.max_stable_stiffness_with_velocity_feedback",
                 _value(with_kv, "measured_stiffness"), "N/m", "lbf/ft",
                 "Sec. 5.5.1, p. 95: velocity feedback 'marginally effective for stabilizing "
@@ -177,7 +186,10 @@ def _stiff_end_metrics(grid: ImpedanceMap, actuator: ActuatorParameters,
                 "Sec. 5.5.1, p. 93: 'more than three times the natural stiffness of the "
                 "centered open-loop air cylinder'", thesis=THESIS_RATIO,
                 note=f"impedance.max_stable_stiffness over eq. 5.3 centred at 80 % of supply, "
-                f"n = k ({_lbf_ft(natural):.0f} lbf/ft); the thesis's 3 is a lower bound"),
+                f"n = k ({_lbf_ft(natural):.0f} lbf/ft); the thesis's 3 is a lower bound "
+                "('more than three times')" + (" that ours passes" if passes_ratio
+                                               else " that ours misses"),
+                explained_by=_REACHABLE_DOC if passes_ratio else ""),
     ]
 
 

@@ -216,7 +216,8 @@ def stiffness_curves(
         )
         metrics.append(Metric(
             f"fig5_1.slope_at_zero.n_{n:.1f}", slope, "1",
-            "eq. 5.5, p. 85: f = 2 n s_x, the slope of eq. 5.4 at s_x = 0", thesis=2.0 * n,
+            "eq. 5.5, p. 85: f = 2 n s_x, the slope of eq. 5.4 at s_x = 0", expected=2.0 * n,
+            expected_formula="2 n: eq. 5.5's slope (the thesis prints the law, not a number)",
             note="central difference of eq. 5.4 at s_x = 0",
         ))
         reach_n = _linear_range(

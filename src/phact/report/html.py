@@ -20,8 +20,19 @@ from phact.report.metrics import (
     metric_row,
     pretty_unit,
 )
+from phact.report.status import (
+    EXPLAINED,
+    MISPRINT,
+    STATUSES,
+    UNEXPLAINED,
+    StatusCounts,
+    status_counts,
+)
 
-__all__ = ["ERRATA_PAGE", "Section", "errata_source", "render_index", "write_errata_page"]
+__all__ = [
+    "ERRATA_PAGE", "Section", "counts_table", "errata_source", "render_index",
+    "write_errata_page",
+]
 
 ERRATA_PAGE = "thesis-errata.html"
 """File name, in the report folder, of the copy of docs/thesis-errata.md."""
@@ -46,6 +57,8 @@ th { background: #eef; text-align: left; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
 tr.flag td { background: #fde8e8; } tr.flag td.diff { font-weight: bold; color: #a00; }
 tr.erratum td { background: #fff3dc; } tr.erratum td.diff { color: #a60; }
+tr.explained td { background: #eaf3fb; } tr.explained td.diff { color: #246; }
+table.counts td.num { min-width: 2.5rem; } table.counts td.zero { color: #bbb; }
 table.settings th { background: #f4f4f8; font-weight: normal; }
 img { max-width: 100%; border: 1px solid #ddd; }
 .small { font-size: 0.85rem; color: #555; }
@@ -96,26 +109,39 @@ def _errata_link(errata_href: str | None, item: int | None = None, text: str = "
     return f'<a href="{escape(errata_href)}{anchor}">{escape(label)}</a>'
 
 
-def _diff_cell(row: MetricRow, errata_href: str | None) -> str:
-    text = escape(format_percent(row.relative_difference))
-    if row.flagged and row.erratum is not None:
-        link = _errata_link(errata_href, row.erratum, f"known misprint, errata item {row.erratum}")
-        return f'<td class="num diff">⚠ {text}<br><span class="small">{link}</span></td>'
-    if row.flagged:
-        return f'<td class="num diff">⚠ {text}<br><span class="small">unexplained</span></td>'
-    return f'<td class="num diff">{text}</td>'
+def _status_cell(row: MetricRow, errata_href: str | None) -> str:
+    """The status, with what explains a departure: the errata item or the doc."""
+    status = row.status
+    if status == MISPRINT and row.erratum is not None:
+        link = _errata_link(errata_href, row.erratum, f"errata item {row.erratum}")
+        return f'<td>⚠ misprint<br><span class="small">{link}</span></td>'
+    if status == EXPLAINED:
+        doc = escape(row.metric.explained_by)
+        return f'<td>explained<br><span class="small"><code>{doc}</code></span></td>'
+    if status == UNEXPLAINED:
+        return "<td>⚠ unexplained</td>"
+    return f"<td>{escape(status)}</td>"
 
 
-def _row_class(row: MetricRow) -> str:
-    if row.flagged:
-        return ' class="erratum"' if row.erratum is not None else ' class="flag"'
-    return ""
+_ROW_CLASS = {MISPRINT: ' class="erratum"', EXPLAINED: ' class="explained"',
+              UNEXPLAINED: ' class="flag"'}
 
 
 def _thesis_unit_cell(value: float | None, unit: str) -> str:
     if not unit or value is None:
         return f'<td class="num">{"—" if unit else ""}</td>'
     return f'<td class="num">{escape(format_value(value))} {escape(pretty_unit(unit))}</td>'
+
+
+def _expected_cells(row: MetricRow) -> list[str]:
+    m = row.metric
+    if m.expected is None:
+        return ['<td class="num">—</td>', '<td class="num">—</td>']
+    formula = f'<br><span class="small">{escape(m.expected_formula)}</span>'
+    return [
+        f'<td class="num">{escape(format_value(m.expected))}{formula}</td>',
+        f'<td class="num">{escape(format_percent(m.expected_difference))}</td>',
+    ]
 
 
 def _metric_tr(row: MetricRow, errata_href: str | None) -> str:
@@ -128,10 +154,12 @@ def _metric_tr(row: MetricRow, errata_href: str | None) -> str:
         f"<td>{escape(pretty_unit(m.unit))}</td>",
         _thesis_unit_cell(row.thesis_unit_thesis, row.thesis_unit),
         _thesis_unit_cell(row.thesis_unit_ours, row.thesis_unit),
-        _diff_cell(row, errata_href),
+        f'<td class="num diff">{escape(format_percent(row.relative_difference))}</td>',
+        _status_cell(row, errata_href),
+        *_expected_cells(row),
         f"<td>{escape(m.source)}</td>",
     ]
-    return f"<tr{_row_class(row)}>" + "".join(cells) + "</tr>"
+    return f"<tr{_ROW_CLASS.get(row.status, '')}>" + "".join(cells) + "</tr>"
 
 
 def _metrics_table(rep: Reproduction, errata_href: str | None) -> str:
@@ -140,7 +168,9 @@ def _metrics_table(rep: Reproduction, errata_href: str | None) -> str:
     head = (
         "<tr><th>metric</th><th>thesis</th><th>ours</th><th>unit (SI)</th>"
         "<th>thesis (lbf-ft-slug)</th><th>ours (lbf-ft-slug)</th>"
-        "<th>relative difference (%)</th><th>source</th></tr>"
+        "<th>relative difference (%)</th><th>status</th>"
+        "<th>expected (phact's, not the thesis's)</th><th>ours vs expected (%)</th>"
+        "<th>source</th></tr>"
     )
     rows = "\n".join(_metric_tr(metric_row(m), errata_href) for m in rep.metrics)
     return f'<table class="metrics">\n{head}\n{rows}\n</table>'
@@ -184,15 +214,38 @@ def _section_html(section: Section, errata_href: str | None) -> str:
     )
 
 
+def counts_table(counts: StatusCounts) -> str:
+    """The first screen's table: the metrics of each status, per chapter, one column group
+    per parameter set (a set's metrics say which set they were computed with)."""
+    sets = counts.parameter_sets
+    top = "".join(f'<th colspan="{len(STATUSES) + 1}">{escape(s)}</th>' for s in sets)
+    names = "".join(f"<th>{escape(st)}</th>" for st in STATUSES) + "<th>all</th>"
+    head = f"<tr><th rowspan=\"2\">chapter</th>{top}</tr><tr>{names * len(sets)}</tr>"
+
+    def cells(chapter: str | None) -> str:
+        out = []
+        for parameter_set in sets:
+            numbers = [counts.count(parameter_set, chapter, st) for st in STATUSES]
+            out += [f'<td class="num{" zero" if n == 0 else ""}">{n}</td>'
+                    for n in [*numbers, sum(numbers)]]
+        return "".join(out)
+
+    rows = [f"<tr><td>{escape(c)}</td>{cells(c)}</tr>" for c in counts.chapters]
+    rows.append(f"<tr><th>all</th>{cells(None)}</tr>")
+    return f'<table class="counts">{head}{"".join(rows)}</table>'
+
+
 def _summary(sections: Sequence[Section]) -> str:
-    rows = [metric_row(m) for s in sections for m in s.reproduction.metrics]
-    compared = sum(r.relative_difference is not None for r in rows)
-    flagged = [r for r in rows if r.flagged]
-    explained = sum(r.erratum is not None for r in flagged)
+    metrics = [m for s in sections for m in s.reproduction.metrics]
     return (
-        f"<p>{len(sections)} reproductions, {len(rows)} metrics, {compared} of them compared "
-        f"with a number printed in the thesis; {len(flagged)} differ by more than "
-        f"{FLAG_THRESHOLD:.0%} ({explained} of these are known misprints of the thesis).</p>"
+        f"<h2>Status of every number</h2><p>{len(sections)} reproductions, {len(metrics)} "
+        f"metrics. A metric set against a number the thesis prints <b>agrees</b> within "
+        f"{FLAG_THRESHOLD:.0%}, or departs as a known <b>misprint</b> of the thesis (the "
+        "errata item it cites), as <b>explained</b> (the doc that shows why), or "
+        "<b>unexplained</b>. A metric without a thesis number is a measurement the lost "
+        "figures held, or a comparison with phact's own <i>expected</i> value (a commanded "
+        "or derived number, never counted as agreement with the thesis).</p>"
+        f"{counts_table(status_counts(metrics))}"
     )
 
 
@@ -207,9 +260,11 @@ its fifth-order non-linear model, its parameter tables, and its experiments.</p>
 the numbers and trends the thesis's <i>text</i> states. Values are SI; where a metric is
 dimensional the thesis's lbf-ft-slug values stand beside it. The relative difference is
 (ours &minus; thesis)/|thesis|; rows beyond {FLAG_THRESHOLD:.0%} are flagged, and those
-explained by a misprint in the thesis link to {_errata_link(errata_href)}.
-An em dash means the thesis gives no number. Every metric is also in
-<a href="metrics.json">metrics.json</a>.</p>
+explained by a misprint in the thesis link to {_errata_link(errata_href)}. The
+<i>thesis</i> column holds only numbers the thesis prints (or a statement it makes, as 1 for
+"holds"); a number phact commands or derives stands in the <i>expected</i> column with its
+formula and is compared apart. An em dash means there is no such number. Every metric, with
+its status, is also in <a href="metrics.json">metrics.json</a>.</p>
 """
 
 
@@ -245,8 +300,8 @@ def render_index(sections: Sequence[Section], errata_href: str | None = None) ->
 <body>
 <h1>phact: reproduction of the 1983 MIT hybrid-actuator thesis</h1>
 <p class="subtitle">{escape(THESIS)} (MIT, 1983)</p>
-{_intro(errata_href)}
 {_summary(sections)}
+{_intro(errata_href)}
 {_contents(sections)}
 {body}
 {_footer()}

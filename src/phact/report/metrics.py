@@ -1,15 +1,24 @@
-"""Metrics as the report shows them: relative differences, thesis units, flags and JSON."""
+"""Metrics as the report shows them: relative differences, thesis units, statuses and JSON."""
 
 from __future__ import annotations
 
 import json
 import math
-import re
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
 from phact.experiments.base import Metric, Reproduction
+from phact.report.status import (
+    AGREEMENT,
+    EXPLAINED,
+    MISPRINT,
+    THESIS_DEFECT_ITEMS,
+    UNEXPLAINED,
+    chapter_of,
+    errata_items,
+    metric_status,
+)
 from phact.units import convert
 
 __all__ = [
@@ -25,8 +34,9 @@ __all__ = [
     "write_metrics_json",
 ]
 
-FLAG_THRESHOLD = 0.10
-"""A comparison whose |relative difference| exceeds this is flagged in the report."""
+FLAG_THRESHOLD = AGREEMENT
+"""A comparison whose |relative difference| exceeds this is flagged in the report (it does
+not agree: see ``phact.report.status``)."""
 
 # The thesis works in lbf-ft-slug; these are the units it would have printed an SI metric in.
 _THESIS_UNIT_OF_SI = {
@@ -44,9 +54,6 @@ _THESIS_UNIT_OF_SI = {
     "K": "degR",
 }
 
-_ERRATA_REFERENCE = re.compile(r"thesis-errata(?:\.md)? item (\d+)")
-
-
 def relative_difference(ours: float | None, thesis: float | None) -> float | None:
     """(ours - thesis) / |thesis|; None without a finite, non-zero thesis number or ours."""
     if ours is None or thesis is None or thesis == 0.0:
@@ -57,9 +64,11 @@ def relative_difference(ours: float | None, thesis: float | None) -> float | Non
 
 
 def errata_item(metric: Metric) -> int | None:
-    """The docs/thesis-errata.md item a metric's note cites ("thesis-errata.md item 8")."""
-    match = _ERRATA_REFERENCE.search(metric.note)
-    return int(match.group(1)) if match else None
+    """The first docs/thesis-errata.md item a metric's note cites ("errata item 8",
+    "thesis-errata.md items 31 and 32", "(errata 42)"); a thesis defect before any other."""
+    items = errata_items(metric.note)
+    defects = [item for item in items if item in THESIS_DEFECT_ITEMS]
+    return (defects or list(items) or [None])[0]
 
 
 def _finite(value: float | None) -> float | None:
@@ -105,19 +114,21 @@ def pretty_unit(unit: str) -> str:
 
 @dataclass(frozen=True)
 class MetricRow:
-    """One metric, ready to print: SI values, thesis-unit values, difference and flag."""
+    """One metric, ready to print: SI values, thesis-unit values, difference, status, flag."""
 
     metric: Metric
     relative_difference: float | None
     thesis_unit_thesis: float | None
     thesis_unit_ours: float | None
     thesis_unit: str
+    status: str
+    """Its status against the thesis (``phact.report.status.STATUSES``)."""
 
     @property
     def flagged(self) -> bool:
-        """True when |relative difference| exceeds FLAG_THRESHOLD."""
-        rd = self.relative_difference
-        return rd is not None and abs(rd) > FLAG_THRESHOLD
+        """True when the metric departs from its thesis number (|relative difference| over
+        FLAG_THRESHOLD, or no finite number of ours to compare)."""
+        return self.status in (MISPRINT, EXPLAINED, UNEXPLAINED)
 
     @property
     def erratum(self) -> int | None:
@@ -129,7 +140,8 @@ def metric_row(metric: Metric) -> MetricRow:
     """Compute what the report shows for ``metric``."""
     thesis_t, ours_t, unit_t = in_thesis_units(metric)
     return MetricRow(
-        metric, relative_difference(_finite(metric.ours), metric.thesis), thesis_t, ours_t, unit_t
+        metric, relative_difference(_finite(metric.ours), metric.thesis), thesis_t, ours_t, unit_t,
+        metric_status(metric),
     )
 
 
@@ -145,9 +157,12 @@ def _json_safe(value: object) -> object:
 
 
 def metric_record(metric: Metric, reproduction: str) -> dict:
-    """The metrics.json record of one metric: name, thesis, ours, unit, source, and extras."""
+    """The metrics.json record of one metric: name, thesis, ours, unit, source, and extras,
+    among them its ``status`` against the thesis and its ``chapter``."""
     record = metric.as_json()
     record["reproduction"] = reproduction
+    record["status"] = metric_status(metric)
+    record["chapter"] = chapter_of(metric.name)
     thesis_t, ours_t, unit_t = in_thesis_units(metric)
     if unit_t:
         record["thesis_unit"] = unit_t
