@@ -62,6 +62,9 @@ def _from_record(record: dict) -> Metric:
         thesis_unit=record.get("thesis_unit", ""),
         ours_in_thesis_unit=record.get("ours_in_thesis_unit"),
         thesis_in_thesis_unit=record.get("thesis_in_thesis_unit"),
+        expected=record.get("expected"), expected_formula=record.get("expected_formula", ""),
+        explained_by=record.get("explained_by", ""),
+        parameter_set=record.get("parameter_set", "thesis1983"),
     )
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -97,6 +98,12 @@ def test_reproduce_tables_only(tmp_path, flat):
     assert result.exit_code == 0, result.output
     printed = flat(result.stdout)
     assert "table3_4.delta_h" in printed and "diff %" in printed
+    # The misprints of Table 3-IV by their errata items, and the statuses counted.
+    assert "misprint (8)" in printed and "misprint (9)" in printed
+    assert "Status of every number" in printed
+    records = {r["name"]: r for r in json.loads((out / "metrics.json").read_text())}
+    assert records["table3_4.delta_h"]["status"] == "misprint"
+    assert records["table3_2.natural_frequency"]["status"] == "agrees"
     assert str(out / "index.html") in "".join(result.stdout.split())
     names = {r["name"] for r in json.loads((out / "metrics.json").read_text())}
     assert "table3_2.natural_frequency" in names
@@ -105,6 +112,33 @@ def test_reproduce_tables_only(tmp_path, flat):
 def test_reproduce_unknown_key_is_a_user_error(tmp_path, assert_user_error):
     result = runner.invoke(app, ["reproduce", "--out", str(tmp_path), "--only", "fig9_9"])
     assert_user_error(result, "fig9_9", "fig3_12")
+
+
+def _status_counts(records) -> dict[tuple[str, str, str], int]:
+    counts: dict[tuple[str, str, str], int] = {}
+    for record in records:
+        key = (record["parameter_set"], record["chapter"], record["status"])
+        counts[key] = counts.get(key, 0) + 1
+    return counts
+
+
+def _documented_counts() -> dict[tuple[str, str, str], int]:
+    """The count tables of docs/report.md's "The counts": the set named before each."""
+    text = (Path(__file__).resolve().parents[1] / "docs" / "report.md").read_text()
+    section = text.split("## The counts", 1)[1]
+    counts, parameter_set, statuses = {}, "thesis1983", []
+    for line in section.splitlines():
+        if line.endswith(":") and not line.startswith("|"):
+            parameter_set = line[:-1]
+        elif line.startswith("| chapter"):
+            statuses = [c.strip() for c in line.strip("|").split("|")][1:-1]
+        elif line.startswith("| ") and statuses and not line.startswith("| all"):
+            cells = [c.strip() for c in line.strip("|").split("|")]
+            if cells[0].isdigit():
+                for status, n in zip(statuses, cells[1:-1], strict=True):
+                    if int(n):
+                        counts[(parameter_set, cells[0], status)] = int(n)
+    return counts
 
 
 @pytest.mark.slow
@@ -129,6 +163,8 @@ def test_full_reproduce_end_to_end(tmp_path):
     for key in ("kx_1.3.damper", "kx_1.7.damper", "kx_1.3.no_damper", "kx_1.7.no_damper"):
         assert records[f"fig3_14.limit_cycle_amplitude.{key}"]["ours"] > 1e-3
         assert records[f"fig3_14.limit_cycle_period.{key}"]["ours"] is not None
+    # Every record has a status, and the counts per set and chapter are docs/report.md's.
+    assert _status_counts(records.values()) == _documented_counts()
     # Eq. 3.32: k_x = 1.3 and 1.7 are 28 and 37 mA/ft to the printed two figures.
     assert records["fig3_14.position_gain_ma_per_ft.kx_1.3.damper"]["ours"] == pytest.approx(
         28.0, abs=0.5

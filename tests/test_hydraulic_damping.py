@@ -214,3 +214,12 @@ def test_passive_damping_reproduction_metrics():
     removed = metric(rep, "damping.total.damper_removed")
     assert removed.ours_in_thesis_unit == pytest.approx(7.0, rel=0.1)
     assert set(rep.runs) == {"a_d = 1.00", "a_d = 0.25", "damper removed"}
+    # The thesis gives no drive: the sweep shows the full-open damping at each current, and
+    # the headline is explained by it only where the sweep brackets 7 lbf s/ft.
+    swept = [metric(rep, f"damping.passive_minimum.at_{ma}mA") for ma in (3, 10)]
+    assert all(m.thesis is None and "3 Hz" in m.note for m in swept)
+    assert "3 mA at 3 Hz" in swept[0].note and "10 mA at 3 Hz" in swept[1].note
+    values = [m.ours for m in swept]
+    brackets = min(values) <= headline.thesis <= max(values)
+    assert bool(headline.explained_by) == brackets
+    assert "5 mA at 3 Hz, no payload, P_s = 110 psig" in headline.note

@@ -254,7 +254,11 @@ def test_fig5_5_metrics(fig5_5, table):
         assert critical.ours == pytest.approx(routh, rel=1e-8)
     for lbf in ("300", "1000", "2050"):
         limit = metric(fig5_5, "fig5_5.limit_pole_frequency", lbf)
-        assert abs(limit.relative_difference) < 1e-5
+        # sqrt(K_x/M_L) is eq. 5.13 for the K_x phact chose: expected, not a thesis number.
+        assert limit.thesis is None
+        k = convert(float(lbf), "lbf/ft", "N/m")
+        assert limit.expected == pytest.approx(math.sqrt(k / table.payload_mass), rel=1e-12)
+        assert abs(limit.expected_difference) < 1e-5
     one_percent = metric(fig5_5, "fig5_5.linearized.force_gain_for_1pct_stiffness")
     assert one_percent.ours_in_thesis_unit == pytest.approx(0.80, abs=0.01)
 

@@ -213,7 +213,7 @@ REGISTRY: tuple[Entry, ...] = (
     Entry("fig5_8", chapter5_catch.catch_impedance, fig_dynamics.plot_catch),
     Entry("fig6_1", chapter5_loci.force_control_loci_with_spool, fig_impedance.plot_impedance_loci),
     Entry("fig6_3", chapter5_damping.valve_selection_chart, fig_damping.plot_valve_selection_chart),
-    Entry("printed_delta_h", delta_h.printed_against_corrected, cost=3.0),
+    Entry("printed_delta_h", delta_h.printed_against_corrected, cost=8.0),
 )
 """Every reproduction, in report order."""
 

@@ -79,23 +79,27 @@ def summary_table(reproductions: Sequence[Reproduction]) -> Table:
 
 
 def status_table(reproductions: Sequence[Reproduction]) -> Table:
-    """The rich table of the statuses counted per chapter, a column group per parameter set."""
+    """The rich table of the statuses counted per chapter, a block of rows per parameter set
+    (the HTML report puts the sets side by side; a terminal is too narrow for that)."""
     from phact.report.status import STATUSES, status_counts
 
     counts = status_counts(m for rep in reproductions for m in rep.metrics)
-    table = Table(title="Status of every number, per chapter")
+    table = Table(title="Status of every number, per chapter and parameter set")
+    table.add_column("parameter set", overflow="fold")
     table.add_column("chapter")
+    for status in (*STATUSES, "all"):
+        table.add_column(status.replace("no thesis number", "no thesis no."), justify="right")
     for parameter_set in counts.parameter_sets:
-        for status in (*STATUSES, "all"):
-            label = status.replace("no thesis number", "no thesis no.")
-            table.add_column(f"{parameter_set}\n{label}", justify="right")
-    for chapter in (*counts.chapters, None):
-        cells = []
-        for parameter_set in counts.parameter_sets:
+        label = parameter_set  # on the set's first row only
+        for chapter in (*counts.chapters, None):
             numbers = [counts.count(parameter_set, chapter, st) for st in STATUSES]
-            cells += [str(n) for n in (*numbers, sum(numbers))]
-        table.add_row("all" if chapter is None else chapter, *cells,
-                      style="bold" if chapter is None else None)
+            if chapter is not None and not any(numbers):
+                continue
+            table.add_row(label, "all" if chapter is None else chapter,
+                          *(str(n) for n in (*numbers, sum(numbers))),
+                          style="bold" if chapter is None else None,
+                          end_section=chapter is None)
+            label = ""
     return table
 
 

@@ -27,7 +27,7 @@ class Metric:
     trend or a count, as 1 for "holds"). A number phact commands or derives to set ours
     against (a commanded K_x, a closed form of the thesis's equation evaluated for the set)
     is ``expected``, with ``expected_formula`` saying how it is had; it is compared apart and
-    never counts as agreement with the thesis. ``explained_by`` ("docs/impedance.md#anchor")
+    never counts as agreement with the thesis. ``explained_by`` ("docs/report.md#statuses")
     links the doc that shows why ours departs from the thesis, the note saying the reason.
     ``parameter_set`` is the set the number was computed with, so the report counts the
     statuses of each set apart.

@@ -69,7 +69,7 @@ such a reason says so with ``explained_by``."""
 # "errata items 8 and 9", "(errata 42)", "errata items 8, 9 and 31": the word errata, an
 # optional "item(s)", then a list of numbers joined by commas, "and" or "&".
 _ERRATA_REFERENCE = re.compile(
-    r"errata(?:\.md)?\s+(?:items?\s+)?(\d+(?:\s*(?:,|and|&)\s*\d+)*)", re.IGNORECASE
+    r"errata(?:\.md)?,?\s+(?:items?\s+)?(\d+(?:\s*(?:,|and|&)\s*\d+)*)", re.IGNORECASE
 )
 _NUMBER = re.compile(r"\d+")
 
@@ -100,7 +100,8 @@ def metric_status(metric: Metric) -> str:
     if metric.thesis is None or not math.isfinite(metric.thesis):
         return NO_THESIS_NUMBER
     difference = _relative_difference(metric)
-    if difference is not None and abs(difference) <= AGREEMENT:
+    # Inclusive to the rounding of the subtraction: 1.1 against 1.0 is 10 %, not 10.0000001.
+    if difference is not None and abs(difference) <= AGREEMENT * (1.0 + 1e-12):
         return AGREES
     if any(item in THESIS_DEFECT_ITEMS for item in errata_items(metric.note)):
         return MISPRINT
