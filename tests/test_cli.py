@@ -99,7 +99,7 @@ def test_reproduce_tables_only(tmp_path, flat):
     printed = flat(result.stdout)
     assert "table3_4.delta_h" in printed and "diff %" in printed
     # The misprints of Table 3-IV by their errata items, and the statuses counted.
-    assert "misprint (8)" in printed and "misprint (9)" in printed
+    assert "misprint 8" in printed and "misprint 9" in printed
     assert "Status of every number" in printed
     records = {r["name"]: r for r in json.loads((out / "metrics.json").read_text())}
     assert records["table3_4.delta_h"]["status"] == "misprint"

@@ -59,22 +59,24 @@ def summary_table(reproductions: Sequence[Reproduction]) -> Table:
     """The rich table of every metric: name, thesis, ours, unit, difference, status."""
     from phact.report.metrics import format_percent, metric_row, pretty_unit
 
+    metrics = [metric for rep in reproductions for metric in rep.metrics]
+    # A terminal is narrow: the expected column only where some metric has one.
+    expected = any(metric.expected is not None for metric in metrics)
     table = Table(title="phact reproduce: ours against the thesis")
     table.add_column("metric", overflow="fold")
-    for column, justify in (("thesis", "right"), ("ours", "right"), ("unit", "left"),
-                            ("diff %", "right"), ("status", "left"), ("expected", "right")):
+    columns = [("thesis", "right"), ("ours", "right"), ("unit", "left"), ("diff %", "right"),
+               ("status", "left")] + ([("expected", "right")] if expected else [])
+    for column, justify in columns:
         table.add_column(column, justify=justify, no_wrap=True)
-    for rep in reproductions:
-        for metric in rep.metrics:
-            row = metric_row(metric)
-            status = row.status if row.status != "no thesis number" else ""
-            if row.status == "misprint" and row.erratum is not None:
-                status = f"misprint ({row.erratum})"
-            table.add_row(
-                metric.name, fmt(metric.thesis), fmt(metric.ours), pretty_unit(metric.unit),
-                format_percent(row.relative_difference), status, fmt(metric.expected),
-                style=_STATUS_STYLE.get(row.status),
-            )
+    for metric in metrics:
+        row = metric_row(metric)
+        status = row.status if row.status != "no thesis number" else ""
+        if row.status == "misprint" and row.erratum is not None:
+            status = f"misprint {row.erratum}"
+        cells = [metric.name, fmt(metric.thesis), fmt(metric.ours), pretty_unit(metric.unit),
+                 format_percent(row.relative_difference), status]
+        table.add_row(*cells, *([fmt(metric.expected)] if expected else []),
+                      style=_STATUS_STYLE.get(row.status))
     return table
 
 
