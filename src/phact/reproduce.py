@@ -29,6 +29,7 @@ from phact.experiments import (
     chapter5_map,
     chapter5_position,
     chapter5_stiffness,
+    delta_h,
     rig,
 )
 from phact.experiments.base import Metric, Reproduction
@@ -217,6 +218,7 @@ REGISTRY: tuple[Entry, ...] = (
     Entry("rig_table4_1", rig.rig_frequency_response, fig4.plot_bode_family, cost=3.0),
     Entry("rig_force_loop", rig.force_loop_limits, fig_rig.plot_force_loop_limits, cost=4.0),
     Entry("rig_table5_1", rig.rig_impedance, fig_map.plot_impedance_map, cost=12.0),
+    Entry("printed_delta_h", delta_h.printed_against_corrected, cost=8.0),
 )
 """Every reproduction, in report order."""
 

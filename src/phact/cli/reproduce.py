@@ -22,7 +22,7 @@ if TYPE_CHECKING:
     from phact.report import ReportFiles, Section
     from phact.reproduce import Entry
 
-__all__ = ["reproduce", "summary_table"]
+__all__ = ["reproduce", "status_table", "summary_table"]
 
 
 def _run_with_progress(
@@ -52,23 +52,56 @@ def _run_with_progress(
         return run_all(out, entries, on_start=started, on_done=done, jobs=jobs, workers=workers)
 
 
+_STATUS_STYLE = {"misprint": "yellow", "explained": "cyan", "unexplained": "bold red"}
+
+
 def summary_table(reproductions: Sequence[Reproduction]) -> Table:
-    """The rich table of every metric: name, thesis, ours, unit, difference (flagged red)."""
+    """The rich table of every metric: name, thesis, ours, unit, difference, status."""
     from phact.report.metrics import format_percent, metric_row, pretty_unit
 
+    metrics = [metric for rep in reproductions for metric in rep.metrics]
+    # A terminal is narrow: the expected column only where some metric has one.
+    expected = any(metric.expected is not None for metric in metrics)
     table = Table(title="phact reproduce: ours against the thesis")
     table.add_column("metric", overflow="fold")
-    for column, justify in (("thesis", "right"), ("ours", "right"), ("unit", "left"),
-                            ("diff %", "right")):
+    columns = [("thesis", "right"), ("ours", "right"), ("unit", "left"), ("diff %", "right"),
+               ("status", "left")] + ([("expected", "right")] if expected else [])
+    for column, justify in columns:
         table.add_column(column, justify=justify, no_wrap=True)
-    for rep in reproductions:
-        for metric in rep.metrics:
-            row = metric_row(metric)
-            style = ("yellow" if row.erratum else "bold red") if row.flagged else None
-            table.add_row(
-                metric.name, fmt(metric.thesis), fmt(metric.ours), pretty_unit(metric.unit),
-                format_percent(row.relative_difference), style=style,
-            )
+    for metric in metrics:
+        row = metric_row(metric)
+        status = row.status if row.status != "no thesis number" else ""
+        if row.status == "misprint" and row.erratum is not None:
+            status = f"misprint {row.erratum}"
+        cells = [metric.name, fmt(metric.thesis), fmt(metric.ours), pretty_unit(metric.unit),
+                 format_percent(row.relative_difference), status]
+        table.add_row(*cells, *([fmt(metric.expected)] if expected else []),
+                      style=_STATUS_STYLE.get(row.status))
+    return table
+
+
+def status_table(reproductions: Sequence[Reproduction]) -> Table:
+    """The rich table of the statuses counted per chapter, a block of rows per parameter set
+    (the HTML report puts the sets side by side; a terminal is too narrow for that)."""
+    from phact.report.status import STATUSES, status_counts
+
+    counts = status_counts(m for rep in reproductions for m in rep.metrics)
+    table = Table(title="Status of every number, per chapter and parameter set")
+    table.add_column("parameter set", overflow="fold")
+    table.add_column("chapter")
+    for status in (*STATUSES, "all"):
+        table.add_column(status.replace("no thesis number", "no thesis no."), justify="right")
+    for parameter_set in counts.parameter_sets:
+        label = parameter_set  # on the set's first row only
+        for chapter in (*counts.chapters, None):
+            numbers = [counts.count(parameter_set, chapter, st) for st in STATUSES]
+            if chapter is not None and not any(numbers):
+                continue
+            table.add_row(label, "all" if chapter is None else chapter,
+                          *(str(n) for n in (*numbers, sum(numbers))),
+                          style="bold" if chapter is None else None,
+                          end_section=chapter is None)
+            label = ""
     return table
 
 
@@ -107,8 +140,13 @@ def reproduce(
         console = stdout_console()
         with user_errors():
             sections, files = _run_with_progress(console, entries, out, jobs, workers)
-    console.print(summary_table([s.reproduction for s in sections]))
+    reproductions = [s.reproduction for s in sections]
+    console.print(summary_table(reproductions))
     console.print(
-        "Yellow: known thesis misprint (see thesis-errata.html); red: unexplained, over 10 %."
+        "Agrees: within 10 % of the thesis; yellow: a known misprint of the thesis (errata item, "
+        "see thesis-errata.html); cyan: a departure explained in the doc the metric links; "
+        "red: unexplained. 'expected' is phact's own commanded or derived number, not the "
+        "thesis's."
     )
+    console.print(status_table(reproductions))
     console.print(f"Done in {time.perf_counter() - start:.0f} s. Report: {files.index}")

@@ -70,6 +70,9 @@ SOFT_STIFFNESS_LBF_PER_FT = 30.0
 says backdrivability is limited by 'the maximum force gain realizable without exciting the high
 frequency ... oscillations described in Section 4.4.2' (Sec. 5.5.1)."""
 LOW_SUPPLY_PSIA = chapter5_map.LOW_SUPPLY_PSIA
+FORCE_LOOP = "force_loop_4_4_2"
+"""The force loop's metrics: ``force_loop_4_4_2.*`` on the thesis's model, ``rig.`` before it
+on the rig set."""
 CONFIGURATIONS = ("nominal", "low_supply", "damper_removed")
 """The force loop's cases: the set as it is (125 psia, damper fitted at a_d = 1), about 10 psig
 (24.7 psia), and the damper removed."""
@@ -129,7 +132,7 @@ def rig_frequency_response() -> Reproduction:
             ))
     halting = halting_frequency(responses["no_damper"])
     metrics.append(Metric(
-        "rig.sec4_3.halting_frequency", halting, "Hz", _target("halting_frequency").source,
+        "rig.sec_4_3.halting_frequency", halting, "Hz", _target("halting_frequency").source,
         thesis=20.0,
         note=f"frequency where the ram is stuck 90 % of the time, interpolated between test "
         f"frequencies; damper removed, {amplitude * 1e3:.3g} mA, 0.32 slug; fitted to it "
@@ -141,6 +144,7 @@ def rig_frequency_response() -> Reproduction:
         note="f_out = steady sensor force / (A_p P*) of the immobilized, centred ram at rated "
         "current (damper fitted); fitted to it (+-0.01)",
     ))
+    metrics = [replace(m, parameter_set=RIG_SET) for m in metrics]
     return Reproduction(
         "rig_table4_1", "The rig set's frequency response and Table 4-I",
         "Table 4-I and Figure 4-5, on the calibrated rig set",
@@ -251,17 +255,16 @@ def force_loop_limits() -> Reproduction:
     )
 
 
-def _gain_metric(name: str, value: float, source: str, note: str) -> Metric:
+def _gain_metric(set_name: str, name: str, value: float, source: str, note: str) -> Metric:
     return Metric(name, convert(value, "mA/lbf", "A/N") if math.isfinite(value) else value,
                   "A/N", source, note=note, thesis_unit="mA/lbf",
-                  ours_in_thesis_unit=value)
+                  ours_in_thesis_unit=value, parameter_set=set_name)
 
 
 def _force_loop_metrics(limits: dict, onsets: dict) -> list[Metric]:
     metrics = []
     top = FORCE_GAINS_MA_PER_LBF[-1]
-    for set_name, prefix in ((RIG_SET, "rig.force_loop"),
-                             (THESIS_SET, "rig.force_loop.thesis_model")):
+    for set_name, prefix in ((RIG_SET, f"rig.{FORCE_LOOP}"), (THESIS_SET, FORCE_LOOP)):
         for configuration in CONFIGURATIONS:
             limit = limits[(set_name, configuration)]
             run = onsets.get((set_name, configuration))
@@ -269,7 +272,7 @@ def _force_loop_metrics(limits: dict, onsets: dict) -> list[Metric]:
                     if run is not None
                     else f"; stable up to the largest gain tried, {top:g} mA/lbf")
             metrics.append(_gain_metric(
-                f"{prefix}.{configuration}.max_stable_force_gain", limit,
+                set_name, f"{prefix}.{configuration}.max_stable_force_gain", limit,
                 "Sec. 4.4.2, p. 79: 'unstable behavior at high force gains characterized by a "
                 "high frequency oscillation'",
                 f"{set_name}, {configuration.replace('_', ' ')}: highest K_aK_F whose step-"
@@ -280,22 +283,23 @@ def _force_loop_metrics(limits: dict, onsets: dict) -> list[Metric]:
                     f"{prefix}.{configuration}.oscillation_frequency",
                     oscillation_frequency(run), "Hz",
                     "Sec. 4.4.2, p. 79: 'a high frequency oscillation'",
-                    note=f"{set_name}: dominant frequency of the sensor force over the second "
-                    "half of the test at the first unstable force gain",
+                    note=f"{set_name}: dominant frequency of the ram's velocity over the "
+                    "second half of the test at the first unstable force gain",
+                    parameter_set=set_name,
                 ))
     rig = {c: limits[(RIG_SET, c)] for c in CONFIGURATIONS}
     metrics.append(Metric(
-        "rig.force_loop.low_supply_gain_ratio", rig["low_supply"] / rig["nominal"], "1",
+        f"rig.{FORCE_LOOP}.low_supply_gain_ratio", rig["low_supply"] / rig["nominal"], "1",
         "Sec. 4.4.2, p. 80: lowering the supply to about 10 psig allowed 'a higher force gain'",
         note="highest stable K_aK_F at 24.7 psia over that at 125 psia, rig set (> 1: the "
-        "thesis's observation)",
+        "thesis's observation)", parameter_set=RIG_SET,
     ))
     metrics.append(Metric(
-        "rig.force_loop.damper_gain_ratio", rig["nominal"] / rig["damper_removed"], "1",
+        f"rig.{FORCE_LOOP}.damper_gain_ratio", rig["nominal"] / rig["damper_removed"], "1",
         "Sec. 6.2.3, p. 110: hydraulic damping 'does not attenuate the high frequency "
         "oscillations observed at high force gains'",
         note="highest stable K_aK_F with the damper fitted over that with it removed, rig set "
-        "(<= 1: the damper buys no force gain)",
+        "(<= 1: the damper buys no force gain)", parameter_set=RIG_SET,
     ))
     return metrics
 
@@ -311,7 +315,7 @@ def rig_impedance() -> Reproduction:
     """Table 5-I's map on the rig set; metrics ``rig.impedance.*``."""
     table = chapter5_map.reachable_impedance(plane_points=RIG_PLANE_POINTS,
                                              parameter_set=RIG_SET)
-    metrics = [replace(m, name=f"rig.{m.name}") for m in table.metrics]
+    metrics = [replace(m, name=f"rig.{m.name}", parameter_set=RIG_SET) for m in table.metrics]
     return replace(
         table, key="rig_table5_1", metrics=metrics,
         title="Reachable stiffness and damping on the rig set",
