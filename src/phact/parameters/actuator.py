@@ -260,7 +260,5 @@ class Payload:
                 raise unknown_field_error(key, value, PAYLOAD_FIELD_BY_NAME, "Payload")
         sources = dict(self.sources)
         sources.update(dict.fromkeys(values, OVERRIDE_SOURCE))
-        uncertainties = {k: v for k, v in self.uncertainties.items() if k not in values}
         changes: dict[str, Any] = dict(values)
-        return dataclasses.replace(self, sources=sources, uncertainties=uncertainties,
-                                   **changes)
+        return dataclasses.replace(self, sources=sources, **changes)
