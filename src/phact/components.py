@@ -10,7 +10,12 @@ base class (:class:`phact.loads.Load`, :class:`phact.control.Controller`,
 - ``N_STATES``, ``STATE_NAMES``, ``STATE_UNITS``: states of its own, after the actuator's;
 - one compiled kernel per *role* of its slot (the slot's base class gives defaults): a pure
   function of numbers, with the arguments the role states, its own states and its ``PACKED``
-  parameters passed as tuples (``mass, damping = parameters``).
+  parameters passed as tuples (``mass, damping = parameters``);
+- ``VARIANT = True`` for a *variant* of a kind: a subclass with the same scenario table but
+  other kernels, parameters or states (a controller with the rig's signal path, which adds
+  filter states), that its parent's constructor picks for some values of its fields. It has a
+  kind code of its own but is no kind of its own: scenario files, listings and the docs name
+  only its parent (:func:`public_kinds`).
 
 The compiled system (``phact.system``, which imports the built-in components) dispatches on the
 kind codes this registry assigns, so every composition runs in one compiled program; scenario
@@ -41,6 +46,7 @@ __all__ = [
     "kind_code",
     "kinds",
     "kinds_table",
+    "public_kinds",
     "registry_version",
     "slots",
 ]
@@ -149,6 +155,7 @@ class Component:
     N_STATES: ClassVar[int] = 0
     STATE_NAMES: ClassVar[tuple[str, ...]] = ()
     STATE_UNITS: ClassVar[tuple[str, ...]] = ()
+    VARIANT: ClassVar[bool] = False
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
@@ -212,8 +219,17 @@ def slots() -> tuple[Slot, ...]:
 
 
 def kinds(slot: str) -> tuple[str, ...]:
-    """The registered kinds of ``slot``, sorted (their order gives the kind codes)."""
-    return tuple(sorted(_REGISTRY.get(slot, {})))
+    """Every registered kind of ``slot``, variants included (their order gives the kind codes):
+    the public kinds sorted, then the variants sorted, so that a variant leaves the codes of
+    the kinds before it as they were."""
+    registered = _REGISTRY.get(slot, {})
+    variants = sorted(kind for kind, cls in registered.items() if cls.VARIANT)
+    return public_kinds(slot) + tuple(variants)
+
+
+def public_kinds(slot: str) -> tuple[str, ...]:
+    """The kinds of ``slot`` a scenario file may name, sorted (variants left out)."""
+    return tuple(sorted(kind for kind, cls in _REGISTRY.get(slot, {}).items() if not cls.VARIANT))
 
 
 def component_class(slot: str, kind: str) -> type[Component]:
@@ -286,7 +302,7 @@ def kinds_table() -> str:
     ]
     for slot in slots():
         lines += [f"## [{slot.name}]", "", slot.description, ""]
-        for kind in kinds(slot.name):
+        for kind in public_kinds(slot.name):
             cls = _REGISTRY[slot.name][kind]
             lines += [
                 f"### `kind = \"{kind}\"`: {cls.__name__}",

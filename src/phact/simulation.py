@@ -171,11 +171,14 @@ class Simulation:
     def default_step(self) -> float:
         """The RK4 step used when none is given, s (``phact.model.timescales``).
 
-        A load with a fast mode of its own (a stiff spring, a contact) shortens it.
+        A load with a fast mode of its own (a stiff spring, a contact) shortens it, and so
+        does a fast element of the controller's signal path (a filter, the amplifier).
         """
         moving_mass = self.moving_mass()
         load_rate = None if moving_mass is None else self.load.fastest_rate(moving_mass)
-        return default_step(self.actuator, moving_mass, load_rate)
+        # The controller's own states (the signal path's filters and amplifier) too.
+        rates = [r for r in (load_rate, self.controller.fastest_rate()) if r is not None]
+        return default_step(self.actuator, moving_mass, max(rates) if rates else None)
 
     def run(
         self,

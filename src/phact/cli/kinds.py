@@ -15,7 +15,7 @@ __all__ = ["kinds"]
 def _slot_table(slot) -> Table:
     """One row per scenario key of each kind of ``slot``: how it is written, default, meaning."""
     from phact.components import component_class, key_cells
-    from phact.components import kinds as kinds_of
+    from phact.components import public_kinds as kinds_of
 
     table = Table(title=f"[{slot.name}]: {slot.description}", title_justify="left")
     for column in ("kind", "key", "written as", "default", "meaning"):

@@ -6,14 +6,16 @@ Each is one module with a frozen dataclass that subclasses
 """
 
 from phact.control.base import Controller
-from phact.control.feedback import PositionVelocityForceFeedback
-from phact.control.impedance import ImpedanceController
+from phact.control.feedback import FeedbackWithSignalPath, PositionVelocityForceFeedback
+from phact.control.impedance import ImpedanceController, ImpedanceWithSignalPath
 from phact.control.open_loop import OpenLoop
 from phact.control.position import PositionFeedback
 
 __all__ = [
     "Controller",
+    "FeedbackWithSignalPath",
     "ImpedanceController",
+    "ImpedanceWithSignalPath",
     "OpenLoop",
     "PositionFeedback",
     "PositionVelocityForceFeedback",

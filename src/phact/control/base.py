@@ -57,6 +57,17 @@ class Controller(Component):
         linearly, SI; None for no feedback loop."""
         return None
 
+    def fastest_rate(self) -> float | None:
+        """The fastest rate of the controller's own states, 1/s, for the default step; None
+        if it has none (see ``phact.control.signal_path``)."""
+        return None
+
+    @property
+    def linear_signal_path(self) -> dict[str, float]:
+        """The linear elements of its signal path, as keywords of
+        ``phact.model.linear.closed_loop`` (Hz); empty for ideal sensors and amplifier."""
+        return {}
+
 
 def check_position_gain(field: str, gain: float, unit: str) -> float:
     """``gain`` if finite and > 0, else ParameterError naming ``field`` (given ``unit``).

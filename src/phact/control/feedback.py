@@ -8,17 +8,26 @@ from numba import njit
 
 from phact.components import Dimensionless, Key
 from phact.control.base import (
-    Controller,
     check_open_loop_gain,
     check_position_gain,
     dimensional_gain,
 )
 from phact.control.position import COMMAND_KEY, KX, position_error_current
+from phact.control.signal_path import (
+    SIGNAL_PATH_KEYS,
+    SIGNAL_PATH_PACKED,
+    SIGNAL_PATH_STATES,
+    SIGNAL_PATH_UNITS,
+    SignalPathController,
+    amplifier_output,
+    measured_signals,
+    signal_path_rates,
+)
 from phact.parameters.reference import ReferenceVariables
 from phact.signals import Signal
 from phact.units import FORCE_GAIN, POSITION_GAIN, VELOCITY_GAIN
 
-__all__ = ["PositionVelocityForceFeedback"]
+__all__ = ["FeedbackWithSignalPath", "PositionVelocityForceFeedback"]
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -43,6 +52,48 @@ def feedback_current(
     return position_term - velocity_gain * v - force_gain * sensor_force
 
 
+@njit(error_model="numpy", cache=True, inline="always")
+def sensed_feedback_current(
+    t: float,
+    command: float,
+    x: float,
+    v: float,
+    sensor_force: float,
+    pressure_left: float,
+    pressure_right: float,
+    states: tuple,
+    parameters: tuple,
+) -> float:
+    """Eq. B.1 on the measured velocity and force, through the servo amplifier, A."""
+    law, path = parameters[:3], parameters[3:]
+    velocity, force = measured_signals(t, v, sensor_force, states, path)
+    demand = feedback_current(
+        t, command, x, velocity, force, pressure_left, pressure_right, (), law
+    )
+    return amplifier_output(demand, states, path)
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def sensed_feedback_derivatives(
+    t: float,
+    command: float,
+    x: float,
+    v: float,
+    sensor_force: float,
+    pressure_left: float,
+    pressure_right: float,
+    states: tuple,
+    parameters: tuple,
+) -> tuple[float, float, float]:
+    """Rates of the signal path's states (v_m, F_m, I), the amplifier driven by eq. B.1."""
+    law, path = parameters[:3], parameters[3:]
+    velocity, force = measured_signals(t, v, sensor_force, states, path)
+    demand = feedback_current(
+        t, command, x, velocity, force, pressure_left, pressure_right, (), law
+    )
+    return signal_path_rates(t, v, sensor_force, demand, states, path)
+
+
 _VELOCITY = "velocity (negative damping)"
 _FORCE = "the sensor force (it drives the chamber pressures to supply and exhaust)"
 
@@ -65,7 +116,7 @@ KF = Dimensionless(
 
 
 @dataclass(frozen=True)
-class PositionVelocityForceFeedback(Controller):
+class PositionVelocityForceFeedback(SignalPathController):
     """Servo current from position error, velocity and sensor force (eq. B.1, Section 4.4).
 
     I = K_aK_x (x_set - x) - K_aK_v v - K_aK_F F_td, with ``position_gain`` K_aK_x (A/m),
@@ -78,6 +129,11 @@ class PositionVelocityForceFeedback(Controller):
     B.3) are k_x = K_aK_x x*/I*, k_v = K_aK_v v*/I*, k_f = K_aK_F A_p P*/I*: build from them
     with ``from_dimensionless``, read them back with
     ``phact.parameters.reference.dimensionless_{position,velocity,force}_gain``.
+
+    The law sees the rig's signal path (``phact.control.signal_path``): the keyword-only
+    ``velocity_filter``, ``force_filter``, ``force_noise``, ``force_noise_bandwidth``,
+    ``noise_seed``, ``amplifier_bandwidth`` and ``current_limit``, ideal by default; any of
+    them set makes this a :class:`FeedbackWithSignalPath`.
     """
 
     signal: Signal
@@ -91,6 +147,7 @@ class PositionVelocityForceFeedback(Controller):
         Key("position_gain", POSITION_GAIN, "position gain K_aK_x", dimensionless=KX),
         Key("velocity_gain", VELOCITY_GAIN, "velocity gain K_aK_v", 0.0, dimensionless=KV),
         Key("force_gain", FORCE_GAIN, "force gain K_aK_F", 0.0, dimensionless=KF),
+        *SIGNAL_PATH_KEYS,
     )
     PACKED = ("position_gain", "velocity_gain", "force_gain")
     current = feedback_current
@@ -106,6 +163,7 @@ class PositionVelocityForceFeedback(Controller):
         _check_rate_gain(
             "control.force_gain", self.force_gain, 'in A/N (e.g. "0.1 mA/lbf")', _FORCE
         )
+        self.check_signal_path()
 
     @classmethod
     def from_dimensionless(
@@ -116,11 +174,13 @@ class PositionVelocityForceFeedback(Controller):
         kf: float = 0.0,
         *,
         reference: ReferenceVariables,
+        **signal_path: float,
     ) -> PositionVelocityForceFeedback:
         """Build from the dimensionless gains k_x, k_v, k_f of Appendix B (B.3).
 
         ``reference`` is ``phact.parameters.reference_variables(params)``: its x* (m), v*
-        (m/s), A_p P* (N) and I* (A) make the gains dimensional.
+        (m/s), A_p P* (N) and I* (A) make the gains dimensional; ``signal_path`` are the
+        signal path's options (SI, see the class).
         """
         check_position_gain("control.kx", kx, "(dimensionless k_x = K_a K_x x*/I*)")
         _check_rate_gain("control.kv", kv, "(dimensionless k_v = K_a K_v v*/I*)", _VELOCITY)
@@ -131,9 +191,27 @@ class PositionVelocityForceFeedback(Controller):
             position_gain=dimensional_gain(kx, reference.position, current),
             velocity_gain=dimensional_gain(kv, reference.velocity, current),
             force_gain=dimensional_gain(kf, reference.force, current),
+            **signal_path,
         )
 
     @property
     def loop_gains(self) -> tuple[float, float, float]:
         """(K_aK_x [A/m], K_aK_v [A/(m/s)], K_aK_F [A/N]) of eq. B.1."""
         return (self.position_gain, self.velocity_gain, self.force_gain)
+
+
+class FeedbackWithSignalPath(PositionVelocityForceFeedback):
+    """Eq. B.1 on the measured velocity and force, through the servo amplifier: the variant of
+    ``feedback`` its constructor returns when an element of the signal path is not ideal."""
+
+    KIND = "feedback+signal_path"
+    VARIANT = True
+    PACKED = PositionVelocityForceFeedback.PACKED + SIGNAL_PATH_PACKED
+    N_STATES = len(SIGNAL_PATH_STATES)
+    STATE_NAMES = SIGNAL_PATH_STATES
+    STATE_UNITS = SIGNAL_PATH_UNITS
+    current = sensed_feedback_current
+    derivatives = sensed_feedback_derivatives
+
+
+PositionVelocityForceFeedback.WITH_SIGNAL_PATH = FeedbackWithSignalPath

@@ -11,15 +11,25 @@ from dataclasses import dataclass
 from numba import njit
 
 from phact.components import Dimensionless, Key
-from phact.control.base import Controller, check_open_loop_gain
+from phact.control.base import check_open_loop_gain
 from phact.control.feedback import KF
 from phact.control.position import COMMAND_KEY
+from phact.control.signal_path import (
+    SIGNAL_PATH_KEYS,
+    SIGNAL_PATH_PACKED,
+    SIGNAL_PATH_STATES,
+    SIGNAL_PATH_UNITS,
+    SignalPathController,
+    amplifier_output,
+    measured_signals,
+    signal_path_rates,
+)
 from phact.parameters.reference import ReferenceVariables
 from phact.signals import Signal
 from phact.units import DAMPING, FORCE_GAIN, STIFFNESS, VELOCITY
 from phact.validation import finite, positive
 
-__all__ = ["ImpedanceController"]
+__all__ = ["ImpedanceController", "ImpedanceWithSignalPath"]
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -41,6 +51,48 @@ def impedance_current(
     return force_gain * (desired_force - sensor_force)
 
 
+@njit(error_model="numpy", cache=True, inline="always")
+def sensed_impedance_current(
+    t: float,
+    command: float,
+    x: float,
+    v: float,
+    sensor_force: float,
+    pressure_left: float,
+    pressure_right: float,
+    states: tuple,
+    parameters: tuple,
+) -> float:
+    """Eq. 5.11 on the measured velocity and force, through the servo amplifier, A."""
+    law, path = parameters[:4], parameters[4:]
+    velocity, force = measured_signals(t, v, sensor_force, states, path)
+    demand = impedance_current(
+        t, command, x, velocity, force, pressure_left, pressure_right, (), law
+    )
+    return amplifier_output(demand, states, path)
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def sensed_impedance_derivatives(
+    t: float,
+    command: float,
+    x: float,
+    v: float,
+    sensor_force: float,
+    pressure_left: float,
+    pressure_right: float,
+    states: tuple,
+    parameters: tuple,
+) -> tuple[float, float, float]:
+    """Rates of the signal path's states (v_m, F_m, I), the amplifier driven by eq. 5.11."""
+    law, path = parameters[:4], parameters[4:]
+    velocity, force = measured_signals(t, v, sensor_force, states, path)
+    demand = impedance_current(
+        t, command, x, velocity, force, pressure_left, pressure_right, (), law
+    )
+    return signal_path_rates(t, v, sensor_force, demand, states, path)
+
+
 _STIFFNESS = (
     "zero asks for a backdrivable ram (pure force control), a negative stiffness pushes the "
     "ram away from its set-point"
@@ -53,7 +105,7 @@ _FORCE_GAIN = (
 
 
 @dataclass(frozen=True)
-class ImpedanceController(Controller):
+class ImpedanceController(SignalPathController):
     """Servo current that makes the ram feel like a spring and damper (eqs. 5.11, B.4).
 
     ``signal`` is the set-point position x_set (m); ``stiffness`` K_x (N/m) and ``damping``
@@ -64,6 +116,11 @@ class ImpedanceController(Controller):
     + K_x (eq. 5.13); a finite K_F is stable only up to a limit (Figs. 5-5 and 6-1).
 
     Linearly this is eq. B.1 with gains (K_aK_F K_x, K_aK_F K_v, K_aK_F): see ``loop_gains``.
+
+    The law sees the rig's signal path (``phact.control.signal_path``): the keyword-only
+    ``velocity_filter``, ``force_filter``, ``force_noise``, ``force_noise_bandwidth``,
+    ``noise_seed``, ``amplifier_bandwidth`` and ``current_limit``, ideal by default; any of
+    them set makes this an :class:`ImpedanceWithSignalPath`.
     """
 
     signal: Signal
@@ -83,6 +140,7 @@ class ImpedanceController(Controller):
         )),
         Key("force_gain", FORCE_GAIN, "inner force-loop gain K_aK_F", dimensionless=KF),
         Key("velocity_setpoint", VELOCITY, "velocity v_set the damping acts about", 0.0),
+        *SIGNAL_PATH_KEYS,
     )
     PACKED = ("stiffness", "damping", "force_gain", "velocity_setpoint")
     current = impedance_current
@@ -99,6 +157,7 @@ class ImpedanceController(Controller):
             "control.velocity_setpoint", self.velocity_setpoint,
             'must be a finite velocity (e.g. "0 in/s")',
         )
+        self.check_signal_path()
 
     @classmethod
     def from_dimensionless(
@@ -110,12 +169,14 @@ class ImpedanceController(Controller):
         *,
         reference: ReferenceVariables,
         velocity_setpoint: float = 0.0,
+        **signal_path: float,
     ) -> ImpedanceController:
         """Build from the dimensionless gains of eq. B.5.
 
         In B.5 k_x s_x and k_v s_v are forces over A_p P*, so k_x = K_x/K* and k_v = K_v/b*
         (not B.3's k_x, which the text says it reuses; docs/thesis-errata.md); k_f =
-        K_aK_F A_p P*/I* as in B.3. ``reference`` is ``reference_variables(params)``.
+        K_aK_F A_p P*/I* as in B.3. ``reference`` is ``reference_variables(params)``;
+        ``signal_path`` are the signal path's options (SI, see the class).
         """
         check_open_loop_gain("control.kx", kx, "(dimensionless k_x = K_x/K*)", _STIFFNESS)
         check_open_loop_gain("control.kv", kv, "(dimensionless k_v = K_v/b*)", _DAMPING)
@@ -126,6 +187,7 @@ class ImpedanceController(Controller):
             damping=kv * reference.damping,
             force_gain=kf * reference.current / reference.force,
             velocity_setpoint=velocity_setpoint,
+            **signal_path,
         )
 
     @property
@@ -136,3 +198,20 @@ class ImpedanceController(Controller):
             self.force_gain * self.damping,
             self.force_gain,
         )
+
+
+class ImpedanceWithSignalPath(ImpedanceController):
+    """Eq. 5.11 on the measured velocity and force, through the servo amplifier: the variant
+    of ``impedance`` its constructor returns when an element of the signal path is not ideal."""
+
+    KIND = "impedance+signal_path"
+    VARIANT = True
+    PACKED = ImpedanceController.PACKED + SIGNAL_PATH_PACKED
+    N_STATES = len(SIGNAL_PATH_STATES)
+    STATE_NAMES = SIGNAL_PATH_STATES
+    STATE_UNITS = SIGNAL_PATH_UNITS
+    current = sensed_impedance_current
+    derivatives = sensed_impedance_derivatives
+
+
+ImpedanceController.WITH_SIGNAL_PATH = ImpedanceWithSignalPath

@@ -9,6 +9,7 @@ velocity model (third or second order).
 
 from __future__ import annotations
 
+import math
 import warnings
 from contextlib import contextmanager
 
@@ -188,12 +189,23 @@ def _check_gains(position_gain: float, velocity_gain: float, force_gain: float) 
         )
 
 
+def _check_bandwidth(name: str, value: float) -> None:
+    if value != math.inf and not (math.isfinite(value) and value > 0.0):
+        raise ParameterError(
+            name, value, "must be a positive frequency in Hz, or inf for the ideal element"
+        )
+
+
 def closed_loop(
     lp: LinearParameters,
     position_gain: float,
     velocity_gain: float = 0.0,
     force_gain: float = 0.0,
     spool_dynamics: bool = True,
+    *,
+    velocity_filter: float = math.inf,
+    force_filter: float = math.inf,
+    amplifier_bandwidth: float = math.inf,
 ) -> control.StateSpace:
     """The loop closed by I = K_aK_x (x_cmd - x) - K_aK_v v - K_aK_F F_td (eq. B.1, Fig. 4-7).
 
@@ -201,8 +213,23 @@ def closed_loop(
     ``position_command`` [m] and ``external_force`` [N]; outputs ``position``, ``velocity``,
     ``sensor_force`` and ``current`` [A]. A zero position gain leaves the position free (the
     force loop of Fig. 4-11).
+
+    The rig's signal path (``phact.control.signal_path``) adds a state per element that is not
+    ideal (inf): ``velocity_filter`` f_d [Hz], the differentiator's low-pass, the law seeing
+    v_m with v_m' = 2 pi f_d (v - v_m); ``force_filter`` f_f [Hz], F_m' = 2 pi f_f (F_td - F_m);
+    ``amplifier_bandwidth`` f_a [Hz], I' = 2 pi f_a (I_d - I) with I_d the law's current.
+    Their states ``measured_velocity``, ``measured_force``, ``amplifier_current`` follow the
+    actuator's.
     """
     _check_gains(position_gain, velocity_gain, force_gain)
+    path = {"velocity_filter": velocity_filter, "force_filter": force_filter,
+            "amplifier_bandwidth": amplifier_bandwidth}
+    for name, value in path.items():
+        _check_bandwidth(name, value)
+    if any(value != math.inf for value in path.values()):
+        return _closed_loop_with_signal_path(
+            lp, (position_gain, velocity_gain, force_gain), spool_dynamics, **path
+        )
     A, B, C, D, states = _matrices(lp, spool_dynamics, with_position=True)
     gains = np.array([[position_gain, velocity_gain, force_gain]])
     b_current, b_force = B[:, [0]], B[:, [1]]
@@ -217,6 +244,67 @@ def closed_loop(
     ])
     return control.ss(
         A_cl, B_cl, C_cl, D_cl, states=states, inputs=list(FEEDBACK_INPUTS),
+        outputs=list(FEEDBACK_OUTPUTS), name=_system_name(lp, "closed loop"),
+    )
+
+
+def _closed_loop_with_signal_path(
+    lp: LinearParameters,
+    gains: tuple[float, float, float],
+    spool_dynamics: bool,
+    velocity_filter: float,
+    force_filter: float,
+    amplifier_bandwidth: float,
+) -> control.StateSpace:
+    """:func:`closed_loop` with the signal path's filter and amplifier states appended.
+
+    State z = [plant | v_m | F_m | I] (each only if its element is not ideal), inputs
+    u = [x_cmd, F_ext]. The measurements the law sees are m = M_z z + M_u u (x; v or v_m;
+    F_td or F_m), its current I_d = K_x x_cmd - K m, and the current reaching the valve I =
+    I_d or the amplifier's state.
+    """
+    A, B, C, D, plant_states = _matrices(lp, spool_dynamics, with_position=True)
+    n = A.shape[0]
+    extra = [(name, 2.0 * math.pi * f) for name, f in (
+        ("measured_velocity", velocity_filter), ("measured_force", force_filter),
+        ("amplifier_current", amplifier_bandwidth),
+    ) if f != math.inf]
+    at = {name: n + i for i, (name, _) in enumerate(extra)}
+    rate = dict(extra)
+    size = n + len(extra)
+    gain_row = np.array(gains)
+    # The true measurements y = [x, v, F_td] as maps of z and u (D has only F_ext entries).
+    Y_z = np.hstack([C, np.zeros((3, len(extra)))])
+    Y_u = np.hstack([np.zeros((3, 1)), D[:, [1]]])
+    M_z, M_u = Y_z.copy(), Y_u.copy()
+    for row, name in ((1, "measured_velocity"), (2, "measured_force")):
+        if name in at:
+            M_z[row], M_u[row] = 0.0, 0.0
+            M_z[row, at[name]] = 1.0
+    demand_z = -gain_row @ M_z
+    demand_u = np.array([gains[0], 0.0]) - gain_row @ M_u
+    if "amplifier_current" in at:
+        current_z, current_u = np.zeros(size), np.zeros(2)
+        current_z[at["amplifier_current"]] = 1.0
+    else:
+        current_z, current_u = demand_z, demand_u
+    A_cl, B_cl = np.zeros((size, size)), np.zeros((size, 2))
+    A_cl[:n, :n] = A
+    A_cl[:n] += np.outer(B[:, 0], current_z)
+    B_cl[:n] = np.outer(B[:, 0], current_u)
+    B_cl[:n, 1] += B[:, 1]
+    # Each element: state' = rate (input - state).
+    inputs = {"measured_velocity": (Y_z[1], Y_u[1]), "measured_force": (Y_z[2], Y_u[2]),
+              "amplifier_current": (demand_z, demand_u)}
+    for name, index in at.items():
+        into_z, into_u = inputs[name]
+        A_cl[index] = rate[name] * into_z
+        A_cl[index, index] -= rate[name]
+        B_cl[index] = rate[name] * into_u
+    C_cl = np.vstack([Y_z, current_z])
+    D_cl = np.vstack([Y_u, current_u])
+    return control.ss(
+        A_cl, B_cl, C_cl, D_cl, states=plant_states + list(at), inputs=list(FEEDBACK_INPUTS),
         outputs=list(FEEDBACK_OUTPUTS), name=_system_name(lp, "closed loop"),
     )
 

@@ -13,7 +13,8 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-from phact.components import Component, Key, component_class, kinds
+from phact.components import Component, Key, component_class
+from phact.components import public_kinds as kinds
 from phact.errors import ParameterError, ScenarioError
 from phact.parameters import ActuatorParameters, load_payload, reference_variables
 from phact.parameters.reference import ReferenceVariables

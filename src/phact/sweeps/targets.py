@@ -15,7 +15,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from phact.components import Component, Dimensionless, component_class, kinds
+from phact.components import Component, Dimensionless, component_class
+from phact.components import public_kinds as kinds
 from phact.errors import ParameterError
 from phact.loads.base import RAM_POSITION, RAM_VELOCITY
 from phact.parameters import FIELD_BY_NAME

@@ -44,14 +44,17 @@ def predicted_instability(simulation: Simulation) -> str | None:
 
     The actuator is linearized at rest (Section 4.2, chambers at 80 % of supply) with its
     rigid payload, the loop closed with the controller's gains (eq. B.1, spool dynamics
-    included). Returns None for open loop, a locked load, or a stable prediction. The
-    simulation still runs: the thesis itself ran unstable gains (Fig. 4-8d).
+    included) and its signal path's filters and amplifier lag. Returns None for open loop, a
+    locked load, or a stable prediction. The simulation still runs: the thesis itself ran
+    unstable gains (Fig. 4-8d).
     """
     gains, load = simulation.controller.loop_gains, simulation.load
     if gains is None or not isinstance(load, RigidPayload):
         return None
     lp = linearize(simulation.actuator, load)
-    growth = float(np.max(closed_loop(lp, *gains).poles().real))
+    # The signal path's filters and amplifier lag, if any, are states of the loop too.
+    path = simulation.controller.linear_signal_path
+    growth = float(np.max(closed_loop(lp, *gains, **path).poles().real))
     if growth <= 0.0:
         return None
     if isinstance(simulation.controller, ImpedanceController):

@@ -4,8 +4,9 @@ Linearized means at the centre of the stroke, with the coefficients of eqs. 4.3-
 
 A *source* is a TOML document, shipped or a file: a linear set (``kind = "linear"``, Table
 4-I's form), an actuator parameter set (with its ``[payload]``, if any) or a scenario (its
-actuator, its rigid payload, its controller's feedback gains). :func:`linear_source` resolves it
-to a :class:`LinearSource`. Errors name this module's own arguments (``source``, ``case``,
+actuator, its rigid payload, its controller's feedback gains; a controller whose signal path
+has dynamics of its own is refused). :func:`linear_source` resolves it to a
+:class:`LinearSource`. Errors name this module's own arguments (``source``, ``case``,
 ``point``, ``velocity``) or :func:`phact.analysis.linear.linearize.linearize`'s fields
 (``operating_point.pressure_left``, ``damping_velocity``), so that a caller can re-label them
 with the words its user wrote.
@@ -110,6 +111,15 @@ def _scenario_parts(source: str) -> tuple[ActuatorParameters, Payload | None, Ga
             "source", source,
             f"the scenario's load is {type(load).__name__}: the linear model (eqs. 4.3-4.5) "
             'needs a moving ram; use a scenario with [load] kind = "mass"',
+        )
+    if any(f != float("inf") for f in controller.linear_signal_path.values()):
+        raise ParameterError(
+            "source", source,
+            "the scenario's controller has a signal path with dynamics (velocity_filter, "
+            "force_filter or amplifier_bandwidth), which the linear commands' loci and limits "
+            "leave out; remove those keys to analyse the ideal loop, or close the loop in "
+            "Python with phact.model.linear.closed_loop(..., velocity_filter=..., "
+            "force_filter=..., amplifier_bandwidth=...)",
         )
     payload = Payload(mass=load.mass, damping=load.damping)
     loops = controller.loop_gains

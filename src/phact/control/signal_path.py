@@ -1,0 +1,342 @@
+"""The rig's signal path (Sections 2.4-2.5, 6.3): the sensors and the servo amplifier around a law.
+
+A feedback law of eq. B.1 or 5.11 sees the measurements and sets the current. On the rig the
+velocity came from an analog differentiator of the potentiometer with a low-pass filter
+(Sections 2.5, 6.3.1), the force from the load cell and its conditioning, noise included, and
+the current from a servo amplifier (the thesis's K_a, taken as ideal in assumption 4 of
+Section 3.3.3). :class:`SignalPathController` gives every controller with a velocity or force
+loop these options, each ideal by default:
+
+- ``velocity_filter`` f_d (Hz): v_m' = 2 pi f_d (v - v_m), the differentiator s/(tau s + 1)
+  applied to x with tau = 1/(2 pi f_d); the law sees v_m instead of v;
+- ``force_noise`` (N RMS) of equivalent noise bandwidth ``force_noise_bandwidth`` (Hz), added
+  to the load cell's reading (``noise_seed`` picks the sequence), and ``force_filter`` f_f
+  (Hz), the conditioning low-pass F_m' = 2 pi f_f (F_td + n - F_m);
+- ``amplifier_bandwidth`` f_a (Hz): I' = 2 pi f_a (I_d - I), the law's current I_d followed
+  with a first-order lag, and ``current_limit`` I_max (A): |I| <= I_max.
+
+The gains stay the thesis's products K_a K_* (the amplifier's DC gain is in them, eq. B.1), so
+the amplifier here is a unit-gain lag. With every option ideal a controller is exactly its
+law, the same kernels and arithmetic as without this module; with any option set its
+constructor returns its *variant* (``VARIANT`` in :mod:`phact.components`), the same law with
+three states of its own after the actuator's: ``measured_velocity`` v_m, ``measured_force`` F_m
+and ``amplifier_current`` I (each stays 0 where its element is ideal). They start at zero: the
+rig at rest, its electronics settled before the test.
+
+The noise is a deterministic function of time and the seed, so a run is the same whether run
+alone or in a batch: independent standard normal values g_k at t_k = k/f_s, f_s = 3 B, joined
+by straight lines and scaled by sqrt(3/2) n_rms. Linear interpolation of independent samples
+has the mean power (2/3) sigma^2 and the spectrum (sigma^2/f_s) sinc^4(f/f_s), whose one-sided
+equivalent noise bandwidth (power over twice the density at 0) is f_s/3 = B.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+import numpy as np
+from numba import njit
+
+from phact.components import Key
+from phact.control.base import Controller
+from phact.errors import ParameterError
+from phact.units import CURRENT, FORCE, FREQUENCY, QuantityKind
+from phact.validation import non_negative, positive
+
+__all__ = [
+    "NOISE_SAMPLES_PER_BANDWIDTH",
+    "SIGNAL_PATH_KEYS",
+    "SIGNAL_PATH_PACKED",
+    "SIGNAL_PATH_STATES",
+    "SIGNAL_PATH_UNITS",
+    "SignalPathController",
+    "amplifier_output",
+    "force_noise",
+    "measured_signals",
+    "signal_path_rates",
+]
+
+NOISE_SAMPLES_PER_BANDWIDTH = 3.0
+"""Samples of the force noise per hertz of its bandwidth: f_s = 3 B gives linear interpolation
+an equivalent noise bandwidth of exactly B (see the module's docstring)."""
+
+_TWO_PI = 2.0 * math.pi
+_SCALE = math.sqrt(1.5)  # mean power of linear interpolation is 2/3 of the samples'
+_MAX_SEED = 2**53  # a seed travels as a float in the parameter array
+
+SIGNAL_PATH_PACKED = (
+    "velocity_filter_rate",
+    "force_filter_rate",
+    "noise_amplitude",
+    "noise_sample_rate",
+    "noise_seed",
+    "amplifier_rate",
+    "current_bound",
+)
+"""What the signal path's kernels read, packed after the law's own parameters: the filters'
+and the amplifier's rates 2 pi f (1/s, 0 = ideal), the noise's sample amplitude (N) and rate
+(1/s) and its seed, and the current limit (A, 0 = none)."""
+
+SIGNAL_PATH_STATES = ("measured_velocity", "measured_force", "amplifier_current")
+SIGNAL_PATH_UNITS = ("m/s", "N", "A")
+
+SEED = QuantityKind("", "a whole number such as 7")
+_SEED_ALLOWED = (
+    "must be a whole number from 0 to 2**53 (e.g. 7); runs with one seed see the same noise"
+)
+
+
+# ---- the noise: a pseudo-random function of time (splitmix64 of the seed and sample index) ----
+
+@njit(error_model="numpy", cache=True, inline="always")
+def _uniform(seed: float, index: int) -> float:
+    """A uniform number in [0, 1) from (seed, index): splitmix64's mix of both, top 53 bits."""
+    z = np.uint64(seed) * np.uint64(0x9E3779B97F4A7C15) + np.uint64(index) * np.uint64(
+        0xD1B54A32D192ED03
+    )
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    z = z ^ (z >> np.uint64(31))
+    return float(z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def _gaussian(seed: float, sample: int) -> float:
+    """The standard normal value of sample ``sample`` (Box-Muller on two uniforms)."""
+    u1 = 1.0 - _uniform(seed, 2 * sample)  # in (0, 1]: its log is finite
+    u2 = _uniform(seed, 2 * sample + 1)
+    return math.sqrt(-2.0 * math.log(u1)) * math.cos(_TWO_PI * u2)
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def force_noise(t: float, amplitude: float, sample_rate: float, seed: float) -> float:
+    """The force-sensor noise at ``t`` (s), N: samples of ``amplitude`` sqrt(3/2) n_rms (N) at
+    ``sample_rate`` f_s = 3 B (1/s) joined by straight lines; 0 without noise."""
+    if amplitude == 0.0:
+        return 0.0
+    position = t * sample_rate
+    below = math.floor(position)
+    fraction = position - below
+    sample = int(below)
+    low = _gaussian(seed, sample)
+    high = _gaussian(seed, sample + 1)
+    return amplitude * (low + fraction * (high - low))
+
+
+# ---- the signal path's kernels, for the variants' ``current`` and ``derivatives`` ----
+
+@njit(error_model="numpy", cache=True, inline="always")
+def _load_cell_reading(t: float, sensor_force: float, path: tuple) -> float:
+    """F_td plus the sensor's noise, N: what enters the conditioning filter."""
+    return sensor_force + force_noise(t, path[2], path[3], path[4])
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def measured_signals(
+    t: float, v: float, sensor_force: float, states: tuple, path: tuple
+) -> tuple[float, float]:
+    """(velocity m/s, force N) the law sees: v or the differentiator's v_m, and the load
+    cell's reading or its filtered F_m. ``states`` and ``path`` are the signal path's own."""
+    velocity = v if path[0] == 0.0 else states[0]
+    force = _load_cell_reading(t, sensor_force, path) if path[1] == 0.0 else states[1]
+    return velocity, force
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def _limited(current: float, bound: float) -> float:
+    """``current`` held within +-``bound`` A (no limit for ``bound`` 0)."""
+    if bound == 0.0:
+        return current
+    return min(max(current, -bound), bound)
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def amplifier_output(demand: float, states: tuple, path: tuple) -> float:
+    """The servo current, A: the law's ``demand`` I_d, or the amplifier's lagged I, within the
+    current limit."""
+    current = demand if path[5] == 0.0 else states[2]
+    return _limited(current, path[6])
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def signal_path_rates(
+    t: float, v: float, sensor_force: float, demand: float, states: tuple, path: tuple
+) -> tuple[float, float, float]:
+    """(dv_m/dt, dF_m/dt, dI/dt): the differentiator's low-pass, the load cell's conditioning
+    and the amplifier's lag, each 2 pi f (input - state); zero where the element is ideal
+    (its rate packed as 0). The amplifier follows the demand within the current limit, so its
+    state never winds up past it."""
+    velocity_rate = path[0] * (v - states[0])
+    force_rate = path[1] * (_load_cell_reading(t, sensor_force, path) - states[1])
+    current_rate = path[5] * (_limited(demand, path[6]) - states[2])
+    return velocity_rate, force_rate, current_rate
+
+
+# ---- the options, as keys and fields of the controllers ----
+
+def _hz(example: str) -> str:
+    return f'in Hz (e.g. "{example}"); leave it out for the ideal element'
+
+
+SIGNAL_PATH_KEYS = (
+    Key("velocity_filter", FREQUENCY, "cut-off f_d of the velocity differentiator's low-pass "
+        "(Section 6.3.1); inf: ideal velocity", math.inf),
+    Key("force_filter", FREQUENCY, "cut-off f_f of the load cell's conditioning low-pass; "
+        "inf: none", math.inf),
+    Key("force_noise", FORCE, "RMS of the force sensor's noise", 0.0),
+    Key("force_noise_bandwidth", FREQUENCY, "equivalent noise bandwidth B of that noise "
+        "(needed with force_noise)", 0.0),
+    Key("noise_seed", SEED, "which noise sequence (a whole number >= 0)", 0.0),
+    Key("amplifier_bandwidth", FREQUENCY, "bandwidth f_a of the servo amplifier's first-order "
+        "lag; inf: ideal current source", math.inf),
+    Key("current_limit", CURRENT, "the servo amplifier's saturation I_max, |I| <= I_max; "
+        "inf: none", math.inf),
+)
+"""The signal path's scenario keys: each controller appends them to its own ``KEYS``."""
+
+_IDEAL = {"velocity_filter": math.inf, "force_filter": math.inf, "force_noise": 0.0,
+          "amplifier_bandwidth": math.inf, "current_limit": math.inf}
+
+
+def _is_ideal(options: dict[str, Any]) -> bool:
+    """Whether the keyword arguments leave every element of the signal path ideal."""
+    for name, ideal in _IDEAL.items():
+        value = options.get(name, ideal)
+        try:
+            if float(value) != ideal:
+                return False
+        except (TypeError, ValueError):
+            return False  # the variant's checks will name the field
+    return True
+
+
+def _rate(frequency: float) -> float:
+    return 0.0 if math.isinf(frequency) else _TWO_PI * frequency
+
+
+def _check_frequency(field_name: str, value: float, example: str) -> None:
+    if value != math.inf:
+        positive(field_name, value, f"must be a positive frequency {_hz(example)}")
+
+
+@dataclass(frozen=True)
+class SignalPathController(Controller):
+    """Base of the controllers whose law can see the rig's signal path (module docstring).
+
+    Its fields are keyword-only, in SI (Hz, N, A), each ideal by default. A subclass with a
+    variant names it ``WITH_SIGNAL_PATH``; its constructor then returns the variant when any
+    element is not ideal, and the law itself when all are (also from ``dataclasses.replace``).
+    """
+
+    velocity_filter: float = field(default=math.inf, kw_only=True)
+    force_filter: float = field(default=math.inf, kw_only=True)
+    force_noise: float = field(default=0.0, kw_only=True)
+    force_noise_bandwidth: float = field(default=0.0, kw_only=True)
+    noise_seed: float = field(default=0.0, kw_only=True)
+    amplifier_bandwidth: float = field(default=math.inf, kw_only=True)
+    current_limit: float = field(default=math.inf, kw_only=True)
+
+    WITH_SIGNAL_PATH: ClassVar[type[SignalPathController] | None] = None
+
+    def __new__(cls, *args: Any, **kwargs: Any) -> SignalPathController:
+        if args or kwargs:  # not an unpickling or a copy, which rebuild the class they had
+            family = cls.__bases__[0] if cls.VARIANT else cls
+            variant = family.__dict__.get("WITH_SIGNAL_PATH")
+            if variant is not None and cls in (family, variant):
+                target = family if _is_ideal(kwargs) else variant
+                if target is not cls:
+                    instance = object.__new__(target)
+                    if not isinstance(instance, cls):  # Python calls __init__ only if it is
+                        instance.__init__(*args, **kwargs)
+                    return instance
+        return object.__new__(cls)
+
+    @property
+    def signal_path_ideal(self) -> bool:
+        """Whether every element of the signal path is ideal (the law sees the true state)."""
+        return _is_ideal({name: getattr(self, name) for name in _IDEAL})
+
+    def check_signal_path(self) -> None:
+        """Raise ParameterError (field ``control.<key>``) for an impossible option."""
+        _check_frequency("control.velocity_filter", self.velocity_filter, "20 Hz")
+        _check_frequency("control.force_filter", self.force_filter, "100 Hz")
+        _check_frequency("control.amplifier_bandwidth", self.amplifier_bandwidth, "200 Hz")
+        non_negative(
+            "control.force_noise", self.force_noise,
+            'must be a finite RMS force >= 0 (e.g. "0.2 lbf"); 0 for no noise',
+        )
+        non_negative(
+            "control.force_noise_bandwidth", self.force_noise_bandwidth,
+            f"must be a finite frequency >= 0 {_hz('500 Hz')}",
+        )
+        if self.force_noise > 0.0:
+            positive(
+                "control.force_noise_bandwidth", self.force_noise_bandwidth,
+                'must be a positive frequency when force_noise is given (e.g. "500 Hz"): '
+                "the noise's equivalent bandwidth",
+            )
+        seed = non_negative("control.noise_seed", self.noise_seed, _SEED_ALLOWED)
+        if not seed.is_integer() or seed >= _MAX_SEED:
+            raise ParameterError("control.noise_seed", self.noise_seed, _SEED_ALLOWED)
+        if self.current_limit != math.inf:
+            positive(
+                "control.current_limit", self.current_limit,
+                'must be a positive current (e.g. "20 mA"), the amplifier\'s saturation; '
+                "leave it out for none",
+            )
+        if not self.signal_path_ideal and type(self).WITH_SIGNAL_PATH is None and not self.VARIANT:
+            raise ParameterError(
+                "control.kind", getattr(self, "KIND", type(self).__name__),
+                "has no variant with the signal path (WITH_SIGNAL_PATH); leave its options out",
+            )
+
+    # What the variants' kernels read (SIGNAL_PATH_PACKED).
+    @property
+    def velocity_filter_rate(self) -> float:
+        """2 pi f_d, 1/s (0: ideal)."""
+        return _rate(self.velocity_filter)
+
+    @property
+    def force_filter_rate(self) -> float:
+        """2 pi f_f, 1/s (0: none)."""
+        return _rate(self.force_filter)
+
+    @property
+    def noise_amplitude(self) -> float:
+        """The noise samples' scale sqrt(3/2) n_rms, N (0: no noise)."""
+        return _SCALE * self.force_noise
+
+    @property
+    def noise_sample_rate(self) -> float:
+        """f_s = 3 B, 1/s (0: no noise)."""
+        return NOISE_SAMPLES_PER_BANDWIDTH * self.force_noise_bandwidth if self.force_noise else 0.0
+
+    @property
+    def amplifier_rate(self) -> float:
+        """2 pi f_a, 1/s (0: ideal)."""
+        return _rate(self.amplifier_bandwidth)
+
+    @property
+    def current_bound(self) -> float:
+        """I_max, A (0: none)."""
+        return 0.0 if math.isinf(self.current_limit) else self.current_limit
+
+    def fastest_rate(self) -> float | None:
+        """The signal path's fastest rate, 1/s: 2 pi f of each filter and of the amplifier, and
+        2 pi B of the noise (so a default step samples each noise segment about ten times);
+        None when all are ideal."""
+        rates = [self.velocity_filter_rate, self.force_filter_rate, self.amplifier_rate]
+        if self.force_noise:
+            rates.append(_TWO_PI * self.force_noise_bandwidth)
+        fastest = max(rates)
+        return fastest if fastest > 0.0 else None
+
+    @property
+    def linear_signal_path(self) -> dict[str, float]:
+        """The signal path's linear elements for ``phact.model.linear.closed_loop``: the
+        ``velocity_filter``, ``force_filter`` and ``amplifier_bandwidth`` in Hz (inf: ideal).
+        The noise and the current limit are not linear (a small signal sees neither)."""
+        return {"velocity_filter": self.velocity_filter, "force_filter": self.force_filter,
+                "amplifier_bandwidth": self.amplifier_bandwidth}
