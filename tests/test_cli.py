@@ -166,7 +166,8 @@ SLOTS = ("load", "control", "signal")
 
 def test_kinds_markdown_is_the_registry_table():
     import phact.system  # noqa: F401  (registers the built-in components)
-    from phact.components import kinds, kinds_table
+    from phact.components import kinds_table
+    from phact.components import public_kinds as kinds
 
     result = runner.invoke(app, ["kinds", "--markdown"])
     assert result.exit_code == 0, result.output
@@ -180,7 +181,8 @@ def test_kinds_markdown_is_the_registry_table():
 
 def test_kinds_table_lists_every_kind_with_its_keys(flat):
     import phact.system  # noqa: F401  (registers the built-in components)
-    from phact.components import component_class, kinds
+    from phact.components import component_class
+    from phact.components import public_kinds as kinds
 
     result = runner.invoke(app, ["kinds"], env={"COLUMNS": "200"})
     assert result.exit_code == 0, result.output

@@ -101,7 +101,8 @@ def test_the_variant_with_every_element_ideal_computes_the_law_exactly(thesis, p
     law = _feedback(thesis)
     variant = object.__new__(FeedbackWithSignalPath)  # past the constructor's choice
     variant.__init__(**{f.name: getattr(law, f.name) for f in dataclasses.fields(law)})
-    assert np.array_equal(variant.parameters()[3:], np.zeros(7))
+    inf = math.inf
+    assert np.array_equal(variant.parameters()[3:], [inf, inf, 0.0, 0.0, 0.0, inf, inf])
     old, new = _run(thesis, payload, law), _run(thesis, payload, variant)
     for name in OUTPUT_NAMES:
         assert np.array_equal(old[name], new[name]), name
@@ -285,18 +286,15 @@ def test_saturation_holds_the_current_within_its_limit_exactly(thesis, payload):
 # --- the force noise ---------------------------------------------------------------------------
 
 @njit(cache=False)
-def _noise_samples(times, amplitude, sample_rate, seed):
+def _noise_samples(times, rms, bandwidth, seed):
     out = np.empty(times.size)
     for i in range(times.size):
-        out[i] = force_noise(times[i], amplitude, sample_rate, seed)
+        out[i] = force_noise(times[i], rms, bandwidth, seed)
     return out
 
 
-def _noise(thesis, rms, bandwidth, seed, times):
-    controller = _feedback(thesis, force_noise=rms, force_noise_bandwidth=bandwidth,
-                           noise_seed=seed)
-    return _noise_samples(times, controller.noise_amplitude, controller.noise_sample_rate,
-                          float(seed))
+def _noise(rms, bandwidth, seed, times):
+    return _noise_samples(times, rms, bandwidth, float(seed))
 
 
 def test_the_force_noise_has_its_rms_and_bandwidth(thesis):
@@ -308,7 +306,7 @@ def test_the_force_noise_has_its_rms_and_bandwidth(thesis):
     rms, bandwidth = 0.9, 200.0  # N, Hz
     rate = 20.0 * bandwidth
     times = np.arange(0.0, 100.0, 1.0 / rate)
-    noise = _noise(thesis, rms, bandwidth, 3, times)
+    noise = _noise(rms, bandwidth, 3, times)
     assert np.sqrt(np.mean(noise**2)) == pytest.approx(rms, rel=0.05)
     assert abs(np.mean(noise)) < 0.01 * rms
     frequency, density = welch(noise, fs=rate, nperseg=4096, detrend=False)
@@ -317,8 +315,8 @@ def test_the_force_noise_has_its_rms_and_bandwidth(thesis):
     assert np.mean(density[band] / theory) == pytest.approx(1.0, abs=0.04)
     assert np.max(np.abs(noise)) < 6.0 * rms
     # Another seed, another sequence; the same seed, the same one.
-    assert not np.array_equal(noise[:1000], _noise(thesis, rms, bandwidth, 4, times[:1000]))
-    assert np.array_equal(noise[:1000], _noise(thesis, rms, bandwidth, 3, times[:1000]))
+    assert not np.array_equal(noise[:1000], _noise(rms, bandwidth, 4, times[:1000]))
+    assert np.array_equal(noise[:1000], _noise(rms, bandwidth, 3, times[:1000]))
 
 
 def test_the_same_seed_gives_the_same_run_alone_and_in_a_batch(thesis, payload):
@@ -343,7 +341,7 @@ def test_the_law_sees_the_noise_that_the_kernel_gives(thesis, payload):
            - controller.velocity_gain * result["velocity"]
            - controller.force_gain * result["sensor_force"])
     seen = -(result["current"] - law) / controller.force_gain
-    expected = _noise(thesis, rms, bandwidth, seed, result.time)
+    expected = _noise(rms, bandwidth, seed, result.time)
     assert np.max(np.abs(seen - expected)) <= 1e-9 * np.max(np.abs(result["sensor_force"]))
     assert np.max(np.abs(expected)) > rms
 

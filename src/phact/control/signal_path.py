@@ -67,17 +67,16 @@ _SCALE = math.sqrt(1.5)  # mean power of linear interpolation is 2/3 of the samp
 _MAX_SEED = 2**53  # a seed travels as a float in the parameter array
 
 SIGNAL_PATH_PACKED = (
-    "velocity_filter_rate",
-    "force_filter_rate",
-    "noise_amplitude",
-    "noise_sample_rate",
+    "velocity_filter",
+    "force_filter",
+    "force_noise",
+    "force_noise_bandwidth",
     "noise_seed",
-    "amplifier_rate",
-    "current_bound",
+    "amplifier_bandwidth",
+    "current_limit",
 )
-"""What the signal path's kernels read, packed after the law's own parameters: the filters'
-and the amplifier's rates 2 pi f (1/s, 0 = ideal), the noise's sample amplitude (N) and rate
-(1/s) and its seed, and the current limit (A, 0 = none)."""
+"""The signal path's fields its kernels read, packed after the law's own (SI: Hz, N, A; inf
+for an ideal filter or amplifier and for no current limit)."""
 
 SIGNAL_PATH_STATES = ("measured_velocity", "measured_force", "amplifier_current")
 SIGNAL_PATH_UNITS = ("m/s", "N", "A")
@@ -111,21 +110,23 @@ def _gaussian(seed: float, sample: int) -> float:
 
 
 @njit(error_model="numpy", cache=True, inline="always")
-def force_noise(t: float, amplitude: float, sample_rate: float, seed: float) -> float:
-    """The force-sensor noise at ``t`` (s), N: samples of ``amplitude`` sqrt(3/2) n_rms (N) at
-    ``sample_rate`` f_s = 3 B (1/s) joined by straight lines; 0 without noise."""
-    if amplitude == 0.0:
+def force_noise(t: float, rms: float, bandwidth: float, seed: float) -> float:
+    """The force-sensor noise at ``t`` (s), N, of RMS ``rms`` (N) and equivalent bandwidth
+    ``bandwidth`` B (Hz): samples sqrt(3/2) rms g_k at f_s = 3 B joined by straight lines;
+    0 for ``rms`` 0."""
+    if rms == 0.0:
         return 0.0
-    position = t * sample_rate
+    position = t * NOISE_SAMPLES_PER_BANDWIDTH * bandwidth
     below = math.floor(position)
     fraction = position - below
     sample = int(below)
     low = _gaussian(seed, sample)
     high = _gaussian(seed, sample + 1)
-    return amplitude * (low + fraction * (high - low))
+    return _SCALE * rms * (low + fraction * (high - low))
 
 
 # ---- the signal path's kernels, for the variants' ``current`` and ``derivatives`` ----
+# ``path`` is the tuple of SIGNAL_PATH_PACKED; an infinite bandwidth is an ideal element.
 
 @njit(error_model="numpy", cache=True, inline="always")
 def _load_cell_reading(t: float, sensor_force: float, path: tuple) -> float:
@@ -139,16 +140,14 @@ def measured_signals(
 ) -> tuple[float, float]:
     """(velocity m/s, force N) the law sees: v or the differentiator's v_m, and the load
     cell's reading or its filtered F_m. ``states`` and ``path`` are the signal path's own."""
-    velocity = v if path[0] == 0.0 else states[0]
-    force = _load_cell_reading(t, sensor_force, path) if path[1] == 0.0 else states[1]
+    velocity = v if math.isinf(path[0]) else states[0]
+    force = _load_cell_reading(t, sensor_force, path) if math.isinf(path[1]) else states[1]
     return velocity, force
 
 
 @njit(error_model="numpy", cache=True, inline="always")
 def _limited(current: float, bound: float) -> float:
-    """``current`` held within +-``bound`` A (no limit for ``bound`` 0)."""
-    if bound == 0.0:
-        return current
+    """``current`` held within +-``bound`` A (no limit for an infinite ``bound``)."""
     return min(max(current, -bound), bound)
 
 
@@ -156,8 +155,17 @@ def _limited(current: float, bound: float) -> float:
 def amplifier_output(demand: float, states: tuple, path: tuple) -> float:
     """The servo current, A: the law's ``demand`` I_d, or the amplifier's lagged I, within the
     current limit."""
-    current = demand if path[5] == 0.0 else states[2]
+    current = demand if math.isinf(path[5]) else states[2]
     return _limited(current, path[6])
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def _lag(bandwidth: float, into: float, state: float) -> float:
+    """2 pi f (into - state), the rate of a first-order lag of ``bandwidth`` f Hz; 0 for an
+    ideal (infinite) one, whose state is not used."""
+    if math.isinf(bandwidth):
+        return 0.0
+    return _TWO_PI * bandwidth * (into - state)
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -165,12 +173,12 @@ def signal_path_rates(
     t: float, v: float, sensor_force: float, demand: float, states: tuple, path: tuple
 ) -> tuple[float, float, float]:
     """(dv_m/dt, dF_m/dt, dI/dt): the differentiator's low-pass, the load cell's conditioning
-    and the amplifier's lag, each 2 pi f (input - state); zero where the element is ideal
-    (its rate packed as 0). The amplifier follows the demand within the current limit, so its
-    state never winds up past it."""
-    velocity_rate = path[0] * (v - states[0])
-    force_rate = path[1] * (_load_cell_reading(t, sensor_force, path) - states[1])
-    current_rate = path[5] * (_limited(demand, path[6]) - states[2])
+    and the amplifier's lag, each 2 pi f (input - state), zero where the element is ideal.
+    The amplifier follows the demand within the current limit, so its state never winds up
+    past it."""
+    velocity_rate = _lag(path[0], v, states[0])
+    force_rate = _lag(path[1], _load_cell_reading(t, sensor_force, path), states[1])
+    current_rate = _lag(path[5], _limited(demand, path[6]), states[2])
     return velocity_rate, force_rate, current_rate
 
 
@@ -182,7 +190,9 @@ def _hz(example: str) -> str:
 
 SIGNAL_PATH_KEYS = (
     Key("velocity_filter", FREQUENCY, "cut-off f_d of the velocity differentiator's low-pass "
-        "(Section 6.3.1); inf: ideal velocity", math.inf),
+        "(Section 6.3.1); inf: ideal velocity. Any element of the signal path not ideal adds "
+        "the states `measured_velocity`, `measured_force`, `amplifier_current` "
+        "(docs/model.md, The signal path)", math.inf),
     Key("force_filter", FREQUENCY, "cut-off f_f of the load cell's conditioning low-pass; "
         "inf: none", math.inf),
     Key("force_noise", FORCE, "RMS of the force sensor's noise", 0.0),
@@ -191,8 +201,8 @@ SIGNAL_PATH_KEYS = (
     Key("noise_seed", SEED, "which noise sequence (a whole number >= 0)", 0.0),
     Key("amplifier_bandwidth", FREQUENCY, "bandwidth f_a of the servo amplifier's first-order "
         "lag; inf: ideal current source", math.inf),
-    Key("current_limit", CURRENT, "the servo amplifier's saturation I_max, |I| <= I_max; "
-        "inf: none", math.inf),
+    Key("current_limit", CURRENT, "the servo amplifier's saturation I_max: the current stays "
+        "within +-I_max; inf: none", math.inf),
 )
 """The signal path's scenario keys: each controller appends them to its own ``KEYS``."""
 
@@ -210,10 +220,6 @@ def _is_ideal(options: dict[str, Any]) -> bool:
         except (TypeError, ValueError):
             return False  # the variant's checks will name the field
     return True
-
-
-def _rate(frequency: float) -> float:
-    return 0.0 if math.isinf(frequency) else _TWO_PI * frequency
 
 
 def _check_frequency(field_name: str, value: float, example: str) -> None:
@@ -292,46 +298,15 @@ class SignalPathController(Controller):
                 "has no variant with the signal path (WITH_SIGNAL_PATH); leave its options out",
             )
 
-    # What the variants' kernels read (SIGNAL_PATH_PACKED).
-    @property
-    def velocity_filter_rate(self) -> float:
-        """2 pi f_d, 1/s (0: ideal)."""
-        return _rate(self.velocity_filter)
-
-    @property
-    def force_filter_rate(self) -> float:
-        """2 pi f_f, 1/s (0: none)."""
-        return _rate(self.force_filter)
-
-    @property
-    def noise_amplitude(self) -> float:
-        """The noise samples' scale sqrt(3/2) n_rms, N (0: no noise)."""
-        return _SCALE * self.force_noise
-
-    @property
-    def noise_sample_rate(self) -> float:
-        """f_s = 3 B, 1/s (0: no noise)."""
-        return NOISE_SAMPLES_PER_BANDWIDTH * self.force_noise_bandwidth if self.force_noise else 0.0
-
-    @property
-    def amplifier_rate(self) -> float:
-        """2 pi f_a, 1/s (0: ideal)."""
-        return _rate(self.amplifier_bandwidth)
-
-    @property
-    def current_bound(self) -> float:
-        """I_max, A (0: none)."""
-        return 0.0 if math.isinf(self.current_limit) else self.current_limit
-
     def fastest_rate(self) -> float | None:
         """The signal path's fastest rate, 1/s: 2 pi f of each filter and of the amplifier, and
         2 pi B of the noise (so a default step samples each noise segment about ten times);
         None when all are ideal."""
-        rates = [self.velocity_filter_rate, self.force_filter_rate, self.amplifier_rate]
+        rates = [_TWO_PI * f for f in (self.velocity_filter, self.force_filter,
+                                       self.amplifier_bandwidth) if not math.isinf(f)]
         if self.force_noise:
             rates.append(_TWO_PI * self.force_noise_bandwidth)
-        fastest = max(rates)
-        return fastest if fastest > 0.0 else None
+        return max(rates) if rates else None
 
     @property
     def linear_signal_path(self) -> dict[str, float]:
