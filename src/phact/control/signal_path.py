@@ -3,9 +3,9 @@
 A feedback law of eq. B.1 or 5.11 sees the measurements and sets the current. On the rig the
 velocity came from an analog differentiator of the potentiometer with a low-pass filter
 (Sections 2.5, 6.3.1), the force from the load cell and its conditioning, noise included, and
-the current from a servo amplifier (the thesis's K_a, taken as ideal in assumption 4 of
-Section 3.3.3). :class:`SignalPathController` gives every controller with a velocity or force
-loop these options, each ideal by default:
+the current from a servo amplifier (the thesis's K_a, an ideal current source in assumption 4
+of the servovalve's model, Section 3.2.2.2). :class:`SignalPathController` gives every
+controller with a velocity or force loop these options, each ideal by default:
 
 - ``velocity_filter`` f_d (Hz): v_m' = 2 pi f_d (v - v_m), the differentiator s/(tau s + 1)
   applied to x with tau = 1/(2 pi f_d); the law sees v_m instead of v;
