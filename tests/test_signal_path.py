@@ -457,3 +457,24 @@ def test_the_simulations_instability_warning_counts_the_filter(no_damper, payloa
     assert predicted_instability(Simulation(no_damper, payload, stable, initial)) is None
     slow = dataclasses.replace(stable, velocity_filter=F_D)
     assert predicted_instability(Simulation(no_damper, payload, slow, initial)) is not None
+
+
+def test_the_impedance_law_sees_the_measured_signals_through_the_amplifier(thesis, payload):
+    """Eq. 5.11 on v_m and F_m is the amplifier's input: I' = 2 pi f_a (I_d - I), checked by
+    the trapezoid rule between samples, and the valve's current is the amplifier's state."""
+    f_a = 60.0
+    controller = _impedance(thesis, velocity_filter=15.0, force_filter=40.0,
+                            amplifier_bandwidth=f_a)
+    assert type(controller) is ImpedanceWithSignalPath
+    result = _run(thesis, payload, controller, 0.4, interval=2e-4)
+    demand = controller.force_gain * (
+        -controller.stiffness * (result["position"] - result["command"])
+        - controller.damping * result["measured_velocity"] - result["measured_force"]
+    )
+    current = result["amplifier_current"]
+    assert np.array_equal(result["current"], current)
+    rate = TWO_PI * f_a * (demand - current)
+    predicted = current[:-1] + np.diff(result.time) * 0.5 * (rate[:-1] + rate[1:])
+    smooth = np.diff(result["command"]) == 0.0  # the trapezoid cannot span the step's jump
+    assert np.max(np.abs(predicted - current[1:])[smooth]) <= 1e-3 * np.max(np.abs(current))
+    assert np.max(np.abs(current)) > 0.05 * reference_variables(thesis).current
