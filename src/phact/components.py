@@ -10,7 +10,8 @@ base class (:class:`phact.loads.Load`, :class:`phact.control.Controller`,
 - ``N_STATES``, ``STATE_NAMES``, ``STATE_UNITS``: states of its own, after the actuator's;
 - one compiled kernel per *role* of its slot (the slot's base class gives defaults): a pure
   function of numbers, with the arguments the role states, its own states and its ``PACKED``
-  parameters passed as tuples (``mass, damping = parameters``).
+  parameters passed as tuples (``mass, damping = parameters``); a component whose block has
+  no fixed length (``ARRAY_PARAMETERS``, a tabulated signal) reads it from the array instead.
 
 The compiled system (``phact.system``, which imports the built-in components) dispatches on the
 kind codes this registry assigns, so every composition runs in one compiled program; scenario
@@ -149,6 +150,10 @@ class Component:
     N_STATES: ClassVar[int] = 0
     STATE_NAMES: ClassVar[tuple[str, ...]] = ()
     STATE_UNITS: ClassVar[tuple[str, ...]] = ()
+    ARRAY_PARAMETERS: ClassVar[bool] = False
+    """True for a component whose parameter block has no fixed length (a tabulated signal):
+    its kernels then take ``p, at`` (the parameter array and where its block starts) in place
+    of the ``parameters`` tuple, and it gives its own ``parameters()``."""
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)

@@ -241,14 +241,17 @@ def _dispatcher(slot: Slot, role: Role) -> tuple[list[str], list[str], list[obje
             continue
         if role.rates and not cls.N_STATES:
             continue
-        branches.setdefault((kernel, len(cls.PACKED), cls.N_STATES), []).append(kind_code(cls))
+        # A block of no fixed length (-1) is read from the array itself, not as a tuple.
+        size = -1 if cls.ARRAY_PARAMETERS else len(cls.PACKED)
+        branches.setdefault((kernel, size, cls.N_STATES), []).append(kind_code(cls))
     imports, body = [], []
     for number, ((kernel, n_parameters, n_states_of_kind), codes) in enumerate(
         branches.items()
     ):
         alias = f"_{name}_{number}"
         imports.append(import_line(kernel, alias))
-        call = role.arguments.replace("parameters", _tuple("p", "at", n_parameters))
+        block = "p, at" if n_parameters < 0 else _tuple("p", "at", n_parameters)
+        call = role.arguments.replace("parameters", block)
         call = call.replace("states", _tuple("y", "offset", n_states_of_kind))
         body.append(f"    if {' or '.join(f'kind == {float(code)!r}' for code in codes)}:")
         if role.rates:

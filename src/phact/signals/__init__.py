@@ -8,5 +8,6 @@ from phact.signals.base import Signal
 from phact.signals.pulse import Pulse
 from phact.signals.sine import Sine
 from phact.signals.step import Step
+from phact.signals.tabulated import Tabulated
 
-__all__ = ["Pulse", "Signal", "Sine", "Step"]
+__all__ = ["Pulse", "Signal", "Sine", "Step", "Tabulated"]
