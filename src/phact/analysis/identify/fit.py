@@ -51,6 +51,10 @@ FAILED_RESIDUAL = 1e3
 """Each misfit of a trial whose parameters are refused or whose run fails, in scale units:
 far above any fit's, so that the optimiser steps back from it."""
 
+NULL_SHARE = 1e-3
+"""Share of a parameter in a direction the data do not see (an eigenvector of J^T W J with a
+vanishing eigenvalue) above which it takes part in it."""
+
 CORRELATION_LIMIT = 0.99
 """|correlation| of two estimates above which the data fix only a combination of the two."""
 
@@ -284,8 +288,9 @@ def _rescaled(experiments: Sequence[Experiment], rms: np.ndarray) -> list[Experi
 
 
 def _covariance(jacobian: np.ndarray, residual: np.ndarray, slices: Sequence[slice],
-                scale: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(covariance of the SI estimates, each channel's residual variance s_c^2)."""
+                scale: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(covariance of the SI estimates, each channel's residual variance s_c^2, the
+    directions of the scaled coordinates the data do not see, one column each)."""
     n, p = jacobian.shape
     variance = np.array([np.sum(residual[s] ** 2) / max((s.stop - s.start) * (1 - p / n), 1.0)
                          for s in slices])
@@ -299,11 +304,36 @@ def _covariance(jacobian: np.ndarray, residual: np.ndarray, slices: Sequence[sli
         good[:] = False
     covariance = (vectors[:, good] / eigenvalues[good]) @ vectors[:, good].T
     # A parameter with a share in a direction the data do not see has no finite variance.
-    blind = np.any(np.abs(vectors[:, ~good]) > 1e-3, axis=1) if np.any(~good) else \
-        np.zeros(p, dtype=bool)
+    null = vectors[:, ~good]
+    # A parameter the data do not change with at all is a direction of its own: kept apart,
+    # so that the directions of several such parameters do not mix in the eigenvectors.
+    unseen = np.diag(information) <= max(float(np.max(np.diag(information))), 0.0) * 1e-24
+    if np.any(unseen) and null.size:
+        rest = null.copy()
+        rest[unseen] = 0.0
+        basis, kept, _ = np.linalg.svd(rest, full_matrices=False)
+        null = np.concatenate([np.eye(p)[:, unseen], basis[:, kept > 0.5]], axis=1)
+    blind = np.any(np.abs(null) > NULL_SHARE, axis=1) | unseen
     covariance[blind, :] = np.inf
     covariance[:, blind] = np.inf
-    return covariance * np.outer(scale, scale), variance
+    return covariance * np.outer(scale, scale), variance, null
+
+
+def _blind_warnings(names: Sequence[str], null: np.ndarray) -> list[str]:
+    """A sentence per direction the data do not see: one parameter they do not change with,
+    or a combination of several of which they fix only the rest."""
+    found = []
+    for vector in null.T:
+        members = [name for name, share in zip(names, vector, strict=True)
+                   if abs(share) > NULL_SHARE]
+        if len(members) == 1:
+            found.append(f"{members[0]} is not identifiable from these data: they do not "
+                         "change with it (its variance is infinite)")
+        elif members:
+            found.append(f"{' and '.join(members)} are not identifiable from these data one "
+                         "by one: changed together in one proportion they leave the data as "
+                         "they are (their variances are infinite); free fewer of them")
+    return found
 
 
 def _warnings(free: Sequence[FreeParameter], estimate: np.ndarray, error: np.ndarray,
@@ -311,9 +341,8 @@ def _warnings(free: Sequence[FreeParameter], estimate: np.ndarray, error: np.nda
     found: list[str] = []
     for parameter, value, sigma in zip(free, estimate, error, strict=True):
         if not np.isfinite(sigma):
-            found.append(f"{parameter.name} is not identifiable from these data: they do not "
-                         "change with it (its variance is infinite)")
-        elif sigma > abs(value):
+            continue  # named with the direction the data do not see
+        if sigma > abs(value):
             found.append(f"{parameter.name} is not identifiable from these data: its standard "
                          f"error {sigma:.3g} {parameter.si_unit} exceeds its value "
                          f"{value:.3g}".rstrip())
@@ -382,7 +411,8 @@ def identify(
         problem.rescaled(rescaled)
     assert solution is not None
     residual = problem.fun(x)
-    covariance, variance = _covariance(problem.jac(x), residual, slices, problem.scale)
+    covariance, variance, null = _covariance(problem.jac(x), residual, slices,
+                                             problem.scale)
     with np.errstate(invalid="ignore"):
         error = np.sqrt(np.diag(covariance))
         correlation = covariance / np.outer(error, error)
@@ -405,8 +435,9 @@ def identify(
         states=tuple(state.name for state in problem.nuisance),
         state_units=tuple(state.si_unit for state in problem.nuisance),
         state_estimate=estimate[p:], state_error=error[p:],
-        warnings=tuple(_warnings(free, estimate[:p], error[:p], correlation[:p, :p],
-                                 converged, str(solution.message))),
+        warnings=tuple(_blind_warnings([*names, *(s.name for s in problem.nuisance)], null)
+                       + _warnings(free, estimate[:p], error[:p], correlation[:p, :p],
+                                   converged, str(solution.message))),
     )
 
 
