@@ -3,8 +3,9 @@
 ``import phact`` gives the names a user needs (``__all__``, documented in docs/api.md): the
 parameter sets, the components (loads, controllers, signals), ``Simulation`` and its solvers,
 scenario files and sweeps of them, the linear analysis, the virtual tests of the non-linear
-model, and ``reproduce``. Each is loaded the first time it is used, so ``import phact`` itself
-is quick; every other module of the package is phact's own and may change between versions.
+model, identification of its parameters from measured records, and ``reproduce``. Each is
+loaded the first time it is used, so ``import phact`` itself is quick; every other module of
+the package is phact's own and may change between versions.
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ _PUBLIC = {
         "Controller", "ImpedanceController", "OpenLoop", "PositionFeedback",
         "PositionVelocityForceFeedback",
     ),
-    "phact.signals": ("Pulse", "Signal", "Sine", "Step"),
+    "phact.signals": ("Pulse", "Signal", "Sine", "Step", "Tabulated"),
     "phact.system": ("kinds",),
     # simulating
     "phact.simulation": ("InitialState", "Simulation", "cluster_executor", "run_batch"),
@@ -52,6 +53,11 @@ _PUBLIC = {
     "phact.analysis.testbench.damping_test": ("measure_damping",),
     "phact.analysis.testbench.impedance_test": ("measure_impedance",),
     "phact.analysis.testbench.impedance_map": ("impedance_map",),
+    # identification: parameters fitted to measured records
+    "phact.analysis.identify": (
+        "Identification", "RecordSetup", "frequency_experiment", "identify",
+        "read_time_series", "time_series_experiment", "write_identified_set",
+    ),
     # the thesis reproduced
     "phact.reproduce": ("reproduce",),
     # errors
@@ -65,6 +71,7 @@ __all__ = [
     "ActuatorParameters",
     "Controller",
     "FreeMass",
+    "Identification",
     "Immobilized",
     "ImpedanceController",
     "InitialState",
@@ -79,6 +86,7 @@ __all__ = [
     "PositionFeedback",
     "PositionVelocityForceFeedback",
     "Pulse",
+    "RecordSetup",
     "Recording",
     "RigidPayload",
     "Scenario",
@@ -91,6 +99,7 @@ __all__ = [
     "Sine",
     "Solver",
     "Step",
+    "Tabulated",
     "TetheredPayload",
     "available_parameter_sets",
     "closed_loop",
@@ -100,6 +109,8 @@ __all__ = [
     "critical_gain",
     "dimensionless_parameters",
     "fit_velocity_response",
+    "frequency_experiment",
+    "identify",
     "impedance_map",
     "kinds",
     "linearize",
@@ -115,11 +126,14 @@ __all__ = [
     "open_loop",
     "parse_scenario",
     "read_frequency_response",
+    "read_time_series",
     "reference_variables",
     "reproduce",
     "run_batch",
     "simulate_frequency_response",
     "sweep",
+    "time_series_experiment",
+    "write_identified_set",
 ]
 """Every public name; each is loaded from its module (``_PUBLIC``) on first use."""
 
@@ -137,6 +151,15 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # for type checkers and editors; at run time the names load on first use
+    from phact.analysis.identify import (
+        Identification,
+        RecordSetup,
+        frequency_experiment,
+        identify,
+        read_time_series,
+        time_series_experiment,
+        write_identified_set,
+    )
     from phact.analysis.laws.air_spring import natural_stiffness
     from phact.analysis.linear.frf_data import read_frequency_response
     from phact.analysis.linear.frf_fit import fit_velocity_response
@@ -181,7 +204,7 @@ if TYPE_CHECKING:  # for type checkers and editors; at run time the names load o
     from phact.reproduce import reproduce
     from phact.result import SimulationResult
     from phact.scenario import Scenario, load_scenario, parse_scenario
-    from phact.signals import Pulse, Signal, Sine, Step
+    from phact.signals import Pulse, Signal, Sine, Step, Tabulated
     from phact.simulation import InitialState, Simulation, cluster_executor, run_batch
     from phact.sweeps import sweep
     from phact.system import kinds

@@ -60,10 +60,9 @@ def no_jumps(t: float, p, at: int) -> float:
 
 @dataclass(frozen=True)
 class Tabulated(Signal):
-    """Samples ``values`` at ``times`` (s, increasing), joined linearly and held at the ends.
-
-    Built from data in Python (``Tabulated(times, values)``) or by ``phact identify`` from a
-    CSV's drive column; a scenario file cannot list samples, so it has no scenario keys.
+    """Samples ``values`` at ``times`` (s, increasing), joined linearly and held at the ends:
+    a recorded drive, built from data (``Tabulated(times, values)`` in Python, or by ``phact
+    identify`` from a CSV's drive column), not in scenario files, which cannot list samples.
     """
 
     times: tuple[float, ...] = ()
