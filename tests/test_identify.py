@@ -205,16 +205,22 @@ def test_the_command_writes_a_set_that_loads_with_identified_sources(
     """The port width x1.3 from a record in the writer's own units (mA, in, psi): the file
     written loads, holds the estimate, says where it comes from and keeps the payload."""
     truth = thesis.with_overrides(port_width=1.3 * thesis.port_width)
-    t, current, noisy, _ = _record(truth, payload_load, 0.6, seed=2,
-                                   channels=("position", "pressure_left"))
+    t, current, noisy, sigma = _record(truth, payload_load, 0.6, seed=2,
+                                       channels=("position", "pressure_left"))
     data = _write(tmp_path / "run.csv", {
         "time [s]": t, "current [mA]": current * 1e3, "position [in]": noisy["position"] / 0.0254,
         "pressure_left_psi": noisy["pressure_left"] / 6894.757293168361,
     })
     out = tmp_path / "fitted.toml"
     doc = cli_json(["identify", "thesis1983", str(data), "--free", "port_width",
-                    "--out", str(out), "--load", "payload:thesis", "--json"])
+                    "--out", str(out), "--load", "payload:thesis", "--json",
+                    "--noise", f"position={sigma['position'] * 1e3} mm"])
     (entry,) = doc["parameters"]
+    # The noise given is the noise added: the fit leaves it, rms / scale 1 (to 10 %, as the
+    # standard deviation of 601 samples' scatter is 3 %); the pressure's is measured.
+    position, pressure = doc["channels"]
+    assert position["rms_over_scale"] == pytest.approx(1.0, abs=0.1)
+    assert pressure["noise"] == pytest.approx(sigma["pressure_left"], rel=0.1)
     assert abs(entry["estimate"] - truth.port_width) < 3.0 * entry["standard_error"]
     assert entry["standard_error"] < 0.1 * entry["estimate"]
     assert entry["set_unit"] == "ft"
@@ -250,6 +256,33 @@ def test_a_part_key_is_fitted_from_a_starting_value_and_written_in_its_table(
     fitted = load_parameter_set(out)
     assert fitted.valve.underlap == pytest.approx(entry["estimate"], rel=1e-8)
     assert fitted.sources["valve.underlap"].startswith("identified from underlap.csv")
+
+
+def test_an_immobilized_ram_is_fitted_from_its_pressures_and_force(thesis, tmp_path,
+                                                                   cli_json) -> None:
+    """The ram clamped (Fig. 3-12's test), the leakage past the piston x3: the chamber
+    pressures and the held force of a 0.5 s record driven by a 2 mA sine (enough for the
+    piston force, +-117 N, to exceed the 31 N stiction that holds a stuck ram, so that the
+    load cell reads something) give it back; the record's constant position is not a channel
+    of a clamped ram."""
+    truth = thesis.with_overrides(leakage_coefficient=3.0 * thesis.leakage_coefficient)
+    t = np.arange(0.0, 0.5 + SAMPLE / 2, SAMPLE)
+    current = 2e-3 * np.sin(2 * np.pi * 3.0 * t)
+    run = Simulation(truth, Immobilized(), OpenLoop(Tabulated(t, current)),
+                     InitialState.at_null(truth)).run(t[-1], recording=Recording(SAMPLE))
+    rng = np.random.default_rng(6)
+    columns = {"time_s": t, "current_A": current, "position_m": run["position"]}
+    for name, column in (("pressure_left", "pressure_left_pa"),
+                         ("pressure_right", "pressure_right_pa"), ("sensor_force", "force_n")):
+        columns[column] = run[name] + rng.normal(0.0, NOISE * np.std(run[name]), t.size)
+    data = _write(tmp_path / "clamped.csv", columns)
+    doc = cli_json(["identify", "thesis1983", str(data), "--free", "leakage_coefficient",
+                    "--load", "immobilized", "--out", str(tmp_path / "f.toml"), "--json"])
+    (entry,) = doc["parameters"]
+    assert abs(entry["estimate"] - truth.leakage_coefficient) < 3.0 * entry["standard_error"]
+    assert entry["standard_error"] < 0.1 * entry["estimate"]
+    assert [c["channel"] for c in doc["channels"]] == [
+        "clamped.csv: pressure_left", "clamped.csv: pressure_right", "clamped.csv: sensor_force"]
 
 
 def test_a_frequency_response_gives_the_port_width(tmp_path: Path, thesis, payload_load,

@@ -111,17 +111,17 @@ def _experiments(
         read_time_series,
         time_series_experiment,
     )
-    from phact.analysis.identify.records import QUANTITY_DIMENSIONS
+    from phact.analysis.identify.records import ALIASES, MEASURED_CHANNELS, QUANTITY_DIMENSIONS
     from phact.analysis.linear.frf_data import read_frequency_response
     from phact.units import parse_quantity
 
     noise_si = {}
     for name, text in noise.items():
-        dimension = QUANTITY_DIMENSIONS.get(name)
-        if dimension is None:
-            raise ParameterError("--noise", name, "is not a channel; noise is given for "
-                                 "position, velocity, pressure_left, ...")
-        noise_si[name] = parse_quantity(text, dimension, f"--noise {name}")
+        name = ALIASES.get(name, name)
+        if name not in MEASURED_CHANNELS:
+            raise ParameterError("--noise", name, "is not a channel that can be fitted; "
+                                 "choose from " + ", ".join(MEASURED_CHANNELS))
+        noise_si[name] = parse_quantity(text, QUANTITY_DIMENSIONS[name], f"--noise {name}")
     experiments: list[Experiment] = []
     for path in data:
         if is_frequency_response(path):
@@ -138,6 +138,11 @@ def _experiments(
             warn(f"{path.name}: columns not used: {', '.join(record.ignored)}")
         experiments.append(time_series_experiment(record, actuator, setup, channels,
                                                   noise_si))
+    fitted = {name for experiment in experiments for name in experiment.channels}
+    for option, names in (("--channels", channels or []), ("--noise", list(noise_si))):
+        for name in names:
+            if ALIASES.get(name, name) not in fitted:
+                raise ParameterError(option, name, "is a channel of none of the records")
     return experiments
 
 

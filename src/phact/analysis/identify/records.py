@@ -29,6 +29,7 @@ from phact.errors import ParameterError
 from phact.units import describe_dimension, ureg
 
 __all__ = [
+    "ALIASES",
     "DRIVES",
     "MEASURED_CHANNELS",
     "MIN_SAMPLES",
@@ -63,10 +64,11 @@ MEASURED_CHANNELS = (
 DRIVES = ("current", "command")
 """The quantities that can drive a simulation."""
 
-_ALIASES = {"force": "sensor_force"}
+ALIASES = {"force": "sensor_force"}
+"""Other names of quantities: a load cell's ``force`` is the model's ``sensor_force``."""
 _IGNORED = ("piston_force", "friction_force")
 # Names longest first, so that "pressure_left_pa" is not read as "pressure" + "left_pa".
-_NAMES = sorted([*QUANTITY_DIMENSIONS, *_ALIASES, *_IGNORED], key=len, reverse=True)
+_NAMES = sorted([*QUANTITY_DIMENSIONS, *ALIASES, *_IGNORED], key=len, reverse=True)
 _BRACKETED = re.compile(r"^\s*(?P<name>[A-Za-z_ ]+?)\s*\[(?P<unit>[^\]]*)\]\s*$")
 # phact's own lower-case unit suffixes (phact.result.column_name) that pint spells otherwise.
 _SUFFIX_TOKENS = {"pa": "Pa", "kpa": "kPa", "mpa": "MPa", "n": "N", "a": "A", "ma": "mA"}
@@ -133,16 +135,16 @@ def _parse_column(cell: str) -> tuple[str | None, str]:
     bracketed = _BRACKETED.match(cell)
     if bracketed is not None:
         name = bracketed.group("name").strip().lower().replace(" ", "_")
-        name = _ALIASES.get(name, name)
+        name = ALIASES.get(name, name)
         return (name if name in QUANTITY_DIMENSIONS or name in _IGNORED else None,
                 bracketed.group("unit").strip())
     text = cell.strip()
     lowered = text.lower()
     for name in _NAMES:
         if lowered == name:
-            return _ALIASES.get(name, name), ""
+            return ALIASES.get(name, name), ""
         if lowered.startswith(name + "_"):
-            return _ALIASES.get(name, name), _unit_of_suffix(text[len(name) + 1:])
+            return ALIASES.get(name, name), _unit_of_suffix(text[len(name) + 1:])
     return None, cell
 
 

@@ -27,7 +27,7 @@ from phact.signals import Tabulated
 from phact.simulation import InitialState, Simulation, run_batch
 from phact.units import describe_dimension, ureg
 
-from .records import MEASURED_CHANNELS, MeasuredRecord
+from .records import ALIASES, MEASURED_CHANNELS, MeasuredRecord
 
 __all__ = [
     "REST_SAMPLES",
@@ -192,28 +192,25 @@ def _check_excitation(record: MeasuredRecord, column: str, drive: np.ndarray) ->
 
 
 def _channels(record: MeasuredRecord, channels: Sequence[str] | None,
-              noise: Mapping[str, float]) -> tuple[str, ...]:
+              noise: Mapping[str, float], load: Load) -> tuple[str, ...]:
+    """The channels of ``record`` to fit: those asked for that it holds (every measured one
+    by default, but an immobilized ram's position and velocity, which do not move)."""
     if channels is None:
-        chosen = record.measured
-        if not chosen:
-            raise ParameterError(
-                f"{record.label} columns", ", ".join(record.columns) or "none",
-                "no measured channel to fit: give at least one of "
-                + ", ".join(MEASURED_CHANNELS) + " (with its unit, e.g. position_m)",
-            )
+        chosen = tuple(name for name in record.measured
+                       if not (load.locked and name in ("position", "velocity")))
     else:
-        chosen = tuple(channels)
-        for name in chosen:
+        for name in channels:
             if name not in MEASURED_CHANNELS:
                 raise ParameterError("--channels", name, "is not a channel that can be "
                                      "fitted; choose from " + ", ".join(MEASURED_CHANNELS))
-            if name not in record.columns:
-                raise ParameterError("--channels", name, f"is not a column of {record.label}"
-                                     f" (it has {', '.join(record.measured) or 'none'})")
-    for name in noise:
-        if name not in chosen:
-            raise ParameterError("--noise", name, f"is not a channel fitted in "
-                                 f"{record.label} ({', '.join(chosen)})")
+        chosen = tuple(name for name in channels if name in record.columns)
+    if not chosen:
+        wanted = ", ".join(channels) if channels is not None else ", ".join(MEASURED_CHANNELS)
+        raise ParameterError(
+            f"{record.label} columns", ", ".join(record.columns) or "none",
+            f"no channel to fit: give at least one of {wanted} (with its unit, e.g. "
+            "position_m)",
+        )
     for name in chosen:
         if np.ptp(record.columns[name]) == 0.0 and name not in noise:
             raise ParameterError(
@@ -261,14 +258,21 @@ def time_series_experiment(
 ) -> TimeSeriesExperiment:
     """The experiment of ``record`` taken on ``setup``, with ``actuator`` as its start.
 
-    ``channels`` are the measured channels to fit (default: every one the record holds);
-    ``noise`` maps channels to their noise standard deviation, SI (default: each channel's
-    scale is its standard deviation, and the fit measures its noise). Raises ParameterError
-    for a record without the drive its controller needs, a constant drive (no excitation),
-    no channel to fit, a channel asked for that it lacks, a constant channel, or noise <= 0.
+    ``channels`` are the measured channels to fit, those of them the record holds (default:
+    every one it holds, but an immobilized ram's position and velocity); ``noise`` maps
+    channels (``force`` for ``sensor_force`` too) to their noise standard deviation, SI,
+    those not fitted here ignored (default: each channel's scale is its standard deviation,
+    and the fit measures its noise). Raises ParameterError for a record without the drive
+    its controller needs, a constant drive (no excitation), no channel to fit, an unknown
+    channel, a constant channel, or noise <= 0.
     """
-    noise = dict(noise or {})
+    noise = {ALIASES.get(name, name): value for name, value in (noise or {}).items()}
+    if channels is not None:
+        channels = [ALIASES.get(name, name) for name in channels]
     for name, value in noise.items():
+        if name not in MEASURED_CHANNELS:
+            raise ParameterError("--noise", name, "is not a channel that can be fitted; "
+                                 "choose from " + ", ".join(MEASURED_CHANNELS))
         if not np.isfinite(value) or value <= 0.0:
             raise ParameterError("--noise", f"{name}={value}", "noise must be a standard "
                                  "deviation > 0, in the channel's unit")
@@ -276,7 +280,7 @@ def time_series_experiment(
         Tabulated((0.0, 1.0), (0.0, 0.0)))
     column, drive = _drive(record, controller)
     _check_excitation(record, column, drive)
-    chosen = _channels(record, channels, noise)
+    chosen = _channels(record, channels, noise, setup.load)
     scales = np.array([noise.get(name, float(np.std(record.columns[name])))
                        for name in chosen])
     times = record.time - record.time[0]
