@@ -263,8 +263,9 @@ def test_an_immobilized_ram_is_fitted_from_its_pressures_and_force(thesis, tmp_p
     """The ram clamped (Fig. 3-12's test), the leakage past the piston x3: the chamber
     pressures and the held force of a 0.5 s record driven by a 2 mA sine (enough for the
     piston force, +-117 N, to exceed the 31 N stiction that holds a stuck ram, so that the
-    load cell reads something) give it back; the record's constant position is not a channel
-    of a clamped ram."""
+    load cell reads something) give it back, from a start of no leakage at all (on the
+    bound: started 1 % of the schema's example inside it); the record's constant position is
+    not a channel of a clamped ram."""
     truth = thesis.with_overrides(leakage_coefficient=3.0 * thesis.leakage_coefficient)
     t = np.arange(0.0, 0.5 + SAMPLE / 2, SAMPLE)
     current = 2e-3 * np.sin(2 * np.pi * 3.0 * t)
@@ -277,7 +278,8 @@ def test_an_immobilized_ram_is_fitted_from_its_pressures_and_force(thesis, tmp_p
         columns[column] = run[name] + rng.normal(0.0, NOISE * np.std(run[name]), t.size)
     data = _write(tmp_path / "clamped.csv", columns)
     doc = cli_json(["identify", "thesis1983", str(data), "--free", "leakage_coefficient",
-                    "--load", "immobilized", "--out", str(tmp_path / "f.toml"), "--json"])
+                    "--start", "leakage_coefficient=0 ft**5/(lbf*s)", "--load", "immobilized",
+                    "--out", str(tmp_path / "f.toml"), "--json"])
     (entry,) = doc["parameters"]
     assert abs(entry["estimate"] - truth.leakage_coefficient) < 3.0 * entry["standard_error"]
     assert entry["standard_error"] < 0.1 * entry["estimate"]

@@ -58,6 +58,10 @@ vanishing eigenvalue) above which it takes part in it."""
 CORRELATION_LIMIT = 0.99
 """|correlation| of two estimates above which the data fix only a combination of the two."""
 
+BOUND_MARGIN = 0.01
+"""How far inside its bound a parameter that starts on one (a leakage of 0, a valve opening
+of 1) starts, in scaled units: 1 % of its scale."""
+
 MAX_PASSES = 3
 """Fits at most: the first with the starting scales, the others after each channel's noise
 has been measured (once the scales agree with the scatter to 20 %, no further pass)."""
@@ -187,7 +191,11 @@ class _Problem:
         self.scale = np.array([item.scale for item in everything])
         self.low = np.array([item.low for item in everything]) / self.scale
         self.high = np.array([item.high for item in everything]) / self.scale
-        self.x0 = np.array([item.start for item in everything]) / self.scale
+        x0 = np.array([item.start for item in everything]) / self.scale
+        # Trust-region reflective cannot leave a start that sits on a bound (its scaling by
+        # the distance to the bound stops every step): such a start moves BOUND_MARGIN in.
+        x0 = np.where(x0 <= self.low, self.low + BOUND_MARGIN, x0)
+        self.x0 = np.where(x0 >= self.high, self.high - BOUND_MARGIN, x0)
         self.size = sum(sum(e.sizes) for e in self.experiments)
         self.cache: dict[bytes, np.ndarray | None] = {}
         self.evaluations = 0
