@@ -40,7 +40,13 @@ ORIFICE_AT = LAYOUT_AT + 14
 CHAMBER_KIND = LAYOUT_AT + 15
 CHAMBER_AT = LAYOUT_AT + 16
 CHAMBER_STATES_AT = LAYOUT_AT + 17
-N_LAYOUT = 18
+LINE_KIND = LAYOUT_AT + 18
+LINE_AT = LAYOUT_AT + 19
+LINE_STATES_AT = LAYOUT_AT + 20
+SUPPLY_KIND = LAYOUT_AT + 21
+SUPPLY_AT = LAYOUT_AT + 22
+SUPPLY_STATES_AT = LAYOUT_AT + 23
+N_LAYOUT = 24
 N_BASE_OUTPUTS = 11
 N_GUARDS = 6
 
@@ -85,6 +91,8 @@ control_current = control_derivatives = _unbound
 signal_value = signal_switch = _unbound
 valve_openings = valve_spool_rate = valve_derivatives = orifice_volume_flow = _unbound
 chamber_pressure_rates = chamber_derivatives = _unbound
+line_valve_pressures = line_chamber_inflows = line_derivatives = line_lowest_pressure = _unbound
+supply_pressure = supply_derivatives = _unbound
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -102,21 +110,42 @@ def force_from_load(t, x, v, y, p):
 
 
 @njit(error_model="numpy", cache=True, inline="always")
-def valve_inflows(y, p):
-    """(Q_L, Q_R), m^3/s at rho_av: what the valve's four openings pass into each chamber
-    (supply in, exhaust out), each through the orifice law."""
+def supply_at_valve(y, p):
+    """The pressure at the valve's supply port, Pa: the set's P_s, or what the supply's
+    regulator delivers."""
+    return supply_pressure(
+        p[SUPPLY_KIND], p[model.SUPPLY_PRESSURE], y, int(p[SUPPLY_STATES_AT]), p,
+        int(p[SUPPLY_AT]),
+    )
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def port_pressures(y, p):
+    """(P_L, P_R) the valve's load ports see, Pa: the chambers', or the near end of each line."""
+    return line_valve_pressures(
+        p[LINE_KIND], y[model.PRESSURE_LEFT], y[model.PRESSURE_RIGHT], y,
+        int(p[LINE_STATES_AT]), p, int(p[LINE_AT]),
+    )
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def valve_inflows(y, p, supply, port_left, port_right):
+    """(Q_L, Q_R, Q_s), m^3/s at rho_av: what the valve's four openings pass into each load
+    port (supply in, exhaust out), each through the orifice law, from the supply port at
+    ``supply`` Pa to load ports at ``port_left`` and ``port_right`` Pa; and what it draws
+    from the supply."""
     valve_kind, valve_at = p[VALVE_KIND], int(p[VALVE_AT])
     supply_left, left_exhaust, supply_right, right_exhaust = valve_openings(
         valve_kind, y[model.SPOOL], p[model.PORT_WIDTH], y, int(p[VALVE_STATES_AT]), p,
         valve_at,
     )
     full = p[model.PORT_WIDTH] * p[model.MAX_SPOOL]
-    pressure_left, pressure_right = y[model.PRESSURE_LEFT], y[model.PRESSURE_RIGHT]
+    fed_left = port_flow(supply_left, full, supply, port_left, p)
+    fed_right = port_flow(supply_right, full, supply, port_right, p)
     return (
-        port_flow(supply_left, full, p[model.SUPPLY_PRESSURE], pressure_left, p)
-        - port_flow(left_exhaust, full, pressure_left, p[model.ATMOSPHERIC_PRESSURE], p),
-        port_flow(supply_right, full, p[model.SUPPLY_PRESSURE], pressure_right, p)
-        - port_flow(right_exhaust, full, pressure_right, p[model.ATMOSPHERIC_PRESSURE], p),
+        fed_left - port_flow(left_exhaust, full, port_left, p[model.ATMOSPHERIC_PRESSURE], p),
+        fed_right - port_flow(right_exhaust, full, port_right, p[model.ATMOSPHERIC_PRESSURE], p),
+        fed_left + fed_right,
     )
 
 
@@ -168,7 +197,14 @@ def rhs(t, y, mode, p, dy):
         controller_kind, t, command, x, v, measured_force, pressure_left, pressure_right,
         y, controller_states_at, p, controller_at,
     )
-    inflow_left, inflow_right = valve_inflows(y, p)
+    supply = supply_at_valve(y, p)
+    port_left, port_right = port_pressures(y, p)
+    valve_left, valve_right, supply_flow = valve_inflows(y, p, supply, port_left, port_right)
+    line_kind, line_at, line_states_at = p[LINE_KIND], int(p[LINE_AT]), int(p[LINE_STATES_AT])
+    density = p[model.AVERAGE_DENSITY]
+    inflow_left, inflow_right = line_chamber_inflows(
+        line_kind, valve_left, valve_right, density, y, line_states_at, p, line_at
+    )
     leak = leakage_flow(p[model.LEAKAGE], pressure_left, pressure_right)
     chamber_kind, chamber_at = p[CHAMBER_KIND], int(p[CHAMBER_AT])
     chamber_states_at = int(p[CHAMBER_STATES_AT])
@@ -187,17 +223,27 @@ def rhs(t, y, mode, p, dy):
     z = y[model.SPOOL]
     dy[model.SPOOL] = valve_spool_rate(
         valve_kind, t, z, current, p[model.SPOOL_GAIN], p[model.SPOOL_TIME_CONSTANT],
-        p[model.MAX_SPOOL], p[model.SUPPLY_PRESSURE], y, valve_states_at, p, valve_at,
+        p[model.MAX_SPOOL], supply, y, valve_states_at, p, valve_at,
     )
     valve_derivatives(
         valve_kind, t, z, current, p[model.SPOOL_GAIN], p[model.SPOOL_TIME_CONSTANT],
-        p[model.MAX_SPOOL], p[model.SUPPLY_PRESSURE], y, valve_states_at, p, valve_at, dy,
+        p[model.MAX_SPOOL], supply, y, valve_states_at, p, valve_at, dy,
     )
     chamber_derivatives(
         chamber_kind, x, v, pressure_left, pressure_right, inflow_left, inflow_right, leak,
         p[model.PISTON_AREA], p[model.CENTRE_VOLUME], p[model.HEAT_CAPACITY_RATIO],
         p[model.AVERAGE_PRESSURE], p[model.AVERAGE_DENSITY], p[model.GAS_CONSTANT],
         p[model.SUPPLY_TEMPERATURE], y, chamber_states_at, p, chamber_at, dy,
+    )
+    line_derivatives(
+        line_kind, valve_left, valve_right, pressure_left, pressure_right, density,
+        p[model.GAS_CONSTANT], p[model.SUPPLY_TEMPERATURE], y, line_states_at, p, line_at, dy,
+    )
+    supply_derivatives(
+        p[SUPPLY_KIND], p[model.SUPPLY_PRESSURE], supply_flow, p[model.ATMOSPHERIC_PRESSURE],
+        p[model.DISCHARGE_COEFFICIENT], p[model.PORT_WIDTH] * p[model.MAX_SPOOL], density,
+        p[model.HEAT_CAPACITY_RATIO], p[model.GAS_CONSTANT], p[model.SUPPLY_TEMPERATURE], y,
+        int(p[SUPPLY_STATES_AT]), p, int(p[SUPPLY_AT]), dy,
     )
     load_derivatives(load_kind, t, x, v, y, load_states_at, p, load_at, dy)
     control_derivatives(
@@ -222,6 +268,9 @@ def post_step(t, y, mode, p):
     resting = mode[model.MODE_STUCK] != 0.0 or y[model.VELOCITY] * mode[model.MODE_DIRECTION] <= 0.0
     force = force_at_rest(t, y, p) if resting and not locked else 0.0
     model.update_modes(p, y, mode, force, locked)
+    lowest = line_lowest_pressure(p[LINE_KIND], y, int(p[LINE_STATES_AT]), p, int(p[LINE_AT]))
+    if lowest <= 0.0 and mode[model.MODE_STATUS] == model.STATUS_OK:
+        mode[model.MODE_STATUS] = model.STATUS_LINE_PRESSURE
     for j in range(int(p[N_STATES])):
         if not np.isfinite(y[j]):
             mode[model.MODE_STATUS] = model.STATUS_NOT_FINITE

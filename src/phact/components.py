@@ -54,13 +54,17 @@ class Role:
     which ``states`` is the tuple of the component's own states and ``parameters`` the tuple
     of its ``PACKED`` values. ``fallback`` is what the system's dispatcher returns for a kind
     that keeps its slot's default kernel. A ``rates`` kernel returns the tuple of its states'
-    rates (only components with states give one).
+    rates (only components with states give one). An ``arrays`` kernel takes the arrays
+    instead of the tuples (``y, offset`` for ``states``, ``p, at`` for ``parameters``, and
+    ``dy`` to write its rates into): for a component whose number of states is one of its keys
+    (a line's segments), so that no tuple of fixed size can hold them.
     """
 
     name: str
     arguments: str
     fallback: str
     rates: bool = False
+    arrays: bool = False
 
 
 @dataclass(frozen=True)

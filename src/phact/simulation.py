@@ -132,13 +132,18 @@ class Simulation:
         return parameter_vector(self.actuator, self.load, self.controller)
 
     def state_vector(self) -> np.ndarray:
-        """Initial [x, v, P_L, P_R, z | load | controller] states."""
+        """Initial [x, v, P_L, P_R, z | load | controller | valve | chamber | line | supply]
+        states; a line starts at rest at its chamber's pressure."""
         s = self.initial
         own = np.array(
             [s.position, s.velocity, s.pressure_left, s.pressure_right, s.spool_position]
         )
+        line = self.actuator.line
         parts = state_parts(self.actuator, self.load, self.controller)
-        return np.concatenate([own, *(part.initial_state() for part in parts)])
+        return np.concatenate([own, *(
+            line.initial_state_at(s.pressure_left, s.pressure_right) if part is line
+            else part.initial_state() for part in parts
+        )])
 
     def mode_vector(self) -> np.ndarray:
         """Initial discrete modes: a ram at rest starts stuck."""
@@ -229,6 +234,15 @@ class Simulation:
                 f"{name} fell to {value:.4g} Pa (absolute) at t = {time:.6g} s: the chamber "
                 "was emptied below vacuum. Check the supply and atmospheric pressures, the "
                 "initial state, and try a smaller step."
+            )
+        if status == model.STATUS_LINE_PRESSURE:
+            line = [(names[i], last[i]) for i in range(len(names))
+                    if names[i].startswith("line_") and "_pressure_" in names[i]]
+            name, value = min(line, key=lambda item: item[1])
+            raise PhysicalRangeError(
+                f"{name} fell to {value:.4g} Pa (absolute) at t = {time:.6g} s: a line was "
+                "emptied below vacuum. Check its length and bore, the supply pressure, and "
+                "try a smaller step."
             )
         raise PhysicalRangeError(
             f"a state became NaN or infinite at t = {time:.6g} s: the integration diverged. "
@@ -413,6 +427,7 @@ def run_batch(
 _STATUS_WORDS = {
     model.STATUS_PRESSURE_LEFT: "pressure_left fell to vacuum",
     model.STATUS_PRESSURE_RIGHT: "pressure_right fell to vacuum",
+    model.STATUS_LINE_PRESSURE: "a line's pressure fell to vacuum",
     model.STATUS_NOT_FINITE: "diverged (a state became NaN or infinite)",
 }
 

@@ -10,10 +10,10 @@ component registry (``phact.components``), read from the *layout* block of the p
 array. So a new user's first run compiles once, whatever the thesis's experiments compose,
 and a batch may mix kinds.
 
-State array: [x, v, P_L, P_R, z | load | controller | valve | chamber states].
-Parameter array: [actuator | layout | load | controller | signal | valve | orifice |
-chamber]; the actuator block starts at 0, so the model reads it with its own indices, and
-each component gets its block's offset.
+State array: [x, v, P_L, P_R, z | load | controller | valve | chamber | line | supply
+states]. Parameter array: [actuator | layout | load | controller | signal | valve | orifice |
+chamber | line | supply]; the actuator block starts at 0, so the model reads it with its own
+indices, and each component gets its block's offset.
 """
 
 from __future__ import annotations
@@ -27,9 +27,11 @@ import numpy as np
 # The built-in components register themselves on import: the system composes them all.
 import phact.chambers
 import phact.control
+import phact.lines
 import phact.loads
 import phact.orifices
 import phact.signals
+import phact.supplies
 import phact.valves
 from phact import _system_kernels
 from phact.components import (
@@ -132,8 +134,8 @@ def state_parts(
     actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller
 ) -> tuple[Component, ...]:
     """The components with states of their own, in the order their states follow the
-    actuator's five: load, controller, valve, chamber."""
-    return (load, controller, actuator.valve, actuator.chamber)
+    actuator's five: load, controller, valve, chamber, line, supply."""
+    return (load, controller, actuator.valve, actuator.chamber, actuator.line, actuator.supply)
 
 
 def n_states(
@@ -150,8 +152,8 @@ def layout_vector(
     """The layout block: each component's kind code and where its parameters and states start.
 
     The component blocks follow the actuator's parameters and this block, in the order load,
-    controller, signal, valve, orifice, chamber (see :func:`parameter_vector`); their states
-    follow the actuator's in the order of :func:`state_parts`.
+    controller, signal, valve, orifice, chamber, line, supply (see :func:`parameter_vector`);
+    their states follow the actuator's in the order of :func:`state_parts`.
     """
     signal = controller.signal
     load_at = LAYOUT_AT + N_LAYOUT
@@ -160,7 +162,11 @@ def layout_vector(
     valve_at = signal_at + signal.parameters().size
     orifice_at = valve_at + actuator.valve.parameters().size
     chamber_at = orifice_at + actuator.orifice.parameters().size
+    line_at = chamber_at + actuator.chamber.parameters().size
+    supply_at = line_at + actuator.line.parameters().size
     valve_states_at = model.N_STATES + load.N_STATES + controller.N_STATES
+    chamber_states_at = valve_states_at + actuator.valve.N_STATES
+    line_states_at = chamber_states_at + actuator.chamber.N_STATES
     layout = np.zeros(N_LAYOUT)
     values = {
         _system_kernels.LOAD_KIND: kind_code(type(load)),
@@ -180,7 +186,13 @@ def layout_vector(
         _system_kernels.ORIFICE_AT: orifice_at,
         _system_kernels.CHAMBER_KIND: kind_code(type(actuator.chamber)),
         _system_kernels.CHAMBER_AT: chamber_at,
-        _system_kernels.CHAMBER_STATES_AT: valve_states_at + actuator.valve.N_STATES,
+        _system_kernels.CHAMBER_STATES_AT: chamber_states_at,
+        _system_kernels.LINE_KIND: kind_code(type(actuator.line)),
+        _system_kernels.LINE_AT: line_at,
+        _system_kernels.LINE_STATES_AT: line_states_at,
+        _system_kernels.SUPPLY_KIND: kind_code(type(actuator.supply)),
+        _system_kernels.SUPPLY_AT: supply_at,
+        _system_kernels.SUPPLY_STATES_AT: line_states_at + actuator.line.N_STATES,
     }
     for index, value in values.items():
         layout[index - LAYOUT_AT] = value
@@ -190,8 +202,9 @@ def layout_vector(
 def parameter_vector(
     actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller
 ) -> np.ndarray:
-    """[actuator | layout | load | controller | signal | valve | orifice | chamber] as one SI
-    array (the actuator block packed by ``phact.model.actuator.pack_actuator``)."""
+    """[actuator | layout | load | controller | signal | valve | orifice | chamber | line |
+    supply] as one SI array (the actuator block packed by
+    ``phact.model.actuator.pack_actuator``)."""
     return np.concatenate(
         [
             model.pack_actuator(actuator),
@@ -202,6 +215,8 @@ def parameter_vector(
             actuator.valve.parameters(),
             actuator.orifice.parameters(),
             actuator.chamber.parameters(),
+            actuator.line.parameters(),
+            actuator.supply.parameters(),
         ]
     )
 
@@ -239,7 +254,7 @@ def _dispatcher(slot: Slot, role: Role) -> tuple[list[str], list[str], list[obje
         kernel = cls.kernel(role)
         if kernel is None or kernel is _default_kernel(cls, role):
             continue
-        if role.rates and not cls.N_STATES:
+        if role.rates and not role.arrays and not cls.N_STATES:
             continue
         branches.setdefault((kernel, len(cls.PACKED), cls.N_STATES), []).append(kind_code(cls))
     imports, body = [], []
@@ -251,7 +266,13 @@ def _dispatcher(slot: Slot, role: Role) -> tuple[list[str], list[str], list[obje
         call = role.arguments.replace("parameters", _tuple("p", "at", n_parameters))
         call = call.replace("states", _tuple("y", "offset", n_states_of_kind))
         body.append(f"    if {' or '.join(f'kind == {float(code)!r}' for code in codes)}:")
-        if role.rates:
+        if role.arrays:
+            # The kernel reads (and writes) the arrays itself: its states' number is a key.
+            arguments = dispatcher_arguments(role)
+            body.append(f"        {'' if role.rates else 'return '}{alias}({arguments})")
+            if role.rates:
+                body.append("        return")
+        elif role.rates:
             body.append(f"        rates = {alias}({call})")
             body += [f"        dy[offset + {i}] = rates[{i}]" for i in range(n_states_of_kind)]
             body.append("        return")

@@ -64,3 +64,19 @@ at null equalizes them near 80 % of supply (Section 3.3.5.2, p. 52)."""
 def null_pressure(supply_pressure: float) -> float:
     """Both chambers' pressure with the spool held at null, Pa (absolute): 0.8 P_s (p. 52)."""
     return NULL_PRESSURE_FRACTION * supply_pressure
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def rated_mass_flow(
+    discharge_coefficient: float,
+    full_area: float,
+    density: float,
+    supply_pressure: float,
+    exhaust_pressure: float,
+) -> float:
+    """The valve's rated mass flow, kg/s: one metering opening wide open (w z_max) from supply
+    to exhaust by eq. 3.26, rho_av C_d w z_max sqrt(2 (P_s - P_atm) / rho_av), the most one
+    opening passes."""
+    return discharge_coefficient * full_area * math.sqrt(
+        2.0 * density * max(supply_pressure - exhaust_pressure, 0.0)
+    )

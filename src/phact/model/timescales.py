@@ -7,6 +7,7 @@ import math
 from phact.elements.air_spring import air_spring_stiffness
 from phact.elements.chamber import chamber_volumes
 from phact.elements.damper import linearized_damping
+from phact.elements.orifice import rated_mass_flow
 from phact.kernel_cache import plain_python
 from phact.parameters import ActuatorParameters
 from phact.parameters.reference import reference_variables
@@ -26,10 +27,23 @@ def fastest_rate(params: ActuatorParameters, moving_mass: float | None) -> float
     moves (``moving_mass`` kg, actuator plus payload; None for an immobilized ram), the
     air-spring frequency with the ram against an end stop, where the smaller chamber is
     stiffest (eq. 5.3 with the chamber law's n P: k P_av for the thesis's), and the damping
-    rate (b + linearized damper at the reference velocity v*, eq. 5.7) over the mass.
+    rate (b + linearized damper at the reference velocity v*, eq. 5.7) over the mass. A line
+    adds its highest mode (2 c / l for segments of length l) or its friction's rate at
+    atmospheric density and the valve's rated flow; a regulator its lag's rate.
     """
+    full_area = params.port_width * params.max_spool_position
+    gas = (params.heat_capacity_ratio, params.gas_constant, params.supply_temperature)
+    rated_flow = plain_python(rated_mass_flow)(
+        params.discharge_coefficient, full_area, params.average_density,
+        params.supply_pressure, params.atmospheric_pressure,
+    )
     rates = [params.valve.fastest_rate(params.spool_time_constant, params.supply_pressure),
-             params.chamber.fastest_rate()]
+             params.chamber.fastest_rate(),
+             params.line.fastest_rate(params.gas_constant, params.supply_temperature,
+                                      params.atmospheric_pressure, rated_flow),
+             params.supply.fastest_rate(params.supply_pressure, params.atmospheric_pressure,
+                                        params.discharge_coefficient, full_area,
+                                        params.average_density, *gas)]
     if moving_mass is not None:
         large, small = plain_python(chamber_volumes)(
             params.centre_chamber_volume, params.piston_area, params.half_stroke

@@ -11,6 +11,7 @@ from phact.elements.chamber import chamber_volumes
 from phact.elements.damper import damper_force_coefficient
 from phact.errors import ParameterError
 from phact.kernel_cache import plain_python
+from phact.lines import Line, NoLine
 from phact.orifices import IncompressibleOrifice, OrificeLaw
 from phact.parameters.schema import (
     ACTUATOR_FIELDS,
@@ -21,6 +22,7 @@ from phact.parameters.schema import (
     validate_payload_values,
     validate_values,
 )
+from phact.supplies import IdealSupply, Supply
 from phact.valves import SpoolValve, Valve
 
 __all__ = ["ActuatorParameters", "Payload"]
@@ -99,6 +101,11 @@ class ActuatorParameters:
     """The law of flow through its openings (``[orifice]``; default eq. 3.26)."""
     chamber: ChamberLaw = field(default_factory=MeanPressureChamber)
     """The law of the chambers' pressures (``[chamber]``; default V/(k P_av), eq. 3.20)."""
+    line: Line = field(default_factory=NoLine)
+    """The lines from the valve's load ports to the chambers (``[line]``; default none)."""
+    supply: Supply = field(default_factory=IdealSupply)
+    """The air supply at the valve's supply port (``[supply]``; default an ideal source at
+    supply_pressure)."""
     sources: dict[str, str] = field(default_factory=dict, compare=False, repr=False)
     """Provenance of each field (thesis table/equation/page, "assumed" or "override")."""
 
@@ -108,12 +115,16 @@ class ActuatorParameters:
         for spec in ACTUATOR_FIELDS:
             if spec.dimension is not None:
                 object.__setattr__(self, spec.name, float(values[spec.name]))
-        for name, base, example in (("valve", Valve, "SpoolValve()"),
-                                    ("orifice", OrificeLaw, "IsentropicNozzle()"),
-                                    ("chamber", ChamberLaw, "PolytropicChamber()")):
+        for name, base, package, example in (
+            ("valve", Valve, "valves", "SpoolValve()"),
+            ("orifice", OrificeLaw, "orifices", "IsentropicNozzle()"),
+            ("chamber", ChamberLaw, "chambers", "PolytropicChamber()"),
+            ("line", Line, "lines", 'LumpedLine(length=2.0, diameter=0.004)'),
+            ("supply", Supply, "supplies", "Regulator(droop=3.4e4, volume=2e-5)"),
+        ):
             if not isinstance(getattr(self, name), base):
                 raise ParameterError(name, getattr(self, name), f"must be a {name} component "
-                                     f"(phact.{name}s), e.g. phact.{name}s.{example}")
+                                     f"(phact.{package}), e.g. phact.{package}.{example}")
         object.__setattr__(self, "sources", dict(self.sources))
 
     # ----- derived quantities -------------------------------------------------------------
@@ -187,18 +198,23 @@ class ActuatorParameters:
         valve: Valve | None = None,
         orifice: OrificeLaw | None = None,
         chamber: ChamberLaw | None = None,
+        line: Line | None = None,
+        supply: Supply | None = None,
     ) -> ActuatorParameters:
-        """A copy with the given parts replaced (a valve, an orifice law, a chamber law)."""
+        """A copy with the given parts replaced (a valve, an orifice law, a chamber law, a
+        line, a supply)."""
         changes = {name: part for name, part in
-                   (("valve", valve), ("orifice", orifice), ("chamber", chamber))
+                   (("valve", valve), ("orifice", orifice), ("chamber", chamber),
+                    ("line", line), ("supply", supply))
                    if part is not None}
         return dataclasses.replace(self, **changes)
 
     @property
     def thesis_parts(self) -> bool:
-        """Whether its valve, orifice law and chamber law are all the thesis's: then the
-        thesis's linear model (chapter 4) describes it."""
-        return self.valve.is_thesis and self.orifice.is_thesis and self.chamber.is_thesis
+        """Whether its valve, orifice law, chamber law, line and supply are all the thesis's:
+        then the thesis's linear model (chapter 4) describes it."""
+        return all(getattr(self, part).is_thesis
+                   for part in ("valve", "orifice", "chamber", "line", "supply"))
 
     def with_supply_pressure(self, pressure: float) -> ActuatorParameters:
         """A copy supplied at ``pressure`` Pa (absolute), with P_av and rho_av kept at their

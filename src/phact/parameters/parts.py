@@ -1,10 +1,11 @@
-"""The actuator's parts a parameter set chooses: its valve, orifice law and chamber law.
+"""The actuator's parts a parameter set chooses: valve, orifice law, chamber law, line, supply.
 
-Each is an optional table of the set, ``[valve]``, ``[orifice]``, ``[chamber]``, naming a
+Each is an optional table of the set, ``[valve]``, ``[orifice]``, ``[chamber]``, ``[line]``,
+``[supply]``, naming a
 registered kind (``kind = "spool_second_order"``, see docs/components.md) and giving its keys
 as every other value is given, ``{ value = "80 Hz", source = "..." }``. A table left out is the
 thesis's part (a critically lapped spool valve with its first-order lag, the incompressible
-orifice law, the compliance at the mean pressure).
+orifice law, the compliance at the mean pressure, no line, an ideal supply).
 """
 
 from __future__ import annotations
@@ -14,7 +15,9 @@ from collections.abc import Mapping
 from typing import Any
 
 import phact.chambers
+import phact.lines
 import phact.orifices
+import phact.supplies
 import phact.valves
 from phact.components import REQUIRED, Component, component_class, kinds
 from phact.errors import ParameterError
@@ -22,13 +25,15 @@ from phact.units import parse_quantity, si_unit
 
 __all__ = ["DEFAULT_PARTS", "PARTS", "part_tables_toml", "read_parts"]
 
-PARTS = ("valve", "orifice", "chamber")
+PARTS = ("valve", "orifice", "chamber", "line", "supply")
 """The parts, as the tables and the ActuatorParameters fields that hold them."""
 
 DEFAULT_PARTS: dict[str, type[Component]] = {
     "valve": phact.valves.SpoolValve,
     "orifice": phact.orifices.IncompressibleOrifice,
     "chamber": phact.chambers.MeanPressureChamber,
+    "line": phact.lines.NoLine,
+    "supply": phact.supplies.IdealSupply,
 }
 """The thesis's part of each kind, used where a set has no table for it."""
 

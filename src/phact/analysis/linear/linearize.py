@@ -196,17 +196,18 @@ def _pressure_sensitivity(actuator, spool, upstream, chamber, field: str) -> flo
 
 
 def _require_thesis_parts(actuator: ActuatorParameters) -> None:
-    """Eqs. 4.3-4.5 describe the thesis's valve, orifice law and chamber law only."""
+    """Eqs. 4.3-4.5 describe the thesis's valve, orifice law and chamber law, with no line and
+    an ideal supply, only."""
     if actuator.thesis_parts:
         return
     others = [f"{part} = {getattr(actuator, part).KIND!r}" for part in ("valve", "orifice",
-              "chamber") if not getattr(actuator, part).is_thesis]
+              "chamber", "line", "supply") if not getattr(actuator, part).is_thesis]
     raise ParameterError(
         "parameters", actuator.name,
         f"chooses parts the thesis's linear model (eqs. 4.3-4.5) does not describe ("
         f"{', '.join(others)}); linearize the set without them (the thesis's spool valve, "
-        "incompressible orifice and mean-pressure chamber), or measure the non-linear "
-        "model's frequency response and fit it (phact fit-frf)",
+        "incompressible orifice and mean-pressure chamber, no line, an ideal supply), or "
+        "measure the non-linear model's frequency response and fit it (phact fit-frf)",
     )
 
 
