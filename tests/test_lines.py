@@ -245,6 +245,22 @@ def test_a_line_makes_the_force_loop_ring_at_its_quarter_wave_frequency(thesis) 
     assert late < 0.1 * early
 
 
+def test_phact_simulate_runs_the_example_without_a_linear_verdict(tmp_path) -> None:
+    """The linear model describes no line, so it gives no verdict on the run (it would refuse
+    to linearize the set) and the command runs it."""
+    from typer.testing import CliRunner
+
+    from phact.analysis.linear.simulation_stability import predicted_instability
+    from phact.cli import app
+
+    path = ROOT / "examples" / "force_feedback_lines.toml"
+    assert predicted_instability(load_scenario(path).simulation) is None
+    outcome = CliRunner().invoke(app, ["simulate", str(path), "--out", str(tmp_path / "r.csv")])
+    assert outcome.exit_code == 0, outcome.output
+    header = (tmp_path / "r.csv").read_text().splitlines()[0]
+    assert "line_left_pressure_1" in header and "line_right_flow_8" in header
+
+
 # --- parameter files -------------------------------------------------------------------------
 
 def _set_with(tmp_path, table: str) -> Path:

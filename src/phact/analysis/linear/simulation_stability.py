@@ -44,11 +44,13 @@ def predicted_instability(simulation: Simulation) -> str | None:
 
     The actuator is linearized at rest (Section 4.2, chambers at 80 % of supply) with its
     rigid payload, the loop closed with the controller's gains (eq. B.1, spool dynamics
-    included). Returns None for open loop, a locked load, or a stable prediction. The
-    simulation still runs: the thesis itself ran unstable gains (Fig. 4-8d).
+    included). Returns None for open loop, a locked load, an actuator with parts the linear
+    model does not describe (a line, a regulator, another valve: it predicts nothing for
+    them), or a stable prediction. The simulation still runs: the thesis itself ran unstable
+    gains (Fig. 4-8d).
     """
     gains, load = simulation.controller.loop_gains, simulation.load
-    if gains is None or not isinstance(load, RigidPayload):
+    if gains is None or not isinstance(load, RigidPayload) or not simulation.actuator.thesis_parts:
         return None
     lp = linearize(simulation.actuator, load)
     growth = float(np.max(closed_loop(lp, *gains).poles().real))
