@@ -172,9 +172,9 @@ def command_at(t, p):
 # keep reference counts on them, which would cost more than the call.
 @njit(error_model="numpy", cache=True, _nrt=False)
 def rhs(t, y, mode, p, dy):
-    """Every state rate into ``dy`` (eqs. 3.18-3.22 with the load and controller), the
-    right-hand side the integrators call; returns (current A, command, sensor force N,
-    friction N)."""
+    """Every state rate into ``dy`` (eqs. 3.18-3.22 with the load and controller, the lines
+    and the supply), the right-hand side the integrators call; returns (current A, command,
+    sensor force N, friction N)."""
     x = y[model.POSITION]
     v = y[model.VELOCITY]
     pressure_left = y[model.PRESSURE_LEFT]

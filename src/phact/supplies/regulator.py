@@ -55,10 +55,10 @@ def droop_rate(supply, supply_flow, atmospheric, discharge_coefficient, full_are
 
 @dataclass(frozen=True)
 class Regulator(Supply):
-    """A regulator set to the supply pressure P_s whose output falls by ``droop`` at the
-    ``rated_flow`` (linearly with the flow), feeding the valve through a volume V_r: a first-
-    order lag towards the steady droop. State: `supply_droop` (Pa), P_s less the pressure at
-    the valve's supply port."""
+    """A regulator set to the supply pressure P_s whose output falls by `droop` at the
+    `rated_flow` (linearly with the flow), feeding the valve through a volume V_r: a lag
+    towards the steady droop. State: `supply_droop` (Pa), P_s less the pressure at the valve's
+    supply port."""
 
     droop: float
     volume: float
