@@ -52,10 +52,10 @@ def test_default_parts_are_the_thesis_and_run_bit_identically(thesis) -> None:
 def test_underlapped_valve_opens_all_four_edges_at_null() -> None:
     openings = plain_python(spool_openings)
     w, u = 0.01, 2e-5
-    assert openings(0.0, w, (), (u, 0.0)) == pytest.approx((w * u,) * 4, rel=1e-15)
-    assert openings(0.0, w, (), (0.0, 0.0)) == (0.0, 0.0, 0.0, 0.0)
+    assert openings(0.0, w, 5e-4, (), (u, 0.0)) == pytest.approx((w * u,) * 4, rel=1e-15)
+    assert openings(0.0, w, 5e-4, (), (0.0, 0.0)) == (0.0, 0.0, 0.0, 0.0)
     # Past the underlap one pair shuts, as the critically lapped valve's does at once.
-    assert openings(3e-5, w, (), (u, 0.0)) == pytest.approx((5e-7, 0.0, 0.0, 5e-7))
+    assert openings(3e-5, w, 5e-4, (), (u, 0.0)) == pytest.approx((5e-7, 0.0, 0.0, 5e-7))
 
 
 def test_underlap_holds_a_blocked_ram_at_the_mean_of_supply_and_exhaust(thesis) -> None:
@@ -79,7 +79,8 @@ def test_underlap_doubles_the_flow_gain_at_null(thesis) -> None:
     edge = cd * w * math.sqrt(2.0 * (thesis.supply_pressure - p) / rho)
 
     def inflow(z: float, underlap: float) -> float:
-        supply_left, left_exhaust, _, _ = plain_python(spool_openings)(z, w, (), (underlap, 0))
+        openings = plain_python(spool_openings)(z, w, 5e-4, (), (underlap, 0))
+        supply_left, left_exhaust, _, _ = openings
         return (cd * supply_left * math.sqrt(2.0 * (thesis.supply_pressure - p) / rho)
                 - cd * left_exhaust * math.sqrt(2.0 * (p - thesis.atmospheric_pressure) / rho))
 
@@ -341,3 +342,38 @@ def test_identified_values_carry_their_uncertainty_through_load_and_export(tmp_p
         with pytest.raises(ParameterError, match=r"port_width\.uncertainty") as caught:
             load_parameter_set(path)
         assert words in str(caught.value)
+
+
+def test_jet_pipe_valve_is_steep_at_null_and_saturates_at_the_linear_valves_opening() -> None:
+    from phact.valves import JetPipeValve
+    from phact.valves.jet_pipe import jet_pipe_openings, shape_constant
+
+    openings = plain_python(jet_pipe_openings)
+    w, z_max = 0.01, 5e-4
+    valve = JetPipeValve(null_gain=2.7)
+    k = valve.shape
+    assert k / math.tanh(k) == pytest.approx(2.7, rel=1e-12)
+    params = valve.kernel_parameters()
+    dz = 1e-9
+    slope = openings(dz, w, z_max, (), params)[0] / dz
+    assert slope == pytest.approx(2.7 * w, rel=1e-6)
+    assert openings(z_max, w, z_max, (), params)[0] == pytest.approx(w * z_max, rel=1e-12)
+    assert openings(-z_max, w, z_max, (), params) == pytest.approx((0, w * z_max, w * z_max, 0))
+    linear = JetPipeValve().kernel_parameters()
+    assert shape_constant(1.0) == 0.0
+    assert openings(2e-4, w, z_max, (), linear) == pytest.approx(
+        plain_python(spool_openings)(2e-4, w, z_max, (), (0.0, 0.0)), rel=1e-15)
+    with pytest.raises(ParameterError, match=r"valve\.null_gain"):
+        JetPipeValve(null_gain=0.5)
+
+
+def test_part_keys_carry_their_uncertainty(tmp_path) -> None:
+    from phact.parameters.export import parameter_set_toml
+
+    path = _set_with(tmp_path, '[valve]\nkind = "jet_pipe"\nnull_gain = { value = 2.7, '
+                     'uncertainty = "0.2", source = "identified" }\n')
+    params = load_parameter_set(path)
+    assert params.uncertainties["valve.null_gain"] == pytest.approx(0.2)
+    again = tmp_path / "again.toml"
+    again.write_text(parameter_set_toml(params))
+    assert load_parameter_set(again).uncertainties["valve.null_gain"] == pytest.approx(0.2)

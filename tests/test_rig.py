@@ -68,27 +68,17 @@ def test_halting_frequency_interpolates_the_stuck_fraction_in_log_frequency() ->
     assert halting_frequency(response) == math.inf
 
 
-def _measurement(verdict: str):
-    return SimpleNamespace(stable=verdict in ("decays", "rings", "creeps"), verdict=verdict)
-
-
-def test_force_loop_limit_skips_the_low_gains_friction_holds() -> None:
-    verdicts = ["stuck", "limit cycle", "decays", "decays", "rings", "limit cycle", "grows"]
-    assert rig._limit([_measurement(v) for v in verdicts]) == 5
-    assert rig._limit([_measurement(v) for v in ("decays", "rings")]) is None
-    assert rig._limit([_measurement("grows")]) == 0
-
-
 def test_oscillation_frequency_finds_the_dominant_one() -> None:
-    time = np.linspace(0.0, 3.0, 3001)
-    velocity = 0.01 * np.sin(2 * np.pi * 23.0 * time) + 0.002 * time
-    found = rig.oscillation_frequency(_Run(time, velocity))
-    assert found == pytest.approx(23.0, abs=0.05)
+    time = np.linspace(0.0, 3.0, 30001)
+    force = 2.0 * np.sin(2 * np.pi * 85.0 * time) + 5.0 * np.sin(2 * np.pi * 3.0 * time) + time
+    # The 3 Hz swing is larger, but below the 20 Hz the measure looks above.
+    assert rig.oscillation_frequency(_Run(time, force)) == pytest.approx(85.0, abs=0.05)
 
 
 class _Run:
-    def __init__(self, time, velocity):
-        self.time, self._velocity = time, velocity
+    def __init__(self, time, force):
+        self.time, self._force = time, force
 
     def __getitem__(self, name):
-        return self._velocity
+        assert name == "sensor_force"
+        return self._force

@@ -136,8 +136,8 @@ def valve_inflows(y, p, supply, port_left, port_right):
     from the supply."""
     valve_kind, valve_at = p[VALVE_KIND], int(p[VALVE_AT])
     supply_left, left_exhaust, supply_right, right_exhaust = valve_openings(
-        valve_kind, y[model.SPOOL], p[model.PORT_WIDTH], y, int(p[VALVE_STATES_AT]), p,
-        valve_at,
+        valve_kind, y[model.SPOOL], p[model.PORT_WIDTH], p[model.MAX_SPOOL], y,
+        int(p[VALVE_STATES_AT]), p, valve_at,
     )
     full = p[model.PORT_WIDTH] * p[model.MAX_SPOOL]
     fed_left = port_flow(supply_left, full, supply, port_left, p)

@@ -7,9 +7,10 @@ same question differently, on ``thesis1983`` beside it (docs/rig.md):
   on the rig set, set against Table 4-I's G_o and B_o, Fig. 3-12's f_out = 0.82 and Sec.
   4.3's friction halting near 20 Hz: the numbers the rig set was fitted to, and how well it
   fits them (``phact.experiments.rig_calibration``);
-- ``rig_force_loop``: the force loop's stability limit (Sec. 4.4.2): the highest force gain
-  that still settles at the compliant end, where the oscillation starts and at what frequency,
-  at the set's supply, at about 10 psig, and with the damper removed;
+- ``rig_force_loop``: the force loop's stability limit (Sec. 4.4.2): the force gain at which
+  the rest state at the compliant end goes unstable (``phact.analysis.testbench.small_signal``)
+  and the frequency of the oscillation, at the set's supply, at about 10 psig and with the
+  damper removed; and a run past the limit;
 - ``rig_table5_1``: Table 5-I's map measured on the rig set (``chapter5_map``), its metrics
   named ``rig.impedance.*``.
 """
@@ -22,12 +23,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from phact.analysis.testbench.frequency_test import simulate_frequency_response
-from phact.analysis.testbench.impedance_test import (
-    ImpedanceMeasurement,
-    ImpedanceTest,
-    disturbance_for,
-    measure_impedances,
-)
+from phact.analysis.testbench.small_signal import StabilityLimit, rest_poles, stability_limit
 from phact.control import ImpedanceController
 from phact.errors import ParameterError
 from phact.experiments import chapter4_frequency as frequency
@@ -42,7 +38,7 @@ from phact.experiments.rig_calibration import (
     smooth_fit,
     steady_force,
 )
-from phact.loads import RigidPayload
+from phact.loads import RigidPayload, ShakenPayload
 from phact.parameters import (
     THESIS_SET,
     ActuatorParameters,
@@ -52,10 +48,10 @@ from phact.parameters import (
 )
 from phact.parameters.files import read_document
 from phact.signals import Step
+from phact.simulation import InitialState, Simulation
 from phact.units import convert, parse_quantity
 
 __all__ = [
-    "FORCE_GAINS_MA_PER_LBF",
     "ForceLoopLimits",
     "force_loop_limits",
     "rig_frequency_response",
@@ -63,8 +59,6 @@ __all__ = [
     "sine_test_amplitude",
 ]
 
-FORCE_GAINS_MA_PER_LBF = tuple(float(g) for g in np.geomspace(0.01, 10.0, 31))
-"""Force gains K_aK_F tried (mA/lbf), log-spaced over three decades."""
 SOFT_STIFFNESS_LBF_PER_FT = 30.0
 """The compliant end's K_x (lbf/ft): the softest spring of Table 5-I's grid, where the thesis
 says backdrivability is limited by 'the maximum force gain realizable without exciting the high
@@ -144,6 +138,7 @@ def rig_frequency_response() -> Reproduction:
         note="f_out = steady sensor force / (A_p P*) of the immobilized, centred ram at rated "
         "current (damper fitted); fitted to it (+-0.01)",
     ))
+    metrics.append(_saturation_metric(rig))
     metrics = [replace(m, parameter_set=RIG_SET) for m in metrics]
     return Reproduction(
         "rig_table4_1", "The rig set's frequency response and Table 4-I",
@@ -160,19 +155,73 @@ def rig_frequency_response() -> Reproduction:
     )
 
 
+STANDARD_AIR_DENSITY = 1.204
+"""kg/m^3 of a standard cubic foot: dry air at 14.7 psia and 68 degF (20 degC)."""
+
+
+def saturation_flow(actuator: ActuatorParameters) -> float:
+    """The valve's largest flow, standard m^3/s: one edge at full opening w z_max passing
+    supply to atmosphere by the set's orifice law (the jet-pipe's full opening is the linear
+    valve's, so its null gain leaves this unchanged)."""
+    from phact.elements.orifice import orifice_volume_flow
+    from phact.kernel_cache import plain_python
+
+    volume = plain_python(orifice_volume_flow)(
+        actuator.discharge_coefficient, actuator.port_width * actuator.max_spool_position,
+        actuator.average_density, actuator.supply_pressure, actuator.atmospheric_pressure)
+    return volume * actuator.average_density / STANDARD_AIR_DENSITY
+
+
+def _saturation_metric(rig_set: ActuatorParameters) -> Metric:
+    from phact.kernel_cache import plain_python
+    from phact.orifices.isentropic import isentropic_mass_flow
+
+    ours = saturation_flow(rig_set)
+    choked = plain_python(isentropic_mass_flow)(
+        rig_set.discharge_coefficient, rig_set.port_width * rig_set.max_spool_position,
+        rig_set.supply_pressure, rig_set.atmospheric_pressure, rig_set.supply_temperature,
+        rig_set.gas_constant, rig_set.heat_capacity_ratio) / STANDARD_AIR_DENSITY
+    scfm = convert(1.0, "ft**3/min", "m**3/s")
+    null_gain = getattr(rig_set.valve, "null_gain", 1.0)
+    return Metric(
+        "rig.sec_6_2_1.saturation_flow", ours, "m**3/s",
+        "Sec. 6.2.1: the servovalve flow saturates at 'approximately 16 SCFM for the "
+        "valve used'", thesis=16.0 * scfm, thesis_unit="ft**3/min",
+        ours_in_thesis_unit=ours / scfm, thesis_in_thesis_unit=16.0,
+        explained_by="docs/rig.md#the-valves-saturation-flow",
+        note=f"one edge at full opening w z_max, supply to atmosphere, standard air "
+        f"({STANDARD_AIR_DENSITY} kg/m^3): the incompressible law of eq. 3.26 at rho_av "
+        f"gives {ours / scfm:.3g} SCFM, the isentropic law choked {choked / scfm:.3g} SCFM; "
+        "the thesis's 16 lies between. The same flow gain at null from a w widened by the "
+        f"null gain ({null_gain:.3g}) would saturate at {ours / scfm * null_gain:.3g} SCFM",
+    )
+
+
 # ----- the force loop's limit ----------------------------------------------------------------
+
+
+SEARCH_GAINS_MA_PER_LBF = (1e-3, 1e3)
+"""The force gains searched for the small-signal limit, mA/lbf."""
+CURVE_GAINS = 49
+"""Force gains along the growth-rate curve drawn."""
+SIMULATED_MARGIN = 10.0
+"""The runs that show the oscillation are at this multiple of the rig's limit, where the
+rig's rest state grows at about 50/s: fast against the push and the friction's events."""
 
 
 @dataclass(frozen=True)
 class ForceLoopLimits(FigureData):
-    """Each (set, configuration)'s impedance tests along the force gain at the soft end."""
+    """The rest state's fastest growth rate along the force gain, per (set, configuration),
+    and two runs at 10 times the rig's limit: the rig's and the thesis model's."""
 
-    force_gains: tuple[float, ...]
-    """K_aK_F tried, A/N."""
-    verdicts: dict[tuple[str, str], tuple[str, ...]]
-    """(set, configuration) -> the verdict at each force gain."""
-    onset_runs: dict[tuple[str, str], object]
-    """(set, configuration) -> the SimulationResult at the first unstable gain."""
+    force_gains: np.ndarray
+    """K_aK_F along the curves, A/N."""
+    growth: dict[tuple[str, str], np.ndarray]
+    """(set, configuration) -> the largest real part of the rest state's poles, 1/s."""
+    limits: dict[tuple[str, str], StabilityLimit]
+    """(set, configuration) -> its small-signal limit (gain in A/N)."""
+    runs: dict[str, object]
+    """Set name -> the backdriven run at 4 times the rig's nominal limit."""
 
 
 def _configured(actuator: ActuatorParameters, configuration: str) -> ActuatorParameters:
@@ -183,124 +232,178 @@ def _configured(actuator: ActuatorParameters, configuration: str) -> ActuatorPar
     return actuator
 
 
-def _sweep(actuator: ActuatorParameters, payload: float) -> list[ImpedanceMeasurement]:
+def _builder(actuator: ActuatorParameters, payload: float):
+    """A Simulation at rest about the null pressure 0.8 P_s under the soft impedance
+    controller, as a function of its force gain (A/N)."""
     stiffness = convert(SOFT_STIFFNESS_LBF_PER_FT, "lbf/ft", "N/m")
-    force = disturbance_for(actuator, stiffness)
-    tests = [ImpedanceTest(actuator, ImpedanceController(Step(0.0), stiffness,
-                                                         convert(g, "mA/lbf", "A/N")),
-                           payload, force) for g in FORCE_GAINS_MA_PER_LBF]
-    return measure_impedances(tests, keep_runs=True)
+    rest = 0.8 * actuator.supply_pressure
+    initial = InitialState(pressure_left=rest, pressure_right=rest)
+
+    def build(gain: float) -> Simulation:
+        return Simulation(actuator, RigidPayload(payload, 0.0),
+                          ImpedanceController(Step(0.0), stiffness, gain), initial)
+
+    return build
 
 
-def _limit(measurements: list[ImpedanceMeasurement]) -> int | None:
-    """Index of the first force gain that is not stable above the lowest stable one (at the
-    lowest gains friction holds the ram or a slow servo creeps: no stability limit); None if
-    every gain from there up is stable, 0 if none is."""
-    stable = [m.stable for m in measurements]
-    if not any(stable):
-        return 0
-    start = stable.index(True)
-    for index in range(start, len(stable)):
-        if not stable[index]:
-            return index
-    return None
-
-
-def oscillation_frequency(run) -> float:
-    """The dominant frequency (Hz) of the ram's velocity over the second half of a run: its
-    spectrum's peak, zero-padded to 0.05 Hz bins (the mean and trend removed)."""
-    time, velocity = run.time, run["velocity"]
-    late = time >= 0.5 * time[-1]
-    grid = np.linspace(time[late][0], time[-1], int(late.sum()))
-    samples = np.interp(grid, time, velocity)
+def oscillation_frequency(run, above: float = 20.0) -> float:
+    """The dominant frequency (Hz) above ``above`` Hz of a run's sensor force: its
+    spectrum's peak, zero-padded to 0.05 Hz bins, the mean and trend removed."""
+    time, force = run.time, run["sensor_force"]
+    grid = np.linspace(time[0], time[-1], time.size)
+    samples = np.interp(grid, time, force)
     samples = samples - np.polyval(np.polyfit(grid, samples, 1), grid)
     spacing = grid[1] - grid[0]
     size = max(samples.size, round(20.0 / spacing))
     spectrum = np.abs(np.fft.rfft(samples * np.hanning(samples.size), n=size))
     frequencies = np.fft.rfftfreq(size, spacing)
-    return float(frequencies[1 + int(np.argmax(spectrum[1:]))])
+    band = frequencies > above
+    return float(frequencies[band][int(np.argmax(spectrum[band]))])
+
+
+def _growth_curve(build, gains: np.ndarray) -> np.ndarray:
+    return np.array([_fastest(rest_poles(build(g))) for g in gains])
+
+
+def _fastest(poles: np.ndarray) -> float:
+    return float(np.max(np.where(np.abs(poles) < 1e-6, -np.inf, poles.real)))
+
+
+PUSH_FREQUENCY = 2.0
+"""Hz of the hand's push in the runs that show the oscillation."""
+PUSH_STICTION_MULTIPLE = 1.5
+"""The push's amplitude, times the breakaway friction: enough to keep the ram sliding (the
+oscillation lives only while it slides: a stuck ram opens the loop through its payload)."""
+
+
+def _run_at(actuator: ActuatorParameters, payload: float, gain: float):
+    """The payload pushed back and forth by a 2 Hz force (a hand backdriving the ram, Sec.
+    4.4.2) under the soft impedance controller at ``gain`` A/N."""
+    stiffness = convert(SOFT_STIFFNESS_LBF_PER_FT, "lbf/ft", "N/m")
+    push = ShakenPayload(mass=payload, force_amplitude=PUSH_STICTION_MULTIPLE
+                         * actuator.stiction, frequency=PUSH_FREQUENCY)
+    rest = 0.8 * actuator.supply_pressure
+    sim = Simulation(actuator, push, ImpedanceController(Step(0.0), stiffness, gain),
+                     InitialState(pressure_left=rest, pressure_right=rest))
+    return sim.run(RUN_DURATION)
+
+
+def high_frequency_force(run, centre: float) -> float:
+    """RMS (N) of a run's sensor force within 30 % of ``centre`` Hz (the spectrum cut
+    sharply), over its second half: the oscillation, apart from the broadband steps of
+    stick and slip."""
+    time, force = run.time, run["sensor_force"]
+    late = time >= 0.5 * time[-1]
+    grid = np.linspace(time[late][0], time[-1], int(late.sum()))
+    samples = np.interp(grid, time, force)
+    spectrum = np.fft.rfft(samples - samples.mean())
+    frequencies = np.fft.rfftfreq(grid.size, grid[1] - grid[0])
+    spectrum[np.abs(frequencies / centre - 1.0) > 0.3] = 0.0
+    return float(np.std(np.fft.irfft(spectrum, n=grid.size)))
+
+
+RUN_DURATION = 2.0
+"""Seconds of the runs that show the oscillation: four pushes."""
 
 
 def force_loop_limits() -> Reproduction:
-    """Sec. 4.4.2: the highest stable force gain at the compliant end, the oscillation past
-    it, at the set's supply, at about 10 psig and without the damper; rig and thesis model."""
-    gains = FORCE_GAINS_MA_PER_LBF
-    verdicts, onsets, metrics = {}, {}, []
-    limits: dict[tuple[str, str], float] = {}
+    """Sec. 4.4.2: the force gain at which the rest state goes unstable at the compliant end,
+    and the oscillation's frequency, at the set's supply, at about 10 psig and without the
+    damper, on the rig set and on the thesis's model; and a run past the rig's limit."""
+    low, high = (convert(g, "mA/lbf", "A/N") for g in SEARCH_GAINS_MA_PER_LBF)
+    gains = np.geomspace(low, high, CURVE_GAINS)
+    growth, limits, runs = {}, {}, {}
     for set_name in (RIG_SET, THESIS_SET):
         base, payload = load_parameter_set(set_name), load_payload(set_name).mass
         for configuration in CONFIGURATIONS:
-            found = _sweep(_configured(base, configuration), payload)
-            verdicts[(set_name, configuration)] = tuple(m.verdict for m in found)
-            first = _limit(found)
-            limits[(set_name, configuration)] = (
-                gains[-1] if first is None else math.nan if first == 0 else gains[first - 1])
-            if first is not None and found[first].run is not None:
-                onsets[(set_name, configuration)] = found[first].run
-    metrics += _force_loop_metrics(limits, onsets)
+            build = _builder(_configured(base, configuration), payload)
+            growth[(set_name, configuration)] = _growth_curve(build, gains)
+            limits[(set_name, configuration)] = stability_limit(build, low, high)
+    shown = SIMULATED_MARGIN * limits[(RIG_SET, "nominal")].gain
+    for set_name in (RIG_SET, THESIS_SET):
+        runs[set_name] = _run_at(load_parameter_set(set_name), load_payload(set_name).mass,
+                                 shown)
+    metrics = _force_loop_metrics(limits, runs, shown)
     return Reproduction(
         "rig_force_loop", "The force loop's stability limit, rig and model",
         "Section 4.4.2: unstable behaviour at high force gains, a high-frequency oscillation",
-        f"Impedance tests (a step force on the 0.32 slug payload) at the compliant end, K_x = "
-        f"{SOFT_STIFFNESS_LBF_PER_FT:g} lbf/ft, K_v = 0, for {len(gains)} force gains from "
-        f"{gains[0]:g} to {gains[-1]:g} mA/lbf: the highest gain still stable, and the "
-        "oscillation at the next. On the rig set and on the thesis's model.",
+        f"The impedance controller at the compliant end (K_x = {SOFT_STIFFNESS_LBF_PER_FT:g} "
+        "lbf/ft, K_v = 0) on the 0.32 slug payload: the fastest growth rate of the model's "
+        "rest state (its compiled equations linearized numerically, the ram free, chambers at "
+        "0.8 P_s) along the force gain; and, at 10 times the rig's limit on both sets, the "
+        "payload backdriven by a 2 Hz push. Top: above zero, the rest state is unstable.",
         metrics=metrics,
-        data=ForceLoopLimits(tuple(convert(g, "mA/lbf", "A/N") for g in gains), verdicts,
-                             onsets),
+        data=ForceLoopLimits(gains, growth, limits, runs),
         settings={"sets": f"{RIG_SET}, {THESIS_SET}",
                   "K_x": f"{SOFT_STIFFNESS_LBF_PER_FT:g} lbf/ft", "K_v": "0",
                   "supplies": f"the set's, and {LOW_SUPPLY_PSIA:g} psia",
-                  "damper": "fitted at a_d = 1.0, and removed"},
+                  "damper": "fitted at a_d = 1.0, and removed",
+                  "search": f"K_aK_F {SEARCH_GAINS_MA_PER_LBF[0]:g} to "
+                  f"{SEARCH_GAINS_MA_PER_LBF[1]:g} mA/lbf, to 1 %"},
     )
 
 
 def _gain_metric(set_name: str, name: str, value: float, source: str, note: str) -> Metric:
-    return Metric(name, convert(value, "mA/lbf", "A/N") if math.isfinite(value) else value,
-                  "A/N", source, note=note, thesis_unit="mA/lbf",
-                  ours_in_thesis_unit=value, parameter_set=set_name)
+    return Metric(name, value, "A/N", source, note=note, thesis_unit="mA/lbf",
+                  ours_in_thesis_unit=convert(value, "A/N", "mA/lbf"),
+                  parameter_set=set_name)
 
 
-def _force_loop_metrics(limits: dict, onsets: dict) -> list[Metric]:
+_SOURCE_442 = ("Sec. 4.4.2, p. 79: 'unstable behavior at high force gains characterized by a "
+               "high frequency oscillation that is not predicted by the linear model, nor by the "
+               "more complex nonlinear model'")
+
+
+def _force_loop_metrics(limits: dict, runs: dict, shown: float) -> list[Metric]:
     metrics = []
-    top = FORCE_GAINS_MA_PER_LBF[-1]
+    top = SEARCH_GAINS_MA_PER_LBF[1]
     for set_name, prefix in ((RIG_SET, f"rig.{FORCE_LOOP}"), (THESIS_SET, FORCE_LOOP)):
         for configuration in CONFIGURATIONS:
             limit = limits[(set_name, configuration)]
-            run = onsets.get((set_name, configuration))
-            past = (f"; past it, an oscillation at {oscillation_frequency(run):.3g} Hz"
-                    if run is not None
-                    else f"; stable up to the largest gain tried, {top:g} mA/lbf")
+            words = (f"unstable from here, a pair at {limit.frequency:.3g} Hz crossing"
+                     if limit.found else f"stable up to the largest gain searched, {top:g} "
+                     "mA/lbf (a lower bound)")
             metrics.append(_gain_metric(
-                set_name, f"{prefix}.{configuration}.max_stable_force_gain", limit,
-                "Sec. 4.4.2, p. 79: 'unstable behavior at high force gains characterized by a "
-                "high frequency oscillation'",
-                f"{set_name}, {configuration.replace('_', ' ')}: highest K_aK_F whose step-"
-                f"force test at K_x = {SOFT_STIFFNESS_LBF_PER_FT:g} lbf/ft stays stable{past}",
+                set_name, f"{prefix}.{configuration}.max_stable_force_gain", limit.gain,
+                _SOURCE_442,
+                f"{set_name}, {configuration.replace('_', ' ')}: the force gain K_aK_F at which "
+                f"the rest state (chambers at 0.8 P_s, ram free) of the impedance controller at "
+                f"K_x = {SOFT_STIFFNESS_LBF_PER_FT:g} lbf/ft goes unstable: {words}",
             ))
-            if run is not None:
+            if limit.found:
                 metrics.append(Metric(
-                    f"{prefix}.{configuration}.oscillation_frequency",
-                    oscillation_frequency(run), "Hz",
-                    "Sec. 4.4.2, p. 79: 'a high frequency oscillation'",
-                    note=f"{set_name}: dominant frequency of the ram's velocity over the "
-                    "second half of the test at the first unstable force gain",
-                    parameter_set=set_name,
+                    f"{prefix}.{configuration}.oscillation_frequency", limit.frequency, "Hz",
+                    _SOURCE_442, parameter_set=set_name,
+                    note=f"{set_name}: the frequency of the pair of poles that crosses into "
+                    "the right half plane at the limit",
                 ))
-    rig = {c: limits[(RIG_SET, c)] for c in CONFIGURATIONS}
+    rig = {c: limits[(RIG_SET, c)].gain for c in CONFIGURATIONS}
     metrics.append(Metric(
         f"rig.{FORCE_LOOP}.low_supply_gain_ratio", rig["low_supply"] / rig["nominal"], "1",
         "Sec. 4.4.2, p. 80: lowering the supply to about 10 psig allowed 'a higher force gain'",
-        note="highest stable K_aK_F at 24.7 psia over that at 125 psia, rig set (> 1: the "
-        "thesis's observation)", parameter_set=RIG_SET,
+        note="the rig's limit at 24.7 psia over that at 125 psia (> 1: the thesis's "
+        "observation)", parameter_set=RIG_SET,
     ))
     metrics.append(Metric(
         f"rig.{FORCE_LOOP}.damper_gain_ratio", rig["nominal"] / rig["damper_removed"], "1",
         "Sec. 6.2.3, p. 110: hydraulic damping 'does not attenuate the high frequency "
         "oscillations observed at high force gains'",
-        note="highest stable K_aK_F with the damper fitted over that with it removed, rig set "
-        "(<= 1: the damper buys no force gain)", parameter_set=RIG_SET,
+        note="the rig's limit with the damper fitted over that with it removed (1: the damper "
+        "buys no force gain; its force c|v|v has no slope at rest)", parameter_set=RIG_SET,
     ))
+    centre = limits[(RIG_SET, "nominal")].frequency
+    for set_name, prefix in ((RIG_SET, f"rig.{FORCE_LOOP}"), (THESIS_SET, FORCE_LOOP)):
+        run = runs[set_name]
+        metrics.append(Metric(
+            f"{prefix}.simulated.oscillation_force", high_frequency_force(run, centre), "N",
+            _SOURCE_442, parameter_set=set_name,
+            note=f"{set_name}: the payload backdriven by a {PUSH_FREQUENCY:g} Hz push of "
+            f"{PUSH_STICTION_MULTIPLE:g} times the breakaway friction at K_aK_F = "
+            f"{convert(shown, 'A/N', 'mA/lbf'):.3g} mA/lbf ({SIMULATED_MARGIN:g} times the "
+            f"rig's limit): rms of the sensor force within 30 % of the rig's "
+            f"{centre:.3g} Hz over the last {RUN_DURATION / 2:g} s; its strongest frequency "
+            f"above 20 Hz {oscillation_frequency(run):.3g} Hz",
+        ))
     return metrics
 
 

@@ -14,12 +14,19 @@ hardware (a sine test, eq. 4.7 fitted up to 20 Hz) run on the model gives the th
   +-0.01, read off a figure);
 - static friction halting the ram "above approximately 20 hz" (Section 4.3; +-15 %).
 
-The free values: the valve's effective metering width w (the flow gain: the rig's valve is a
-jet-pipe, whose "port width" is a fit, not a drawing dimension), the piston leakage R_al (with
-w it sets f_out), the viscous damping b and the damper's discharge coefficient C_do (B_o
+The rig's own parts, beside the thesis's model: its Atchley jet-pipe servovalve (Section 2.2),
+whose opening is steep at null and saturates at the linear valve's full opening (the thesis
+gives the saturation, about 16 SCFM, Section 6.2.1; ``phact.valves.jet_pipe``), and a
+pneumatic line between the valve and each chamber (1 m of 4 mm bore: assumed, the thesis
+gives none; Section 4.4.2 blames the rig's high-frequency instability on "transport delay in
+the air supply lines").
+
+The free values: the jet-pipe's flow gain at null over the linear valve's (``valve.null_gain``,
+which sets G_o), the viscous damping b and the damper's discharge coefficient C_do (B_o
 without and with the damper), and the sine test's current amplitude, which the thesis does not
-give (with w and friction it sets where friction halts the ram). Their 1-sigma uncertainties are
-the weighted least-squares covariance (J^T W J)^-1 at the optimum.
+give (with the flow gain and friction it sets where friction halts the ram). f_out = 0.82 is
+met by the thesis's own leakage at the valve's full opening, and is kept as a check. Their
+1-sigma uncertainties are the weighted least-squares covariance (J^T W J)^-1 at the optimum.
 
 Run ``python -m phact.experiments.rig_calibration`` to repeat it (a few minutes); it prints the
 estimates and, with ``--write PATH``, writes the set.
@@ -47,11 +54,14 @@ from phact.analysis.testbench.frequency_test import (
 from phact.analysis.testbench.response import steady_value
 from phact.control import OpenLoop
 from phact.experiments import chapter4_frequency as frequency
+from phact.lines import LumpedLine
 from phact.loads import Immobilized, RigidPayload
 from phact.parameters import ActuatorParameters, load_linear_parameters, load_payload
 from phact.parameters.reference import air_compliance, reference_variables
 from phact.signals import Step
 from phact.simulation import InitialState, Simulation
+from phact.units import si_unit
+from phact.valves import JetPipeValve
 
 __all__ = [
     "DAMPER_CASES",
@@ -64,6 +74,7 @@ __all__ = [
     "case_actuator",
     "halting_frequency",
     "measure",
+    "rig_parts",
     "smooth_fit",
     "steady_force",
 ]
@@ -113,9 +124,30 @@ TARGETS: tuple[Target, ...] = (
 )
 """What the rig set is fitted to."""
 
-FREE = ("port_width", "leakage_coefficient", "viscous_damping",
-        "damper_discharge_coefficient", "amplitude")
-"""The values fitted: four of the actuator's fields and the sine test's current amplitude."""
+FREE = ("valve.null_gain", "viscous_damping", "damper_discharge_coefficient", "amplitude")
+"""The values fitted: the valve's null gain, two of the actuator's fields and the sine test's
+current amplitude."""
+
+RIG_LINE = LumpedLine(length=1.0, diameter=4e-3, segments=2)
+"""The rig's line, each side: 1 m of 4 mm bore (assumed; docs/rig.md shows the force loop's
+limit across 0.5-3 m). Two segments place its first resonance within 3 % of c/(4L)."""
+
+LINE_SOURCES = {
+    "line.length": "assumed: 1 m between the valve and each cylinder port (the thesis gives no "
+                   "length; Sec. 4.4.2 blames 'transport delay in the air supply lines'); "
+                   "docs/rig.md shows 0.5-3 m",
+    "line.diameter": "assumed: 4 mm bore (6 mm outside) tube, a common size for a valve of "
+                     "16 SCFM",
+    "line.segments": "chosen: 2 segments put the first resonance within 3 % of c/(4L) "
+                     "(docs/model.md)",
+    "line.exponent": "default: adiabatic waves in the line (k = 1.4)",
+    "line.viscosity": "default: air at 15-20 degC",
+}
+
+
+def rig_parts(null_gain: float) -> dict:
+    """The rig's parts at a given jet-pipe null gain: its valve and its line."""
+    return {"valve": JetPipeValve(null_gain=null_gain), "line": RIG_LINE}
 
 
 def halting_frequency(response: SimulatedFrequencyResponse) -> float:
@@ -213,16 +245,24 @@ class Calibration:
     residuals: dict[str, float]
 
     def actuator(self, base: ActuatorParameters) -> ActuatorParameters:
-        """``base`` with the fitted actuator fields."""
-        return base.with_overrides(**{n: v for n, v in self.estimates.items()
-                                      if n != "amplitude"})
+        """``base`` with the fitted values and the rig's parts."""
+        values = dict(self.estimates)
+        values.pop("amplitude")
+        return with_values(base, values)
+
+
+def with_values(base: ActuatorParameters, values: dict[str, float]) -> ActuatorParameters:
+    """``base`` with the rig's parts at ``values["valve.null_gain"]`` and its other fields."""
+    values = dict(values)
+    parts = rig_parts(values.pop("valve.null_gain"))
+    return base.with_overrides(**values).with_parts(**parts)
 
 
 def _apply(base: ActuatorParameters, names: Sequence[str], start: np.ndarray,
            scaled: np.ndarray) -> tuple[ActuatorParameters, float]:
     values = dict(zip(names, start * np.exp(scaled), strict=True))
     amplitude = values.pop("amplitude")
-    return base.with_overrides(**values), amplitude
+    return with_values(base, values), amplitude
 
 
 def calibrate(base: ActuatorParameters, start: dict[str, float],
@@ -246,6 +286,9 @@ def calibrate(base: ActuatorParameters, start: dict[str, float],
 
     lower = np.full(len(names), -math.log(4.0))
     upper = np.full(len(names), math.log(4.0))
+    if "valve.null_gain" in names:  # a jet-pipe's null gain is 1 at least (the linear valve)
+        at = names.index("valve.null_gain")
+        lower[at] = max(lower[at], math.log(1.01 / origin[at]))
     rated = base.rated_current
     lower[-1] = math.log(0.05 * rated / origin[-1])
     upper[-1] = math.log(0.9 * rated / origin[-1])
@@ -281,16 +324,13 @@ def rig_set_text(calibration: Calibration, extra_tables: str = "") -> str:
     text = text.replace('name = "thesis1983"', f'name = "{RIG_SET}"')
     text = re.sub(r'description = """\\\n.*?"""', _description(), text, count=1, flags=re.S)
     for name, value in calibration.estimates.items():
-        if name == "amplitude":
+        if name in ("amplitude", "valve.null_gain"):
             continue
         unit = _SI_UNITS[name]
         sigma = calibration.sigmas[name]
-        source = (f"identified (phact.experiments.rig_calibration): fitted so that the "
-                  f"thesis's identification run on the model gives Table 4-I's G_o and B_o, "
-                  f"Fig. 3-12's f_out = 0.82 and friction halting near 20 Hz; was "
-                  f"{_thesis_entry(text, name)}")
         entry = (f'{name} = {{ value = "{f"{value:.5g} {unit}".strip()}", uncertainty = '
-                 f'"{f"{sigma:.2g} {unit}".strip()}", source = "{source}" }}')
+                 f'"{f"{sigma:.2g} {unit}".strip()}", source = "{_IDENTIFIED}; was '
+                 f'{_thesis_entry(text, name)}" }}')
         text = re.sub(rf"^{name} = .*$", lambda _m, e=entry: e, text, count=1, flags=re.M)
     amplitude = calibration.estimates["amplitude"]
     text += (
@@ -300,11 +340,29 @@ def rig_set_text(calibration: Calibration, extra_tables: str = "") -> str:
         'set: the current amplitude of the thesis\'s sine test (Sec. 4.3), which it does not '
         'print" }\n'
     )
+    gain, gain_sigma = calibration.estimates["valve.null_gain"], calibration.sigmas[
+        "valve.null_gain"]
+    text += (
+        '\n[valve]\nkind = "jet_pipe"\n'
+        f'null_gain = {{ value = {gain:.4g}, uncertainty = "{gain_sigma:.2g}", source = '
+        f'"{_IDENTIFIED}: the Atchley jet-pipe valve (Sec. 2.2), its flow at full deflection '
+        'the linear valve\'s w z_max (about 16 SCFM, Sec. 6.2.1)" }\n'
+        '\n[line]\nkind = "lumped"\n'
+    )
+    for key in ("length", "diameter", "segments", "exponent", "viscosity"):
+        key_spec = next(k for k in type(RIG_LINE).KEYS if k.name == key)
+        unit = si_unit(key_spec.quantity.dimension) if key_spec.quantity else ""
+        value = f"{float(getattr(RIG_LINE, key_spec.target)):.9g} {unit}".strip()
+        text += (f'{key} = {{ value = "{value}", source = "{LINE_SOURCES["line." + key]}" '
+                 "}\n")
     return text + extra_tables
 
 
-_SI_UNITS = {"port_width": "m", "leakage_coefficient": "m**5/(N*s)",
-             "viscous_damping": "N*s/m", "damper_discharge_coefficient": ""}
+_IDENTIFIED = ("identified (phact.experiments.rig_calibration): fitted so that the thesis's "
+               "identification run on the model gives Table 4-I's G_o and B_o and friction "
+               "halting near 20 Hz")
+
+_SI_UNITS = {"viscous_damping": "N*s/m", "damper_discharge_coefficient": ""}
 
 
 def _thesis_entry(text: str, name: str) -> str:
@@ -314,8 +372,8 @@ def _thesis_entry(text: str, name: str) -> str:
 
 def _description() -> str:
     return ('description = """\\\nThe 1983 thesis\'s rig calibrated: thesis1983 with the '
-            "valve's flow gain, piston leakage, viscous damping and damper discharge "
-            "coefficient identified from Table 4-I, Fig. 3-12 and Sec. 4.3 "
+            "rig's jet-pipe valve and lines, its null flow gain, viscous damping and damper "
+            "discharge coefficient identified from Table 4-I and Sec. 4.3 "
             '(phact.experiments.rig_calibration; docs/rig.md)."""')
 
 
@@ -326,9 +384,8 @@ def main(argv: Sequence[str] = ()) -> int:
     base = load_parameter_set("thesis1983")
     # Where an earlier run of this fit ended: the search is rough (friction), so it starts
     # near its optimum; from the thesis's own values it walks there in ~10 iterations.
-    start = {"port_width": 0.0279, "leakage_coefficient": 3.40e-10,
-             "viscous_damping": 75.4, "damper_discharge_coefficient": 0.155,
-             "amplitude": 1.57e-3}
+    start = {"valve.null_gain": 3.0, "viscous_damping": 60.0,
+             "damper_discharge_coefficient": 0.12, "amplitude": 1.5e-3}
     calibration = calibrate(base, start, progress=lambda line: print(line, flush=True))
     for name in calibration.names:
         print(f"{name:30s} {calibration.estimates[name]:.5g} +- {calibration.sigmas[name]:.2g}")

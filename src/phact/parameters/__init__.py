@@ -155,7 +155,7 @@ def load_parameter_set(
         document["parameters"], "parameters", FIELD_BY_NAME, label, uncertainties
     )
     _apply_overrides(overrides, FIELD_BY_NAME, "the parameter set", values, raw, sources)
-    parts, part_sources = read_parts(document, label)
+    parts, part_sources = read_parts(document, label, uncertainties)
     for name in overrides or {}:
         uncertainties.pop(name, None)
     actuator = _build_actuator(set_name, values, raw, {**sources, **part_sources}, label, parts)

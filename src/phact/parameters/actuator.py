@@ -215,9 +215,11 @@ class ActuatorParameters:
         return dataclasses.replace(self, **changes)
 
     def with_thesis_parts(self) -> ActuatorParameters:
-        """A copy with the thesis's valve, orifice law and chamber law in place of its own."""
+        """A copy with the thesis's parts in place of its own: its valve, orifice law and
+        chamber law, no line and an ideal supply."""
         return dataclasses.replace(self, valve=SpoolValve(), orifice=IncompressibleOrifice(),
-                                   chamber=MeanPressureChamber())
+                                   chamber=MeanPressureChamber(), line=NoLine(),
+                                   supply=IdealSupply())
 
     @property
     def thesis_parts(self) -> bool:

@@ -48,7 +48,8 @@ def parameter_set_toml(
         source = params.sources.get(spec.name, "unknown")
         lines.append(_entry(spec, getattr(params, spec.name), source,
                             params.uncertainties.get(spec.name)))
-    lines += part_tables_toml({part: getattr(params, part) for part in PARTS}, params.sources)
+    lines += part_tables_toml({part: getattr(params, part) for part in PARTS}, params.sources,
+                              params.uncertainties)
     if payload is not None:
         lines += ["", "[payload]"]
         for spec in PAYLOAD_FIELDS:

@@ -11,6 +11,7 @@ orifice law, the compliance at the mean pressure, no line, an ideal supply).
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -51,14 +52,32 @@ def _kind_class(part: str, table: Mapping[str, Any], label: str) -> type[Compone
                              f"is not a {part} kind; known: {known} (in {label})") from None
 
 
-def _part(part: str, table: object, label: str) -> tuple[Component, dict[str, str]]:
-    """The component a ``[part]`` table describes, and the sources of its values."""
+def _sigma(text: str, dimension: str, value: float, field: str, label: str) -> float:
+    """A 1-sigma uncertainty in SI: a quantity of the key's dimension, or "x %" of ``value``."""
+    if text.strip().endswith("%"):
+        try:
+            sigma = abs(value) * float(text.strip()[:-1]) / 100.0
+        except ValueError:
+            sigma = math.nan
+    else:
+        sigma = parse_quantity(text, dimension, f"{field}.uncertainty")
+    if not math.isfinite(sigma) or sigma < 0.0:
+        raise ParameterError(f"{field}.uncertainty", text,
+                             f"must be a finite, non-negative 1-sigma value, in {label}")
+    return sigma
+
+
+def _part(part: str, table: object,
+          label: str) -> tuple[Component, dict[str, str], dict[str, float]]:
+    """The component a ``[part]`` table describes, the sources of its values and the
+    uncertainties of those that carry one."""
     if not isinstance(table, dict):
         raise ParameterError(part, table, f"must be a TOML table [{part}] in {label}")
     cls = _kind_class(part, table, label)
     keys = {key.name: key for key in cls.KEYS}
     values: dict[str, float] = {}
     sources: dict[str, str] = {}
+    uncertainties: dict[str, float] = {}
     for name, entry in table.items():
         if name == "kind":
             continue
@@ -68,38 +87,52 @@ def _part(part: str, table: object, label: str) -> tuple[Component, dict[str, st
             raise ParameterError(field, entry, f"is not a key of {part} kind {cls.KIND!r} "
                                  f"(its keys: {allowed}), in {label}")
         example = keys[name].quantity.example if keys[name].quantity else "1.0"
-        if not isinstance(entry, dict) or set(entry) != {"value", "source"}:
+        if (not isinstance(entry, dict) or not {"value", "source"} <= set(entry)
+                or not set(entry) <= {"value", "source", "uncertainty"}):
             raise ParameterError(field, entry, f"must be {{ value = {example}, source = "
-                                 f'"..." }}, in [{part}] of {label}')
+                                 f'"..." }} (and, if known, uncertainty = "..."), in '
+                                 f"[{part}] of {label}")
         if not isinstance(entry["source"], str) or not entry["source"].strip():
             raise ParameterError(field, entry["source"], "source must be a non-empty string")
         dimension = keys[name].quantity.dimension if keys[name].quantity else ""
         values[keys[name].target] = parse_quantity(entry["value"], dimension, field)
         sources[field] = entry["source"]
+        if "uncertainty" in entry:
+            sigma = entry["uncertainty"]
+            if not isinstance(sigma, str):
+                raise ParameterError(f"{field}.uncertainty", sigma,
+                                     f'must be a string such as "5 %" (1 sigma), in {label}')
+            uncertainties[field] = _sigma(sigma, dimension, values[keys[name].target], field,
+                                          label)
     for key in cls.KEYS:
         if key.default is REQUIRED and key.target not in values:
             raise ParameterError(f"{part}.{key.name}", None,
                                  f"is required by {part} kind {cls.KIND!r}; give "
                                  f'{key.name} = {{ value = {key.quantity.example}, source = '
                                  f'"..." }} in [{part}] of {label}')
-    return cls(**values), sources
+    return cls(**values), sources, uncertainties
 
 
-def read_parts(document: Mapping[str, Any], label: str) -> tuple[dict[str, Component],
-                                                                  dict[str, str]]:
-    """Each part the set chooses (the thesis's where it has no table), and their sources."""
+def read_parts(document: Mapping[str, Any], label: str,
+               uncertainties: dict[str, float] | None = None,
+               ) -> tuple[dict[str, Component], dict[str, str]]:
+    """Each part the set chooses (the thesis's where it has no table), and their sources;
+    the uncertainties given (``part.key``: SI) go into ``uncertainties``."""
     parts: dict[str, Component] = {}
     sources: dict[str, str] = {}
     for part in PARTS:
         if part in document:
-            parts[part], found = _part(part, document[part], label)
+            parts[part], found, sigmas = _part(part, document[part], label)
             sources.update(found)
+            if uncertainties is not None:
+                uncertainties.update(sigmas)
         else:
             parts[part] = DEFAULT_PARTS[part]()
     return parts, sources
 
 
-def part_tables_toml(parts: Mapping[str, Component], sources: Mapping[str, str]) -> list[str]:
+def part_tables_toml(parts: Mapping[str, Component], sources: Mapping[str, str],
+                     uncertainties: Mapping[str, float] | None = None) -> list[str]:
     """TOML lines of the parts that are not the thesis's defaults (SI units written out)."""
     lines: list[str] = []
     for part in PARTS:
@@ -112,7 +145,10 @@ def part_tables_toml(parts: Mapping[str, Component], sources: Mapping[str, str])
             unit = si_unit(key.quantity.dimension) if key.quantity else ""
             text = f"{value:.9g} {unit}".strip()
             source = sources.get(f"{part}.{key.name}", "default")
+            sigma = (uncertainties or {}).get(f"{part}.{key.name}")
+            also = ("" if sigma is None else
+                    f", uncertainty = {json.dumps(f'{sigma:.9g} {unit}'.strip())}")
             lines.append(f"{key.name} = {{ value = {json.dumps(text)}, source = "
-                         f"{json.dumps(source)} }}")
+                         f"{json.dumps(source)}{also} }}")
     return lines
 

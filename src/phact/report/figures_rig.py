@@ -11,42 +11,43 @@ from phact.experiments.rig import ForceLoopLimits
 from phact.report.canvas import canvas as _canvas
 from phact.report.canvas import figure_title as _title
 from phact.report.canvas import save as _save
-from phact.report.figures_map import VERDICT_STYLE
 from phact.units import convert
 
 __all__ = ["plot_force_loop_limits"]
 
+_STYLE = {"nominal": "-", "low_supply": "--", "damper_removed": ":"}
+
 
 def plot_force_loop_limits(rep: Reproduction, path: Path) -> Path:
-    """Top: each case's verdict along the force gain; bottom: the ram's velocity at the first
-    unstable gain of each case that has one."""
+    """Top: the rest state's fastest growth rate along the force gain for each case; bottom:
+    the sensor force of the runs past the rig's limit."""
     data = rep.figure_data(ForceLoopLimits)
     fig = _canvas(_title(rep), (8.0, 8.0))
-    strip, trace = fig.subplots(2, 1)
-    gains = np.array([convert(g, "A/N", "mA/lbf") for g in data.force_gains])
-    labels, shown = [], set()
-    for row, ((set_name, configuration), verdicts) in enumerate(data.verdicts.items()):
-        labels.append(f"{set_name}\n{configuration.replace('_', ' ')}")
-        for gain, verdict in zip(gains, verdicts, strict=True):
-            style = dict(VERDICT_STYLE.get(verdict, {"marker": "s", "color": "grey",
-                                                     "label": verdict}))
-            label = style.pop("label")
-            strip.semilogx([gain], [row], linestyle="none", markersize=6,
-                           label=None if label in shown else label, **style)
-            shown.add(label)
-    strip.set_yticks(range(len(labels)), labels, fontsize=7)
-    strip.invert_yaxis()
-    strip.set_xlabel("force gain K_aK_F (mA/lbf)")
-    strip.grid(True, which="both", axis="x", alpha=0.3)
-    strip.legend(fontsize=7, loc="lower left", ncol=3)
-    strip.set_title("step-force test at the compliant end: verdict along the force gain",
-                    fontsize=9)
-    for (set_name, configuration), run in data.onset_runs.items():
-        trace.plot(run.time, convert(1.0, "m/s", "in/s") * run["velocity"], linewidth=0.8,
-                   label=f"{set_name}, {configuration.replace('_', ' ')}")
+    curves, trace = fig.subplots(2, 1)
+    gains = convert(1.0, "A/N", "mA/lbf") * np.asarray(data.force_gains)
+    colours = {}
+    for (set_name, configuration), growth in data.growth.items():
+        colour = colours.setdefault(set_name, f"C{len(colours)}")
+        finite = np.isfinite(growth)
+        curves.semilogx(gains[finite], growth[finite], _STYLE[configuration], color=colour,
+                        label=f"{set_name}, {configuration.replace('_', ' ')}")
+        limit = data.limits[(set_name, configuration)]
+        if limit.found:
+            curves.axvline(convert(limit.gain, "A/N", "mA/lbf"), color=colour,
+                           linestyle=_STYLE[configuration], linewidth=0.6, alpha=0.6)
+    curves.axhline(0.0, color="k", linewidth=0.8)
+    curves.set_ylim(-60.0, 60.0)
+    curves.set_xlabel("force gain K_aK_F (mA/lbf)")
+    curves.set_ylabel("fastest growth rate (1/s)")
+    curves.grid(True, which="both", alpha=0.3)
+    curves.legend(fontsize=7)
+    curves.set_title("rest state at the compliant end: above zero it is unstable", fontsize=9)
+    for index, (set_name, run) in enumerate(data.runs.items()):
+        trace.plot(run.time, convert(1.0, "N", "lbf") * run["sensor_force"], linewidth=0.7,
+                   color=f"C{index}", label=set_name)
     trace.set_xlabel("time (s)")
-    trace.set_ylabel("ram velocity (in/s)")
+    trace.set_ylabel("sensor force (lbf)")
     trace.grid(True, alpha=0.3)
     trace.legend(fontsize=7)
-    trace.set_title("at the first unstable force gain of each case", fontsize=9)
+    trace.set_title("backdriven by a 2 Hz push at 10 times the rig's limit", fontsize=9)
     return _save(fig, path)

@@ -23,7 +23,8 @@ VALVE = Slot(
     '`{ value = "...", source = "..." }`); without one, the thesis\'s critically lapped spool '
     "valve with its first-order spool lag (eqs. 3.5, 3.22).",
     (
-        Role("openings", "z, port_width, states, parameters", "(0.0, 0.0, 0.0, 0.0)"),
+        Role("openings", "z, port_width, max_spool, states, parameters",
+             "(0.0, 0.0, 0.0, 0.0)"),
         Role("spool_rate", "t, z, current, spool_gain, time_constant, max_spool, supply, "
              "states, parameters", "0.0"),
         Role("derivatives", "t, z, current, spool_gain, time_constant, max_spool, supply, "

@@ -30,7 +30,8 @@ __all__ = ["SecondOrderSpoolValve", "SpoolValve"]
 
 
 @njit(error_model="numpy", cache=True, inline="always")
-def spool_openings(z: float, port_width: float, states: tuple, parameters: tuple) -> tuple:
+def spool_openings(z: float, port_width: float, max_spool: float, states: tuple,
+                   parameters: tuple) -> tuple:
     """(A_sL, A_Le, A_sR, A_Re), m^2: the four metering openings at spool position z (m)."""
     underlap = parameters[0]
     return (
