@@ -30,3 +30,12 @@ class PhysicalRangeError(PhactError, ArithmeticError):
 
 class MissingDependencyError(PhactError, ImportError):
     """An optional package that a feature needs is not installed (see ``phact.extras``)."""
+
+
+class WorkLimitError(PhactError):
+    """A run would take more steps or keep more data than the work limits allow.
+
+    Raised before the run starts (``phact.engine.limits``); the message gives the size and the
+    ways out: a coarser ``record_interval``, a shorter ``duration``, or a higher limit
+    (``--max-steps``, ``--max-memory``, ``PHACT_MAX_STEPS``, ``PHACT_MAX_MEMORY``).
+    """

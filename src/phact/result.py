@@ -8,6 +8,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from phact.files import atomic_path
+
 _UNIT_SUFFIX = {
     "s": "s",
     "m": "m",
@@ -65,7 +67,8 @@ class SimulationResult:
         frame = self.to_dataframe()
         if dimensionless:
             frame = pd.concat([frame, self.dimensionless()], axis=1)
-        frame.to_csv(path, index=False, float_format="%.9g")
+        with atomic_path(path) as partial:  # whole or not at all
+            frame.to_csv(partial, index=False, float_format="%.9g")
         return path
 
     def dimensionless(self) -> pd.DataFrame:
@@ -131,5 +134,6 @@ class SummaryTable:
     def to_csv(self, path: str | Path) -> Path:
         """Write every column to ``path`` as CSV (SI, ``quantity_unit`` headers)."""
         path = Path(path)
-        self.to_dataframe().to_csv(path, index=False, float_format="%.9g")
+        with atomic_path(path) as partial:  # whole or not at all
+            self.to_dataframe().to_csv(partial, index=False, float_format="%.9g")
         return path

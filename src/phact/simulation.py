@@ -18,6 +18,7 @@ import numpy as np
 from phact.control import Controller, OpenLoop
 from phact.elements.orifice import null_pressure
 from phact.engine import RK4, Executor, LocalExecutor, RawTrajectory, Recording, Solver, Summary
+from phact.engine.limits import check_work, planned_work
 from phact.engine.rk4 import precompile
 from phact.errors import ParameterError, PhysicalRangeError
 from phact.loads import Immobilized, Load
@@ -195,6 +196,7 @@ class Simulation:
         solver = (RK4() if solver is None else solver).for_run(
             self.default_step(), duration, recording
         )
+        _check_work(solver, duration, recording, len(self.output_names()))
         raw = solver.integrate(
             self.kernels, self.state_vector(), self.mode_vector(), self.parameter_vector(),
             duration, recording, scale=self.state_scale(),
@@ -237,6 +239,14 @@ class Simulation:
             f"a state became NaN or infinite at t = {time:.6g} s: the integration diverged. "
             "Try a smaller step; check gains and parameter values."
         )
+
+
+def _check_work(solver: Solver, duration: float, recording: Recording, width: int,
+                runs: int = 1) -> None:
+    """WorkLimitError before anything runs if ``runs`` runs of ``duration`` s would take too
+    many steps or keep too much (``phact.engine.limits``)."""
+    steps, rows = planned_work(solver, duration, recording.spacing(duration))
+    check_work(steps, rows, width, runs, getattr(solver, "step", None))
 
 
 def _stacked(rows: Sequence[np.ndarray]) -> np.ndarray:
@@ -399,6 +409,8 @@ def run_batch(
     recording = Recording() if recording is None else recording
     smallest = min(sim.default_step() for sim in simulations)
     solver = (RK4() if solver is None else solver).for_run(smallest, duration, recording)
+    width = max(len(recording.keep(sim.output_names())) for sim in simulations)
+    _check_work(solver, duration, recording, width, len(simulations))
     executor = LocalExecutor() if executor is None else executor
     work = _trajectory_chunks(simulations, chunk, duration, solver, recording)
     raws = (raw for part in executor.map(integrate_packed, work) for raw in part)
@@ -427,8 +439,9 @@ def summarize_packed(work: tuple) -> np.ndarray:
     return solver.summarize_batch(compiled_system(), y0s, mode0s, ps, duration, summary)
 
 
-def _summary_chunks(runs, size: int, duration, solver, summary) -> Iterator[tuple]:
-    for start in range(0, len(runs), size):
+def _summary_chunks(runs, size: int, duration, solver, summary, first: int = 0
+                    ) -> Iterator[tuple]:
+    for start in range(first, len(runs), size):
         yield (*runs.rows(start, start + size), duration, solver, summary)
 
 
@@ -440,6 +453,9 @@ def summarize_batch(
     executor: Executor | None = None,
     chunk: int = CHUNK,
     progress: Callable[[int, int], None] | None = None,
+    *,
+    done: np.ndarray | None = None,
+    on_chunk: Callable[[int, np.ndarray], None] | None = None,
 ) -> SummaryTable:
     """Run many simulations keeping only their summaries: one row per run, in order.
 
@@ -449,6 +465,10 @@ def summarize_batch(
     step, the batch runs at the smallest default step of its members. A run that fails (a
     chamber emptied) is a row with that status, not an error. ``simulations`` may come
     packed already (:class:`PackedRuns`).
+
+    To resume a batch that was interrupted, ``done`` holds the summary rows of its first runs
+    (as computed before, at the same step): they are not run again. ``on_chunk(start, rows)``
+    receives each chunk's rows as it completes (a sweep's checkpoint).
     """
     _check_chunk(chunk)
     summary = Summary() if summary is None else summary
@@ -461,14 +481,21 @@ def summarize_batch(
     solver = (RK4() if solver is None else solver).for_run(
         simulations.smallest_step(), duration, summary.as_recording()
     )
+    # A chunk at a time holds one position trace per run, and the table one row per run.
+    _check_work(solver, duration, summary.as_recording(), 1, min(chunk, len(simulations)))
     executor = LocalExecutor() if executor is None else executor
-    parts, done = [], 0
-    work = _summary_chunks(simulations, chunk, duration, solver, summary)
+    parts = [] if done is None else [np.asarray(done, dtype=float).reshape(-1, len(names))]
+    finished = sum(part.shape[0] for part in parts)
+    if finished > len(simulations):
+        raise ParameterError("done", finished, f"must hold at most {len(simulations)} rows")
+    work = _summary_chunks(simulations, chunk, duration, solver, summary, finished)
     for part in executor.map(summarize_packed, work):
+        if on_chunk is not None:
+            on_chunk(finished, part)
         parts.append(part)
-        done += part.shape[0]
+        finished += part.shape[0]
         if progress is not None:
-            progress(done, len(simulations))
+            progress(finished, len(simulations))
     rows = np.concatenate(parts)
     return SummaryTable(
         {name: rows[:, i] for i, name in enumerate(names)}, dict(_STATUS_WORDS)

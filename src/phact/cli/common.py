@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from typing import Annotated, Any
 
@@ -21,12 +21,16 @@ from phact.errors import ParameterError, PhactError
 from phact.validation import relabelled
 
 __all__ = [
+    "EXIT_INTERRUPTED",
     "EXIT_USER_ERROR",
     "JsonOption",
+    "MaxMemoryOption",
+    "MaxStepsOption",
     "app",
     "fail",
     "fmt",
     "in_unit",
+    "interruptible",
     "json_ready",
     "num",
     "options_named",
@@ -37,6 +41,7 @@ __all__ = [
     "unit_text",
     "user_errors",
     "warn",
+    "within_limits",
 ]
 
 app = typer.Typer(
@@ -49,6 +54,20 @@ app = typer.Typer(
 
 EXIT_USER_ERROR = 2
 """Exit status for bad input (any PhactError): the message is printed, never a traceback."""
+
+EXIT_INTERRUPTED = 130
+"""Exit status after Ctrl-C (128 + SIGINT, as a shell reports it): what was kept is said."""
+
+MaxStepsOption = Annotated[
+    str | None,
+    typer.Option("--max-steps", help="Refuse a run of more steps than this (default 1e8, or "
+                 "PHACT_MAX_STEPS).", show_default=False),
+]
+MaxMemoryOption = Annotated[
+    str | None,
+    typer.Option("--max-memory", help='Refuse to keep more samples than this, e.g. "4 GB" '
+                 "(default 1 GB, or PHACT_MAX_MEMORY).", show_default=False),
+]
 
 JsonOption = Annotated[
     bool, typer.Option("--json", help="Print only one JSON document (SI units) to stdout.")
@@ -109,6 +128,34 @@ def options_named(options: Mapping[str, str | tuple[str, object]]) -> Iterator[N
         option, given = (named, exc.value) if isinstance(named, str) else named
         with relabelled(option, given):
             raise
+
+
+@contextmanager
+def interruptible(kept: Callable[[], str]) -> Iterator[None]:
+    """Turn Ctrl-C into one line on stderr, ``interrupted: <kept()>`` (what was kept, what
+    was not written), and exit status 130; never a traceback. Files are written whole or not
+    at all (``phact.files``), so nothing half-written is left."""
+    try:
+        yield
+    except KeyboardInterrupt:
+        stderr_console().print(Text(f"interrupted: {kept()}", style="yellow"))
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+
+
+@contextmanager
+def within_limits(max_steps: str | None, max_memory: str | None) -> Iterator[None]:
+    """Run the block under the work limits of ``--max-steps`` and ``--max-memory``
+    (``phact.engine.limits``); a malformed value is an error naming its option."""
+    from phact.engine.limits import work_limits
+
+    with options_named({"max_steps": ("--max-steps", max_steps),
+                        "max_memory": ("--max-memory", max_memory)}):
+        limits = work_limits(max_steps, max_memory)
+        limits.__enter__()
+    try:
+        yield
+    finally:
+        limits.__exit__(None, None, None)
 
 
 # ----- numbers and units ----------------------------------------------------------------------

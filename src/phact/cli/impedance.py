@@ -24,6 +24,7 @@ from phact.cli.common import (
     app,
     fmt,
     in_unit,
+    interruptible,
     json_ready,
     options_named,
     print_json,
@@ -193,15 +194,19 @@ def _write_outputs(grid: ImpedanceMap, out: Path) -> list[Path]:
     from phact.result import column_name
 
     out.mkdir(parents=True, exist_ok=True)
+    from phact.files import atomic_path, write_text_atomic
+
     csv_path, json_path = out / "map.csv", out / "map.json"
     headers = [column_name(k, u.replace("*", "_")) if u else k for k, u in grid.COLUMNS.items()]
-    with csv_path.open("w", newline="") as stream:
+    # Whole files or none: an interrupted write leaves no half table.
+    with atomic_path(csv_path) as partial, partial.open("w", newline="") as stream:
         writer = csv.writer(stream)
         writer.writerow(headers)
         for row in grid.rows:
             writer.writerow([f"{row[k]:.9g}" if isinstance(row[k], float) else row[k]
                              for k in grid.COLUMNS])
-    json_path.write_text(json.dumps(json_ready(grid.as_json()), indent=2, allow_nan=False))
+    write_text_atomic(json_path, json.dumps(json_ready(grid.as_json()), indent=2,
+                                            allow_nan=False))
     return [csv_path, json_path]
 
 
@@ -267,7 +272,8 @@ def impedance_map_command(
         "payload_mass": ("--payload", payload), "position": ("--position", position),
         "duration": ("--duration", duration), "cluster": ("--cluster", cluster),
     }
-    with user_errors():
+    nothing = "no map written (the tests run before anything is written)"
+    with interruptible(lambda: nothing), user_errors():
         actuator = load_parameter_set(parameters)
         grids = {
             "stiffnesses": parse_list(stiffness, "[mass]/[time]**2", "--stiffness"),

@@ -13,7 +13,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from phact.cli.common import app, fail, fmt, stdout_console, user_errors
+from phact.cli.common import app, fail, fmt, interruptible, stdout_console, user_errors
 
 if TYPE_CHECKING:
     from multiprocessing.pool import Pool
@@ -138,7 +138,13 @@ def reproduce(
         except KeyError as exc:
             raise fail(exc.args[0]) from None
         console = stdout_console()
-        with user_errors():
+
+        def kept() -> str:
+            figures = sorted(p.name for p in out.glob("*.png")) if out.is_dir() else []
+            return (f"{len(figures)} whole figures kept in {out}; index.html and metrics.json "
+                    "are written only when every reproduction has run")
+
+        with interruptible(kept), user_errors():
             sections, files = _run_with_progress(console, entries, out, jobs, workers)
     reproductions = [s.reproduction for s in sections]
     console.print(summary_table(reproductions))

@@ -8,7 +8,15 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 from rich.table import Table
 
-from phact.cli.common import app, stdout_console, user_errors, warn
+from phact.cli.common import (
+    MaxMemoryOption,
+    MaxStepsOption,
+    app,
+    stdout_console,
+    user_errors,
+    warn,
+    within_limits,
+)
 
 if TYPE_CHECKING:
     from phact.result import SimulationResult
@@ -78,13 +86,16 @@ def simulate(
             "--dimensionless", help="Add the Table 3-I dimensionless variables as columns."
         ),
     ] = False,
+    max_steps: MaxStepsOption = None,
+    max_memory: MaxMemoryOption = None,
 ) -> None:
-    """Run one scenario file and write every recorded channel to CSV (SI units)."""
+    """Run one scenario file and write every recorded channel to CSV (SI units); a run past
+    the work limits (10^8 steps, 1 GB of samples) is refused before it starts."""
     from phact.analysis.linear.simulation_stability import predicted_instability
     from phact.scenario import load_scenario
 
     csv = out if out is not None else scenario.with_suffix(".csv")
-    with user_errors():
+    with user_errors(), within_limits(max_steps, max_memory):
         loaded = load_scenario(scenario)
         warning = predicted_instability(loaded.simulation)
         if warning is not None:

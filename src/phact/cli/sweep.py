@@ -20,7 +20,18 @@ from rich.progress import (
 )
 from rich.table import Table
 
-from phact.cli.common import app, fmt, stderr_console, stdout_console, user_errors
+from phact.cli.common import (
+    MaxMemoryOption,
+    MaxStepsOption,
+    app,
+    fmt,
+    interruptible,
+    stderr_console,
+    stdout_console,
+    user_errors,
+    warn,
+    within_limits,
+)
 from phact.errors import ParameterError, ScenarioError
 
 if TYPE_CHECKING:
@@ -87,7 +98,7 @@ def _figure_table(frame: pd.DataFrame) -> Table:
 
 
 def _run(scenario: Path, vary: list[str], draws: int | None, seed: int, cluster: str | None,
-         chunk: int) -> pd.DataFrame:
+         chunk: int, checkpoint: Path, resume: bool) -> pd.DataFrame:
     """The sweep under a progress bar on stderr (builds, then runs)."""
     from phact.simulation import cluster_executor
     from phact.sweeps import sweep, sweep_plan
@@ -107,7 +118,7 @@ def _run(scenario: Path, vary: list[str], draws: int | None, seed: int, cluster:
 
         with _as_options():
             return sweep(scenario, vary, draws, seed, executor=executor, chunk=chunk,
-                         progress=advance)
+                         progress=advance, checkpoint=checkpoint, resume=resume)
 
 
 @app.command("sweep")
@@ -127,17 +138,37 @@ def sweep_command(
     chunk: Annotated[
         int, typer.Option("--chunk", help="Runs per chunk handed to a worker.")
     ] = 4096,
+    resume: Annotated[
+        bool, typer.Option("--resume", help="Continue an interrupted sweep of the same "
+                           "arguments from its checkpoint (OUT.resume) instead of afresh.")
+    ] = False,
+    max_steps: MaxStepsOption = None,
+    max_memory: MaxMemoryOption = None,
 ) -> None:
     """Run a scenario many times with values varied (grids, random draws); write one row of
-    figures of merit per run (the varied values in SI, peaks, settling time, status)."""
+    figures of merit per run (the varied values in SI, peaks, settling time, status).
+
+    Finished chunks are kept in OUT.resume as the sweep goes: after Ctrl-C, the same command
+    with --resume runs only the rest. The table is written whole or not at all."""
+    from phact.sweeps.checkpoint import Checkpoint, checkpoint_folder
     from phact.sweeps.output import check_destination, write_table
 
     start = time.perf_counter()
-    with user_errors():
+    folder = checkpoint_folder(out)
+    if resume and not folder.exists():
+        warn(f"no checkpoint at {folder}: the sweep starts from the beginning")
+
+    def kept() -> str:
+        done = Checkpoint(folder, "", 0).done_count() if folder.exists() else 0
+        return (f"{out} not written; {done} finished runs kept in {folder}. Run the same "
+                "command with --resume to continue.")
+
+    with interruptible(kept), user_errors(), within_limits(max_steps, max_memory):
         with _as_options():
             check_destination(out)
-        frame = _run(scenario, vary, draws, seed, cluster, chunk)
+        frame = _run(scenario, vary, draws, seed, cluster, chunk, folder, resume)
         write_table(frame, out)
+    Checkpoint(folder, "", 0).clear()
     elapsed = time.perf_counter() - start
     console = stdout_console()
     console.print(_status_table(frame, f"phact sweep {scenario.name}: {len(frame)} runs"))

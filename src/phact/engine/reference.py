@@ -9,18 +9,21 @@ RK4 engine uses decides the new modes.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from phact.engine.limits import current_limits
 from phact.engine.solver import RawTrajectory, Recording, Summary, check_duration
-from phact.errors import ParameterError, PhactError
+from phact.errors import ParameterError, PhactError, WorkLimitError
 from phact.validation import within
 
 __all__ = ["ScipyReference"]
 
 _MAX_EVENTS = 200_000
+_RHS_PER_STEP = 4
+"""Right-hand sides per RK4 step: the adaptive solver's budget is the step limit's cost."""
 _METHODS = ("LSODA", "RK45", "DOP853", "Radau", "BDF", "RK23")
 
 
@@ -29,12 +32,15 @@ class ScipyReference:
     """``solve_ivp`` with ``method`` at relative tolerance ``rtol``.
 
     The absolute tolerance of each state is ``rtol`` times its scale (given by the system).
-    Samples are interpolated at the recording's instants from the dense output.
+    Samples are interpolated at the recording's instants from the dense output. A run stops
+    with WorkLimitError after ``max_evaluations`` right-hand sides (None: four per step of the
+    step limit in force, what RK4 makes at that limit, see ``phact.engine.limits``).
     """
 
     method: str = "LSODA"
     rtol: float = 1e-9
     event_nudge: float = 1e-8
+    max_evaluations: int | None = None
 
     def __post_init__(self) -> None:
         if self.method not in _METHODS:
@@ -43,8 +49,10 @@ class ScipyReference:
                include_high=False)
 
     def for_run(self, default_step: float, duration: float, recording: Recording):
-        """Itself: an adaptive method needs nothing from the simulation."""
-        return self
+        """Itself, with the evaluation limit in force filled in (it travels to workers)."""
+        if self.max_evaluations is not None:
+            return self
+        return replace(self, max_evaluations=_RHS_PER_STEP * current_limits().max_steps)
 
     def integrate_batch(
         self, kernels, y0s, mode0s, ps, duration: float, recording: Recording, scales=None
@@ -87,7 +95,18 @@ class ScipyReference:
         dy = np.empty_like(y)
         guard_values = np.empty(kernels.n_guards)
 
+        budget = self.max_evaluations or _RHS_PER_STEP * current_limits().max_steps
+        evaluations = [0]
+
         def fun(time, state):
+            evaluations[0] += 1
+            if evaluations[0] > budget:
+                raise WorkLimitError(
+                    f"SciPy {self.method} made {budget:.3g} right-hand-side evaluations by "
+                    f"t = {time:.6g} s of {duration:.6g} s, the work limit of one run. Shorten "
+                    "the duration, loosen rtol, or raise the limit (--max-steps, or "
+                    "PHACT_MAX_STEPS) if you mean it."
+                )
             kernels.rhs(time, state, mode, p, dy)
             return dy.copy()
 

@@ -6,6 +6,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from phact.files import write_text_atomic
 from phact.report.html import Section, render_index, write_errata_page
 from phact.report.metrics import write_metrics_json
 
@@ -32,7 +33,7 @@ def write_report(out_dir: str | Path, sections: Sequence[Section]) -> ReportFile
     out.mkdir(parents=True, exist_ok=True)
     errata = write_errata_page(out)
     index = out / "index.html"
-    index.write_text(render_index(sections, errata), encoding="utf-8")
+    write_text_atomic(index, render_index(sections, errata))
     metrics = write_metrics_json(out / "metrics.json", [s.reproduction for s in sections])
     figures = [out / s.figure for s in sections if s.figure is not None]
     return ReportFiles(index, metrics, figures, None if errata is None else out / errata)

@@ -10,6 +10,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from phact.experiments.base import Reproduction
+from phact.files import atomic_path
 from phact.parameters.reference import reference_variables
 from phact.report.canvas import DPI as _DPI
 from phact.result import SimulationResult
@@ -37,7 +38,8 @@ def _figure(
 
 def _save(fig: Figure, path: Path) -> Path:
     path = Path(path)
-    fig.savefig(path, dpi=_DPI)
+    with atomic_path(path) as partial:  # whole figures only, if interrupted
+        fig.savefig(partial, dpi=_DPI, format=path.suffix.lstrip(".") or "png")
     return path
 
 

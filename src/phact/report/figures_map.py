@@ -17,6 +17,7 @@ from phact.analysis.testbench.impedance_map import ImpedanceMap, NaturalRange
 from phact.analysis.testbench.impedance_test import FIT_TOLERANCE
 from phact.experiments.base import Reproduction
 from phact.experiments.chapter5_map import ReachableImpedance
+from phact.files import atomic_path
 from phact.report.canvas import DPI as _DPI
 from phact.report.canvas import canvas as _canvas
 from phact.report.canvas import figure_title as _title
@@ -282,7 +283,8 @@ def plot_map_grid(grid: ImpedanceMap, path: Path, title: str = "Impedance map") 
             _draw_region(axes[i][j], panels[(supply, damping)], f"{supply * _PSI:.3g} psia, "
                          f"K_v = {damping * _LBF_S_FT:g} lbf s/ft")
     _region_legend(fig, grid.rows, size[0])
-    fig.savefig(path, dpi=_DPI)
+    with atomic_path(path) as partial:  # whole figures only, if interrupted
+        fig.savefig(partial, dpi=_DPI, format=Path(path).suffix.lstrip(".") or "png")
     return Path(path)
 
 
@@ -315,5 +317,6 @@ def plot_impedance_map(rep: Reproduction, path: Path) -> Path:
             _draw_region(ax, fine or rows, f"stable region, {supply * _PSI:.3g} psia, K_v = "
                          f"{dampings[j] * _LBF_S_FT:g} lbf s/ft")
     _region_legend(panels[1], grid.rows + plane.rows, 4.6 * columns)
-    fig.savefig(path, dpi=_DPI)
+    with atomic_path(path) as partial:  # whole figures only, if interrupted
+        fig.savefig(partial, dpi=_DPI, format=Path(path).suffix.lstrip(".") or "png")
     return Path(path)

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from phact.experiments.base import Metric, Reproduction
+from phact.files import write_text_atomic
 from phact.report.status import (
     AGREEMENT,
     EXPLAINED,
@@ -180,5 +181,5 @@ def write_metrics_json(path: str | Path, reproductions: Iterable[Reproduction]) 
     """Write ``metrics.json`` (a JSON list of records; ``null`` where a number is missing)."""
     path = Path(path)
     text = json.dumps(metric_records(reproductions), indent=2, allow_nan=False)
-    path.write_text(text + "\n", encoding="utf-8")
+    write_text_atomic(path, text + "\n")
     return path

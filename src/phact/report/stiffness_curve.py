@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from phact.analysis.laws.air_spring import static_force_curve
+from phact.files import atomic_path
 from phact.parameters import ActuatorParameters
 from phact.report.canvas import DPI
 
@@ -46,5 +47,6 @@ def plot_stiffness_curve(
     ax.legend(fontsize=8)
     ax.set_title(f"{actuator.name}: sealed cylinder at x = {position * 1e3:.3g} mm, "
                  f"P_i = {convert(pressure, 'Pa', 'psi'):.4g} psia", fontsize=10)
-    fig.savefig(path, dpi=DPI)
+    with atomic_path(path) as partial:  # whole figures only, if interrupted
+        fig.savefig(partial, dpi=DPI, format=Path(path).suffix.lstrip(".") or "png")
     return path

@@ -16,6 +16,7 @@ import pandas as pd
 
 from phact.errors import ParameterError
 from phact.extras import require
+from phact.files import atomic_path
 
 __all__ = [
     "COMPLETED",
@@ -61,13 +62,17 @@ def check_destination(path: str | Path) -> Path:
 
 
 def write_table(frame: pd.DataFrame, path: str | Path) -> Path:
-    """Write ``frame`` to ``path``, CSV or Parquet by its suffix; the path written."""
+    """Write ``frame`` to ``path``, CSV or Parquet by its suffix, whole or not at all (under
+    a temporary name, then renamed); the path written."""
     path = Path(path)
-    if _format(path) == ".parquet":
+    kind = _format(path)
+    if kind == ".parquet":
         require("parquet")
-        frame.to_parquet(path, index=False, engine="pyarrow")
-    else:
-        frame.to_csv(path, index=False)
+    with atomic_path(path) as partial:
+        if kind == ".parquet":
+            frame.to_parquet(partial, index=False, engine="pyarrow")
+        else:
+            frame.to_csv(partial, index=False)
     return path
 
 

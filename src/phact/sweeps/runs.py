@@ -17,13 +17,14 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from phact.engine import Executor, Summary
+from phact.engine import RK4, Executor, Summary
 from phact.errors import ScenarioError
 from phact.scenario import Scenario, load_scenario, parse_scenario, read_scenario_document
 from phact.simulation import CHUNK, PackedRuns, Simulation, summarize_batch
 from phact.validation import whole_number
 
 from .build import RunBuilder
+from .checkpoint import Checkpoint, fingerprint
 from .output import INVALID
 from .plan import SweepPlan, plan_sweep
 
@@ -106,6 +107,8 @@ def sweep(
     chunk: int = CHUNK,
     summary: Summary | None = None,
     progress: Progress | None = None,
+    checkpoint: str | Path | None = None,
+    resume: bool = False,
 ) -> pd.DataFrame:
     """Run a scenario many times with some of its values varied; one row of figures per run.
 
@@ -123,6 +126,11 @@ def sweep(
     own message for values it refuses. The runs go in chunks of ``chunk`` to ``executor``
     (default: this process); the table does not depend on either. Raises ParameterError
     (field ``vary[NAME]``, ``n``, ``seed``) for a sweep that cannot be run.
+
+    With a ``checkpoint`` folder (``phact.sweeps.checkpoint``; ``phact sweep`` keeps one
+    beside its table), each finished chunk's rows are kept there as the sweep goes, so that
+    one interrupted (Ctrl-C) and started again with ``resume=True`` runs only the rest; the
+    table is the same as that of one uninterrupted sweep. The caller clears it when done.
     """
     whole_number("chunk", chunk, 1, "must be a whole number of runs >= 1, e.g. 4096")
     plan, builder = sweep_plan(scenario, vary, n, seed)
@@ -135,5 +143,17 @@ def sweep(
             progress("run", done, total)
 
     base = builder.base
-    table = summarize_batch(packed, base.duration, base.solver, summary, executor, chunk, ran)
+    summary = Summary() if summary is None else summary
+    # The step is fixed here from every run (not only those still to run), so that a resumed
+    # sweep runs at the step of the first attempt.
+    solver = (RK4() if base.solver is None else base.solver).for_run(
+        packed.smallest_step() if len(packed) else 1.0, base.duration, summary.as_recording()
+    )
+    done, keep = None, None
+    if checkpoint is not None and len(packed):
+        kept = Checkpoint(checkpoint, fingerprint(packed, solver, base.duration, summary),
+                          len(packed))
+        done, keep = kept.start(resume), kept.save
+    table = summarize_batch(packed, base.duration, solver, summary, executor, chunk, ran,
+                            done=done, on_chunk=keep)
     return _table(plan, values, problems, table)
