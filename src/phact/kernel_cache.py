@@ -8,6 +8,14 @@ of their own source, of the source files of every compiled function they reach (
 walking the calls), and of numba's, numpy's and Python's versions: a changed kernel gives a new name
 and is compiled afresh, while an edit to anything no kernel uses (the report, the CLI, the
 analyses) changes nothing here. The first process compiles (seconds); later ones load.
+
+The cache is shared by every process on the machine, so it must survive faults: a cache
+folder that cannot be written (then a temporary one, compiled afresh), a truncated or
+unreadable numba cache file (then that function is compiled again and its file rewritten),
+a file numba cannot save (then the compiled code lives in memory only). Each is said once per
+process, as a :class:`KernelCacheWarning`, never an error; a file of another numba or phact
+version is never loaded, since both are in the module's name (and numba's own index checks
+its version).
 """
 
 from __future__ import annotations
@@ -18,6 +26,7 @@ import os
 import sys
 import tempfile
 import types
+import warnings
 from collections.abc import Iterable
 from functools import cache
 from pathlib import Path
@@ -30,6 +39,7 @@ from numba.core.registry import CPUDispatcher
 
 __all__ = [
     "CACHE_ENV",
+    "KernelCacheWarning",
     "cache_dir",
     "generate_module",
     "import_line",
@@ -46,24 +56,94 @@ with the source file's time and size; content named by its own hash and a fixed 
 rewrite by a concurrent process harmless."""
 
 
+class KernelCacheWarning(UserWarning):
+    """The compiled-code cache could not be used as it is; phact compiled instead."""
+
+
+_TOLD: set[str] = set()
+
+
+def _tell_once(kind: str, message: str) -> None:
+    """Warn ``message`` the first time a fault of ``kind`` happens in this process."""
+    if kind not in _TOLD:
+        _TOLD.add(kind)
+        warnings.warn(message, KernelCacheWarning, stacklevel=3)
+
+
+def _writable(folder: Path) -> bool:
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = folder / f".writable.{os.getpid()}"
+        probe.write_text("")
+        probe.unlink()
+        return True
+    except OSError:
+        return False
+
+
 @cache
 def cache_dir() -> Path:
     """Where generated modules live: $PHACT_CACHE_DIR, else ~/.cache/phact/kernels, else a
     temporary folder (then nothing is reused across processes, but everything works)."""
-    candidates = []
-    if os.environ.get(CACHE_ENV):
-        candidates.append(Path(os.environ[CACHE_ENV]))
-    candidates.append(Path.home() / ".cache" / "phact" / "kernels")
-    for folder in candidates:
-        try:
-            folder.mkdir(parents=True, exist_ok=True)
-            probe = folder / f".writable.{os.getpid()}"
-            probe.write_text("")
-            probe.unlink()
+    asked = Path(os.environ[CACHE_ENV]) if os.environ.get(CACHE_ENV) else None
+    home = Path.home() / ".cache" / "phact" / "kernels"
+    for folder in (asked, home):
+        if folder is not None and _writable(folder):
             return folder
-        except OSError:
-            continue
+        if folder is not None:
+            _tell_once("folder", f"the kernel cache folder {folder} cannot be written; "
+                       "compiling into another (set PHACT_CACHE_DIR to a writable folder "
+                       "to keep compiled code between runs)")
     return Path(tempfile.mkdtemp(prefix="phact-kernels-"))
+
+
+def _guard_numba_cache() -> None:
+    """Make numba's disk cache fail soft: a file it cannot read is compiled again (and then
+    rewritten), a file it cannot write leaves the code compiled in memory. numba raises on a
+    truncated file (UnpicklingError, EOFError) and on a folder made read-only after its
+    check; neither must stop a run."""
+    from numba.core.caching import Cache
+
+    if getattr(Cache, "_phact_guarded", False):
+        return
+    load, save = Cache._load_overload, Cache._save_overload
+
+    def name(cache_of) -> str:
+        function = getattr(cache_of, "_py_func", None)
+        return getattr(function, "__qualname__", "a compiled function")
+
+    def load_or_recompile(self, sig, target_context):
+        try:
+            return load(self, sig, target_context)
+        except Exception as exc:  # any unreadable file: compiling is always correct
+            _tell_once("load", f"a compiled-code cache file of {name(self)} "
+                       f"could not be read ({type(exc).__name__}: {exc}); compiling it again "
+                       "(and rewriting the file)")
+            return None
+
+    def save_or_keep_in_memory(self, sig, data):
+        try:
+            try:
+                save(self, sig, data)
+            except Exception:
+                # numba reads the index before it adds to it: a truncated index is dropped
+                # (it only lists what the data files hold) and the save tried once more.
+                index = getattr(getattr(self, "_cache_file", None), "_index_path", None)
+                if index is None:
+                    raise
+                Path(index).unlink(missing_ok=True)
+                save(self, sig, data)
+        except Exception as exc:  # the code is compiled already; only reuse is lost
+            _tell_once("save", f"compiled code of {name(self)} could not be "
+                       f"cached on disk ({type(exc).__name__}: {exc}); it is kept in memory "
+                       "for this process")
+
+    Cache._load_overload = load_or_recompile
+    Cache._save_overload = save_or_keep_in_memory
+    Cache._phact_guarded = True
+
+
+_guard_numba_cache()
 
 
 def plain_python(kernel: Any) -> Any:
@@ -132,14 +212,29 @@ def generate_module(kind: str, source: str, dependencies: Iterable[Path]) -> Mod
     module_name = f"phact_kernels_{kind}_{_fingerprint(source, dependencies)}"
     if module_name in sys.modules:
         return sys.modules[module_name]
-    path = cache_dir() / f"{module_name}.py"
-    if not path.exists() or path.read_text() != source:
-        staging = path.with_suffix(f".{os.getpid()}.tmp")
-        staging.write_text(source)
-        os.utime(staging, (_STAMP, _STAMP))
-        staging.replace(path)  # atomic: concurrent processes never read half a file
+    try:
+        path = _written(cache_dir() / f"{module_name}.py", source)
+    except OSError as exc:  # the folder became unwritable or unreadable since cache_dir()
+        _tell_once("module", f"the generated kernel module {module_name} could not be "
+                   f"written to {cache_dir()} ({exc}); compiling in a temporary folder")
+        path = _written(Path(tempfile.mkdtemp(prefix="phact-kernels-")) / f"{module_name}.py",
+                        source)
     spec = importlib.util.spec_from_file_location(module_name, path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[module_name] = module
     spec.loader.exec_module(module)
     return module
+
+
+def _written(path: Path, source: str) -> Path:
+    """``path`` holding exactly ``source`` (a truncated or stale file is rewritten)."""
+    try:
+        current = path.read_text() if path.exists() else None
+    except (OSError, UnicodeDecodeError):
+        current = None
+    if current != source:
+        staging = path.with_suffix(f".{os.getpid()}.tmp")
+        staging.write_text(source)
+        os.utime(staging, (_STAMP, _STAMP))
+        staging.replace(path)  # atomic: concurrent processes never read half a file
+    return path
