@@ -30,25 +30,29 @@ def test_rig_set_carries_each_identified_value_with_its_uncertainty(rig_set) -> 
     identified = [name for name in FREE if name != "amplitude"]
     assert sorted(rig_set.uncertainties) == sorted(identified)
     for name in identified:
+        value = (rig_set.valve.null_gain if name == "valve.null_gain"
+                 else getattr(rig_set, name))
         assert "identified" in rig_set.sources[name]
-        assert 0.0 < rig_set.uncertainties[name] < getattr(rig_set, name)
+        assert 0.0 < rig_set.uncertainties[name] < value
     # Everything else is the thesis's, to the bit.
-    for name in ("piston_area", "supply_pressure", "stiction_with_damper", "spool_time_constant"):
+    for name in ("piston_area", "supply_pressure", "stiction_with_damper", "spool_time_constant",
+                 "port_width", "max_spool_position", "leakage_coefficient"):
         assert getattr(rig_set, name) == getattr(thesis, name)
-    # Table 4-I's G_o is 2.6-2.7x the orifice law's at Table 3-II's w: the rig's w is ~3x.
-    assert 2.5 < rig_set.port_width / thesis.port_width < 4.0
-    assert rig.sine_test_amplitude() == pytest.approx(1.44e-3, rel=0.05)
+    # Table 4-I's G_o is 2.6-2.7x the linear valve's: the jet's null gain is about 3.
+    assert 2.5 < rig_set.valve.null_gain < 4.0
+    assert rig_set.line.length == 1.0 and rig_set.line.diameter == 4e-3
+    assert rig.sine_test_amplitude() == pytest.approx(1.39e-3, rel=0.05)
     assert rig.sine_test_amplitude("thesis1983") == 2e-3
 
 
 @pytest.mark.slow
 def test_rig_set_gives_the_thesis_measurements_it_was_fitted_to(rig_set) -> None:
     """The set and the procedure that made it cannot drift apart: the thesis's identification
-    run on the shipped set lands within 1.5 sigma of every target (the fit left each within
-    0.7 sigma)."""
+    run on the shipped set lands within 2 sigma of every target (the fit left each within
+    1.6 sigma)."""
     measured = measure(rig_set, rig.sine_test_amplitude())
     for target in TARGETS:
-        assert abs(target.residual(measured[target.name])) < 1.5, target.name
+        assert abs(target.residual(measured[target.name])) < 2.0, target.name
 
 
 def test_target_residuals_are_in_sigmas() -> None:

@@ -163,6 +163,15 @@ FLOW_GAIN_REASON = (  # why a fitted G_o departs from Table 4-I's, and where tha
     "of Tables 3-II/3-IV does not pass (errata item 31)"
 )
 FLOW_GAIN_DOC = "docs/thesis-errata.md#chapter-4-linear-analysis"
+DAMPING_REASON = (
+    ". The fit's B_o takes up the friction's describing function, which grows as the velocity "
+    "falls: this model's flow gain at null is 2.7 times below the hardware's, so at a given "
+    "current the ram moves slower and friction weighs more; on the calibrated rig set, with "
+    "the jet-pipe's flow gain, the same fit gives Table 4-I's B_o within 7 % (docs/rig.md)"
+)
+DAMPING_DOC = "docs/rig.md#two-characterisations-of-one-rig"
+_REASONS = {"flow_gain": FLOW_GAIN_REASON, "damping": DAMPING_REASON}
+_DOCS = {"flow_gain": FLOW_GAIN_DOC, "damping": DAMPING_DOC}
 
 
 def _lowest_halted(response: SimulatedFrequencyResponse) -> float:
@@ -233,10 +242,8 @@ def _fit_metrics(key: str, tag: str, variant: Variant, fit: FrequencyResponseFit
             note=f"eq. 4.7 fitted to the non-linear model's response up to {FIT_LIMIT:g} Hz "
             f"where friction leaves it sinusoidal, C_1 = 0; ± {std:.2g} {unit} (1 σ); rms "
             f"misfit {fit.rms_relative_error:.0%}; {variant.amplitude * 1e3:g} mA sine, "
-            f"{_conditions(variant)}" + (FLOW_GAIN_REASON if printed is not None
-                                         and name == "flow_gain" else ""),
-            explained_by=(FLOW_GAIN_DOC if printed is not None and name == "flow_gain"
-                          else ""),
+            f"{_conditions(variant)}" + (_REASONS[name] if printed is not None else ""),
+            explained_by=_DOCS[name] if printed is not None else "",
             thesis_unit=thesis_unit, ours_in_thesis_unit=convert(value, unit, thesis_unit),
             thesis_in_thesis_unit=None if printed is None else convert(printed, unit,
                                                                        thesis_unit),

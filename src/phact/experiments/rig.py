@@ -89,6 +89,10 @@ def _target(name: str):
     return next(t for t in TARGETS if t.name == name)
 
 
+_FITTED = "docs/rig.md#what-was-identified-and-from-what"
+"""Where a fitted target's departure, within the uncertainty taken for it, is shown."""
+
+
 def rig_frequency_response() -> Reproduction:
     """The thesis's identification run on the rig set: Table 4-I, Fig. 3-12, Sec. 4.3."""
     rig = load_parameter_set(RIG_SET)
@@ -123,6 +127,7 @@ def rig_frequency_response() -> Reproduction:
                 f"of the targets the set was fitted to (+-10 %)",
                 thesis_unit=thesis_unit, ours_in_thesis_unit=convert(value, unit, thesis_unit),
                 thesis_in_thesis_unit=convert(printed, unit, thesis_unit),
+                explained_by=_FITTED,
             ))
     halting = halting_frequency(responses["no_damper"])
     metrics.append(Metric(
@@ -130,7 +135,7 @@ def rig_frequency_response() -> Reproduction:
         thesis=20.0,
         note=f"frequency where the ram is stuck 90 % of the time, interpolated between test "
         f"frequencies; damper removed, {amplitude * 1e3:.3g} mA, 0.32 slug; fitted to it "
-        "(+-15 %)",
+        "(+-15 %: the thesis's 'approximately')", explained_by=_FITTED,
     ))
     metrics.append(Metric(
         "rig.fig3_12.steady_force", steady_force(rig), "1", _target("steady_force").source,
@@ -410,8 +415,9 @@ def _force_loop_metrics(limits: dict, runs: dict, shown: float) -> list[Metric]:
 # ----- Table 5-I on the rig ------------------------------------------------------------------
 
 
-RIG_PLANE_POINTS = 40
-"""The rig's fine (K_x, K_aK_F) plane: 40 x 40 (the thesis model's is 100 x 100)."""
+RIG_PLANE_POINTS = 16
+"""The rig's fine (K_x, K_aK_F) plane: 16 x 16 (the thesis model's is 100 x 100), since its
+lines make each test several times dearer."""
 
 
 def rig_impedance() -> Reproduction:
