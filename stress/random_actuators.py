@@ -84,8 +84,17 @@ def variations(seed_spread: float = SPREAD) -> dict[str, str]:
 
 
 def _example_with_duration(example: Path, duration: float, folder: Path) -> Path:
-    lines = [f'duration = "{duration} s"' if line.startswith("duration =") else line
-             for line in example.read_text().splitlines()]
+    """A copy of ``example`` in ``folder`` with the given duration; a parameter file it names
+    by a relative path is named by its absolute one, so the copy still finds it."""
+    def rewritten(line: str) -> str:
+        if line.startswith("duration ="):
+            return f'duration = "{duration} s"'
+        name = line.split("=", 1)[1].strip().strip('"') if line.startswith("parameters =") else ""
+        if name.endswith(".toml") and not Path(name).is_absolute():
+            return f'parameters = "{(example.parent / name).resolve().as_posix()}"'
+        return line
+
+    lines = [rewritten(line) for line in example.read_text().splitlines()]
     path = folder / example.name
     path.write_text("\n".join(lines) + "\n")
     return path
