@@ -17,6 +17,7 @@ from typing import NamedTuple
 
 import numba
 
+from phact.engine.limits import limits_environment
 from phact.errors import ParameterError
 from phact.experiments import (
     chapter3,
@@ -268,8 +269,8 @@ def reproduce(
 
     With ``jobs`` > 1 (``phact reproduce`` uses ``phact.workers.default_jobs``) the entries
     run in that many processes, this one and ``jobs - 1`` workers (``workers``, started by the
-    caller with ``phact.workers.start_workers``, else started here), longest first; each
-    entry's numbers are the same however it runs.
+    caller with ``phact.workers.start_workers``, else started here with the work limits in
+    force), longest first; each entry's numbers are the same however it runs.
     Worker processes are spawned: a script that asks for them must guard its own work with
     ``if __name__ == "__main__":``. ``on_start`` / ``on_done`` are called around each entry
     (for progress display).
@@ -324,7 +325,7 @@ def _reproduce_in_parallel(
 
     try:
         with nullcontext(workers) if workers is not None else start_workers(
-            jobs - 1, __name__
+            jobs - 1, __name__, limits_environment()
         ) as pool:
 
             def hand_out() -> None:

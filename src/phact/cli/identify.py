@@ -16,15 +16,19 @@ from rich.table import Table
 
 from phact.cli.common import (
     JsonOption,
+    MaxMemoryOption,
+    MaxStepsOption,
     app,
     fmt,
     in_unit,
+    interruptible,
     print_json,
     stderr_console,
     stdout_console,
     unit_text,
     user_errors,
     warn,
+    within_limits,
 )
 from phact.errors import ParameterError
 
@@ -231,13 +235,24 @@ def identify_command(
         "--max-evaluations", min=1, help="Misfit evaluations allowed per pass of the fit.")
     ] = 60,
     as_json: JsonOption = False,
+    max_steps: MaxStepsOption = None,
+    max_memory: MaxMemoryOption = None,
 ) -> None:
-    """Fit named physical parameters of the non-linear model to measured records."""
+    """Fit named physical parameters of the non-linear model to measured records.
+
+    Each simulation of the fit is held to the work limits (10^8 steps per run, 1 GB of
+    samples per batch); the fitted set is written whole when the fit ends, so Ctrl-C
+    leaves no half file (and an earlier OUT as it was)."""
     from phact.analysis.identify import file_units, identify, write_identified_set
     from phact.analysis.identify.free import free_parameters
     from phact.parameters import FIELD_BY_NAME, load_parameter_set, load_payload
 
-    with user_errors():
+    def kept() -> str:
+        earlier = " (the earlier file there is left as it was)" if out.exists() else ""
+        return (f"{out} not written{earlier}: the fitted set is written only when the fit "
+                "ends; nothing else is kept")
+
+    with interruptible(kept), user_errors(), within_limits(max_steps, max_memory):
         names = _names(free)
         actuator = load_parameter_set(parameters)
         starts: dict[str, float] = {}

@@ -21,6 +21,8 @@ from rich.table import Table
 
 from phact.cli.common import (
     JsonOption,
+    MaxMemoryOption,
+    MaxStepsOption,
     app,
     fmt,
     in_unit,
@@ -31,6 +33,7 @@ from phact.cli.common import (
     stderr_console,
     stdout_console,
     user_errors,
+    within_limits,
 )
 from phact.errors import ParameterError
 from phact.parameters import THESIS_SET
@@ -257,9 +260,14 @@ def impedance_map_command(
                      'here), "tcp://host:port" or a scheduler file .json; same numbers.'),
     ] = None,
     as_json: JsonOption = False,
+    max_steps: MaxStepsOption = None,
+    max_memory: MaxMemoryOption = None,
 ) -> None:
     """Sweep the impedance controller (eq. 5.11) and measure each setting's stiffness and
-    damping with a step-force test of the non-linear model (Section 5.5.1, Table 5-I)."""
+    damping with a step-force test of the non-linear model (Section 5.5.1, Table 5-I).
+
+    Each test is held to the work limits (10^8 steps; 1 GB of samples per batch), checked
+    before the tests start; map.csv and map.json are written whole or not at all."""
     from phact.analysis.testbench.impedance_map import impedance_map, impedance_tests
     from phact.analysis.testbench.impedance_test import check_duration
     from phact.parameters import load_parameter_set
@@ -273,7 +281,7 @@ def impedance_map_command(
         "duration": ("--duration", duration), "cluster": ("--cluster", cluster),
     }
     nothing = "no map written (the tests run before anything is written)"
-    with interruptible(lambda: nothing), user_errors():
+    with interruptible(lambda: nothing), user_errors(), within_limits(max_steps, max_memory):
         actuator = load_parameter_set(parameters)
         grids = {
             "stiffnesses": parse_list(stiffness, "[mass]/[time]**2", "--stiffness"),

@@ -13,7 +13,17 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from phact.cli.common import app, fail, fmt, interruptible, stdout_console, user_errors
+from phact.cli.common import (
+    MaxMemoryOption,
+    MaxStepsOption,
+    app,
+    fail,
+    fmt,
+    interruptible,
+    stdout_console,
+    user_errors,
+    within_limits,
+)
 
 if TYPE_CHECKING:
     from multiprocessing.pool import Pool
@@ -121,16 +131,25 @@ def reproduce(
             help="Worker processes (default: one per core); the numbers do not depend on it.",
         ),
     ] = None,
+    max_steps: MaxStepsOption = None,
+    max_memory: MaxMemoryOption = None,
 ) -> None:
-    """Reproduce the thesis's tables and figures: write index.html, PNGs and metrics.json."""
+    """Reproduce the thesis's tables and figures: write index.html, PNGs and metrics.json.
+
+    Every run, in this process and in its workers, is held to the work limits (10^8 steps,
+    1 GB of samples); Ctrl-C keeps the figures written whole so far."""
+    from phact.engine.limits import limits_environment
     from phact.workers import default_jobs, start_workers
 
     start = time.perf_counter()
     jobs = default_jobs() if jobs is None else jobs
     # The whole report is worth its workers: start them first, so that they import phact
-    # while this process does.
+    # while this process does; they are given the limits checked here.
     early = jobs > 1 and not only
-    with start_workers(jobs - 1, "phact.reproduce") if early else nullcontext() as workers:
+    with user_errors(), within_limits(max_steps, max_memory), (
+        start_workers(jobs - 1, "phact.reproduce", limits_environment()) if early
+        else nullcontext()
+    ) as workers:
         from phact.reproduce import select
 
         try:

@@ -11,7 +11,8 @@ The limits are per run for steps (a batch of many short runs is fine) and per ca
 (every run of a batch together). They come from, in order: :func:`work_limits` (a context
 manager, what the ``--max-steps`` and ``--max-memory`` options set), the environment
 variables ``PHACT_MAX_STEPS`` and ``PHACT_MAX_MEMORY`` (bytes, or with a unit: ``"4 GB"``),
-and the defaults (10^8 steps, 1 GB).
+and the defaults (10^8 steps, 1 GB). Processes started to share the work (``phact reproduce``'s
+workers) are given the limits in force as those variables (:func:`limits_environment`).
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ __all__ = [
     "WorkLimits",
     "check_work",
     "current_limits",
+    "limits_environment",
     "parse_memory",
     "planned_work",
     "work_limits",
@@ -131,6 +133,13 @@ def work_limits(max_steps: int | float | str | None = None,
         yield limits
     finally:
         _override.pop()
+
+
+def limits_environment() -> dict[str, str]:
+    """The limits in force as the environment variables that set them: what a worker process
+    started from this one is given, so that it holds its runs to the same limits."""
+    limits = current_limits()
+    return {MAX_STEPS_ENV: str(limits.max_steps), MAX_MEMORY_ENV: str(limits.max_memory)}
 
 
 def planned_work(solver: object, duration: float, spacing: float) -> tuple[int | None, int]:

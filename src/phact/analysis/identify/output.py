@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+from phact.files import write_text_atomic
 from phact.parameters import Payload
 from phact.parameters.export import parameter_set_toml
 from phact.parameters.files import read_document
@@ -69,8 +70,7 @@ def identified_set_toml(result: Identification, start_name: str,
 
 def write_identified_set(path: str | Path, result: Identification, start_name: str,
                          payload: Payload | None = None) -> Path:
-    """Write the fitted set to ``path`` (TOML); returns the path."""
-    path = Path(path)
-    path.write_text(identified_set_toml(result, start_name, payload))
-    return path
+    """Write the fitted set to ``path`` (TOML), whole or not at all (an interrupted write
+    leaves no half file); returns the path."""
+    return write_text_atomic(path, identified_set_toml(result, start_name, payload))
 

@@ -12,7 +12,8 @@ either as ``phact simulate`` writes them, ``quantity_unit`` (``time_s``, ``posit
   ``sensor_force`` (or ``force``: the load cell between ram and load), ``spool_position``.
 
 Other columns (``piston_force``, ``friction_force``, a column of notes) are kept out and
-named in :attr:`MeasuredRecord.ignored`. Every cell must be a finite number.
+named in :attr:`MeasuredRecord.ignored`. Every cell must be a finite number, in SI too, and
+each unit within 1e-100 to 1e100 of SI (a unit such as ``m*(km/m)**400`` would overflow).
 """
 
 from __future__ import annotations
@@ -112,7 +113,12 @@ class MeasuredRecord:
                 f"the controller's command is {describe_dimension(dimension)} ({si_unit}); "
                 "write the command column in such a unit",
             ) from exc
-        return self.columns["command"] * float(factor)
+        values = self.columns["command"] * float(factor)
+        if not 1e-100 < float(factor) < 1e100 or not np.all(np.isfinite(values)):
+            raise ParameterError(f"{self.label} column command", unit,
+                                 f"its values in {si_unit} over- or underflow a float; write "
+                                 "the command in an everyday unit")
+        return values
 
 
 def _unit_of_suffix(suffix: str) -> str:
@@ -165,7 +171,16 @@ def _factor(label: str, cell: str, name: str, unit: str) -> float:
         return 1.0
     if quantity.dimensionality != ureg.get_dimensionality(dimension):
         raise ParameterError(field_name, unit, f"wrong unit; {name} needs {what}")
-    return float(quantity.to_base_units().magnitude)
+    try:
+        factor = float(quantity.to_base_units().magnitude)
+    except (OverflowError, ZeroDivisionError, ValueError):  # "m*(km/m)**400": 1e1200 m
+        factor = math.inf
+    # A factor that over- or underflows a float would turn every sample into inf or 0.
+    if not 1e-100 < factor < 1e100:  # NaN too
+        raise ParameterError(field_name, unit, f"is not a unit phact can scale to SI (1 "
+                             f"{unit} = {factor:.3g} in SI); write {name} in an everyday "
+                             f"unit, {what}")
+    return factor
 
 
 def _rows(path: Path) -> tuple[list[str], list[tuple[int, list[str]]]]:
@@ -250,8 +265,11 @@ def read_time_series(path: str | Path) -> MeasuredRecord:
             raise ParameterError(f"{label} row {number}", ",".join(cells),
                                  f"has {len(cells)} cells; the header has {len(header)}")
         for j, (name, index) in enumerate(names.items()):
-            table[i, j] = _number(cells[index], f"{label} row {number}, column "
-                                  f"{header[index]!r}") * factors[name]
+            where = f"{label} row {number}, column {header[index]!r}"
+            table[i, j] = _number(cells[index], where) * factors[name]
+            if not math.isfinite(table[i, j]):  # finite as written, past a float in SI
+                raise ParameterError(where, cells[index], f"is {table[i, j]} in SI, past "
+                                     "the largest number a float holds; check the unit")
     columns = {name: table[:, j].copy() for j, name in enumerate(names)}
     time = columns.pop("time")
     _check_time(time, [number for number, _ in rows], label, header[names["time"]])

@@ -212,11 +212,24 @@ def _channels(record: MeasuredRecord, channels: Sequence[str] | None,
             "position_m)",
         )
     for name in chosen:
-        if np.ptp(record.columns[name]) == 0.0 and name not in noise:
+        if name in noise:
+            continue
+        column = record.columns[name]
+        if np.ptp(column) == 0.0:
             raise ParameterError(
-                f"{record.label} column {name}", float(record.columns[name][0]),
+                f"{record.label} column {name}", float(column[0]),
                 "is constant over the record: it has no variation to weigh the fit by; "
                 "leave it out (--channels) or give its noise (--noise)",
+            )
+        with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+            spread = float(np.std(column))
+        # Its standard deviation is its scale: one that over- or underflows (values near
+        # 1e300, or 1e-320, in SI) would weigh the channel by infinity or nothing.
+        if not 1e-150 < spread < 1e150:
+            raise ParameterError(
+                f"{record.label} column {name}", f"standard deviation {spread:.3g} in SI",
+                "its spread is too large or too small to weigh the fit by: check the "
+                "column's unit, or give its noise (--noise)",
             )
     return chosen
 
@@ -264,7 +277,8 @@ def time_series_experiment(
     those not fitted here ignored (default: each channel's scale is its standard deviation,
     and the fit measures its noise). Raises ParameterError for a record without the drive
     its controller needs, a constant drive (no excitation), no channel to fit, an unknown
-    channel, a constant channel, or noise <= 0.
+    channel, a constant channel (or one whose spread over- or underflows a float), or noise
+    <= 0.
     """
     noise = {ALIASES.get(name, name): value for name, value in (noise or {}).items()}
     if channels is not None:
