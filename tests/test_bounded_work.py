@@ -3,6 +3,7 @@ Ctrl-C as exit 130 with what was kept, and an interrupted sweep resumed to the s
 
 from __future__ import annotations
 
+import math
 import time
 from pathlib import Path
 
@@ -212,3 +213,137 @@ def test_phact_reproduce_ctrl_c_says_what_it_kept(tmp_path, monkeypatch, flat) -
     assert "Traceback" not in result.output
     assert "whole figures kept" in flat(result.stderr)
     assert not (tmp_path / "report" / "index.html").exists()
+
+
+# ----- identify, impedance-map and reproduce: Ctrl-C and the limits ---------------------------
+
+
+def _record(path: Path, samples: int = 30, interval: float = 1e-3) -> Path:
+    """A time series identify accepts: a sine current (excitation), a moving position."""
+    rows = "".join(f"{i * interval!r},{math.sin(i / 3.0)!r},{1e-4 * i + 1e-6 * math.cos(i)!r}\n"
+                   for i in range(samples))
+    path.write_text("time [s],current [mA],position [m]\n" + rows)
+    return path
+
+
+def _identify(record: Path, out: Path, *more: str):
+    return CliRunner().invoke(app, ["identify", "thesis1983", str(record), "--free",
+                                    "viscous_damping", "--load", "payload:thesis", "--out",
+                                    str(out), "--max-evaluations", "1", *more])
+
+
+def test_phact_identify_ctrl_c_leaves_the_earlier_set_and_no_partial(tmp_path, monkeypatch,
+                                                                     flat) -> None:
+    import phact.analysis.identify.time_series as time_series
+
+    record = _record(tmp_path / "run.csv")
+    out = tmp_path / "fitted.toml"
+    out.write_text("# the earlier fit\n")
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(time_series, "run_batch", interrupted)  # Ctrl-C during the fit
+    result = _identify(record, out)
+    assert result.exit_code == EXIT_INTERRUPTED, result.output
+    assert "Traceback" not in result.output
+    message = flat(result.stderr)
+    assert "interrupted:" in message and f"{out} not written" in message
+    assert "left as it was" in message
+    assert out.read_text() == "# the earlier fit\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fitted.toml", "run.csv"]
+
+
+def test_phact_identify_ctrl_c_while_writing_leaves_no_half_set(tmp_path, monkeypatch,
+                                                                flat) -> None:
+    record = _record(tmp_path / "run.csv")
+    out = tmp_path / "fitted.toml"
+    write_text = Path.write_text
+
+    def half_then_interrupted(self, text, *args, **kwargs):
+        if self.name.endswith(".partial"):  # the fitted set's temporary file
+            write_text(self, text[: len(text) // 2], *args, **kwargs)
+            raise KeyboardInterrupt
+        return write_text(self, text, *args, **kwargs)
+
+    monkeypatch.setattr(Path, "write_text", half_then_interrupted)
+    result = _identify(record, out)
+    assert result.exit_code == EXIT_INTERRUPTED, result.output
+    assert f"{out} not written" in flat(result.stderr)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.csv"]  # no file, no partial
+
+
+def test_phact_identify_is_held_to_the_work_limits(tmp_path, assert_user_error) -> None:
+    # 30 samples of 1 ms: a 29 ms replay of at least 29 // 1.3 ms = 22 steps at the default
+    # step (about 1.3 ms, and no longer than the sample interval), so 10 steps are too few.
+    record = _record(tmp_path / "run.csv")
+    result = _identify(record, tmp_path / "f.toml", "--max-steps", "10")
+    assert_user_error(result, "more than the limit of 10 steps", "--max-steps")
+    # The first misfit keeps 29 ms / 1 ms + 2 = 31 rows of time and position, 8 bytes each.
+    result = _identify(record, tmp_path / "f.toml", "--max-memory", "100 B")
+    assert_user_error(result, "would keep 496 B", "(31 rows x 2 channels)", "more than the limit of 100 B",
+                      "--max-memory")
+    result = _identify(record, tmp_path / "f.toml", "--max-steps", "some")
+    assert_user_error(result, "--max-steps", "whole number of steps")
+    # A record of 30 samples a day apart would replay 29 days, 2.5e6 s: about 2e9 steps of
+    # 1.3 ms, refused at the default limit of 1e8.
+    result = _identify(_record(tmp_path / "slow.csv", interval=86400.0), tmp_path / "f.toml")
+    assert_user_error(result, "steps", "more than the limit of 1e+08 steps")
+    assert not (tmp_path / "f.toml").exists()
+
+
+def _impedance_map(out: Path, *more: str):
+    return CliRunner().invoke(app, ["impedance-map", "--stiffness", "1000 lbf/ft",
+                                    "--force-gain", "0.1 mA/lbf", "--duration", "0.2 s",
+                                    "--out", str(out), *more])
+
+
+def test_phact_impedance_map_is_held_to_the_limits_and_stops_on_ctrl_c(
+        tmp_path, monkeypatch, assert_user_error, flat) -> None:
+    import phact.analysis.testbench.impedance_map as maps
+
+    out = tmp_path / "map"
+    # 0.2 s at the default step (about 1.3 ms) is about 150 steps: 50 are too few. The
+    # refusal comes from the first chunk of tests, after the bar has started.
+    result = _impedance_map(out, "--max-steps", "50")
+    assert result.exit_code == 2, result.output
+    assert "Traceback" not in result.output
+    assert "error: this run would take" in flat(result.stderr)
+    assert "more than the limit of 50 steps" in flat(result.stderr)
+    assert_user_error(_impedance_map(out, "--max-memory", "0 B"), "--max-memory",
+                      "positive size in bytes")
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(maps, "impedance_map", interrupted)
+    result = _impedance_map(out)
+    assert result.exit_code == EXIT_INTERRUPTED, result.output
+    assert "Traceback" not in result.output
+    assert "no map written" in flat(result.stderr)
+    assert not (out / "map.csv").exists() and not (out / "map.json").exists()
+
+
+def test_phact_reproduce_is_held_to_the_limits(tmp_path, assert_user_error) -> None:
+    # Fig. 3-12's immobilized force step runs for tens of milliseconds at a step of about a
+    # millisecond or less: more than 5 steps.
+    result = CliRunner().invoke(app, ["reproduce", "--only", "fig3_12", "-j", "1", "-o",
+                                      str(tmp_path / "report"), "--max-steps", "5"])
+    assert_user_error(result, "more than the limit of 5 steps", "--max-steps")
+    assert not (tmp_path / "report" / "index.html").exists()
+    result = CliRunner().invoke(app, ["reproduce", "--only", "fig3_12", "-o",
+                                      str(tmp_path / "report"), "--max-memory", "lots"])
+    assert_user_error(result, "--max-memory")
+
+
+def test_worker_processes_are_given_the_limits_in_force() -> None:
+    from phact.engine.limits import limits_environment
+    from phact.workers import start_workers
+
+    with work_limits(max_steps=1234, max_memory="5 MB"):
+        environment = limits_environment()
+        with start_workers(1, None, environment) as pool:
+            limits = pool.apply(current_limits)
+    assert environment == {MAX_STEPS_ENV: "1234", "PHACT_MAX_MEMORY": "5000000"}
+    assert (limits.max_steps, limits.max_memory) == (1234, 5_000_000)
+    assert current_limits().max_steps == DEFAULT_MAX_STEPS  # this process's are unchanged

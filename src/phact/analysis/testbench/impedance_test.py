@@ -25,6 +25,7 @@ import numpy as np
 from phact.analysis.testbench.spring_damper_fit import fit_spring_damper
 from phact.control import Controller, OpenLoop
 from phact.engine import Executor, LocalExecutor, Recording
+from phact.engine.limits import current_limits, work_limits
 from phact.errors import ParameterError, PhysicalRangeError
 from phact.loads import RigidPayload
 from phact.parameters import ActuatorParameters
@@ -349,13 +350,15 @@ def check_duration(duration: float) -> None:
 
 
 def measure_chunk(work: tuple) -> list[ImpedanceMeasurement]:
-    """One chunk of tests run as one batch and measured: ``(tests, duration, keep_runs)``;
-    what an executor's workers run."""
-    tests, duration, keep_runs = work
+    """One chunk of tests run as one batch and measured: ``(tests, duration, keep_runs,
+    limits)``, the work limits those of the caller (a Dask worker has its own process's
+    otherwise); what an executor's workers run."""
+    tests, duration, keep_runs, limits = work
     batch = [test.simulation() for test in tests]
     step = min(sim.default_step() for sim in batch)
     recording = Recording(interval=min(RECORD_STEPS * step, duration))
-    runs = run_batch(batch, duration, errors="keep", recording=recording)
+    with work_limits(limits.max_steps, limits.max_memory):
+        runs = run_batch(batch, duration, errors="keep", recording=recording)
     return [_failure(test, run) if isinstance(run, PhysicalRangeError)
             else _analyse(test, run, keep_runs) for test, run in zip(tests, runs, strict=True)]
 
@@ -374,7 +377,7 @@ def measure_impedances(
     chunk on ``executor`` (default: this process; a Dask cluster's runs them at once, the
     same numbers); ``progress(done, total)`` follows each chunk. Results come back in the
     order of ``tests``. A run that empties a chamber is a measurement with that verdict, not
-    an error.
+    an error. The work limits in force here hold on every worker (WorkLimitError).
     """
     check_duration(duration)
     if not tests:
@@ -387,7 +390,8 @@ def measure_impedances(
         groups.setdefault(kinds, []).append(index)
     chunks = [members[start:start + CHUNK] for members in groups.values()
               for start in range(0, len(members), CHUNK)]
-    work = (([tests[i] for i in chunk], duration, keep_runs) for chunk in chunks)
+    limits = current_limits()
+    work = (([tests[i] for i in chunk], duration, keep_runs, limits) for chunk in chunks)
     results: list[ImpedanceMeasurement | None] = [None] * len(tests)
     done = 0
     executor = LocalExecutor() if executor is None else executor
