@@ -281,8 +281,8 @@ def test_phact_identify_is_held_to_the_work_limits(tmp_path, assert_user_error) 
     assert_user_error(result, "more than the limit of 10 steps", "--max-steps")
     # The first misfit keeps 29 ms / 1 ms + 2 = 31 rows of time and position, 8 bytes each.
     result = _identify(record, tmp_path / "f.toml", "--max-memory", "100 B")
-    assert_user_error(result, "would keep 496 B", "(31 rows x 2 channels)", "more than the limit of 100 B",
-                      "--max-memory")
+    assert_user_error(result, "would keep 496 B", "(31 rows x 2 channels)",
+                      "more than the limit of 100 B", "--max-memory")
     result = _identify(record, tmp_path / "f.toml", "--max-steps", "some")
     assert_user_error(result, "--max-steps", "whole number of steps")
     # A record of 30 samples a day apart would replay 29 days, 2.5e6 s: about 2e9 steps of
