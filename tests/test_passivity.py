@@ -102,3 +102,27 @@ def test_bad_sampling_is_named():
         sampled_margin(port, 1.0, 0.0, 1e-3, delay=-1)
     with pytest.raises(ParameterError, match="mass"):
         force_source_port(0.0, 1.0)
+
+
+def test_zwidth_command_matches_the_library(cli_json, table, tmp_path):
+    plot = tmp_path / "z.png"
+    doc = cli_json(["zwidth", "thesis1983_linear", "--case", "no_damper", "--force-gain",
+                    "2e-6 A/N", "--rate", "1 kHz", "--plot", str(plot), "--json"])
+    assert doc["rate"] == 1000.0 and doc["force_gain"] == pytest.approx(2e-6)
+    port = actuator_port(table, 2e-6)
+    sampled = doc["sampled"]
+    assert sampled["period"] == pytest.approx(1e-3) and sampled["delay"] == 1
+    again = z_width(port, sampled["stiffness"], sampled["damping"], 1e-3, 1)
+    assert again.passive.tolist() == sampled["passive"]
+    # The grid starts at 1 % of the air spring A_p^2/C_air (7.46 kN/m, Table 4-I).
+    assert doc["continuous"]["stiffness"][0] == pytest.approx(0.01 * table.air_stiffness)
+    assert plot.stat().st_size > 1000
+
+
+def test_zwidth_without_a_force_gain_names_the_option():
+    from typer.testing import CliRunner
+
+    from phact.cli import app
+
+    result = CliRunner().invoke(app, ["zwidth", "thesis1983_linear", "--case", "no_damper"])
+    assert result.exit_code != 0 and "--force-gain" in result.output
