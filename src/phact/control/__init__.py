@@ -10,12 +10,14 @@ from phact.control.feedback import FeedbackWithSignalPath, PositionVelocityForce
 from phact.control.impedance import ImpedanceController, ImpedanceWithSignalPath
 from phact.control.open_loop import OpenLoop
 from phact.control.position import PositionFeedback
+from phact.control.state_feedback import ObserverStateFeedback
 
 __all__ = [
     "Controller",
     "FeedbackWithSignalPath",
     "ImpedanceController",
     "ImpedanceWithSignalPath",
+    "ObserverStateFeedback",
     "OpenLoop",
     "PositionFeedback",
     "PositionVelocityForceFeedback",

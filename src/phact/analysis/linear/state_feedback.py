@@ -1,0 +1,121 @@
+"""Full-state feedback with an observer (Section 6.3.2.2): pole placement, LQR, a position observer.
+
+On the linear model of eqs. 4.3-4.5 (:func:`phact.model.linear.open_loop`), states in the
+order of ``phact linearize``: position x [m], velocity v [m/s], load pressure P_L - P_R [Pa]
+and, with spool dynamics, the spool position z [m]; input the servo current I [A]. The law
+I = -K (x - x_ref), x_ref = [x_set, 0, 0, 0], puts the closed-loop poles at eig(A - B K):
+where asked (``place``, python-control's ``place``) or where the quadratic cost
+integral (x' Q x + R I^2) dt is least (``lqr``). The rig measures the position only, so the
+other states come from a Luenberger observer x_hat' = A x_hat + B I + L (x - x_hat_1), its
+poles placed (``place`` on the dual) or L the steady Kalman gain (``lqe``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+from phact.errors import ParameterError
+from phact.model.linear import open_loop
+from phact.parameters.linear import LinearParameters
+
+__all__ = [
+    "OBSERVER_SPEEDUP",
+    "StateFeedbackDesign",
+    "lqr_design",
+    "observer_gain",
+    "place_design",
+]
+
+OBSERVER_SPEEDUP = 4.0
+"""Default observer poles: the controller's, this many times farther from the origin (the
+usual rule that the estimate must settle several times faster than the loop it serves)."""
+
+
+@dataclass(frozen=True)
+class StateFeedbackDesign:
+    """A state-feedback gain on the linear model, SI.
+
+    ``gain`` K [A per unit of each state: A/m, A/(m/s), A/Pa, A/m]; ``states`` their names;
+    ``closed_loop_poles`` eig(A - B K) [rad/s]; ``A``, ``B`` the model it was designed on
+    (B the current column).
+    """
+
+    gain: np.ndarray
+    states: tuple[str, ...]
+    closed_loop_poles: np.ndarray
+    A: np.ndarray
+    B: np.ndarray
+
+    def as_dict(self) -> dict:
+        """JSON-ready: ``gain`` (list, SI), ``states``, ``closed_loop_poles`` as [re, im]."""
+        poles = np.sort_complex(self.closed_loop_poles)
+        return {"gain": self.gain.tolist(), "states": list(self.states),
+                "closed_loop_poles": [[float(p.real), float(p.imag)] for p in poles]}
+
+
+def _plant(lp: LinearParameters, spool_dynamics: bool) -> tuple[np.ndarray, np.ndarray, tuple]:
+    plant = open_loop(lp, spool_dynamics=spool_dynamics, with_position=True)
+    return plant.A, plant.B[:, [0]], tuple(plant.state_labels)
+
+
+def _as_poles(poles, size: int, field: str) -> np.ndarray:
+    values = np.asarray(poles, complex).reshape(-1)
+    if values.size != size:
+        raise ParameterError(field, poles, f"must give {size} poles, one per state")
+    if not np.all(np.isfinite(values)):
+        raise ParameterError(field, poles, "must be finite poles in rad/s")
+    for p in values:
+        if p.imag != 0.0 and not np.any(np.isclose(values, np.conj(p))):
+            raise ParameterError(field, poles, f"{p} needs its conjugate: a real law's poles pair")
+    return values
+
+
+def _design(A, B, states, gain) -> StateFeedbackDesign:
+    gain = np.asarray(gain, float).reshape(-1)
+    return StateFeedbackDesign(gain, states, np.linalg.eigvals(A - B @ gain[None, :]), A, B)
+
+
+def place_design(
+    lp: LinearParameters, poles, spool_dynamics: bool = True
+) -> StateFeedbackDesign:
+    """The gain that puts the closed-loop poles at ``poles`` [rad/s, one per state]."""
+    A, B, states = _plant(lp, spool_dynamics)
+    wanted = _as_poles(poles, A.shape[0], "poles")
+    try:
+        gain = control.place(A, B, wanted)
+    except (ValueError, np.linalg.LinAlgError) as error:
+        raise ParameterError("poles", poles, f"cannot be placed: {error}") from error
+    return _design(A, B, states, gain)
+
+
+def lqr_design(
+    lp: LinearParameters, q, r: float, spool_dynamics: bool = True
+) -> StateFeedbackDesign:
+    """The LQR gain for state weights ``q`` (the diagonal, SI: 1/m^2, s^2/m^2, 1/Pa^2, 1/m^2)
+    and current weight ``r`` [1/A^2]."""
+    A, B, states = _plant(lp, spool_dynamics)
+    weights = np.asarray(q, float).reshape(-1)
+    if weights.size != A.shape[0] or not np.all(np.isfinite(weights)) or np.any(weights < 0):
+        raise ParameterError("q", q, f"must be {A.shape[0]} finite weights >= 0, one per state")
+    if not (np.isfinite(r) and r > 0.0):
+        raise ParameterError("r", r, "must be a positive weight on the current, 1/A^2")
+    gain, _, _ = control.lqr(A, B, np.diag(weights), np.array([[r]]))
+    return _design(A, B, states, gain)
+
+
+def observer_gain(design: StateFeedbackDesign, poles=None) -> np.ndarray:
+    """L of the position observer [1/s, 1/s^2, Pa/(m s), 1/s]: its error poles eig(A - L C)
+    at ``poles`` [rad/s], by default the controller's times :data:`OBSERVER_SPEEDUP`."""
+    A = design.A
+    C = np.zeros((1, A.shape[0]))
+    C[0, 0] = 1.0
+    wanted = (OBSERVER_SPEEDUP * design.closed_loop_poles if poles is None
+              else _as_poles(poles, A.shape[0], "observer_poles"))
+    try:
+        gain = control.place(A.T, C.T, wanted)
+    except (ValueError, np.linalg.LinAlgError) as error:
+        raise ParameterError("observer_poles", poles, f"cannot be placed: {error}") from error
+    return np.asarray(gain, float).reshape(-1)
