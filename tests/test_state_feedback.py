@@ -89,3 +89,32 @@ def test_observer_controller_on_the_non_linear_model_settles_as_designed():
     assert np.max(np.abs(x[::20] - linear)) < 0.02 * offset
     # Settled: the slowest pole, -15 rad/s, leaves e^-9 = 1e-4 of the offset by 0.6 s.
     assert abs(x[-1]) < 0.01 * offset
+
+
+def test_design_place_json_gives_the_gain_and_the_asked_poles(cli_json, table):
+    doc = cli_json(["design", "place", "thesis1983_linear", "--case", "no_damper",
+                    "--poles", "-15, -25+25j, -25-25j, -300", "--json"])
+    assert doc["states"] == ["position", "velocity", "load_pressure", "spool_position"]
+    np.testing.assert_allclose(doc["gain"], place_design(table, POLES).gain, rtol=1e-9)
+    poles = [complex(re, im) for re, im in doc["closed_loop_poles"]]
+    np.testing.assert_allclose(np.sort_complex(poles), np.sort_complex(np.array(POLES)),
+                               rtol=1e-6)
+
+
+def test_design_lqr_json_without_spool_has_three_gains(cli_json, table):
+    doc = cli_json(["design", "lqr", "thesis1983_linear", "--case", "no_damper", "--no-spool",
+                    "--q", "1e4,1,0", "--r", "1e4", "--json"])
+    expected = lqr_design(table, [1e4, 1.0, 0.0], 1e4, spool_dynamics=False).gain
+    np.testing.assert_allclose(doc["gain"], expected, rtol=1e-9)
+    # With Q = diag(q_x, ...) and R, the position gain of LQR is sqrt(q_x/R) = 1 A/m: the
+    # position is an integrator of the loop and the Riccati equation's (1,1) balance.
+    assert doc["gain"][0] == pytest.approx(1.0, rel=1e-6)
+
+
+def test_design_bad_poles_name_the_option():
+    from typer.testing import CliRunner
+
+    from phact.cli import app
+
+    result = CliRunner().invoke(app, ["design", "place", "thesis1983_linear", "--poles", "-1,x"])
+    assert result.exit_code != 0 and "--poles" in result.output

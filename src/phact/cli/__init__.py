@@ -11,7 +11,7 @@ from phact.cli.common import EXIT_USER_ERROR, app
 # Registration order is the order of ``phact --help``: the report, one run, the inputs, then
 # the analyses chapter by chapter.
 from phact.cli import reproduce, simulate, sweep, parameters, kinds  # noqa: F401
-from phact.cli import linear, fit, identify, impedance, passivity  # noqa: F401
+from phact.cli import linear, fit, identify, impedance, passivity, design  # noqa: F401
 # isort: on
 
 __all__ = ["EXIT_USER_ERROR", "app"]

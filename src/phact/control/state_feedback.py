@@ -102,7 +102,9 @@ class ObserverStateFeedback(Controller):
 
     KIND = "observer_state_feedback"
     KEYS = (COMMAND_KEY,)
-    PACKED = tuple(f"packed_{i}" for i in range(28))
+    # One entry per packed float, named by the field it comes from (parameters() flattens).
+    PACKED = (("gain",) * _N + ("state_matrix",) * (_N * _N) + ("input_vector",) * _N
+              + ("observer_gain",) * _N)
     N_STATES = _N
     STATE_NAMES = ("estimated_position", "estimated_velocity", "estimated_load_pressure",
                    "estimated_spool_position")

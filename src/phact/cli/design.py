@@ -1,0 +1,112 @@
+"""The ``phact design`` commands: full-state feedback on SOURCE's linear model (Section 6.3.2.2).
+
+``design place --poles`` and ``design lqr --q --r`` print the gain K of I = -K (x - x_ref)
+(states in the order of ``phact linearize``) and the closed-loop poles
+(:mod:`phact.analysis.linear.state_feedback`).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from phact.cli.common import JsonOption, app, num, print_json, stdout_console, user_errors
+from phact.cli.source import (
+    CaseOption,
+    DampingVelocityOption,
+    PressureOption,
+    Source,
+    SpoolOption,
+    VelocityOption,
+    poles_table,
+    resolve,
+    source_lines,
+)
+from phact.errors import ParameterError
+
+__all__ = ["design_app", "lqr", "place"]
+
+design_app = typer.Typer(help="Full-state feedback designs on the linear model (Sec. 6.3.2.2).")
+app.add_typer(design_app, name="design")
+
+_UNITS = {"position": "A/m", "velocity": "A/(m/s)", "load_pressure": "A/Pa",
+          "spool_position": "A/m"}
+
+
+def _numbers(text: str, option: str, complex_ok: bool) -> list:
+    """A comma-separated list of numbers (SI; poles may be complex, e.g. "-20+20j")."""
+    values = []
+    for part in text.split(","):
+        word = part.strip().replace(" ", "")
+        try:
+            values.append(complex(word) if complex_ok else float(word))
+        except ValueError:
+            raise ParameterError(
+                option, text, 'must be numbers separated by commas, e.g. "-15,-25+25j,-25-25j"'
+            ) from None
+    return values
+
+
+def _report(found, spool: bool, design, as_json: bool) -> None:
+    if as_json:
+        print_json({"source": found.description, "spool_dynamics": spool} | design.as_dict())
+        return
+    console = stdout_console()
+    for line in source_lines(found, spool):
+        console.print(line)
+    table = Table(title="State-feedback gain K, I = -K (x - x_ref)")
+    table.add_column("state")
+    table.add_column("K", justify="right")
+    table.add_column("unit")
+    for state, value in zip(design.states, design.gain, strict=True):
+        table.add_row(state, num(value), _UNITS[state])
+    console.print(table)
+    console.print(poles_table("Closed-loop poles", design.closed_loop_poles))
+
+
+@design_app.command()
+def place(
+    source: Source,
+    poles: Annotated[str, typer.Option("--poles", help='Closed-loop poles in rad/s, one per '
+                                       'state, e.g. "-15,-25+25j,-25-25j,-300".')],
+    case: CaseOption = None,
+    pressure: PressureOption = None,
+    damping_velocity: DampingVelocityOption = None,
+    velocity: VelocityOption = None,
+    spool: SpoolOption = True,
+    as_json: JsonOption = False,
+) -> None:
+    """Pole placement: the gain that puts SOURCE's closed-loop poles at --poles."""
+    from phact.analysis.linear.state_feedback import place_design
+
+    with user_errors():
+        wanted = _numbers(poles, "--poles", complex_ok=True)
+        found = resolve(source, case, pressure, damping_velocity, velocity)
+        design = place_design(found.parameters, wanted, spool_dynamics=spool)
+    _report(found, spool, design, as_json)
+
+
+@design_app.command()
+def lqr(
+    source: Source,
+    q: Annotated[str, typer.Option("--q", help='State weights, the diagonal of Q in SI '
+                                   '(1/m^2, s^2/m^2, 1/Pa^2, 1/m^2), e.g. "1e4,1,0,0".')],
+    r: Annotated[str, typer.Option("--r", help='Weight on the current, 1/A^2, e.g. "1e4".')],
+    case: CaseOption = None,
+    pressure: PressureOption = None,
+    damping_velocity: DampingVelocityOption = None,
+    velocity: VelocityOption = None,
+    spool: SpoolOption = True,
+    as_json: JsonOption = False,
+) -> None:
+    """LQR: the gain that minimizes the integral of x' Q x + R I^2 on SOURCE's linear model."""
+    from phact.analysis.linear.state_feedback import lqr_design
+
+    with user_errors():
+        weights = _numbers(q, "--q", complex_ok=False)
+        (weight,) = _numbers(r, "--r", complex_ok=False)[:1]
+        found = resolve(source, case, pressure, damping_velocity, velocity)
+        design = lqr_design(found.parameters, weights, weight, spool_dynamics=spool)
+    _report(found, spool, design, as_json)
