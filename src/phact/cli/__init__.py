@@ -10,7 +10,7 @@ from phact.cli.common import EXIT_USER_ERROR, app
 # isort: off
 # Registration order is the order of ``phact --help``: the report, one run, the inputs, then
 # the analyses chapter by chapter.
-from phact.cli import reproduce, simulate, sweep, parameters, kinds  # noqa: F401
+from phact.cli import reproduce, simulate, fmu, sweep, parameters, kinds  # noqa: F401
 from phact.cli import linear, fit, identify, impedance, passivity, design  # noqa: F401
 # isort: on
 

@@ -118,6 +118,32 @@ class RK4:
         recorded = out[~np.isnan(out[:, 0])]
         return RawTrajectory(recorded, y, mode, int(done), n_steps)
 
+    def resume(
+        self, kernels, y, mode, p, t0: float, n_steps: int, step: float | None = None
+    ) -> RawTrajectory:
+        """Continue one system from time ``t0`` (s), state ``y`` and modes ``mode`` by
+        ``n_steps`` steps of ``step`` s (default: this solver's step), the way ``integrate``
+        steps: a run cut into pieces at step boundaries gives the run's trajectory. Its
+        ``outputs`` are the rows at ``t0`` and at the end (where a failed run stopped); zero
+        steps give the outputs at ``t0``. What a co-simulation slave steps with
+        (``phact.fmu``)."""
+        dt = self.step if step is None else step
+        positive("step", dt, "must be a positive time step, e.g. \"20 us\"")
+        integrate, _, _ = compile_rk4(kernels)
+        count = int(n_steps)
+        out = np.full((2, kernels.n_outputs(p)), np.nan)
+        y_end, mode_end, done = integrate(
+            np.ascontiguousarray(y, dtype=float),
+            np.ascontiguousarray(mode, dtype=float),
+            np.ascontiguousarray(p, dtype=float),
+            float(t0),
+            float(dt),
+            count,
+            max(count, 1),
+            out,
+        )
+        return RawTrajectory(out[~np.isnan(out[:, 0])], y_end, mode_end, int(done), count)
+
     def integrate_batch(
         self, kernels, y0s, mode0s, ps, duration: float, recording: Recording, scales=None
     ) -> list[RawTrajectory]:
