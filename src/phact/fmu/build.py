@@ -32,7 +32,7 @@ PARAMETER_FILE = "parameters.toml"
 SITE_VARIABLE = "PHACT_FMU_SITE"
 """Environment variable naming the site-packages folder where the FMU finds phact."""
 
-_SCRIPT = '''"""FMU of the phact scenario {stem}.toml, written by `phact fmu`: the model is phact's."""
+_SCRIPT = '''"""FMU of the phact scenario {stem}.toml, by `phact fmu`: the model is phact's."""
 
 import json
 import os

@@ -1,0 +1,259 @@
+"""The FMU of a scenario: its model stepped at any communication step, its inputs and
+parameters, and the FMU file itself checked and simulated by an independent importer (fmpy).
+
+What `phact simulate` gives is the reference: an FMU run on its own at its default
+experiment must reproduce it within 0.1 % of the stroke and 1 % of the peak force (the
+acceptance of issue 13); at the scenario's own communication step it takes the very same RK4
+steps, so it agrees to rounding. Inputs are added to the scenario's own drive and held over
+each step, so a constant input is the same run as the scenario with that much more offset,
+push or set-point written into its file.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from phact.cli import app
+from phact.errors import ParameterError, ScenarioError
+from phact.fmu import CoSimulation, check_carried
+from phact.scenario import Scenario, parse_scenario, read_scenario_document
+from phact.signals import Step
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def _document(name: str) -> dict:
+    return read_scenario_document(EXAMPLES / f"{name}.toml")
+
+
+def _reference(document: dict, record_interval: str | None = None):
+    """`phact simulate` of ``document`` (optionally recorded at another interval)."""
+    if record_interval is not None:
+        document = {**document, "record_interval": record_interval}
+    return parse_scenario(document, EXAMPLES).run()
+
+
+def _cosimulate(document: dict, times: np.ndarray, inputs: dict | None = None,
+                parameters: dict | None = None) -> dict[str, np.ndarray]:
+    """The co-simulation model stepped between ``times`` (its communication points)."""
+    model = CoSimulation(document, EXAMPLES)
+    for name, value in (parameters or {}).items():
+        model.set(name, value)
+    for name, value in (inputs or {}).items():
+        model.set(name, value)
+    model.start(float(times[0]))
+    rows = [model.outputs()]
+    for start, end in zip(times[:-1], times[1:], strict=True):
+        model.do_step(float(start), float(end - start))
+        rows.append(model.outputs())
+    return {name: np.array([row[name] for row in rows]) for name in rows[0]}
+
+
+def _stroke(document: dict) -> float:
+    return 2.0 * parse_scenario(document, EXAMPLES).simulation.actuator.half_stroke
+
+
+def _assert_agrees(ours: dict, reference, stroke: float, at=None) -> None:
+    """Position within 0.1 % of the stroke, piston and sensor force within 1 % of their peak.
+
+    At times ``at`` between the reference's samples (one per RK4 step), the position is
+    interpolated; a force may jump inside a step (a breakaway, a contact), so it must lie
+    between the two samples about each time, within the tolerance.
+    """
+    forces = ("sensor_force", "piston_force")
+    if at is None:
+        assert np.max(np.abs(ours["position"] - reference["position"])) <= 1e-3 * stroke
+        for name in forces:
+            peak = np.max(np.abs(reference[name]))
+            assert np.max(np.abs(ours[name] - reference[name])) <= 0.01 * peak, name
+        return
+    time = np.asarray(reference.time)
+    position = np.interp(at, time, reference["position"])
+    assert np.max(np.abs(ours["position"] - position)) <= 1e-3 * stroke
+    after = np.clip(np.searchsorted(time, at - 1e-12), 1, len(time) - 1)
+    for name in forces:
+        values = np.asarray(reference[name])
+        low = np.minimum(values[after - 1], values[after])
+        high = np.maximum(values[after - 1], values[after])
+        tolerance = 0.01 * np.max(np.abs(values))
+        assert np.all(ours[name] >= low - tolerance), name
+        assert np.all(ours[name] <= high + tolerance), name
+
+
+# ----- the model without FMI ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", ["immobilized_force_step", "impedance_hold_mass",
+                                  "open_loop_pulse_payload"])
+def test_stepped_at_the_record_interval_it_is_phact_simulate_to_rounding(name: str) -> None:
+    # The communication points fall on the RK4 grid: the same steps, the same numbers.
+    document = _document(name)
+    reference = _reference(document)
+    ours = _cosimulate(document, reference.time)
+    scale = {"position": _stroke(document), "sensor_force": 1.0, "pressure_left": 1e5}
+    for channel, size in scale.items():
+        assert np.max(np.abs(ours[channel] - reference[channel])) <= 1e-9 * size, channel
+
+
+def test_a_communication_step_that_is_not_a_multiple_of_its_step_is_sub_stepped() -> None:
+    # 0.37 ms against the pulse's 0.5 ms RK4 step: partial steps reach each point, the grid
+    # is resumed after each; the reference is recorded at every step and interpolated.
+    document = _document("open_loop_pulse_payload")
+    model = CoSimulation(document, EXAMPLES)
+    model.start()
+    assert model.step_size == pytest.approx(0.5e-3)
+    times = np.arange(0.0, 0.6, 0.37e-3)
+    reference = _reference(document, record_interval="0.5 ms")
+    ours = _cosimulate(document, times)
+    _assert_agrees(ours, reference, _stroke(document), at=times)
+    # ... and the ram moves, so the check is not of a run at rest: 0.5 in and more of travel.
+    assert np.ptp(ours["position"]) > 0.0127
+
+
+def test_a_constant_servo_current_input_is_the_scenario_with_that_much_more_current() -> None:
+    document = _document("immobilized_force_step")
+    shifted = copy.deepcopy(document)
+    shifted["control"]["current"]["offset"] = "-3 mA"
+    reference = _reference(shifted)
+    ours = _cosimulate(document, reference.time, inputs={"servo_current": -3e-3})
+    assert np.max(np.abs(ours["sensor_force"] - reference["sensor_force"])) <= 1e-9 * 500
+    # 10 mA - 3 mA = 7 mA drives the clamped ram: a steady force below the 10 mA one.
+    assert 0.0 < ours["current"][-1] == pytest.approx(7e-3)
+
+
+def test_the_external_force_and_velocity_set_point_inputs_add_to_the_scenario() -> None:
+    # A 20 N push on the held mass of Fig. 5-6 (K_x = 300 lbf/ft) moves its rest point by
+    # F/K_x = 20 N / 4378 N/m = 4.6 mm: the same run as a scenario with external_force = 20 N.
+    document = _document("impedance_hold_mass")
+    pushed = copy.deepcopy(document)
+    pushed["load"]["external_force"] = "20 N"
+    pushed["control"]["velocity_setpoint"] = "0.01 m/s"
+    reference = _reference(pushed)
+    ours = _cosimulate(document, reference.time,
+                       inputs={"external_force": 20.0, "velocity_setpoint": 0.01})
+    assert np.max(np.abs(ours["position"] - reference["position"])) <= 1e-9
+    unpushed = _reference(document)
+    assert abs(ours["position"][-1] - unpushed["position"][-1]) > 3e-3
+
+
+def test_a_parameter_set_before_the_run_is_the_scenario_with_that_override() -> None:
+    document = _document("immobilized_force_step")
+    overridden = copy.deepcopy(document)
+    overridden["actuator"]["supply_pressure"] = "100 psi"
+    reference = _reference(overridden)
+    supply = 100 * 6894.757293168361
+    ours = _cosimulate(document, reference.time,
+                       parameters={"actuator.supply_pressure": supply})
+    assert np.max(np.abs(ours["sensor_force"] - reference["sensor_force"])) <= 1e-9 * 500
+
+
+def test_an_impossible_parameter_is_refused_naming_it() -> None:
+    model = CoSimulation(_document("immobilized_force_step"), EXAMPLES)
+    model.set("actuator.piston_area", -1.0)
+    with pytest.raises(ScenarioError) as error:
+        model.start()
+    assert error.value.field == "actuator.piston_area"
+    with pytest.raises(ParameterError, match="is not a parameter or an input"):
+        model.set("actuator.no_such_field", 1.0)
+
+
+def test_the_interface_follows_the_scenario() -> None:
+    assert CoSimulation(_document("immobilized_force_step"), EXAMPLES).inputs == (
+        "servo_current",)  # the clamp takes any external force: no such input
+    assert CoSimulation(_document("impedance_hold_mass"), EXAMPLES).inputs == (
+        "position_setpoint", "velocity_setpoint", "external_force")
+    assert CoSimulation(_document("closed_loop_position_step"), EXAMPLES).inputs == (
+        "position_setpoint", "external_force")
+    assert CoSimulation(_document("impedance_catch"), EXAMPLES).inputs == (
+        "position_setpoint", "velocity_setpoint")
+
+
+@dataclass(frozen=True)
+class _OutsideStep(Step):
+    """A step defined outside phact (no KIND: not registered, so nothing recompiles)."""
+
+
+def test_a_kind_from_outside_phact_cannot_be_carried() -> None:
+    scenario = parse_scenario(_document("immobilized_force_step"), EXAMPLES)
+    simulation = scenario.simulation
+    outside = replace(simulation, controller=replace(
+        simulation.controller, signal=_OutsideStep(amplitude=0.01)))
+    with pytest.raises(ScenarioError) as error:
+        check_carried(Scenario(outside, scenario.duration, scenario.solver))
+    assert error.value.field == "control.signal.kind"
+    assert "not by phact" in str(error.value)
+
+
+# ----- the FMU file, through fmpy -------------------------------------------------------------
+
+
+def _build(name: str, folder: Path) -> Path:
+    out = folder / f"{name}.fmu"
+    result = CliRunner().invoke(app, ["fmu", str(EXAMPLES / f"{name}.toml"), "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    return out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["immobilized_force_step", "impedance_catch",
+                                  "open_loop_pulse_payload", "force_feedback_lines"])
+def test_the_fmu_validates_and_fmpy_reproduces_phact_simulate(name: str, tmp_path) -> None:
+    fmpy = pytest.importorskip("fmpy")
+    from fmpy.validation import validate_fmu
+
+    fmu = _build(name, tmp_path)
+    assert validate_fmu(str(fmu)) == []
+    result = fmpy.simulate_fmu(str(fmu))  # its default experiment: the scenario's own
+    reference = _reference(_document(name))
+    assert result["time"][-1] == pytest.approx(reference.time[-1])
+    ours = {channel: result[channel] for channel in ("position", "sensor_force", "piston_force")}
+    _assert_agrees(ours, reference, _stroke(_document(name)), at=result["time"])
+
+
+@pytest.mark.slow
+def test_fmpy_drives_the_inputs_and_parameters_at_its_own_step(tmp_path) -> None:
+    fmpy = pytest.importorskip("fmpy")
+
+    fmu = _build("impedance_hold_mass", tmp_path)
+    description = fmpy.read_model_description(str(fmu))
+    units = {v.name: v.unit for v in description.modelVariables}
+    assert units["position"] == "m" and units["velocity"] == "m/s"
+    assert units["pressure_left"] == units["actuator.supply_pressure"] == "Pa"
+    assert units["sensor_force"] == units["external_force"] == "N"
+    assert units["current"] == "A"
+    defined = {unit.name for unit in description.unitDefinitions}
+    assert {u for u in units.values() if u} <= defined
+    # 20 N pushed from t = 0 at a 0.7 ms communication step, the supply at 100 psi.
+    signal = np.array([(0.0, 20.0), (1.5, 20.0)],
+                      dtype=[("time", float), ("external_force", float)])
+    supply = 100 * 6894.757293168361
+    result = fmpy.simulate_fmu(str(fmu), step_size=0.7e-3, output_interval=0.7e-3,
+                               input=signal, start_values={"actuator.supply_pressure": supply})
+    document = _document("impedance_hold_mass")
+    document["load"]["external_force"] = "20 N"
+    document["actuator"]["supply_pressure"] = "100 psi"
+    reference = _reference(document, record_interval="0.1 ms")
+    ours = {channel: result[channel] for channel in ("position", "sensor_force", "piston_force")}
+    _assert_agrees(ours, reference, _stroke(document), at=result["time"])
+
+
+def test_bad_input_gets_a_clear_error(tmp_path, assert_user_error) -> None:
+    runner = CliRunner()
+    missing = runner.invoke(app, ["fmu", str(tmp_path / "none.toml")])
+    assert_user_error(missing, "no such scenario file")
+    not_toml = tmp_path / "notes.toml"
+    not_toml.write_text("this is not TOML\n")
+    assert_user_error(runner.invoke(app, ["fmu", str(not_toml)]), "is not a valid TOML file")
+    folder = tmp_path / "no" / "such" / "folder" / "a.fmu"
+    scenario = str(EXAMPLES / "immobilized_force_step.toml")
+    assert_user_error(runner.invoke(app, ["fmu", scenario, "-o", str(folder)]),
+                      "does not exist", "--out")
+    assert_user_error(runner.invoke(app, ["fmu", scenario, "-o", str(tmp_path / "a.zip")]),
+                      'ending in ".fmu"')
+    assert not list(tmp_path.glob("*.fmu"))
