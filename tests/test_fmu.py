@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import copy
 from dataclasses import dataclass, replace
+from itertools import pairwise
 from pathlib import Path
 
 import numpy as np
@@ -49,7 +50,7 @@ def _cosimulate(document: dict, times: np.ndarray, inputs: dict | None = None,
         model.set(name, value)
     model.start(float(times[0]))
     rows = [model.outputs()]
-    for start, end in zip(times[:-1], times[1:], strict=True):
+    for start, end in pairwise(times):
         model.do_step(float(start), float(end - start))
         rows.append(model.outputs())
     return {name: np.array([row[name] for row in rows]) for name in rows[0]}
@@ -211,9 +212,14 @@ def test_the_fmu_validates_and_fmpy_reproduces_phact_simulate(name: str, tmp_pat
     assert validate_fmu(str(fmu)) == []
     result = fmpy.simulate_fmu(str(fmu))  # its default experiment: the scenario's own
     reference = _reference(_document(name))
-    assert result["time"][-1] == pytest.approx(reference.time[-1])
-    ours = {channel: result[channel] for channel in ("position", "sensor_force", "piston_force")}
-    _assert_agrees(ours, reference, _stroke(_document(name)), at=result["time"])
+    # It runs to the scenario's duration; `phact simulate` keeps whole record intervals.
+    duration = parse_scenario(_document(name), EXAMPLES).duration
+    assert result["time"][-1] == pytest.approx(duration)
+    kept = result["time"] <= reference.time[-1] + 1e-12
+    assert np.count_nonzero(~kept) <= 1
+    ours = {channel: result[channel][kept]
+            for channel in ("position", "sensor_force", "piston_force")}
+    _assert_agrees(ours, reference, _stroke(_document(name)), at=result["time"][kept])
 
 
 @pytest.mark.slow
