@@ -37,7 +37,16 @@ _SCRIPT = '''"""FMU of the phact scenario {stem}.toml, by `phact fmu`: the model
 import json
 import os
 import site
+import sys
 from pathlib import Path
+
+
+def _first_on_path(folder):
+    """Put ``folder`` (a site-packages, its .pth files read) before everything else on
+    sys.path, so that its packages win over a base Python's own (numpy, scipy ...)."""
+    before = list(sys.path)
+    site.addsitedir(folder)
+    sys.path[:] = [p for p in sys.path if p not in before] + before
 
 
 def _find_phact():
@@ -45,13 +54,13 @@ def _find_phact():
     Python, else the site-packages of the environment this FMU was built from."""
     named = os.environ.get("{site_variable}")
     if named:
-        site.addsitedir(named)
+        _first_on_path(named)
         return
     try:
         import phact  # noqa: F401
     except ImportError:
         meta = json.loads((Path(__file__).parent / "{meta}").read_text(encoding="utf-8"))
-        site.addsitedir(meta["site_packages"])
+        _first_on_path(meta["site_packages"])
 
 
 _find_phact()

@@ -10,6 +10,8 @@ fails (fmi2Error), never with a traceback alone.
 
 from __future__ import annotations
 
+import atexit
+import gc
 import json
 from pathlib import Path
 from typing import Any
@@ -29,6 +31,13 @@ SCENARIO_FILE = "scenario.json"
 META_FILE = "phact_fmu.json"
 """What the builder records for the slave: model identifier, description, the building
 environment's site-packages."""
+
+# A host that is not Python (Simulink, OpenModelica) runs the FMU in an embedded interpreter,
+# which pythonfmu finalizes when it unloads the FMU. The garbage collection of that
+# finalization can crash in scipy's extension modules (numba and phact import scipy), a known
+# fault of scipy in embedded interpreters: about one exit in three here, tests/fmi_host.c.
+# Freezing the collector at exit skips that collection (the process frees what is left).
+atexit.register(gc.freeze)
 
 _BASE_UNITS = {"[mass]": "kg", "[length]": "m", "[time]": "s", "[current]": "A",
                "[temperature]": "K", "[substance]": "mol", "[luminosity]": "cd"}
