@@ -263,3 +263,60 @@ def test_bad_input_gets_a_clear_error(tmp_path, assert_user_error) -> None:
     assert_user_error(runner.invoke(app, ["fmu", scenario, "-o", str(tmp_path / "a.zip")]),
                       'ending in ".fmu"')
     assert not list(tmp_path.glob("*.fmu"))
+
+
+def _shared_libpython() -> Path | None:
+    """The shared libpython of this Python, which a host that is not Python preloads."""
+    import sysconfig
+
+    if not sysconfig.get_config_var("Py_ENABLE_SHARED"):
+        return None
+    library = Path(sysconfig.get_config_var("LIBDIR")) / sysconfig.get_config_var("LDLIBRARY")
+    return library if library.exists() else None
+
+
+@pytest.mark.slow
+def test_a_host_that_is_not_python_runs_the_fmu_as_docs_fmu_md_says(tmp_path) -> None:
+    # What Simulink or OpenModelica do on Linux, by a C importer (tests/fmi_host.c): load the
+    # binary with libpython preloaded, no Python environment active; the FMU finds phact in
+    # the environment it was built from, and the run is phact simulate's.
+    import os
+    import shutil
+    import subprocess
+    import zipfile
+
+    fmpy = pytest.importorskip("fmpy")
+    compiler, libpython = shutil.which("gcc") or shutil.which("cc"), _shared_libpython()
+    if compiler is None or libpython is None:
+        pytest.skip("needs a C compiler and a shared libpython")
+    host = tmp_path / "fmi_host"
+    headers = Path(fmpy.__file__).parent / "c-code"
+    subprocess.run([compiler, "-O1", "-o", str(host), str(Path(__file__).with_name(
+        "fmi_host.c")), f"-I{headers}", "-ldl"], check=True)
+    fmu = _build("immobilized_force_step", tmp_path)
+    unzipped = tmp_path / "unzipped"
+    zipfile.ZipFile(fmu).extractall(unzipped)
+    description = fmpy.read_model_description(str(fmu))
+    reference_of = {v.name: v.valueReference for v in description.modelVariables}
+    identifier = description.coSimulation.modelIdentifier
+    experiment = description.defaultExperiment
+    environment = {k: v for k, v in os.environ.items()
+                   if k not in ("VIRTUAL_ENV", "PYTHONPATH", "PYTHONHOME")}
+    environment["LD_PRELOAD"] = str(libpython)
+    run = subprocess.run(
+        [str(host), str(unzipped / "binaries" / "linux64" / f"{identifier}.so"),
+         (unzipped / "resources").as_uri(), description.guid, str(experiment.stopTime),
+         repr(float(experiment.stepSize)),
+         *(str(reference_of[name]) for name in ("position", "sensor_force", "piston_force"))],
+        capture_output=True, text=True, env=environment, timeout=600,
+    )
+    assert run.returncode == 0, run.stderr[-2000:]
+    rows = np.loadtxt(run.stdout.splitlines())
+    reference = _reference(_document("immobilized_force_step"))
+    kept = rows[:, 0] <= reference.time[-1] + 1e-12
+    ours = {"position": rows[kept, 1], "sensor_force": rows[kept, 2],
+            "piston_force": rows[kept, 3]}
+    _assert_agrees(ours, reference, _stroke(_document("immobilized_force_step")),
+                   at=rows[kept, 0])
+    # The clamped ram's force rises to about 0.82 A_p P* (Fig. 3-12): 494 N here.
+    assert rows[-1, 2] == pytest.approx(reference["sensor_force"][-1], rel=1e-9)
