@@ -320,3 +320,13 @@ def test_a_host_that_is_not_python_runs_the_fmu_as_docs_fmu_md_says(tmp_path) ->
                    at=rows[kept, 0])
     # The clamped ram's force rises to about 0.82 A_p P* (Fig. 3-12): 494 N here.
     assert rows[-1, 2] == pytest.approx(reference["sensor_force"][-1], rel=1e-9)
+
+
+def test_without_pythonfmu_the_fmu_extra_is_named(tmp_path, monkeypatch, assert_user_error):
+    import phact.extras
+
+    monkeypatch.setitem(phact.extras.EXTRAS, "fmu", ("no_such_module_here", "writing an FMU"))
+    result = CliRunner().invoke(app, ["fmu", str(EXAMPLES / "immobilized_force_step.toml"),
+                                      "-o", str(tmp_path / "a.fmu")])
+    assert_user_error(result, 'pip install "phact[fmu]"')
+    assert not (tmp_path / "a.fmu").exists()
