@@ -164,6 +164,16 @@ def test_an_impossible_parameter_is_refused_naming_it() -> None:
         model.set("actuator.no_such_field", 1.0)
 
 
+def test_a_step_from_elsewhere_than_the_last_one_ended_is_refused() -> None:
+    model = CoSimulation(_document("immobilized_force_step"), EXAMPLES)
+    model.do_step(0.0, 0.01)
+    with pytest.raises(ParameterError) as error:
+        model.do_step(0.0, 0.01)  # a rewind: the FMU keeps no earlier state
+    assert error.value.field == "current_time"
+    model.do_step(0.01, 0.01)
+    assert model.time == pytest.approx(0.02)
+
+
 def test_the_interface_follows_the_scenario() -> None:
     assert CoSimulation(_document("immobilized_force_step"), EXAMPLES).inputs == (
         "servo_current",)  # the clamp takes any external force: no such input

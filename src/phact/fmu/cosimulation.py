@@ -257,10 +257,16 @@ class CoSimulation:
             self.start(current_time)
         if not step_size > 0.0:
             raise ParameterError("step_size", step_size, "must be a positive time, s")
-        self._parameters = self._parameter_vector()
-        target = current_time + step_size
         h = self.step_size
         tiny = 1e-9 * h
+        if abs(current_time - self.time) > tiny:
+            raise ParameterError(
+                "current_time", current_time,
+                f"must be where the last step ended, t = {self.time:.9g} s: the FMU cannot "
+                "go back or skip ahead (it cannot get and set its state)",
+            )
+        self._parameters = self._parameter_vector()
+        target = self.time + step_size
         while target - self.time > tiny:
             steps_done = (self.time - self._start_time) / h
             grid = round(steps_done)
