@@ -16,12 +16,13 @@ __all__ = ["EXTRAS", "require"]
 EXTRAS: dict[str, tuple[str, str]] = {
     "dask": ("distributed", "running batches on a Dask cluster (--cluster)"),
     "parquet": ("pyarrow", "writing Parquet files (.parquet)"),
+    "app": ("panel", "the interactive page (phact app)"),
 }
 """Extra -> (the module it installs, what needs it)."""
 
 
 def require(extra: str) -> ModuleType:
-    """The module of ``extra`` (``"dask"``, ``"parquet"``), imported now; if it is not
+    """The module of ``extra`` (``"dask"``, ``"parquet"``, ``"app"``), imported now; if it is not
     installed, MissingDependencyError saying which ``pip install`` brings it."""
     module, purpose = EXTRAS[extra]
     try:

@@ -5,13 +5,19 @@ imports each command module, which registers its commands on :data:`app` (the co
 ``phact = "phact.cli:app"``).
 """
 
-from phact.cli.common import EXIT_USER_ERROR, app
+from importlib import import_module
+
+from phact.cli.common import EXIT_USER_ERROR
+from phact.cli.common import app as _typer_app
 
 # isort: off
 # Registration order is the order of ``phact --help``: the report, one run, the inputs, then
-# the analyses chapter by chapter.
+# the analyses chapter by chapter, then the page.
 from phact.cli import reproduce, simulate, sweep, parameters, kinds  # noqa: F401
 from phact.cli import linear, fit, identify, impedance, passivity, design  # noqa: F401
 # isort: on
+
+import_module("phact.cli.app")  # `phact app`; importing it binds this package's name `app`
+app = _typer_app  # to the submodule, and the console script `phact.cli:app` wants the Typer app
 
 __all__ = ["EXIT_USER_ERROR", "app"]

@@ -1,0 +1,252 @@
+"""The interactive page's model (phact.app), without a browser: slider settings to numbers.
+
+Every number the page shows is checked against phact's own functions called directly, or
+against the closed form it comes from (eqs. 5.3, 5.6, 5.12-5.13).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from phact.analysis.linear.impedance import (
+    critical_force_gain,
+    marginal_stiffness,
+    static_stiffness,
+)
+from phact.analysis.linear.linearize import linearize
+from phact.analysis.testbench.impedance_test import disturbance_for, measure_impedance
+from phact.app import (
+    SCENARIOS,
+    evaluate,
+    load_page_set,
+    page_sets,
+    read_uploaded_set,
+    scenario_settings,
+)
+from phact.app.model import HOLD_FORCE_FRACTION, actuator_for, release_displacement
+from phact.control import ImpedanceController
+from phact.elements.orifice import null_pressure
+from phact.engine import Recording
+from phact.errors import ParameterError
+from phact.experiments.chapter5_catch import catch_simulation
+from phact.experiments.chapter5_dynamics import release_simulation
+from phact.loads import RigidPayload
+from phact.parameters import available_parameter_sets, load_parameter_set
+from phact.parameters.export import parameter_set_toml
+from phact.signals import Step
+from phact.units import convert
+
+LBF_FT = convert(1.0, "lbf/ft", "N/m")
+
+
+@pytest.fixture(scope="module")
+def thesis_set():
+    return load_page_set("thesis1983")
+
+
+@pytest.fixture(scope="module")
+def hold(thesis_set):
+    """The page as it opens: hold a mass at the scenario's own setting (Fig. 5-6: K_x = 300
+    lbf/ft, K_v = 5 lbf s/ft, K_aK_F = 1 mA/lbf), the thesis's 125 psia supply."""
+    settings = scenario_settings("hold a mass", thesis_set.actuator.supply_pressure)
+    return settings, evaluate(thesis_set, settings)
+
+
+def test_the_page_offers_only_actuator_sets():
+    # thesis1983_linear is Table 4-I's linear coefficients: no actuator to simulate.
+    assert "thesis1983_linear" in available_parameter_sets()
+    assert page_sets() == ["thesis1983", "thesis1983_rig"]
+    with pytest.raises(ParameterError) as caught:
+        load_page_set("thesis1983_linear")
+    assert caught.value.field == "parameter_set"
+    assert "thesis1983_rig" in str(caught.value)
+
+
+def test_reached_impedance_is_the_impedance_test_of_phact(hold, thesis_set):
+    settings, outcome = hold
+    actuator = actuator_for(thesis_set, settings)
+    controller = ImpedanceController(Step(0.0), stiffness=settings.stiffness,
+                                     damping=settings.damping, force_gain=settings.force_gain)
+    direct = measure_impedance(actuator, controller, payload_mass=thesis_set.payload.mass,
+                               disturbance_force=disturbance_for(actuator, settings.stiffness))
+    got = outcome.measurement
+    assert got.verdict == direct.verdict == "decays"
+    assert got.static_stiffness == pytest.approx(direct.static_stiffness, rel=1e-12)
+    assert got.dynamic_stiffness == pytest.approx(direct.dynamic_stiffness, rel=1e-12)
+    assert got.damping == pytest.approx(direct.damping, rel=1e-12)
+    assert outcome.stable
+
+
+def test_reached_static_stiffness_is_eq_5_12s(hold, thesis_set):
+    # At s = 0 eq. 5.12 gives F/x = K_x G_o K_aK_F/(C_1 + G_o K_aK_F): 0.9986 K_x at 1 mA/lbf.
+    # The non-linear ram reads it within 2 %: friction's band is a third of the deflection
+    # at most and averages out over the settled window (measured: 0.8 % below).
+    settings, outcome = hold
+    lp = linearize(actuator_for(thesis_set, settings), thesis_set.payload)
+    linear = static_stiffness(lp, settings.stiffness, settings.damping, settings.force_gain)
+    assert linear == pytest.approx(300.0 * LBF_FT, rel=0.01)
+    assert outcome.measurement.static_stiffness == pytest.approx(linear, rel=0.02)
+
+
+def test_stiffness_slider_scales_the_reached_stiffness(hold, thesis_set):
+    # Eq. 5.13: at a high force gain the port's static stiffness is K_x; doubling K_x
+    # doubles it (within 2 %, as above).
+    settings, outcome = hold
+    stiffer = evaluate(thesis_set, dataclasses.replace(settings, stiffness=2 * settings.stiffness))
+    ratio = stiffer.measurement.static_stiffness / outcome.measurement.static_stiffness
+    assert ratio == pytest.approx(2.0, rel=0.02)
+
+
+def test_response_is_figure_5_6s_release(hold, thesis_set):
+    settings, outcome = hold
+    actuator = actuator_for(thesis_set, settings)
+    payload = RigidPayload(mass=thesis_set.payload.mass, damping=thesis_set.payload.damping)
+    direct = release_simulation(actuator, payload, settings.stiffness, settings.damping,
+                                settings.force_gain).run(SCENARIOS["hold a mass"].duration)
+    assert outcome.position[0] == pytest.approx(convert(1.0, "in", "m"), rel=1e-12)
+    np.testing.assert_array_equal(outcome.position, direct["position"])
+    np.testing.assert_array_equal(outcome.sensor_force, direct["sensor_force"])
+    assert np.all(outcome.setpoint == 0.0)
+    # 300 lbf/ft with 5 lbf s/ft damps the 0.32 slug payload (zeta ~ 0.3): it settles
+    # within 5 % of the 1 in release in the 1.5 s shown.
+    assert abs(outcome.position[-1]) < 0.05 * outcome.position[0]
+    assert outcome.run_error is None and not outcome.end_stop
+
+
+def test_linear_limit_is_phacts_critical_force_gain(thesis_set):
+    # K_x = 2050 lbf/ft is above the marginal stiffness (stable at every gain below it), so
+    # the linear model limits its force gain: the bungee example uses half the limit.
+    settings = scenario_settings("track against a bungee", thesis_set.actuator.supply_pressure)
+    outcome = evaluate(thesis_set, settings)
+    lp = linearize(actuator_for(thesis_set, settings), thesis_set.payload)
+    assert settings.stiffness > marginal_stiffness(lp, settings.damping)
+    limit = critical_force_gain(lp, settings.stiffness, settings.damping).gain
+    assert outcome.critical_force_gain == pytest.approx(limit, rel=1e-12)
+    # The example takes half of Table 4-I's limit, 0.0294 mA/lbf; linearizing the actuator
+    # set gives 0.0302 (its C_air and leakage differ from Table 4-I's by a few %).
+    assert settings.force_gain == pytest.approx(0.5 * limit, rel=0.05)
+    assert outcome.linear_stable is True
+    above = evaluate(thesis_set, dataclasses.replace(settings, force_gain=2.0 * limit))
+    assert above.linear_stable is False
+    curve = [critical_force_gain(lp, k, settings.damping).gain for k in outcome.map_stiffness]
+    np.testing.assert_allclose(outcome.map_critical, curve, rtol=1e-12)
+
+
+def test_below_marginal_stiffness_no_force_gain_destabilizes(hold, thesis_set):
+    settings, outcome = hold
+    lp = linearize(actuator_for(thesis_set, settings), thesis_set.payload)
+    assert settings.stiffness < marginal_stiffness(lp, settings.damping)
+    assert outcome.critical_force_gain == math.inf
+    assert outcome.linear_stable is True
+
+
+def test_air_column_stiffness_follows_the_supply_slider(hold, thesis_set):
+    # Eq. 5.3: 1.4 x 14400 lbf/ft^2 x (7.5e-3 ft^2)^2 x 2/3.5e-3 ft^3 = 648 lbf/ft centred;
+    # it is proportional to P_av, which the supply slider scales with P_s.
+    settings, outcome = hold
+    assert outcome.natural_stiffness == pytest.approx(648.0 * LBF_FT, rel=0.005)
+    half = evaluate(thesis_set, dataclasses.replace(
+        settings, supply_pressure=0.5 * settings.supply_pressure))
+    assert half.natural_stiffness == pytest.approx(0.5 * outcome.natural_stiffness, rel=1e-12)
+
+
+def test_damper_opening_slider_is_eq_5_6(hold, thesis_set):
+    # c = rho A_h^3/(2 (C_do a_d A_d*)^2): halving the opening quadruples it; no damper, none.
+    settings, outcome = hold
+    assert outcome.damper_coefficient == 0.0
+    fitted = dataclasses.replace(settings, scenario="step force", damper_installed=True)
+    full = evaluate(thesis_set, fitted)
+    half = evaluate(thesis_set, dataclasses.replace(fitted, damper_opening=0.5))
+    assert full.damper_coefficient > 0.0
+    assert half.damper_coefficient == pytest.approx(4.0 * full.damper_coefficient, rel=1e-12)
+    assert full.linear_note is not None and "damper" in full.linear_note
+
+
+def test_hold_releases_nearer_where_the_chambers_cannot_hold_one_inch(thesis_set):
+    # Holding K_x x needs P_L - P_R = K_x x/A_p split about 0.8 P_s; at 1030 lbf/ft, 1 in
+    # asks 86 lbf, more than the 2 A_p x 0.2 P_s = 54 lbf the chambers carry.
+    actuator = thesis_set.actuator
+    stiffness = 1030.0 * LBF_FT
+    mean = null_pressure(actuator.supply_pressure)
+    reach = 2.0 * actuator.piston_area * (actuator.supply_pressure - mean)
+    assert release_displacement(actuator, stiffness) == pytest.approx(
+        HOLD_FORCE_FRACTION * reach / stiffness, rel=1e-12)
+    assert release_displacement(actuator, 300.0 * LBF_FT) == convert(1.0, "in", "m")
+    settings = dataclasses.replace(
+        scenario_settings("hold a mass", actuator.supply_pressure), stiffness=stiffness)
+    outcome = evaluate(thesis_set, settings)
+    assert outcome.run_error is None
+    assert outcome.position[0] == pytest.approx(release_displacement(actuator, stiffness))
+
+
+def test_catch_is_figure_5_8s_run(thesis_set):
+    settings = scenario_settings("catch a mass", thesis_set.actuator.supply_pressure)
+    outcome = evaluate(thesis_set, settings)
+    controller = ImpedanceController(Step(0.0), stiffness=settings.stiffness,
+                                     damping=settings.damping, force_gain=settings.force_gain)
+    direct = catch_simulation(actuator_for(thesis_set, settings), controller).run(
+        SCENARIOS["catch a mass"].duration, recording=Recording(interval=1e-4))
+    np.testing.assert_array_equal(outcome.sensor_force, direct["sensor_force"])
+    # The mass's 0.53 slug x 1 ft/s of momentum must be taken by the load cell's push:
+    # the impact shows as a force pushing the ram toward -x (F_td < 0 in this sign).
+    assert np.max(np.abs(outcome.sensor_force)) > convert(1.0, "lbf", "N")
+
+
+def test_step_force_scenario_is_the_tests_own_run(thesis_set):
+    settings = scenario_settings("step force", thesis_set.actuator.supply_pressure)
+    outcome = evaluate(thesis_set, settings)
+    force = outcome.measurement.disturbance_force
+    late = outcome.time >= 0.7 * outcome.time[-1]
+    # Settled, the deflection is F / (static stiffness), the number the page shows.
+    assert np.mean(outcome.position[late]) == pytest.approx(
+        force / outcome.measurement.static_stiffness, rel=1e-9)
+
+
+def test_bad_settings_name_the_field(thesis_set):
+    good = scenario_settings("hold a mass", thesis_set.actuator.supply_pressure)
+    with pytest.raises(ParameterError) as caught:
+        evaluate(thesis_set, dataclasses.replace(good, scenario="juggle"))
+    assert caught.value.field == "scenario" and "catch a mass" in str(caught.value)
+    # P_av = 0.8 P_s must stay above atmospheric: 14.7/0.8 = 18.4 psia at the least.
+    with pytest.raises(ParameterError) as caught:
+        evaluate(thesis_set, dataclasses.replace(good, supply_pressure=convert(15, "psi", "Pa")))
+    assert caught.value.field == "supply_pressure"
+    with pytest.raises(ParameterError) as caught:
+        evaluate(thesis_set, dataclasses.replace(good, damping=-1.0))
+    assert caught.value.field == "dampings"
+
+
+def test_an_uploaded_set_is_validated_by_phacts_loader():
+    thesis = load_parameter_set("thesis1983")
+    text = parameter_set_toml(thesis)
+    uploaded = read_uploaded_set(text.encode(), "my_actuator.toml")
+    assert uploaded.label == "my_actuator.toml"
+    assert uploaded.actuator.piston_area == pytest.approx(thesis.piston_area, rel=1e-12)
+    # The export writes 10 significant figures.
+    assert uploaded.actuator.supply_pressure == pytest.approx(thesis.supply_pressure, rel=1e-9)
+    assert "no [payload]" in uploaded.payload_source  # the thesis's payload is used
+    settings = scenario_settings("hold a mass", thesis.supply_pressure)
+    assert evaluate(uploaded, settings).measurement.static_stiffness == pytest.approx(
+        evaluate(load_page_set("thesis1983"), settings).measurement.static_stiffness, rel=1e-9)
+
+
+@pytest.mark.parametrize(("content", "field"), [
+    (b"not = [toml", None),
+    (parameter_set_toml(load_parameter_set("thesis1983")).replace(
+        'discharge_coefficient = { value = "0.65"', 'discharge_coefficient = { value = "1.5"')
+     .encode(), "discharge_coefficient"),
+    (b"x" * 1_000_001, "file"),
+])
+def test_a_bad_upload_is_refused_naming_the_field(content, field):
+    with pytest.raises(ParameterError) as caught:
+        read_uploaded_set(content, "../../etc/mine.toml")
+    message = str(caught.value)
+    if field is not None:
+        assert caught.value.field == field
+    assert "phact-upload-" not in message  # the private copy's path is never shown
+    assert "mine.toml" in message or field == "discharge_coefficient"
+
