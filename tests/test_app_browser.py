@@ -1,0 +1,206 @@
+"""The interactive page in a real headless browser: `phact app` served, a slider moved.
+
+Debian's ``chromium`` driven by Playwright through ``executable_path`` (Playwright's own
+browser download needs a network this project does not assume). Without chromium the test is
+skipped, naming the fix, except where ``PHACT_REQUIRE_BROWSER=1`` (CI's ``.ci/run`` sets it
+after installing chromium), where it fails instead.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+
+import pytest
+
+from phact.app.page import CSS_CLASSES, RESPONSE_SOURCE
+
+pytestmark = pytest.mark.slow
+
+STARTUP_TIMEOUT = 600.0
+"""Seconds the server may take to warm its kernels: a first compile on a busy 2-core machine
+takes minutes; from the kernel cache it is seconds."""
+
+UPDATE_TIMEOUT = 60.0
+"""Seconds the page may take to show a change (it takes under one warm; this only bounds a
+broken page, it is no speed claim)."""
+
+
+def _chromium() -> str:
+    found = os.environ.get("PHACT_CHROMIUM") or shutil.which("chromium") \
+        or shutil.which("chromium-browser")
+    required = os.environ.get("PHACT_REQUIRE_BROWSER") == "1"
+    fix = ("needs Debian's chromium for the browser test: apt-get update && apt-get install "
+           "-y chromium (or PHACT_CHROMIUM=/path/to/chromium); .ci/run installs it")
+    if found is None:
+        if required:
+            pytest.fail(f"PHACT_REQUIRE_BROWSER=1 but no chromium: {fix}")
+        pytest.skip(fix)
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        message = 'needs Playwright for Python: pip install -e ".[test]"'
+        if required:
+            pytest.fail(f"PHACT_REQUIRE_BROWSER=1 but {message}")
+        pytest.skip(message)
+    return found
+
+
+def _free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def served(tmp_path_factory):
+    """`phact app` on a free loopback port, in its own process; its URL."""
+    chromium = _chromium()
+    port = _free_port()
+    log = tmp_path_factory.mktemp("app") / "server.log"
+    with log.open("w") as sink:
+        server = subprocess.Popen(
+            [sys.executable, "-c", "from phact.cli import app; app()", "app", "--port",
+             str(port)], stdout=sink, stderr=subprocess.STDOUT)
+    url = f"http://127.0.0.1:{port}/"
+    try:
+        deadline = time.monotonic() + STARTUP_TIMEOUT
+        while True:
+            if server.poll() is not None:
+                pytest.fail(f"phact app exited {server.returncode}:\n{log.read_text()}")
+            try:
+                with urllib.request.urlopen(url, timeout=5) as answer:
+                    if answer.status == 200:
+                        break
+            except OSError:
+                pass
+            if time.monotonic() > deadline:
+                pytest.fail(f"phact app did not serve {url} in {STARTUP_TIMEOUT} s:\n"
+                            f"{log.read_text()}")
+            time.sleep(0.5)
+        yield url, chromium, log
+    finally:
+        server.terminate()
+        try:
+            server.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            server.kill()
+            server.wait()
+
+
+_DATA = f"Bokeh.documents[0].get_model_by_name('{RESPONSE_SOURCE}').data"
+_READY = ("() => window.Bokeh && Bokeh.documents.length > 0 && "
+          f"Bokeh.documents[0].get_model_by_name('{RESPONSE_SOURCE}') !== null && "
+          f"{_DATA}.position.length > 0")
+
+
+def _numbers(page) -> str:
+    return page.locator(f".{CSS_CLASSES['numbers']} table").inner_text()
+
+
+def test_moving_a_slider_changes_the_plot_and_the_numbers(served):
+    from playwright.sync_api import sync_playwright
+
+    url, chromium, log = served
+    problems: list[str] = []
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=chromium,
+                                             args=["--no-sandbox", "--disable-gpu"])
+        try:
+            page = browser.new_page(viewport={"width": 1400, "height": 1000})
+            page.on("console", lambda message: problems.append(message.text)
+                    if message.type == "error" else None)
+            page.on("pageerror", lambda error: problems.append(str(error)))
+            page.goto(url)
+            page.wait_for_function(_READY, timeout=UPDATE_TIMEOUT * 1000)
+            page.locator(f".{CSS_CLASSES['numbers']} table").wait_for(
+                timeout=UPDATE_TIMEOUT * 1000)
+            # No field takes a path: the only inputs are the sliders, the selects, the
+            # damper's checkbox and the FileInput.
+            assert page.locator("input[type=text]").count() == 0
+            assert page.locator("input[type=file]").count() == 1
+            before = _numbers(page)
+            position = page.evaluate(f"() => Array.from({_DATA}.position)")
+            # The page opens on holding a mass (Fig. 5-6): released 1 in from the set-point
+            # at K_x = 300 lbf/ft, which the step-force test reads back within 2 %.
+            assert position[0] == pytest.approx(1.0, rel=1e-9)
+            assert "300 lbf/ft" in before
+            reached = re.search(r"static stiffness F/x reached\s+\S+ N/m\s+(\S+) lbf/ft", before)
+            assert reached is not None and float(reached.group(1)) == pytest.approx(300, rel=0.02)
+
+            # Drag the stiffness slider's handle to the right and let it go.
+            handle = page.locator(f".{CSS_CLASSES['stiffness']} .noUi-handle")
+            box = handle.bounding_box()
+            assert box is not None
+            x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+            page.mouse.move(x, y)
+            page.mouse.down()
+            page.mouse.move(x + 30, y, steps=6)
+            page.mouse.up()
+            page.wait_for_function(
+                f"(old) => {_DATA}.position.length > 0 && {_DATA}.position[5] !== old",
+                arg=position[5], timeout=UPDATE_TIMEOUT * 1000)
+            deadline = time.monotonic() + UPDATE_TIMEOUT
+            after = _numbers(page)
+            while after == before and time.monotonic() < deadline:
+                time.sleep(0.2)
+                after = _numbers(page)
+            moved = page.evaluate(f"() => Array.from({_DATA}.position)")
+        finally:
+            browser.close()
+    assert after != before, "the numbers did not change after the slider moved"
+    assert moved != position, "the plot's data did not change after the slider moved"
+    asked = re.search(r"asked: K_x, K_v\s+\S+ N/m, \S+ N s/m\s+(\S+) lbf/ft", after)
+    assert asked is not None and float(asked.group(1)) > 300.0  # dragged to the right
+    assert problems == [], f"errors in the browser console: {problems}\n{log.read_text()}"
+
+
+def test_server_says_it_listens_on_loopback(served):
+    # Without --host the server binds 127.0.0.1 alone (phact.app.server.DEFAULT_HOST).
+    url, _, log = served
+    assert url in log.read_text()
+    assert f"serving {url}" in log.read_text().replace("\n", "")
+
+
+def test_an_uploaded_set_is_checked_on_the_page(served):
+    from playwright.sync_api import sync_playwright
+
+    from phact.parameters import load_parameter_set
+    from phact.parameters.export import parameter_set_toml
+
+    url, chromium, _ = served
+    good = parameter_set_toml(load_parameter_set("thesis1983"))
+    bad = good.replace('discharge_coefficient = { value = "0.65"',
+                       'discharge_coefficient = { value = "1.5"')
+    assert bad != good
+    status = f".{CSS_CLASSES['upload_status']}"
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=chromium,
+                                             args=["--no-sandbox", "--disable-gpu"])
+        try:
+            page = browser.new_page()
+            page.goto(url)
+            page.wait_for_function(_READY, timeout=UPDATE_TIMEOUT * 1000)
+            chooser = page.locator("input[type=file]")
+            chooser.set_input_files(files=[{"name": "mine.toml", "mimeType": "text/plain",
+                                            "buffer": bad.encode()}])
+            refused = page.locator(status, has_text="not loaded")
+            refused.wait_for(timeout=UPDATE_TIMEOUT * 1000)
+            # phact's loader's own message: the field, the value and what is allowed.
+            said = refused.evaluate("e => (e.shadowRoot || e).textContent")
+            assert "discharge_coefficient" in said
+            assert "(0, 1]" in said
+            chooser.set_input_files(files=[{"name": "mine.toml", "mimeType": "text/plain",
+                                            "buffer": good.encode()}])
+            page.locator(status, has_text="loaded mine.toml").wait_for(
+                timeout=UPDATE_TIMEOUT * 1000)
+            options = page.locator("select option").all_inner_texts()
+        finally:
+            browser.close()
+    assert "uploaded: mine.toml" in options
