@@ -16,12 +16,16 @@ import subprocess
 import sys
 import time
 import urllib.request
+from pathlib import Path
 
 import pytest
+from typer.testing import CliRunner
 
 from phact.app.page import CSS_CLASSES, RESPONSE_SOURCE
+from phact.app.server import DEFAULT_HOST, origins
+from phact.cli import app
 
-pytestmark = pytest.mark.slow
+ROOT = Path(__file__).resolve().parent.parent
 
 STARTUP_TIMEOUT = 600.0
 """Seconds the server may take to warm its kernels: a first compile on a busy 2-core machine
@@ -104,6 +108,7 @@ def _numbers(page) -> str:
     return page.locator(f".{CSS_CLASSES['numbers']} table").inner_text()
 
 
+@pytest.mark.slow
 def test_moving_a_slider_changes_the_plot_and_the_numbers(served):
     from playwright.sync_api import sync_playwright
 
@@ -161,6 +166,7 @@ def test_moving_a_slider_changes_the_plot_and_the_numbers(served):
     assert problems == [], f"errors in the browser console: {problems}\n{log.read_text()}"
 
 
+@pytest.mark.slow
 def test_server_says_it_listens_on_loopback(served):
     # Without --host the server binds 127.0.0.1 alone (phact.app.server.DEFAULT_HOST).
     url, _, log = served
@@ -168,6 +174,7 @@ def test_server_says_it_listens_on_loopback(served):
     assert f"serving {url}" in log.read_text().replace("\n", "")
 
 
+@pytest.mark.slow
 def test_an_uploaded_set_is_checked_on_the_page(served):
     from playwright.sync_api import sync_playwright
 
@@ -204,3 +211,25 @@ def test_an_uploaded_set_is_checked_on_the_page(served):
         finally:
             browser.close()
     assert "uploaded: mine.toml" in options
+
+
+def test_ci_installs_chromium_then_runs_the_readmes_test_command():
+    script = (ROOT / ".ci" / "run").read_text()
+    assert "apt-get install -y -qq chromium" in script
+    assert "export PHACT_REQUIRE_BROWSER=1" in script
+    commands = [line.strip() for line in script.splitlines()
+                if line.strip() and not line.strip().startswith("#")]
+    assert commands[-1] == "exec ./phact-dev test"  # the README's `./phact-dev test`
+    assert "./phact-dev test" in (ROOT / "README.md").read_text()
+
+
+def test_the_server_takes_only_its_own_origins():
+    assert DEFAULT_HOST == "127.0.0.1"
+    assert origins("127.0.0.1", 5006) == ["127.0.0.1:5006", "localhost:5006"]
+    assert origins("0.0.0.0", 8000, ["lab-pc:8000"]) == ["0.0.0.0:8000", "lab-pc:8000"]
+
+
+@pytest.mark.parametrize("port", ["0", "70000"])
+def test_a_bad_port_is_refused_before_anything_starts(port, assert_user_error):
+    result = CliRunner().invoke(app, ["app", "--port", port])
+    assert_user_error(result, f"port = {port}", "TCP port from 1 to 65535")

@@ -132,8 +132,10 @@ def test_linear_limit_is_phacts_critical_force_gain(thesis_set):
     assert outcome.linear_stable is True
     above = evaluate(thesis_set, dataclasses.replace(settings, force_gain=2.0 * limit))
     assert above.linear_stable is False
+    # The map's curve (Routh's closed form) is the same limit, from the polynomial's roots.
     curve = [critical_force_gain(lp, k, settings.damping).gain for k in outcome.map_stiffness]
-    np.testing.assert_allclose(outcome.map_critical, curve, rtol=1e-12)
+    assert math.isinf(curve[0]) and math.isinf(outcome.map_critical[0])  # 10 lbf/ft
+    np.testing.assert_allclose(outcome.map_critical, curve, rtol=1e-6)
 
 
 def test_below_marginal_stiffness_no_force_gain_destabilizes(hold, thesis_set):

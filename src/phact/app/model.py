@@ -21,7 +21,7 @@ import numpy as np
 
 from phact.analysis.laws.air_spring import natural_stiffness
 from phact.analysis.laws.damper import damper_coefficient
-from phact.analysis.linear.impedance import critical_force_gain
+from phact.analysis.linear.impedance import critical_force_gain, routh_critical_force_gain
 from phact.analysis.linear.linearize import linearize
 from phact.analysis.testbench.impedance_map import impedance_tests
 from phact.analysis.testbench.impedance_test import (
@@ -212,8 +212,8 @@ class Outcome:
     N s/m). The map: the linear model's critical force gain (A/N) at this K_x and K_v
     (``critical_force_gain``; ``math.inf`` when none destabilizes it, NaN with
     ``linear_note`` when the set cannot be linearized), and ``map_critical`` (A/N) at each
-    ``map_stiffness`` (N/m). ``natural_stiffness`` is eq. 5.3 (N/m) and
-    ``damper_coefficient`` eq. 5.6's c (N s^2/m^2, 0 without the damper).
+    ``map_stiffness`` (N/m), by the Routh condition (``routh_critical_force_gain``).
+    ``natural_stiffness`` is eq. 5.3 (N/m) and ``damper_coefficient`` eq. 5.6's c (N s^2/m^2, 0 without the damper).
     """
 
     settings: Settings
@@ -268,7 +268,9 @@ def _linear_limits(actuator: ActuatorParameters, page_set: PageSet, settings: Se
         nan = np.full(MAP_STIFFNESSES.shape, math.nan)
         return math.nan, nan, f"no linear model for this set: {exc}"
     here = critical_force_gain(lp, settings.stiffness, settings.damping).gain
-    curve = np.array([critical_force_gain(lp, k, settings.damping).gain
+    # The curve by the Routh condition of eq. 5.12's cubic, in closed form: the same limit
+    # as the characteristic polynomial's (both without spool lag), at a fiftieth of the cost.
+    curve = np.array([routh_critical_force_gain(lp, k, settings.damping)[0]
                       for k in MAP_STIFFNESSES])
     note = None
     if actuator.damper_installed:

@@ -27,11 +27,13 @@ DEFAULT_PORT = 5006
 
 
 def warm_kernels() -> float:
-    """Evaluate every scenario once on the first shipped set; the seconds it took."""
+    """Evaluate every scenario once on every shipped set (their parts differ: a rig set's
+    valve and lines are further branches of the compiled system); the seconds it took."""
     started = time.perf_counter()
-    page_set = load_page_set(page_sets()[0])
-    for name in SCENARIOS:
-        evaluate(page_set, scenario_settings(name, page_set.actuator.supply_pressure))
+    for set_name in page_sets():
+        page_set = load_page_set(set_name)
+        for name in SCENARIOS:
+            evaluate(page_set, scenario_settings(name, page_set.actuator.supply_pressure))
     return time.perf_counter() - started
 
 
