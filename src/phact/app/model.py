@@ -213,7 +213,8 @@ class Outcome:
     (``critical_force_gain``; ``math.inf`` when none destabilizes it, NaN with
     ``linear_note`` when the set cannot be linearized), and ``map_critical`` (A/N) at each
     ``map_stiffness`` (N/m), by the Routh condition (``routh_critical_force_gain``).
-    ``natural_stiffness`` is eq. 5.3 (N/m) and ``damper_coefficient`` eq. 5.6's c (N s^2/m^2, 0 without the damper).
+    ``natural_stiffness`` is eq. 5.3 (N/m) and ``damper_coefficient`` eq. 5.6's c
+    (N s^2/m^2, 0 without the damper).
     """
 
     settings: Settings
