@@ -39,7 +39,9 @@ CSS_CLASSES = {
 RESPONSE_SOURCE = "phact-response"
 MAP_LIMIT_SOURCE = "phact-map-limit"
 MAP_POINT_SOURCE = "phact-map-point"
-"""Names of the Bokeh data sources: the response, the map's force-gain limit and its point."""
+MAP_NATURAL_SOURCE = "phact-map-natural"
+"""Names of the Bokeh data sources: the response, the map's force-gain limit, its point and
+the open-loop air column's stiffness."""
 
 _LBF_FT = convert(1.0, "N/m", "lbf/ft")
 _LBF_S_FT = convert(1.0, "N*s/m", "lbf*s/ft")
@@ -80,6 +82,10 @@ def _numbers_html(outcome: Outcome, page_set: PageSet) -> str:
     linear = outcome.linear_stable
     linear_text = ("no linear model" if linear is None else
                    "stable" if linear else "unstable (above the force-gain limit)")
+    limit = (f"{_value(outcome.critical_force_gain)} A/N",
+             f"{_value(outcome.critical_force_gain * _MA_LBF)} mA/lbf")
+    if math.isinf(outcome.critical_force_gain):
+        limit = ("none: stable at every force gain", "")
     rows = [
         ("stability verdict (step-force test)",
          f"<b>{html.escape(m.verdict)}</b>: {html.escape(m.reason)}", ""),
@@ -91,8 +97,7 @@ def _numbers_html(outcome: Outcome, page_set: PageSet) -> str:
          f"{_value(m.damping * _LBF_S_FT)} lbf s/ft"),
         ("asked: K_x, K_v", f"{_value(s.stiffness)} N/m, {_value(s.damping)} N s/m",
          f"{_value(s.stiffness * _LBF_FT)} lbf/ft, {_value(s.damping * _LBF_S_FT)} lbf s/ft"),
-        ("linear model's force-gain limit", f"{_value(outcome.critical_force_gain)} A/N",
-         f"{_value(outcome.critical_force_gain * _MA_LBF)} mA/lbf"),
+        ("linear model's force-gain limit", *limit),
         ("linear model's verdict", html.escape(linear_text), ""),
         ("air column's stiffness (eq. 5.3)", f"{_value(outcome.natural_stiffness)} N/m",
          f"{_value(outcome.natural_stiffness * _LBF_FT)} lbf/ft"),
@@ -161,9 +166,10 @@ def _figures(bokeh_models: Any, plotting: Any) -> tuple[Any, ...]:
                         legend_label="unstable (linear model)")
     impedance_map.line("stiffness", "gain", source=limit, color="red",
                        legend_label="force-gain limit")
-    natural = bokeh_models.Span(location=648.0, dimension="height", line_color="gray",
-                                line_dash="dotted", name="phact-natural-stiffness")
-    impedance_map.add_layout(natural)
+    natural = bokeh_models.ColumnDataSource(name=MAP_NATURAL_SOURCE,
+                                            data={"stiffness": [], "gain": []})
+    impedance_map.line("stiffness", "gain", source=natural, color="gray", line_dash="dotted",
+                       legend_label="air column alone (eq. 5.3)")
     impedance_map.scatter("stiffness", "gain", source=point, size=12, color="colour",
                           legend_label="this setting (colour: the test's verdict)")
     impedance_map.legend.location = "bottom_left"
@@ -242,7 +248,8 @@ def build_page() -> Any:
         response.data = _response_data(outcome)
         limit.data = _limit_data(outcome)
         point.data = _point_data(outcome)
-        natural.location = outcome.natural_stiffness * _LBF_FT
+        natural.data = {"stiffness": [outcome.natural_stiffness * _LBF_FT] * 2,
+                        "gain": list(GAIN_RANGE_MA_LBF)}
         numbers.object = _numbers_html(outcome, page_set)
 
     def scenario_defaults(*_: Any) -> None:
