@@ -190,29 +190,29 @@ def build_page() -> Any:
     scenario_name = next(iter(SCENARIOS))
     scenario = SCENARIOS[scenario_name]
 
-    set_select = pn.widgets.Select(name="parameter set", options=list(names), value=names[0])
+    set_select = pn.widgets.Select(label="parameter set", options=list(names), value=names[0])
     upload = pn.widgets.FileInput(accept=".toml", multiple=False,
                                   css_classes=[CSS_CLASSES["upload"]])
     upload_status = pn.pane.HTML("upload a parameter set (TOML, as `phact parameters "
                                  "--export` writes it)",
                                  css_classes=[CSS_CLASSES["upload_status"]])
-    scenario_select = pn.widgets.Select(name="scenario", options=list(SCENARIOS),
+    scenario_select = pn.widgets.Select(label="scenario", options=list(SCENARIOS),
                                         value=scenario_name)
     description = pn.pane.HTML(html.escape(scenario.description))
     gain_format = bokeh_models.CustomJSTickFormatter(code="return (10 ** tick).toPrecision(3)")
     stiffness = pn.widgets.FloatSlider(
-        name="stiffness K_x, lbf/ft", start=10.0, end=3000.0, step=10.0,
+        label="stiffness K_x, lbf/ft", start=10.0, end=3000.0, step=10.0,
         css_classes=[CSS_CLASSES["stiffness"]])
-    damping = pn.widgets.FloatSlider(name="damping K_v, lbf s/ft", start=0.0, end=20.0,
+    damping = pn.widgets.FloatSlider(label="damping K_v, lbf s/ft", start=0.0, end=20.0,
                                      step=0.5, css_classes=[CSS_CLASSES["damping"]])
     force_gain = pn.widgets.FloatSlider(
-        name="force gain K_aK_F, mA/lbf (log scale)", start=math.log10(GAIN_RANGE_MA_LBF[0]),
+        label="force gain K_aK_F, mA/lbf (log scale)", start=math.log10(GAIN_RANGE_MA_LBF[0]),
         end=math.log10(GAIN_RANGE_MA_LBF[1]), step=0.01, format=gain_format,
         css_classes=[CSS_CLASSES["force_gain"]])
-    supply = pn.widgets.FloatSlider(name="supply pressure P_s, psia", start=30.0, end=150.0,
+    supply = pn.widgets.FloatSlider(label="supply pressure P_s, psia", start=30.0, end=150.0,
                                     step=1.0, css_classes=[CSS_CLASSES["supply"]])
-    damper = pn.widgets.Checkbox(name="hydraulic damper fitted", value=False)
-    opening = pn.widgets.FloatSlider(name="damper opening a_d, fraction of A_d*", start=0.05,
+    damper = pn.widgets.Checkbox(label="hydraulic damper fitted", value=False)
+    opening = pn.widgets.FloatSlider(label="damper opening a_d, fraction of A_d*", start=0.05,
                                      end=1.0, step=0.01, css_classes=[CSS_CLASSES["opening"]])
     numbers = pn.pane.HTML("", css_classes=[CSS_CLASSES["numbers"]], sizing_mode="stretch_width")
     error = pn.pane.HTML("", css_classes=[CSS_CLASSES["error"]], styles={"color": "#b00"})
