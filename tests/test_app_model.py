@@ -130,8 +130,10 @@ def test_linear_limit_is_phacts_critical_force_gain(thesis_set):
     # set gives 0.0302 (its C_air and leakage differ from Table 4-I's by a few %).
     assert settings.force_gain == pytest.approx(0.5 * limit, rel=0.05)
     assert outcome.linear_stable is True
-    above = evaluate(thesis_set, dataclasses.replace(settings, force_gain=2.0 * limit))
-    assert above.linear_stable is False
+    # The verdict from the closed loop's poles changes sides at the limit (1 % either way).
+    below = evaluate(thesis_set, dataclasses.replace(settings, force_gain=0.99 * limit))
+    above = evaluate(thesis_set, dataclasses.replace(settings, force_gain=1.01 * limit))
+    assert below.linear_stable is True and above.linear_stable is False
     # The map's curve (Routh's closed form) is the same limit, from the polynomial's roots.
     curve = [critical_force_gain(lp, k, settings.damping).gain for k in outcome.map_stiffness]
     assert math.isinf(curve[0]) and math.isinf(outcome.map_critical[0])  # 10 lbf/ft

@@ -21,8 +21,13 @@ import numpy as np
 
 from phact.analysis.laws.air_spring import natural_stiffness
 from phact.analysis.laws.damper import damper_coefficient
-from phact.analysis.linear.impedance import critical_force_gain, routh_critical_force_gain
+from phact.analysis.linear.impedance import (
+    critical_force_gain,
+    impedance_closed_loop,
+    routh_critical_force_gain,
+)
 from phact.analysis.linear.linearize import linearize
+from phact.analysis.linear.stability import is_stable
 from phact.analysis.testbench.impedance_map import impedance_tests
 from phact.analysis.testbench.impedance_test import (
     STABLE_VERDICTS,
@@ -231,19 +236,17 @@ class Outcome:
     damper_coefficient: float
     map_stiffness: np.ndarray = field(repr=False)
     map_critical: np.ndarray = field(repr=False)
+    linear_stable: bool | None = None
+    """The linear model's verdict: every closed-loop pole of eq. 5.11 on the linearized set
+    (no spool lag, as the limit) in the left half-plane; None if the set has no linear
+    model. Below ``critical_force_gain`` it is stable; above it, unstable, unless a band of
+    gains closes again (K_v > 0 can open a band between two roots of the Routh condition)."""
 
     @property
     def stable(self) -> bool:
         """The step-force test's verdict is a stable one (``STABLE_VERDICTS``)."""
         return self.measurement.verdict in STABLE_VERDICTS
 
-    @property
-    def linear_stable(self) -> bool | None:
-        """The linear model's verdict: K_aK_F below its critical force gain (None if the set
-        has no linear model)."""
-        if math.isnan(self.critical_force_gain):
-            return None
-        return self.settings.force_gain < self.critical_force_gain
 
 
 def _response(scenario: Scenario, actuator: ActuatorParameters, payload: RigidPayload,
@@ -262,13 +265,15 @@ def _response(scenario: Scenario, actuator: ActuatorParameters, payload: RigidPa
 
 
 def _linear_limits(actuator: ActuatorParameters, page_set: PageSet, settings: Settings
-                   ) -> tuple[float, np.ndarray, str | None]:
+                   ) -> tuple[float, np.ndarray, str | None, bool | None]:
     try:
         lp = linearize(actuator, page_set.payload)
     except ParameterError as exc:
         nan = np.full(MAP_STIFFNESSES.shape, math.nan)
-        return math.nan, nan, f"no linear model for this set: {exc}"
+        return math.nan, nan, f"no linear model for this set: {exc}", None
     here = critical_force_gain(lp, settings.stiffness, settings.damping).gain
+    poles = impedance_closed_loop(lp, settings.stiffness, settings.damping,
+                                  settings.force_gain, spool_dynamics=False).poles()
     # The curve by the Routh condition of eq. 5.12's cubic, in closed form: the same limit
     # as the characteristic polynomial's (both without spool lag), at a fiftieth of the cost.
     curve = np.array([routh_critical_force_gain(lp, k, settings.damping)[0]
@@ -277,7 +282,7 @@ def _linear_limits(actuator: ActuatorParameters, page_set: PageSet, settings: Se
     if actuator.damper_installed:
         note = ("the linear model is taken at rest, where the damper's |v| v force (eq. 5.6) "
                 "has no slope: the damper is felt only by the non-linear test")
-    return here, curve, note
+    return here, curve, note, is_stable(poles)
 
 
 def evaluate(page_set: PageSet, settings: Settings) -> Outcome:
@@ -295,7 +300,7 @@ def evaluate(page_set: PageSet, settings: Settings) -> Outcome:
         payload_mass=payload.mass)
     (measured,) = measure_impedances([test], keep_runs=scenario.build is None)
     run, run_error = _response(scenario, actuator, payload, settings, measured)
-    critical, curve, note = _linear_limits(actuator, page_set, settings)
+    critical, curve, note, linear_stable = _linear_limits(actuator, page_set, settings)
     if run is None:
         empty = np.zeros(0)
         time = position = setpoint = force = empty
@@ -312,6 +317,6 @@ def evaluate(page_set: PageSet, settings: Settings) -> Outcome:
         critical_force_gain=critical, linear_note=note,
         natural_stiffness=natural_stiffness(actuator),
         damper_coefficient=damper_coefficient(actuator), map_stiffness=MAP_STIFFNESSES,
-        map_critical=curve,
+        map_critical=curve, linear_stable=linear_stable,
     )
 

@@ -81,7 +81,7 @@ def _numbers_html(outcome: Outcome, page_set: PageSet) -> str:
     s = outcome.settings
     linear = outcome.linear_stable
     linear_text = ("no linear model" if linear is None else
-                   "stable" if linear else "unstable (above the force-gain limit)")
+                   "stable" if linear else "unstable")
     limit = (f"{_value(outcome.critical_force_gain)} A/N",
              f"{_value(outcome.critical_force_gain * _MA_LBF)} mA/lbf")
     if math.isinf(outcome.critical_force_gain):
