@@ -172,6 +172,11 @@ def test_server_says_it_listens_on_loopback(served):
     url, _, log = served
     assert url in log.read_text()
     assert f"serving {url}" in log.read_text().replace("\n", "")
+    # Bound to 127.0.0.1 alone: another loopback address of this machine finds no server.
+    port = int(url.rsplit(":", 1)[1].strip("/"))
+    with socket.socket() as probe:
+        probe.settimeout(5)
+        assert probe.connect_ex(("127.0.0.2", port)) != 0
 
 
 @pytest.mark.slow
