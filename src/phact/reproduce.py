@@ -34,10 +34,15 @@ from phact.experiments import (
     rig,
 )
 from phact.experiments.base import Metric, Reproduction
+from phact.experiments.chapter6 import baseline as ch6_baseline
+from phact.experiments.chapter6 import design as ch6_design
+from phact.experiments.chapter6 import state_feedback as ch6_state_feedback
+from phact.experiments.chapter6 import zwidth as ch6_zwidth
 from phact.parameters import THESIS_SET, load_parameter_set, load_payload
 from phact.parameters.reference import dimensionless_parameters, reference_variables
 from phact.report import ReportFiles, Section, write_report
 from phact.report import figures as fig
+from phact.report import figures_chapter6 as fig_ch6
 from phact.report import figures_damping as fig_damping
 from phact.report import figures_dynamics as fig_dynamics
 from phact.report import figures_impedance as fig_impedance
@@ -219,6 +224,11 @@ REGISTRY: tuple[Entry, ...] = (
     Entry("rig_table4_1", rig.rig_frequency_response, fig4.plot_bode_family, cost=3.0),
     Entry("rig_force_loop", rig.force_loop_limits, fig_rig.plot_force_loop_limits, cost=4.0),
     Entry("rig_table5_1", rig.rig_impedance, fig_map.plot_impedance_map, cost=12.0),
+    Entry("ch6_baseline", ch6_baseline.baseline, fig_ch6.plot_figures_of_merit, cost=1.5),
+    Entry("ch6_zwidth", ch6_zwidth.passivity, fig_ch6.plot_z_width_maps, cost=3.0),
+    Entry("ch6_state_feedback", ch6_state_feedback.state_feedback_impedance,
+          fig_ch6.plot_sweeps, cost=3.0),
+    Entry("ch6_design", ch6_design.design_studies, fig_ch6.plot_sweeps, cost=4.0),
     Entry("printed_delta_h", delta_h.printed_against_corrected, cost=8.0),
 )
 """Every reproduction, in report order."""

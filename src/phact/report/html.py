@@ -12,6 +12,7 @@ from pathlib import Path
 
 import phact
 from phact.experiments.base import Reproduction
+from phact.report.chapter6 import summary_html
 from phact.report.metrics import (
     FLAG_THRESHOLD,
     MetricRow,
@@ -63,6 +64,7 @@ table.settings th { background: #f4f4f8; font-weight: normal; }
 img { max-width: 100%; border: 1px solid #ddd; }
 .small { font-size: 0.85rem; color: #555; }
 code { background: #f2f2f2; padding: 0 0.2rem; }
+table.summary td.better { background: #e8f6e8; } table.summary td.worse { background: #fbeaea; }
 """
 
 
@@ -301,6 +303,7 @@ def render_index(sections: Sequence[Section], errata_href: str | None = None) ->
 <h1>phact: reproduction of the 1983 MIT hybrid-actuator thesis</h1>
 <p class="subtitle">{escape(THESIS)} (MIT, 1983)</p>
 {_summary(sections)}
+{summary_html(m for s in sections for m in s.reproduction.metrics)}
 {_intro(errata_href)}
 {_contents(sections)}
 {body}

@@ -117,6 +117,7 @@ _CHAPTER_OF_WORD = {
     "stiffness": 5,  # sec. 5.2.1 and 5.5.1
     "damping": 5,  # sec. 5.2.2
     "impedance": 5,  # sec. 5.5.1, Table 5-I
+    "ch6": 6,  # chapter 6's recommendations and their figures of merit
 }
 
 

@@ -101,13 +101,21 @@ class PortModel:
         row = stiffness * self.C[0] + damping * self.C[1]
         return np.linalg.eigvals(self.A - np.outer(self.B[:, 0], row))
 
+    def _held(self, period: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        # The plant's zero-order-hold discretization, the same for every (K, B) of a map:
+        # kept per period (outside the dataclass's fields, which stay frozen).
+        held = self.__dict__.setdefault("_held_cache", {})
+        if period not in held:
+            plant = control.ss(self.A, self.B[:, [0]], self.C[[0]], np.zeros((1, 1)))
+            discrete = control.c2d(plant, period, method="zoh")
+            held[period] = (discrete.A, discrete.B[:, 0], discrete.C[0])
+        return held[period]
+
     def sampled_loop_poles(
         self, stiffness: float, damping: float, period: float, delay: int
     ) -> np.ndarray:
         """Poles (z plane) of the sampled loop u_n = -H(z) z^-d x_n, port free, ZOH."""
-        plant = control.ss(self.A, self.B[:, [0]], self.C[[0]], np.zeros((1, 1)))
-        discrete = control.c2d(plant, period, method="zoh")
-        Ad, Bd, Cd = discrete.A, discrete.B[:, 0], discrete.C[0]
+        Ad, Bd, Cd = self._held(period)
         n = Ad.shape[0]
         # The law's memory: x_{k-1} .. x_{k-1-d}, shifted each sample (a register of d + 1).
         size = n + delay + 1
@@ -179,11 +187,30 @@ def port_impedance(
     return impedance - gain * (stiffness / (1j * omega) + damping)
 
 
+_NEAR_POLES = np.array([0.95, 0.98, 0.99, 0.995, 1.0, 1.005, 1.01, 1.02, 1.05])
+"""Where, about each lightly damped pole's frequency, Re Z is checked besides the log grid:
+a resonance narrower than the grid's spacing (a line's, Q of several hundred) would else
+hide a band where the port is active."""
+
+
+def _check_frequencies(port: PortModel, loop_poles: np.ndarray) -> np.ndarray:
+    # Re Z dips where the port's admittance peaks (the loop's poles) or its own impedance
+    # does (the port's poles with the outer law off).
+    poles = np.concatenate([loop_poles, np.linalg.eigvals(port.A)])
+    resonant = np.abs(poles.imag[poles.imag > 0.0])
+    return np.union1d(_FREQUENCIES, np.outer(resonant, _NEAR_POLES).ravel())
+
+
 def continuous_margin(port: PortModel, stiffness: float, damping: float) -> float:
-    """min over w of Re Z(jw) [N s/m] (continuous law); -inf if the free loop is unstable."""
-    if np.max(port.loop_poles(stiffness, damping).real) >= 0.0:
+    """min over w of Re Z(jw) [N s/m] (continuous law); -inf if the free loop is unstable.
+
+    Checked on a log grid (0.01 to 1e5 rad/s) and about the frequency of every pole of the
+    loop and of the port, so that a narrow resonance cannot slip between grid points."""
+    poles = port.loop_poles(stiffness, damping)
+    if np.max(poles.real) >= 0.0:
         return -math.inf
-    return float(np.min(port_impedance(port, stiffness, damping, _FREQUENCIES).real))
+    omega = _check_frequencies(port, poles)
+    return float(np.min(port_impedance(port, stiffness, damping, omega).real))
 
 
 def continuous_passive(port: PortModel, stiffness: float, damping: float) -> bool:

@@ -9,7 +9,15 @@ from __future__ import annotations
 
 from phact.experiments.chapter6.merit import Recommendation
 
+# Each item's module holds its Recommendation(s); imported after merit, which they all use.
+from phact.experiments.chapter6.design import DESIGN_RECOMMENDATIONS  # noqa: E402
+from phact.experiments.chapter6.state_feedback import STATE_FEEDBACK  # noqa: E402
+
 __all__ = ["RECOMMENDATIONS", "Recommendation"]
 
-RECOMMENDATIONS: tuple[Recommendation, ...] = ()
-"""Every chapter 6 recommendation built, in the thesis's order; an item adds its entry here."""
+RECOMMENDATIONS: tuple[Recommendation, ...] = (
+    STATE_FEEDBACK,
+    *DESIGN_RECOMMENDATIONS,
+)
+"""Every chapter 6 recommendation built, in the thesis's order; an item adds its entry here
+(the summary, ``phact.report.chapter6``, shows those whose ``ch6.<key>.*`` metrics exist)."""

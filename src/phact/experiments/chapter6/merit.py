@@ -44,10 +44,15 @@ import numpy as np
 from scipy.linalg import matrix_balance
 
 from phact.analysis.laws.air_spring import model_stiffness
-from phact.analysis.linear.passivity import PortModel, ZWidth, continuous_margin
+from phact.analysis.linear.passivity import ALIASES, PortModel, ZWidth, continuous_margin
 from phact.analysis.linear.passivity import z_width as passive_region
 from phact.analysis.testbench.response import limit_cycle
-from phact.analysis.testbench.small_signal import StabilityLimit, rest_jacobian, stability_limit
+from phact.analysis.testbench.small_signal import (
+    StabilityLimit,
+    rest_jacobian,
+    rest_poles,
+    stability_limit,
+)
 from phact.control import Controller, ImpedanceController, OpenLoop, PositionFeedback
 from phact.elements.damper import describing_function_damping
 from phact.engine import Recording
@@ -309,13 +314,20 @@ def max_stable_stiffness(actuator: ActuatorParameters, loop: Loop | None = None,
                          search: tuple[float, float] = STIFFNESS_SEARCH) -> StabilityLimit:
     """The commanded stiffness [N/m] at which the rest state stops decaying, with the loop's
     ``damping`` [N s/m]: ``.gain`` the stiffness, ``.frequency`` [Hz] of the crossing pair,
-    ``.found`` False where it is stable up to ``search[1]`` (then a lower bound).
+    ``.found`` False where it is stable up to ``search[1]`` (then a lower bound); 0 where
+    the loop is unstable already at ``search[0]``.
 
     Friction is removed (the ram slides), so it is the limit of a disturbed, moving ram."""
     loop = ImpedanceLoop() if loop is None else loop
-    return stability_limit(
-        lambda k: rest_simulation(actuator, loop.controller(actuator, k, damping), payload),
-        search[0], search[1], rtol=0.02)
+
+    def build(stiffness: float) -> Simulation:
+        return rest_simulation(actuator, loop.controller(actuator, stiffness, damping), payload)
+
+    poles = rest_poles(build(search[0]))
+    growing = poles[(np.abs(poles) >= 1e-6) & (poles.real > 0.0)]
+    if growing.size:  # unstable at the softest spring searched: no stable stiffness at all
+        return StabilityLimit(0.0, float(np.max(np.abs(growing.imag))) / (2.0 * math.pi), True)
+    return stability_limit(build, search[0], search[1], rtol=0.02)
 
 
 def with_equivalent_damper(actuator: ActuatorParameters,
@@ -381,13 +393,20 @@ def backdrive_force(actuator: ActuatorParameters, loop: Loop | None = None,
 
 
 def z_width(actuator: ActuatorParameters, stiffness, damping, force_gain: float = FORCE_GAIN,
-            payload: float = PAYLOAD, period: float | None = None, delay: int = 1) -> ZWidth:
+            payload: float = PAYLOAD, period: float | None = None, delay: int = 1,
+            aliases: int = ALIASES) -> ZWidth:
     """The impedance law's passive region over ``stiffness`` [N/m] x ``damping`` [N s/m]
     (item 0), its port from the compiled system (:func:`numerical_port`); continuous when
-    ``period`` is None, else sampled every ``period`` s, zero-order hold, ``delay`` samples."""
+    ``period`` is None, else sampled every ``period`` s, zero-order hold, ``delay`` samples,
+    ``aliases`` each side in the sums (``passivity.ALIASES``)."""
     port = numerical_port(actuator, force_gain, payload)
-    return passive_region(port, stiffness, damping, period=period, delay=delay)
+    return passive_region(port, stiffness, damping, period=period, delay=delay,
+                          aliases=aliases)
 
+
+FIGURE_ALIASES = 100
+"""Aliases each side in the sampled figure: its truncation error is about 1 % (against 0.25 %
+at ``passivity.ALIASES``), at a quarter of the cost."""
 
 _PASSIVE_DAMPINGS_LBF_S_PER_FT = (0.0, 1.0, 3.0, 10.0, 30.0, 100.0, 300.0)
 
@@ -399,7 +418,8 @@ def largest_passive_stiffness(actuator: ActuatorParameters, force_gain: float = 
     rendered passively at some damping of 0 to 300 lbf s/ft (seven values)."""
     stiffness = np.geomspace(*(convert(k, "lbf/ft", "N/m") for k in (10.0, 1e5)), points)
     damping = np.array([convert(b, "lbf*s/ft", "N*s/m") for b in _PASSIVE_DAMPINGS_LBF_S_PER_FT])
-    return z_width(actuator, stiffness, damping, force_gain, payload, period).largest_stiffness()
+    return z_width(actuator, stiffness, damping, force_gain, payload, period,
+                   aliases=FIGURE_ALIASES).largest_stiffness()
 
 
 def limit_cycle_amplitude(actuator: ActuatorParameters, kx: float = LIMIT_CYCLE_GAIN,

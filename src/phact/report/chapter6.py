@@ -1,0 +1,134 @@
+"""Chapter 6's summary table: each recommendation, what the thesis expected, what it bought.
+
+Built from the metrics alone: every recommendation of
+``phact.experiments.chapter6.RECOMMENDATIONS`` whose metrics ``ch6.<key>.<figure>`` are in the
+report gets a row per parameter set, each figure of merit (``merit.FIGURES``) its change
+against ``ch6.baseline.<figure>`` of the same set, and a verdict; an item merged later appears
+without a change here.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from html import escape
+
+from phact.experiments.base import Metric
+from phact.experiments.chapter6 import RECOMMENDATIONS, Recommendation
+from phact.experiments.chapter6.merit import FIGURES, RIG_SET, parse_metric_name
+from phact.parameters import THESIS_SET
+
+__all__ = ["CHANGE_THRESHOLD", "SummaryRow", "summary_html", "summary_rows"]
+
+CHANGE_THRESHOLD = 0.05
+"""A figure moved when it changed by more than this fraction of the baseline (5 %): below it,
+the change is within what the figures' own grids and bisections resolve."""
+
+BETTER, WORSE, MIXED, UNCHANGED = "better", "worse", "mixed", "no change"
+
+
+@dataclass(frozen=True)
+class SummaryRow:
+    """One recommendation on one set: per figure (name -> (ours, baseline), SI), and the
+    verdict (better, worse, mixed, no change)."""
+
+    recommendation: Recommendation
+    parameter_set: str
+    figures: dict[str, tuple[float, float]]
+
+    def change(self, figure: str) -> float | None:
+        """(ours - baseline)/|baseline| of ``figure``; inf for a figure that appeared from a
+        zero baseline; None where the row does not have it."""
+        if figure not in self.figures:
+            return None
+        ours, base = self.figures[figure]
+        if not (math.isfinite(ours) and math.isfinite(base)):
+            return None
+        if base == 0.0:
+            return 0.0 if ours == 0.0 else math.copysign(math.inf, ours)
+        return (ours - base) / abs(base)
+
+    def direction(self, figure: str) -> int:
+        """+1 improved, -1 worsened, 0 unchanged (within ``CHANGE_THRESHOLD``) or unknown."""
+        change = self.change(figure)
+        if change is None or abs(change) <= CHANGE_THRESHOLD:
+            return 0
+        better = next(f.better for f in FIGURES if f.name == figure)
+        return 1 if change * better > 0 else -1
+
+    @property
+    def verdict(self) -> str:
+        """better (every figure that moved improved), worse, mixed, or no change."""
+        moves = {self.direction(f) for f in self.figures} - {0}
+        if not moves:
+            return UNCHANGED
+        if moves == {1}:
+            return BETTER
+        return WORSE if moves == {-1} else MIXED
+
+
+def _set_of(metric: Metric) -> str:
+    return metric.parameter_set or THESIS_SET
+
+
+def summary_rows(metrics: Iterable[Metric],
+                 recommendations: Sequence[Recommendation] = RECOMMENDATIONS
+                 ) -> list[SummaryRow]:
+    """The rows: each recommendation with metrics, per set (the thesis's model first)."""
+    names = {f.name for f in FIGURES}
+    values: dict[tuple[str, str, str], float] = {}
+    for metric in metrics:
+        parsed = parse_metric_name(metric.name)
+        if parsed is not None and parsed.figure in names:
+            values[(parsed.item, _set_of(metric), parsed.figure)] = metric.ours
+    rows = []
+    for rec in recommendations:
+        for set_name in (THESIS_SET, RIG_SET):
+            figures = {
+                f.name: (values[(rec.key, set_name, f.name)],
+                         values[("baseline", set_name, f.name)])
+                for f in FIGURES
+                if (rec.key, set_name, f.name) in values
+                and ("baseline", set_name, f.name) in values
+            }
+            if figures:
+                rows.append(SummaryRow(rec, set_name, figures))
+    return rows
+
+
+def _cell(row: SummaryRow, figure: str) -> str:
+    change = row.change(figure)
+    if change is None:
+        return "<td>&mdash;</td>"
+    mark = {1: "better", -1: "worse", 0: ""}[row.direction(figure)]
+    text = "new" if math.isinf(change) else f"{change:+.0%}"
+    return f'<td class="{mark}">{escape(text)}</td>'
+
+
+def summary_html(metrics: Iterable[Metric]) -> str:
+    """The report's chapter 6 table (an empty string when no recommendation has metrics)."""
+    rows = summary_rows(list(metrics))
+    if not rows:
+        return ""
+    used = [f for f in FIGURES if any(f.name in r.figures for r in rows)]
+    head = ("<tr><th>recommendation</th><th>the thesis expects</th><th>set</th>"
+            + "".join(f"<th>{escape(f.title)}</th>" for f in used)
+            + "<th>verdict</th></tr>")
+    body = []
+    for row in rows:
+        rec = row.recommendation
+        body.append(
+            f"<tr><td>{escape(rec.title)} (Sec. {escape(rec.section)})</td>"
+            f"<td class=\"small\">{escape(rec.thesis_expects)}</td>"
+            f"<td>{escape(row.parameter_set)}</td>"
+            + "".join(_cell(row, f.name) for f in used)
+            + f"<td><b>{escape(row.verdict)}</b></td></tr>")
+    return (
+        "<h2>Chapter 6: what each recommendation buys</h2><p>Each of the thesis's design "
+        "recommendations built and measured on the same figures of merit as the unchanged "
+        "actuator (<code>ch6.baseline.*</code>, docs/chapter6.md): the change against it on "
+        f"the same set, better or worse by more than {CHANGE_THRESHOLD:.0%} marked; the "
+        "verdict is <i>better</i> when every figure that moved improved.</p>"
+        f'<table class="summary">{head}{"".join(body)}</table>'
+    )
