@@ -7,11 +7,10 @@ report's summary (``phact.report.chapter6``) reads with the metrics named ``ch6.
 
 from __future__ import annotations
 
-from phact.experiments.chapter6.merit import Recommendation
-
 # Each item's module holds its Recommendation(s); imported after merit, which they all use.
-from phact.experiments.chapter6.design import DESIGN_RECOMMENDATIONS  # noqa: E402
-from phact.experiments.chapter6.state_feedback import STATE_FEEDBACK  # noqa: E402
+from phact.experiments.chapter6.design import DESIGN_RECOMMENDATIONS
+from phact.experiments.chapter6.merit import Recommendation
+from phact.experiments.chapter6.state_feedback import STATE_FEEDBACK
 
 __all__ = ["RECOMMENDATIONS", "Recommendation"]
 
