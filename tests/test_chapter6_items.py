@@ -1,0 +1,161 @@
+"""Chapter 6's items 0, 1, 8 and the summary (phact.experiments.chapter6, phact.report.chapter6):
+each checked against a law, the linear model, or the analysis it must reproduce."""
+
+import math
+
+import numpy as np
+import pytest
+
+from phact.analysis.laws.air_spring import model_stiffness
+from phact.analysis.linear.linearize import linearize
+from phact.analysis.linear.passivity import (
+    actuator_port,
+    continuous_margin,
+    port_impedance,
+)
+from phact.analysis.linear.passivity import z_width as linear_z_width
+from phact.analysis.linear.state_feedback import place_design
+from phact.experiments.base import Metric
+from phact.experiments.chapter6 import RECOMMENDATIONS, design, merit, state_feedback, zwidth
+from phact.loads import RigidPayload
+from phact.model.linear import open_loop
+from phact.parameters import THESIS_SET, load_parameter_set
+from phact.report.chapter6 import summary_html, summary_rows
+from phact.units import convert
+
+
+@pytest.fixture(scope="module")
+def thesis():
+    return load_parameter_set(THESIS_SET)
+
+
+@pytest.fixture(scope="module")
+def rig():
+    return load_parameter_set(merit.RIG_SET)
+
+
+# ----- item 0 ------------------------------------------------------------------------------
+
+
+def test_numerical_z_width_is_the_linear_models_on_the_thesis_set(thesis):
+    # The same port (test_chapter6_merit), so the same passive maps, continuous and at 1 kHz.
+    stiffness = np.geomspace(100.0, 1e5, 7)
+    damping = np.array([0.0, 50.0, 500.0])
+    linear = actuator_port(linearize(thesis, RigidPayload(mass=merit.PAYLOAD)), merit.FORCE_GAIN)
+    for period in (None, 1e-3):
+        ours = merit.z_width(thesis, stiffness, damping, period=period)
+        theirs = linear_z_width(linear, stiffness, damping, period=period)
+        np.testing.assert_array_equal(ours.passive, theirs.passive)
+
+
+def test_the_rigs_line_resonance_makes_its_port_active(rig):
+    # With the outer law off, Re Z_p dips below zero in a band a few Hz wide about the line's
+    # 202 Hz resonance (Q of a few hundred): a 600-point log grid alone steps over it, the
+    # check about every pole's frequency does not.
+    port = merit.numerical_port(rig)
+    stiffness = convert(30.0, "lbf/ft", "N/m")
+    grid = np.logspace(-2, 5, 600)
+    assert np.min(port_impedance(port, stiffness, 0.0, grid).real) > 0.0
+    dense = np.linspace(2 * math.pi * 195.0, 2 * math.pi * 210.0, 20001)
+    lowest = float(np.min(port_impedance(port, stiffness, 0.0, dense).real))
+    assert lowest < -100.0
+    assert continuous_margin(port, stiffness, 0.0) == pytest.approx(lowest, rel=0.02)
+
+
+def test_colgate_schenkel_limit_is_2b_over_t():
+    # b > K T/2 + |B| with B = 0 and no delay: K < 2 b/T = 2 x 10 / 1e-3 = 2e4 N/m; the alias
+    # sums truncated at 100 each side leave it within 1 %.
+    assert zwidth.colgate_schenkel_limit() == pytest.approx(2e4, rel=0.01)
+
+
+# ----- item 1 ------------------------------------------------------------------------------
+
+
+def test_ackermann_is_pythoncontrols_placement(thesis):
+    lp = linearize(thesis, RigidPayload(mass=merit.PAYLOAD))
+    poles = [-20.0 + 20.0j, -20.0 - 20.0j, -60.0, -185.0]
+    plant = open_loop(lp, spool_dynamics=True, with_position=True)
+    ours = state_feedback.ackermann(plant.A, plant.B[:, 0], poles)
+    np.testing.assert_allclose(ours, place_design(lp, poles).gain, rtol=1e-6)
+
+
+def test_state_feedback_renders_its_target_stiffness_on_the_thesis_set(thesis):
+    # The pair's frequency is found so that the design model's static stiffness (observer
+    # included) is the target; the thesis set's compiled system is that model, so its port
+    # holds 300 lbf/ft to the search's 1 %.
+    target = convert(300.0, "lbf/ft", "N/m")
+    loop = state_feedback.loop_for(THESIS_SET)
+    stiffness, damping = state_feedback.rendered_impedance(
+        thesis, loop, target, convert(5.0, "lbf*s/ft", "N*s/m"))
+    assert stiffness == pytest.approx(target, rel=0.01)
+    assert math.isfinite(damping)
+
+
+# ----- item 8 ------------------------------------------------------------------------------
+
+
+def test_bore_and_stroke_scale_the_natural_stiffness(thesis):
+    # K = 2 k P_av A_p^2 / V* (eq. 5.3) with V* scaled with the cylinder: K ~ bore / stroke.
+    base = model_stiffness(thesis)
+    assert model_stiffness(design.scaled_cylinder(thesis, bore=2.0)) == pytest.approx(2 * base)
+    assert model_stiffness(design.scaled_cylinder(thesis, stroke=0.5)) == pytest.approx(2 * base)
+
+
+def test_a_transmission_divides_the_port_stiffness_by_its_ratio_squared(thesis):
+    # Sec. 6.2.2.1, p. 108: 'a reduction mechanism ... will decrease stiffness at the
+    # interaction port by a factor of the reduction ratio squared'; a pancake of n times the
+    # bore and 1/n the stroke behind a transmission n gets the air column's stiffness back.
+    base = model_stiffness(thesis)
+    assert model_stiffness(design.with_transmission(thesis, 3.0)) == pytest.approx(base / 9)
+    pancake = design.with_transmission(design.scaled_cylinder(thesis, 3.0, 1.0 / 3.0), 3.0)
+    assert model_stiffness(pancake) == pytest.approx(base)
+    assert pancake.half_stroke == pytest.approx(thesis.half_stroke)
+
+
+def test_cavitation_force_and_check_valves(thesis):
+    # 2 A_h P_a at atmosphere: 2 x 1.4e-3 ft^2 x 14.7 psi x 144 = 5.93 lbf.
+    atmosphere = convert(14.7, "psi", "Pa")
+    force = design.cavitation_force(thesis, atmosphere)
+    assert convert(force, "N", "lbf") == pytest.approx(2 * 1.4e-3 * 14.7 * 144, rel=1e-3)
+    # Two check valves at 2 psi in the path: 2 A_h P_c = 0.81 lbf added to the friction.
+    valved = design.with_check_valves(thesis, convert(2.0, "psi", "Pa"))
+    added = convert(valved.stiction_with_damper - thesis.stiction_with_damper, "N", "lbf")
+    assert added == pytest.approx(2 * 1.4e-3 * 2.0 * 144, rel=1e-3)
+
+
+# ----- the summary -------------------------------------------------------------------------
+
+
+def _metric(name, value, parameter_set=THESIS_SET):
+    return Metric(name, value, "N/m", "s", parameter_set=parameter_set)
+
+
+def test_summary_sets_each_item_against_the_baseline_of_its_own_set():
+    rec = merit.Recommendation("stiffer", "a stiffer cylinder", "6.2.2.1", "wider range")
+    metrics = [
+        _metric("ch6.baseline.max_stable_stiffness", 1000.0),
+        _metric("ch6.baseline.min_damping", 100.0),
+        _metric("ch6.stiffer.max_stable_stiffness", 1350.0),
+        _metric("ch6.stiffer.min_damping", 102.0),  # +2 %: within the 5 % of no change
+        _metric("rig.ch6.baseline.max_stable_stiffness", 500.0, merit.RIG_SET),
+        _metric("rig.ch6.stiffer.max_stable_stiffness", 400.0, merit.RIG_SET),
+    ]
+    rows = summary_rows(metrics, [rec])
+    assert [r.parameter_set for r in rows] == [THESIS_SET, merit.RIG_SET]
+    assert rows[0].change("max_stable_stiffness") == pytest.approx(0.35)
+    assert rows[0].verdict == "better"
+    assert rows[1].change("max_stable_stiffness") == pytest.approx(-0.2)
+    assert rows[1].verdict == "worse"
+    # Lower minimum damping is the improvement: min_damping's better sign is -1.
+    worse_damping = summary_rows([*metrics[:2], _metric("ch6.stiffer.min_damping", 150.0)], [rec])
+    assert worse_damping[0].verdict == "worse"
+
+
+def test_summary_shows_every_registered_recommendation_with_metrics():
+    keys = [r.key for r in RECOMMENDATIONS]
+    assert "state_feedback" in keys and "stiffer_cylinder" in keys
+    metrics = [_metric("ch6.baseline.max_stable_stiffness", 1.0),
+               _metric("ch6.state_feedback.max_stable_stiffness", 3.0)]
+    html = summary_html(metrics)
+    assert "Full-state feedback" in html and "+200%" in html
+    assert summary_html([_metric("fig3_14.x", 1.0)]) == ""
