@@ -149,6 +149,9 @@ def test_summary_sets_each_item_against_the_baseline_of_its_own_set():
     # Lower minimum damping is the improvement: min_damping's better sign is -1.
     worse_damping = summary_rows([*metrics[:2], _metric("ch6.stiffer.min_damping", 150.0)], [rec])
     assert worse_damping[0].verdict == "worse"
+    # A negative damping is an active port: worse, though lower.
+    active = summary_rows([*metrics[:2], _metric("ch6.stiffer.min_damping", -3.0)], [rec])
+    assert active[0].direction("min_damping") == -1
 
 
 def test_summary_shows_every_registered_recommendation_with_metrics():

@@ -50,12 +50,15 @@ class SummaryRow:
         return (ours - base) / abs(base)
 
     def direction(self, figure: str) -> int:
-        """+1 improved, -1 worsened, 0 unchanged (within ``CHANGE_THRESHOLD``) or unknown."""
+        """+1 improved, -1 worsened (or past the figure's floor), 0 unchanged (within
+        ``CHANGE_THRESHOLD``) or unknown."""
         change = self.change(figure)
         if change is None or abs(change) <= CHANGE_THRESHOLD:
             return 0
-        better = next(f.better for f in FIGURES if f.name == figure)
-        return 1 if change * better > 0 else -1
+        known = next(f for f in FIGURES if f.name == figure)
+        if known.floor is not None and self.figures[figure][0] < known.floor:
+            return -1  # past the floor: a negative damping is an active port, not a low one
+        return 1 if change * known.better > 0 else -1
 
     @property
     def verdict(self) -> str:

@@ -457,18 +457,20 @@ def catch_force_spike(actuator: ActuatorParameters, loop: Loop | None = None,
 @dataclass(frozen=True)
 class Figure:
     """One figure of merit: its name in metric names, SI unit, the thesis's unit, the sign of
-    an improvement (+1: larger is better), and what it is."""
+    an improvement (+1: larger is better), what it is, and ``floor``: a value below which it
+    is worse whatever the direction (a negative damping is an active port, not a low one)."""
 
     name: str
     unit: str
     thesis_unit: str
     better: int
     title: str
+    floor: float | None = None
 
 
 FIGURES: tuple[Figure, ...] = (
     Figure("max_stable_stiffness", "N/m", "lbf/ft", +1, "maximum stable stiffness"),
-    Figure("min_damping", "N*s/m", "lbf*s/ft", -1, "minimum damping"),
+    Figure("min_damping", "N*s/m", "lbf*s/ft", -1, "minimum damping", floor=0.0),
     Figure("backdrive_force_open_loop", "N", "lbf", -1, "backdrive force, open loop"),
     Figure("backdrive_force_force_feedback", "N", "lbf", -1,
            "backdrive force, pure force feedback"),
