@@ -89,6 +89,12 @@ def test_state_feedback_renders_its_target_stiffness_on_the_thesis_set(thesis):
         thesis, loop, target, convert(5.0, "lbf*s/ft", "N*s/m"))
     assert stiffness == pytest.approx(target, rel=0.01)
     assert math.isfinite(damping)
+    # Large signal: a 10 lbf push (7 % of A_p P*) held on the non-linear model departs from
+    # the small-signal spring by the orifice law's curvature only, a few per cent.
+    held = state_feedback.simulated_stiffness(thesis, loop, target,
+                                              convert(5.0, "lbf*s/ft", "N*s/m"),
+                                              convert(10.0, "lbf", "N"))
+    assert held == pytest.approx(target, rel=0.05)
 
 
 # ----- item 8 ------------------------------------------------------------------------------

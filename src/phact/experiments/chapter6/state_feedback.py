@@ -189,6 +189,42 @@ def rendered_impedance(actuator: ActuatorParameters, loop: StateFeedbackLoop, st
     return float(-low * impedance[0].imag + mass * low**2), float(impedance[1].real)
 
 
+SIMULATED_TARGET_LBF_PER_FT = 300.0
+SIMULATED_PUSH_LBF = 10.0
+SIMULATED_DURATION = 3.5
+"""The large-signal check: a 10 lbf push held on the port of a 300 lbf/ft target (0.4 in of
+deflection), friction removed so that the deflection is the spring's alone, over 3.5 s (the
+push sets off a slow swing of about 0.8 s that has died out by 3 s); the mean of the last
+0.5 s."""
+
+
+def simulated_stiffness(actuator: ActuatorParameters, loop: StateFeedbackLoop,
+                        stiffness: float, damping: float, push: float,
+                        duration: float = SIMULATED_DURATION) -> float:
+    """``push`` [N] over the deflection [m] it holds at the end of a run of the non-linear
+    model (friction removed) under the law for ``stiffness`` and ``damping``; 0 where the
+    run fails, the ram is pushed the wrong way or it has not settled (its last 0.5 s span
+    more than a tenth of the deflection)."""
+    from phact.errors import PhysicalRangeError
+    from phact.loads import ShakenPayload
+    from phact.simulation import InitialState, Simulation
+
+    smooth = actuator.without_friction()
+    simulation = Simulation(smooth, ShakenPayload(mass=loop.payload, force_offset=push),
+                            loop.controller(smooth, stiffness, damping),
+                            InitialState.at_null(smooth))
+    try:
+        result = simulation.run(duration)
+    except PhysicalRangeError:
+        return 0.0
+    late = np.asarray(result.time) >= duration - 0.5
+    held = np.asarray(result["position"])[late]
+    deflection = float(np.mean(held))
+    if deflection <= 0.0 or np.ptp(held) > 0.1 * deflection:  # pushed back, or not settled
+        return 0.0
+    return push / deflection
+
+
 def _z_width_stiffness(actuator: ActuatorParameters, loop: StateFeedbackLoop) -> float:
     best = 0.0
     for k in np.geomspace(convert(10.0, "lbf/ft", "N/m"), convert(1e5, "lbf/ft", "N/m"), 9):
@@ -228,6 +264,16 @@ def state_feedback_impedance() -> Reproduction:
                 parameter_set=set_name, source="Sec. 6.3.2.2, p. 117", baseline=target_damping,
                 note=f"target {k:g} lbf/ft: Re Z at sqrt(K_t/M) on the compiled system; the "
                 "expected value is the target damping"))
+        pushed = convert(SIMULATED_TARGET_LBF_PER_FT, "lbf/ft", "N/m")
+        metrics.append(merit.merit_metric(
+            "state_feedback", f"simulated_stiffness.k{SIMULATED_TARGET_LBF_PER_FT:g}",
+            simulated_stiffness(actuator, loop, pushed, target_damping,
+                                convert(SIMULATED_PUSH_LBF, "lbf", "N")),
+            unit="N/m", parameter_set=set_name, source="Sec. 6.3.2.2, p. 117", baseline=pushed,
+            note=f"a {SIMULATED_PUSH_LBF:g} lbf push held on the port of the "
+            f"{SIMULATED_TARGET_LBF_PER_FT:g} lbf/ft target, the non-linear model run "
+            f"{SIMULATED_DURATION:g} s without friction: push over the deflection held (0: "
+            "not settled); the expected value is the target"))
         base = figure_values(actuator, names=names)
         metrics += measure("state_feedback", actuator, set_name, loop=loop, names=names,
                            note="observer state feedback designed per target (item 1)",
