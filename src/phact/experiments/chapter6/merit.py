@@ -23,7 +23,7 @@ the null pressure 0.8 P_s, friction removed), so they hold on the rig set (``the
 its jet-pipe valve and lines), whose parts the linear model of eqs. 4.3-4.5 refuses. The port
 is the environment's push F_ext on the payload along +x and the velocity v: its impedance
 Z(jw) = F_ext/v is read from the Jacobian and one more column, dy'/dF_ext, both by central
-differences. Each figure is cheap (a few dozen Jacobians, or one run of 0.03-2.5 s), so a
+differences. Each figure is cheap (a few dozen Jacobians, or one run of 0.03-4 s), so a
 whole item costs seconds.
 
 Metric names (:func:`metric_name`): ``ch6.<item>.<figure>`` on ``thesis1983`` and
