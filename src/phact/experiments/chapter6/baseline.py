@@ -10,7 +10,6 @@ loop, so that an item measures its change exactly as the baseline was measured.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable
 
 from phact.experiments.base import Metric, Reproduction
@@ -44,22 +43,21 @@ _SOURCES = {
 }
 
 _NOTES = {
-    "max_stable_stiffness": "impedance law at K_aK_F = {gain:.3g} mA/lbf, K_v = 0, 0.32 slug: "
-                            "the commanded K_x at which the rest state (numerical Jacobian, ram "
-                            "free) stops decaying",
-    "min_damping": "Re Z(j w_n) of the port at K_x = 30 lbf/ft, K_v = 0, w_n = sqrt(K_x/M); the "
-                   "damper taken at 1 ft/s (8 c V / 3 pi)",
+    "max_stable_stiffness": "{loop}, K_v = 0, 0.32 slug: the commanded K_x at which the rest "
+                            "state (numerical Jacobian, ram free) stops decaying",
+    "min_damping": "{loop}: Re Z(j w_n) of the port at K_x = 30 lbf/ft, K_v = 0, w_n = "
+                   "sqrt(K_x/M); the damper taken at 1 ft/s (8 c V / 3 pi)",
     "backdrive_force_open_loop": "the 2 Hz push on the bare ram (zero current) when it has moved "
                                  "0.1 mm, friction kept",
-    "backdrive_force_force_feedback": "the same push under pure force feedback (K_x = K_v = 0) "
-                                      "at K_aK_F = {gain:.3g} mA/lbf",
+    "backdrive_force_force_feedback": "the same push under pure force feedback (K_x = K_v = 0), "
+                                      "{loop}",
     "z_width_stiffness": "largest K of a log grid (10 to 1e5 lbf/ft) rendered passively at "
                          "some K_v of 0 to 300 lbf s/ft, continuous outer law",
     "z_width_stiffness_1khz": "the same with the outer law sampled at 1 kHz, zero-order hold, "
                               "one sample of delay",
     "limit_cycle_amplitude": "Fig. 3-14's position loop, k_x = 1.3, 0.1 x* step: peak to peak "
                              "after 1 s (0: the ram comes to rest)",
-    "catch_force_spike": "the first impact's spike of the 0.53 slug catch at 1 ft/s, the law at "
+    "catch_force_spike": "the first impact's spike of the 0.53 slug catch at 1 ft/s, {loop} at "
                          "the air spring's own stiffness, K_v = 0",
 }
 
@@ -100,12 +98,18 @@ def measure(item: str, actuator: ActuatorParameters, parameter_set: str,
     """:func:`figure_values` as metrics ``ch6.<item>.<figure>`` of ``parameter_set``, each
     with the baseline's source and note, ``note`` (what the item changed) before it, and
     ``baseline[figure]`` as its expected value where given."""
-    gain = convert(getattr(loop, "force_gain", merit.FORCE_GAIN), "A/N", "mA/lbf")
+    if loop is None or isinstance(loop, merit.ImpedanceLoop):
+        gain = convert(getattr(loop, "force_gain", merit.FORCE_GAIN), "A/N", "mA/lbf")
+        described = f"the impedance law at K_aK_F = {gain:.3g} mA/lbf"
+    else:
+        described = f"the item's loop ({type(loop).__name__})"
     metrics = []
     for name, value in figure_values(actuator, loop, names).items():
-        words = _NOTES[name].format(gain=gain)
-        if name == "max_stable_stiffness" and not math.isfinite(value):
-            words += "; none found"
+        words = _NOTES[name].format(loop=described)
+        if name == "max_stable_stiffness" and value >= merit.STIFFNESS_SEARCH[1]:
+            words += "; stable up to the largest stiffness searched (a lower bound)"
+        elif name == "max_stable_stiffness" and value == 0.0:
+            words += "; unstable already at the softest searched (1 lbf/ft)"
         metrics.append(merit.merit_metric(
             item, name, value, parameter_set=parameter_set,
             source=source or _SOURCES[name], note=f"{note}; {words}" if note else words,
