@@ -168,3 +168,18 @@ def test_summary_shows_every_registered_recommendation_with_metrics():
     html = summary_html(metrics)
     assert "Full-state feedback" in html and "+200%" in html
     assert summary_html([_metric("fig3_14.x", 1.0)]) == ""
+
+
+class _SameLaw:
+    """The impedance law behind a loop that is not an ImpedanceLoop: judged as it is."""
+
+    def controller(self, actuator, stiffness, damping):
+        return merit.ImpedanceLoop().controller(actuator, stiffness, damping)
+
+
+def test_a_loop_judged_as_it_is_has_the_split_laws_z_width(thesis):
+    # Each (K, B) closed and its own port's Re Z checked (port_margin) against the outer law
+    # split off as passivity takes it: the same system, the same reach (1000 lbf/ft).
+    split = merit.largest_passive_stiffness(thesis)
+    assert merit.largest_passive_stiffness(thesis, loop=_SameLaw()) == split
+    assert convert(split, "N/m", "lbf/ft") == pytest.approx(1000.0, rel=1e-6)

@@ -65,12 +65,13 @@ _NOTES = {
 def figure_values(actuator: ActuatorParameters, loop: merit.Loop | None = None,
                   names: Iterable[str] | None = None) -> dict[str, float]:
     """Each figure of merit (``merit.FIGURES`` names, or ``names``) of ``actuator`` under
-    ``loop`` (default the impedance law at ``merit.FORCE_GAIN``), SI. The Z-width figures need
-    an impedance law (its force gain is taken from ``loop``); a loop without ``force_gain``
-    skips them. The open-loop backdrive force is always the bare actuator's."""
+    ``loop`` (default the impedance law at ``merit.FORCE_GAIN``), SI. The continuous Z-width
+    judges any loop as it is; the sampled one needs the ideal impedance law (its outer law
+    apart) and is skipped for other loops. The open-loop backdrive force is always the bare
+    actuator's."""
     loop = merit.ImpedanceLoop() if loop is None else loop
     wanted = [f.name for f in merit.FIGURES] if names is None else list(names)
-    gain = getattr(loop, "force_gain", None)
+    ideal = isinstance(loop, merit.ImpedanceLoop) and not loop.signal_path
     values: dict[str, float] = {}
     for name in wanted:
         if name == "max_stable_stiffness":
@@ -81,9 +82,11 @@ def figure_values(actuator: ActuatorParameters, loop: merit.Loop | None = None,
             values[name] = merit.backdrive_force(actuator)
         elif name == "backdrive_force_force_feedback":
             values[name] = merit.backdrive_force(actuator, loop)
-        elif name in ("z_width_stiffness", "z_width_stiffness_1khz") and gain is not None:
-            period = SAMPLE_PERIOD if name.endswith("1khz") else None
-            values[name] = merit.largest_passive_stiffness(actuator, gain, period=period)
+        elif name == "z_width_stiffness":
+            values[name] = merit.largest_passive_stiffness(actuator, loop=loop)
+        elif name == "z_width_stiffness_1khz" and ideal:
+            values[name] = merit.largest_passive_stiffness(actuator, loop=loop,
+                                                           period=SAMPLE_PERIOD)
         elif name == "limit_cycle_amplitude":
             values[name] = merit.limit_cycle_amplitude(actuator)
         elif name == "catch_force_spike":

@@ -413,13 +413,30 @@ _PASSIVE_DAMPINGS_LBF_S_PER_FT = (0.0, 1.0, 3.0, 10.0, 30.0, 100.0, 300.0)
 
 def largest_passive_stiffness(actuator: ActuatorParameters, force_gain: float = FORCE_GAIN,
                               payload: float = PAYLOAD, period: float | None = None,
-                              points: int = 13) -> float:
+                              points: int = 13, loop: Loop | None = None) -> float:
     """The Z-width's reach, N/m: the largest K of a log grid (10 to 1e5 lbf/ft, ``points``)
-    rendered passively at some damping of 0 to 300 lbf s/ft (seven values)."""
+    rendered passively at some damping of 0 to 300 lbf s/ft (seven values).
+
+    Without ``loop`` (or with an ideal ``ImpedanceLoop``, whose ``force_gain`` it takes) the
+    impedance law split as ``passivity`` takes it, continuous or sampled every ``period`` s;
+    any other loop is judged as it is, each (K, B) its own closed loop (:func:`port_margin`),
+    continuous only (its outer law is not a separate sampled one)."""
     stiffness = np.geomspace(*(convert(k, "lbf/ft", "N/m") for k in (10.0, 1e5)), points)
     damping = np.array([convert(b, "lbf*s/ft", "N*s/m") for b in _PASSIVE_DAMPINGS_LBF_S_PER_FT])
-    return z_width(actuator, stiffness, damping, force_gain, payload, period,
-                   aliases=FIGURE_ALIASES).largest_stiffness()
+    if isinstance(loop, ImpedanceLoop) and not loop.signal_path:
+        force_gain, loop = loop.force_gain, None
+    if loop is None:
+        return z_width(actuator, stiffness, damping, force_gain, payload, period,
+                       aliases=FIGURE_ALIASES).largest_stiffness()
+    if period is not None:
+        raise ParameterError("period", period, "a sampled Z-width needs the impedance law's "
+                             "outer law apart: leave period None for this loop")
+    best = 0.0
+    for k in stiffness:
+        if any(port_margin(actuator, loop.controller(actuator, float(k), float(b)), payload)
+               >= 0.0 for b in damping):
+            best = float(k)
+    return best
 
 
 def limit_cycle_amplitude(actuator: ActuatorParameters, kx: float = LIMIT_CYCLE_GAIN,
