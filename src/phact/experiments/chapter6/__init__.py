@@ -1,0 +1,22 @@
+"""Chapter 6 built: the thesis's recommendations, each measured on the same figures of merit.
+
+``merit`` holds the figures and the naming every item uses; ``RECOMMENDATIONS`` lists the
+items present (each item's module appends its :class:`~merit.Recommendation` here), which the
+report's summary (``phact.report.chapter6``) reads with the metrics named ``ch6.<key>.*``.
+"""
+
+from __future__ import annotations
+
+# Each item's module holds its Recommendation(s); imported after merit, which they all use.
+from phact.experiments.chapter6.design import DESIGN_RECOMMENDATIONS
+from phact.experiments.chapter6.merit import Recommendation
+from phact.experiments.chapter6.state_feedback import STATE_FEEDBACK
+
+__all__ = ["RECOMMENDATIONS", "Recommendation"]
+
+RECOMMENDATIONS: tuple[Recommendation, ...] = (
+    STATE_FEEDBACK,
+    *DESIGN_RECOMMENDATIONS,
+)
+"""Every chapter 6 recommendation built, in the thesis's order; an item adds its entry here
+(the summary, ``phact.report.chapter6``, shows those whose ``ch6.<key>.*`` metrics exist)."""
