@@ -12,6 +12,7 @@ from phact.cli.common import EXIT_USER_ERROR, app
 # the analyses chapter by chapter.
 from phact.cli import reproduce, simulate, sweep, parameters, kinds  # noqa: F401
 from phact.cli import linear, fit, identify, impedance, passivity, design  # noqa: F401
+from phact.cli import datasheet  # noqa: F401
 # isort: on
 
 __all__ = ["EXIT_USER_ERROR", "app"]

@@ -1,0 +1,123 @@
+"""The ``phact datasheet`` command: one actuator's datasheet (:mod:`phact.analysis.datasheet`)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from phact.cli.common import (
+    JsonOption,
+    app,
+    fmt,
+    options_named,
+    print_json,
+    stderr_console,
+    stdout_console,
+    unit_text,
+    user_errors,
+)
+
+__all__ = ["datasheet"]
+
+
+def _quantity_text(value: float | None, unit: str) -> str:
+    if value is None:
+        return "none"
+    return f"{fmt(value)} {unit_text(unit)}".strip()
+
+
+def _table(sheet) -> Table:
+    """Three columns that fit 80: the quantity, SI, and the thesis's units (the method of each
+    is in ``--json`` and on the ``--out`` page)."""
+    table = Table(title=f"Datasheet: {sheet.actuator}")
+    table.add_column("quantity", overflow="fold", max_width=40)
+    table.add_column("SI", no_wrap=True, justify="right")
+    table.add_column("thesis units", no_wrap=True, justify="right")
+    group = None
+    for q in sheet.quantities:
+        if q.group != group:
+            group = q.group
+            table.add_section()
+            table.add_row(f"{group}:", "", "")
+        thesis = "" if q.thesis_unit in ("", q.unit) else _quantity_text(q.thesis_value,
+                                                                         q.thesis_unit)
+        table.add_row(q.label, _quantity_text(q.value, q.unit), thesis)
+    return table
+
+
+def _parse(text: str | None, dimension: str, option: str) -> float | None:
+    from phact.units import parse_quantity
+
+    return None if text is None else parse_quantity(text, dimension, option)
+
+
+@app.command()
+def datasheet(
+    parameters: Annotated[
+        str, typer.Argument(help="A named parameter set (thesis1983) or a parameter TOML file.")
+    ],
+    controller: Annotated[
+        str, typer.Option("--controller", help="The controller of the controlled numbers: "
+                          "impedance (eq. 5.11).")
+    ] = "impedance",
+    out: Annotated[
+        Path | None, typer.Option("--out", help="Also write the page (table and figures) to "
+                                  "this HTML file.")
+    ] = None,
+    force_gain: Annotated[
+        str | None, typer.Option("--force-gain", help='Inner force-loop gain K_aK_F, e.g. '
+                                 '"1 mA/lbf" (default: half the critical gain, at most '
+                                 "I*/F_stat).", show_default=False)
+    ] = None,
+    stiffness: Annotated[
+        str | None, typer.Option("--stiffness", help="K_x of the setting the position "
+                                 "bandwidth is read at (default: half the largest stable).",
+                                 show_default=False)
+    ] = None,
+    damping: Annotated[
+        str | None, typer.Option("--damping", help="K_v of that setting (default: zeta = 0.7 "
+                                 "with K_x, if stable).", show_default=False)
+    ] = None,
+    rate: Annotated[
+        str, typer.Option("--rate", help='Sample rate of the sampled Z-width, e.g. "1 kHz".')
+    ] = "1 kHz",
+    measure: Annotated[
+        bool, typer.Option("--measure/--no-measure", help="Run the non-linear tests (impedance "
+                           "map, coast tests) besides the linear model.")
+    ] = True,
+    as_json: JsonOption = False,
+) -> None:
+    """One page for an actuator: stiffness, damping, force, velocity, bandwidth, backdrivability
+    and Z-width, natural and controlled (Grioli et al., IJRR 2015)."""
+    from phact.analysis.datasheet import datasheet as compute
+    from phact.parameters import load_parameter_set, load_payload
+
+    with user_errors():
+        actuator = load_parameter_set(parameters)
+        payload = load_payload(parameters)
+        with options_named({"force_gain": ("--force-gain", force_gain),
+                            "stiffness": ("--stiffness", stiffness),
+                            "damping": ("--damping", damping), "rate": ("--rate", rate),
+                            "controller": ("--controller", controller)}):
+            sheet = compute(
+                actuator, payload, controller=controller,
+                force_gain=_parse(force_gain, "[current]/[force]", "--force-gain"),
+                stiffness=_parse(stiffness, "[force]/[length]", "--stiffness"),
+                damping=_parse(damping, "[force]*[time]/[length]", "--damping"),
+                rate=_parse(rate, "1/[time]", "--rate"), measure=measure,
+            )
+        if out is not None:
+            from phact.report.datasheet_page import write_datasheet
+
+            write_datasheet(sheet, out)
+    if as_json:
+        document = sheet.as_json()
+        document["page"] = None if out is None else str(out)
+        print_json(document)
+        return
+    stdout_console().print(_table(sheet))
+    if out is not None:
+        stderr_console().print(f"Page: {out}")
