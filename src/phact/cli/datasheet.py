@@ -19,6 +19,7 @@ from phact.cli.common import (
     unit_text,
     user_errors,
 )
+from phact.errors import ParameterError
 
 __all__ = ["datasheet"]
 
@@ -88,6 +89,10 @@ def datasheet(
         bool, typer.Option("--measure/--no-measure", help="Run the non-linear tests (impedance "
                            "map, coast tests) besides the linear model.")
     ] = True,
+    thesis_parts: Annotated[
+        bool, typer.Option("--thesis-parts", help="Draw the sheet of the set with the thesis's "
+                           "parts (spool valve, no line ...) in place of its own.")
+    ] = False,
     as_json: JsonOption = False,
 ) -> None:
     """One page for an actuator: stiffness, damping, force, velocity, bandwidth, backdrivability
@@ -98,6 +103,16 @@ def datasheet(
     with user_errors():
         actuator = load_parameter_set(parameters)
         payload = load_payload(parameters)
+        if thesis_parts:
+            actuator = actuator.with_thesis_parts()
+        elif not actuator.thesis_parts:
+            raise ParameterError(
+                "parameters", parameters,
+                "chooses parts the thesis's linear model (eqs. 4.3-4.5), which the sheet's "
+                "controlled numbers are read from, does not describe; add --thesis-parts for "
+                "the sheet of the same set with the thesis's spool valve, orifice and chamber "
+                "laws, no line and an ideal supply",
+            )
         with options_named({"force_gain": ("--force-gain", force_gain),
                             "stiffness": ("--stiffness", stiffness),
                             "damping": ("--damping", damping), "rate": ("--rate", rate),
