@@ -471,8 +471,8 @@ def _controlled(actuator, lp, setting: Settings, rate: float):
     for key, (label, zw) in zip(("continuous", "sampled"), maps, strict=True):
         largest = zw.largest_stiffness() if zw.passive.any() else None
         q.append(Quantity(f"z_width_stiffness_{key}", f"Z-width: stiffness, {label}", largest,
-                          "N/m", "controlled", "largest K rendered passively at some B "
-                          "(passivity.z_width)"))
+                          "N/m", "controlled", "largest K of the grid (1e-2..1e3 A_p^2/C_air) "
+                          "rendered passively at some B (passivity.z_width)"))
     q.append(Quantity("sample_rate", "outer law's sample rate", rate, "Hz", "controlled",
                       "zero-order hold, one sample of delay"))
     return q, maps, magnitudes, frequency
