@@ -87,6 +87,11 @@ def test_force_bandwidth_is_python_controls_and_the_closed_form(thesis_sheet):
         return g / ((lp.air_compliance * s + lp.leakage) * (lp.spool_time_constant * s + 1) + g)
 
     assert abs(closed(bandwidth)) / abs(closed(0.0)) == pytest.approx(MINUS_3_DB, rel=1e-6)
+    # The default gain C_air/(G_o T) makes that loop s^2 + s/T + 1/T^2 (C_1 = 0 at null for
+    # the critically lapped valve, leakage aside): zeta = 0.5, omega_n = 1/T, whose -3 dB
+    # point is sqrt(0.5 + sqrt(1.25)) = 1.272 times omega_n: 1.272/(2 pi 8 ms) = 25.3 Hz.
+    assert gain == pytest.approx(lp.air_compliance / (lp.flow_gain * lp.spool_time_constant))
+    assert bandwidth == pytest.approx(1.272 / (2 * math.pi * 8.0e-3), rel=0.02)
 
 
 def test_position_bandwidth_is_python_controls(thesis_sheet):
@@ -101,7 +106,7 @@ def test_position_bandwidth_is_python_controls(thesis_sheet):
     response = abs(complex(siso(2j * math.pi * bandwidth))) / abs(float(siso.dcgain()))
     assert response == pytest.approx(MINUS_3_DB, rel=1e-6)
     # The setting renders a spring K_x on the moving mass: the bandwidth lies near its
-    # natural frequency sqrt(K_x/M_T)/(2 pi) (3.8 Hz at 214.6 lbf/ft on 0.37 slug), within 30 %.
+    # natural frequency sqrt(K_x/M_T)/(2 pi) (4.0 Hz at 235.8 lbf/ft on 0.37 slug), within 30 %.
     natural = math.sqrt(thesis_sheet.value("setting_stiffness") / lp.total_mass) / (2 * math.pi)
     assert bandwidth == pytest.approx(natural, rel=0.3)
 

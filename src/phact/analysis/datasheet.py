@@ -292,20 +292,29 @@ def stiffest(lp: LinearParameters, force_gain: float) -> float:
 
 
 def default_force_gain(actuator: ActuatorParameters, lp: LinearParameters) -> tuple[float, str]:
-    """(K_aK_F [A/N], why): half the pure force loop's critical gain (6 dB of margin, the
-    linear model with the spool), capped where a force error of the stiction level asks for
-    the rated current I*/F_stat (past it the valve saturates on friction alone)."""
-    limit = critical_gain(_force_loop_transfer(lp)).gain / GAIN_MARGIN
-    friction = actuator.rated_current / actuator.stiction if actuator.stiction > 0 else math.inf
-    if not math.isfinite(limit) and not math.isfinite(friction):
-        raise ParameterError(
-            "force_gain", None,
-            "has no default: the force loop is stable at every gain and the set has no "
-            'stiction; give one, e.g. --force-gain "2e-6 A/N"',
-        )
-    if limit <= friction:
-        return limit, "half the force loop's critical gain (linear model with the spool)"
-    return friction, "rated current per stiction force, I*/F_stat (below half the critical gain)"
+    """(K_aK_F [A/N], why): the least of three limits.
+
+    - C_air/(G_o T): the blocked force loop g/((C_air s + C_1)(T s + 1) + g) crosses over at
+      the spool's corner 1/T, where its damping ratio is about 0.5 (a faster loop only
+      rings on the spool's lag);
+    - I*/F_stat: past it a force error of the stiction level alone asks for more than the
+      rated current, and the valve saturates on friction;
+    - half the pure force loop's critical gain with the payload free (6 dB of margin), where
+      the linear model with the spool has one.
+    """
+    candidates = {
+        "C_air/(G_o T): the blocked force loop's crossover at the spool's corner 1/T":
+            lp.air_compliance / (lp.flow_gain * lp.spool_time_constant),
+        "I*/F_stat: the rated current for a force error of the stiction level":
+            actuator.rated_current / actuator.stiction if actuator.stiction > 0 else math.inf,
+    }
+    try:
+        limit = critical_gain(_force_loop_transfer(lp)).gain
+    except ParameterError:  # no payload: the sensor reads nothing of the free ram's motion
+        limit = math.inf
+    candidates["half the force loop's critical gain, payload free"] = limit / GAIN_MARGIN
+    why, gain = min(candidates.items(), key=lambda item: item[1])
+    return gain, why
 
 
 def _force_loop_transfer(lp: LinearParameters) -> control.TransferFunction:

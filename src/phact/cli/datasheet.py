@@ -70,8 +70,8 @@ def datasheet(
     ] = None,
     force_gain: Annotated[
         str | None, typer.Option("--force-gain", help='Inner force-loop gain K_aK_F, e.g. '
-                                 '"1 mA/lbf" (default: half the critical gain, at most '
-                                 "I*/F_stat).", show_default=False)
+                                 '"1 mA/lbf" (default: C_air/(G_o T), at most I*/F_stat).',
+                                 show_default=False)
     ] = None,
     stiffness: Annotated[
         str | None, typer.Option("--stiffness", help="K_x of the setting the position "
