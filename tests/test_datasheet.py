@@ -211,3 +211,21 @@ def test_an_si_actuator_gets_a_whole_sheet(tmp_path):
     checker.feed(page.read_text())
     assert not checker.errors and len(checker.images) == len(FIGURES)
     assert np.isfinite(sheet.value("force_bandwidth"))
+
+
+def test_a_set_without_payload_gets_a_sheet(tmp_path):
+    # The example without its [payload]: the ram alone, whose load cell then reads nothing
+    # of its motion (the free-payload force loop has no critical gain to halve).
+    text = EXAMPLE.read_text()
+    bare = tmp_path / "bare.toml"
+    bare.write_text(text[: text.index("[payload]")])
+    actuator = load_parameter_set(str(bare))
+    assert load_payload(str(bare)) is None
+    sheet = datasheet(actuator, None, measure=False)
+    lp = linearize(actuator, None)
+    assert sheet.value("force_gain") == pytest.approx(
+        lp.air_compliance / (lp.flow_gain * lp.spool_time_constant))
+    # The setting renders a spring on the 0.60 kg ram alone: the position bandwidth lies near
+    # sqrt(K_x/m)/(2 pi), within 30 %.
+    natural = math.sqrt(sheet.value("setting_stiffness") / 0.60) / (2 * math.pi)
+    assert sheet.value("position_bandwidth") == pytest.approx(natural, rel=0.3)
