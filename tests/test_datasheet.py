@@ -139,6 +139,7 @@ class _Checker(HTMLParser):
             self.open.pop()
 
 
+@pytest.mark.slow
 def test_the_page_is_valid_html_with_its_figures(thesis_sheet):
     checker = _Checker()
     checker.feed(render_datasheet(thesis_sheet))
@@ -150,6 +151,7 @@ def test_the_page_is_valid_html_with_its_figures(thesis_sheet):
         assert base64.b64decode(source.split(",", 1)[1])[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.slow
 def test_json_gives_every_number_with_its_unit(cli_json):
     document = cli_json(["datasheet", "thesis1983", "--no-measure", "--json"])
     quantities = document["quantities"]
@@ -160,6 +162,7 @@ def test_json_gives_every_number_with_its_unit(cli_json):
     assert quantities["force_bandwidth"]["unit"] == "Hz"
 
 
+@pytest.mark.slow
 def test_the_table_fits_80_columns():
     result = CliRunner().invoke(app, ["datasheet", "thesis1983", "--no-measure"],
                                 env={"COLUMNS": "80"})
@@ -213,6 +216,7 @@ def test_an_si_actuator_gets_a_whole_sheet(tmp_path):
     assert np.isfinite(sheet.value("force_bandwidth"))
 
 
+@pytest.mark.slow
 def test_a_set_without_payload_gets_a_sheet(tmp_path):
     # The example without its [payload]: the ram alone, whose load cell then reads nothing
     # of its motion (the free-payload force loop has no critical gain to halve).
