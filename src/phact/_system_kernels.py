@@ -46,7 +46,11 @@ LINE_STATES_AT = LAYOUT_AT + 20
 SUPPLY_KIND = LAYOUT_AT + 21
 SUPPLY_AT = LAYOUT_AT + 22
 SUPPLY_STATES_AT = LAYOUT_AT + 23
-N_LAYOUT = 24
+FRICTION_KIND = LAYOUT_AT + 24
+FRICTION_AT = LAYOUT_AT + 25
+FRICTION_STATES_AT = LAYOUT_AT + 26
+FRICTION_STICKS = LAYOUT_AT + 27
+N_LAYOUT = 28
 N_BASE_OUTPUTS = 11
 N_GUARDS = 6
 
@@ -93,12 +97,36 @@ valve_openings = valve_spool_rate = valve_derivatives = orifice_volume_flow = _u
 chamber_pressure_rates = chamber_derivatives = _unbound
 line_valve_pressures = line_chamber_inflows = line_derivatives = line_lowest_pressure = _unbound
 supply_pressure = supply_derivatives = _unbound
+friction_force = friction_derivatives = _unbound
 
 
 @njit(error_model="numpy", cache=True, inline="always")
 def is_locked(p):
     """Whether the load holds the ram fixed (an immobilized ram)."""
     return p[LOCKED] != 0.0
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def friction_sticks(p):
+    """Whether the friction law holds a ram at rest within stiction (stick/slip modes)."""
+    return p[FRICTION_STICKS] != 0.0
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def breakaway_level(p):
+    """The force that frees a held ram, N: stiction, or none for a smooth law (LuGre), whose
+    ram is held only by an end stop."""
+    return p[model.STICTION] if friction_sticks(p) else 0.0
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def friction_on_ram(v, mode, y, p):
+    """The friction law's force on a ram moving at ``v`` (sliding in the mode's direction),
+    N, with the set's stiction and slip levels."""
+    return friction_force(
+        p[FRICTION_KIND], v, mode[model.MODE_DIRECTION], p[model.STICTION], p[model.SLIP], y,
+        int(p[FRICTION_STATES_AT]), p, int(p[FRICTION_AT]),
+    )
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -189,7 +217,8 @@ def rhs(t, y, mode, p, dy):
     load_push = 0.0 if locked else load_force(load_kind, t, x, v, y, load_states_at, p, load_at)
     own_force = model.actuator_side_force(p, v, pressure_left, pressure_right)
     acceleration, friction = model.ram_motion(
-        p, mode, own_force + load_push, load_added_mass(load_kind, p, load_at), locked
+        p, mode, own_force + load_push, load_added_mass(load_kind, p, load_at), locked,
+        friction_on_ram(v, mode, y, p),
     )
     measured_force = model.sensor_force(p, own_force, friction, acceleration)
     command = command_at(t, p)
@@ -223,11 +252,11 @@ def rhs(t, y, mode, p, dy):
     z = y[model.SPOOL]
     dy[model.SPOOL] = valve_spool_rate(
         valve_kind, t, z, current, p[model.SPOOL_GAIN], p[model.SPOOL_TIME_CONSTANT],
-        p[model.MAX_SPOOL], supply, y, valve_states_at, p, valve_at,
+        p[model.MAX_SPOOL], supply, port_left, port_right, y, valve_states_at, p, valve_at,
     )
     valve_derivatives(
         valve_kind, t, z, current, p[model.SPOOL_GAIN], p[model.SPOOL_TIME_CONSTANT],
-        p[model.MAX_SPOOL], supply, y, valve_states_at, p, valve_at, dy,
+        p[model.MAX_SPOOL], supply, port_left, port_right, y, valve_states_at, p, valve_at, dy,
     )
     chamber_derivatives(
         chamber_kind, x, v, pressure_left, pressure_right, inflow_left, inflow_right, leak,
@@ -250,6 +279,10 @@ def rhs(t, y, mode, p, dy):
         controller_kind, t, command, x, v, measured_force, pressure_left, pressure_right,
         y, controller_states_at, p, controller_at, dy,
     )
+    friction_derivatives(
+        p[FRICTION_KIND], v, p[model.STICTION], p[model.SLIP], y, int(p[FRICTION_STATES_AT]),
+        p, int(p[FRICTION_AT]), dy,
+    )
     return current, command, measured_force, friction
 
 
@@ -267,7 +300,7 @@ def post_step(t, y, mode, p):
     locked = is_locked(p)
     resting = mode[model.MODE_STUCK] != 0.0 or y[model.VELOCITY] * mode[model.MODE_DIRECTION] <= 0.0
     force = force_at_rest(t, y, p) if resting and not locked else 0.0
-    model.update_modes(p, y, mode, force, locked)
+    model.update_modes(p, y, mode, force, locked, friction_sticks(p))
     lowest = line_lowest_pressure(p[LINE_KIND], y, int(p[LINE_STATES_AT]), p, int(p[LINE_AT]))
     if lowest <= 0.0 and mode[model.MODE_STATUS] == model.STATUS_OK:
         mode[model.MODE_STATUS] = model.STATUS_LINE_PRESSURE
@@ -375,13 +408,14 @@ def guards(t, y, mode, p, g):
         return
     if mode[model.MODE_STUCK] != 0.0:
         force = force_at_rest(t, y, p)
-        stiction = p[model.STICTION]
+        stiction = breakaway_level(p)
         if mode[model.MODE_END_STOP] <= 0.0:
             g[1] = force - stiction
         if mode[model.MODE_END_STOP] >= 0.0:
             g[2] = force + stiction
     else:
-        g[0] = y[model.VELOCITY] * mode[model.MODE_DIRECTION]
+        # A smooth law (LuGre) has no event at zero velocity: its force is continuous there.
+        g[0] = y[model.VELOCITY] * mode[model.MODE_DIRECTION] if friction_sticks(p) else 1.0
         g[1] = y[model.POSITION] - p[model.HALF_STROKE]
         g[2] = y[model.POSITION] + p[model.HALF_STROKE]
     g[5] = load_guard(

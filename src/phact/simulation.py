@@ -149,14 +149,18 @@ class Simulation:
     def mode_vector(self) -> np.ndarray:
         """Initial discrete modes: a ram at rest starts stuck."""
         modes = np.zeros(model.N_MODES)
-        model.initial_modes(self.initial.velocity, modes)
+        model.initial_modes(self.initial.velocity, modes, self.actuator.friction.STICKS)
         return modes
 
     def state_scale(self) -> np.ndarray:
         """Typical magnitude of each state, for absolute tolerances of adaptive solvers."""
         a = self.actuator
         own = [a.half_stroke, 1.0, a.supply_pressure, a.supply_pressure, a.max_spool_position]
-        return np.array(own + [1.0] * (self.n_states - model.N_STATES))
+        # The friction law's states come last (``state_parts``) and have scales of their own
+        # (LuGre's bristles deflect by micrometres).
+        friction = list(a.friction.state_scale(a.stiction))
+        middle = [1.0] * (self.n_states - model.N_STATES - len(friction))
+        return np.array(own + middle + friction)
 
     def output_names(self) -> tuple[str, ...]:
         """Names of the recorded channels."""

@@ -10,10 +10,10 @@ component registry (``phact.components``), read from the *layout* block of the p
 array. So a new user's first run compiles once, whatever the thesis's experiments compose,
 and a batch may mix kinds.
 
-State array: [x, v, P_L, P_R, z | load | controller | valve | chamber | line | supply
-states]. Parameter array: [actuator | layout | load | controller | signal | valve | orifice |
-chamber | line | supply]; the actuator block starts at 0, so the model reads it with its own
-indices, and each component gets its block's offset.
+State array: [x, v, P_L, P_R, z | load | controller | valve | chamber | line | supply |
+friction states]. Parameter array: [actuator | layout | load | controller | signal | valve |
+orifice | chamber | line | supply | friction]; the actuator block starts at 0, so the model
+reads it with its own indices, and each component gets its block's offset.
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ import numpy as np
 # The built-in components register themselves on import: the system composes them all.
 import phact.chambers
 import phact.control
+import phact.friction
 import phact.lines
 import phact.loads
 import phact.orifices
@@ -134,8 +135,9 @@ def state_parts(
     actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller
 ) -> tuple[Component, ...]:
     """The components with states of their own, in the order their states follow the
-    actuator's five: load, controller, valve, chamber, line, supply."""
-    return (load, controller, actuator.valve, actuator.chamber, actuator.line, actuator.supply)
+    actuator's five: load, controller, valve, chamber, line, supply, friction."""
+    return (load, controller, actuator.valve, actuator.chamber, actuator.line, actuator.supply,
+            actuator.friction)
 
 
 def n_states(
@@ -152,7 +154,8 @@ def layout_vector(
     """The layout block: each component's kind code and where its parameters and states start.
 
     The component blocks follow the actuator's parameters and this block, in the order load,
-    controller, signal, valve, orifice, chamber, line, supply (see :func:`parameter_vector`);
+    controller, signal, valve, orifice, chamber, line, supply, friction (see
+    :func:`parameter_vector`);
     their states follow the actuator's in the order of :func:`state_parts`.
     """
     signal = controller.signal
@@ -164,9 +167,11 @@ def layout_vector(
     chamber_at = orifice_at + actuator.orifice.parameters().size
     line_at = chamber_at + actuator.chamber.parameters().size
     supply_at = line_at + actuator.line.parameters().size
+    friction_at = supply_at + actuator.supply.parameters().size
     valve_states_at = model.N_STATES + load.N_STATES + controller.N_STATES
     chamber_states_at = valve_states_at + actuator.valve.N_STATES
     line_states_at = chamber_states_at + actuator.chamber.N_STATES
+    supply_states_at = line_states_at + actuator.line.N_STATES
     layout = np.zeros(N_LAYOUT)
     values = {
         _system_kernels.LOAD_KIND: kind_code(type(load)),
@@ -192,7 +197,11 @@ def layout_vector(
         _system_kernels.LINE_STATES_AT: line_states_at,
         _system_kernels.SUPPLY_KIND: kind_code(type(actuator.supply)),
         _system_kernels.SUPPLY_AT: supply_at,
-        _system_kernels.SUPPLY_STATES_AT: line_states_at + actuator.line.N_STATES,
+        _system_kernels.SUPPLY_STATES_AT: supply_states_at,
+        _system_kernels.FRICTION_KIND: kind_code(type(actuator.friction)),
+        _system_kernels.FRICTION_AT: friction_at,
+        _system_kernels.FRICTION_STATES_AT: supply_states_at + actuator.supply.N_STATES,
+        _system_kernels.FRICTION_STICKS: 1.0 if actuator.friction.STICKS else 0.0,
     }
     for index, value in values.items():
         layout[index - LAYOUT_AT] = value
@@ -203,7 +212,7 @@ def parameter_vector(
     actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller
 ) -> np.ndarray:
     """[actuator | layout | load | controller | signal | valve | orifice | chamber | line |
-    supply] as one SI array (the actuator block packed by
+    supply | friction] as one SI array (the actuator block packed by
     ``phact.model.actuator.pack_actuator``)."""
     return np.concatenate(
         [
@@ -217,6 +226,7 @@ def parameter_vector(
             actuator.chamber.parameters(),
             actuator.line.parameters(),
             actuator.supply.parameters(),
+            actuator.friction.parameters(),
         ]
     )
 

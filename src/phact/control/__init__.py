@@ -8,6 +8,7 @@ Each is one module with a frozen dataclass that subclasses
 from phact.control.base import Controller
 from phact.control.feedback import FeedbackWithSignalPath, PositionVelocityForceFeedback
 from phact.control.impedance import ImpedanceController, ImpedanceWithSignalPath
+from phact.control.lead_lag import ImpedanceLeadLag
 from phact.control.open_loop import OpenLoop
 from phact.control.position import PositionFeedback
 from phact.control.state_feedback import ObserverStateFeedback
@@ -16,6 +17,7 @@ __all__ = [
     "Controller",
     "FeedbackWithSignalPath",
     "ImpedanceController",
+    "ImpedanceLeadLag",
     "ImpedanceWithSignalPath",
     "ObserverStateFeedback",
     "OpenLoop",

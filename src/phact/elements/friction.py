@@ -1,4 +1,4 @@
-"""Coulomb friction with separate stiction and slip levels, and the stick/slip switch (3.3.3).
+"""Friction on the ram: Coulomb with stick/slip (3.3.3), the Stribeck curve and LuGre bristles.
 
 A stuck ram has no velocity and stays exactly stuck while the force on it lies within
 stiction; once broken away it slides against the (lower) slip level until its velocity comes
@@ -7,6 +7,8 @@ so the friction force is constant within a step and the integrator never sees sg
 """
 
 from __future__ import annotations
+
+import math
 
 from numba import njit
 
@@ -49,3 +51,47 @@ def breakaway_direction(applied_force: float, stiction: float, end_stop: float) 
 def has_come_to_rest(velocity: float, direction: float) -> bool:
     """True once a ram sliding in ``direction`` has reached or crossed zero velocity."""
     return velocity * direction <= 0.0
+
+
+# ---- velocity-dependent friction: the Stribeck curve and the LuGre bristles ----------------
+# Section 3.3.5.4 blames the model's spurious limit cycle on its friction ("a more
+# sophisticated model of static friction" is left as further work). The two laws below are
+# the standard answers: Stribeck's falling sliding friction, and the LuGre model of Canudas de
+# Wit, Olsson, Astrom & Lischinsky (IEEE TAC 40(3), 1995), whose bristles give presliding
+# (a stuck ram creeps elastically) and the Stribeck curve at steady sliding.
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def stribeck_level(
+    speed: float, stiction: float, slip: float, stribeck_velocity: float, exponent: float
+) -> float:
+    """g(v) = F_c + (F_s - F_c) exp(-(|v|/v_s)^delta), N: the Stribeck curve's magnitude.
+
+    Equal to the breakaway level F_s (``stiction``) at rest and falling to the Coulomb level
+    F_c (``slip``) once the speed is well past v_s (eq. 8 of Canudas de Wit et al. 1995).
+    """
+    return slip + (stiction - slip) * math.exp(-((abs(speed) / stribeck_velocity) ** exponent))
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def bristle_rate(
+    velocity: float, deflection: float, stiffness: float, level: float
+) -> float:
+    """dz/dt = v - sigma_0 |v| z / g(v), m/s: the mean bristle deflection's rate (LuGre eq. 1).
+
+    At steady sliding z = g(v) sgn(v) / sigma_0, so the bristles carry the Stribeck level.
+    """
+    return velocity - stiffness * abs(velocity) * deflection / level
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def lugre_friction(
+    velocity: float, deflection: float, stiffness: float, damping: float, viscous: float,
+    level: float,
+) -> float:
+    """Friction on the ram, N: -(sigma_0 z + sigma_1 dz/dt + sigma_2 v) (LuGre eq. 2).
+
+    The sign is phact's: a force on the ram, opposing the bristles' deflection and the motion.
+    """
+    rate = bristle_rate(velocity, deflection, stiffness, level)
+    return -(stiffness * deflection + damping * rate + viscous * velocity)

@@ -20,7 +20,6 @@ from phact.elements.friction import (
     breakaway_direction,
     has_come_to_rest,
     held_friction,
-    sliding_friction,
 )
 from phact.parameters import ActuatorParameters
 
@@ -115,17 +114,19 @@ def ram_motion(
     applied_force: float,
     added_mass: float,
     locked: bool,
+    friction: float,
 ) -> tuple[float, float]:
     """Ram acceleration (m/s^2) and friction force (N) given every other force on it (3.19).
 
     ``applied_force`` is everything on the moving mass but friction and inertia: actuator side
-    plus the load's force. A locked (immobilized) ram and a stuck one do not accelerate.
+    plus the load's force; ``friction`` is the friction law's force on the ram unless it is
+    held (``phact.friction``: the slip level against the sliding direction, for the thesis's).
+    A locked (immobilized) ram and a stuck one do not accelerate.
     """
     if locked:
         return 0.0, held_friction(applied_force, pa[STICTION])
     if mode[MODE_STUCK] != 0.0:
         return 0.0, -applied_force
-    friction = sliding_friction(pa[SLIP], mode[MODE_DIRECTION])
     return (applied_force + friction) / (pa[MASS] + added_mass), friction
 
 
@@ -138,9 +139,10 @@ def sensor_force(
 
 
 @njit(error_model="numpy", cache=True, inline="always")
-def initial_modes(velocity: float, mode: np.ndarray) -> None:
-    """Set the discrete modes for a ram starting with ``velocity``: at rest means stuck."""
-    mode[MODE_STUCK] = 1.0 if velocity == 0.0 else 0.0
+def initial_modes(velocity: float, mode: np.ndarray, sticks: bool = True) -> None:
+    """Set the discrete modes for a ram starting with ``velocity``: at rest means stuck, for
+    a friction law that ``sticks`` (a smooth one, LuGre, never holds the ram by a mode)."""
+    mode[MODE_STUCK] = 1.0 if velocity == 0.0 and sticks else 0.0
     mode[MODE_DIRECTION] = 1.0 if velocity >= 0.0 else -1.0
     mode[MODE_END_STOP] = 0.0
     mode[MODE_STATUS] = STATUS_OK
@@ -148,14 +150,21 @@ def initial_modes(velocity: float, mode: np.ndarray) -> None:
 
 @njit(error_model="numpy", cache=True, inline="always")
 def update_modes(
-    pa: np.ndarray, y: np.ndarray, mode: np.ndarray, force_at_rest: float, locked: bool
+    pa: np.ndarray, y: np.ndarray, mode: np.ndarray, force_at_rest: float, locked: bool,
+    sticks: bool = True,
 ) -> None:
     """Apply the discrete events after an integration step, in place.
 
     Stick/slip (3.3.3), end stops at +-half_stroke (a chamber volume never reaches zero; the
     impact is inelastic), the spool's travel limit, and the physical range of the pressures.
     ``force_at_rest`` is the force on the ram, friction and inertia excluded, at zero velocity.
+    A friction law that does not ``stick`` (LuGre) has no stick/slip: the sliding direction
+    follows the velocity, and a ram at an end stop leaves it under any force away from it.
     """
+    if not sticks:
+        _smooth_modes(pa, y, mode, force_at_rest, locked)
+        _range_status(y, mode)
+        return
     limit = pa[MAX_SPOOL]
     if y[SPOOL] > limit:
         y[SPOOL] = limit
@@ -182,6 +191,39 @@ def update_modes(
                 y[VELOCITY] = 0.0
                 mode[MODE_STUCK] = 1.0
                 mode[MODE_END_STOP] = mode[MODE_DIRECTION]
+    _range_status(y, mode)
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def _smooth_modes(
+    pa: np.ndarray, y: np.ndarray, mode: np.ndarray, force_at_rest: float, locked: bool
+) -> None:
+    """The spool's limit and the end stops for a friction law without stick/slip."""
+    limit = pa[MAX_SPOOL]
+    y[SPOOL] = min(max(y[SPOOL], -limit), limit)
+    if locked:
+        return
+    if mode[MODE_STUCK] != 0.0:
+        # Only an end stop holds the ram: it leaves under a force away from the stop.
+        direction = breakaway_direction(force_at_rest, 0.0, mode[MODE_END_STOP])
+        if direction != 0.0:
+            mode[MODE_STUCK] = 0.0
+            mode[MODE_DIRECTION] = direction
+            mode[MODE_END_STOP] = 0.0
+        return
+    if y[VELOCITY] != 0.0:
+        mode[MODE_DIRECTION] = 1.0 if y[VELOCITY] > 0.0 else -1.0
+    stop = pa[HALF_STROKE]
+    if y[POSITION] * mode[MODE_DIRECTION] >= stop:
+        y[POSITION] = stop * mode[MODE_DIRECTION]
+        y[VELOCITY] = 0.0
+        mode[MODE_STUCK] = 1.0
+        mode[MODE_END_STOP] = mode[MODE_DIRECTION]
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def _range_status(y: np.ndarray, mode: np.ndarray) -> None:
+    """The physical range of the pressures, into the status mode."""
     if not (math.isfinite(y[PRESSURE_LEFT]) and math.isfinite(y[PRESSURE_RIGHT])):
         mode[MODE_STATUS] = STATUS_NOT_FINITE
     elif y[PRESSURE_LEFT] <= 0.0:

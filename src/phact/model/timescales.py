@@ -29,7 +29,8 @@ def fastest_rate(params: ActuatorParameters, moving_mass: float | None) -> float
     stiffest (eq. 5.3 with the chamber law's n P: k P_av for the thesis's), and the damping
     rate (b + linearized damper at the reference velocity v*, eq. 5.7) over the mass. A line
     adds its highest mode (2 c / l for segments of length l) or its friction's rate at
-    atmospheric density and the valve's rated flow; a regulator its lag's rate.
+    atmospheric density and the valve's rated flow; a regulator its lag's rate; a friction law
+    its own (``Friction.fastest_rate`` at the reference velocity).
     """
     full_area = params.port_width * params.max_spool_position
     gas = (params.heat_capacity_ratio, params.gas_constant, params.supply_temperature)
@@ -61,6 +62,9 @@ def fastest_rate(params: ActuatorParameters, moving_mass: float | None) -> float
             params.damper_force_coefficient, velocity
         )
         rates.append(damping / moving_mass)
+        # A friction law with dynamics of its own (LuGre's bristles, Stribeck's slope).
+        rates.append(params.friction.fastest_rate(params.stiction, params.slip, moving_mass,
+                                                  velocity))
     return max(rates)
 
 

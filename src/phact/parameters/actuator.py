@@ -10,6 +10,7 @@ from phact.chambers import ChamberLaw, MeanPressureChamber
 from phact.elements.chamber import chamber_volumes
 from phact.elements.damper import damper_force_coefficient
 from phact.errors import ParameterError
+from phact.friction import CoulombFriction, Friction
 from phact.kernel_cache import plain_python
 from phact.lines import Line, NoLine
 from phact.orifices import IncompressibleOrifice, OrificeLaw
@@ -106,6 +107,9 @@ class ActuatorParameters:
     supply: Supply = field(default_factory=IdealSupply)
     """The air supply at the valve's supply port (``[supply]``; default an ideal source at
     supply_pressure)."""
+    friction: Friction = field(default_factory=CoulombFriction)
+    """The seals' friction law (``[friction]``; default the thesis's Coulomb friction with
+    stick/slip at the stiction and slip levels)."""
     sources: dict[str, str] = field(default_factory=dict, compare=False, repr=False)
     uncertainties: dict[str, float] = field(default_factory=dict, compare=False, repr=False)
     """1-sigma uncertainty of the values that carry one (identified values), SI, by field."""
@@ -123,6 +127,7 @@ class ActuatorParameters:
             ("chamber", ChamberLaw, "chambers", "PolytropicChamber()"),
             ("line", Line, "lines", 'LumpedLine(length=2.0, diameter=0.004)'),
             ("supply", Supply, "supplies", "Regulator(droop=3.4e4, volume=2e-5)"),
+            ("friction", Friction, "friction", "StribeckFriction(stribeck_velocity=1e-3)"),
         ):
             if not isinstance(getattr(self, name), base):
                 raise ParameterError(name, getattr(self, name), f"must be a {name} component "
@@ -205,21 +210,22 @@ class ActuatorParameters:
         chamber: ChamberLaw | None = None,
         line: Line | None = None,
         supply: Supply | None = None,
+        friction: Friction | None = None,
     ) -> ActuatorParameters:
         """A copy with the given parts replaced (a valve, an orifice law, a chamber law, a
-        line, a supply)."""
+        line, a supply, a friction law)."""
         changes = {name: part for name, part in
                    (("valve", valve), ("orifice", orifice), ("chamber", chamber),
-                    ("line", line), ("supply", supply))
+                    ("line", line), ("supply", supply), ("friction", friction))
                    if part is not None}
         return dataclasses.replace(self, **changes)
 
     def with_thesis_parts(self) -> ActuatorParameters:
         """A copy with the thesis's parts in place of its own: its valve, orifice law and
-        chamber law, no line and an ideal supply."""
+        chamber law, no line, an ideal supply and Coulomb friction."""
         return dataclasses.replace(self, valve=SpoolValve(), orifice=IncompressibleOrifice(),
                                    chamber=MeanPressureChamber(), line=NoLine(),
-                                   supply=IdealSupply())
+                                   supply=IdealSupply(), friction=CoulombFriction())
 
     @property
     def thesis_parts(self) -> bool:

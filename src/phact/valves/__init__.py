@@ -7,6 +7,8 @@ a parameter set chooses one in its ``[valve]`` table (default: the thesis's spoo
 
 from phact.valves.base import Valve
 from phact.valves.jet_pipe import JetPipeValve
+from phact.valves.pressure_control import PressureControlValve
 from phact.valves.spool import SecondOrderSpoolValve, SpoolValve
 
-__all__ = ["JetPipeValve", "SecondOrderSpoolValve", "SpoolValve", "Valve"]
+__all__ = ["JetPipeValve", "PressureControlValve", "SecondOrderSpoolValve", "SpoolValve",
+           "Valve"]

@@ -26,9 +26,9 @@ VALVE = Slot(
         Role("openings", "z, port_width, max_spool, states, parameters",
              "(0.0, 0.0, 0.0, 0.0)"),
         Role("spool_rate", "t, z, current, spool_gain, time_constant, max_spool, supply, "
-             "states, parameters", "0.0"),
+             "port_left, port_right, states, parameters", "0.0"),
         Role("derivatives", "t, z, current, spool_gain, time_constant, max_spool, supply, "
-             "states, parameters", "()", rates=True),
+             "port_left, port_right, states, parameters", "()", rates=True),
     ),
     order=3,
 )

@@ -45,7 +45,8 @@ def spool_openings(z: float, port_width: float, max_spool: float, states: tuple,
 @njit(error_model="numpy", cache=True, inline="always")
 def first_order_spool_rate(
     t: float, z: float, current: float, spool_gain: float, time_constant: float,
-    max_spool: float, supply: float, states: tuple, parameters: tuple,
+    max_spool: float, supply: float, port_left: float, port_right: float, states: tuple,
+    parameters: tuple,
 ) -> float:
     """dz/dt of T dz/dt = K_s I - z (eq. 3.22), m/s; T shortened by the pilot's speed."""
     speed = pilot_scale(supply, parameters[1])
@@ -60,7 +61,8 @@ def _against_stop(z: float, push: float, max_spool: float) -> bool:
 @njit(error_model="numpy", cache=True, inline="always")
 def second_order_spool_rate(
     t: float, z: float, current: float, spool_gain: float, time_constant: float,
-    max_spool: float, supply: float, states: tuple, parameters: tuple,
+    max_spool: float, supply: float, port_left: float, port_right: float, states: tuple,
+    parameters: tuple,
 ) -> float:
     """dz/dt of the second-order spool: its velocity state, m/s (zero against a stop)."""
     velocity = states[0]
@@ -70,7 +72,8 @@ def second_order_spool_rate(
 @njit(error_model="numpy", cache=True, inline="always")
 def second_order_spool_acceleration(
     t: float, z: float, current: float, spool_gain: float, time_constant: float,
-    max_spool: float, supply: float, states: tuple, parameters: tuple,
+    max_spool: float, supply: float, port_left: float, port_right: float, states: tuple,
+    parameters: tuple,
 ) -> tuple:
     """(dz'/dt,) of z'' + 2 zeta omega z' + omega^2 z = omega^2 K_s I, m/s^2; against a stop
     the spool's velocity relaxes to rest at the valve's own rate."""
