@@ -1,4 +1,4 @@
-"""Chapter 6's lead-lag force loop (6.3.2.1) and pressure-control valve (6.2.1) against closed forms."""
+"""Chapter 6's lead-lag force loop (6.3.2.1) and pressure-control valve (6.2.1), closed forms."""
 
 from __future__ import annotations
 

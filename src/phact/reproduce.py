@@ -34,10 +34,14 @@ from phact.experiments import (
     rig,
 )
 from phact.experiments.base import Metric, Reproduction
+from phact.experiments.chapter6 import friction as ch6_friction
+from phact.experiments.chapter6 import lead_lag as ch6_lead_lag
+from phact.experiments.chapter6 import valves as ch6_valves
 from phact.parameters import THESIS_SET, load_parameter_set, load_payload
 from phact.parameters.reference import dimensionless_parameters, reference_variables
 from phact.report import ReportFiles, Section, write_report
 from phact.report import figures as fig
+from phact.report import figures_chapter6 as fig_ch6
 from phact.report import figures_damping as fig_damping
 from phact.report import figures_dynamics as fig_dynamics
 from phact.report import figures_impedance as fig_impedance
@@ -219,6 +223,10 @@ REGISTRY: tuple[Entry, ...] = (
     Entry("rig_table4_1", rig.rig_frequency_response, fig4.plot_bode_family, cost=3.0),
     Entry("rig_force_loop", rig.force_loop_limits, fig_rig.plot_force_loop_limits, cost=4.0),
     Entry("rig_table5_1", rig.rig_impedance, fig_map.plot_impedance_map, cost=12.0),
+    Entry("ch6_valves", ch6_valves.valve_choices, fig_ch6.plot_valve_choices, cost=3.5),
+    Entry("ch6_friction", ch6_friction.friction_laws, fig_ch6.plot_friction_laws, cost=6.5),
+    Entry("ch6_lead_lag", ch6_lead_lag.lead_lag_limits, fig_ch6.plot_lead_lag_limits,
+          cost=2.5),
     Entry("printed_delta_h", delta_h.printed_against_corrected, cost=8.0),
 )
 """Every reproduction, in report order."""

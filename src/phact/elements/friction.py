@@ -80,7 +80,10 @@ def bristle_rate(
     """dz/dt = v - sigma_0 |v| z / g(v), m/s: the mean bristle deflection's rate (LuGre eq. 1).
 
     At steady sliding z = g(v) sgn(v) / sigma_0, so the bristles carry the Stribeck level.
+    Frictionless seals (g = 0: the set's levels at zero) carry nothing: z stays where it is.
     """
+    if level <= 0.0:
+        return 0.0
     return velocity - stiffness * abs(velocity) * deflection / level
 
 

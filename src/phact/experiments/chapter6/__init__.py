@@ -7,9 +7,12 @@ report's summary (``phact.report.chapter6``) reads with the metrics named ``ch6.
 
 from __future__ import annotations
 
+from phact.experiments.chapter6.friction import FRICTION
+from phact.experiments.chapter6.lead_lag import LEAD_LAG
 from phact.experiments.chapter6.merit import Recommendation
+from phact.experiments.chapter6.valves import VALVES
 
 __all__ = ["RECOMMENDATIONS", "Recommendation"]
 
-RECOMMENDATIONS: tuple[Recommendation, ...] = ()
+RECOMMENDATIONS: tuple[Recommendation, ...] = (VALVES, FRICTION, LEAD_LAG)
 """Every chapter 6 recommendation built, in the thesis's order; an item adds its entry here."""

@@ -1,0 +1,88 @@
+"""The report's figures of chapter 6's items 5-7: friction laws, lead-lag force loop, valves."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from phact.experiments.base import Reproduction
+from phact.experiments.chapter6.friction import FrictionLaws
+from phact.experiments.chapter6.lead_lag import LeadLagLimits
+from phact.experiments.chapter6.valves import ValveChoices
+from phact.report.canvas import canvas as _canvas
+from phact.report.canvas import figure_title as _title
+from phact.report.canvas import save as _save
+from phact.units import convert
+
+__all__ = ["plot_friction_laws", "plot_lead_lag_limits", "plot_valve_choices"]
+
+_LAW_COLOUR = {"coulomb": "k", "stribeck": "C0", "lugre": "C3"}
+
+
+def plot_friction_laws(rep: Reproduction, path: Path) -> Path:
+    """Fig. 3-14 per friction law: ram position vs time, one panel per (set, k_x)."""
+    data = rep.figure_data(FrictionLaws)
+    panels = sorted({(s, kx) for s, _, kx in data.runs})
+    fig = _canvas(_title(rep), (10.0, 7.5))
+    axes = np.atleast_1d(fig.subplots(2, max(1, len(panels) // 2), squeeze=False)).ravel()
+    inch = convert(1.0, "m", "in")
+    for ax, (set_name, kx) in zip(axes, panels, strict=False):
+        for (s, law, k), run in data.runs.items():
+            if (s, k) != (set_name, kx):
+                continue
+            amplitude = data.amplitude[(s, law, k)]
+            ax.plot(run.time, inch * np.asarray(run["position"]), color=_LAW_COLOUR[law],
+                    linewidth=0.8, label=f"{law} (cycle {amplitude * 1e3:.2f} mm p-p)")
+        ax.set_title(f"{set_name}, k_x = {kx:g}", fontsize=9)
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("ram position (in)")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
+    return _save(fig, path)
+
+
+def plot_lead_lag_limits(rep: Reproduction, path: Path) -> Path:
+    """The force loop's fastest growth rate along the force gain, per filter and set."""
+    data = rep.figure_data(LeadLagLimits)
+    fig = _canvas(_title(rep), (8.0, 5.5))
+    ax = fig.subplots(1, 1)
+    gains = convert(1.0, "A/N", "mA/lbf") * np.asarray(data.force_gains)
+    styles = {}
+    for (set_name, filter_name), growth in data.growth.items():
+        style = styles.setdefault(set_name, ["-", "--"][len(styles) % 2])
+        finite = np.isfinite(growth)
+        ax.semilogx(gains[finite], growth[finite], style, label=f"{set_name}, {filter_name}")
+    ax.axhline(0.0, color="k", linewidth=0.8)
+    ax.set_ylim(-80.0, 80.0)
+    ax.set_xlabel("force gain K_aK_F (mA/lbf)")
+    ax.set_ylabel("fastest growth rate (1/s)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    return _save(fig, path)
+
+
+def plot_valve_choices(rep: Reproduction, path: Path) -> Path:
+    """Each valve's figures of merit against the thesis's valve, as ratios, per set."""
+    data = rep.figure_data(ValveChoices)
+    fig = _canvas(_title(rep), (9.0, 5.5))
+    ax = fig.subplots(1, 1)
+    valves = list(dict.fromkeys(v for _, v, _ in data.values))
+    figures = list(dict.fromkeys(f for _, _, f in data.values))
+    sets = list(dict.fromkeys(s for s, _, _ in data.values))
+    width = 0.8 / max(1, len(valves) * len(sets))
+    for i, (set_name, valve) in enumerate((s, v) for s in sets for v in valves):
+        ratios = []
+        for figure in figures:
+            value = data.values.get((set_name, valve, figure), np.nan)
+            base = data.baseline.get((set_name, figure), np.nan)
+            ratios.append(value / base if base and np.isfinite(base) else np.nan)
+        ax.bar(np.arange(len(figures)) + i * width, ratios, width,
+               label=f"{set_name}: {valve}")
+    ax.axhline(1.0, color="k", linewidth=0.8)
+    ax.set_xticks(np.arange(len(figures)) + 0.4 - width / 2)
+    ax.set_xticklabels([f.replace("_", " ") for f in figures], fontsize=7, rotation=15)
+    ax.set_ylabel("against the thesis's valve (ratio)")
+    ax.set_yscale("log")
+    ax.legend(fontsize=7)
+    return _save(fig, path)
