@@ -125,8 +125,8 @@ class LuGreFriction(Friction):
         The relaxation is a real, stable pole whose state is slaved to the velocity (it only
         carries the Stribeck level while sliding): RK4 needs it inside its stability interval
         (h lambda < 2.78), not resolved, so at 5 steps per time scale it counts at a tenth
-        (h lambda = 2 at ``speed``). On Fig. 3-14 a step 3.3 times the default's gives the
-        same limit cycle to four digits (tests/test_friction_laws.py)."""
+        (h lambda = 2 at ``speed``). On Fig. 3-14 a step three times the default's gives the
+        same limit cycle to 0.1 % (tests/test_chapter6_friction.py)."""
         ratio = (speed / self.stribeck_velocity) ** self.exponent
         level = max(slip + (stiction - slip) * math.exp(-ratio), 1e-3 * stiction, 1e-9)
         return max(math.sqrt(self.bristle_stiffness / moving_mass),

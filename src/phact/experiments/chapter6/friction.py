@@ -125,7 +125,7 @@ def friction_laws() -> Reproduction:
                               backdrive_force(actuator, ImpedanceLoop()))
         for law in ("stribeck", "lugre"):
             for kx in GAINS:
-                variant = "" if kx == GAINS[0] else f"_kx_{kx:g}".replace(".", "_")
+                variant = "" if kx == GAINS[0] else f"_kx{kx:g}".replace(".", "p")
                 value = amplitude[(set_name, law, kx)]
                 metrics.append(merit_metric(
                     ITEM, f"limit_cycle_amplitude.{law}{variant}", value,

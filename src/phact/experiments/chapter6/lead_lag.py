@@ -51,7 +51,7 @@ LEAD_LAG = Recommendation(
     "remained marginal'; 'the prospective of improving performance ... using classical "
     "control techniques appears marginal at best'.")
 
-FILTERS = {"lead_10": 10.0, "lag_10": 0.1}
+FILTERS = {"lead_ratio10": 10.0, "lag_ratio0p1": 0.1}
 """The filters, by name: f_p / f_z, centred on the unfiltered loop's crossing frequency."""
 
 FALLBACK_CENTRE = 85.0
