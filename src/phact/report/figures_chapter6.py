@@ -63,26 +63,32 @@ def plot_lead_lag_limits(rep: Reproduction, path: Path) -> Path:
 
 
 def plot_valve_choices(rep: Reproduction, path: Path) -> Path:
-    """Each valve's figures of merit against the thesis's valve, as ratios, per set."""
+    """Each valve's figures of merit over the set's own valve's, one panel per set (a bar at
+    0 is a figure that vanished: no stable stiffness, or no limit cycle); the pilot's pair,
+    compared with each other at the low supply, is in the metrics."""
     data = rep.figure_data(ValveChoices)
-    fig = _canvas(_title(rep), (9.0, 5.5))
-    ax = fig.subplots(1, 1)
-    valves = list(dict.fromkeys(v for _, v, _ in data.values))
-    figures = list(dict.fromkeys(f for _, _, f in data.values))
     sets = list(dict.fromkeys(s for s, _, _ in data.values))
-    width = 0.8 / max(1, len(valves) * len(sets))
-    for i, (set_name, valve) in enumerate((s, v) for s in sets for v in valves):
-        ratios = []
-        for figure in figures:
-            value = data.values.get((set_name, valve, figure), np.nan)
-            base = data.baseline.get((set_name, figure), np.nan)
-            ratios.append(value / base if base and np.isfinite(base) else np.nan)
-        ax.bar(np.arange(len(figures)) + i * width, ratios, width,
-               label=f"{set_name}: {valve}")
-    ax.axhline(1.0, color="k", linewidth=0.8)
-    ax.set_xticks(np.arange(len(figures)) + 0.4 - width / 2)
-    ax.set_xticklabels([f.replace("_", " ") for f in figures], fontsize=7, rotation=15)
-    ax.set_ylabel("against the thesis's valve (ratio)")
-    ax.set_yscale("log")
-    ax.legend(fontsize=7)
+    valves = [v for v in dict.fromkeys(v for _, v, _ in data.values)
+              if not v.startswith("pilot")]
+    figures = [f for f in dict.fromkeys(f for _, _, f in data.values)
+               if all((s, f) in data.baseline for s in sets)]
+    fig = _canvas(_title(rep), (9.0, 7.5))
+    axes = np.atleast_1d(fig.subplots(len(sets), 1, squeeze=False)).ravel()
+    width = 0.8 / max(1, len(valves))
+    for ax, set_name in zip(axes, sets, strict=True):
+        for i, valve in enumerate(valves):
+            ratios = []
+            for figure in figures:
+                value = data.values.get((set_name, valve, figure), np.nan)
+                base = data.baseline[(set_name, figure)]
+                ratios.append(value / base if base else np.nan)
+            ax.bar(np.arange(len(figures)) + i * width, ratios, width,
+                   label=valve.replace("_", " "))
+        ax.axhline(1.0, color="k", linewidth=0.8)
+        ax.set_xticks(np.arange(len(figures)) + 0.4 - width / 2)
+        ax.set_xticklabels([f.replace("_", " ") for f in figures], fontsize=8)
+        ax.set_ylabel("over the set's own valve")
+        ax.set_title(f"{set_name} (its own valve: 1)", fontsize=9)
+        ax.grid(True, axis="y", alpha=0.3)
+        ax.legend(fontsize=7, ncol=2)
     return _save(fig, path)
