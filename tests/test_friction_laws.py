@@ -13,12 +13,12 @@ from phact.control import OpenLoop
 from phact.elements.air_spring import air_spring_stiffness
 from phact.elements.chamber import chamber_volumes
 from phact.elements.friction import bristle_rate, lugre_friction, stribeck_level
-from phact.engine import RK4
+from phact.engine import RK4, Recording
 from phact.errors import ParameterError
 from phact.friction import CoulombFriction, LuGreFriction, StribeckFriction
 from phact.friction.lugre import PAPER, lugre_force, lugre_rates
 from phact.kernel_cache import plain_python
-from phact.loads import ShakenPayload
+from phact.loads import ShakenPayload, TetheredPayload
 from phact.parameters import load_parameter_set
 from phact.parameters.export import parameter_set_toml
 from phact.signals import Step
@@ -203,3 +203,40 @@ def test_bad_friction_tables_name_the_field(tmp_path, table, field, words) -> No
         load_parameter_set(_set_with(tmp_path, table))
     assert field in str(caught.value)
     assert words in str(caught.value)
+
+
+def test_engine_stick_slip_of_a_released_spring_block_matches_the_coulomb_closed_form(thesis):
+    """The ram as the classic block: 5.40 kg (ram and 0.32 slug payload) on a 1e5 N/m spring
+    stretched 5 mm, released from rest, the valve shut at null (sealed chambers: their air
+    spring k_air of eq. 5.3 adds to the spring), no viscous damping, no leakage, the damper
+    removed. Coulomb friction (F_s = 5.94 lbf, F_c = 2.16 lbf): each half swing takes pi/w and
+    ends 2 F_c / K nearer the spring's equilibrium (K = k + k_air), and the block sticks at
+    the first turning point where K |d| <= F_s. The engine's located stick/slip events give
+    the number of swings exactly, the first half swing's time to 0.2 % and the resting place
+    to 0.2 % of the release (the air spring's cubic term, (A x / V*)^2 / 3 ~ 4e-4, aside)."""
+    actuator = thesis.with_overrides(damper_installed=False, viscous_damping=0.0,
+                                     leakage_coefficient=0.0)
+    mass, spring, stretch = 4.67, 1e5, 5e-3
+    large, small = plain_python(chamber_volumes)(actuator.centre_chamber_volume,
+                                                 actuator.piston_area, 0.0)
+    air = air_spring_stiffness(actuator.heat_capacity_ratio, actuator.average_pressure,
+                               actuator.piston_area, large, small)
+    total = spring + air
+    moving = mass + actuator.actuator_mass
+    omega = math.sqrt(total / moving)
+    equilibrium = -spring * stretch / total
+    distance = -equilibrium  # from the equilibrium at release
+    swings = 0
+    while total * distance > actuator.stiction:
+        distance -= 2.0 * actuator.slip / total
+        swings += 1
+    rest = equilibrium + (-1.0) ** swings * distance
+    load = TetheredPayload(mass=mass, stiffness=spring, rest_position=-stretch)
+    sim = Simulation(actuator, load, OpenLoop(Step(0.0)), InitialState.at_null(actuator))
+    result = sim.run((swings + 3) * math.pi / omega, RK4(step=2e-5), Recording(interval=2e-5))
+    v = np.asarray(result["velocity"])
+    turning = np.flatnonzero((v[:-1] != 0.0) & (v[1:] * np.sign(v[:-1]) <= 0.0))
+    assert turning.size == swings
+    assert result.time[turning[0] + 1] == pytest.approx(math.pi / omega, rel=2e-3)
+    assert result["position"][-1] == pytest.approx(rest, abs=2e-3 * stretch)
+    assert v[-1] == 0.0
