@@ -1,94 +1,93 @@
-"""The report's figures of chapter 6's items 5-7: friction laws, lead-lag force loop, valves."""
+"""The report's figures of chapter 6: the baseline's figures of merit, the Z-width maps, the
+state-feedback impedance and the design studies' sweeps."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
 
 from phact.experiments.base import Reproduction
-from phact.experiments.chapter6.friction import FrictionLaws
-from phact.experiments.chapter6.lead_lag import LeadLagLimits
-from phact.experiments.chapter6.valves import ValveChoices
+from phact.experiments.chapter6.merit import FIGURES, RIG_SET, parse_metric_name
+from phact.experiments.chapter6.zwidth import ZWidthMaps
+from phact.parameters import THESIS_SET
 from phact.report.canvas import canvas as _canvas
 from phact.report.canvas import figure_title as _title
 from phact.report.canvas import save as _save
 from phact.units import convert
 
-__all__ = ["plot_friction_laws", "plot_lead_lag_limits", "plot_valve_choices"]
-
-_LAW_COLOUR = {"coulomb": "k", "stribeck": "C0", "lugre": "C3"}
+__all__ = ["plot_figures_of_merit", "plot_sweeps", "plot_z_width_maps"]
 
 
-def plot_friction_laws(rep: Reproduction, path: Path) -> Path:
-    """Fig. 3-14 per friction law: ram position vs time, one panel per (set, k_x)."""
-    data = rep.figure_data(FrictionLaws)
-    panels = sorted({(s, kx) for s, _, kx in data.runs})
-    fig = _canvas(_title(rep), (10.0, 7.5))
-    axes = np.atleast_1d(fig.subplots(2, max(1, len(panels) // 2), squeeze=False)).ravel()
-    inch = convert(1.0, "m", "in")
-    for ax, (set_name, kx) in zip(axes, panels, strict=False):
-        for (s, law, k), run in data.runs.items():
-            if (s, k) != (set_name, kx):
-                continue
-            amplitude = data.amplitude[(s, law, k)]
-            ax.plot(run.time, inch * np.asarray(run["position"]), color=_LAW_COLOUR[law],
-                    linewidth=0.8, label=f"{law} (cycle {amplitude * 1e3:.2f} mm p-p)")
-        ax.set_title(f"{set_name}, k_x = {kx:g}", fontsize=9)
-        ax.set_xlabel("time (s)")
-        ax.set_ylabel("ram position (in)")
+def plot_figures_of_merit(rep: Reproduction, path: Path) -> Path:
+    """One panel per figure of merit: its value on each set, in the thesis's unit."""
+    fig = _canvas(_title(rep), (11.0, 5.5))
+    axes = fig.subplots(2, 4).ravel()
+    for ax, figure in zip(axes, FIGURES, strict=True):
+        values = []
+        for set_name in (THESIS_SET, RIG_SET):
+            match = [m for m in rep.metrics if m.parameter_set == set_name
+                     and (p := parse_metric_name(m.name)) is not None
+                     and p.figure == figure.name]
+            value = match[0].ours if match else math.nan
+            values.append(convert(value, figure.unit, figure.thesis_unit)
+                          if math.isfinite(value) else 0.0)
+        ax.bar([0, 1], values, color=["C0", "C1"])
+        ax.set_xticks([0, 1], ["thesis1983", "rig"])
+        ax.set_title(f"{figure.title}\n({figure.thesis_unit})", fontsize=8)
+        ax.tick_params(labelsize=7)
+    return _save(fig, path)
+
+
+def plot_z_width_maps(rep: Reproduction, path: Path) -> Path:
+    """Each Z-width map (passive: green) over damping and stiffness in lbf-ft units."""
+    data = rep.figure_data(ZWidthMaps)
+    columns = 2
+    rows = max(1, math.ceil(len(data.maps) / columns))
+    fig = _canvas(_title(rep), (10.0, 4.0 * rows))
+    axes = np.atleast_1d(fig.subplots(rows, columns)).ravel()
+    for ax, (label, zw) in zip(axes, data.maps.items(), strict=False):
+        stiffness = [convert(k, "N/m", "lbf/ft") for k in zw.stiffness]
+        damping = [convert(b, "N*s/m", "lbf*s/ft") for b in zw.damping]
+        positions = np.arange(len(damping))
+        ax.pcolormesh(positions, stiffness, zw.passive.astype(float), cmap="Greens",
+                      vmin=0.0, vmax=1.2, shading="nearest")
+        ax.set_yscale("log")
+        ax.set_xticks(positions, [f"{b:g}" for b in damping])
+        ax.set_xlabel("damping K_v (lbf s/ft)")
+        ax.set_ylabel("stiffness K_x (lbf/ft)")
+        ax.set_title(f"{label}: {int(zw.passive.sum())} of {zw.passive.size} passive",
+                     fontsize=9)
+    for ax in axes[len(data.maps):]:
+        ax.set_visible(False)
+    return _save(fig, path)
+
+
+def plot_sweeps(rep: Reproduction, path: Path) -> Path:
+    """One panel per swept quantity of a design study (``Sweeps`` figure data): each figure
+    measured along it, on each set, against the parameter's value."""
+    from phact.experiments.chapter6.design import Sweeps
+
+    data = rep.figure_data(Sweeps)
+    panels = list(data.curves)
+    columns = 2
+    rows = max(1, math.ceil(len(panels) / columns))
+    fig = _canvas(_title(rep), (11.0, 3.6 * rows))
+    axes = np.atleast_1d(fig.subplots(rows, columns)).ravel()
+    for ax, key in zip(axes, panels, strict=False):
+        curve = data.curves[key]
+        for index, (label, values) in enumerate(curve.values.items()):
+            ax.plot(curve.x, values, "o-", color=f"C{index}", label=label, markersize=3)
+        if curve.logx:
+            ax.set_xscale("log")
+        if curve.logy:
+            ax.set_yscale("log")
+        ax.set_xlabel(curve.x_label)
+        ax.set_ylabel(curve.y_label)
+        ax.set_title(curve.title, fontsize=9)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7)
-    return _save(fig, path)
-
-
-def plot_lead_lag_limits(rep: Reproduction, path: Path) -> Path:
-    """The force loop's fastest growth rate along the force gain, per filter and set."""
-    data = rep.figure_data(LeadLagLimits)
-    fig = _canvas(_title(rep), (8.0, 5.5))
-    ax = fig.subplots(1, 1)
-    gains = convert(1.0, "A/N", "mA/lbf") * np.asarray(data.force_gains)
-    styles = {}
-    for (set_name, filter_name), growth in data.growth.items():
-        style = styles.setdefault(set_name, ["-", "--"][len(styles) % 2])
-        finite = np.isfinite(growth)
-        ax.semilogx(gains[finite], growth[finite], style, label=f"{set_name}, {filter_name}")
-    ax.axhline(0.0, color="k", linewidth=0.8)
-    ax.set_ylim(-80.0, 80.0)
-    ax.set_xlabel("force gain K_aK_F (mA/lbf)")
-    ax.set_ylabel("fastest growth rate (1/s)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
-    return _save(fig, path)
-
-
-def plot_valve_choices(rep: Reproduction, path: Path) -> Path:
-    """Each valve's figures of merit over the set's own valve's, one panel per set (a bar at
-    0 is a figure that vanished: no stable stiffness, or no limit cycle); the pilot's pair,
-    compared with each other at the low supply, is in the metrics."""
-    data = rep.figure_data(ValveChoices)
-    sets = list(dict.fromkeys(s for s, _, _ in data.values))
-    valves = [v for v in dict.fromkeys(v for _, v, _ in data.values)
-              if not v.startswith("pilot")]
-    figures = [f for f in dict.fromkeys(f for _, _, f in data.values)
-               if all((s, f) in data.baseline for s in sets)]
-    fig = _canvas(_title(rep), (9.0, 7.5))
-    axes = np.atleast_1d(fig.subplots(len(sets), 1, squeeze=False)).ravel()
-    width = 0.8 / max(1, len(valves))
-    for ax, set_name in zip(axes, sets, strict=True):
-        for i, valve in enumerate(valves):
-            ratios = []
-            for figure in figures:
-                value = data.values.get((set_name, valve, figure), np.nan)
-                base = data.baseline[(set_name, figure)]
-                ratios.append(value / base if base else np.nan)
-            ax.bar(np.arange(len(figures)) + i * width, ratios, width,
-                   label=valve.replace("_", " "))
-        ax.axhline(1.0, color="k", linewidth=0.8)
-        ax.set_xticks(np.arange(len(figures)) + 0.4 - width / 2)
-        ax.set_xticklabels([f.replace("_", " ") for f in figures], fontsize=8)
-        ax.set_ylabel("over the set's own valve")
-        ax.set_title(f"{set_name} (its own valve: 1)", fontsize=9)
-        ax.grid(True, axis="y", alpha=0.3)
-        ax.legend(fontsize=7, ncol=2)
+    for ax in axes[len(panels):]:
+        ax.set_visible(False)
     return _save(fig, path)
