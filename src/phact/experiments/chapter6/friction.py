@@ -31,6 +31,7 @@ from phact.experiments.chapter6.merit import (
     ImpedanceLoop,
     Recommendation,
     backdrive_force,
+    catch_force_spike,
     merit_metric,
 )
 from phact.friction import CoulombFriction, Friction, LuGreFriction, StribeckFriction
@@ -108,6 +109,25 @@ _SOURCE = ("Sec. 3.3.5.4, p. 61: the model 'exhibits a limit cycle' about the co
            "the hardware came to rest")
 
 
+_FORCE_FIGURES = (
+    ("backdrive_force_open_loop", "the 2 Hz push when the open-loop ram has moved 0.1 mm"),
+    ("backdrive_force_force_feedback", "the 2 Hz push when the ram under pure force feedback "
+     "has moved 0.1 mm"),
+    ("catch_force_spike", "the first impact's force spike of Fig. 5-8's catch"),
+)
+_FORCE_SOURCES = ("Sec. 5.5.1: the limit of backdrivability is the seals' friction",) * 2 + (
+    "Fig. 5-8: the catch of a 0.53 slug mass",)
+
+
+def _name(figure: str, law: str, kx: float = GAINS[0]) -> str:
+    """The metric's figure: LuGre's at k_x = 1.3 is the item's own (``ch6.friction.<figure>``,
+    what the summary sets against the baseline); the others are variants after a dot."""
+    variant = "" if kx == GAINS[0] else f"_kx{kx:g}".replace(".", "p")
+    if law == "lugre" and not variant:
+        return figure
+    return f"{figure}.{law}{variant}"
+
+
 def friction_laws() -> Reproduction:
     """Fig. 3-14 with each friction law on both sets: the limit cycle and the backdrive."""
     runs, amplitude, metrics = {}, {}, []
@@ -122,26 +142,24 @@ def friction_laws() -> Reproduction:
                 runs[(set_name, law, kx)] = run
                 amplitude[(set_name, law, kx)] = cycle_amplitude(run)
             backdrive[law] = (backdrive_force(actuator),
-                              backdrive_force(actuator, ImpedanceLoop()))
+                              backdrive_force(actuator, ImpedanceLoop()),
+                              catch_force_spike(actuator))
         for law in ("stribeck", "lugre"):
             for kx in GAINS:
-                variant = "" if kx == GAINS[0] else f"_kx{kx:g}".replace(".", "p")
                 value = amplitude[(set_name, law, kx)]
                 metrics.append(merit_metric(
-                    ITEM, f"limit_cycle_amplitude.{law}{variant}", value,
+                    ITEM, _name("limit_cycle_amplitude", law, kx), value,
                     parameter_set=set_name, source=_SOURCE,
                     baseline=amplitude[(set_name, "coulomb", kx)] or None,
                     note=f"{law} friction, k_x = {kx:g}: peak-to-peak after "
                     f"{LIMIT_CYCLE_SETTLE:g} s of a {LIMIT_CYCLE_DURATION:g} s run "
                     f"({'the ram comes to rest' if value == 0.0 else 'a limit cycle'}); "
                     f"expected: Coulomb's {amplitude[(set_name, 'coulomb', kx)] * 1e3:.2f} mm"))
-            for index, figure in enumerate(("backdrive_force_open_loop",
-                                            "backdrive_force_force_feedback")):
+            for index, (figure, words) in enumerate(_FORCE_FIGURES):
                 metrics.append(merit_metric(
-                    ITEM, f"{figure}.{law}", backdrive[law][index], parameter_set=set_name,
-                    source="Sec. 5.5.1: the limit of backdrivability is the seals' friction",
-                    baseline=backdrive["coulomb"][index],
-                    note=f"{law} friction: the 2 Hz push when the ram has moved 0.1 mm"))
+                    ITEM, _name(figure, law), backdrive[law][index], parameter_set=set_name,
+                    source=_FORCE_SOURCES[index], baseline=backdrive["coulomb"][index],
+                    note=f"{law} friction: {words}"))
     shown = {f"{law}, k_x = {kx:g}": run for (s, law, kx), run in runs.items()
              if s == THESIS_SET}
     return Reproduction(

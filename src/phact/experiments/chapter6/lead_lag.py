@@ -29,8 +29,10 @@ from phact.experiments.chapter6.merit import (
     RIG_SET,
     ImpedanceLoop,
     Recommendation,
+    catch_force_spike,
     max_stable_stiffness,
     merit_metric,
+    min_damping,
     rest_simulation,
 )
 from phact.experiments.rig import SEARCH_GAINS_MA_PER_LBF, SOFT_STIFFNESS_LBF_PER_FT
@@ -53,6 +55,9 @@ LEAD_LAG = Recommendation(
 
 FILTERS = {"lead_ratio10": 10.0, "lag_ratio0p1": 0.1}
 """The filters, by name: f_p / f_z, centred on the unfiltered loop's crossing frequency."""
+
+HEADLINE = "lag_ratio0p1"
+"""The filter whose merit figures are the item's own in the summary."""
 
 FALLBACK_CENTRE = 85.0
 """Hz: where to centre the filters on a set whose unfiltered loop never goes unstable within
@@ -150,12 +155,26 @@ def lead_lag_limits() -> Reproduction:
                 f"{convert(limit.gain, 'A/N', 'mA/lbf'):.3g} mA/lbf against "
                 f"{convert(plain.gain, 'A/N', 'mA/lbf'):.3g} mA/lbf unfiltered"))
             stiffness, words = _max_stiffness(actuator, LeadLagLoop(*filter_hz))
+            # The lag is the item's answer (``ch6.lead_lag.<figure>`` in the summary): the
+            # filter that raises the rig's force-gain limit; the lead is a variant.
+            label = "max_stable_stiffness" + ("" if name == HEADLINE else f".{name}")
             metrics.append(merit_metric(
-                ITEM, f"max_stable_stiffness.{name}", stiffness, parameter_set=set_name,
+                ITEM, label, stiffness, parameter_set=set_name,
                 baseline=stiffness_plain.gain,
                 source="Sec. 5.5.1: the maximum stable stiffness; Sec. 6.3.2.1's filter",
                 note=f"the commanded K_x at which the rest state stops decaying, K_aK_F = 0.1 "
                 f"mA/lbf, with the {name.replace('_', ' ')} filter{words}"))
+        lag = LeadLagLoop(*_filter(centre, FILTERS[HEADLINE]))
+        for figure, value, plain_value, words in (
+            ("min_damping", min_damping(actuator, lag), min_damping(actuator),
+             "the port's damping at the soft stiffness (merit.min_damping)"),
+            ("catch_force_spike", catch_force_spike(actuator, lag), catch_force_spike(actuator),
+             "the first impact's spike of Fig. 5-8's catch (merit.catch_force_spike)"),
+        ):
+            metrics.append(merit_metric(
+                ITEM, figure, value, parameter_set=set_name, baseline=plain_value,
+                source="Sec. 6.3.2.1's filter on merit's figures",
+                note=f"{words}, K_aK_F = 0.1 mA/lbf, with the lag filter"))
     return Reproduction(
         "ch6_lead_lag", "A lead-lag filter in the force loop (item 7)",
         "Section 6.3.2.1: a lead-lag filter in the inner force feedback loop",

@@ -59,6 +59,10 @@ VALVES = Recommendation(
 UNDERLAPS = (0.02, 0.05, 0.1)
 """Underlaps swept, as fractions of the spool's travel z_max (the thesis names no value)."""
 
+HEADLINE = "pressure_control"
+"""The choice whose figures are the item's own in the summary: the valve that makes the
+actuator "look more like an effort source" (6.4.1-6)."""
+
 FIGURE_NAMES = ("max_stable_stiffness", "min_damping", "backdrive_force_open_loop",
                 "limit_cycle_amplitude")
 
@@ -138,8 +142,11 @@ def valve_choices() -> Reproduction:
             flows[(set_name, name)] = null_flow(base, getattr(valve, "underlap", 0.0))
             for figure, value in _figures(actuator).items():
                 values[(set_name, name, figure)] = value
+                # The pressure-control valve is the item's answer (``ch6.valves.<figure>``, set
+                # against the baseline in the summary); the open centres are variants.
+                label = figure if name == HEADLINE else f"{figure}.{name}"
                 metrics.append(merit_metric(
-                    ITEM, f"{figure}.{name}", value, parameter_set=set_name, source=_SOURCE,
+                    ITEM, label, value, parameter_set=set_name, source=_SOURCE,
                     baseline=baseline[(set_name, figure)] or None,
                     note=f"{name.replace('_', ' ')} in place of the set's valve "
                     f"({type(base.valve).__name__}); small-signal figures at merit's rest "
