@@ -9,13 +9,19 @@ from __future__ import annotations
 
 # Each item's module holds its Recommendation(s); imported after merit, which they all use.
 from phact.experiments.chapter6.design import DESIGN_RECOMMENDATIONS
+from phact.experiments.chapter6.friction import FRICTION
+from phact.experiments.chapter6.lead_lag import LEAD_LAG
 from phact.experiments.chapter6.merit import Recommendation
 from phact.experiments.chapter6.state_feedback import STATE_FEEDBACK
+from phact.experiments.chapter6.valves import VALVES
 
 __all__ = ["RECOMMENDATIONS", "Recommendation"]
 
 RECOMMENDATIONS: tuple[Recommendation, ...] = (
     STATE_FEEDBACK,
+    VALVES,
+    FRICTION,
+    LEAD_LAG,
     *DESIGN_RECOMMENDATIONS,
 )
 """Every chapter 6 recommendation built, in the thesis's order; an item adds its entry here
