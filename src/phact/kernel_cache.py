@@ -41,6 +41,7 @@ __all__ = [
     "CACHE_ENV",
     "KernelCacheWarning",
     "cache_dir",
+    "on_compile",
     "generate_module",
     "import_line",
     "kernel_files",
@@ -97,6 +98,24 @@ def cache_dir() -> Path:
     return Path(tempfile.mkdtemp(prefix="phact-kernels-"))
 
 
+_COMPILE_LISTENERS: list[Any] = []
+
+
+def on_compile(listener: Any) -> None:
+    """Call ``listener(function_name)`` whenever a cached kernel is not found on disk and is
+    about to be compiled (the first run on a machine, or after a kernel's source changed):
+    the command line says so, instead of sitting silent for the ~13 s it takes."""
+    _COMPILE_LISTENERS.append(listener)
+
+
+def _told_compiling(function_name: str) -> None:
+    for listener in list(_COMPILE_LISTENERS):
+        try:
+            listener(function_name)
+        except Exception:  # a message must never stop a run
+            pass
+
+
 def _guard_numba_cache() -> None:
     """Make numba's disk cache fail soft: a file it cannot read is compiled again (and then
     rewritten), a file it cannot write leaves the code compiled in memory. numba raises on a
@@ -114,12 +133,15 @@ def _guard_numba_cache() -> None:
 
     def load_or_recompile(self, sig, target_context):
         try:
-            return load(self, sig, target_context)
+            loaded = load(self, sig, target_context)
         except Exception as exc:  # any unreadable file: compiling is always correct
             _tell_once("load", f"a compiled-code cache file of {name(self)} "
                        f"could not be read ({type(exc).__name__}: {exc}); compiling it again "
                        "(and rewriting the file)")
-            return None
+            loaded = None
+        if loaded is None:  # numba compiles it next
+            _told_compiling(name(self))
+        return loaded
 
     def save_or_keep_in_memory(self, sig, data):
         try:

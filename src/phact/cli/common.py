@@ -21,15 +21,18 @@ from phact.errors import ParameterError, PhactError
 from phact.validation import relabelled
 
 __all__ = [
+    "COMPILING_NOTICE",
     "EXIT_INTERRUPTED",
     "EXIT_USER_ERROR",
     "JsonOption",
     "MaxMemoryOption",
     "MaxStepsOption",
     "app",
+    "command_group",
     "fail",
     "fmt",
     "in_unit",
+    "installed_version",
     "interruptible",
     "json_ready",
     "num",
@@ -38,6 +41,7 @@ __all__ = [
     "si_and_thesis",
     "stderr_console",
     "stdout_console",
+    "tell_when_compiling",
     "unit_text",
     "user_errors",
     "warn",
@@ -50,7 +54,77 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    # Help texts are plain text: rich markup would read "[default: 80 % of supply]", the
+    # units "[m/s]" and TOML tables "[payload]" as tags and drop them. Every command and group
+    # registered on this app inherits this.
+    rich_markup_mode=None,
 )
+
+
+def command_group(name: str, help: str) -> typer.Typer:  # noqa: A002 (typer's own word)
+    """A group of subcommands (``phact NAME ...``) registered on :data:`app`, made with the
+    same settings as the app itself (plain help texts), so that every command's help keeps
+    its defaults and units."""
+    group = typer.Typer(help=help, no_args_is_help=True, add_completion=False,
+                        pretty_exceptions_enable=False, rich_markup_mode=None)
+    app.add_typer(group, name=name)
+    return group
+
+
+def installed_version() -> str:
+    """phact's version as installed (the package metadata, i.e. pyproject.toml's)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("phact")
+    except PackageNotFoundError:  # run from a source tree that was never installed
+        return "unknown (not installed: pip install -e .)"
+
+
+def _print_version(asked: bool) -> None:
+    if asked:
+        typer.echo(f"phact {installed_version()}")
+        raise typer.Exit()
+
+
+COMPILING_NOTICE = (
+    "compiling phact's model for this machine: the first run only, about 15 s; later runs "
+    "load the compiled code from {folder}"
+)
+"""Said on stderr, once per process, when a kernel is not in the cache and numba compiles
+it (``phact.kernel_cache.on_compile``)."""
+
+_NOTICE = {"installed": False, "said": False}
+
+
+def _say_compiling(_function: str) -> None:
+    if _NOTICE["said"]:
+        return
+    _NOTICE["said"] = True
+    from phact.kernel_cache import cache_dir
+
+    stderr_console().print(Text(COMPILING_NOTICE.format(folder=cache_dir()) + " ...",
+                                style="cyan"))
+
+
+def tell_when_compiling() -> None:
+    """From now on, say on stderr (once) when numba compiles a kernel that was not cached."""
+    if not _NOTICE["installed"]:
+        from phact.kernel_cache import on_compile
+
+        on_compile(_say_compiling)
+        _NOTICE["installed"] = True
+
+
+@app.callback()
+def _main(
+    version: Annotated[
+        bool, typer.Option("--version", help="Print phact's version and exit.",
+                           callback=_print_version, is_eager=True)
+    ] = False,
+) -> None:
+    """Model and simulate the pneumatic/hydraulic hybrid actuator of the 1983 MIT thesis."""
+    tell_when_compiling()
 
 EXIT_USER_ERROR = 2
 """Exit status for bad input (any PhactError): the message is printed, never a traceback."""

@@ -12,7 +12,7 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from phact.cli.common import JsonOption, app, num, print_json, stdout_console, user_errors
+from phact.cli.common import JsonOption, command_group, num, print_json, stdout_console, user_errors
 from phact.cli.source import (
     CaseOption,
     DampingVelocityOption,
@@ -28,8 +28,8 @@ from phact.errors import ParameterError
 
 __all__ = ["design_app", "lqr", "place"]
 
-design_app = typer.Typer(help="Full-state feedback designs on the linear model (Sec. 6.3.2.2).")
-app.add_typer(design_app, name="design")
+design_app = command_group("design",
+                           "Full-state feedback designs on the linear model (Sec. 6.3.2.2).")
 
 _UNITS = {"position": "A/m", "velocity": "A/(m/s)", "load_pressure": "A/Pa",
           "spool_position": "A/m"}

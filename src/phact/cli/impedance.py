@@ -32,6 +32,7 @@ from phact.cli.common import (
     print_json,
     stderr_console,
     stdout_console,
+    unit_text,
     user_errors,
     within_limits,
 )
@@ -117,27 +118,30 @@ _COLUMNS = (  # key, header, SI unit, thesis unit
     ("dynamic_stiffness", "K fit", "N/m", "lbf/ft"),
     ("measured_damping", "B fit", "N*s/m", "lbf*s/ft"),
 )
+_SETTINGS = 4
+"""The first four columns are the commanded settings; the verdict sits between them and the
+measurements."""
+
+_HEADER_UNITS = {"psi": "psia"}
 
 
 def _map_table(grid: ImpedanceMap) -> Table:
-    """One row per test: settings and measurements in lbf-ft units with SI beside; stable
-    rows green, unstable red."""
-    table = Table(title=f"Impedance map ({len(grid.rows)} tests, {grid.duration:g} s each)")
-    for _, header, _, thesis in _COLUMNS[:4]:
-        table.add_column(f"{header} [{thesis}]", justify="right")
-    table.add_column("verdict")
-    for _, header, si, thesis in _COLUMNS[4:]:
-        table.add_column(f"{header} [{thesis}] ([{si}])", justify="right")
-    table.add_column("fit err", justify="right")
-    table.add_column("settle [s]", justify="right")
+    """One row per test in thesis units, narrow enough for an 80-column terminal (the SI
+    values, the fit error and the settling time are in --out's map.csv and in --json);
+    settled rows green, other stable rows dark green, unstable red."""
+    from rich import box
+
+    table = Table(title=f"Impedance map ({len(grid.rows)} tests, {grid.duration:g} s each)",
+                  box=box.SIMPLE_HEAD, pad_edge=False)
+    for index, (_, header, _, thesis) in enumerate(_COLUMNS):
+        if index == _SETTINGS:
+            table.add_column("verdict", no_wrap=True)
+        unit = _HEADER_UNITS.get(thesis, unit_text(thesis))
+        table.add_column(f"{header}\n{unit}", justify="right", no_wrap=True)
     for row in grid.rows:
-        cells = [fmt(in_unit(row[key], si, thesis)) for key, _, si, thesis in _COLUMNS[:4]]
-        cells.append(row["verdict"])
-        for key, _, si, thesis in _COLUMNS[4:]:
-            value = row[key]
-            cells.append(f"{fmt(in_unit(value, si, thesis))} ({fmt(value)})"
-                         if math.isfinite(value) else "—")
-        cells += [fmt(row["fit_error"], 2), fmt(row["settling_time"], 3)]
+        cells = [fmt(in_unit(row[key], si, thesis)) if math.isfinite(row[key]) else "—"
+                 for key, _, si, thesis in _COLUMNS]
+        cells.insert(_SETTINGS, row["verdict"])
         style = "green" if row["settled"] else "dark_green" if row["stable"] else "red"
         table.add_row(*cells, style=style)
     return table
@@ -150,7 +154,7 @@ are in --out's map.csv and in --json)."""
 
 def _verdict_table(grid: ImpedanceMap) -> Table:
     """How many tests ended each way, for a map too large to list."""
-    from phact.analysis.testbench.impedance_test import VERDICTS
+    from phact.analysis.testbench.verdicts import VERDICTS
 
     table = Table(title=f"Impedance map ({len(grid.rows)} tests, {grid.duration:g} s each): "
                   "verdicts")

@@ -78,7 +78,10 @@ def simulate(
         Path | None, typer.Option("--out", "-o", help="CSV to write [default: SCENARIO.csv].")
     ] = None,
     plot: Annotated[
-        Path | None, typer.Option("--plot", help="Also draw position and velocity to this PNG.")
+        Path | None, typer.Option("--plot", help="Also draw the run to this PNG, five panels "
+                                  "against time: position with the command or set-point (and "
+                                  "a free mass's face); velocity; chamber pressures; servo "
+                                  "current; forces.")
     ] = None,
     dimensionless: Annotated[
         bool,

@@ -75,7 +75,7 @@ _TOP_LEVEL_KEYS = ("name", "description", "parameters", "payload", "calibration"
 
 def _read_document(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
     """Read an actuator parameter set; refuse a linear set and unknown top-level keys."""
-    document, label = read_document(name_or_path)
+    document, label = read_document(name_or_path, "actuator")
     if document.get("kind") == "linear":
         raise ParameterError(
             SET_FIELD, label,

@@ -35,12 +35,31 @@ def _sets_dir() -> Any:
     return resources.files("phact.parameters").joinpath("sets")
 
 
-def available_parameter_sets() -> list[str]:
-    """Names of the parameter sets shipped with phact (``sets/<name>.toml``), sorted."""
+def _set_kind(entry: Any) -> str:
+    """"linear" for a shipped linear-model set (``kind = "linear"``), else "actuator"."""
+    try:
+        declared = tomllib.loads(entry.read_text(encoding="utf-8")).get("kind")
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError, OSError):
+        return "actuator"  # unreadable: loading it says why
+    return "linear" if declared == "linear" else "actuator"
+
+
+SET_KINDS = ("actuator", "linear")
+"""The kinds of shipped set: actuator sets (``load_parameter_set``) and linear-model sets of
+Table 4-I's kind (``load_linear_parameters``)."""
+
+
+def available_parameter_sets(kind: str | None = None) -> list[str]:
+    """Names of the parameter sets shipped with phact (``sets/<name>.toml``), sorted; only
+    those of ``kind`` ("actuator" or "linear", see ``SET_KINDS``) if given, so that an error
+    lists only the sets the caller could load."""
+    if kind is not None and kind not in SET_KINDS:
+        raise ParameterError("kind", kind, f"must be one of {', '.join(SET_KINDS)}")
     return sorted(
         entry.name[: -len(".toml")]
         for entry in _sets_dir().iterdir()
         if entry.is_file() and entry.name.endswith(".toml")
+        and (kind is None or _set_kind(entry) == kind)
     )
 
 
@@ -52,11 +71,13 @@ def is_parameter_file(name_or_path: str | Path) -> bool:
     return name_or_path.endswith(".toml") or "/" in name_or_path or "\\" in name_or_path
 
 
-def read_document(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
+def read_document(name_or_path: str | Path,
+                  kind: str | None = None) -> tuple[dict[str, Any], str]:
     """Read and parse a shipped set or a TOML file; return it and a label naming the file.
 
     Raises ParameterError (field ``parameter_set``) for a missing or unreadable file, an
-    unknown shipped name or invalid TOML. What the document must contain is the caller's.
+    unknown shipped name (listing the shipped sets of ``kind``, or all) or invalid TOML. What
+    the document must contain is the caller's.
     """
     if not isinstance(name_or_path, str | Path):
         raise ParameterError(
@@ -75,7 +96,7 @@ def read_document(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
         entry = _sets_dir().joinpath(f"{name_or_path}.toml")
         label = f"{name_or_path} (shipped set {name_or_path}.toml)"
         if not entry.is_file():
-            shipped = ", ".join(available_parameter_sets()) or "none"
+            shipped = ", ".join(available_parameter_sets(kind)) or "none"
             raise ParameterError(
                 SET_FIELD,
                 name_or_path,

@@ -162,7 +162,7 @@ _TOP_KEYS = ("name", "description", "kind", "parameters", "cases")
 
 
 def _read(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
-    document, label = read_document(name_or_path)
+    document, label = read_document(name_or_path, "linear")
     if document.get("kind") != LINEAR_KIND:
         raise ParameterError(
             "kind", document.get("kind"),

@@ -16,7 +16,10 @@ from phact.report.canvas import DPI as _DPI
 from phact.result import SimulationResult
 from phact.units import convert
 
-__all__ = ["Plotter", "plot_fig3_12", "plot_fig3_13", "plot_fig3_14", "plot_run", "plot_runs"]
+__all__ = [
+    "RUN_PANELS", "Plotter", "plot_fig3_12", "plot_fig3_13", "plot_fig3_14", "plot_run", "plot_runs",
+    "run_figure",
+]
 
 Plotter = Callable[[Reproduction, Path], Path]
 """Draws a reproduction's figure into the PNG at the given path and returns the path."""
@@ -159,14 +162,34 @@ def plot_runs(rep: Reproduction, path: Path) -> Path:
     return _save(fig, path)
 
 
+RUN_PANELS = ("position", "velocity", "pressure", "current", "force")
+"""The quantity of each of ``plot_run``'s panels, top to bottom (``phact simulate --plot``'s
+help names them)."""
+
+
 def plot_run(result: SimulationResult, path: Path, title: str) -> Path:
-    """One run's every channel group vs time: position, velocity, pressures, current, forces."""
+    """Draw ``run_figure`` of ``result`` to the PNG ``path``; return the path."""
+    return _save(run_figure(result, title), path)
+
+
+def run_figure(result: SimulationResult, title: str) -> Figure:
+    """One run's channels vs time in five panels (``RUN_PANELS``): position with the
+    command or set-point and a free mass's face, velocity, pressures, current, forces."""
     fig, (x, v, p, i, f) = _figure(f"{title} (phact)", panels=5, size=(8.0, 11.0))
     t = result.time
-    x.plot(t, result["position"] * 1e3)
+    x.plot(t, result["position"] * 1e3, label="ram x")
+    command_unit = result.units.get("command")
+    if command_unit == "m":  # a position command: the set-point the ram should follow
+        x.plot(t, result["command"] * 1e3, color="k", linestyle="--", label="command (set-point)")
+    if "mass_position" in result.channels:  # a free mass (the catch): where its face is
+        x.plot(t, result["mass_position"] * 1e3, color="tab:red", linestyle=":",
+               label="free mass's face")
+        v.plot(t, result["mass_velocity"], color="tab:red", linestyle=":", label="free mass")
     x.set_ylabel("position x (mm)")
-    v.plot(t, result["velocity"])
+    x.legend(fontsize=8)
+    v.plot(t, result["velocity"], label="ram v")
     v.set_ylabel("velocity v (m/s)")
+    v.legend(fontsize=8)
     p.plot(t, result["pressure_left"] * 1e-3, label="P_L (left)")
     p.plot(t, result["pressure_right"] * 1e-3, label="P_R (right)")
     p.set_ylabel("pressure (kPa abs.)")
@@ -177,8 +200,10 @@ def plot_run(result: SimulationResult, path: Path, title: str) -> Path:
     for name, label in (("piston_force", "piston"), ("sensor_force", "sensor"),
                         ("friction_force", "friction")):
         f.plot(t, result[name], label=label)
+    if command_unit == "N":  # a force command: the force the loop should hold
+        f.plot(t, result["command"], color="k", linestyle="--", label="command")
     f.set_ylabel("force (N)")
     _scale_axis(f, _factor("N", "lbf"), "lbf")
     f.legend(fontsize=8)
     f.set_xlabel("time t (s)")
-    return _save(fig, path)
+    return fig

@@ -15,6 +15,18 @@ from matplotlib.ticker import NullFormatter
 
 from phact.analysis.testbench.impedance_map import ImpedanceMap, NaturalRange
 from phact.analysis.testbench.impedance_test import FIT_TOLERANCE
+from phact.analysis.testbench.verdicts import (
+    CHAMBER_EMPTIED,
+    DIVERGED,
+    END_STOP,
+    GROWS,
+    LIMIT_CYCLE,
+    NEVER_MOVED,
+    SETTLED,
+    STILL_DRIFTING,
+    STILL_RINGING,
+    VERDICTS,
+)
 from phact.experiments.base import Reproduction
 from phact.experiments.chapter5_map import ReachableImpedance
 from phact.files import atomic_path
@@ -31,18 +43,22 @@ _MA_LBF = convert(1.0, "A/N", "mA/lbf")
 _IN = convert(1.0, "m", "in")
 _PSI = convert(1.0, "Pa", "psi")
 
+_MARKERS: dict[str, dict[str, Any]] = {
+    SETTLED: {"marker": "o", "color": "tab:green"},
+    STILL_RINGING: {"marker": "o", "color": "tab:green", "fillstyle": "none"},
+    STILL_DRIFTING: {"marker": "o", "color": "tab:olive", "fillstyle": "none"},
+    NEVER_MOVED: {"marker": ".", "color": "0.5"},
+    LIMIT_CYCLE: {"marker": "^", "color": "tab:orange"},
+    GROWS: {"marker": "x", "color": "tab:red"},
+    END_STOP: {"marker": "s", "color": "k"},
+    CHAMBER_EMPTIED: {"marker": "D", "color": "tab:purple"},
+    DIVERGED: {"marker": "D", "color": "tab:purple", "fillstyle": "none"},
+}
+
+# The legend's label is the verdict word itself (phact.analysis.testbench.verdicts), the word
+# the table, map.csv and the docs use.
 VERDICT_STYLE: dict[str, dict[str, Any]] = {
-    "decays": {"marker": "o", "color": "tab:green", "label": "settled"},
-    "rings": {"marker": "o", "color": "tab:green", "fillstyle": "none",
-              "label": "stable, still ringing"},
-    "creeps": {"marker": "o", "color": "tab:olive", "fillstyle": "none",
-               "label": "stable, still creeping"},
-    "limit cycle": {"marker": "^", "color": "tab:orange", "label": "limit cycle"},
-    "grows": {"marker": "x", "color": "tab:red", "label": "grows"},
-    "end stop": {"marker": "s", "color": "k", "label": "hits an end stop"},
-    "chamber emptied": {"marker": "D", "color": "tab:purple", "label": "chamber emptied"},
-    "diverged": {"marker": "D", "color": "tab:purple", "fillstyle": "none", "label": "diverged"},
-    "stuck": {"marker": ".", "color": "0.5", "label": "never broke away"},
+    verdict: {**_MARKERS[verdict], "label": verdict} for verdict in VERDICTS
 }
 """Marker of each verdict in the stability maps."""
 
@@ -89,9 +105,9 @@ def _draw_stiffness(ax: Axes, rep: Reproduction, supply: float) -> None:
             [r["stiffness"] for r in chosen], [r["measured_stiffness"] for r in chosen],
             c=[r["force_gain"] * _MA_LBF for r in chosen], norm=norm, cmap="viridis",
             marker=_DAMPING_MARKERS[index % len(_DAMPING_MARKERS)], s=30,
-            label=f"settled, K_v = {damping * _LBF_S_FT:g} lbf s/ft",
+            label=f"{SETTLED}, K_v = {damping * _LBF_S_FT:g} lbf s/ft",
         )
-    unstable = [r for r in rows if not r["stable"] and r["verdict"] != "stuck"]
+    unstable = [r for r in rows if not r["stable"] and r["verdict"] != NEVER_MOVED]
     ax.scatter([r["stiffness"] for r in unstable], [r["stiffness"] for r in unstable],
                marker="x", color="tab:red", alpha=0.35, s=18,
                label="unstable (drawn at K = K_x)")
@@ -220,7 +236,7 @@ def _draw_image(ax: Axes, image) -> None:
         cells = ax.pcolormesh(stiffnesses, gains, settled, cmap="Blues", shading="nearest",
                               norm=LogNorm(np.nanmin(settled) / 3.0, np.nanmax(settled)),
                               rasterized=True)
-        ax.figure.colorbar(cells, ax=ax, label="settled: static stiffness (lbf/ft)",
+        ax.figure.colorbar(cells, ax=ax, label=f"{SETTLED}: static stiffness (lbf/ft)",
                            location="bottom", shrink=0.8)
 
 

@@ -30,7 +30,7 @@ from phact.report.status import (
 )
 
 __all__ = [
-    "ERRATA_PAGE", "Section", "counts_table", "errata_source", "render_index",
+    "ERRATA_PAGE", "Section", "counts_table", "errata_html", "errata_source", "render_index",
     "write_errata_page",
 ]
 
@@ -80,23 +80,38 @@ def errata_source() -> Path | None:
     return candidate if candidate.is_file() else None
 
 
+_ERRATA_CSS = (
+    "body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;margin:0 auto;"
+    "max-width:90rem;padding:1rem 2rem 3rem;color:#222;line-height:1.45;}"
+    "table{border-collapse:collapse;margin:0.8rem 0;font-size:0.9rem;}"
+    "th,td{border:1px solid #ccd;padding:0.25rem 0.5rem;vertical-align:top;}"
+    "th{background:#eef;text-align:left;} code{background:#f2f2f2;padding:0 0.2rem;}"
+    "tr:target td{background:#ffe58a;}"
+)
+
+
+def errata_html(markdown_text: str) -> str:
+    """The errata page's markdown as an HTML page: tables rendered as tables, and each item's
+    row anchored ``item-N`` so that a metric's note can link to it."""
+    import markdown
+
+    body = markdown.markdown(markdown_text, extensions=["tables"], output_format="html")
+    # A table row whose first cell is an item number becomes that item's anchor.
+    body = re.sub(r"<tr>(\s*)<td>(\d+)</td>", r'<tr id="item-\2">\1<td>\2</td>', body)
+    return (
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+        f"<title>Thesis errata</title><style>{_ERRATA_CSS}</style></head><body>\n"
+        f"{body}\n</body></html>\n"
+    )
+
+
 def write_errata_page(out_dir: Path) -> str | None:
-    """Copy the errata into ``out_dir`` as HTML (anchors ``item-N``); its file name or None."""
+    """Write the errata (docs/thesis-errata.md) into ``out_dir`` as HTML, its tables rendered
+    and its items anchored ``item-N``; return its file name, or None without a checkout."""
     source = errata_source()
     if source is None:
         return None
-    lines = []
-    for line in source.read_text(encoding="utf-8").splitlines():
-        match = re.match(r"\|\s*(\d+)\s*\|", line)
-        text = escape(line)
-        lines.append(f'<span id="item-{match.group(1)}">{text}</span>' if match else text)
-    body = "\n".join(lines)
-    page = (
-        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
-        "<title>Thesis errata</title><style>body{font-family:monospace;white-space:pre-wrap;"
-        "margin:1rem 2rem;} span:target{background:#ffe58a;}</style></head><body>"
-        f"{body}</body></html>\n"
-    )
+    page = errata_html(source.read_text(encoding="utf-8"))
     (Path(out_dir) / ERRATA_PAGE).write_text(page, encoding="utf-8")
     return ERRATA_PAGE
 

@@ -23,6 +23,19 @@ from typing import Any
 import numpy as np
 
 from phact.analysis.testbench.spring_damper_fit import fit_spring_damper
+from phact.analysis.testbench.verdicts import (
+    CHAMBER_EMPTIED,
+    DIVERGED,
+    END_STOP,
+    GROWS,
+    LIMIT_CYCLE,
+    NEVER_MOVED,
+    SETTLED,
+    STABLE_VERDICTS,
+    STILL_DRIFTING,
+    STILL_RINGING,
+    VERDICTS,
+)
 from phact.control import Controller, OpenLoop
 from phact.engine import Executor, LocalExecutor, Recording
 from phact.engine.limits import current_limits, work_limits
@@ -102,21 +115,6 @@ FIT_TOLERANCE = 0.05
 """A fit whose rms misfit exceeds 5 % of the peak deflection does not describe the response as a
 mass-spring-damper (the thesis's "higher order dynamics", p. 95): its K and B are not summarized."""
 
-VERDICTS: dict[str, str] = {
-    "decays": "settles: the late oscillation is within 5 % of the peak deflection",
-    "stuck": "the ram never moved: friction held it and the controller did not free it",
-    "rings": "still oscillating at the end of the window, but decaying",
-    "creeps": "no oscillation left, but still drifting (a slow, stable mode or leakage)",
-    "limit cycle": "a sustained oscillation (late amplitude within 20 % of the mid one)",
-    "grows": "the oscillation grows",
-    "end stop": "the ram struck an end stop",
-    "chamber emptied": "a chamber pressure fell to vacuum (PhysicalRangeError)",
-    "diverged": "the integration diverged (a state became NaN or infinite)",
-}
-"""Every verdict of a measurement and what it means."""
-
-STABLE_VERDICTS = ("decays", "rings", "creeps")
-"""Verdicts of a stable test: nothing grows or is sustained, the ram stays off the stops."""
 
 
 # ----- the test -----------------------------------------------------------------------------
@@ -201,7 +199,7 @@ class ImpedanceMeasurement:
     @property
     def settled(self) -> bool:
         """Settled within the window: the static stiffness could be read."""
-        return self.verdict == "decays"
+        return self.verdict == SETTLED
 
 
 # ----- choosing the disturbance --------------------------------------------------------------
@@ -262,21 +260,21 @@ def _verdict(time: np.ndarray, deflection: np.ndarray, hit_stop: bool) -> tuple[
     mid = (time >= (1.0 - 2.0 * LATE_FRACTION) * end) & ~late
     late_amplitude = _half_range(deflection[late])
     if hit_stop:
-        return "end stop", late_amplitude
+        return END_STOP, late_amplitude
     peak = float(np.max(np.abs(deflection)))
     if peak <= STUCK_DEFLECTION:
-        return "stuck", late_amplitude
+        return NEVER_MOVED, late_amplitude
     if late_amplitude <= SETTLED_BAND * peak:
-        return "decays", late_amplitude
+        return SETTLED, late_amplitude
     late_swing = _detrended_half_range(time[late], deflection[late])
     mid_swing = _detrended_half_range(time[mid], deflection[mid])
     if late_swing <= SETTLED_BAND * peak:
-        return "creeps", late_amplitude
+        return STILL_DRIFTING, late_amplitude
     if late_swing > GROWTH_RATIO * mid_swing:
-        return "grows", late_amplitude
+        return GROWS, late_amplitude
     if late_swing >= SUSTAINED_RATIO * mid_swing:
-        return "limit cycle", late_amplitude
-    return "rings", late_amplitude
+        return LIMIT_CYCLE, late_amplitude
+    return STILL_RINGING, late_amplitude
 
 
 def _settling_time(time: np.ndarray, deflection: np.ndarray, final: float, peak: float) -> float:
@@ -290,7 +288,7 @@ def _settling_time(time: np.ndarray, deflection: np.ndarray, final: float, peak:
 
 def _failure(test: ImpedanceTest, failure: PhysicalRangeError) -> ImpedanceMeasurement:
     text = str(failure)
-    verdict = "chamber emptied" if "emptied" in text else "diverged"
+    verdict = CHAMBER_EMPTIED if "emptied" in text else DIVERGED
     nan = math.nan
     return ImpedanceMeasurement(
         verdict=verdict, reason=text, disturbance_force=test.disturbance_force,
@@ -307,23 +305,23 @@ def _analyse(test: ImpedanceTest, run, keep_run: bool) -> ImpedanceMeasurement:
     deflection = position - test.position
     hit_stop = bool(np.any(np.abs(position) >= test.actuator.half_stroke * (1.0 - 1e-9)))
     verdict, late_amplitude = _verdict(time, deflection, hit_stop)
-    if test.natural and verdict in ("grows", "limit cycle"):
+    if test.natural and verdict in (GROWS, LIMIT_CYCLE):
         # Zero current and a closed valve feed no energy in: what looks like growth is the
         # leakage creep, stopped and restarted by stiction.
-        verdict = "creeps"
+        verdict = STILL_DRIFTING
     peak = float(np.max(np.abs(deflection)))
     late = time >= (1.0 - LATE_FRACTION) * time[-1]
     settled_deflection = float(np.mean(deflection[late]))
     force = test.disturbance_force
     nan = math.nan
-    static = force / settled_deflection if verdict == "decays" and settled_deflection else nan
+    static = force / settled_deflection if verdict == SETTLED and settled_deflection else nan
     stiffness = damping = error = nan
     creep_velocity = 0.0
     if verdict in STABLE_VERDICTS:
         fit = fit_spring_damper(time, deflection, test.moving_mass, force, test.natural)
         stiffness, damping, error = fit.stiffness, fit.damping, fit.error
         creep_velocity = fit.creep_velocity
-    settling = _settling_time(time, deflection, settled_deflection, peak) if verdict == "decays" \
+    settling = _settling_time(time, deflection, settled_deflection, peak) if verdict == SETTLED \
         else nan
     return ImpedanceMeasurement(
         verdict=verdict, reason=VERDICTS[verdict], disturbance_force=force,
@@ -425,8 +423,8 @@ def measure_impedance(
       straight line is under 5 % of the peak deflection, or under 80 % of its amplitude in
       the 30 % before (still decaying). A test engineer would call a ram that keeps
       oscillating, or bangs the stops, unstable; one that is still ringing down is stable but
-      lightly damped (verdict "rings").
-    - "settled" (verdict "decays") means the position over the last 30 % lies within 5 % of
+      lightly damped (verdict "still ringing").
+    - "settled" (verdict "settled") means the position over the last 30 % lies within 5 % of
       the peak deflection (a settling band): only then is the static stiffness
       F / (mean deflection over the last 30 %) read, as from a dial gauge.
 
