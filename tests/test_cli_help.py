@@ -83,6 +83,7 @@ def test_help_shows_every_option_whole_with_its_default(path):
     """Each option's and argument's help text appears whole (no bracket eaten as markup),
     and each default is shown as "[default: ...]"."""
     text = _help(path)
+    assert "\\[" not in text, "a rich-markup escape shows as a backslash"
     for parameter in _command(path).params:
         if getattr(parameter, "hidden", False):
             continue

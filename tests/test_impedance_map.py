@@ -84,7 +84,7 @@ def test_modest_gain_measures_the_commanded_stiffness(measured):
     # to a third of the deflection away, but the force loop keeps integrating until it breaks
     # free, so 15 % is a generous band, and the measurement may not exceed K_x by more than 2 %.
     m = measured["modest"]
-    assert m.verdict == "decays"
+    assert m.verdict == "settled"
     assert 0.85 * K_300 <= m.static_stiffness <= 1.02 * K_300
     assert m.settling_time < 2.0
 
@@ -166,15 +166,15 @@ def _record(shape):
 
 @pytest.mark.parametrize(("shape", "verdict"), [
     # 1 - e^{-2t} cos: 0.25 % of the peak left after 2.1 s: settled.
-    (lambda t: 1.0 - np.exp(-2.0 * t) * np.cos(30.0 * t), "decays"),
+    (lambda t: 1.0 - np.exp(-2.0 * t) * np.cos(30.0 * t), "settled"),
     # Amplitude e^{-0.4 t}: late/mid swing = e^{-0.4 x 0.9} = 0.70 < 0.8: still decaying.
-    (lambda t: 0.2 + np.exp(-0.4 * t) * np.sin(30.0 * t), "rings"),
+    (lambda t: 0.2 + np.exp(-0.4 * t) * np.sin(30.0 * t), "still ringing"),
     # Constant amplitude: late/mid = 1, within [0.8, 1.1].
     (lambda t: 0.2 + np.sin(30.0 * t), "limit cycle"),
     # Amplitude e^{+0.4 t}: late/mid = 1.43 > 1.1.
     (lambda t: np.exp(0.4 * t) * np.sin(30.0 * t), "grows"),
     # A straight drift with no oscillation: stable but not settled.
-    (lambda t: 0.1 + 0.3 * t, "creeps"),
+    (lambda t: 0.1 + 0.3 * t, "still drifting"),
 ])
 def test_verdicts_of_known_records(shape, verdict):
     time, deflection = _record(shape)
@@ -277,7 +277,7 @@ def test_a_dense_full_grid_is_drawn_as_cells_and_a_sparse_one_as_markers():
     from phact.report.figures_map import VERDICT_STYLE, _as_image
 
     stiffnesses, gains = np.geomspace(1e3, 1e5, 20), np.geomspace(1e-6, 1e-3, 20)
-    rows = [{"stiffness": k, "force_gain": g, "verdict": "decays" if g < 1e-4 else "grows",
+    rows = [{"stiffness": k, "force_gain": g, "verdict": "settled" if g < 1e-4 else "grows",
              "settled": g < 1e-4, "measured_stiffness": 0.5 * k}
             for k in stiffnesses for g in gains]
     axis_k, axis_g, verdicts, stiffness = _as_image(rows)
@@ -286,7 +286,7 @@ def test_a_dense_full_grid_is_drawn_as_cells_and_a_sparse_one_as_markers():
     assert np.isnan(stiffness[gains >= 1e-4]).all()
     codes = list(VERDICT_STYLE)
     assert (verdicts[gains >= 1e-4] == codes.index("grows")).all()
-    assert (verdicts[gains < 1e-4] == codes.index("decays")).all()
+    assert (verdicts[gains < 1e-4] == codes.index("settled")).all()
     np.testing.assert_allclose(stiffness[gains < 1e-4], 0.5 * np.tile(stiffnesses, (13, 1)))
     assert _as_image(rows[20:]) is None
 
@@ -320,7 +320,7 @@ def test_impedance_map_command_json_out_and_plot(tmp_path, cli_json):
                     "--json", "--out", str(tmp_path), "--plot", str(tmp_path / "map.png")])
     (row,) = doc["rows"]
     assert doc["units"]["measured_stiffness"] == "N/m"
-    assert row["verdict"] == "decays"
+    assert row["verdict"] == "settled"
     assert row["measured_stiffness"] == pytest.approx(K_300, rel=0.15)
     assert doc["summary"]["max_stable_stiffness"]["stiffness"] == pytest.approx(K_300)
     assert (tmp_path / "map.csv").read_text().startswith("stiffness_n_per_m,")

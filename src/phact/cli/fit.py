@@ -81,8 +81,8 @@ def _fit_table(fit: FrequencyResponseFit, lp: LinearParameters) -> Table:
 @app.command("fit-frf")
 def fit_frf(
     data: Annotated[
-        Path, typer.Argument(help="Frequency-response CSV: frequency \\[Hz], magnitude \\[m/s/A], "
-                             "phase \\[deg] (or real/imag columns; units in brackets).",
+        Path, typer.Argument(help="Frequency-response CSV: frequency [Hz], magnitude [m/s/A], "
+                             "phase [deg] (or real/imag columns; units in brackets).",
                              show_default=False),
     ],
     source: Annotated[

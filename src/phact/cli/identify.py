@@ -205,7 +205,7 @@ def identify_command(
         show_default=False)],
     data: Annotated[list[Path], typer.Argument(
         help="Records: time-series CSVs (time_s, current_A, position_m, ... or "
-        "'quantity \\[unit]' headers) or frequency responses (the fit-frf format).",
+        "'quantity [unit]' headers) or frequency responses (the fit-frf format).",
         show_default=False)],
     free: Annotated[list[str], typer.Option(
         "--free", help="The parameters to fit, NAME[,NAME...]: fields of the set "
@@ -214,7 +214,7 @@ def identify_command(
     out: Annotated[Path, typer.Option(
         "--out", "-o", help="The fitted parameter file to write (TOML).", show_default=False)],
     load: Annotated[str | None, typer.Option(
-        "--load", help=LOAD_HELP.replace("[payload]", "\\[payload]"))] = None,
+        "--load", help=LOAD_HELP)] = None,
     scenario: Annotated[Path | None, typer.Option(
         "--scenario", help="A scenario TOML whose load, controller and initial state the "
         "time series were taken with; the records' command column replaces its signal.")

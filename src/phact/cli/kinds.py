@@ -13,22 +13,29 @@ __all__ = ["kinds"]
 
 
 def _slot_table(slot) -> Table:
-    """One row per scenario key of each kind of ``slot``: how it is written, default, meaning."""
+    """Each kind of ``slot`` as a heading row, then one row per scenario key: how it is
+    written, its default, its meaning. Narrow enough for an 80-column terminal: the keys
+    (identifiers a user types) are never broken; the prose columns wrap at spaces."""
+    from rich import box
+
     from phact.components import component_class, key_cells
     from phact.components import public_kinds as kinds_of
 
-    table = Table(title=f"[{slot.name}]: {slot.description}", title_justify="left")
-    for column in ("kind", "key", "written as", "default", "meaning"):
-        table.add_column(column, overflow="fold")
+    table = Table(title=f"[{slot.name}]: {slot.description}", title_justify="left",
+                  box=box.SIMPLE_HEAD, pad_edge=False)
+    table.add_column("kind / key", no_wrap=True)
+    table.add_column("written as", ratio=1)
+    table.add_column("default")
+    # wide enough for the longest identifier a meaning quotes (`measured_velocity`,)
+    table.add_column("meaning", ratio=1, min_width=20)
     for kind in kinds_of(slot.name):
         cls = component_class(slot.name, kind)
         keys = cls.scenario_keys()
-        if not keys:
-            table.add_row(kind, "", "no keys besides kind", "", "")
-        for index, key in enumerate(keys):
+        table.add_row(kind, "" if keys else "no keys besides kind", "", "",
+                      style="bold")
+        for key in keys:
             name, written, default, meaning = key_cells(key)
-            table.add_row(kind if index == 0 else "", name, written.replace("`", ""), default,
-                          meaning)
+            table.add_row(f"  {name}", written.replace("`", ""), default, meaning)
         table.add_section()
     return table
 
@@ -39,7 +46,7 @@ def kinds(
         bool, typer.Option("--markdown", help="Print it as markdown instead, for the docs.")
     ] = False,
 ) -> None:
-    """The component kinds of \\[load], \\[control] and \\[signal]: keys, units and defaults."""
+    """The component kinds of [load], [control] and [signal]: keys, units and defaults."""
     import phact.system  # noqa: F401  (registers the built-in components)
     from phact.components import kinds_table, slots
 

@@ -235,7 +235,7 @@ def bode(
     data: Annotated[
         Path | None,
         typer.Option("--data", help="A measured v/I frequency-response CSV to compare and "
-                     "overlay: frequency \\[Hz], magnitude \\[m/s/A], phase \\[deg]."),
+                     "overlay: frequency [Hz], magnitude [m/s/A], phase [deg]."),
     ] = None,
     case: CaseOption = None,
     pressure: PressureOption = None,

@@ -61,10 +61,15 @@ def _force_gain(text: str | None, found) -> float:
 
 
 def _map_table(label: str, zw) -> Table:
-    table = Table(title=f"Z-width, {label} (x: passive)")
-    table.add_column("K [N/m]")
+    """Passive (x) or not (.) at each stiffness (rows) and damping (columns), narrow enough
+    for an 80-column terminal: no vertical rules, numbers never cut (the values in full are
+    in --json)."""
+    from rich import box
+
+    table = Table(title=f"Z-width, {label} (x: passive)", box=box.SIMPLE_HEAD, pad_edge=False)
+    table.add_column("K [N/m]", justify="right", no_wrap=True)
     for b in zw.damping:
-        table.add_column(f"{b:.2g}", justify="center")
+        table.add_column(f"{b:.2g}", justify="center", no_wrap=True)
     for k, row in zip(zw.stiffness, zw.passive, strict=True):
         table.add_row(f"{k:.3g}", *("x" if p else "." for p in row))
     table.caption = "columns: damping B [N s/m]"

@@ -9,9 +9,11 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.console import Console
+from rich import box
+from rich.console import Console, Group
 from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 from rich.table import Table
+from rich.text import Text
 
 from phact.cli.common import (
     MaxMemoryOption,
@@ -32,7 +34,7 @@ if TYPE_CHECKING:
     from phact.report import ReportFiles, Section
     from phact.reproduce import Entry
 
-__all__ = ["reproduce", "status_table", "summary_table"]
+__all__ = ["reproduce", "status_table", "summary_lines", "summary_table"]
 
 
 def _run_with_progress(
@@ -90,17 +92,53 @@ def summary_table(reproductions: Sequence[Reproduction]) -> Table:
     return table
 
 
+WIDE_CONSOLE = 120
+"""From this many columns every metric is a row of one table; below, two lines each, so that
+no metric name (the key a user looks up in metrics.json) is ever broken."""
+
+
+def summary_lines(reproductions: Sequence[Reproduction]) -> Group:
+    """Every metric in two lines for a narrow terminal: its name, then thesis, ours with the
+    unit, the difference, the status and (where there is one) phact's expected number."""
+    from phact.report.metrics import format_percent, metric_row, pretty_unit
+
+    lines = [Text("phact reproduce: ours against the thesis", style="bold")]
+    for rep in reproductions:
+        for metric in rep.metrics:
+            row = metric_row(metric)
+            style = _STATUS_STYLE.get(row.status)
+            status = row.status
+            if row.status == "misprint" and row.erratum is not None:
+                status = f"misprint {row.erratum}"
+            unit = pretty_unit(metric.unit)
+            unit = "" if unit in ("", "–") else f" {unit}"
+            parts = [f"thesis {fmt(metric.thesis)}", f"ours {fmt(metric.ours)}{unit}"]
+            if metric.thesis is not None:
+                parts.append(f"diff {format_percent(row.relative_difference)} %")
+            if metric.expected is not None:
+                parts.append(f"expected {fmt(metric.expected)}")
+            parts.append(status)
+            lines.append(Text(metric.name, style=style or "bold"))
+            lines.append(Text("    " + ", ".join(parts), style=style))
+    return Group(*lines)
+
+
 def status_table(reproductions: Sequence[Reproduction]) -> Table:
     """The rich table of the statuses counted per chapter, a block of rows per parameter set
     (the HTML report puts the sets side by side; a terminal is too narrow for that)."""
     from phact.report.status import STATUSES, status_counts
 
     counts = status_counts(m for rep in reproductions for m in rep.metrics)
-    table = Table(title="Status of every number, per chapter and parameter set")
-    table.add_column("parameter set", overflow="fold")
+    # No vertical rules: eight columns fit an 80-column terminal.
+    table = Table(title="Status of every number, per chapter and parameter set",
+                  box=box.SIMPLE_HEAD, pad_edge=False)
+    table.add_column("parameter set", no_wrap=True)
     table.add_column("chapter")
     for status in (*STATUSES, "all"):
-        table.add_column(status.replace("no thesis number", "no thesis no."), justify="right")
+        header = status.replace("no thesis number", "no thesis no.")
+        # a header wraps at its spaces, never inside a word
+        table.add_column(header, justify="right",
+                         min_width=max(len(word) for word in header.split()))
     for parameter_set in counts.parameter_sets:
         label = parameter_set  # on the set's first row only
         for chapter in (*counts.chapters, None):
@@ -166,7 +204,8 @@ def reproduce(
         with interruptible(kept), user_errors():
             sections, files = _run_with_progress(console, entries, out, jobs, workers)
     reproductions = [s.reproduction for s in sections]
-    console.print(summary_table(reproductions))
+    wide = console.width >= WIDE_CONSOLE
+    console.print(summary_table(reproductions) if wide else summary_lines(reproductions))
     console.print(
         "Agrees: within 10 % of the thesis; yellow: a known misprint of the thesis (errata item, "
         "see thesis-errata.html); cyan: a departure explained in the doc the metric links; "
