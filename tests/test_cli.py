@@ -93,7 +93,8 @@ def test_simulate_good_scenario_writes_csv_and_plot(tmp_path, flat):
 def test_reproduce_tables_only(tmp_path, flat):
     out = tmp_path / "rep"
     result = runner.invoke(
-        app, ["reproduce", "--out", str(out), "--only", "table3_2", "--only", "table3_4"]
+        app, ["reproduce", "--out", str(out), "--only", "table3_2", "--only", "table3_4"],
+        env={"COLUMNS": "200"},  # the one-row-per-metric table (two lines each below 120)
     )
     assert result.exit_code == 0, result.output
     printed = flat(result.stdout)

@@ -132,7 +132,7 @@ def _map_table(grid: ImpedanceMap) -> Table:
     from rich import box
 
     table = Table(title=f"Impedance map ({len(grid.rows)} tests, {grid.duration:g} s each)",
-                  box=box.SIMPLE_HEAD, pad_edge=False)
+                  box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False)
     for index, (_, header, _, thesis) in enumerate(_COLUMNS):
         if index == _SETTINGS:
             table.add_column("verdict", no_wrap=True)

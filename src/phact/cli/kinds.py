@@ -22,7 +22,7 @@ def _slot_table(slot) -> Table:
     from phact.components import public_kinds as kinds_of
 
     table = Table(title=f"[{slot.name}]: {slot.description}", title_justify="left",
-                  box=box.SIMPLE_HEAD, pad_edge=False)
+                  box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False)
     table.add_column("kind / key", no_wrap=True)
     table.add_column("written as", ratio=1)
     table.add_column("default")

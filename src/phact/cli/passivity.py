@@ -66,7 +66,8 @@ def _map_table(label: str, zw) -> Table:
     in --json)."""
     from rich import box
 
-    table = Table(title=f"Z-width, {label} (x: passive)", box=box.SIMPLE_HEAD, pad_edge=False)
+    table = Table(title=f"Z-width, {label} (x: passive)", box=box.SIMPLE_HEAD,
+                  pad_edge=False, show_edge=False)
     table.add_column("K [N/m]", justify="right", no_wrap=True)
     for b in zw.damping:
         table.add_column(f"{b:.2g}", justify="center", no_wrap=True)

@@ -131,11 +131,12 @@ def status_table(reproductions: Sequence[Reproduction]) -> Table:
     counts = status_counts(m for rep in reproductions for m in rep.metrics)
     # No vertical rules: eight columns fit an 80-column terminal.
     table = Table(title="Status of every number, per chapter and parameter set",
-                  box=box.SIMPLE_HEAD, pad_edge=False)
+                  box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False,
+                  collapse_padding=True)
     table.add_column("parameter set", no_wrap=True)
     table.add_column("chapter")
     for status in (*STATUSES, "all"):
-        header = status.replace("no thesis number", "no thesis no.")
+        header = status.replace("no thesis number", "no\nthesis\nno.")
         # a header wraps at its spaces, never inside a word
         table.add_column(header, justify="right",
                          min_width=max(len(word) for word in header.split()))
