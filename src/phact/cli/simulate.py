@@ -66,8 +66,6 @@ def _simulation_summary(scenario: Path, result: SimulationResult, csv: Path) -> 
     table.add_section()
     for row in _final_state_rows(result):
         table.add_row(*row)
-    table.add_section()
-    table.add_row("CSV", str(csv), "")
     return table
 
 
@@ -111,5 +109,7 @@ def simulate(
             plot_run(result, plot, scenario.stem)
     console = stdout_console()
     console.print(_simulation_summary(scenario, result, csv))
+    # Under the table, not in it: a long path would squeeze the table's columns.
+    console.print(f"CSV: {csv}")
     if plot is not None:
         console.print(f"Plot: {plot}")

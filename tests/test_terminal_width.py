@@ -1,0 +1,112 @@
+"""Every command's terminal output fits an 80-column terminal, nothing cut (issue 13, item 5).
+
+Each command registered on the app is run here at COLUMNS=80 (or named in ``NO_TABLE`` with
+the reason it prints no table): no line is wider than 80 characters, rich never cut a cell
+to an ellipsis, and the numbers and names a user reads come out whole. Wider detail is under
+``--out``/``--json``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import typer
+from typer.testing import CliRunner
+
+from phact.cli import app
+
+runner = CliRunner()
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLES = ROOT / "examples"
+WIDTH = 80
+
+MEASURED = """frequency [Hz],magnitude [ft/s/mA],phase [deg]
+1,1.203,-5.1
+2,1.3,-11.0
+4,1.825,-32.4
+6,2.27,-93.1
+8,1.09,-140.3
+12,0.3577,-161.7
+20,0.111,-170.6
+"""
+"""Table 4-I's no-damper model at seven frequencies (the README's fit-frf example)."""
+
+
+def _cases(tmp: Path) -> dict[str, tuple[list[str], tuple[str, ...]]]:
+    """Command path -> (arguments, texts that must come out whole)."""
+    (tmp / "measured.csv").write_text(MEASURED)
+    position_step = str(EXAMPLES / "closed_loop_position_step.toml")
+    return {
+        "parameters": (["parameters", "thesis1983"],
+                       ("supply_pressure", "Reference variables (Table 3-II)")),
+        "kinds": (["kinds"], ("force_noise_bandwidth", "observer_state_feedback",
+                              "`measured_velocity`,")),
+        "simulate": (["simulate", str(EXAMPLES / "immobilized_force_step.toml"), "--out",
+                      str(tmp / "run.csv")], ("sensor force", "psia")),
+        "sweep": (["sweep", position_step, "--vary", "control.kx=values(1.2, 1.7)", "--out",
+                   str(tmp / "runs.csv")], ("ok",)),
+        "linearize": (["linearize", position_step], ("Closed-loop poles",)),
+        "bode": (["bode", "thesis1983_linear", "--output", "velocity"], ("Hz",)),
+        "rlocus": (["rlocus", position_step, "--loop", "velocity"], ("2.336 mA/(ft/s)",)),
+        "fit-frf": (["fit-frf", str(tmp / "measured.csv"), "--source", "thesis1983_linear",
+                     "--case", "no_damper"], ("G_o",)),
+        "identify": (["identify", "thesis1983", str(EXAMPLES / "identify_open_loop.csv"),
+                      "--free", "viscous_damping", "--load", "payload:thesis", "--out",
+                      str(tmp / "fitted.toml")], ("viscous_damping",)),
+        "impedance-map": (["impedance-map", "--stiffness", "300,2050 lbf/ft", "--force-gain",
+                           "0.1,1 mA/lbf", "--duration", "1 s"], ("2050", "K_aK_F", "psia")),
+        "stiffness": (["stiffness", "thesis1983", "--position", "2 in"], ("lbf/ft",)),
+        "zwidth": (["zwidth", "thesis1983_linear", "--force-gain", "2e-6 A/N"],
+                   ("1.33e+03", "7.4e+03", "1e+05")),
+        "design place": (["design", "place", "thesis1983_linear", "--poles",
+                          "-15,-25+25j,-25-25j,-300"], ("poles",)),
+        "design lqr": (["design", "lqr", "thesis1983_linear", "--q", "1e4,1,0,0", "--r",
+                        "1e4"], ("poles",)),
+        "reproduce": (["reproduce", "--only", "table3_2", "--only", "table3_4", "--jobs", "1",
+                       "--out", str(tmp / "report")],
+                      ("table3_2.natural_frequency", "misprint 8", "unexplained")),
+    }
+
+
+NO_TABLE: dict[str, str] = {}
+"""Commands that print no table, each with the reason (none today)."""
+
+SLOW = {"sweep", "identify", "impedance-map", "reproduce"}
+
+
+def _registered(command=None, path=()) -> list[str]:
+    command = typer.main.get_command(app) if command is None else command
+    subcommands = getattr(command, "commands", None)
+    if subcommands is None:
+        return [" ".join(path)]
+    return [name for key, sub in sorted(subcommands.items())
+            for name in _registered(sub, (*path, key))]
+
+
+def test_every_registered_command_is_run_here_or_says_why_not(tmp_path):
+    """A command added to the app must be added to ``_cases`` (or ``NO_TABLE``)."""
+    assert set(CASE_NAMES) == set(_cases(tmp_path))
+    covered = set(_cases(tmp_path)) | set(NO_TABLE)
+    assert set(_registered()) <= covered, set(_registered()) - covered
+    assert not set(NO_TABLE) & set(_cases(tmp_path))
+
+
+CASE_NAMES = ("parameters", "kinds", "simulate", "sweep", "linearize", "bode", "rlocus",
+              "fit-frf", "identify", "impedance-map", "stiffness", "zwidth", "design place",
+              "design lqr", "reproduce")
+
+
+@pytest.mark.parametrize("name", [
+    pytest.param(name, marks=pytest.mark.slow) if name in SLOW else name for name in CASE_NAMES
+])
+def test_the_command_fits_80_columns(name, tmp_path):
+    arguments, whole = _cases(tmp_path)[name]
+    result = runner.invoke(app, arguments, env={"COLUMNS": str(WIDTH)})
+    assert result.exit_code == 0, result.output
+    lines = result.stdout.splitlines()
+    widest = max(lines, key=len)
+    assert len(widest) <= WIDTH, widest
+    assert "…" not in result.stdout, "rich cut a cell to fit"
+    for text in whole:
+        assert text in result.stdout, f"{text!r} not printed whole at {WIDTH} columns"
