@@ -20,6 +20,7 @@ its version).
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib.util
 import os
@@ -41,10 +42,10 @@ __all__ = [
     "CACHE_ENV",
     "KernelCacheWarning",
     "cache_dir",
-    "on_compile",
     "generate_module",
     "import_line",
     "kernel_files",
+    "on_compile",
     "plain_python",
 ]
 
@@ -110,10 +111,8 @@ def on_compile(listener: Any) -> None:
 
 def _told_compiling(function_name: str) -> None:
     for listener in list(_COMPILE_LISTENERS):
-        try:
+        with contextlib.suppress(Exception):  # a message must never stop a run
             listener(function_name)
-        except Exception:  # a message must never stop a run
-            pass
 
 
 def _guard_numba_cache() -> None:

@@ -61,7 +61,7 @@ app = typer.Typer(
 )
 
 
-def command_group(name: str, help: str) -> typer.Typer:  # noqa: A002 (typer's own word)
+def command_group(name: str, help: str) -> typer.Typer:
     """A group of subcommands (``phact NAME ...``) registered on :data:`app`, made with the
     same settings as the app itself (plain help texts), so that every command's help keeps
     its defaults and units."""

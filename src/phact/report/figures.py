@@ -17,8 +17,8 @@ from phact.result import SimulationResult
 from phact.units import convert
 
 __all__ = [
-    "RUN_PANELS", "Plotter", "plot_fig3_12", "plot_fig3_13", "plot_fig3_14", "plot_run", "plot_runs",
-    "run_figure",
+    "RUN_PANELS", "Plotter", "plot_fig3_12", "plot_fig3_13", "plot_fig3_14", "plot_run",
+    "plot_runs", "run_figure",
 ]
 
 Plotter = Callable[[Reproduction, Path], Path]
