@@ -227,7 +227,7 @@ def test_kinds_table_lists_every_kind_with_its_keys(flat):
     for slot in SLOTS:
         assert f"[{slot}]" in printed
         for kind in kinds(slot):
-            assert f"\n {kind} " in result.stdout
+            assert f"\n{kind} " in result.stdout
             for key in component_class(slot, kind).scenario_keys():
                 assert key.name in printed
     # Units and defaults: a mass is written with its unit; the payload mass is required.
