@@ -106,3 +106,22 @@ def test_version_is_the_package_metadata():
     assert result.exit_code == 0
     assert result.output.strip() == f"phact {version('phact')}"
     assert re.fullmatch(r"phact \d+\.\d+\.\d+\S*", result.output.strip())
+
+
+def test_the_command_list_gives_each_command_its_first_sentence():
+    """Click's own cut stops at the first period: "The linear model (eqs." was all of
+    linearize's line in ``phact --help``."""
+    from phact.cli.common import SHORT_HELP, first_sentence
+
+    assert first_sentence("The linear model (eqs. 4.3-4.5) of SOURCE. More.") == (
+        "The linear model (eqs. 4.3-4.5) of SOURCE")
+    assert first_sentence("Designs on the model (Sec. 6.3.2.2) of a long, long, long, "
+                          "long source.", 30) == "Designs on the model..."
+    result = runner.invoke(app, ["--help"], env={"COLUMNS": "80"})
+    lines = result.output.splitlines()
+    listed = lines[lines.index("Commands:") + 1:]
+    assert len(listed) == len([p for p in COMMANDS if len(p) == 1 or p[1] == "lqr"])
+    for line in listed:
+        assert len(line) <= 80 and "(eq." not in line.split()[-1], line
+        assert len(line.split(None, 1)[1]) <= SHORT_HELP
+    assert any("The linear model (eqs. 4.3-4.5) of SOURCE" in line for line in listed)

@@ -6,8 +6,10 @@ module imports no command module.
 
 from __future__ import annotations
 
+import inspect
 import json
 import math
+import re
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from typing import Annotated, Any
@@ -16,6 +18,7 @@ import numpy as np
 import typer
 from rich.console import Console
 from rich.text import Text
+from typer.core import TyperGroup
 
 from phact.errors import ParameterError, PhactError
 from phact.validation import relabelled
@@ -30,6 +33,7 @@ __all__ = [
     "app",
     "command_group",
     "fail",
+    "first_sentence",
     "fmt",
     "in_unit",
     "installed_version",
@@ -48,8 +52,42 @@ __all__ = [
     "within_limits",
 ]
 
+_ABBREVIATION = re.compile(r"\b(?:eqs?|Secs?|Figs?|e\.g|i\.e|cf|vs|approx)\.$", re.IGNORECASE)
+SHORT_HELP = 58
+"""Characters of a command's first sentence that ``phact --help`` lists beside its name: one
+line of an 80-column help beside the longest command name."""
+
+
+def first_sentence(text: str, limit: int = SHORT_HELP) -> str:
+    """The first sentence of a help text (the period of "eq. 5.11" or "Sec. 6.3" ends none),
+    cut at a word to ``limit`` characters with "..." (click's own cut stops at "(eq.")."""
+    paragraph = " ".join(inspect.cleandoc(text).split("\n\n")[0].split())
+    sentence = paragraph
+    for end in re.finditer(r"\.(?=\s|$)", paragraph):
+        head = paragraph[: end.start() + 1]
+        if not _ABBREVIATION.search(head):
+            sentence = head[:-1]
+            break
+    if len(sentence) <= limit:
+        return sentence
+    head = sentence[: sentence.rfind(" ", 0, limit - 3)]
+    head = re.sub(r"\s*\([^)]*$", "", head)  # no parenthesis left open
+    return head.rstrip(",;:") + "..."
+
+
+class _Commands(TyperGroup):
+    """The app's and its groups' command lists, each command beside its first sentence."""
+
+    def get_command(self, ctx: Any, cmd_name: str) -> Any:
+        command = super().get_command(ctx, cmd_name)
+        if command is not None and not command.short_help and command.help:
+            command.short_help = first_sentence(command.help)
+        return command
+
+
 app = typer.Typer(
     name="phact",
+    cls=_Commands,
     help="Model and simulate the pneumatic/hydraulic hybrid actuator of the 1983 MIT thesis.",
     no_args_is_help=True,
     add_completion=False,
@@ -66,7 +104,7 @@ def command_group(name: str, help: str) -> typer.Typer:
     same settings as the app itself (plain help texts), so that every command's help keeps
     its defaults and units."""
     group = typer.Typer(help=help, no_args_is_help=True, add_completion=False,
-                        pretty_exceptions_enable=False, rich_markup_mode=None)
+                        pretty_exceptions_enable=False, rich_markup_mode=None, cls=_Commands)
     app.add_typer(group, name=name)
     return group
 
