@@ -212,3 +212,21 @@ def test_the_command_line_says_it_is_compiling_once(monkeypatch, capsys):
     text = " ".join(said.err.split())
     assert text.count("compiling phact's model") == 1
     assert "the first run only" in text and str(kernel_cache.cache_dir()) in text
+
+
+def test_a_large_maps_verdict_count_fits_80_columns():
+    """A map of more than LISTED_TESTS tests prints its verdicts counted: every word whole."""
+    from types import SimpleNamespace
+
+    from rich.console import Console
+
+    from phact.cli.impedance import LISTED_TESTS, _verdict_table
+
+    rows = [{"verdict": word} for word in VERDICTS for _ in range(LISTED_TESTS // 8)]
+    console = Console(width=80)
+    with console.capture() as captured:
+        console.print(_verdict_table(SimpleNamespace(rows=rows, duration=3.0)))
+    text = captured.get()
+    assert max(len(line) for line in text.splitlines()) <= 80 and "…" not in text
+    for word in VERDICTS:
+        assert f"│ {word} " in text

@@ -158,8 +158,10 @@ def _verdict_table(grid: ImpedanceMap) -> Table:
 
     table = Table(title=f"Impedance map ({len(grid.rows)} tests, {grid.duration:g} s each): "
                   "verdicts")
-    for header in ("verdict", "tests", "share", "meaning"):
-        table.add_column(header, justify="right" if header in ("tests", "share") else "left")
+    for header in ("verdict", "tests", "share"):  # never broken; the meaning wraps
+        table.add_column(header, justify="left" if header == "verdict" else "right",
+                         no_wrap=True)
+    table.add_column("meaning")
     counts: dict[str, int] = {}
     for row in grid.rows:
         counts[row["verdict"]] = counts.get(row["verdict"], 0) + 1
