@@ -93,7 +93,8 @@ def test_simulate_good_scenario_writes_csv_and_plot(tmp_path, flat):
 def test_reproduce_tables_only(tmp_path, flat):
     out = tmp_path / "rep"
     result = runner.invoke(
-        app, ["reproduce", "--out", str(out), "--only", "table3_2", "--only", "table3_4"]
+        app, ["reproduce", "--out", str(out), "--only", "table3_2", "--only", "table3_4"],
+        env={"COLUMNS": "200"},  # the one-row-per-metric table (two lines each below 120)
     )
     assert result.exit_code == 0, result.output
     printed = flat(result.stdout)
@@ -226,7 +227,7 @@ def test_kinds_table_lists_every_kind_with_its_keys(flat):
     for slot in SLOTS:
         assert f"[{slot}]" in printed
         for kind in kinds(slot):
-            assert f"│ {kind} " in result.stdout
+            assert f"\n{kind} " in result.stdout
             for key in component_class(slot, kind).scenario_keys():
                 assert key.name in printed
     # Units and defaults: a mass is written with its unit; the payload mass is required.

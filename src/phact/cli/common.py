@@ -6,8 +6,10 @@ module imports no command module.
 
 from __future__ import annotations
 
+import inspect
 import json
 import math
+import re
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from typing import Annotated, Any
@@ -16,20 +18,25 @@ import numpy as np
 import typer
 from rich.console import Console
 from rich.text import Text
+from typer.core import TyperGroup
 
 from phact.errors import ParameterError, PhactError
 from phact.validation import relabelled
 
 __all__ = [
+    "COMPILING_NOTICE",
     "EXIT_INTERRUPTED",
     "EXIT_USER_ERROR",
     "JsonOption",
     "MaxMemoryOption",
     "MaxStepsOption",
     "app",
+    "command_group",
     "fail",
+    "first_sentence",
     "fmt",
     "in_unit",
+    "installed_version",
     "interruptible",
     "json_ready",
     "num",
@@ -38,19 +45,124 @@ __all__ = [
     "si_and_thesis",
     "stderr_console",
     "stdout_console",
+    "tell_when_compiling",
     "unit_text",
     "user_errors",
     "warn",
     "within_limits",
 ]
 
+_ABBREVIATION = re.compile(r"\b(?:eqs?|Secs?|Figs?|e\.g|i\.e|cf|vs|approx)\.$", re.IGNORECASE)
+SHORT_HELP = 58
+"""Characters of a command's first sentence that ``phact --help`` lists beside its name: one
+line of an 80-column help beside the longest command name."""
+
+
+def first_sentence(text: str, limit: int = SHORT_HELP) -> str:
+    """The first sentence of a help text (the period of "eq. 5.11" or "Sec. 6.3" ends none),
+    cut at a word to ``limit`` characters with "..." (click's own cut stops at "(eq.")."""
+    paragraph = " ".join(inspect.cleandoc(text).split("\n\n")[0].split())
+    sentence = paragraph
+    for end in re.finditer(r"\.(?=\s|$)", paragraph):
+        head = paragraph[: end.start() + 1]
+        if not _ABBREVIATION.search(head):
+            sentence = head[:-1]
+            break
+    if len(sentence) <= limit:
+        return sentence
+    head = sentence[: sentence.rfind(" ", 0, limit - 3)]
+    head = re.sub(r"\s*\([^)]*$", "", head)  # no parenthesis left open
+    return head.rstrip(",;:") + "..."
+
+
+class _Commands(TyperGroup):
+    """The app's and its groups' command lists, each command beside its first sentence."""
+
+    def get_command(self, ctx: Any, cmd_name: str) -> Any:
+        command = super().get_command(ctx, cmd_name)
+        if command is not None and not command.short_help and command.help:
+            command.short_help = first_sentence(command.help)
+        return command
+
+
 app = typer.Typer(
     name="phact",
+    cls=_Commands,
     help="Model and simulate the pneumatic/hydraulic hybrid actuator of the 1983 MIT thesis.",
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    # Help texts are plain text: rich markup would read "[default: 80 % of supply]", the
+    # units "[m/s]" and TOML tables "[payload]" as tags and drop them. Every command and group
+    # registered on this app inherits this.
+    rich_markup_mode=None,
 )
+
+
+def command_group(name: str, help: str) -> typer.Typer:
+    """A group of subcommands (``phact NAME ...``) registered on :data:`app`, made with the
+    same settings as the app itself (plain help texts), so that every command's help keeps
+    its defaults and units."""
+    group = typer.Typer(help=help, no_args_is_help=True, add_completion=False,
+                        pretty_exceptions_enable=False, rich_markup_mode=None, cls=_Commands)
+    app.add_typer(group, name=name)
+    return group
+
+
+def installed_version() -> str:
+    """phact's version as installed (the package metadata, i.e. pyproject.toml's)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("phact")
+    except PackageNotFoundError:  # run from a source tree that was never installed
+        return "unknown (not installed: pip install -e .)"
+
+
+def _print_version(asked: bool) -> None:
+    if asked:
+        typer.echo(f"phact {installed_version()}")
+        raise typer.Exit()
+
+
+COMPILING_NOTICE = (
+    "compiling phact's model for this machine: the first run only, about 15 s; later runs "
+    "load the compiled code from {folder}"
+)
+"""Said on stderr, once per process, when a kernel is not in the cache and numba compiles
+it (``phact.kernel_cache.on_compile``)."""
+
+_NOTICE = {"installed": False, "said": False}
+
+
+def _say_compiling(_function: str) -> None:
+    if _NOTICE["said"]:
+        return
+    _NOTICE["said"] = True
+    from phact.kernel_cache import cache_dir
+
+    stderr_console().print(Text(COMPILING_NOTICE.format(folder=cache_dir()) + " ...",
+                                style="cyan"))
+
+
+def tell_when_compiling() -> None:
+    """From now on, say on stderr (once) when numba compiles a kernel that was not cached."""
+    if not _NOTICE["installed"]:
+        from phact.kernel_cache import on_compile
+
+        on_compile(_say_compiling)
+        _NOTICE["installed"] = True
+
+
+@app.callback()
+def _main(
+    version: Annotated[
+        bool, typer.Option("--version", help="Print phact's version and exit.",
+                           callback=_print_version, is_eager=True)
+    ] = False,
+) -> None:
+    """Model and simulate the pneumatic/hydraulic hybrid actuator of the 1983 MIT thesis."""
+    tell_when_compiling()
 
 EXIT_USER_ERROR = 2
 """Exit status for bad input (any PhactError): the message is printed, never a traceback."""
