@@ -74,7 +74,7 @@ def test_reached_impedance_is_the_impedance_test_of_phact(hold, thesis_set):
     direct = measure_impedance(actuator, controller, payload_mass=thesis_set.payload.mass,
                                disturbance_force=disturbance_for(actuator, settings.stiffness))
     got = outcome.measurement
-    assert got.verdict == direct.verdict == "decays"
+    assert got.verdict == direct.verdict == "settled"
     assert got.static_stiffness == pytest.approx(direct.static_stiffness, rel=1e-12)
     assert got.dynamic_stiffness == pytest.approx(direct.dynamic_stiffness, rel=1e-12)
     assert got.damping == pytest.approx(direct.damping, rel=1e-12)

@@ -49,7 +49,7 @@ def page():
 
 def test_the_page_opens_on_holding_a_mass(page):
     numbers = _pane(page, CSS_CLASSES["numbers"]).object
-    assert "300 lbf/ft" in numbers and "decays" in numbers
+    assert "300 lbf/ft" in numbers and "settled" in numbers
     position = np.asarray(_response(page).data["position"])
     assert position[0] == pytest.approx(1.0, rel=1e-9)  # released 1 in from the set-point
 

@@ -63,14 +63,20 @@ def _cases(tmp: Path) -> dict[str, tuple[list[str], tuple[str, ...]]]:
                           "-15,-25+25j,-25-25j,-300"], ("poles",)),
         "design lqr": (["design", "lqr", "thesis1983_linear", "--q", "1e4,1,0,0", "--r",
                         "1e4"], ("poles",)),
+        "datasheet": (["datasheet", "thesis1983", "--no-measure"],
+                      ("natural stiffness, centred", "648 lbf/ft")),
         "reproduce": (["reproduce", "--only", "table3_2", "--only", "table3_4", "--jobs", "1",
                        "--out", str(tmp / "report")],
                       ("table3_2.natural_frequency", "misprint 8", "unexplained")),
     }
 
 
-NO_TABLE: dict[str, str] = {}
-"""Commands that print no table, each with the reason (none today)."""
+NO_TABLE: dict[str, str] = {
+    "fmu": "writes the FMU and prints one line, its path (tests/test_fmu.py runs it)",
+    "app": "serves the page until stopped; what it shows is tested in a browser "
+           "(tests/test_app_browser.py)",
+}
+"""Commands that print no table, each with the reason."""
 
 SLOW = {"sweep", "identify", "impedance-map", "reproduce"}
 
@@ -94,7 +100,7 @@ def test_every_registered_command_is_run_here_or_says_why_not(tmp_path):
 
 CASE_NAMES = ("parameters", "kinds", "simulate", "sweep", "linearize", "bode", "rlocus",
               "fit-frf", "identify", "impedance-map", "stiffness", "zwidth", "design place",
-              "design lqr", "reproduce")
+              "design lqr", "datasheet", "reproduce")
 
 
 @pytest.mark.parametrize("name", [

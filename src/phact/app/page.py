@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from phact.analysis.testbench.verdicts import SETTLED, STILL_DRIFTING, STILL_RINGING
 from phact.app.model import SCENARIOS, Outcome, Settings, actuator_for, evaluate
 from phact.app.sets import PageSet, load_page_set, page_sets, read_uploaded_set
 from phact.errors import PhactError
@@ -53,7 +54,7 @@ _LBF = convert(1.0, "N", "lbf")
 GAIN_RANGE_MA_LBF = (1e-3, 10.0)
 """The force-gain slider's and the map's range, mA/lbf: Table 5-I's 0.001 to 3 and beyond."""
 
-_VERDICT_COLOURS = {"decays": "green", "rings": "green", "creeps": "olive"}
+_VERDICT_COLOURS = {SETTLED: "green", STILL_RINGING: "green", STILL_DRIFTING: "olive"}
 
 
 def display_settings(settings: Settings) -> dict[str, float]:
