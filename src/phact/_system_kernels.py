@@ -18,6 +18,7 @@ import numpy as np
 from numba import njit
 
 from phact.elements.chamber import leakage_flow
+from phact.elements.damper import damper_force
 from phact.model import actuator as model
 
 # The layout block of the parameter array, after the actuator's own parameters.
@@ -46,7 +47,10 @@ LINE_STATES_AT = LAYOUT_AT + 20
 SUPPLY_KIND = LAYOUT_AT + 21
 SUPPLY_AT = LAYOUT_AT + 22
 SUPPLY_STATES_AT = LAYOUT_AT + 23
-N_LAYOUT = 24
+DAMPER_KIND = LAYOUT_AT + 24
+DAMPER_AT = LAYOUT_AT + 25
+DAMPER_STATES_AT = LAYOUT_AT + 26
+N_LAYOUT = 27
 N_BASE_OUTPUTS = 11
 N_GUARDS = 6
 
@@ -87,7 +91,8 @@ def _unbound(*args):
 
 # ---- placeholders, defined by the generated module ----
 load_added_mass = load_force = load_derivatives = load_guard = _unbound
-control_current = control_derivatives = _unbound
+control_current = control_derivatives = control_damper_command = _unbound
+damper_opening = damper_outside = damper_derivatives = _unbound
 signal_value = signal_switch = _unbound
 valve_openings = valve_spool_rate = valve_derivatives = orifice_volume_flow = _unbound
 chamber_pressure_rates = chamber_derivatives = _unbound
@@ -163,6 +168,18 @@ def port_flow(area, full_area, upstream, downstream, p):
 
 
 @njit(error_model="numpy", cache=True, inline="always")
+def damper_forces(y, p, v):
+    """(on the ram's side of the sensor, beyond it), N: the damper's force of eq. 5.6 at its
+    present opening, on the side its part puts it (the other 0)."""
+    kind, at = p[DAMPER_KIND], int(p[DAMPER_AT])
+    opening = damper_opening(kind, p[model.DAMPER_OPENING], y, int(p[DAMPER_STATES_AT]), p, at)
+    force = damper_force(model.damper_coefficient_at(p, opening), v)
+    if damper_outside(kind, p, at) != 0.0:
+        return 0.0, force
+    return force, 0.0
+
+
+@njit(error_model="numpy", cache=True, inline="always")
 def command_at(t, p):
     """The signal's value at ``t``: the command or open-loop current."""
     return signal_value(p[SIGNAL_KIND], t, p, int(p[SIGNAL_AT]))
@@ -187,9 +204,11 @@ def rhs(t, y, mode, p, dy):
     controller_states_at = int(p[CONTROLLER_STATES_AT])
     locked = is_locked(p)
     load_push = 0.0 if locked else load_force(load_kind, t, x, v, y, load_states_at, p, load_at)
-    own_force = model.actuator_side_force(p, v, pressure_left, pressure_right)
+    # The damper's force is on the ram's side of the sensor (the rig) or beyond it (5.5.1).
+    inside, beyond = damper_forces(y, p, v)
+    own_force = model.ram_own_force(p, v, pressure_left, pressure_right, inside)
     acceleration, friction = model.ram_motion(
-        p, mode, own_force + load_push, load_added_mass(load_kind, p, load_at), locked
+        p, mode, own_force + beyond + load_push, load_added_mass(load_kind, p, load_at), locked
     )
     measured_force = model.sensor_force(p, own_force, friction, acceleration)
     command = command_at(t, p)
@@ -249,6 +268,14 @@ def rhs(t, y, mode, p, dy):
     control_derivatives(
         controller_kind, t, command, x, v, measured_force, pressure_left, pressure_right,
         y, controller_states_at, p, controller_at, dy,
+    )
+    damper_derivatives(
+        p[DAMPER_KIND],
+        control_damper_command(
+            controller_kind, t, command, x, v, measured_force, pressure_left, pressure_right,
+            y, controller_states_at, p, controller_at,
+        ),
+        p[model.DAMPER_OPENING], y, int(p[DAMPER_STATES_AT]), p, int(p[DAMPER_AT]), dy,
     )
     return current, command, measured_force, friction
 

@@ -143,6 +143,9 @@ class Simulation:
         parts = state_parts(self.actuator, self.load, self.controller)
         return np.concatenate([own, *(
             line.initial_state_at(s.pressure_left, s.pressure_right) if part is line
+            # A part whose states start from the actuator's (a damper drive at the set's
+            # opening, pressure sensors at the chambers' pressures) says so.
+            else part.initial_state_in(self.actuator, s) if hasattr(part, "initial_state_in")
             else part.initial_state() for part in parts
         )])
 

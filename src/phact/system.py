@@ -10,9 +10,9 @@ component registry (``phact.components``), read from the *layout* block of the p
 array. So a new user's first run compiles once, whatever the thesis's experiments compose,
 and a batch may mix kinds.
 
-State array: [x, v, P_L, P_R, z | load | controller | valve | chamber | line | supply
-states]. Parameter array: [actuator | layout | load | controller | signal | valve | orifice |
-chamber | line | supply]; the actuator block starts at 0, so the model reads it with its own
+State array: [x, v, P_L, P_R, z | load | controller | valve | chamber | line | supply |
+damper states]. Parameter array: [actuator | layout | load | controller | signal | valve |
+orifice | chamber | line | supply | damper]; the actuator block starts at 0, so the model reads it with its own
 indices, and each component gets its block's offset.
 """
 
@@ -27,6 +27,7 @@ import numpy as np
 # The built-in components register themselves on import: the system composes them all.
 import phact.chambers
 import phact.control
+import phact.dampers
 import phact.lines
 import phact.loads
 import phact.orifices
@@ -134,8 +135,9 @@ def state_parts(
     actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller
 ) -> tuple[Component, ...]:
     """The components with states of their own, in the order their states follow the
-    actuator's five: load, controller, valve, chamber, line, supply."""
-    return (load, controller, actuator.valve, actuator.chamber, actuator.line, actuator.supply)
+    actuator's five: load, controller, valve, chamber, line, supply, damper."""
+    return (load, controller, actuator.valve, actuator.chamber, actuator.line, actuator.supply,
+            actuator.damper)
 
 
 def n_states(
@@ -164,6 +166,7 @@ def layout_vector(
     chamber_at = orifice_at + actuator.orifice.parameters().size
     line_at = chamber_at + actuator.chamber.parameters().size
     supply_at = line_at + actuator.line.parameters().size
+    damper_at = supply_at + actuator.supply.parameters().size
     valve_states_at = model.N_STATES + load.N_STATES + controller.N_STATES
     chamber_states_at = valve_states_at + actuator.valve.N_STATES
     line_states_at = chamber_states_at + actuator.chamber.N_STATES
@@ -193,6 +196,10 @@ def layout_vector(
         _system_kernels.SUPPLY_KIND: kind_code(type(actuator.supply)),
         _system_kernels.SUPPLY_AT: supply_at,
         _system_kernels.SUPPLY_STATES_AT: line_states_at + actuator.line.N_STATES,
+        _system_kernels.DAMPER_KIND: kind_code(type(actuator.damper)),
+        _system_kernels.DAMPER_AT: damper_at,
+        _system_kernels.DAMPER_STATES_AT: (line_states_at + actuator.line.N_STATES
+                                           + actuator.supply.N_STATES),
     }
     for index, value in values.items():
         layout[index - LAYOUT_AT] = value
@@ -203,7 +210,7 @@ def parameter_vector(
     actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller
 ) -> np.ndarray:
     """[actuator | layout | load | controller | signal | valve | orifice | chamber | line |
-    supply] as one SI array (the actuator block packed by
+    supply | damper] as one SI array (the actuator block packed by
     ``phact.model.actuator.pack_actuator``)."""
     return np.concatenate(
         [
@@ -217,6 +224,7 @@ def parameter_vector(
             actuator.chamber.parameters(),
             actuator.line.parameters(),
             actuator.supply.parameters(),
+            actuator.damper.parameters(),
         ]
     )
 

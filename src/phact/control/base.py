@@ -17,6 +17,8 @@ from __future__ import annotations
 
 from typing import ClassVar
 
+from numba import njit
+
 from phact.components import Component, Role, Slot
 from phact.validation import non_negative, positive
 
@@ -38,9 +40,19 @@ CONTROLLER = Slot(
     (
         Role("current", _KERNEL, "0.0"),
         Role("derivatives", _KERNEL, "()", rates=True),
+        # The second input of a semi-active damper (6.4.1-4): the opening a_d it commands;
+        # negative for none (the damper holds the set's opening).
+        Role("damper_command", _KERNEL, "-1.0"),
     ),
     order=1,
 )
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def no_damper_command(t, command, x, v, sensor_force, pressure_left, pressure_right, states,
+                      parameters):
+    """No second input: -1, the damper holds the set's opening."""
+    return -1.0
 
 
 class Controller(Component):
@@ -50,6 +62,7 @@ class Controller(Component):
     COMMAND_UNIT: ClassVar[str] = "m"
     current = None
     derivatives = None
+    damper_command = no_damper_command
 
     @property
     def loop_gains(self) -> tuple[float, float, float] | None:

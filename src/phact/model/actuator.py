@@ -59,8 +59,9 @@ STATUS_LINE_PRESSURE = 4.0
     SLIP,
     SUPPLY_TEMPERATURE,
     GAS_CONSTANT,
-) = range(21)
-N_PARAMETERS = 21
+    DAMPER_OPENING,
+) = range(22)
+N_PARAMETERS = 22
 
 
 def pack_actuator(params: ActuatorParameters) -> np.ndarray:
@@ -87,6 +88,7 @@ def pack_actuator(params: ActuatorParameters) -> np.ndarray:
     packed[SLIP] = params.slip
     packed[SUPPLY_TEMPERATURE] = params.supply_temperature
     packed[GAS_CONSTANT] = params.gas_constant
+    packed[DAMPER_OPENING] = params.damper_opening
     return packed
 
 
@@ -94,6 +96,24 @@ def pack_actuator(params: ActuatorParameters) -> np.ndarray:
 def piston_force(pa: np.ndarray, pressure_left: float, pressure_right: float) -> float:
     """Pneumatic force on the piston A_p (P_L - P_R), N."""
     return pa[PISTON_AREA] * (pressure_left - pressure_right)
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def ram_own_force(pa: np.ndarray, velocity: float, pressure_left: float,
+                  pressure_right: float, damper: float) -> float:
+    """Forces on the ram from the actuator itself but friction, N: piston, viscous and
+    ``damper`` (the damper's force when it is on the ram's side of the sensor, else 0)."""
+    return piston_force(pa, pressure_left, pressure_right) - pa[VISCOUS_DAMPING] * velocity + damper
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def damper_coefficient_at(pa: np.ndarray, opening: float) -> float:
+    """c of eq. 5.6 at the opening a_d, N/(m/s)^2: the set's c (at its a_set) times
+    (a_set / a_d)^2, since c goes as 1/(C_do a_d A_d*)^2 (exactly the set's at a_set)."""
+    if opening == pa[DAMPER_OPENING]:
+        return pa[DAMPER_COEFFICIENT]
+    ratio = pa[DAMPER_OPENING] / opening
+    return pa[DAMPER_COEFFICIENT] * ratio * ratio
 
 
 @njit(error_model="numpy", cache=True, inline="always")

@@ -43,7 +43,8 @@ def fastest_rate(params: ActuatorParameters, moving_mass: float | None) -> float
                                       params.atmospheric_pressure, rated_flow),
              params.supply.fastest_rate(params.supply_pressure, params.atmospheric_pressure,
                                         params.discharge_coefficient, full_area,
-                                        params.average_density, *gas)]
+                                        params.average_density, *gas),
+             params.damper.fastest_rate()]
     if moving_mass is not None:
         large, small = plain_python(chamber_volumes)(
             params.centre_chamber_volume, params.piston_area, params.half_stroke
@@ -57,9 +58,10 @@ def fastest_rate(params: ActuatorParameters, moving_mass: float | None) -> float
         )
         rates.append(math.sqrt(stiffness / moving_mass))
         velocity = reference_variables(params).velocity
-        damping = params.viscous_damping + linearized_damping(
-            params.damper_force_coefficient, velocity
-        )
+        # A driven orifice may close to its least opening: c grows as 1/a_d^2 (eq. 5.6).
+        least = params.damper.least_opening(params.damper_opening)
+        coefficient = params.damper_force_coefficient * (params.damper_opening / least) ** 2
+        damping = params.viscous_damping + linearized_damping(coefficient, velocity)
         rates.append(damping / moving_mass)
     return max(rates)
 

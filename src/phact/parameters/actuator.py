@@ -23,6 +23,7 @@ from phact.parameters.schema import (
     validate_values,
 )
 from phact.supplies import IdealSupply, Supply
+from phact.dampers import ActuatorSideDamper, Damper
 from phact.valves import SpoolValve, Valve
 
 __all__ = ["ActuatorParameters", "Payload"]
@@ -106,6 +107,9 @@ class ActuatorParameters:
     supply: Supply = field(default_factory=IdealSupply)
     """The air supply at the valve's supply port (``[supply]``; default an ideal source at
     supply_pressure)."""
+    damper: Damper = field(default_factory=ActuatorSideDamper)
+    """Where the damper sits and how its orifice is set (``[damper]``; default the thesis's:
+    the set's opening, inside the force loop)."""
     sources: dict[str, str] = field(default_factory=dict, compare=False, repr=False)
     uncertainties: dict[str, float] = field(default_factory=dict, compare=False, repr=False)
     """1-sigma uncertainty of the values that carry one (identified values), SI, by field."""
@@ -123,10 +127,17 @@ class ActuatorParameters:
             ("chamber", ChamberLaw, "chambers", "PolytropicChamber()"),
             ("line", Line, "lines", 'LumpedLine(length=2.0, diameter=0.004)'),
             ("supply", Supply, "supplies", "Regulator(droop=3.4e4, volume=2e-5)"),
+            ("damper", Damper, "dampers", "EnvironmentSideDamper()"),
         ):
             if not isinstance(getattr(self, name), base):
                 raise ParameterError(name, getattr(self, name), f"must be a {name} component "
                                      f"(phact.{package}), e.g. phact.{package}.{example}")
+        if not self.damper.is_thesis and not self.damper_installed:
+            raise ParameterError(
+                "damper.kind", self.damper.KIND,
+                "needs the damper fitted (damper_installed = true); without it leave the "
+                "[damper] table out",
+            )
         object.__setattr__(self, "sources", dict(self.sources))
         object.__setattr__(self, "uncertainties", dict(self.uncertainties))
 
@@ -205,12 +216,13 @@ class ActuatorParameters:
         chamber: ChamberLaw | None = None,
         line: Line | None = None,
         supply: Supply | None = None,
+        damper: Damper | None = None,
     ) -> ActuatorParameters:
         """A copy with the given parts replaced (a valve, an orifice law, a chamber law, a
-        line, a supply)."""
+        line, a supply, the damper's mounting and drive)."""
         changes = {name: part for name, part in
                    (("valve", valve), ("orifice", orifice), ("chamber", chamber),
-                    ("line", line), ("supply", supply))
+                    ("line", line), ("supply", supply), ("damper", damper))
                    if part is not None}
         return dataclasses.replace(self, **changes)
 
@@ -219,14 +231,14 @@ class ActuatorParameters:
         chamber law, no line and an ideal supply."""
         return dataclasses.replace(self, valve=SpoolValve(), orifice=IncompressibleOrifice(),
                                    chamber=MeanPressureChamber(), line=NoLine(),
-                                   supply=IdealSupply())
+                                   supply=IdealSupply(), damper=ActuatorSideDamper())
 
     @property
     def thesis_parts(self) -> bool:
         """Whether its valve, orifice law, chamber law, line and supply are all the thesis's:
         then the thesis's linear model (chapter 4) describes it."""
         return all(getattr(self, part).is_thesis
-                   for part in ("valve", "orifice", "chamber", "line", "supply"))
+                   for part in ("valve", "orifice", "chamber", "line", "supply", "damper"))
 
     def with_supply_pressure(self, pressure: float) -> ActuatorParameters:
         """A copy supplied at ``pressure`` Pa (absolute), with P_av and rho_av kept at their

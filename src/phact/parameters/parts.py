@@ -1,11 +1,12 @@
-"""The actuator's parts a parameter set chooses: valve, orifice law, chamber law, line, supply.
+"""The actuator's parts a parameter set chooses: valve, orifice law, chamber, line, supply, damper.
 
 Each is an optional table of the set, ``[valve]``, ``[orifice]``, ``[chamber]``, ``[line]``,
-``[supply]``, naming a
+``[supply]``, ``[damper]``, naming a
 registered kind (``kind = "spool_second_order"``, see docs/components.md) and giving its keys
 as every other value is given, ``{ value = "80 Hz", source = "..." }``. A table left out is the
 thesis's part (a critically lapped spool valve with its first-order lag, the incompressible
-orifice law, the compliance at the mean pressure, no line, an ideal supply).
+orifice law, the compliance at the mean pressure, no line, an ideal supply, the damper at the
+set's opening inside the force loop).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from collections.abc import Mapping
 from typing import Any
 
 import phact.chambers
+import phact.dampers
 import phact.lines
 import phact.orifices
 import phact.supplies
@@ -26,7 +28,7 @@ from phact.units import parse_quantity, si_unit
 
 __all__ = ["DEFAULT_PARTS", "PARTS", "part_tables_toml", "read_parts"]
 
-PARTS = ("valve", "orifice", "chamber", "line", "supply")
+PARTS = ("valve", "orifice", "chamber", "line", "supply", "damper")
 """The parts, as the tables and the ActuatorParameters fields that hold them."""
 
 DEFAULT_PARTS: dict[str, type[Component]] = {
@@ -35,6 +37,7 @@ DEFAULT_PARTS: dict[str, type[Component]] = {
     "chamber": phact.chambers.MeanPressureChamber,
     "line": phact.lines.NoLine,
     "supply": phact.supplies.IdealSupply,
+    "damper": phact.dampers.ActuatorSideDamper,
 }
 """The thesis's part of each kind, used where a set has no table for it."""
 
