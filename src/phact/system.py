@@ -12,8 +12,8 @@ and a batch may mix kinds.
 
 State array: [x, v, P_L, P_R, z | load | controller | valve | chamber | line | supply |
 damper states]. Parameter array: [actuator | layout | load | controller | signal | valve |
-orifice | chamber | line | supply | damper]; the actuator block starts at 0, so the model reads it with its own
-indices, and each component gets its block's offset.
+orifice | chamber | line | supply | damper]; the actuator block starts at 0, so the model
+reads it with its own indices, and each component gets its block's offset.
 """
 
 from __future__ import annotations

@@ -6,19 +6,31 @@ Each is one module with a frozen dataclass that subclasses
 """
 
 from phact.control.base import Controller
-from phact.control.feedback import FeedbackWithSignalPath, PositionVelocityForceFeedback
-from phact.control.impedance import ImpedanceController, ImpedanceWithSignalPath
+from phact.control.feedback import (
+    FeedbackWithPressureSensors,
+    FeedbackWithSignalPath,
+    PositionVelocityForceFeedback,
+)
+from phact.control.impedance import (
+    ImpedanceController,
+    ImpedanceWithPressureSensors,
+    ImpedanceWithSignalPath,
+)
 from phact.control.open_loop import OpenLoop
 from phact.control.position import PositionFeedback
+from phact.control.semi_active import SemiActiveImpedance
 from phact.control.state_feedback import ObserverStateFeedback
 
 __all__ = [
     "Controller",
+    "FeedbackWithPressureSensors",
     "FeedbackWithSignalPath",
     "ImpedanceController",
+    "ImpedanceWithPressureSensors",
     "ImpedanceWithSignalPath",
     "ObserverStateFeedback",
     "OpenLoop",
     "PositionFeedback",
     "PositionVelocityForceFeedback",
+    "SemiActiveImpedance",
 ]

@@ -47,6 +47,7 @@ from phact.validation import non_negative, positive
 
 __all__ = [
     "NOISE_SAMPLES_PER_BANDWIDTH",
+    "PRESSURE_FEEDBACK_PACKED",
     "SIGNAL_PATH_KEYS",
     "SIGNAL_PATH_PACKED",
     "SIGNAL_PATH_STATES",
@@ -78,10 +79,22 @@ SIGNAL_PATH_PACKED = (
 """The signal path's fields its kernels read, packed after the law's own (SI: Hz, N, A; inf
 for an ideal filter or amplifier and for no current limit)."""
 
+PRESSURE_FEEDBACK_PACKED = (
+    "pressure_feedback_gain",
+    "pressure_feedback_corner",
+    "pressure_sensor_bandwidth",
+    "pressure_noise",
+    "pressure_noise_bandwidth",
+)
+"""The pressure sensors' and transient-pressure feedback's fields (``phact.control.pressure``),
+packed after the signal path's (SI: A/Pa, Hz, Hz, Pa, Hz)."""
+
 SIGNAL_PATH_STATES = ("measured_velocity", "measured_force", "amplifier_current")
 SIGNAL_PATH_UNITS = ("m/s", "N", "A")
 
 SEED = QuantityKind("", "a whole number such as 7")
+PRESSURE_GAIN = QuantityKind("[current]/[pressure]", 'a pressure gain such as "0.05 mA/psi"')
+PRESSURE_NOISE = QuantityKind("[pressure]", 'an RMS pressure such as "0.05 psi"')
 _SEED_ALLOWED = (
     "must be a whole number from 0 to 2**53 (e.g. 7); runs with one seed see the same noise"
 )
@@ -203,6 +216,18 @@ SIGNAL_PATH_KEYS = (
         "lag; inf: ideal current source", math.inf),
     Key("current_limit", CURRENT, "the servo amplifier's saturation I_max: the current stays "
         "within +-I_max; inf: none", math.inf),
+    Key("pressure_feedback_gain", PRESSURE_GAIN, "gain K_aK_p of the transient-pressure "
+        "feedback I -= K_aK_p HP(P_L - P_R) from two chamber pressure sensors (Sections 6.3.1, "
+        "6.4.2-2); 0: none. Adds the states `measured_pressure_left`, "
+        "`measured_pressure_right`, `pressure_baseline`", 0.0),
+    Key("pressure_feedback_corner", FREQUENCY, "corner f_c of the high-pass HP(s) = s/(s + "
+        "2 pi f_c) on the measured load pressure; 0: plain pressure feedback about the "
+        "starting load pressure", 0.0),
+    Key("pressure_sensor_bandwidth", FREQUENCY, "bandwidth f_p of each chamber pressure "
+        "sensor's first-order lag; inf: ideal", math.inf),
+    Key("pressure_noise", PRESSURE_NOISE, "RMS of each pressure sensor's noise", 0.0),
+    Key("pressure_noise_bandwidth", FREQUENCY, "equivalent noise bandwidth of that noise "
+        "(needed with pressure_noise)", 0.0),
 )
 """The signal path's scenario keys: each controller appends them to its own ``KEYS``."""
 
@@ -220,6 +245,14 @@ def _is_ideal(options: dict[str, Any]) -> bool:
         except (TypeError, ValueError):
             return False  # the variant's checks will name the field
     return True
+
+
+def _uses_pressures(options: dict[str, Any]) -> bool:
+    """Whether the keyword arguments close a pressure-feedback loop (the sensors matter)."""
+    try:
+        return float(options.get("pressure_feedback_gain", 0.0)) != 0.0
+    except (TypeError, ValueError):
+        return True  # the variant's checks will name the field
 
 
 def _check_frequency(field_name: str, value: float, example: str) -> None:
@@ -243,15 +276,24 @@ class SignalPathController(Controller):
     noise_seed: float = field(default=0.0, kw_only=True)
     amplifier_bandwidth: float = field(default=math.inf, kw_only=True)
     current_limit: float = field(default=math.inf, kw_only=True)
+    pressure_feedback_gain: float = field(default=0.0, kw_only=True)
+    pressure_feedback_corner: float = field(default=0.0, kw_only=True)
+    pressure_sensor_bandwidth: float = field(default=math.inf, kw_only=True)
+    pressure_noise: float = field(default=0.0, kw_only=True)
+    pressure_noise_bandwidth: float = field(default=0.0, kw_only=True)
 
     WITH_SIGNAL_PATH: ClassVar[type[SignalPathController] | None] = None
+    WITH_PRESSURE_SENSORS: ClassVar[type[SignalPathController] | None] = None
 
     def __new__(cls, *args: Any, **kwargs: Any) -> SignalPathController:
         if args or kwargs:  # not an unpickling or a copy, which rebuild the class they had
             family = cls.__bases__[0] if cls.VARIANT else cls
             variant = family.__dict__.get("WITH_SIGNAL_PATH")
-            if variant is not None and cls in (family, variant):
+            sensed = family.__dict__.get("WITH_PRESSURE_SENSORS")
+            if variant is not None and cls in (family, variant, sensed):
                 target = family if _is_ideal(kwargs) else variant
+                if sensed is not None and _uses_pressures(kwargs):
+                    target = sensed
                 if target is not cls:
                     instance = object.__new__(target)
                     if not isinstance(instance, cls):  # Python calls __init__ only if it is
@@ -292,20 +334,55 @@ class SignalPathController(Controller):
                 'must be a positive current (e.g. "20 mA"), the amplifier\'s saturation; '
                 "leave it out for none",
             )
+        self._check_pressure_feedback()
         if not self.signal_path_ideal and type(self).WITH_SIGNAL_PATH is None and not self.VARIANT:
             raise ParameterError(
                 "control.kind", getattr(self, "KIND", type(self).__name__),
                 "has no variant with the signal path (WITH_SIGNAL_PATH); leave its options out",
             )
 
+    def _check_pressure_feedback(self) -> None:
+        non_negative(
+            "control.pressure_feedback_gain", self.pressure_feedback_gain,
+            'must be a finite gain >= 0 in A/Pa (e.g. "0.05 mA/psi"); a negative gain is '
+            "positive feedback of the load pressure",
+        )
+        non_negative("control.pressure_feedback_corner", self.pressure_feedback_corner,
+                     'must be a finite frequency >= 0 in Hz (e.g. "2 Hz"); 0 for plain '
+                     "pressure feedback")
+        _check_frequency("control.pressure_sensor_bandwidth", self.pressure_sensor_bandwidth,
+                         "500 Hz")
+        non_negative("control.pressure_noise", self.pressure_noise,
+                     'must be a finite RMS pressure >= 0 (e.g. "0.05 psi"); 0 for no noise')
+        non_negative("control.pressure_noise_bandwidth", self.pressure_noise_bandwidth,
+                     f"must be a finite frequency >= 0 {_hz('500 Hz')}")
+        if self.pressure_noise > 0.0:
+            positive("control.pressure_noise_bandwidth", self.pressure_noise_bandwidth,
+                     'must be a positive frequency when pressure_noise is given (e.g. '
+                     '"500 Hz"): the noise\'s equivalent bandwidth')
+        if (self.pressure_feedback_gain != 0.0 and not self.VARIANT
+                and type(self).WITH_PRESSURE_SENSORS is None):
+            raise ParameterError(
+                "control.pressure_feedback_gain", self.pressure_feedback_gain,
+                f"{getattr(self, 'KIND', type(self).__name__)} has no pressure sensors; "
+                "leave it out",
+            )
+
     def fastest_rate(self) -> float | None:
         """The signal path's fastest rate, 1/s: 2 pi f of each filter and of the amplifier, and
         2 pi B of the noise (so a default step samples each noise segment about ten times);
-        None when all are ideal."""
+        with pressure feedback, the pressure sensors' and the high-pass corner's too; None
+        when all are ideal."""
         rates = [_TWO_PI * f for f in (self.velocity_filter, self.force_filter,
                                        self.amplifier_bandwidth) if not math.isinf(f)]
         if self.force_noise:
             rates.append(_TWO_PI * self.force_noise_bandwidth)
+        if self.pressure_feedback_gain:
+            rates += [_TWO_PI * f for f in (self.pressure_sensor_bandwidth,
+                                            self.pressure_feedback_corner)
+                      if 0.0 < f < math.inf]
+            if self.pressure_noise:
+                rates.append(_TWO_PI * self.pressure_noise_bandwidth)
         return max(rates) if rates else None
 
     @property

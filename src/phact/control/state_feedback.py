@@ -5,7 +5,9 @@ follows the linear model of eqs. 4.3-4.5 corrected by the position measurement:
 x_hat' = A x_hat + B I + L (x - x_hat_1). Its four states are the controller's own. The
 gain, model and observer come from :mod:`phact.analysis.linear.state_feedback` (``phact
 design``); the load pressure is the deviation from the operating point the model was
-linearized at (equal chamber pressures at the centre of the stroke).
+linearized at (equal chamber pressures at the centre of the stroke). Where the two chamber
+pressure sensors are present (Section 6.4.2-2), :class:`ObserverWithPressures` also corrects the
+estimate by the measured load pressure: x_hat' = ... + L_p (P_L - P_R - x_hat_3).
 """
 
 from __future__ import annotations
@@ -17,10 +19,12 @@ from numba import njit
 
 from phact.control.base import Controller
 from phact.control.position import COMMAND_KEY
+from phact.control.signal_path import force_noise
 from phact.errors import ParameterError
 from phact.signals import Signal
+from phact.validation import non_negative, positive
 
-__all__ = ["ObserverStateFeedback"]
+__all__ = ["ObserverStateFeedback", "ObserverWithPressures"]
 
 _N = 4
 
@@ -120,7 +124,13 @@ class ObserverStateFeedback(Controller):
     @classmethod
     def from_design(cls, signal: Signal, design, observer_gain, **others) -> ObserverStateFeedback:
         """From a :class:`~phact.analysis.linear.state_feedback.StateFeedbackDesign` with
-        spool dynamics (four states) and its observer gain L."""
+        spool dynamics (four states) and its observer gain L: 4 numbers (the position
+        measured), or 4 x 2 (position and load pressure: an :class:`ObserverWithPressures`,
+        ``others`` may give its sensors' noise)."""
+        gain = np.asarray(observer_gain, float)
+        if gain.ndim == 2 and gain.shape == (_N, 2):
+            return ObserverWithPressures.from_design(
+                signal, design, gain[:, 0], pressure_observer_gain=tuple(gain[:, 1]), **others)
         if len(design.states) != _N:
             raise ParameterError(
                 "design", design.states,
@@ -145,3 +155,85 @@ class ObserverStateFeedback(Controller):
         C = np.zeros(_N)
         C[0] = 1.0
         return float(np.max(np.abs(np.linalg.eigvals(A - np.outer(self.observer_gain, C)))))
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def pressure_observer_rates(
+    t: float,
+    command: float,
+    x: float,
+    v: float,
+    sensor_force: float,
+    pressure_left: float,
+    pressure_right: float,
+    states: tuple,
+    parameters: tuple,
+) -> tuple[float, float, float, float]:
+    """x_hat' = A x_hat + B I + L_x (x - x_hat_1) + L_p (dP_m - x_hat_3): the position
+    observer's rates plus the load-pressure innovation, packed [K | A | B | L_x | L_p | noise
+    RMS, bandwidth, seed]; dP_m = P_L - P_R with each sensor's noise."""
+    rates = observer_rates(
+        t, command, x, v, sensor_force, pressure_left, pressure_right, states, parameters
+    )
+    rms, bandwidth, seed = parameters[32], parameters[33], parameters[34]
+    measured = (pressure_left + force_noise(t, rms, bandwidth, 2.0 * seed + 1.0)
+                - pressure_right - force_noise(t, rms, bandwidth, 2.0 * seed + 2.0))
+    innovation = measured - states[2]
+    return (
+        rates[0] + parameters[28] * innovation,
+        rates[1] + parameters[29] * innovation,
+        rates[2] + parameters[30] * innovation,
+        rates[3] + parameters[31] * innovation,
+    )
+
+
+@dataclass(frozen=True)
+class ObserverWithPressures(ObserverStateFeedback):
+    """:class:`ObserverStateFeedback` whose observer also reads the load pressure from the two
+    chamber pressure sensors (Section 6.4.2-2): ``pressure_observer_gain`` L_p (the second
+    column of L, per Pa of innovation), the sensors' ``pressure_noise`` (Pa RMS, each) of
+    bandwidth ``pressure_noise_bandwidth`` (Hz), ``noise_seed`` (a whole number). The load
+    pressure is the model's deviation from equal chamber pressures, so P_L - P_R itself."""
+
+    pressure_observer_gain: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0)
+    pressure_noise: float = 0.0
+    pressure_noise_bandwidth: float = 0.0
+    noise_seed: float = 0.0
+
+    KIND = "observer_state_feedback+pressures"
+    VARIANT = True
+    PACKED = (ObserverStateFeedback.PACKED + ("pressure_observer_gain",) * _N
+              + ("pressure_noise", "pressure_noise_bandwidth", "noise_seed"))
+    derivatives = pressure_observer_rates
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        object.__setattr__(self, "pressure_observer_gain",
+                           _vector("pressure_observer_gain", self.pressure_observer_gain, _N))
+        non_negative("control.pressure_noise", self.pressure_noise,
+                     'must be a finite RMS pressure >= 0 (e.g. "0.05 psi")')
+        if self.pressure_noise > 0.0:
+            positive("control.pressure_noise_bandwidth", self.pressure_noise_bandwidth,
+                     'must be a positive frequency when pressure_noise is given (e.g. "500 Hz")')
+        seed = non_negative("control.noise_seed", self.noise_seed, "must be a whole number >= 0")
+        if not float(seed).is_integer():
+            raise ParameterError("control.noise_seed", self.noise_seed,
+                                 "must be a whole number >= 0 (e.g. 7)")
+
+    def parameters(self) -> np.ndarray:
+        """[K | A | B | L_x | L_p | noise RMS, bandwidth, seed], 35 floats, SI."""
+        return np.concatenate([super().parameters(), self.pressure_observer_gain,
+                               [self.pressure_noise, self.pressure_noise_bandwidth,
+                                self.noise_seed]]).astype(float)
+
+    def fastest_rate(self) -> float | None:
+        """The fastest observer error pole, eig(A - L C) with both measurements, 1/s; and the
+        noise's 2 pi B, so the default step samples it."""
+        A = np.asarray(self.state_matrix).reshape(_N, _N)
+        L = np.column_stack([self.observer_gain, self.pressure_observer_gain])
+        C = np.zeros((2, _N))
+        C[0, 0] = C[1, 2] = 1.0
+        rate = float(np.max(np.abs(np.linalg.eigvals(A - L @ C))))
+        if self.pressure_noise:
+            rate = max(rate, 2.0 * np.pi * self.pressure_noise_bandwidth)
+        return rate

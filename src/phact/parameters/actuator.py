@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from phact.chambers import ChamberLaw, MeanPressureChamber
+from phact.dampers import ActuatorSideDamper, Damper
 from phact.elements.chamber import chamber_volumes
 from phact.elements.damper import damper_force_coefficient
 from phact.errors import ParameterError
@@ -23,7 +24,6 @@ from phact.parameters.schema import (
     validate_values,
 )
 from phact.supplies import IdealSupply, Supply
-from phact.dampers import ActuatorSideDamper, Damper
 from phact.valves import SpoolValve, Valve
 
 __all__ = ["ActuatorParameters", "Payload"]

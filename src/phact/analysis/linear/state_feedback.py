@@ -106,16 +106,26 @@ def lqr_design(
     return _design(A, B, states, gain)
 
 
-def observer_gain(design: StateFeedbackDesign, poles=None) -> np.ndarray:
+def observer_gain(design: StateFeedbackDesign, poles=None,
+                  measure_pressure: bool = False) -> np.ndarray:
     """L of the position observer [1/s, 1/s^2, Pa/(m s), 1/s]: its error poles eig(A - L C)
-    at ``poles`` [rad/s], by default the controller's times :data:`OBSERVER_SPEEDUP`."""
+    at ``poles`` [rad/s], by default the controller's times :data:`OBSERVER_SPEEDUP`.
+
+    With ``measure_pressure`` the observer also reads the load pressure P_L - P_R from two
+    chamber pressure sensors (Section 6.4.2-2): C has a second row, and L is n x 2 (its second
+    column per Pa of pressure innovation), placed by python-control's multi-output ``place``;
+    ``phact.control.ObserverStateFeedback.from_design`` takes either shape."""
     A = design.A
-    C = np.zeros((1, A.shape[0]))
+    C = np.zeros((2 if measure_pressure else 1, A.shape[0]))
     C[0, 0] = 1.0
+    if measure_pressure:
+        C[1, 2] = 1.0
     wanted = (OBSERVER_SPEEDUP * design.closed_loop_poles if poles is None
               else _as_poles(poles, A.shape[0], "observer_poles"))
     try:
         gain = control.place(A.T, C.T, wanted)
     except (ValueError, np.linalg.LinAlgError) as error:
         raise ParameterError("observer_poles", poles, f"cannot be placed: {error}") from error
+    if measure_pressure:
+        return np.asarray(gain, float).T  # place gives L' (2 x n) for the dual
     return np.asarray(gain, float).reshape(-1)
