@@ -23,6 +23,7 @@ from phact.parameters.linear import LinearParameters
 
 __all__ = [
     "OBSERVER_SPEEDUP",
+    "PLACEMENT_SCALES",
     "StateFeedbackDesign",
     "lqr_design",
     "observer_gain",
@@ -122,10 +123,32 @@ def observer_gain(design: StateFeedbackDesign, poles=None,
         C[1, 2] = 1.0
     wanted = (OBSERVER_SPEEDUP * design.closed_loop_poles if poles is None
               else _as_poles(poles, A.shape[0], "observer_poles"))
+    if measure_pressure:
+        return _two_output_gain(A, C, wanted, poles)
     try:
         gain = control.place(A.T, C.T, wanted)
     except (ValueError, np.linalg.LinAlgError) as error:
         raise ParameterError("observer_poles", poles, f"cannot be placed: {error}") from error
-    if measure_pressure:
-        return np.asarray(gain, float).T  # place gives L' (2 x n) for the dual
     return np.asarray(gain, float).reshape(-1)
+
+
+PLACEMENT_SCALES = (1e-3, 1e-2, 1e4, 1e-5)
+"""Typical sizes of the states (1 mm, 1 cm/s, 10 kPa, 10 um of spool) in which the two-output
+observer is placed: in SI the load pressure is 10^7 times the position, and the multi-output
+placement (Yang-Tits, python-control's ``place``) then fails to converge and returns a gain
+that meets the poles but amplifies the model's error (a 1 mm release overshoots to 4 mm on the
+non-linear model); scaled, it settles as designed."""
+
+
+def _two_output_gain(A, C, wanted, poles) -> np.ndarray:
+    n = A.shape[0]
+    scale = np.diag(PLACEMENT_SCALES[:n] if n == 4 else PLACEMENT_SCALES[:3])
+    measured = np.diag([PLACEMENT_SCALES[0], PLACEMENT_SCALES[2]])
+    A_s = np.linalg.solve(scale, A @ scale)
+    C_s = np.linalg.solve(measured, C @ scale)
+    try:
+        gain = control.place(A_s.T, C_s.T, wanted)
+    except (ValueError, np.linalg.LinAlgError) as error:
+        raise ParameterError("observer_poles", poles, f"cannot be placed: {error}") from error
+    # place gives L_s' for the dual; back to SI: L = S L_s M^-1 (n x 2).
+    return scale @ np.asarray(gain, float).T @ np.linalg.inv(measured)
