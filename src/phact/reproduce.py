@@ -34,6 +34,7 @@ from phact.experiments import (
     rig,
 )
 from phact.experiments.base import Metric, Reproduction
+from phact.experiments.chapter6 import damper_outside, pressure_feedback, semi_active_damper
 from phact.parameters import THESIS_SET, load_parameter_set, load_payload
 from phact.parameters.reference import dimensionless_parameters, reference_variables
 from phact.report import ReportFiles, Section, write_report
@@ -219,6 +220,9 @@ REGISTRY: tuple[Entry, ...] = (
     Entry("rig_table4_1", rig.rig_frequency_response, fig4.plot_bode_family, cost=3.0),
     Entry("rig_force_loop", rig.force_loop_limits, fig_rig.plot_force_loop_limits, cost=4.0),
     Entry("rig_table5_1", rig.rig_impedance, fig_map.plot_impedance_map, cost=12.0),
+    Entry("ch6_pressure_feedback", pressure_feedback.pressure_feedback, cost=3.0),
+    Entry("ch6_semi_active_damper", semi_active_damper.semi_active_damper, cost=2.5),
+    Entry("ch6_damper_outside", damper_outside.damper_outside, cost=3.0),
     Entry("printed_delta_h", delta_h.printed_against_corrected, cost=8.0),
 )
 """Every reproduction, in report order."""

@@ -143,7 +143,7 @@ def _figures(actuator: ActuatorParameters, k_p: float) -> dict[str, float]:
         "min_damping": merit.min_damping(actuator, loop),
         "catch_force_spike": merit.catch_force_spike(actuator, loop),
         "limit_cycle_amplitude": _limit_cycle(actuator, k_p),
-        "fig3_14_damping_ratio": position_loop_damping_ratio(actuator, k_p),
+        "position_loop_damping_ratio": position_loop_damping_ratio(actuator, k_p),
     }
 
 
@@ -158,7 +158,7 @@ def pressure_feedback() -> Reproduction:
         actuator = load_parameter_set(name)
         base, ours = _figures(actuator, 0.0), _figures(actuator, PRESSURE_GAIN)
         for figure, value in ours.items():
-            unit = "1" if figure == "fig3_14_damping_ratio" else None
+            unit = "1" if figure == "position_loop_damping_ratio" else None
             metrics.append(merit.merit_metric(
                 KEY, figure, value, parameter_set=name, source=_SOURCE, baseline=base[figure],
                 unit=unit,
