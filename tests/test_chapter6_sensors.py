@@ -304,3 +304,55 @@ def test_the_example_holds_a_pushed_payload_at_force_over_stiffness() -> None:
     assert opening.min() >= 0.05 - 1e-9
     assert opening.max() <= 1.0 + 1e-9
     assert opening.min() < 0.2 < opening.max()  # it moved: shut at rest, open in the push
+
+
+# ----- the reproductions ------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def measured():
+    from phact.experiments.chapter6 import damper_outside, pressure_feedback, semi_active_damper
+    return {r.key: {m.name: m for m in r.metrics} for r in (
+        pressure_feedback.pressure_feedback(), semi_active_damper.semi_active_damper(),
+        damper_outside.damper_outside())}
+
+
+@pytest.mark.slow
+def test_each_item_reports_on_both_sets_with_the_unchanged_actuator_as_expected(measured):
+    from phact.experiments.chapter6 import RECOMMENDATIONS, merit
+    keys = [r.key for r in RECOMMENDATIONS]
+    assert {"pressure_feedback", "semi_active_damper", "damper_outside"} <= set(keys)
+    for metrics in measured.values():
+        for name, metric in metrics.items():
+            parsed = merit.parse_metric_name(name)
+            assert parsed is not None and parsed.rig == (metric.parameter_set == merit.RIG_SET)
+            assert metric.thesis is None  # no number the thesis prints
+
+
+@pytest.mark.slow
+def test_the_thesis_expectations_hold_where_it_states_them(measured):
+    """6.3.1: transient-pressure feedback "increasing closed-loop stability"; 5.5.1: the damper
+    beyond the sensor allows "very high pneumatic stiffness with improved stability,
+    especially as the damper flow area is reduced", while "backdrivability ... will
+    correspondingly suffer" (the port's least damping rises by the damper's b_eq, no less);
+    and the driven orifice takes current off the servovalve for the same K and B asked."""
+    pressure = measured["ch6_pressure_feedback"]
+    for prefix in ("", "rig."):
+        m = pressure[f"{prefix}ch6.pressure_feedback.max_stable_stiffness"]
+        assert m.ours > 1.1 * m.expected
+    ratio = pressure["ch6.pressure_feedback.position_loop_damping_ratio"]
+    assert ratio.expected == pytest.approx(0.068, abs=1e-3)
+    assert ratio.ours == pytest.approx(0.140, abs=1e-3)
+    outside = measured["ch6_damper_outside"]
+    for prefix in ("", "rig."):
+        full = outside[f"{prefix}ch6.damper_outside.max_stable_stiffness"]
+        narrow = outside[f"{prefix}ch6.damper_outside.max_stable_stiffness.opening_20pct"]
+        assert full.ours > full.expected
+        assert narrow.ours > 2.0 * narrow.expected
+        assert narrow.ours > 5.0 * full.ours
+        damping = outside[f"{prefix}ch6.damper_outside.min_damping"]
+        assert damping.ours > damping.expected
+    semi = measured["ch6_semi_active_damper"]
+    for prefix in ("", "rig."):
+        for figure in ("peak_current", "peak_spool_position", "peak_piston_force"):
+            m = semi[f"{prefix}ch6.semi_active_damper.{figure}"]
+            assert m.ours < 0.9 * m.expected
