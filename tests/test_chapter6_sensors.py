@@ -301,9 +301,12 @@ def test_the_example_holds_a_pushed_payload_at_force_over_stiffness() -> None:
     assert x[-1] == pytest.approx(held, rel=0.005)
     assert x[-1] == pytest.approx(convert(10.0 / 300.0, "ft", "m"), rel=0.06)
     opening = np.asarray(result["damper_opening"])
-    assert opening.min() >= 0.05 - 1e-9
-    assert opening.max() <= 1.0 + 1e-9
-    assert opening.min() < 0.2 < opening.max()  # it moved: shut at rest, open in the push
+    drive = scenario.simulation.actuator.damper
+    assert opening.min() >= drive.min_opening - 1e-9
+    assert opening.max() <= drive.max_opening + 1e-9
+    # It moved: closed to its least opening at rest, opened in the push.
+    assert opening.min() == pytest.approx(drive.min_opening, abs=1e-6)
+    assert opening.max() > 2.0 * drive.min_opening
 
 
 # ----- the reproductions ------------------------------------------------------------------
