@@ -266,10 +266,12 @@ def test_the_two_input_law_opens_the_orifice_to_render_its_damping(v) -> None:
     assert full == 1.0
 
 
-def test_a_driven_damper_needs_the_damper_fitted(thesis) -> None:
+def test_the_two_input_law_needs_a_fitted_damper(thesis) -> None:
+    """Without the damper (c_1 = 0) the orifice renders nothing: the law refuses, naming c_1."""
+    bare = thesis.with_overrides(damper_installed=False).with_parts(damper=SemiActiveDamper())
     with pytest.raises(ParameterError) as caught:
-        thesis.with_overrides(damper_installed=False).with_parts(damper=SemiActiveDamper())
-    assert caught.value.field == "damper.kind"
+        SemiActiveImpedance.for_actuator(Step(0.0), bare, 1000.0, 300.0, 1e-4)
+    assert caught.value.field == "control.damper_coefficient"
 
 
 @pytest.mark.parametrize(("options", "field"), [

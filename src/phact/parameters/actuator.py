@@ -109,7 +109,8 @@ class ActuatorParameters:
     supply_pressure)."""
     damper: Damper = field(default_factory=ActuatorSideDamper)
     """Where the damper sits and how its orifice is set (``[damper]``; default the thesis's:
-    the set's opening, inside the force loop)."""
+    the set's opening, inside the force loop). With ``damper_installed`` false it has no
+    force to place (c = 0), whatever its kind."""
     sources: dict[str, str] = field(default_factory=dict, compare=False, repr=False)
     uncertainties: dict[str, float] = field(default_factory=dict, compare=False, repr=False)
     """1-sigma uncertainty of the values that carry one (identified values), SI, by field."""
@@ -132,12 +133,6 @@ class ActuatorParameters:
             if not isinstance(getattr(self, name), base):
                 raise ParameterError(name, getattr(self, name), f"must be a {name} component "
                                      f"(phact.{package}), e.g. phact.{package}.{example}")
-        if not self.damper.is_thesis and not self.damper_installed:
-            raise ParameterError(
-                "damper.kind", self.damper.KIND,
-                "needs the damper fitted (damper_installed = true); without it leave the "
-                "[damper] table out",
-            )
         object.__setattr__(self, "sources", dict(self.sources))
         object.__setattr__(self, "uncertainties", dict(self.uncertainties))
 
