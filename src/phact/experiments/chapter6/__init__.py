@@ -7,18 +7,20 @@ report's summary (``phact.report.chapter6``) reads with the metrics named ``ch6.
 
 from __future__ import annotations
 
-from phact.experiments.chapter6 import (
-    damper_outside,
-    pressure_feedback,
-    semi_active_damper,
-)
+# Each item's module holds its Recommendation(s); imported after merit, which they all use.
+from phact.experiments.chapter6 import damper_outside, pressure_feedback, semi_active_damper
+from phact.experiments.chapter6.design import DESIGN_RECOMMENDATIONS
 from phact.experiments.chapter6.merit import Recommendation
+from phact.experiments.chapter6.state_feedback import STATE_FEEDBACK
 
 __all__ = ["RECOMMENDATIONS", "Recommendation"]
 
 RECOMMENDATIONS: tuple[Recommendation, ...] = (
+    STATE_FEEDBACK,
     pressure_feedback.RECOMMENDATION,
     semi_active_damper.RECOMMENDATION,
     damper_outside.RECOMMENDATION,
+    *DESIGN_RECOMMENDATIONS,
 )
-"""Every chapter 6 recommendation built, in the thesis's order; an item adds its entry here."""
+"""Every chapter 6 recommendation built, in the thesis's order; an item adds its entry here
+(the summary, ``phact.report.chapter6``, shows those whose ``ch6.<key>.*`` metrics exist)."""
