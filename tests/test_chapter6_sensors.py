@@ -361,3 +361,11 @@ def test_the_thesis_expectations_hold_where_it_states_them(measured):
         for figure in ("peak_current", "peak_spool_position", "peak_piston_force"):
             m = semi[f"{prefix}ch6.semi_active_damper.{figure}"]
             assert m.ours < 0.9 * m.expected
+
+
+def test_the_linear_commands_refuse_a_scenario_with_pressure_feedback() -> None:
+    """Eq. B.1's loops have no pressure term: `phact linearize` of such a scenario is refused,
+    naming what to do, rather than analysing another loop."""
+    with pytest.raises(ParameterError) as caught:
+        linear_source(str(ROOT / "examples" / "transient_pressure_feedback.toml"))
+    assert "pressure_feedback_gain" in str(caught.value)

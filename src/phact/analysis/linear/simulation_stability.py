@@ -46,12 +46,15 @@ def predicted_instability(simulation: Simulation) -> str | None:
     rigid payload, the loop closed with the controller's gains (eq. B.1, spool dynamics
     included) and its signal path's filters and amplifier lag. Returns None for open loop, a
     locked load, an actuator with parts the linear model does not describe (a line, a
-    regulator, another valve: it predicts nothing for them), or a stable prediction. The
+    regulator, another valve, a damper beyond the sensor or driven: it predicts nothing for
+    them), a controller with pressure feedback, or a stable prediction. The
     simulation still runs: the thesis itself ran unstable gains (Fig. 4-8d).
     """
     gains, load = simulation.controller.loop_gains, simulation.load
     if gains is None or not isinstance(load, RigidPayload) or not simulation.actuator.thesis_parts:
         return None
+    if getattr(simulation.controller, "pressure_feedback_gain", 0.0):
+        return None  # eq. B.1's loops do not hold the pressure feedback: it predicts nothing
     lp = linearize(simulation.actuator, load)
     # The signal path's filters and amplifier lag, if any, are states of the loop too.
     path = simulation.controller.linear_signal_path

@@ -121,6 +121,14 @@ def _scenario_parts(source: str) -> tuple[ActuatorParameters, Payload | None, Ga
             "Python with phact.model.linear.closed_loop(..., velocity_filter=..., "
             "force_filter=..., amplifier_bandwidth=...)",
         )
+    if getattr(controller, "pressure_feedback_gain", 0.0):
+        raise ParameterError(
+            "source", source,
+            "the scenario's controller feeds back the chamber pressures "
+            "(pressure_feedback_gain), which eq. B.1's loops leave out; remove it to analyse "
+            "the loop without, or linearize the compiled system numerically "
+            "(phact.analysis.testbench.small_signal.rest_poles)",
+        )
     payload = Payload(mass=load.mass, damping=load.damping)
     loops = controller.loop_gains
     gains = None if loops is None else Gains(*loops)
