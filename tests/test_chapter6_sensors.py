@@ -349,8 +349,12 @@ def test_the_thesis_expectations_hold_where_it_states_them(measured):
     assert ratio.ours == pytest.approx(0.140, abs=1e-3)
     outside = measured["ch6_damper_outside"]
     for prefix in ("", "rig."):
-        full = outside[f"{prefix}ch6.damper_outside.max_stable_stiffness"]
-        narrow = outside[f"{prefix}ch6.damper_outside.max_stable_stiffness.opening_20pct"]
+        # The square law has no slope at rest: as the baseline measures it, nothing changes.
+        rest = outside[f"{prefix}ch6.damper_outside.max_stable_stiffness"]
+        assert rest.ours == pytest.approx(rest.expected, rel=1e-9)
+        full = outside[f"{prefix}ch6.damper_outside.max_stable_stiffness.equivalent_damper"]
+        narrow = outside[
+            f"{prefix}ch6.damper_outside.max_stable_stiffness.equivalent_damper_20pct"]
         assert full.ours > full.expected
         assert narrow.ours > 2.0 * narrow.expected
         assert narrow.ours > 5.0 * full.ours

@@ -13,6 +13,7 @@ port. The runs (the catch, the backdriving push) keep the square law itself. Met
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 from phact.analysis.testbench.small_signal import stability_limit
@@ -84,8 +85,12 @@ def _figures(actuator: ActuatorParameters, beyond: bool) -> dict[str, float]:
     placed = outside(actuator) if beyond else actuator
     narrow = actuator.with_overrides(damper_opening=SMALL_OPENING)
     return {
-        "max_stable_stiffness": equivalent_stiffness_limit(actuator, beyond),
-        "max_stable_stiffness.opening_20pct": equivalent_stiffness_limit(narrow, beyond),
+        # As the baseline measures it: the square law has no slope at rest, so this small
+        # signal sees no damper on either side of the sensor.
+        "max_stable_stiffness": merit.max_stable_stiffness(placed).gain,
+        "max_stable_stiffness.equivalent_damper": equivalent_stiffness_limit(actuator, beyond),
+        "max_stable_stiffness.equivalent_damper_20pct": equivalent_stiffness_limit(narrow,
+                                                                                   beyond),
         "min_damping": _min_damping(actuator, beyond),
         "backdrive_force_force_feedback": merit.backdrive_force(placed, merit.ImpedanceLoop()),
         "catch_force_spike": merit.catch_force_spike(placed),
@@ -104,19 +109,25 @@ def damper_outside() -> Reproduction:
         base, ours = _figures(actuator, False), _figures(actuator, True)
         for figure, value in ours.items():
             unit = "N/m" if figure.startswith("max_stable_stiffness") else None
-            metrics.append(merit.merit_metric(
+            metric = merit.merit_metric(
                 KEY, figure, value, parameter_set=name, source=_SOURCE, baseline=base[figure],
                 unit=unit,
                 note=("the same actuator with the damper on the ram ('expected')" if
-                      math.isfinite(value) else "the push never moved the ram")))
+                      math.isfinite(value) else "the push never moved the ram"))
+            if "equivalent_damper" in figure:
+                metric = dataclasses.replace(metric, expected_formula=(
+                    "the same limit with the damper's b_eq at 1 ft/s on the ram, inside the "
+                    "force loop (this reproduction)"))
+            metrics.append(metric)
     return Reproduction(
         f"ch6_{KEY}", RECOMMENDATION.title,
         "Secs. 5.5.1, 6.2.3.1: the damper beyond the force transducer (not built on the rig).",
         "Each figure with the set's damper beyond the force sensor; 'expected' is the same "
-        "actuator with the damper on the ram, inside the force loop (the rig). Stiffness "
-        "limits and minimum damping take the damper as its describing-function damping at 1 "
-        "ft/s (at the set's opening and at 20 %); the catch and the backdriving push run the "
-        "square law.",
+        "actuator with the damper on the ram, inside the force loop (the rig). The stiffness "
+        "limit as the baseline measures it sees no damper (no slope at rest); its "
+        "'equivalent_damper' variants and the minimum damping take the damper as its "
+        "describing-function damping at 1 ft/s (at the set's opening and at 20 %); the catch "
+        "and the backdriving push run the square law.",
         metrics=metrics,
         settings={"damper": "environment_side", "small opening": f"{SMALL_OPENING}"},
     )

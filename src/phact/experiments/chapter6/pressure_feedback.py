@@ -9,6 +9,7 @@ the figures of merit (``merit``) against the unchanged actuator of the same set.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -159,10 +160,14 @@ def pressure_feedback() -> Reproduction:
         base, ours = _figures(actuator, 0.0), _figures(actuator, PRESSURE_GAIN)
         for figure, value in ours.items():
             unit = "1" if figure == "position_loop_damping_ratio" else None
-            metrics.append(merit.merit_metric(
+            metric = merit.merit_metric(
                 KEY, figure, value, parameter_set=name, source=_SOURCE, baseline=base[figure],
                 unit=unit,
-                note="" if math.isfinite(value) else "not reached within the search"))
+                note="" if math.isfinite(value) else "not reached within the search")
+            if figure == "position_loop_damping_ratio":
+                metric = dataclasses.replace(metric, expected_formula=(
+                    "the same loop without the pressure feedback (this reproduction)"))
+            metrics.append(metric)
         gain, found = largest_stable_gain(actuator)
         metrics.append(merit.merit_metric(
             KEY, "largest_stable_pressure_gain", gain, parameter_set=name, source=_SOURCE,

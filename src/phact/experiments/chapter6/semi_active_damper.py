@@ -14,6 +14,7 @@ catch (Fig. 5-8) and the figures of merit under the two-input law complete it. M
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -102,11 +103,16 @@ def semi_active_damper() -> Reproduction:
         base["catch_force_spike"] = merit.catch_force_spike(actuator)
         ours["catch_force_spike"] = merit.catch_force_spike(driven, TwoInputLoop())
         for figure, value in ours.items():
-            metrics.append(merit.merit_metric(
+            metric = merit.merit_metric(
                 KEY, figure, value, parameter_set=name, source=_SOURCE, baseline=base[figure],
                 unit=_UNITS.get(figure),
                 note="'expected': the impedance law rendering K and B with the servovalve, "
-                     "the damper on the ram at the set's opening"))
+                     "the damper on the ram at the set's opening")
+            if figure in _UNITS:  # not a figure of merit: its expected is this test's
+                metric = dataclasses.replace(metric, expected_formula=(
+                    "the impedance law rendering K and B with the servovalve on the unchanged "
+                    "actuator, the same test (this reproduction)"))
+            metrics.append(metric)
     return Reproduction(
         f"ch6_{KEY}", RECOMMENDATION.title,
         "Secs. 6.2.3, 6.3.2.2: the damper's flow area as a second input (not built on the rig).",
