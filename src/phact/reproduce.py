@@ -35,6 +35,7 @@ from phact.experiments import (
 )
 from phact.experiments.base import Metric, Reproduction
 from phact.experiments.chapter6 import baseline as ch6_baseline
+from phact.experiments.chapter6 import damper_outside, pressure_feedback, semi_active_damper
 from phact.experiments.chapter6 import design as ch6_design
 from phact.experiments.chapter6 import friction as ch6_friction
 from phact.experiments.chapter6 import lead_lag as ch6_lead_lag
@@ -232,6 +233,9 @@ REGISTRY: tuple[Entry, ...] = (
     Entry("ch6_zwidth", ch6_zwidth.passivity, fig_ch6.plot_z_width_maps, cost=3.0),
     Entry("ch6_state_feedback", ch6_state_feedback.state_feedback_impedance,
           fig_ch6.plot_sweeps, cost=3.0),
+    Entry("ch6_pressure_feedback", pressure_feedback.pressure_feedback, cost=3.0),
+    Entry("ch6_semi_active_damper", semi_active_damper.semi_active_damper, cost=2.5),
+    Entry("ch6_damper_outside", damper_outside.damper_outside, cost=3.0),
     Entry("ch6_valves", ch6_valves.valve_choices, fig_ch6_items.plot_valve_choices, cost=3.5),
     Entry("ch6_friction", ch6_friction.friction_laws, fig_ch6_items.plot_friction_laws,
           cost=6.5),

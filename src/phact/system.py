@@ -11,9 +11,9 @@ array. So a new user's first run compiles once, whatever the thesis's experiment
 and a batch may mix kinds.
 
 State array: [x, v, P_L, P_R, z | load | controller | valve | chamber | line | supply |
-friction states]. Parameter array: [actuator | layout | load | controller | signal | valve |
-orifice | chamber | line | supply | friction]; the actuator block starts at 0, so the model
-reads it with its own indices, and each component gets its block's offset.
+friction states | damper states]. Parameter array: [actuator | layout | load | controller |
+signal | valve | orifice | chamber | line | supply | friction | damper]; the actuator block
+starts at 0, so the model reads it with its own indices, and each component gets its block's offset.
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ import numpy as np
 # The built-in components register themselves on import: the system composes them all.
 import phact.chambers
 import phact.control
+import phact.dampers
 import phact.friction
 import phact.lines
 import phact.loads
@@ -135,9 +136,9 @@ def state_parts(
     actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller
 ) -> tuple[Component, ...]:
     """The components with states of their own, in the order their states follow the
-    actuator's five: load, controller, valve, chamber, line, supply, friction."""
+    actuator's five: load, controller, valve, chamber, line, supply, friction, damper."""
     return (load, controller, actuator.valve, actuator.chamber, actuator.line, actuator.supply,
-            actuator.friction)
+            actuator.friction, actuator.damper)
 
 
 def n_states(
@@ -154,7 +155,7 @@ def layout_vector(
     """The layout block: each component's kind code and where its parameters and states start.
 
     The component blocks follow the actuator's parameters and this block, in the order load,
-    controller, signal, valve, orifice, chamber, line, supply, friction (see
+    controller, signal, valve, orifice, chamber, line, supply, friction, damper (see
     :func:`parameter_vector`);
     their states follow the actuator's in the order of :func:`state_parts`.
     """
@@ -168,6 +169,7 @@ def layout_vector(
     line_at = chamber_at + actuator.chamber.parameters().size
     supply_at = line_at + actuator.line.parameters().size
     friction_at = supply_at + actuator.supply.parameters().size
+    damper_at = friction_at + actuator.friction.parameters().size
     valve_states_at = model.N_STATES + load.N_STATES + controller.N_STATES
     chamber_states_at = valve_states_at + actuator.valve.N_STATES
     line_states_at = chamber_states_at + actuator.chamber.N_STATES
@@ -202,6 +204,10 @@ def layout_vector(
         _system_kernels.FRICTION_AT: friction_at,
         _system_kernels.FRICTION_STATES_AT: supply_states_at + actuator.supply.N_STATES,
         _system_kernels.FRICTION_STICKS: 1.0 if actuator.friction.STICKS else 0.0,
+        _system_kernels.DAMPER_KIND: kind_code(type(actuator.damper)),
+        _system_kernels.DAMPER_AT: damper_at,
+        _system_kernels.DAMPER_STATES_AT: (supply_states_at + actuator.supply.N_STATES
+                                           + actuator.friction.N_STATES),
     }
     for index, value in values.items():
         layout[index - LAYOUT_AT] = value
@@ -212,7 +218,7 @@ def parameter_vector(
     actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller
 ) -> np.ndarray:
     """[actuator | layout | load | controller | signal | valve | orifice | chamber | line |
-    supply | friction] as one SI array (the actuator block packed by
+    supply | friction | damper] as one SI array (the actuator block packed by
     ``phact.model.actuator.pack_actuator``)."""
     return np.concatenate(
         [
@@ -227,6 +233,7 @@ def parameter_vector(
             actuator.line.parameters(),
             actuator.supply.parameters(),
             actuator.friction.parameters(),
+            actuator.damper.parameters(),
         ]
     )
 

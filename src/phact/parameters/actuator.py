@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from phact.chambers import ChamberLaw, MeanPressureChamber
+from phact.dampers import ActuatorSideDamper, Damper
 from phact.elements.chamber import chamber_volumes
 from phact.elements.damper import damper_force_coefficient
 from phact.errors import ParameterError
@@ -110,6 +111,10 @@ class ActuatorParameters:
     friction: Friction = field(default_factory=CoulombFriction)
     """The seals' friction law (``[friction]``; default the thesis's Coulomb friction with
     stick/slip at the stiction and slip levels)."""
+    damper: Damper = field(default_factory=ActuatorSideDamper)
+    """Where the damper sits and how its orifice is set (``[damper]``; default the thesis's:
+    the set's opening, inside the force loop). With ``damper_installed`` false it has no
+    force to place (c = 0), whatever its kind."""
     sources: dict[str, str] = field(default_factory=dict, compare=False, repr=False)
     uncertainties: dict[str, float] = field(default_factory=dict, compare=False, repr=False)
     """1-sigma uncertainty of the values that carry one (identified values), SI, by field."""
@@ -128,6 +133,7 @@ class ActuatorParameters:
             ("line", Line, "lines", 'LumpedLine(length=2.0, diameter=0.004)'),
             ("supply", Supply, "supplies", "Regulator(droop=3.4e4, volume=2e-5)"),
             ("friction", Friction, "friction", "StribeckFriction(stribeck_velocity=1e-3)"),
+            ("damper", Damper, "dampers", "EnvironmentSideDamper()"),
         ):
             if not isinstance(getattr(self, name), base):
                 raise ParameterError(name, getattr(self, name), f"must be a {name} component "
@@ -211,12 +217,14 @@ class ActuatorParameters:
         line: Line | None = None,
         supply: Supply | None = None,
         friction: Friction | None = None,
+        damper: Damper | None = None,
     ) -> ActuatorParameters:
         """A copy with the given parts replaced (a valve, an orifice law, a chamber law, a
-        line, a supply, a friction law)."""
+        line, a supply, a friction law, the damper's mounting and drive)."""
         changes = {name: part for name, part in
                    (("valve", valve), ("orifice", orifice), ("chamber", chamber),
-                    ("line", line), ("supply", supply), ("friction", friction))
+                    ("line", line), ("supply", supply), ("friction", friction),
+                    ("damper", damper))
                    if part is not None}
         return dataclasses.replace(self, **changes)
 
@@ -225,14 +233,15 @@ class ActuatorParameters:
         chamber law, no line, an ideal supply and Coulomb friction."""
         return dataclasses.replace(self, valve=SpoolValve(), orifice=IncompressibleOrifice(),
                                    chamber=MeanPressureChamber(), line=NoLine(),
-                                   supply=IdealSupply(), friction=CoulombFriction())
+                                   supply=IdealSupply(), friction=CoulombFriction(),
+                                   damper=ActuatorSideDamper())
 
     @property
     def thesis_parts(self) -> bool:
         """Whether its valve, orifice law, chamber law, line and supply are all the thesis's:
         then the thesis's linear model (chapter 4) describes it."""
         return all(getattr(self, part).is_thesis
-                   for part in ("valve", "orifice", "chamber", "line", "supply"))
+                   for part in ("valve", "orifice", "chamber", "line", "supply", "damper"))
 
     def with_supply_pressure(self, pressure: float) -> ActuatorParameters:
         """A copy supplied at ``pressure`` Pa (absolute), with P_av and rho_av kept at their

@@ -8,6 +8,7 @@ report's summary (``phact.report.chapter6``) reads with the metrics named ``ch6.
 from __future__ import annotations
 
 # Each item's module holds its Recommendation(s); imported after merit, which they all use.
+from phact.experiments.chapter6 import damper_outside, pressure_feedback, semi_active_damper
 from phact.experiments.chapter6.design import DESIGN_RECOMMENDATIONS
 from phact.experiments.chapter6.friction import FRICTION
 from phact.experiments.chapter6.lead_lag import LEAD_LAG
@@ -19,6 +20,9 @@ __all__ = ["RECOMMENDATIONS", "Recommendation"]
 
 RECOMMENDATIONS: tuple[Recommendation, ...] = (
     STATE_FEEDBACK,
+    pressure_feedback.RECOMMENDATION,
+    semi_active_damper.RECOMMENDATION,
+    damper_outside.RECOMMENDATION,
     VALVES,
     FRICTION,
     LEAD_LAG,
