@@ -116,3 +116,25 @@ def test_the_command_fits_80_columns(name, tmp_path):
     assert "…" not in result.stdout, "rich cut a cell to fit"
     for text in whole:
         assert text in result.stdout, f"{text!r} not printed whole at {WIDTH} columns"
+
+
+def test_the_status_table_fits_80_columns_with_a_long_set_name():
+    """The full report's sets include "thesis1983 with delta_h = 0.76 (printed)" (40
+    characters): its name wraps, every count column stays whole."""
+    from rich.console import Console
+
+    from phact.cli.reproduce import status_table
+    from phact.experiments.base import Metric, Reproduction
+    from phact.experiments.delta_h import PRINTED_SET
+
+    metrics = [Metric("fig4_5.x", 1.0, "1", "Fig. 4-5", thesis=1.0, parameter_set=PRINTED_SET),
+               Metric("table5_1.y", 2.0, "1", "Table 5-I")]
+    console = Console(width=WIDTH, record=True)
+    console.print(status_table([Reproduction("k", "t", "c", "n", metrics=metrics)]))
+    text = console.export_text()
+    assert max(len(line) for line in text.splitlines()) <= WIDTH
+    assert "…" not in text
+    header = next(line for line in text.splitlines() if "parameter set" in line)
+    assert header.split() == ["parameter", "set", "chapter", "agrees", "misprint",
+                              "explained", "unexplained", "no.", "all"]
+    assert "delta_h = 0.76" in text

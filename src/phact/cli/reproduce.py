@@ -133,7 +133,8 @@ def status_table(reproductions: Sequence[Reproduction]) -> Table:
     table = Table(title="Status of every number, per chapter and parameter set",
                   box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False,
                   collapse_padding=True)
-    table.add_column("parameter set", no_wrap=True)
+    # A long set name ("thesis1983 with delta_h = 0.76 (printed)") wraps at its spaces.
+    table.add_column("parameter set", max_width=18, overflow="fold")
     table.add_column("chapter")
     for status in (*STATUSES, "all"):
         header = status.replace("no thesis number", "no\nthesis\nno.")
