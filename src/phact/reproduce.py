@@ -32,6 +32,7 @@ from phact.experiments import (
     chapter5_stiffness,
     delta_h,
     rig,
+    rig_position,
 )
 from phact.experiments.base import Metric, Reproduction
 from phact.experiments.chapter6 import baseline as ch6_baseline
@@ -227,6 +228,7 @@ REGISTRY: tuple[Entry, ...] = (
     Entry("fig6_3", chapter5_damping.valve_selection_chart, fig_damping.plot_valve_selection_chart),
     Entry("rig_table4_1", rig.rig_frequency_response, fig4.plot_bode_family, cost=3.0),
     Entry("rig_force_loop", rig.force_loop_limits, fig_rig.plot_force_loop_limits, cost=4.0),
+    Entry("rig_position_loop", rig_position.rig_position_loop, cost=1.0),
     Entry("rig_table5_1", rig.rig_impedance, fig_map.plot_impedance_map, cost=12.0),
     Entry("ch6_baseline", ch6_baseline.baseline, fig_ch6.plot_figures_of_merit, cost=1.5),
     Entry("ch6_zwidth", ch6_zwidth.passivity, fig_ch6.plot_z_width_maps, cost=3.0),
