@@ -6,11 +6,13 @@ import math
 
 import pytest
 
+from phact.control.base import dimensional_gain
 from phact.experiments import rig_position
 from phact.experiments.rig_calibration import RIG_SET
 from phact.lines import NoLine
 from phact.parameters import load_parameter_set, load_payload
-from phact.parameters.reference import dimensionless_position_gain
+from phact.parameters.reference import dimensionless_position_gain, reference_variables
+from phact.units import convert
 from phact.valves.jet_pipe import JetPipeValve
 
 
@@ -101,3 +103,48 @@ def test_rig_position_loop_metrics_set_the_limit_against_table4_1() -> None:
         pytest.approx(0.1330, rel=0.01))
     assert metrics["rig.position_loop.linear_valve_gain_ratio"].ours == pytest.approx(
         metrics["rig.position_loop.linear_valve_gain_ratio"].expected, rel=0.02)
+
+
+def test_describing_functions_reduce_to_the_linear_valve_and_to_rest(rig_set, payload) -> None:
+    """The linear valve's first harmonic is its slope at any amplitude; the jet-pipe's tends to
+    its null slope for a small cycle and falls below it as the jet covers a receiver (tanh:
+    first harmonic 1 - (k a)^2/4 for small k a, k = 3.18)."""
+    gain, frequency = 0.0914, 5.4  # k_x = 1.3 (28 mA/ft), the cycle's 5.4 Hz
+    linear = rig_set.with_parts(valve=JetPipeValve(null_gain=1.0))
+    plain = rig_position.at_rest(linear, payload, linear.average_pressure)
+    for amplitude in (1e-3, 0.02, 0.05):
+        model = rig_position.describing_function_model(linear, payload, amplitude, gain,
+                                                       frequency)
+        assert model.flow_gain == pytest.approx(plain.flow_gain, rel=1e-6)
+    null = rig_position.at_rest(rig_set, payload, rig_set.average_pressure).flow_gain
+    small = rig_position.describing_function_model(rig_set, payload, 1e-4, gain, frequency)
+    assert small.flow_gain == pytest.approx(null, rel=1e-3)
+    # 20 mm at 5.4 Hz: Z = K_s K X / sqrt(1 + (w T)^2) = 0.0518 * 0.0914 * 0.02 / 1.12.
+    spool = 0.0518 * gain * 0.02 / math.hypot(1.0, 2 * math.pi * frequency * 8e-3)
+    ka = 3.183 * spool / rig_set.max_spool_position
+    model = rig_position.describing_function_model(rig_set, payload, 0.02, gain, frequency)
+    assert model.flow_gain / null == pytest.approx(1.0 - ka**2 / 4.0, abs=0.01)
+    # The open valve's flow-pressure slope adds to the leakage, none at a vanishing cycle.
+    assert small.leakage == pytest.approx(plain.leakage, rel=1e-2)
+    assert model.leakage > 1.5 * plain.leakage
+
+
+def test_describing_function_amplitude_is_fig3_14_cycle_on_the_rig(rig_set, payload) -> None:
+    """Fig. 3-14's k_x = 1.3 on the rig set as shipped (damper fitted): the cycle sits where
+    the damper's 8 c V/(3 pi), the jet-pipe's falling first harmonic and the open valve's
+    pressure slope lift the critical gain to 28 mA/ft. First-harmonic balance on a nearly
+    sinusoidal cycle: amplitude within 10 %, frequency within 10 % (38 mm, 5.5 Hz by the
+    describing functions; 37 mm, 5.2 Hz simulated)."""
+    from phact.analysis.testbench.response import limit_cycle
+    from phact.experiments.chapter6.friction import fig3_14_run
+
+    shipped = load_parameter_set(RIG_SET)
+    ref = reference_variables(shipped)
+    gain = dimensional_gain(1.3, ref.position, ref.current)  # 28 mA/ft (Sec. 3.3.5.4)
+    assert gain == pytest.approx(convert(28.0, "mA/ft", "A/m"), rel=0.01)
+    amplitude, frequency = rig_position.describing_function_amplitude(shipped, payload, gain)
+    run = fig3_14_run(shipped, 1.3)
+    cycle = limit_cycle(run.time, run["position"], after=1.0)
+    assert 2.0 * amplitude == pytest.approx(cycle.amplitude, rel=0.1)
+    assert frequency == pytest.approx(1.0 / cycle.period, rel=0.1)
+    assert 0.03 < cycle.amplitude < 0.045
