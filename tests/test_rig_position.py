@@ -91,18 +91,18 @@ def test_rig_position_loop_metrics_set_the_limit_against_table4_1() -> None:
     rep = rig_position.rig_position_loop()
     metrics = {m.name: m for m in rep.metrics}
     for case in rig_position.CASES:
-        metric = metrics[f"rig.position_loop.{case}.critical_position_gain"]
+        metric = metrics[f"rig.position_loop_4_4_1.{case}.critical_position_gain"]
         # The thesis prints no critical gain: Table 4-I's model's is phact's, in expected.
         assert metric.thesis is None and metric.parameter_set == RIG_SET
         assert metric.ours < metric.expected
         assert metric.explained_by == rig_position.EXPLAINED
     # Table 4-I's fourth-order limits (15.1, 28.9, 40.5 mA/ft: table4_1.*_with_spool).
-    assert metrics["rig.position_loop.no_damper.critical_position_gain"].expected == (
+    assert metrics["rig.position_loop_4_4_1.no_damper.critical_position_gain"].expected == (
         pytest.approx(0.04948, rel=0.01))
-    assert metrics["rig.position_loop.damper_0.63.critical_position_gain"].expected == (
+    assert metrics["rig.position_loop_4_4_1.damper_0.63.critical_position_gain"].expected == (
         pytest.approx(0.1330, rel=0.01))
-    assert metrics["rig.position_loop.linear_valve_gain_ratio"].ours == pytest.approx(
-        metrics["rig.position_loop.linear_valve_gain_ratio"].expected, rel=0.02)
+    assert metrics["rig.position_loop_4_4_1.linear_valve_gain_ratio"].ours == pytest.approx(
+        metrics["rig.position_loop_4_4_1.linear_valve_gain_ratio"].expected, rel=0.02)
 
 
 def test_describing_functions_reduce_to_the_linear_valve_and_to_rest(rig_set, payload) -> None:

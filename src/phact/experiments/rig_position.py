@@ -10,7 +10,9 @@ fitted G_o and B_o), which the thesis says predicted the hardware's limit "quite
 4.4.1). Two ratios split the cause between the jet-pipe valve and the lines: the gain enters
 the characteristic polynomial only as G_o K_aK_x (Fig. 4-7), so the limit scales as 1/G_o and
 the linear valve's limit over the rig's is the null gain; and the limit with the lines over
-the limit without them (docs/rig.md, "The position loop").
+the limit without them. Past the limit, Fig. 3-14's runs on the set are set against the
+amplitude at which the non-linearities' describing functions lift the critical gain to the
+loop's (docs/rig.md, "The position loop").
 """
 
 from __future__ import annotations
@@ -220,7 +222,7 @@ def _cycle_metrics(rig: ActuatorParameters, payload: float, kx: float, run) -> l
     amplitude, frequency = describing_function_amplitude(rig, payload, gain)
     cycle = limit_cycle(np.asarray(run.time), np.asarray(run["position"]),
                         after=LIMIT_CYCLE_SETTLE)
-    key = f"rig.position_loop.kx_{kx:g}"
+    key = f"rig.position_loop_4_4_1.kx_{kx:g}"
     source = ("Sec. 3.3.5.4, p. 61: Fig. 3-14's loop; 'the real actuator comes to rest near "
               "the command position'")
     how = ("eqs. 4.3-4.5 with describing functions (the jet-pipe opening's first harmonic, "
@@ -266,7 +268,7 @@ def rig_position_loop() -> Reproduction:
         table = critical_gain(loop_transfer_function(lp, "position", spool_dynamics=True))
         kx = dimensionless_position_gain(rig, limit.gain)
         metrics.append(thesis_metric(
-            f"rig.position_loop.{case}.critical_position_gain", limit.gain, "A/m", "mA/ft",
+            f"rig.position_loop_4_4_1.{case}.critical_position_gain", limit.gain, "A/m", "mA/ft",
             _SOURCE, parameter_set=RIG_SET, expected=table.gain,
             expected_formula=f"Table 4-I ({case}), Fig. 4-7 fourth order (T = 8 ms): the exact "
             "crossing of its characteristic polynomial (table4_1.*.critical_position_gain_"
@@ -285,7 +287,7 @@ def rig_position_loop() -> Reproduction:
         ))
     nominal = limits["no_damper"]
     metrics.append(Metric(
-        "rig.position_loop.crossing_frequency", nominal.frequency, "Hz", _SOURCE,
+        "rig.position_loop_4_4_1.crossing_frequency", nominal.frequency, "Hz", _SOURCE,
         parameter_set=RIG_SET,
         note="the frequency of the pair that crosses at the rig's limit, damper removed: the "
         "oscillation Fig. 3-14's loop shows on the rig set (about 5 Hz)",
@@ -294,7 +296,7 @@ def rig_position_loop() -> Reproduction:
     linear_valve = position_limit(bare.with_parts(valve=JetPipeValve(null_gain=1.0)), payload)
     null_gain = rig.valve.null_gain
     metrics.append(Metric(
-        "rig.position_loop.linear_valve_gain_ratio", linear_valve.gain / nominal.gain, "1",
+        "rig.position_loop_4_4_1.linear_valve_gain_ratio", linear_valve.gain / nominal.gain, "1",
         "Fig. 4-7: K_aK_x enters the characteristic polynomial only as G_o K_aK_x",
         parameter_set=RIG_SET, expected=null_gain,
         expected_formula="the jet-pipe's null gain (valve.null_gain): its flow gain at null "
@@ -306,7 +308,7 @@ def rig_position_loop() -> Reproduction:
     ))
     no_line = position_limit(bare.with_parts(line=NoLine()), payload)
     metrics.append(Metric(
-        "rig.position_loop.line_gain_ratio", nominal.gain / no_line.gain, "1",
+        "rig.position_loop_4_4_1.line_gain_ratio", nominal.gain / no_line.gain, "1",
         "Sec. 4.4.2, p. 80: 'transport delay in the air supply lines'",
         parameter_set=RIG_SET,
         note="the rig's limit with its 1 m x 4 mm lines over that without them, damper "
@@ -328,7 +330,7 @@ def rig_position_loop() -> Reproduction:
         "gain of Table 4-I's own linear model; and the same limit with the linear valve and "
         "without the lines, to say which part sets it; and Fig. 3-14's runs on the set as it "
         "is (damper fitted), their limit cycle set against the describing functions' "
-        "amplitude. No figure.",
+        "amplitude; the figure shows those runs.",
         runs=runs, metrics=metrics,
         settings={"parameter set": RIG_SET, "linear set": LINEAR_SET,
                   "search": f"K_aK_x {SEARCH_GAINS_MA_PER_FT[0]:g} to "
