@@ -134,7 +134,7 @@ def test_the_status_table_fits_80_columns_with_a_long_set_name():
     text = console.export_text()
     assert max(len(line) for line in text.splitlines()) <= WIDTH
     assert "…" not in text
-    header = next(line for line in text.splitlines() if "parameter set" in line)
+    header = next(line for line in text.splitlines() if line.startswith("parameter set"))
     assert header.split() == ["parameter", "set", "chapter", "agrees", "misprint",
                               "explained", "unexplained", "no.", "all"]
     assert "delta_h = 0.76" in text
