@@ -160,6 +160,19 @@ def test_summary_sets_each_item_against_the_baseline_of_its_own_set():
     assert active[0].direction("min_damping") == -1
 
 
+def test_an_item_figure_is_set_against_the_items_own_run_of_the_unchanged_actuator():
+    """peak_current has no ch6.baseline: the semi-active damper's metric carries the current
+    the servovalve alone needs for the same impedance as its ``expected``."""
+    rec = merit.Recommendation("semi", "a semi-active damper", "6.2.3", "less valve work")
+    current = Metric("ch6.semi.peak_current", 0.8e-3, "A", "s", expected=1.0e-3,
+                     expected_formula="the servovalve alone, same K and B")
+    rows = summary_rows([current], [rec])
+    assert rows[0].change("peak_current") == pytest.approx(-0.2)
+    assert rows[0].verdict == "better"  # less current is better
+    # Without its own unchanged run the figure is not compared.
+    assert summary_rows([_metric("ch6.semi.peak_current", 0.8e-3)], [rec]) == []
+
+
 def test_summary_shows_every_registered_recommendation_with_metrics():
     keys = [r.key for r in RECOMMENDATIONS]
     assert "state_feedback" in keys and "stiffer_cylinder" in keys

@@ -16,10 +16,13 @@ from html import escape
 
 from phact.experiments.base import Metric
 from phact.experiments.chapter6 import RECOMMENDATIONS, Recommendation
-from phact.experiments.chapter6.merit import FIGURES, RIG_SET, parse_metric_name
+from phact.experiments.chapter6.merit import FIGURES, ITEM_FIGURES, RIG_SET, parse_metric_name
 from phact.parameters import THESIS_SET
 
-__all__ = ["CHANGE_THRESHOLD", "SummaryRow", "summary_html", "summary_rows"]
+__all__ = ["CHANGE_THRESHOLD", "SUMMARY_FIGURES", "SummaryRow", "summary_html", "summary_rows"]
+
+SUMMARY_FIGURES = FIGURES + ITEM_FIGURES
+"""The summary's columns: the shared figures of merit, then those only some items measure."""
 
 CHANGE_THRESHOLD = 0.05
 """A figure moved when it changed by more than this fraction of the baseline (5 %): below it,
@@ -55,7 +58,7 @@ class SummaryRow:
         change = self.change(figure)
         if change is None or abs(change) <= CHANGE_THRESHOLD:
             return 0
-        known = next(f for f in FIGURES if f.name == figure)
+        known = next(f for f in SUMMARY_FIGURES if f.name == figure)
         if known.floor is not None and self.figures[figure][0] < known.floor:
             return -1  # past the floor: a negative damping is an active port, not a low one
         return 1 if change * known.better > 0 else -1
@@ -78,23 +81,29 @@ def _set_of(metric: Metric) -> str:
 def summary_rows(metrics: Iterable[Metric],
                  recommendations: Sequence[Recommendation] = RECOMMENDATIONS
                  ) -> list[SummaryRow]:
-    """The rows: each recommendation with metrics, per set (the thesis's model first)."""
-    names = {f.name for f in FIGURES}
-    values: dict[tuple[str, str, str], float] = {}
+    """The rows: each recommendation with metrics, per set (the thesis's model first).
+
+    A shared figure is set against ``ch6.baseline``; an item's own figure (``ITEM_FIGURES``)
+    against the item's run of the unchanged actuator, its metric's ``expected``."""
+    names = {f.name for f in SUMMARY_FIGURES}
+    own = {f.name for f in ITEM_FIGURES}
+    values: dict[tuple[str, ...], float] = {}
     for metric in metrics:
         parsed = parse_metric_name(metric.name)
-        if parsed is not None and parsed.figure in names:
-            values[(parsed.item, _set_of(metric), parsed.figure)] = metric.ours
+        if parsed is None or parsed.figure not in names:
+            continue
+        values[(parsed.item, _set_of(metric), parsed.figure)] = metric.ours
+        if parsed.figure in own and metric.expected is not None:
+            values[("baseline", _set_of(metric), parsed.figure, parsed.item)] = metric.expected
     rows = []
     for rec in recommendations:
         for set_name in (THESIS_SET, RIG_SET):
-            figures = {
-                f.name: (values[(rec.key, set_name, f.name)],
-                         values[("baseline", set_name, f.name)])
-                for f in FIGURES
-                if (rec.key, set_name, f.name) in values
-                and ("baseline", set_name, f.name) in values
-            }
+            figures = {}
+            for f in SUMMARY_FIGURES:
+                base_key = (("baseline", set_name, f.name, rec.key) if f.name in own
+                            else ("baseline", set_name, f.name))
+                if (rec.key, set_name, f.name) in values and base_key in values:
+                    figures[f.name] = (values[(rec.key, set_name, f.name)], values[base_key])
             if figures:
                 rows.append(SummaryRow(rec, set_name, figures))
     return rows
@@ -114,7 +123,7 @@ def summary_html(metrics: Iterable[Metric]) -> str:
     rows = summary_rows(list(metrics))
     if not rows:
         return ""
-    used = [f for f in FIGURES if any(f.name in r.figures for r in rows)]
+    used = [f for f in SUMMARY_FIGURES if any(f.name in r.figures for r in rows)]
     head = ("<tr><th>recommendation</th><th>the thesis expects</th><th>set</th>"
             + "".join(f"<th>{escape(f.title)}</th>" for f in used)
             + "<th>verdict</th></tr>")

@@ -145,8 +145,10 @@ def lead_lag_limits() -> Reproduction:
             words = (f"unstable from here, a pair at {limit.frequency:.3g} Hz crossing"
                      if limit.found else "stable up to the largest gain searched (a lower "
                      "bound)")
+            # The lag is the item's answer: its gain limit under the plain name, as below.
+            gain_label = "max_stable_force_gain" + ("" if name == HEADLINE else f".{name}")
             metrics.append(merit_metric(
-                ITEM, f"max_stable_force_gain.{name}", limit.gain, parameter_set=set_name,
+                ITEM, gain_label, limit.gain, parameter_set=set_name,
                 unit="A/N", baseline=plain.gain,
                 source="Sec. 6.3.2.1, p. 117, and Sec. 4.4.2's high-frequency oscillation",
                 note=f"K_aK_F at which the soft impedance loop (K_x = 30 lbf/ft) goes unstable "

@@ -74,6 +74,7 @@ __all__ = [
     "DAMPING_VELOCITY",
     "FIGURES",
     "FORCE_GAIN",
+    "ITEM_FIGURES",
     "PAYLOAD",
     "RIG_SET",
     "SOFT_STIFFNESS",
@@ -499,6 +500,16 @@ FIGURES: tuple[Figure, ...] = (
 )
 """The figures every item may report, in the summary's column order; an item reports those
 that its change can move (others are left out of its row)."""
+
+ITEM_FIGURES: tuple[Figure, ...] = (
+    Figure("max_stable_force_gain", "A/N", "mA/lbf", +1,
+           "largest stable force gain K_aK_F (soft impedance loop)"),
+    Figure("peak_current", "A", "mA", -1,
+           "servovalve peak current, same rendered impedance"),
+)
+"""Figures only some items measure, each against the item's own run of the unchanged actuator
+(its metric's ``expected``), not against ``ch6.baseline``: the summary shows them after
+``FIGURES``."""
 
 _FIGURE = {f.name: f for f in FIGURES}
 
