@@ -246,10 +246,22 @@ def component_class(slot: str, kind: str) -> type[Component]:
     return _REGISTRY[slot][kind]
 
 
+_CODES: dict[tuple[str, int], dict[str, int]] = {}
+"""Kind codes of each slot at a registry version: every run packs one per part, and sorting
+the slot's kinds each time cost an impedance map several percent of its time."""
+
+
 def kind_code(cls: type[Component]) -> int:
     """The compiled system's code for a registered class: 1 + its place among its slot's
     sorted kinds (0 is no component)."""
-    return 1 + kinds(cls.SLOT.name).index(cls.KIND)
+    slot = cls.SLOT.name
+    codes = _CODES.get((slot, _VERSION[0]))
+    if codes is None:
+        codes = {kind: 1 + place for place, kind in enumerate(kinds(slot))}
+        _CODES[(slot, _VERSION[0])] = codes
+    if cls.KIND not in codes:
+        raise ValueError(f"{cls.__qualname__} ({cls.KIND!r}) is not registered in {slot!r}")
+    return codes[cls.KIND]
 
 
 def registry_version() -> int:

@@ -301,7 +301,9 @@ def _reproduce_in_parallel(
     """This process is one of the ``jobs`` workers, spawned processes the others: it starts on
     the longest entry while they are still importing, and a worker that finishes is handed
     the next entry at once. Ctrl-C stops them all (figures are written whole or not at all)."""
-    load_kernels()  # compiled here, so that workers only load them
+    # Compiled here, so that workers only load them; no reproduction summarizes, so the
+    # summary batch is not compiled for them.
+    load_kernels(summaries=False)
     waiting = sorted(range(len(entries)), key=lambda i: -entries[i].cost)
     lock = threading.Lock()
     done: dict[int, Section] = {}

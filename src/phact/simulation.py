@@ -372,16 +372,17 @@ def _check_chunk(chunk: int) -> None:
         raise ParameterError("chunk", chunk, "must be a whole number of runs >= 1, e.g. 4096")
 
 
-def load_kernels() -> None:
+def load_kernels(summaries: bool = True) -> None:
     """Compile the one system and its integrators now, or load them from the disk cache
-    (``PHACT_CACHE_DIR``): what a worker process runs once before its first chunk."""
+    (``PHACT_CACHE_DIR``): what a worker process runs once before its first chunk.
+    ``summaries=False`` leaves the summary batch to its first use (``precompile``)."""
     params = load_parameter_set(THESIS_SET)
     simulation = Simulation(
         params, Immobilized(), OpenLoop(Step(0.0)), InitialState.at_null(params)
     )
     precompile(
         simulation.kernels, simulation.state_vector(), simulation.mode_vector(),
-        simulation.parameter_vector(),
+        simulation.parameter_vector(), summaries=summaries,
     )
 
 

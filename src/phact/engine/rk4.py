@@ -45,14 +45,19 @@ def compile_rk4(kernels) -> tuple:
     return module.integrate, module.integrate_batch, module.summarize_batch
 
 
-def precompile(kernels, y0, mode0, p) -> None:
+def precompile(kernels, y0, mode0, p, summaries: bool = True) -> None:
     """Compile (or load from the disk cache) the single-run and batch integrators of
     ``kernels`` now, with one step of the system ``y0``/``mode0``/``p``: worker processes
-    started afterwards load them instead of compiling them again."""
+    started afterwards load them instead of compiling them again. ``summaries=False`` leaves
+    out the summary batch (``summarize_batch``), for work that never summarizes (the
+    thesis's reproductions): it is compiled on first use instead, and a first run from an
+    empty cache is spared its compilation (about a tenth of the integrators')."""
     solver, recording = RK4(step=1e-6), Recording(interval=1e-6)
     solver.integrate(kernels, y0, mode0, p, 1e-6, recording)
     solver.integrate_batch(kernels, y0[None, :], mode0[None, :], p[None, :], 1e-6, recording)
-    solver.summarize_batch(kernels, y0[None, :], mode0[None, :], p[None, :], 1e-6, Summary())
+    if summaries:
+        solver.summarize_batch(kernels, y0[None, :], mode0[None, :], p[None, :], 1e-6,
+                               Summary())
 
 
 @dataclass(frozen=True)
