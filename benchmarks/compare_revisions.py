@@ -4,7 +4,8 @@
     python benchmarks/compare_revisions.py 12a522a --rounds 5
 
 The earlier revision is checked out into a temporary git worktree; the same measurement (the
-Fig. 3-14 closed loop of ``bench_core.py``: a single 2 s run, and a batch of 200 runs with the
+Fig. 3-14 closed loop of ``bench_core.py``: a single 2 s run, best of 100; the system's ``rhs``
+alone in a compiled loop, at the state 0.3 s into that run; and a batch of 200 runs with the
 supply and payload spread) runs in a fresh process of each revision in turn, ``--rounds``
 times, alternating, so that both see the same machine load. Compilation is excluded (each
 process compiles, or loads its cache, before timing). Reported: the best of each, the ratio
@@ -60,15 +61,45 @@ sim = build()
 sim.run(0.01)
 members = [build(*s) for s in rng.uniform([0.9, 0.8], [1.1, 1.2], size=(200, 2))]
 batch(members[:2], 0.01)
+# Best of many: on a loaded machine a 0.5 ms run often goes through uninterrupted.
 single = min(
     (lambda t: (sim.run(2.0), time.perf_counter() - t)[1])(time.perf_counter())
-    for _ in range(10)
+    for _ in range(100)
 )
+# The right-hand side alone, in a compiled loop, at the state and modes 0.3 s into the run.
+from numba import njit
+kernels = sim.kernels
+rhs_kernel = kernels.rhs
+y = np.ascontiguousarray(sim.state_vector(), dtype=float)
+mode = np.ascontiguousarray(sim.mode_vector(), dtype=float)
+p = np.ascontiguousarray(sim.parameter_vector(), dtype=float)
+early = sim.run(0.3)
+for j, name in enumerate(("position", "velocity", "pressure_left", "pressure_right",
+                          "spool_position")):
+    y[j] = early[name][-1]
+kernels.post_step(0.3, y, mode, p)
+dy = np.zeros_like(y)
+
+@njit
+def rhs_loop(n, y, mode, p, dy):
+    total = 0.0
+    for i in range(n):
+        rhs_kernel(0.3 + i * 1e-9, y, mode, p, dy)
+        total += dy[2]
+    return total
+
+rhs_loop(10, y, mode, p, dy)
+rhs_best = min(
+    (lambda t: (rhs_loop(20000, y, mode, p, dy), time.perf_counter() - t)[1])(
+        time.perf_counter())
+    for _ in range(100)
+) / 20000
 start = time.perf_counter()
 results = batch(members, 2.0)
 batch_wall = time.perf_counter() - start
 print(json.dumps({
     "single_real_time_factor": 2.0 / single,
+    "rhs_ns": rhs_best * 1e9,
     "batch_throughput": 200 * 2.0 / batch_wall,
     "final_positions": [float(r["position"][-1]) for r in results[:20]],
     "single_final_position": float(sim.run(2.0)["position"][-1]),
@@ -107,6 +138,7 @@ def main() -> int:
                     kept = best.setdefault(name, found)
                     for key in ("single_real_time_factor", "batch_throughput"):
                         kept[key] = max(kept[key], found[key])
+                    kept["rhs_ns"] = min(kept["rhs_ns"], found["rhs_ns"])
         finally:
             subprocess.run(
                 ["git", "-C", str(ROOT), "worktree", "remove", "--force", str(old_tree)],
@@ -120,6 +152,8 @@ def main() -> int:
     for key, label in (("single_real_time_factor", "single run, sim s per wall s"),
                        ("batch_throughput", "batch of 200, sim s per wall s")):
         print(f"{label:<40}{old[key]:>12,.0f}{new[key]:>12,.0f}{new[key] / old[key]:>10.2f}")
+    print(f"{'one rhs call, ns (compiled loop)':<40}{old['rhs_ns']:>12.1f}{new['rhs_ns']:>12.1f}"
+          f"{new['rhs_ns'] / old['rhs_ns']:>10.2f}")
     print(f"largest difference of final positions: {drift:.3g} m "
           f"(single run: {abs(old['single_final_position'] - new['single_final_position']):.3g} m)")
     return 0
