@@ -52,6 +52,7 @@ __all__ = [
     "continuous_margin",
     "continuous_passive",
     "force_source_port",
+    "least_resistance",
     "port_impedance",
     "sampled_margin",
     "sampled_passive",
@@ -211,6 +212,17 @@ def continuous_margin(port: PortModel, stiffness: float, damping: float) -> floa
         return -math.inf
     omega = _check_frequencies(port, poles)
     return float(np.min(port_impedance(port, stiffness, damping, omega).real))
+
+
+def least_resistance(port: PortModel) -> tuple[float, float]:
+    """(min over w of Re Z_p(jw) [N s/m], the w [rad/s] where it is least) of the
+    force-controlled port (the outer law off, the port's velocity imposed), on
+    :func:`continuous_margin`'s frequencies. Negative: an active band, where the port gives
+    energy back and an outer law with B = 0 cannot render anything passively."""
+    omega = _check_frequencies(port, np.array([]))
+    resistance = port.responses(omega)[0].real
+    least = int(np.argmin(resistance))
+    return float(resistance[least]), float(omega[least])
 
 
 def continuous_passive(port: PortModel, stiffness: float, damping: float) -> bool:
