@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 import phact.system  # noqa: F401  (registers the built-in components)
-from phact.components import component_class, kinds, kinds_table
+from phact.components import Component, component_class, kinds, kinds_table
 from phact.errors import ScenarioError
 from phact.scenario import parse_scenario
 
@@ -38,7 +38,11 @@ def test_every_built_in_kind_is_registered_with_keys_that_fill_its_fields() -> N
         for kind in kinds(slot):
             cls = component_class(slot, kind)
             fields = set(cls.__dataclass_fields__)
-            assert {key.target for key in cls.KEYS} <= fields, kind
+            # A kind that designs its fields from its keys (from_scenario: a state feedback
+            # placed on the linear model) reads keys that are no fields of its own.
+            designed = cls.from_scenario.__func__ is not Component.from_scenario.__func__
+            if not designed:
+                assert {key.target for key in cls.KEYS} <= fields, kind
             assert set(cls.PACKED) <= fields, kind
 
 

@@ -117,7 +117,10 @@ class Key:
     plain TOML value among ``choices``. ``field`` is the dataclass field it fills (default: the
     key's own name). ``signal`` marks a key whose value is itself a signal (a unit string for a
     step at t = 0, or a table with a ``kind``) in the unit of ``quantity``. ``payload`` lets the
-    value be ``"thesis"``: the parameter set's ``[payload]`` entry of that name.
+    value be ``"thesis"``: the parameter set's ``[payload]`` entry of that name. ``numbers``
+    marks a list of that many numbers in SI (a gain vector, a set of poles; ``quantity`` then
+    None and ``doc`` says the units), each a TOML number or, with ``complex_numbers``, a
+    string such as ``"-25+25j"``.
     """
 
     name: str
@@ -129,6 +132,8 @@ class Key:
     signal: bool = False
     payload: bool = False
     choices: tuple[Any, ...] = ()
+    numbers: int = 0
+    complex_numbers: bool = False
 
     @property
     def target(self) -> str:
@@ -190,6 +195,17 @@ class Component:
     def kernel(cls, role: Role) -> Callable[..., Any]:
         """The compiled kernel this component gives for ``role``."""
         return getattr(cls, role.name)
+
+    @classmethod
+    def from_scenario(cls, values: dict[str, Any], context: Any) -> Component:
+        """The component from its keys' SI values (by field) read from a scenario table.
+
+        ``context`` is what the scenario has built before it (``.actuator``, the
+        ``ActuatorParameters``; ``.load``, the load where one is built). Most kinds are their
+        fields as given; a kind whose fields are designed from its keys (a state-feedback
+        gain placed on the actuator's linear model) overrides this, and may return a
+        component of another registered kind."""
+        return cls(**values)
 
     @classmethod
     def scenario_keys(cls) -> tuple[Key, ...]:
@@ -269,7 +285,11 @@ def registered() -> Iterator[tuple[Slot, type[Component]]]:
 def key_cells(key: Key) -> tuple[str, str, str, str]:
     """A key as a table row: its name, how its value is written (unit, example and any
     alternative, names in markdown backticks), its default ("required" if none), its meaning."""
-    if key.quantity is None:
+    if key.numbers:
+        written = (f"a list of {key.numbers} numbers"
+                   + (' (a complex one as a string, e.g. "-25+25j")' if key.complex_numbers
+                      else ""))
+    elif key.quantity is None:
         written = " or ".join(repr(c) for c in key.choices)
     elif key.signal:
         written = f"a signal: {key.quantity.description} (a step at t = 0), or a [signal] table"
@@ -289,6 +309,8 @@ def _key_row(key: Key) -> str:
 
 
 def _default_text(value: Any) -> str:
+    if value is None:  # an optional key with no value of its own (its meaning says what then)
+        return "not given"
     if isinstance(value, float):
         return f"{value:g}"
     return repr(value) if isinstance(value, str) else str(value)

@@ -12,6 +12,7 @@ from phact.control.lead_lag import ImpedanceLeadLag
 from phact.control.open_loop import OpenLoop
 from phact.control.position import PositionFeedback
 from phact.control.state_feedback import ObserverStateFeedback
+from phact.control.state_feedback_impedance import StateFeedbackImpedance
 
 __all__ = [
     "Controller",
@@ -23,4 +24,5 @@ __all__ = [
     "OpenLoop",
     "PositionFeedback",
     "PositionVelocityForceFeedback",
+    "StateFeedbackImpedance",
 ]

@@ -6,6 +6,12 @@ x_hat' = A x_hat + B I + L (x - x_hat_1). Its four states are the controller's o
 gain, model and observer come from :mod:`phact.analysis.linear.state_feedback` (``phact
 design``); the load pressure is the deviation from the operating point the model was
 linearized at (equal chamber pressures at the centre of the stroke).
+
+A scenario names it as ``kind = "observer_state_feedback"`` with the closed-loop ``poles``
+(or the ``gain`` itself, as ``phact design ... --json`` prints it) and optionally the
+observer's poles: the design is made when the scenario is read, on the linear model of the
+scenario's own actuator and payload (:func:`scenario_design_model`), as ``phact design place``
+makes it.
 """
 
 from __future__ import annotations
@@ -15,12 +21,14 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from phact.components import Key
 from phact.control.base import Controller
 from phact.control.position import COMMAND_KEY
-from phact.errors import ParameterError
+from phact.errors import ParameterError, ScenarioError
+from phact.model.linear import open_loop
 from phact.signals import Signal
 
-__all__ = ["ObserverStateFeedback"]
+__all__ = ["ObserverStateFeedback", "scenario_design_model", "stable_poles"]
 
 _N = 4
 
@@ -90,7 +98,8 @@ class ObserverStateFeedback(Controller):
     with observer gain ``observer_gain`` L; ``signal`` is the set-point x_set (m);
     ``initial_estimate`` x_hat(0) (SI, default the ram at rest at 0).
 
-    Built in Python from a design (:meth:`from_design`); scenario files do not name it.
+    Built in Python from a design (:meth:`from_design`); a scenario gives its closed-loop
+    ``poles`` or its ``gain`` and the design is made on the scenario's linear model.
     """
 
     signal: Signal
@@ -101,7 +110,17 @@ class ObserverStateFeedback(Controller):
     initial_estimate: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0)
 
     KIND = "observer_state_feedback"
-    KEYS = (COMMAND_KEY,)
+    KEYS = (
+        COMMAND_KEY,
+        Key("poles", None, "closed-loop poles in rad/s, one per state x, v, P_L - P_R, z, each "
+            "real part < 0 (as phact design place --poles); or give gain", default=None,
+            numbers=_N, complex_numbers=True),
+        Key("gain", None, "the gain K in SI (A/m, A s/m, A/Pa, A/m, as phact design --json "
+            "prints it) in place of poles", default=None, numbers=_N),
+        Key("observer_poles", None, "the observer's error poles in rad/s, each real part < 0 "
+            "(default: the closed loop's, 4 times farther out)", default=None, numbers=_N,
+            complex_numbers=True),
+    )
     # One entry per packed float, named by the field it comes from (parameters() flattens).
     PACKED = (("gain",) * _N + ("state_matrix",) * (_N * _N) + ("input_vector",) * _N
               + ("observer_gain",) * _N)
@@ -130,6 +149,41 @@ class ObserverStateFeedback(Controller):
         return cls(signal, tuple(design.gain), tuple(np.asarray(design.A).ravel()),
                    tuple(np.asarray(design.B).ravel()), tuple(observer_gain), **others)
 
+    @classmethod
+    def from_scenario(cls, values: dict, context) -> ObserverStateFeedback:
+        """Placed on the linear model of the scenario's actuator and payload: at ``poles`` or
+        with ``gain`` (exactly one), the observer at ``observer_poles`` (default 4 times the
+        closed loop's)."""
+        from phact.analysis.linear.state_feedback import (
+            StateFeedbackDesign,
+            observer_gain,
+            place_design,
+        )
+
+        poles, gain = values.get("poles"), values.get("gain")
+        if (poles is None) == (gain is None):
+            raise ScenarioError("control.poles", poles,
+                                "give exactly one of control.poles (closed-loop poles in rad/s) "
+                                "and control.gain (K in SI)")
+        lp = scenario_design_model(context, cls.KIND)
+        if poles is not None:
+            design = place_design(lp, stable_poles("control.poles", poles), spool_dynamics=True)
+        else:
+            plant = open_loop(lp, spool_dynamics=True, with_position=True)
+            A, B, K = plant.A, plant.B[:, [0]], np.asarray(gain, float)
+            design = StateFeedbackDesign(K, tuple(plant.state_labels),
+                                         np.linalg.eigvals(A - B @ K[None, :]), A, B)
+            if np.max(design.closed_loop_poles.real) >= 0.0:
+                raise ScenarioError(
+                    "control.gain", list(gain),
+                    "leaves the linear model's closed loop unstable (poles "
+                    + ", ".join(f"{p:.4g}" for p in np.sort_complex(design.closed_loop_poles))
+                    + " rad/s): give a stabilizing gain, or poles")
+        observer = values.get("observer_poles")
+        L = observer_gain(design, None if observer is None
+                          else stable_poles("control.observer_poles", observer))
+        return cls.from_design(values["signal"], design, L)
+
     def parameters(self) -> np.ndarray:
         """[K | A row-major | B | L], 28 floats, SI."""
         return np.concatenate([self.gain, self.state_matrix, self.input_vector,
@@ -145,3 +199,48 @@ class ObserverStateFeedback(Controller):
         C = np.zeros(_N)
         C[0] = 1.0
         return float(np.max(np.abs(np.linalg.eigvals(A - np.outer(self.observer_gain, C)))))
+
+
+def stable_poles(field: str, poles) -> list[complex]:
+    """``poles`` [rad/s] if each is in the open left half plane, else ScenarioError at
+    ``field``: a law placed there would grow, not hold the ram."""
+    values = [complex(p) for p in poles]
+    unstable = [p for p in values if not p.real < 0.0]
+    if unstable:
+        raise ScenarioError(
+            field, [str(p) for p in poles],
+            "must be stable poles, each with a negative real part in rad/s (e.g. "
+            '["-25+25j", "-25-25j", -60, -900]); '
+            + ", ".join(f"{p:g}" for p in unstable) + " is not")
+    return values
+
+
+def scenario_design_model(context, kind: str):
+    """The linear model (eqs. 4.3-4.5, with the spool) a scenario's state feedback is
+    designed on: its actuator linearized at rest, 80 % of supply, carrying its [load]'s mass
+    and damping. ScenarioError at ``control.kind`` where the linear model does not describe
+    the actuator's parts or the load has no moving mass."""
+    # Designed when the scenario is read, so the controller reads the linear analysis from
+    # below it (the one such import, listed in pyproject.toml's layer contract).
+    from phact.analysis.linear.linearize import linearize
+    from phact.parameters import Payload
+
+    actuator, load = context.actuator, getattr(context, "load", None)
+    mass = getattr(load, "mass", None)
+    if mass is None or getattr(load, "LOCKED", False):
+        raise ScenarioError(
+            "control.kind", kind,
+            "is designed on the linear model of a moving ram: give [load] a payload mass "
+            '(kind = "mass")')
+    if not actuator.thesis_parts:
+        raise ScenarioError(
+            "control.kind", kind,
+            f"is designed on the linear model (eqs. 4.3-4.5), which does not describe the "
+            f"parts of {actuator.name} (a line, another valve or supply): design it in Python "
+            "on another model (ObserverStateFeedback.from_design, e.g. on thesis1983_linear)")
+    payload = Payload(mass=float(mass), damping=float(getattr(load, "damping", 0.0)))
+    try:
+        return linearize(actuator, payload)
+    except ParameterError as exc:
+        raise ScenarioError("control.kind", kind,
+                            f"cannot be designed: the linear model is refused ({exc})") from exc

@@ -248,6 +248,7 @@ def _parse(data: Mapping[str, Any], base_dir: Path | None) -> Scenario:
     solver, recording = _solver(data, duration)
     context = _actuator(data, base_dir)
     load, position, velocity = _load(data, context)
+    context.load = load
     controller = _controller(data, context)
     initial = _initial(data, context.actuator, position, velocity)
     simulation = _simulation(data, context.actuator, load, controller, initial)

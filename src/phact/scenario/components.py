@@ -45,6 +45,8 @@ class BuildContext:
     actuator: ActuatorParameters
     source: str | Path
     """The parameter set (a name or a file), for ``"thesis"`` payload values."""
+    load: Any = None
+    """The scenario's load once built (a controller designed for it reads its mass)."""
 
     @cached_property
     def reference(self) -> ReferenceVariables:
@@ -108,6 +110,8 @@ def key_value(
 
     ``command`` is the quantity of a signal's amplitudes (that of the key the signal drives).
     """
+    if key.numbers:
+        return key.name, _numbers(key, source, prefix)
     kind = command if key.quantity is SIGNAL_VALUE else key.quantity
     if key.signal:
         assert kind is not None
@@ -168,7 +172,7 @@ def build_component(
         if value is not MISSING:
             values[key.target] = value
     try:
-        return cls(**values)
+        return cls.from_scenario(values, context)
     except ScenarioError:
         raise
     except ParameterError as exc:
@@ -176,6 +180,37 @@ def build_component(
         name = written_as.get(target, target)
         given = source.get(name, exc.value)
         raise ScenarioError(dotted(prefix, name), given, exc.allowed) from exc
+
+
+def _numbers(key: Key, source: Mapping[str, Any], prefix: str) -> Any:
+    """A key's list of ``key.numbers`` numbers (SI), MISSING where absent and optional."""
+    where = dotted(prefix, key.name)
+    if key.name not in source:
+        if key.required:
+            raise ScenarioError(where, None, f"is missing; give {key.doc}")
+        return MISSING if key.default is None else key.default
+    value = source[key.name]
+    example = '["-25+25j", "-25-25j", -60, -900]' if key.complex_numbers else "[1e4, 50, 0, 0]"
+    if not isinstance(value, list) or len(value) != key.numbers:
+        raise ScenarioError(
+            where, value, f"must be a list of {key.numbers} numbers ({key.doc}), e.g. {example}"
+        )
+    numbers: list[complex | float] = []
+    for item in value:
+        try:
+            if isinstance(item, bool):
+                raise ValueError(item)
+            number = (complex(item.replace(" ", "")) if isinstance(item, str)
+                      and key.complex_numbers else complex(item) if key.complex_numbers
+                      else float(item))
+        except (TypeError, ValueError):
+            raise ScenarioError(
+                where, value,
+                f"must be a list of {key.numbers} numbers ({key.doc}), e.g. {example}; "
+                f"{item!r} is not one",
+            ) from None
+        numbers.append(number)
+    return tuple(numbers)
 
 
 def build_signal(

@@ -8,22 +8,36 @@ where asked (``place``, python-control's ``place``) or where the quadratic cost
 integral (x' Q x + R I^2) dt is least (``lqr``). The rig measures the position only, so the
 other states come from a Luenberger observer x_hat' = A x_hat + B I + L (x - x_hat_1), its
 poles placed (``place`` on the dual) or L the steady Kalman gain (``lqe``).
+
+As an impedance controller (:func:`impedance_design`), the law is asked for a target
+stiffness K_t and damping B_t at the port: the pair of the ram and payload M at w and damping
+ratio zeta = B_t / (2 sqrt(K_t M)) (0.7 where no damping is asked), the load pressure's pole
+at -3 w and the spool's at -(1/T + 3 w), the observer's poles 4 times the controller's; w is
+found (bisection in log w) so that the model's static port stiffness with the observer in the
+loop is K_t (pole placement alone fixes the free response, not the port's static stiffness).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import control
 import numpy as np
+from scipy.linalg import matrix_balance
 
 from phact.errors import ParameterError
 from phact.model.linear import open_loop
 from phact.parameters.linear import LinearParameters
+from phact.validation import non_negative, positive
 
 __all__ = [
+    "DEFAULT_DAMPING_RATIO",
     "OBSERVER_SPEEDUP",
+    "PRESSURE_POLE",
     "StateFeedbackDesign",
+    "ackermann",
+    "impedance_design",
     "lqr_design",
     "observer_gain",
     "place_design",
@@ -119,3 +133,89 @@ def observer_gain(design: StateFeedbackDesign, poles=None) -> np.ndarray:
     except (ValueError, np.linalg.LinAlgError) as error:
         raise ParameterError("observer_poles", poles, f"cannot be placed: {error}") from error
     return np.asarray(gain, float).reshape(-1)
+
+
+# ----- as an impedance controller: a target stiffness and damping at the port ---------------
+
+ITERATIONS = 14
+"""Bisections of the pair's frequency: a factor 1000 bracket to 0.4 % in w, about 1 % in the
+static stiffness."""
+DEFAULT_DAMPING_RATIO = 0.7
+PRESSURE_POLE = 3.0
+"""The load pressure's pole at -3 w, the spool's at -(1/T + 3 w): well beyond the pair."""
+
+
+def _static_stiffness(A: np.ndarray, B: np.ndarray, gain: np.ndarray,
+                      observer: np.ndarray) -> float:
+    """F_ext over the deflection it holds [N/m] of the plant under the observer-based law
+    (the observer does not see F_ext, so its estimate is biased and the full-state law's
+    static stiffness would be wrong); inf where the deflection is not positive."""
+    n = A.shape[0]
+    C = np.zeros(n)
+    C[0] = 1.0
+    current = B[:, 0]
+    closed = np.block([
+        [A, -np.outer(current, gain)],
+        [np.outer(observer, C), A - np.outer(current, gain) - np.outer(observer, C)],
+    ])
+    disturbance = np.concatenate([B[:, 1], np.zeros(n)])
+    deflection = -np.linalg.solve(closed, disturbance)[0]
+    return 1.0 / deflection if deflection > 0.0 else math.inf
+
+
+def ackermann(A: np.ndarray, b: np.ndarray, poles) -> np.ndarray:
+    """The single-input gain k with eig(A - b k) = ``poles`` (Ackermann's formula), in
+    balanced coordinates so that states in m and Pa side by side stay well conditioned.
+
+    What :func:`place_design` gives through python-control's ``place`` (the tests check it),
+    at a hundredth of the cost: an impedance design is searched over the pair's frequency."""
+    n = A.shape[0]
+    _, (scale, _) = matrix_balance(A, permute=False, separate=True)
+    At = A * (1.0 / scale)[:, None] * scale[None, :]
+    bt = b / scale
+    reach = np.column_stack([np.linalg.matrix_power(At, i) @ bt for i in range(n)])
+    coefficients = np.real(np.poly(poles))
+    polynomial = sum(c * np.linalg.matrix_power(At, n - i) for i, c in enumerate(coefficients))
+    last = np.zeros(n)
+    last[-1] = 1.0
+    return (np.linalg.solve(reach.T, last) @ polynomial) / scale
+
+
+def impedance_design(lp: LinearParameters, stiffness: float,
+                     damping: float = 0.0) -> tuple[StateFeedbackDesign, np.ndarray]:
+    """(the design with spool dynamics, its position observer's gain L) rendering the
+    target stiffness ``stiffness`` K_t [N/m] and damping ``damping`` B_t [N s/m] at the port
+    of ``lp`` (module docstring); B_t = 0 asks for zeta = 0.7."""
+    positive("stiffness", stiffness,
+             "must be a positive target stiffness in N/m (state feedback renders a spring)")
+    non_negative("damping", damping, "must be a target damping >= 0 in N s/m")
+    plant = open_loop(lp, spool_dynamics=True, with_position=True)
+    mass, lag = lp.total_mass, lp.spool_time_constant
+    zeta = (damping / (2.0 * math.sqrt(stiffness * mass)) if damping > 0.0
+            else DEFAULT_DAMPING_RATIO)
+    current = plant.B[:, 0]
+    position = np.zeros(plant.A.shape[0])
+    position[0] = 1.0
+
+    def placed(omega: float) -> tuple[StateFeedbackDesign, np.ndarray]:
+        root = math.sqrt(abs(zeta * zeta - 1.0))
+        if zeta < 1.0:
+            pair = [complex(-zeta * omega, omega * root), complex(-zeta * omega, -omega * root)]
+        else:  # overdamped: two real poles (apart, for the formula's sake)
+            pair = [-omega * (zeta - root), -omega * (zeta + root) * 1.001]
+        poles = [*pair, -PRESSURE_POLE * omega, -(1.0 / lag + PRESSURE_POLE * omega)]
+        gain = ackermann(plant.A, current, poles)
+        design = StateFeedbackDesign(gain, tuple(plant.state_labels),
+                                     np.linalg.eigvals(plant.A - np.outer(current, gain)),
+                                     plant.A, plant.B[:, [0]])
+        return design, ackermann(plant.A.T, position, OBSERVER_SPEEDUP * np.asarray(poles))
+
+    def static(omega: float) -> float:
+        design, observer = placed(omega)
+        return _static_stiffness(plant.A, plant.B, design.gain, observer)
+
+    low, high = 0.05 * math.sqrt(stiffness / mass), 50.0 * math.sqrt(stiffness / mass)
+    for _ in range(ITERATIONS):  # the static stiffness grows with w
+        middle = math.sqrt(low * high)
+        low, high = (middle, high) if static(middle) < stiffness else (low, middle)
+    return placed(math.sqrt(low * high))

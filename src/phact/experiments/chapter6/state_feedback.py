@@ -27,10 +27,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import matrix_balance
 
 from phact.analysis.linear.linearize import linearize
-from phact.analysis.linear.state_feedback import StateFeedbackDesign
+from phact.analysis.linear.state_feedback import ackermann, impedance_design
 from phact.control.state_feedback import ObserverStateFeedback
 from phact.errors import ParameterError
 from phact.experiments.base import Metric, Reproduction
@@ -38,12 +37,10 @@ from phact.experiments.chapter6 import merit
 from phact.experiments.chapter6.baseline import SETS, figure_values, measure
 from phact.experiments.chapter6.design import Curve, Sweeps
 from phact.loads import RigidPayload
-from phact.model.linear import open_loop
 from phact.parameters import ActuatorParameters, load_linear_parameters, load_parameter_set
 from phact.parameters.linear import LinearParameters
 from phact.signals import Step
 from phact.units import convert
-from phact.validation import positive
 
 __all__ = ["STATE_FEEDBACK", "StateFeedbackLoop", "ackermann", "loop_for",
            "rendered_impedance", "state_feedback_impedance"]
@@ -53,53 +50,11 @@ STATE_FEEDBACK = merit.Recommendation(
     "'a strong possibility that the system can be stabilized over a wider range of "
     "impedances using full state feedback' (p. 117)")
 
-ITERATIONS = 14
-"""Bisections of the pair's frequency: a factor 1000 bracket to 0.4 % in w, about 1 % in the
-static stiffness."""
-DEFAULT_DAMPING_RATIO = 0.7
-PRESSURE_POLE, OBSERVER_SPEEDUP = 3.0, 4.0
 DESIGN_SET, DESIGN_CASE = "thesis1983_linear", "damper_1.0"
 TARGETS_LBF_PER_FT = (30.0, 100.0, 300.0, 1000.0, 3000.0)
 TARGET_DAMPING_LBF_S_PER_FT = 5.0
 """The targets measured: K_t from the compliant end to beyond Table 5-I's 2050 lbf/ft, each
 with B_t = 5 lbf s/ft (Fig. 5-6's damping)."""
-
-
-def _static_stiffness(A: np.ndarray, B: np.ndarray, gain: np.ndarray,
-                      observer: np.ndarray) -> float:
-    """F_ext over the deflection it holds [N/m] of the plant under the observer-based law
-    (the observer does not see F_ext, so its estimate is biased and the full-state law's
-    static stiffness would be wrong); inf where the deflection is not positive."""
-    n = A.shape[0]
-    C = np.zeros(n)
-    C[0] = 1.0
-    current = B[:, 0]
-    closed = np.block([
-        [A, -np.outer(current, gain)],
-        [np.outer(observer, C), A - np.outer(current, gain) - np.outer(observer, C)],
-    ])
-    disturbance = np.concatenate([B[:, 1], np.zeros(n)])
-    deflection = -np.linalg.solve(closed, disturbance)[0]
-    return 1.0 / deflection if deflection > 0.0 else math.inf
-
-
-def ackermann(A: np.ndarray, b: np.ndarray, poles) -> np.ndarray:
-    """The single-input gain k with eig(A - b k) = ``poles`` (Ackermann's formula), in
-    balanced coordinates so that states in m and Pa side by side stay well conditioned.
-
-    What ``phact.analysis.linear.state_feedback.place_design`` gives through python-control's
-    ``place`` (the tests check it), at a hundredth of the cost: the designs here are searched
-    over a target's frequency, hundreds per figure."""
-    n = A.shape[0]
-    _, (scale, _) = matrix_balance(A, permute=False, separate=True)
-    At = A * (1.0 / scale)[:, None] * scale[None, :]
-    bt = b / scale
-    reach = np.column_stack([np.linalg.matrix_power(At, i) @ bt for i in range(n)])
-    coefficients = np.real(np.poly(poles))
-    polynomial = sum(c * np.linalg.matrix_power(At, n - i) for i, c in enumerate(coefficients))
-    last = np.zeros(n)
-    last[-1] = 1.0
-    return (np.linalg.solve(reach.T, last) @ polynomial) / scale
 
 
 @dataclass(frozen=True)
@@ -122,43 +77,8 @@ class StateFeedbackLoop:
 
     def design(self, actuator: ActuatorParameters, stiffness: float, damping: float):
         """(the StateFeedbackDesign, its observer gain L) for K_t = ``stiffness`` [N/m] and
-        B_t = ``damping`` [N s/m] (module docstring)."""
-        positive("stiffness", stiffness,
-                 "must be a positive target stiffness in N/m (state feedback renders a spring)")
-        lp = self.model(actuator)
-        plant = open_loop(lp, spool_dynamics=True, with_position=True)
-        mass, lag = lp.total_mass, lp.spool_time_constant
-        zeta = (damping / (2.0 * math.sqrt(stiffness * mass)) if damping > 0.0
-                else DEFAULT_DAMPING_RATIO)
-
-        current = plant.B[:, 0]
-        position = np.zeros(plant.A.shape[0])
-        position[0] = 1.0
-
-        def placed(omega: float) -> tuple[StateFeedbackDesign, np.ndarray]:
-            root = math.sqrt(abs(zeta * zeta - 1.0))
-            if zeta < 1.0:
-                pair = [complex(-zeta * omega, omega * root),
-                        complex(-zeta * omega, -omega * root)]
-            else:  # overdamped: two real poles (apart, for the formula's sake)
-                pair = [-omega * (zeta - root), -omega * (zeta + root) * 1.001]
-            poles = [*pair, -PRESSURE_POLE * omega, -(1.0 / lag + PRESSURE_POLE * omega)]
-            gain = ackermann(plant.A, current, poles)
-            design = StateFeedbackDesign(gain, tuple(plant.state_labels),
-                                         np.linalg.eigvals(plant.A - np.outer(current, gain)),
-                                         plant.A, plant.B[:, [0]])
-            observer = ackermann(plant.A.T, position, OBSERVER_SPEEDUP * np.asarray(poles))
-            return design, observer
-
-        def static(omega: float) -> float:
-            design, observer = placed(omega)
-            return _static_stiffness(plant.A, plant.B, design.gain, observer)
-
-        low, high = 0.05 * math.sqrt(stiffness / mass), 50.0 * math.sqrt(stiffness / mass)
-        for _ in range(ITERATIONS):  # the static stiffness grows with w
-            middle = math.sqrt(low * high)
-            low, high = (middle, high) if static(middle) < stiffness else (low, middle)
-        return placed(math.sqrt(low * high))
+        B_t = ``damping`` [N s/m] (``state_feedback.impedance_design``)."""
+        return impedance_design(self.model(actuator), stiffness, damping)
 
     def controller(self, actuator: ActuatorParameters, stiffness: float,
                    damping: float) -> ObserverStateFeedback:
