@@ -179,9 +179,12 @@ def test_bad_options_are_named(assert_user_error):
     assert_user_error(runner.invoke(app, ["datasheet", "thesis1983", "--force-gain", "-1 A/N"]),
                       "--force-gain")
     assert_user_error(runner.invoke(app, ["datasheet", "nosuchset"]), "nosuchset")
-    # The calibrated rig set's jet-pipe valve and lines are outside eqs. 4.3-4.5.
-    assert_user_error(runner.invoke(app, ["datasheet", "thesis1983_rig", "--no-measure"]),
-                      "thesis1983_rig", "--thesis-parts")
+    # The calibrated rig set's jet-pipe valve and lines are outside eqs. 4.3-4.5: the linear
+    # model asked for by name is refused (auto takes the compiled system instead).
+    assert_user_error(runner.invoke(app, ["datasheet", "thesis1983_rig", "--no-measure",
+                                          "--model", "linear"]), "--model", "compiled")
+    assert_user_error(runner.invoke(app, ["datasheet", "thesis1983", "--model", "exact"]),
+                      "--model")
 
 
 @pytest.mark.slow

@@ -51,6 +51,7 @@ from phact.validation import non_negative, positive
 __all__ = [
     "CONTROLLERS",
     "GAIN_MARGIN",
+    "MODELS",
     "Datasheet",
     "Quantity",
     "blocked_force_loop",
@@ -63,6 +64,9 @@ __all__ = [
     "natural_stiffness_grid",
     "stiffest",
 ]
+
+MODELS = ("auto", "linear", "compiled")
+"""Where the controlled numbers come from (``--model``): see :func:`datasheet`."""
 
 CONTROLLERS = ("impedance",)
 """Controllers a datasheet can be drawn for (``--controller``): eq. 5.11's impedance law."""
@@ -144,6 +148,8 @@ class Datasheet:
     """(label, :class:`~phact.analysis.linear.passivity.ZWidth`) maps, continuous and sampled."""
     measured: list[dict[str, Any]] = field(default_factory=list)
     """Rows of the non-linear impedance map (:class:`ImpedanceMap` rows)."""
+    model: str = "linear"
+    """Where the controlled numbers came from: ``linear`` (eqs. 4.3-4.5) or ``compiled``."""
 
     def quantity(self, name: str) -> Quantity:
         """The quantity called ``name``; ParameterError naming those there are."""
@@ -158,10 +164,10 @@ class Datasheet:
         return self.quantity(name).value
 
     def as_json(self) -> dict[str, Any]:
-        """Every number with its unit: ``{"actuator", "controller", "quantities": {name:
-        {value, unit, thesis_value, thesis_unit, label, group, method}}}``."""
+        """Every number with its unit: ``{"actuator", "controller", "model", "quantities":
+        {name: {value, unit, thesis_value, thesis_unit, label, group, method}}}``."""
         return {
-            "actuator": self.actuator, "controller": self.controller,
+            "actuator": self.actuator, "controller": self.controller, "model": self.model,
             "quantities": {q.name: q.as_dict() for q in self.quantities},
         }
 
@@ -383,6 +389,7 @@ def datasheet(
     damping: float | None = None,
     rate: float = 1000.0,
     measure: bool = True,
+    model: str = "auto",
 ) -> Datasheet:
     """The datasheet of ``actuator`` carrying ``payload`` (None: the ram alone).
 
@@ -390,24 +397,46 @@ def datasheet(
     impedance law's setting the bandwidths are read at (defaults: :func:`default_force_gain`,
     half the largest stable K_x, zeta = 0.7); ``rate`` [Hz] samples the outer law of the
     sampled Z-width; ``measure`` runs the non-linear tests (the impedance map and the coast
-    tests) besides the linear model.
+    tests) besides the linear model. ``model`` says where the controlled numbers come from:
+    ``"linear"`` (eqs. 4.3-4.5), ``"compiled"`` (the compiled system linearized numerically,
+    :mod:`phact.analysis.testbench.compiled_sheet`) or ``"auto"``, the linear model where it
+    describes the set's parts, else compiled; each quantity's ``method`` says which.
     """
     if controller not in CONTROLLERS:
         raise ParameterError("controller", controller, "must be one of " + ", ".join(CONTROLLERS))
+    if model not in MODELS:
+        raise ParameterError("model", model, "must be one of " + ", ".join(MODELS))
     positive("rate", rate, 'must be a sample rate > 0 in Hz, e.g. "1 kHz"')
-    lp = linearize(actuator, payload)
-    setting = _settings(actuator, lp, force_gain, stiffness, damping)
+    compiled = model == "compiled" or (model == "auto" and not actuator.thesis_parts)
+    if model == "linear" and not actuator.thesis_parts:
+        raise ParameterError("model", model, f"{actuator.name} has parts the linear model "
+                             "(eqs. 4.3-4.5) does not describe: use compiled (or auto)")
     supplies, positions, grid = natural_stiffness_grid(actuator)
     quantities = _natural(actuator, payload, grid)
-    controlled, maps, magnitudes, frequency = _controlled(actuator, lp, setting, rate)
+    if compiled:
+        from phact.analysis.testbench.compiled_sheet import CompiledModel
+
+        lp = linearize(actuator.with_thesis_parts(), payload)
+        system = CompiledModel(actuator, 0.0 if payload is None else payload.mass, lp)
+        setting = Settings(*system.settings(force_gain, stiffness, damping, GAIN_MARGIN))
+        rows_, maps, magnitudes, frequency, top = system.controlled(
+            setting.force_gain, setting.stiffness, setting.damping, setting.why, rate,
+            _Z_WIDTH_DECADES)
+        controlled = [Quantity(*row) for row in rows_]
+    else:
+        lp = linearize(actuator, payload)
+        setting = _settings(actuator, lp, force_gain, stiffness, damping)
+        controlled, maps, magnitudes, frequency = _controlled(actuator, lp, setting, rate)
+        top = largest_stable(lp, setting.force_gain, 0.01 * lp.air_stiffness, vary="stiffness")
     quantities += controlled
     rows: list[dict[str, Any]] = []
     if measure:
-        extra, rows = _measured(actuator, payload, lp, setting)
+        extra, rows = _measured(actuator, payload, top, setting)
         quantities += extra
     return Datasheet(
         actuator.name, controller, quantities, positions, supplies, grid,
         frequency, magnitudes[0], magnitudes[1], maps, rows,
+        "compiled" if compiled else "linear",
     )
 
 
@@ -444,6 +473,16 @@ def _controlled(actuator, lp, setting: Settings, rate: float):
     gain = setting.force_gain
     q.append(Quantity("force_gain", "force gain K_aK_F", gain, "A/N", "controlled",
                       setting.why["force_gain"]))
+    try:
+        limit = critical_gain(_force_loop_transfer(lp))
+        limit_gain = limit.gain if math.isfinite(limit.gain) else None
+        words = ("the pure force loop's critical gain, payload free, a pair at "
+                 f"{limit.frequency / (2.0 * math.pi):.3g} Hz (linear, with the spool)"
+                 if limit_gain is not None else "stable at every gain (linear, with the spool)")
+    except ParameterError:  # no payload: the sensor reads nothing of the free ram's motion
+        limit_gain, words = None, "none: no payload, the loop sees no motion (linear model)"
+    q.append(Quantity("force_gain_limit", "force loop's stability limit K_aK_F", limit_gain,
+                      "A/N", "controlled", words))
     q.append(Quantity("setting_stiffness", "setting: stiffness K_x", setting.stiffness, "N/m",
                       "controlled", setting.why["stiffness"]))
     q.append(Quantity("setting_damping", "setting: damping K_v", setting.damping, "N*s/m",
@@ -502,13 +541,13 @@ def _z_widths(lp: LinearParameters, force_gain: float, rate: float):
     return float(gain), [("continuous", continuous), (f"sampled {rate:g} Hz", sampled)]
 
 
-def _measured(actuator, payload, lp, setting: Settings):
+def _measured(actuator, payload, top: float, setting: Settings):
     """The non-linear model's step-force map at the force gain, and the coast tests."""
     mass = 0.0 if payload is None else payload.mass
     natural = natural_stiffness(actuator)
-    # K_x from a tenth of the air spring to the largest the linear model finds stable at the
-    # force gain (at most 100 times the air spring): the non-linear model says how much holds.
-    top = largest_stable(lp, setting.force_gain, 0.01 * lp.air_stiffness, vary="stiffness")
+    # K_x from a tenth of the air spring to ``top``, the largest the small-signal model finds
+    # stable at the force gain (at most 100 times the air spring): the non-linear model says
+    # how much holds.
     high = min(top, 100.0 * natural) if top > 0 else natural
     stiffnesses = np.geomspace(0.1 * natural, max(high, 0.2 * natural), 4)
     dampings = (0.0, setting.damping) if setting.damping > 0 else (0.0,)
@@ -539,3 +578,4 @@ def _measured(actuator, payload, lp, setting: Settings):
                           "measured", f"coast test: M v0^2/distance at v0 = "
                           f"{test.push_velocity} m/s (equivalent damping x v0)"))
     return q, rows
+

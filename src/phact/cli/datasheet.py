@@ -19,7 +19,6 @@ from phact.cli.common import (
     unit_text,
     user_errors,
 )
-from phact.errors import ParameterError
 
 __all__ = ["datasheet"]
 
@@ -33,7 +32,10 @@ def _quantity_text(value: float | None, unit: str) -> str:
 def _table(sheet) -> Table:
     """Three columns that fit 80: the quantity, SI, and the thesis's units (the method of each
     is in ``--json`` and on the ``--out`` page)."""
-    table = Table(title=f"Datasheet: {sheet.actuator}")
+    where = ("the compiled system, linearized numerically" if sheet.model == "compiled"
+             else "the linear model, eqs. 4.3-4.5")
+    table = Table(title=f"Datasheet: {sheet.actuator}",
+                  caption=f"controlled numbers from {where}")
     table.add_column("quantity", overflow="fold", max_width=40)
     table.add_column("SI", no_wrap=True, justify="right")
     table.add_column("thesis units", no_wrap=True, justify="right")
@@ -93,6 +95,11 @@ def datasheet(
         bool, typer.Option("--thesis-parts", help="Draw the sheet of the set with the thesis's "
                            "parts (spool valve, no line ...) in place of its own.")
     ] = False,
+    model: Annotated[
+        str, typer.Option("--model", help="Where the controlled numbers come from: linear "
+                          "(eqs. 4.3-4.5), compiled (the compiled system linearized "
+                          "numerically) or auto (linear where it describes the set's parts).")
+    ] = "auto",
     as_json: JsonOption = False,
 ) -> None:
     """One page for an actuator: stiffness, damping, force, velocity, bandwidth, backdrivability
@@ -105,24 +112,17 @@ def datasheet(
         payload = load_payload(parameters)
         if thesis_parts:
             actuator = actuator.with_thesis_parts()
-        elif not actuator.thesis_parts:
-            raise ParameterError(
-                "parameters", parameters,
-                "chooses parts the thesis's linear model (eqs. 4.3-4.5), which the sheet's "
-                "controlled numbers are read from, does not describe; add --thesis-parts for "
-                "the sheet of the same set with the thesis's spool valve, orifice and chamber "
-                "laws, no line and an ideal supply",
-            )
         with options_named({"force_gain": ("--force-gain", force_gain),
                             "stiffness": ("--stiffness", stiffness),
                             "damping": ("--damping", damping), "rate": ("--rate", rate),
-                            "controller": ("--controller", controller)}):
+                            "controller": ("--controller", controller),
+                            "model": ("--model", model)}):
             sheet = compute(
                 actuator, payload, controller=controller,
                 force_gain=_parse(force_gain, "[current]/[force]", "--force-gain"),
                 stiffness=_parse(stiffness, "[force]/[length]", "--stiffness"),
                 damping=_parse(damping, "[force]*[time]/[length]", "--damping"),
-                rate=_parse(rate, "1/[time]", "--rate"), measure=measure,
+                rate=_parse(rate, "1/[time]", "--rate"), measure=measure, model=model,
             )
         if out is not None:
             from phact.report.datasheet_page import write_datasheet

@@ -1,0 +1,72 @@
+"""`phact datasheet` on sets the linear model refuses: the compiled system's small-signal model.
+
+On thesis1983 the compiled system linearized numerically is eqs. 4.3-4.5 again, so every
+controlled number of the sheet must agree with the linear path's; on thesis1983_rig (a
+jet-pipe valve and lines) the sheet must come out whole and its force loop's limit be the
+0.11 mA/lbf that ``phact reproduce``'s ``rig_force_loop`` measures (docs/rig.md).
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from phact.analysis.datasheet import datasheet
+from phact.parameters import load_parameter_set, load_payload
+from phact.units import convert
+
+# Quantities read off the loop's poles or its static gain: the compiled Jacobian (central
+# differences, relative step 1e-6) matches the analytic one to about 1e-7 in them.
+EXACT = ("setting_stiffness", "setting_damping", "controlled_stiffness_max",
+         "controlled_damping_max", "z_width_force_gain", "z_width_stiffness_continuous",
+         "z_width_stiffness_sampled")
+# -3 dB points: python-control's exact bandwidth on the linear path against the first grid
+# crossing (400 points a decade, interpolated) of the numerical model's magnitude: 1 %.
+BANDWIDTHS = ("force_bandwidth", "position_bandwidth")
+
+
+@pytest.fixture(scope="module")
+def sheets():
+    actuator, payload = load_parameter_set("thesis1983"), load_payload("thesis1983")
+    return (datasheet(actuator, payload, measure=False, model="linear"),
+            datasheet(actuator, payload, measure=False, model="compiled"))
+
+
+def test_both_models_give_the_thesis_sets_controlled_numbers(sheets):
+    linear, compiled = sheets
+    assert (linear.model, compiled.model) == ("linear", "compiled")
+    assert compiled.value("force_gain") == pytest.approx(linear.value("force_gain"), rel=1e-9)
+    for name in EXACT:
+        assert compiled.value(name) == pytest.approx(linear.value(name), rel=1e-5), name
+    for name in BANDWIDTHS:
+        assert compiled.value(name) == pytest.approx(linear.value(name), rel=0.01), name
+    # The thesis's model has no force-loop limit (Sec. 4.4.2: the oscillation is "not
+    # predicted by the linear model"): the linear critical gain is beyond any gain searched
+    # on the compiled system, which finds none up to 1000 mA/lbf.
+    assert linear.value("force_gain_limit") > convert(1e3, "mA/lbf", "A/N")
+    assert compiled.value("force_gain_limit") is None
+    # Each number says which model it came from.
+    assert "compiled system" in compiled.quantity("controlled_stiffness_max").method
+    assert "linear" in linear.quantity("controlled_stiffness_max").method
+    # auto is the linear model for a set whose parts it describes.
+    assert datasheet(load_parameter_set("thesis1983"), load_payload("thesis1983"),
+                     measure=False).model == "linear"
+
+
+@pytest.mark.slow
+def test_the_rig_sets_sheet_is_whole_and_its_force_loop_limit_is_reproduces(cli_json):
+    doc = cli_json(["datasheet", "thesis1983_rig", "--json"])
+    assert doc["model"] == "compiled"
+    quantities = doc["quantities"]
+    # Z-width entries are null only where nothing is passive; here each has a value.
+    for name, entry in quantities.items():
+        assert entry["value"] is not None and math.isfinite(entry["value"]), name
+    # rig_force_loop: pure force feedback at the compliant end goes unstable at 0.11 mA/lbf
+    # (a pair near 200 Hz, the line's resonance); the sheet's search ends within its 1 %.
+    limit = quantities["force_gain_limit"]
+    assert limit["thesis_unit"] == "mA/lbf"
+    assert limit["thesis_value"] == pytest.approx(0.11, rel=0.03)
+    assert "compiled system" in limit["method"]
+    # The default force gain is half that limit (6 dB of margin), the least of the three.
+    assert quantities["force_gain"]["value"] == pytest.approx(limit["value"] / 2.0, rel=1e-9)
