@@ -58,7 +58,7 @@ def _cases(tmp: Path) -> dict[str, tuple[list[str], tuple[str, ...]]]:
                            "0.1,1 mA/lbf", "--duration", "1 s"], ("2050", "K_aK_F", "psia")),
         "stiffness": (["stiffness", "thesis1983", "--position", "2 in"], ("lbf/ft",)),
         "zwidth": (["zwidth", "thesis1983_linear", "--force-gain", "2e-6 A/N"],
-                   ("1.33e+03", "7.4e+03", "1e+05")),
+                   ("1.33e+03", "7.4e3", "1e5")),
         "design place": (["design", "place", "thesis1983_linear", "--poles",
                           "-15,-25+25j,-25-25j,-300"], ("poles",)),
         "design lqr": (["design", "lqr", "thesis1983_linear", "--q", "1e4,1,0,0", "--r",

@@ -286,9 +286,8 @@ def key_cells(key: Key) -> tuple[str, str, str, str]:
     """A key as a table row: its name, how its value is written (unit, example and any
     alternative, names in markdown backticks), its default ("required" if none), its meaning."""
     if key.numbers:
-        written = (f"a list of {key.numbers} numbers"
-                   + (' (a complex one as a string, e.g. "-25+25j")' if key.complex_numbers
-                      else ""))
+        written = f"a list of {key.numbers} numbers" + (
+            ', complex ones as strings ("-25+25j")' if key.complex_numbers else "")
     elif key.quantity is None:
         written = " or ".join(repr(c) for c in key.choices)
     elif key.signal:
@@ -310,7 +309,7 @@ def _key_row(key: Key) -> str:
 
 def _default_text(value: Any) -> str:
     if value is None:  # an optional key with no value of its own (its meaning says what then)
-        return "not given"
+        return "unset"
     if isinstance(value, float):
         return f"{value:g}"
     return repr(value) if isinstance(value, str) else str(value)
