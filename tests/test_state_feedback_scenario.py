@@ -140,3 +140,19 @@ def test_bad_impedance_targets_and_sets_are_refused_by_name():
     with pytest.raises(ScenarioError) as error:
         parse_scenario(locked)
     assert error.value.field == "control.kind" and "payload mass" in str(error.value)
+
+
+def test_a_sweep_designs_the_law_again_for_every_run(design_model):
+    """Swept over its target stiffness (or the actuator), the law must be placed again per
+    run: the quick path of a sweep (fields replaced on the base run's objects) would keep
+    the base run's gains."""
+    from phact.sweeps.runs import sweep_plan
+
+    plan, builder = sweep_plan(EXAMPLE, ["control.stiffness=values(300 lbf/ft, 900 lbf/ft)"])
+    assert not builder.quick
+    for row, target in zip(plan.values(), (300.0, 900.0), strict=True):
+        run = builder.build(row)
+        expected = StateFeedbackImpedance.designed(
+            Step(0.0), design_model, convert(target, "lbf/ft", "N/m"),
+            convert(5.0, "lbf*s/ft", "N*s/m"))
+        assert np.array_equal(run.controller.parameters(), expected.parameters())

@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from phact.components import Component, component_class
 from phact.elements.orifice import null_pressure
 from phact.errors import PhactError
 from phact.parameters import reference_variables
@@ -96,7 +97,9 @@ class RunBuilder:
         self.default_pressures = [
             name for name in _PRESSURES if name not in written and f"initial.{name}" not in swept
         ]
-        self.quick = True
+        # A controller designed from its keys on the scenario's actuator and load (the state
+        # feedback's from_scenario) must be designed again for every run: parse each.
+        self.quick = not _designed(self.document)
         self.checked = False
 
     def document_for(self, values: Sequence[float]) -> dict[str, Any]:
@@ -174,6 +177,20 @@ class RunBuilder:
             self.quick = False
             return parsed
         return run
+
+
+def _designed(document: Mapping[str, Any]) -> bool:
+    """Whether the document's [load] or [control] kind designs its fields from its keys."""
+    for slot, section in (("load", "load"), ("control", "control")):
+        table = document.get(section)
+        kind = table.get("kind") if isinstance(table, Mapping) else None
+        try:
+            cls = component_class(slot, kind)
+        except (KeyError, TypeError):
+            continue
+        if cls.from_scenario.__func__ is not Component.from_scenario.__func__:
+            return True
+    return False
 
 
 def _attribute(simulation: Simulation, part: tuple[str, ...]) -> Any:
