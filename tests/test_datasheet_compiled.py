@@ -55,9 +55,12 @@ def test_both_models_give_the_thesis_sets_controlled_numbers(sheets):
 
 
 @pytest.mark.slow
-def test_the_rig_sets_sheet_is_whole_and_its_force_loop_limit_is_reproduces(cli_json):
-    doc = cli_json(["datasheet", "thesis1983_rig", "--json"])
+def test_the_rig_sets_sheet_is_whole_and_its_force_loop_limit_is_reproduces(cli_json,
+                                                                              tmp_path):
+    page = tmp_path / "rig.html"
+    doc = cli_json(["datasheet", "thesis1983_rig", "--json", "--out", str(page)])
     assert doc["model"] == "compiled"
+    assert "Controlled numbers from the compiled system" in page.read_text()
     quantities = doc["quantities"]
     # Z-width entries are null only where nothing is passive; here each has a value.
     for name, entry in quantities.items():

@@ -89,7 +89,9 @@ def _bandwidth_figure(sheet: Datasheet) -> Figure:
     ax.axhline(-3.0, color="k", linewidth=0.8, linestyle="--", label="-3 dB")
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("magnitude re DC gain [dB]")
-    ax.set_title("Closed-loop bandwidths (linear model with the spool)", fontsize=9)
+    model = ("compiled system, linearized" if sheet.model == "compiled"
+             else "linear model with the spool")
+    ax.set_title(f"Closed-loop bandwidths ({model})", fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     return fig
@@ -184,7 +186,10 @@ def render_datasheet(sheet: Datasheet, pngs: dict[str, bytes] | None = None) -> 
         f"<p class=\"small\">phact datasheet, controller: {escape(sheet.controller)}. "
         "The quantities of a variable-impedance actuator's datasheet (Grioli et al., Int. J. "
         "Robotics Research, 2015), SI with the thesis's units beside; the method of each is "
-        "in its last column.</p>\n"
+        "in its last column. Controlled numbers from "
+        + ("the compiled system, linearized numerically at rest (every part of the set)"
+           if sheet.model == "compiled" else "the linear model of eqs. 4.3-4.5")
+        + ".</p>\n"
         f"{_table(sheet)}\n<h2>Figures</h2>\n{images}\n</body>\n</html>\n"
     )
 
