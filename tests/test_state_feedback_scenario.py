@@ -114,6 +114,7 @@ def test_poles_or_gain_give_phact_design_place(design_model):
     ({"gain": [1.0, 2.0, 3.0, 4.0]}, "control.poles", "exactly one"),
     ({"observer_poles": [-1.0, -2.0, 0.0, -4.0]}, "control.observer_poles", "negative"),
     ({"poles": ["-30+30j", "-30-30j", "fast", -900.0]}, "control.poles", "'fast'"),
+    ({"poles": ["-30+30j", -30.0, -120.0, -900.0]}, "control.poles", "conjugate"),
 ])
 def test_bad_state_feedback_input_is_refused_by_name(change, field, words):
     control = {"kind": "observer_state_feedback", "command": "0 in", "poles": POLES}
