@@ -21,6 +21,7 @@ from phact.control.open_loop import OpenLoop
 from phact.control.position import PositionFeedback
 from phact.control.semi_active import SemiActiveImpedance
 from phact.control.state_feedback import ObserverStateFeedback
+from phact.control.state_feedback_impedance import StateFeedbackImpedance
 
 __all__ = [
     "Controller",
@@ -35,4 +36,5 @@ __all__ = [
     "PositionFeedback",
     "PositionVelocityForceFeedback",
     "SemiActiveImpedance",
+    "StateFeedbackImpedance",
 ]
