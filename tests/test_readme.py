@@ -111,6 +111,11 @@ NOT_AS_WRITTEN: dict[str, tuple[str | None, str]] = {
         "reproduction, about 2 minutes; the same command on a small selection runs instead, "
         "and tests/test_cli.py runs the whole one",
     ),
+    "phact app": (
+        "phact app --help",
+        "serves the page until it is stopped; its help runs instead, and "
+        "tests/test_app_browser.py starts the server and drives the page in a browser",
+    ),
     "./phact-dev reproduce --out phact-report": (
         "phact reproduce --only table3_2 --only table3_4 --out phact-report",
         "as ./phact-dev reproduce",
