@@ -22,12 +22,13 @@ def _slot_table(slot) -> Table:
     from phact.components import public_kinds as kinds_of
 
     table = Table(title=f"[{slot.name}]: {slot.description}", title_justify="left",
-                  box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False)
+                  box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False, expand=True)
     table.add_column("kind / key", no_wrap=True)
-    table.add_column("written as", ratio=1)
+    table.add_column("written as", ratio=2)
     table.add_column("default")
-    # wide enough for the longest identifier a meaning quotes (`measured_velocity`,)
-    table.add_column("meaning", ratio=1, min_width=20)
+    # expand: the ratios share 80 columns; an identifier longer than the meaning column
+    # (`measured_pressure_left`,) folds rather than being cut with an ellipsis
+    table.add_column("meaning", ratio=3, min_width=22, overflow="fold")
     for kind in kinds_of(slot.name):
         cls = component_class(slot.name, kind)
         keys = cls.scenario_keys()
