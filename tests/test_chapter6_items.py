@@ -196,3 +196,25 @@ def test_a_loop_judged_as_it_is_has_the_split_laws_z_width(thesis):
     split = merit.largest_passive_stiffness(thesis)
     assert merit.largest_passive_stiffness(thesis, loop=_SameLaw()) == split
     assert convert(split, "N/m", "lbf/ft") == pytest.approx(1000.0, rel=1e-6)
+
+
+def test_an_items_figure_shows_each_change_against_its_unchanged_run(tmp_path):
+    from phact.experiments.base import Reproduction
+    from phact.report.figures_chapter6_items import (
+        changes_against_unchanged,
+        plot_against_unchanged,
+    )
+
+    metrics = [
+        Metric("ch6.semi.peak_current", 0.8e-3, "A", "s", expected=1.0e-3,
+               expected_formula="the servovalve alone"),
+        Metric("rig.ch6.semi.peak_current", 1.5e-3, "A", "s", expected=1.0e-3,
+               expected_formula="the servovalve alone", parameter_set=merit.RIG_SET),
+        Metric("ch6.semi.rendered_stiffness", 7000.0, "N/m", "s"),  # no unchanged run
+    ]
+    changes = changes_against_unchanged(metrics)
+    assert changes[THESIS_SET] == [("peak_current", pytest.approx(-0.2))]
+    assert changes[merit.RIG_SET] == [("peak_current", pytest.approx(0.5))]
+    rep = Reproduction("ch6_semi", "a semi-active damper", "Section 6.2.3: x", "", metrics=metrics)
+    path = plot_against_unchanged(rep, tmp_path / "semi.png")
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

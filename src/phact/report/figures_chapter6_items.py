@@ -1,12 +1,14 @@
-"""The report's figures of chapter 6's items 5-7: valve choices, friction laws, lead-lag loop."""
+"""The report's figures of chapter 6's items 2-7: each item against the unchanged actuator,
+valve choices, friction laws, lead-lag loop."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
 
-from phact.experiments.base import Reproduction
+from phact.experiments.base import Metric, Reproduction
 from phact.experiments.chapter6.friction import FrictionLaws
 from phact.experiments.chapter6.lead_lag import LeadLagLimits
 from phact.experiments.chapter6.valves import ValveChoices
@@ -15,7 +17,8 @@ from phact.report.canvas import figure_title as _title
 from phact.report.canvas import save as _save
 from phact.units import convert
 
-__all__ = ["plot_friction_laws", "plot_lead_lag_limits", "plot_valve_choices"]
+__all__ = ["changes_against_unchanged", "plot_against_unchanged", "plot_friction_laws",
+           "plot_lead_lag_limits", "plot_valve_choices"]
 
 _LAW_COLOUR = {"coulomb": "k", "stribeck": "C0", "lugre": "C3"}
 
@@ -91,4 +94,38 @@ def plot_valve_choices(rep: Reproduction, path: Path) -> Path:
         ax.set_title(f"{set_name} (its own valve: 1)", fontsize=9)
         ax.grid(True, axis="y", alpha=0.3)
         ax.legend(fontsize=7, ncol=2)
+    return _save(fig, path)
+
+
+def changes_against_unchanged(metrics: list[Metric]) -> dict[str, list[tuple[str, float]]]:
+    """Per parameter set, each metric's (figure: its name after ``ch6.<item>.``, (ours - expected) /
+    |expected|): the change against the item's run of the unchanged actuator, which chapter
+    6's metrics carry as ``expected``; metrics without a finite, non-zero one are left out."""
+    changes: dict[str, list[tuple[str, float]]] = {}
+    for metric in metrics:
+        change = metric.expected_difference
+        if change is None or not math.isfinite(change):
+            continue
+        # the item is the figure's title: the label is the figure (and its variant)
+        label = metric.name.removeprefix("rig.").removeprefix("ch6.").partition(".")[2]
+        changes.setdefault(metric.parameter_set, []).append((label, change))
+    return changes
+
+
+def plot_against_unchanged(rep: Reproduction, path: Path) -> Path:
+    """An item's figures against the unchanged actuator's, in per cent, one panel per set
+    (items 2-4: pressure feedback, the semi-active damper, the damper beyond the sensor)."""
+    changes = changes_against_unchanged(rep.metrics)
+    fig = _canvas(_title(rep), (9.0, 2.0 + 2.6 * max(1, len(changes))))
+    axes = np.atleast_1d(fig.subplots(max(1, len(changes)), 1, squeeze=False)).ravel()
+    for ax, (set_name, rows) in zip(axes, changes.items(), strict=False):
+        labels = [label.replace("_", " ") for label, _ in rows]
+        values = [100.0 * change for _, change in rows]
+        ax.barh(np.arange(len(rows)), values, color="C0")  # better is up or down by figure
+        ax.set_yticks(np.arange(len(rows)))
+        ax.set_yticklabels(labels, fontsize=7)
+        ax.axvline(0.0, color="k", linewidth=0.8)
+        ax.set_xlabel("change against the unchanged actuator (%)")
+        ax.set_title(set_name, fontsize=9)
+        ax.grid(True, axis="x", alpha=0.3)
     return _save(fig, path)
