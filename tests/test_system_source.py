@@ -38,3 +38,30 @@ def test_the_copy_keeps_options_such_as_fastmath() -> None:
     decorator = system._called(kernel)
     assert decorator == "njit(error_model='numpy', fastmath=True)" or (
         decorator == "njit(fastmath=True, error_model='numpy')")
+
+
+def test_the_generated_system_is_the_same_in_every_process() -> None:
+    """The compiled system is cached by a fingerprint of its source: a source that depended
+    on string hashing (set order, different in every process) would compile afresh in each.
+    Two slots once shared an order and swapped places between processes."""
+    import hashlib
+    import os
+    import subprocess
+    import sys
+
+    code = ("import hashlib; from phact import system; "
+            "print(hashlib.sha256(system._system_source()[0].encode()).hexdigest())")
+    digests = {
+        subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                       env={**os.environ, "PYTHONHASHSEED": seed}).stdout.strip()
+        for seed in ("1", "2", "3", "4")
+    }
+    here = hashlib.sha256(system._system_source()[0].encode()).hexdigest()
+    assert digests == {here}
+
+
+def test_every_slot_has_its_own_place_in_the_system() -> None:
+    from phact.components import slots
+
+    orders = [slot.order for slot in slots()]
+    assert len(orders) == len(set(orders)), orders

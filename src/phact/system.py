@@ -333,7 +333,9 @@ def _system_source() -> tuple[str, list[object]]:
     imports: list[str] = []
     functions: list[str] = []
     kernels: list[object] = []
-    for slot in sorted({s for s, _ in registered()}, key=lambda s: s.order):
+    # (order, name): a tie in order must not leave the source to set iteration, which
+    # differs between processes and would make every process compile afresh
+    for slot in sorted({s for s, _ in registered()}, key=lambda s: (s.order, s.name)):
         for role in slot.roles:
             source, wanted, called = _dispatcher(slot, role)
             functions += source

@@ -32,7 +32,7 @@ DAMPER = Slot(
         Role("outside", "parameters", "0.0"),
         Role("derivatives", "command, opening_set, states, parameters", "()", rates=True),
     ),
-    order=8,
+    order=9,
 )
 
 
