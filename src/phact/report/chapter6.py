@@ -87,23 +87,26 @@ def summary_rows(metrics: Iterable[Metric],
     against the item's run of the unchanged actuator, its metric's ``expected``."""
     names = {f.name for f in SUMMARY_FIGURES}
     own = {f.name for f in ITEM_FIGURES}
-    values: dict[tuple[str, ...], float] = {}
+    values: dict[tuple[str, str, str], float] = {}
+    unchanged_runs: dict[tuple[str, str, str], float] = {}  # an item's own, for ITEM_FIGURES
     for metric in metrics:
         parsed = parse_metric_name(metric.name)
         if parsed is None or parsed.figure not in names:
             continue
-        values[(parsed.item, _set_of(metric), parsed.figure)] = metric.ours
+        key = (parsed.item, _set_of(metric), parsed.figure)
+        values[key] = metric.ours
         if parsed.figure in own and metric.expected is not None:
-            values[("baseline", _set_of(metric), parsed.figure, parsed.item)] = metric.expected
+            unchanged_runs[key] = metric.expected
     rows = []
     for rec in recommendations:
         for set_name in (THESIS_SET, RIG_SET):
             figures = {}
             for f in SUMMARY_FIGURES:
-                base_key = (("baseline", set_name, f.name, rec.key) if f.name in own
-                            else ("baseline", set_name, f.name))
-                if (rec.key, set_name, f.name) in values and base_key in values:
-                    figures[f.name] = (values[(rec.key, set_name, f.name)], values[base_key])
+                key = (rec.key, set_name, f.name)
+                base = (unchanged_runs.get(key) if f.name in own
+                        else values.get(("baseline", set_name, f.name)))
+                if key in values and base is not None:
+                    figures[f.name] = (values[key], base)
             if figures:
                 rows.append(SummaryRow(rec, set_name, figures))
     return rows
