@@ -48,7 +48,8 @@ def metric(source: Reproduction | Path, *name: str) -> Metric:
     if isinstance(source, Reproduction):
         found = {m.name: m for m in source.metrics}
     else:
-        found = {r["name"]: _from_record(r) for r in json.loads(Path(source).read_text())}
+        found = {r["name"]: _from_record(r) for r in json.loads(Path(source).read_text())
+                 if r.get("kind", "metric") == "metric"}
     if wanted not in found:
         pytest.fail(f"no metric {wanted!r}; there are: {', '.join(found)}")
     return found[wanted]

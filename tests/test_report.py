@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from conftest import metric
 
+from phact.errors import ParameterError
 from phact.experiments.base import Metric, Reproduction
 from phact.parameters import load_parameter_set
 from phact.parameters.reference import reference_variables
@@ -251,3 +252,43 @@ def test_entries_give_the_same_numbers_in_worker_processes_as_in_this_one(tmp_pa
         ]
     for entry in entries:
         assert (tmp_path / "parallel" / f"{entry.key}.png").is_file()
+
+
+# ----- origins and observations ---------------------------------------------------------------
+
+
+def test_a_metric_origin_must_be_one_of_the_origins():
+    from phact.experiments.base import ORIGINS
+
+    assert Metric("x", 1.0, "m", "s", thesis=1.0, origin="fit target").origin in ORIGINS
+    with pytest.raises(ParameterError, match=r"x\.origin"):
+        Metric("x", 1.0, "m", "s", thesis=1.0, origin="guess")
+
+
+def test_observations_are_records_of_their_own_kind(tmp_path):
+    from phact.experiments.base import Observation
+
+    seen = Observation(
+        "observation.3_3_5_2.null_equilibrium", "thesis1983_rig", "Sec. 3.3.5.2, p. 52",
+        "These pressures equalize at ... approximately 80% of the supply pressure",
+        "blocked, unpowered: both chambers settle within 0.72-0.88 of supply",
+        "0.80 of supply from atmosphere, 0.80 from supply", "reproduced")
+    metric = Metric("x", 1.0, "m", "s", thesis=1.0, origin="simulation")
+    rep = Reproduction("k", "t", "c", "n", metrics=[metric], observations=[seen])
+    records = json.loads(write_metrics_json(tmp_path / "m.json", [rep]).read_text())
+    assert [r["kind"] for r in records] == ["metric", "observation"]
+    assert records[0]["origin"] == "simulation"
+    assert records[1]["verdict"] == "reproduced" and records[1]["chapter"] == "3"
+    assert records[1]["reproduction"] == "k"
+
+
+def test_an_observation_is_refused_without_its_parts():
+    from phact.experiments.base import Observation
+
+    args = ("observation.5_5_1.ends", "thesis1983", "Sec. 5.5.1", "quote", "criterion", "x")
+    with pytest.raises(ParameterError, match="verdict"):
+        Observation(*args, "passes")
+    with pytest.raises(ParameterError, match="reason"):
+        Observation(*args, "not attempted")
+    with pytest.raises(ParameterError, match=r"observation\.name"):
+        Observation("obs.ends", *args[1:], "reproduced")

@@ -14,6 +14,22 @@ from phact.units import convert
 
 _DOC_LINK = re.compile(r"^docs/[\w./-]+\.md#[\w-]+$")
 
+ORIGINS = ("input", "closed form", "simulation", "fit target", "prediction")
+"""Where a metric's number comes from, for a metric with a thesis number (``Metric.origin``):
+
+- ``input``: a parameter value echoed back (Table 3-II's P* against the set's supply);
+- ``closed form``: arithmetic on the parameters (eq. 5.3's stiffness, a reference variable);
+- ``simulation``: a simulated or linear-analysis number of a set no fit used it for;
+- ``fit target``: a number some parameter set was fitted to (the rig set's Table 4-I G_o);
+- ``prediction``: a simulated number of a set identified without it (held out of the fit).
+
+``input`` rows are never counted as agreements: agreeing with oneself shows nothing."""
+
+VERDICTS = ("reproduced", "partly", "not reproduced", "not attempted")
+"""An observation's verdict (``Observation.verdict``), in the order the scoreboard shows them."""
+
+_OBSERVATION_NAME = re.compile(r"^observation\.[a-z0-9_]+\.[a-z0-9_]+$")
+
 
 @dataclass(frozen=True)
 class Metric:
@@ -46,8 +62,14 @@ class Metric:
     expected_formula: str = ""
     explained_by: str = ""
     parameter_set: str = THESIS_SET
+    origin: str = ""
+    """Where the number comes from (one of ``ORIGINS``); every metric with a thesis number
+    has one."""
 
     def __post_init__(self) -> None:
+        if self.origin and self.origin not in ORIGINS:
+            raise ParameterError(f"{self.name}.origin", self.origin,
+                                 f"must be one of {', '.join(ORIGINS)}")
         if self.expected is not None and not self.expected_formula:
             raise ParameterError(
                 f"{self.name}.expected_formula", self.expected_formula,
@@ -117,7 +139,61 @@ class Metric:
                 record["expected_difference"] = self.expected_difference
         if self.explained_by:
             record["explained_by"] = self.explained_by
+        if self.origin:
+            record["origin"] = self.origin
         return record
+
+
+@dataclass(frozen=True)
+class Observation:
+    """One thing the thesis says its hardware did, and whether a parameter set does it too.
+
+    ``quote`` is the thesis's words; ``criterion`` what counts as reproduced, written from
+    those words before the result is looked at; ``measured`` phact's number with its unit (or
+    the runs compared); ``verdict`` one of ``VERDICTS``, with ``reason`` saying why where it
+    is ``not attempted`` (and, where useful, why any verdict falls as it does). ``name`` is
+    ``observation.<section>.<slug>`` ("observation.3_3_5_2.null_equilibrium"); ``source`` the
+    section and page ("Sec. 3.3.5.2, p. 52").
+    """
+
+    name: str
+    parameter_set: str
+    source: str
+    quote: str
+    criterion: str
+    measured: str
+    verdict: str
+    reason: str = ""
+
+    def __post_init__(self) -> None:
+        if not _OBSERVATION_NAME.match(self.name):
+            raise ParameterError("observation.name", self.name,
+                                 "must read observation.<section>.<slug>, e.g. "
+                                 "observation.3_3_5_2.null_equilibrium")
+        if self.verdict not in VERDICTS:
+            raise ParameterError(f"{self.name}.verdict", self.verdict,
+                                 f"must be one of {', '.join(VERDICTS)}")
+        if self.verdict == "not attempted" and not self.reason:
+            raise ParameterError(f"{self.name}.reason", self.reason,
+                                 "an observation not attempted must say why")
+        for field_name in ("parameter_set", "source", "quote", "criterion"):
+            if not getattr(self, field_name):
+                raise ParameterError(f"{self.name}.{field_name}", "",
+                                     "every observation needs one")
+
+    def as_json(self) -> dict:
+        """The metrics.json record: kind "observation" and every field."""
+        return {
+            "name": self.name,
+            "kind": "observation",
+            "parameter_set": self.parameter_set,
+            "source": self.source,
+            "quote": self.quote,
+            "criterion": self.criterion,
+            "measured": self.measured,
+            "verdict": self.verdict,
+            "reason": self.reason,
+        }
 
 
 @dataclass(frozen=True)
@@ -147,6 +223,8 @@ class Reproduction:
     data: FigureData | None = None
     """What the figure draws besides simulation runs (frequency responses, loci, fits), or
     None where it draws runs only."""
+    observations: list[Observation] = field(default_factory=list)
+    """The thesis's observations of its hardware this reproduction scores (the scoreboard)."""
 
     def figure_data(self, kind: type[Data]) -> Data:
         """``data`` as a ``kind``; TypeError if this reproduction carries another kind or none.

@@ -8,7 +8,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-from phact.experiments.base import Metric, Reproduction
+from phact.experiments.base import Metric, Observation, Reproduction
 from phact.files import write_text_atomic
 from phact.report.status import (
     AGREEMENT,
@@ -30,6 +30,7 @@ __all__ = [
     "format_value",
     "metric_records",
     "metric_row",
+    "observation_record",
     "pretty_unit",
     "relative_difference",
     "write_metrics_json",
@@ -161,6 +162,7 @@ def metric_record(metric: Metric, reproduction: str) -> dict:
     """The metrics.json record of one metric: name, thesis, ours, unit, source, and extras,
     among them its ``status`` against the thesis and its ``chapter``."""
     record = metric.as_json()
+    record["kind"] = "metric"
     record["reproduction"] = reproduction
     record["status"] = metric_status(metric)
     record["chapter"] = chapter_of(metric.name)
@@ -172,9 +174,22 @@ def metric_record(metric: Metric, reproduction: str) -> dict:
     return _json_safe(record)
 
 
+def observation_record(observation: Observation, reproduction: str) -> dict:
+    """The metrics.json record of one observation of the hardware (``kind`` "observation")."""
+    record = observation.as_json()
+    record["reproduction"] = reproduction
+    record["chapter"] = chapter_of(observation.name)
+    return record
+
+
 def metric_records(reproductions: Iterable[Reproduction]) -> list[dict]:
-    """Every metric of every reproduction, in order, as JSON-safe records."""
-    return [metric_record(m, rep.key) for rep in reproductions for m in rep.metrics]
+    """Every metric of every reproduction, in order, as JSON-safe records (``kind``
+    "metric"), then every observation of the hardware (``kind`` "observation")."""
+    reproductions = list(reproductions)
+    metrics = [metric_record(m, rep.key) for rep in reproductions for m in rep.metrics]
+    observations = [observation_record(o, rep.key) for rep in reproductions
+                    for o in rep.observations]
+    return metrics + observations
 
 
 def write_metrics_json(path: str | Path, reproductions: Iterable[Reproduction]) -> Path:
