@@ -24,7 +24,7 @@ import phact.lines
 import phact.orifices
 import phact.supplies
 import phact.valves
-from phact.components import REQUIRED, Component, component_class, kinds
+from phact.components import REQUIRED, Component, Key, component_class, kinds
 from phact.errors import ParameterError
 from phact.units import parse_quantity, si_unit
 
@@ -73,6 +73,16 @@ def _sigma(text: str, dimension: str, value: float, field: str, label: str) -> f
     return sigma
 
 
+def _value(key: Key, text: object, dimension: str, field: str, label: str) -> Any:
+    """A key's SI value: one of its ``choices`` as written, else a quantity of its unit."""
+    if key.choices and key.quantity is None:
+        if text not in key.choices:
+            allowed = ", ".join(json.dumps(choice) for choice in key.choices)
+            raise ParameterError(field, text, f"must be one of {allowed}, in {label}")
+        return text
+    return parse_quantity(text, dimension, field)
+
+
 def _part(part: str, table: object,
           label: str) -> tuple[Component, dict[str, str], dict[str, float]]:
     """The component a ``[part]`` table describes, the sources of its values and the
@@ -101,7 +111,7 @@ def _part(part: str, table: object,
         if not isinstance(entry["source"], str) or not entry["source"].strip():
             raise ParameterError(field, entry["source"], "source must be a non-empty string")
         dimension = keys[name].quantity.dimension if keys[name].quantity else ""
-        values[keys[name].target] = parse_quantity(entry["value"], dimension, field)
+        values[keys[name].target] = _value(keys[name], entry["value"], dimension, field, label)
         sources[field] = entry["source"]
         if "uncertainty" in entry:
             sigma = entry["uncertainty"]
@@ -147,9 +157,10 @@ def part_tables_toml(parts: Mapping[str, Component], sources: Mapping[str, str],
             continue
         lines += ["", f"[{part}]", f"kind = {json.dumps(component.KIND)}"]
         for key in component.KEYS:
-            value = float(getattr(component, key.target))
+            value = getattr(component, key.target)
             unit = si_unit(key.quantity.dimension) if key.quantity else ""
-            text = f"{value:.9g} {unit}".strip()
+            text = (value if isinstance(value, str) and key.choices
+                    else f"{float(value):.9g} {unit}".strip())
             source = sources.get(f"{part}.{key.name}", "default")
             sigma = (uncertainties or {}).get(f"{part}.{key.name}")
             also = ("" if sigma is None else

@@ -9,6 +9,7 @@ from phact.valves.base import Valve
 from phact.valves.jet_pipe import JetPipeValve
 from phact.valves.pressure_control import PressureControlValve
 from phact.valves.spool import SecondOrderSpoolValve, SpoolValve
+from phact.valves.two_stage import TwoStageSecondOrderValve, TwoStageValve
 
 __all__ = ["JetPipeValve", "PressureControlValve", "SecondOrderSpoolValve", "SpoolValve",
-           "Valve"]
+           "TwoStageSecondOrderValve", "TwoStageValve", "Valve"]
