@@ -1,4 +1,4 @@
-"""The two-stage servovalve (Section 2.2) against its closed forms: edges, null equilibrium, gains."""
+"""The two-stage servovalve (Sec. 2.2) against its closed forms: edges, null balance, gains."""
 
 from __future__ import annotations
 
@@ -172,11 +172,11 @@ def test_supply_fed_pilot_slows_the_spool_as_the_root_of_its_pressure_drop(leaki
 
 
 def test_bad_valve_values_name_the_field() -> None:
-    with pytest.raises(ParameterError, match="valve.edge"):
+    with pytest.raises(ParameterError, match=r"valve\.edge"):
         TwoStageValve(edge="round")
-    with pytest.raises(ParameterError, match="valve.null_opening"):
+    with pytest.raises(ParameterError, match=r"valve\.null_opening"):
         TwoStageValve(null_opening=-1e-6)
-    with pytest.raises(ParameterError, match="valve.pilot_rated_supply"):
+    with pytest.raises(ParameterError, match=r"valve\.pilot_rated_supply"):
         TwoStageValve(pilot_rated_supply=5e4)
 
 
@@ -194,5 +194,5 @@ def test_a_parameter_file_chooses_the_two_stage_valve(tmp_path) -> None:
     assert isinstance(valve, TwoStageValve) and valve.edge == "underlap"
     assert valve.null_opening == pytest.approx(0.0008 * 0.0254)
     path.write_text(text.replace('"underlap"', '"round"'))
-    with pytest.raises(ParameterError, match="valve.edge"):
+    with pytest.raises(ParameterError, match=r"valve\.edge"):
         load_parameter_set(path)

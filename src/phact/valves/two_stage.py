@@ -1,4 +1,4 @@
-"""The thesis's servovalve as built: a jet-pipe first stage moving a four-way spool that leaks at null.
+"""The thesis's servovalve as built: a jet-pipe first stage moving a four-way spool leaking at null.
 
 Section 2.2: "the servovalve is of the jet-pipe design with a first-stage torque motor and
 jet-pipe preamplifier and a second-stage four-way sliding spool with mechanical force feedback".
@@ -43,8 +43,8 @@ from dataclasses import dataclass
 from numba import njit
 
 from phact.components import Key
-from phact.errors import ParameterError
 from phact.elements.spool import spool_rate
+from phact.errors import ParameterError
 from phact.kernel_cache import plain_python
 from phact.units import FREQUENCY, LENGTH, PRESSURE, RATIO
 from phact.validation import non_negative, positive
