@@ -344,36 +344,3 @@ def test_identified_values_carry_their_uncertainty_through_load_and_export(tmp_p
         assert words in str(caught.value)
 
 
-def test_jet_pipe_valve_is_steep_at_null_and_saturates_at_the_linear_valves_opening() -> None:
-    from phact.valves import JetPipeValve
-    from phact.valves.jet_pipe import jet_pipe_openings, shape_constant
-
-    openings = plain_python(jet_pipe_openings)
-    w, z_max = 0.01, 5e-4
-    valve = JetPipeValve(null_gain=2.7)
-    k = valve.shape
-    assert k / math.tanh(k) == pytest.approx(2.7, rel=1e-12)
-    params = valve.kernel_parameters()
-    dz = 1e-9
-    slope = openings(dz, w, z_max, (), params)[0] / dz
-    assert slope == pytest.approx(2.7 * w, rel=1e-6)
-    assert openings(z_max, w, z_max, (), params)[0] == pytest.approx(w * z_max, rel=1e-12)
-    assert openings(-z_max, w, z_max, (), params) == pytest.approx((0, w * z_max, w * z_max, 0))
-    linear = JetPipeValve().kernel_parameters()
-    assert shape_constant(1.0) == 0.0
-    assert openings(2e-4, w, z_max, (), linear) == pytest.approx(
-        plain_python(spool_openings)(2e-4, w, z_max, (), (0.0, 0.0)), rel=1e-15)
-    with pytest.raises(ParameterError, match=r"valve\.null_gain"):
-        JetPipeValve(null_gain=0.5)
-
-
-def test_part_keys_carry_their_uncertainty(tmp_path) -> None:
-    from phact.parameters.export import parameter_set_toml
-
-    path = _set_with(tmp_path, '[valve]\nkind = "jet_pipe"\nnull_gain = { value = 2.7, '
-                     'uncertainty = "0.2", source = "identified" }\n')
-    params = load_parameter_set(path)
-    assert params.uncertainties["valve.null_gain"] == pytest.approx(0.2)
-    again = tmp_path / "again.toml"
-    again.write_text(parameter_set_toml(params))
-    assert load_parameter_set(again).uncertainties["valve.null_gain"] == pytest.approx(0.2)

@@ -11,6 +11,7 @@ import queue
 import threading
 from collections.abc import Callable, Iterable, Sequence
 from contextlib import nullcontext
+from functools import partial
 from multiprocessing.pool import Pool
 from pathlib import Path
 from typing import NamedTuple
@@ -43,6 +44,11 @@ from phact.experiments.chapter6 import lead_lag as ch6_lead_lag
 from phact.experiments.chapter6 import state_feedback as ch6_state_feedback
 from phact.experiments.chapter6 import valves as ch6_valves
 from phact.experiments.chapter6 import zwidth as ch6_zwidth
+from phact.experiments.observations import data_chapter3 as obs3
+from phact.experiments.observations import data_chapter4 as obs4
+from phact.experiments.observations import data_chapter5 as obs5
+from phact.experiments.observations import data_chapter6 as obs6
+from phact.experiments.observations import score
 from phact.parameters import THESIS_SET, load_parameter_set, load_payload
 from phact.parameters.reference import dimensionless_parameters, reference_variables
 from phact.report import ReportFiles, Section, write_report
@@ -248,8 +254,13 @@ REGISTRY: tuple[Entry, ...] = (
           cost=2.5),
     Entry("ch6_design", ch6_design.design_studies, fig_ch6.plot_sweeps, cost=4.0),
     Entry("printed_delta_h", delta_h.printed_against_corrected, cost=8.0),
+    *(Entry(f"observations{chapter}_{name}", partial(build, name), cost=cost)
+      for name in (THESIS_SET, rig.RIG_SET)
+      for chapter, build, cost in ((3, obs3.chapter3_data, 1.0), (4, obs4.chapter4_data, 6.0),
+                                   (5, obs5.chapter5_data, 5.0), (6, obs6.chapter6_data, 3.0))),
 )
-"""Every reproduction, in report order."""
+"""Every reproduction, in report order; the scoreboard of the hardware's observations is
+judged from them all once they are done (:func:`with_scoreboard`)."""
 
 
 def select(keys: Iterable[str] | None, entries: Sequence[Entry] = REGISTRY) -> list[Entry]:
@@ -265,6 +276,13 @@ def select(keys: Iterable[str] | None, entries: Sequence[Entry] = REGISTRY) -> l
     if unknown:
         raise KeyError(f"unknown reproduction {', '.join(unknown)}; known: {', '.join(known)}")
     return [e for e in entries if e.key in wanted]
+
+
+def with_scoreboard(sections: list[Section]) -> list[Section]:
+    """``sections`` and, where they measured the observations of the hardware, the
+    scoreboard judged from their metrics (``phact.experiments.observations``)."""
+    board = score(section.reproduction for section in sections)
+    return sections if board is None else [*sections, Section(board)]
 
 
 def run_entry(entry: Entry, out_dir: str | Path) -> Section:
@@ -314,6 +332,7 @@ def reproduce(
             sections.append(section)
             if on_done is not None:
                 on_done(entry, section)
+        sections = with_scoreboard(sections)
         return sections, write_report(out_dir, sections)
     return _reproduce_in_parallel(out_dir, entries, on_start, on_done, jobs, workers)
 
@@ -385,5 +404,5 @@ def _reproduce_in_parallel(
                     continue
     finally:
         numba.set_num_threads(threads)
-    sections = [done[i] for i in range(len(entries))]
+    sections = with_scoreboard([done[i] for i in range(len(entries))])
     return sections, write_report(out_dir, sections)

@@ -16,13 +16,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from phact.control import Controller, OpenLoop
-from phact.elements.orifice import null_pressure
 from phact.engine import RK4, Executor, LocalExecutor, RawTrajectory, Recording, Solver, Summary
 from phact.engine.limits import check_work, planned_work
 from phact.engine.rk4 import precompile
 from phact.errors import ParameterError, PhysicalRangeError
 from phact.loads import Immobilized, Load
 from phact.model import actuator as model
+from phact.model.null import null_equilibrium_pressure
 from phact.model.timescales import default_step
 from phact.parameters import THESIS_SET, ActuatorParameters, load_parameter_set
 from phact.result import SimulationResult, SummaryTable
@@ -76,8 +76,9 @@ class InitialState:
 
     @classmethod
     def at_null(cls, params: ActuatorParameters, **others: float) -> InitialState:
-        """Both chambers at the null-leakage equilibrium, 0.8 of supply (Section 3.3.5.2)."""
-        return cls.at_pressure(null_pressure(params.supply_pressure), **others)
+        """Both chambers at the null-leakage equilibrium (Section 3.3.5.2): where a valve
+        leaking at null balances, else the thesis's 0.8 of supply."""
+        return cls.at_pressure(null_equilibrium_pressure(params), **others)
 
 
 _STATUS_STATE = {

@@ -164,6 +164,9 @@ class Observation:
     measured: str
     verdict: str
     reason: str = ""
+    fit_target: bool = False
+    """Whether ``parameter_set`` was fitted to it (its verdict shows the fit, not a
+    prediction)."""
 
     def __post_init__(self) -> None:
         if not _OBSERVATION_NAME.match(self.name):
@@ -193,6 +196,7 @@ class Observation:
             "measured": self.measured,
             "verdict": self.verdict,
             "reason": self.reason,
+            "fit_target": self.fit_target,
         }
 
 

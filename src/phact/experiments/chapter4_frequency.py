@@ -21,6 +21,7 @@ from phact.analysis.testbench.frequency_test import (
     SimulatedFrequencyResponse,
     simulate_frequency_response,
 )
+from phact.elements.damper import coulomb_describing_function_damping, describing_function_damping
 from phact.errors import ParameterError
 from phact.experiments.base import FigureData, Metric, Reproduction
 from phact.experiments.poles import PoleMap
@@ -154,7 +155,7 @@ def _run_family(key: str, variants: list[Variant]):
                                       "eq. 4.7 / 4.6", note=f"no fit: {failure}"))
         fit = fits.get((variant.label, 2))
         if fit is not None:
-            metrics += _fit_metrics(key, tag, variant, fit)
+            metrics += _fit_metrics(key, tag, variant, fit, response)
     return responses, fits, metrics
 
 
@@ -163,15 +164,44 @@ FLOW_GAIN_REASON = (  # why a fitted G_o departs from Table 4-I's, and where tha
     "of Tables 3-II/3-IV does not pass (errata item 31)"
 )
 FLOW_GAIN_DOC = "docs/thesis-errata.md#chapter-4-linear-analysis"
-DAMPING_REASON = (
-    ". The fit's B_o takes up the friction's describing function, which grows as the velocity "
-    "falls: this model's flow gain at null is 2.7 times below the hardware's, so at a given "
-    "current the ram moves slower and friction weighs more; on the calibrated rig set, with "
-    "the jet-pipe's flow gain, the same fit gives Table 4-I's B_o within 7 % (docs/rig.md)"
-)
-DAMPING_DOC = "docs/rig.md#two-characterisations-of-one-rig"
-_REASONS = {"flow_gain": FLOW_GAIN_REASON, "damping": DAMPING_REASON}
-_DOCS = {"flow_gain": FLOW_GAIN_DOC, "damping": DAMPING_DOC}
+DAMPING_DOC = "docs/linear.md#why-the-fitted-damping-departs"
+DESCRIBING_TOLERANCE = 0.15
+"""How close the describing functions' estimate must come to a fitted B_o to explain it."""
+
+
+def describing_function_estimate(variant: Variant, response: SimulatedFrequencyResponse,
+                                 fit: FrequencyResponseFit) -> tuple[float, float]:
+    """(B [N s/m], V [m/s]): the damping a sine fit sees: b + b_L, and the damper's
+    8 c V/(3 pi) and sliding friction's 4 F_slip/(pi V) (their describing functions) averaged
+    over the points the fit used (moving, up to ``FIT_LIMIT``), as a least-squares fit weighs
+    them alike; V is their mean velocity amplitude."""
+    a = variant.actuator
+    used = (response.valid() & (response.frequency <= FIT_LIMIT)
+            & (response.velocity_amplitude > 0.0))
+    velocities = np.asarray(response.velocity_amplitude[used], dtype=float)
+    if velocities.size == 0:
+        return math.nan, math.nan
+    damping = a.viscous_damping + float(np.mean(
+        [describing_function_damping(a.damper_force_coefficient, v)
+         + coulomb_describing_function_damping(a.slip, v) for v in velocities]))
+    return damping, float(np.mean(velocities))
+
+
+def _damping_reason(variant: Variant, response: SimulatedFrequencyResponse,
+                    fit: FrequencyResponseFit) -> tuple[str, str]:
+    """The note's reason for a fitted B_o and the doc that explains it, where the describing
+    functions account for the fit within ``DESCRIBING_TOLERANCE`` ("" otherwise)."""
+    estimate, velocity = describing_function_estimate(variant, response, fit)
+    share = fit.damping / estimate - 1.0
+    words = (f". The describing functions over the fitted points (mean velocity amplitude "
+             f"{velocity:.3g} m/s: viscous b, the damper's 8 c V/(3 pi), friction's "
+             f"4 F_slip/(pi V)) give B = {estimate:.4g} N s/m, {share:+.0%} from the fit")
+    explained = abs(share) <= DESCRIBING_TOLERANCE
+    return words + ("; Table 4-I's B_o is the hardware's, whose ram moves faster for a "
+                    "given current (errata item 31) so friction weighs less"
+                    if explained else ""), DAMPING_DOC if explained else ""
+
+
 
 
 def _lowest_halted(response: SimulatedFrequencyResponse) -> float:
@@ -225,7 +255,8 @@ def _halting_metrics(actuator: ActuatorParameters, at_default: float) -> list[Me
     return metrics
 
 
-def _fit_metrics(key: str, tag: str, variant: Variant, fit: FrequencyResponseFit):
+def _fit_metrics(key: str, tag: str, variant: Variant, fit: FrequencyResponseFit,
+                 response: SimulatedFrequencyResponse):
     table = (load_linear_parameters(LINEAR_SET, variant.table_case)
              if variant.table_case else None)
     source = (f"Table 4-I, p. 74 ({variant.table_case})" if table
@@ -237,13 +268,15 @@ def _fit_metrics(key: str, tag: str, variant: Variant, fit: FrequencyResponseFit
         ("damping", "N*s/m", "lbf*s/ft", fit.damping, fit.damping_std,
          table.damping if table else None),
     ):
+        reason, doc = ((FLOW_GAIN_REASON, FLOW_GAIN_DOC) if name == "flow_gain"
+                       else _damping_reason(variant, response, fit))
         metrics.append(Metric(
             f"{key}.{tag}.fitted_{name}", value, unit, source, thesis=printed,
             note=f"eq. 4.7 fitted to the non-linear model's response up to {FIT_LIMIT:g} Hz "
             f"where friction leaves it sinusoidal, C_1 = 0; ± {std:.2g} {unit} (1 σ); rms "
             f"misfit {fit.rms_relative_error:.0%}; {variant.amplitude * 1e3:g} mA sine, "
-            f"{_conditions(variant)}" + (_REASONS[name] if printed is not None else ""),
-            explained_by=_DOCS[name] if printed is not None else "",
+            f"{_conditions(variant)}" + (reason if printed is not None else ""),
+            explained_by=doc if printed is not None else "",
             thesis_unit=thesis_unit, ours_in_thesis_unit=convert(value, unit, thesis_unit),
             thesis_in_thesis_unit=None if printed is None else convert(printed, unit,
                                                                        thesis_unit),

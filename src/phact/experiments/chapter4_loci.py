@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cache
 
 import control
@@ -30,7 +30,12 @@ from phact.experiments.base import FigureData, Metric, Reproduction
 from phact.experiments.base import thesis_metric as _metric
 from phact.experiments.poles import PoleMap, RootLocus
 from phact.loads import RigidPayload
-from phact.model.linear import closed_loop, loop_transfer_function, open_loop
+from phact.model.linear import (
+    closed_loop,
+    loop_transfer_function,
+    open_loop,
+    velocity_transfer_function,
+)
 from phact.parameters import (
     THESIS_SET,
     ActuatorParameters,
@@ -195,14 +200,17 @@ def _table4_1_against_actuator_set() -> list[Metric]:
     table = load_linear_parameters(LINEAR_SET, "no_damper")
     at_rest = linearize(actuator.with_overrides(damper_installed=False), payload)
     bare = math.sqrt(table.air_stiffness / table.actuator_mass)
+    unloaded = velocity_transfer_function(replace(table, payload_mass=0.0))[0, 0]
+    bandwidth = float(control.bandwidth(unloaded)) / (2 * math.pi)
     return [
-        Metric("table4_1.natural_frequency_without_payload", bare, "rad/s",
+        Metric("table4_1.bandwidth_without_payload", bandwidth, "Hz",
                "Sec. 4.3, p. 72: 'approximately 8 hz for M_L = 0 and P_s = 110 psig'",
-               thesis=2 * math.pi * 8.0,
-               note=f"{bare / (2 * math.pi):.3g} Hz = sqrt(A_p^2/(C_air m)) with Table 4-I's "
-               "C_air and m = 0.050 slug; 8 Hz would need four times the mass or a softer "
-               "air column (errata item 32): the thesis's bandwidth was measured on hardware, "
-               "ours is its Table 4-I model's",
+               thesis=8.0,
+               note=f"-3 dB bandwidth of |v/I| of Table 4-I's eq. 4.6 (spool lag T, B_o = "
+               f"7.0 lbf s/ft, C_1 = 0) with M_L = 0; its air-spring pair is at "
+               f"{bare / (2 * math.pi):.3g} Hz = sqrt(A_p^2/(C_air m)). The thesis's 8 Hz was "
+               "measured on hardware, whose friction adds damping a linear model lacks "
+               "(errata item 32; the rig set's non-linear test is observation 4_3.bandwidth_8hz)",
                explained_by="docs/thesis-errata.md#chapter-4-linear-analysis"),
         _metric("table4_1.air_compliance", at_rest.air_compliance, "m**5/N", "ft**5/lbf",
                 "Table 4-I, p. 74: C_air = 1.1e-7 ft^5/lbf", thesis=table.air_compliance,

@@ -232,12 +232,15 @@ def _table_metrics(measurements: list[DampingMeasurement]) -> list[Metric]:
         printed = load_linear_parameters(LINEAR_SET, case).damping
         metrics.append(_metric(
             f"damping.total.{_key(m.opening)}", m.total_damping, "N*s/m", "lbf*s/ft",
-            f"Table 4-I, p. 74: B_o ({case})", thesis=printed,
+            "Sec. 5.2.2, p. 87: the damper's test (the thesis prints only its minimum, "
+            "damping.passive_minimum)",
             note="first-harmonic force the piston pushes against besides inertia (viscous b, "
-            "all seals, the damper) over velocity amplitude: what eq. 4.7's B_o lumps. The "
-            "thesis fitted B_o to hardware responses with the 0.32 slug payload; ours is the "
-            f"amplitude ratio at {m.current_amplitude * 1e3:g} mA, {m.frequency:g} Hz, "
-            f"V = {_ft_s(m.velocity_amplitude):.2g} ft/s, no payload",
+            "all seals, the damper) over velocity amplitude, at "
+            f"{m.current_amplitude * 1e3:g} mA, {m.frequency:g} Hz, "
+            f"V = {_ft_s(m.velocity_amplitude):.2g} ft/s, no payload. Table 4-I's B_o "
+            f"({convert(printed, 'N*s/m', 'lbf*s/ft'):.3g} lbf s/ft for {case}) is another "
+            "test's (a sine fit of eq. 4.7 with the 0.32 slug payload, fig4_5), so it is not "
+            "set against this one",
         ))
     return metrics
 

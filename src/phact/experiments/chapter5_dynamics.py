@@ -33,7 +33,6 @@ from phact.analysis.linear.linearize import linearize
 from phact.analysis.linear.stability import StabilityLimit, critical_gain
 from phact.analysis.testbench.second_order_fit import SecondOrderFit, fit_free_response
 from phact.control.impedance import ImpedanceController
-from phact.elements.orifice import null_pressure
 from phact.engine import Recording
 from phact.errors import ParameterError
 from phact.experiments.base import FigureData, Metric, Reproduction
@@ -41,6 +40,7 @@ from phact.experiments.base import thesis_metric as _metric
 from phact.loads import RigidPayload
 from phact.loads.tethered import TetheredPayload
 from phact.model.linear import open_loop, to_transfer_function
+from phact.model.null import null_equilibrium_pressure
 from phact.parameters import (
     THESIS_SET,
     ActuatorParameters,
@@ -163,12 +163,13 @@ def held_state(actuator: ActuatorParameters, position: float, piston_force: floa
                ) -> InitialState:
     """The ram at rest at ``position`` [m] with the piston pushing ``piston_force`` [N] (+x).
 
-    The load pressure P_L - P_R = F/A_p is split evenly about the null pressure (80 % of
-    supply), as a critically lapped valve builds it by filling one chamber and emptying the
+    The load pressure P_L - P_R = F/A_p is split evenly about the null pressure (the valve's
+    own balance, or 80 % of supply), as a critically lapped valve builds it by filling one
+    chamber and emptying the
     other; the spool is at null. Raises ParameterError if a chamber would leave the range
     between atmospheric and supply pressure.
     """
-    mean = null_pressure(actuator.supply_pressure)
+    mean = null_equilibrium_pressure(actuator)
     half = 0.5 * piston_force / actuator.piston_area
     left, right = mean + half, mean - half
     for name, value in (("pressure_left", left), ("pressure_right", right)):

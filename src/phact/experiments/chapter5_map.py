@@ -149,9 +149,6 @@ def _stiff_end_metrics(grid: ImpedanceMap, actuator: ActuatorParameters,
     with_kv = _max_settled(_at(grid.rows, nominal))
     natural = natural_stiffness(actuator)
     best = _value(without, "measured_stiffness")
-    # The thesis's numbers here are lower bounds ("more than"): passing one explains the
-    # departure, falling short does not.
-    passes_stiffness = best >= convert(THESIS_MAX_STIFFNESS_LBF_PER_FT, "lbf/ft", "N/m")
     passes_ratio = best / natural >= THESIS_RATIO
     at_top = with_kv is not None and math.isclose(_lbf_ft(with_kv["stiffness"]), top_lbf)
     edge = (f" (the grid's largest K_x, {top_lbf:.4g} lbf/ft: a lower bound)" if at_top
@@ -165,14 +162,13 @@ def _stiff_end_metrics(grid: ImpedanceMap, actuator: ActuatorParameters,
     return [
         _metric("impedance.max_stable_stiffness", best, "N/m", "lbf/ft",
                 "Sec. 5.5.1, p. 95: 'a maximum, marginally-stable steady state stiffness of "
-                "more than 2000 lbf/ft', by lowering the force gain; 2050 lbf/ft on p. 97",
+                "more than 2000 lbf/ft', by lowering the force gain; p. 97: 'as high as "
+                "stability will allow (2050 lb_f/ft)'",
                 thesis=convert(THESIS_MAX_STIFFNESS_LBF_PER_FT, "lbf/ft", "N/m"),
                 note=f"the thesis's route: no velocity feedback, the force gain lowered; "
                 f"highest settled static stiffness F/deflection over the grid and its fine "
-                f"plane at "
-                f"{_setting(without)}; {leak}. The thesis's 'more than 2000 lbf/ft' is a "
-                "lower bound" + (" that ours passes" if passes_stiffness else " that ours misses"),
-                explained_by=_REACHABLE_DOC if passes_stiffness else ""),
+                f"plane at {_setting(without)}; {leak}. 2050 lbf/ft is the point stability "
+                "allowed on the hardware (p. 97), scored as a point"),
         _metric("impedance.max_stable_stiffness_with_velocity_feedback",
                 _value(with_kv, "measured_stiffness"), "N/m", "lbf/ft",
                 "Sec. 5.5.1, p. 95: velocity feedback 'marginally effective for stabilizing "
@@ -182,14 +178,12 @@ def _stiff_end_metrics(grid: ImpedanceMap, actuator: ActuatorParameters,
                 "model has none of the high-frequency dynamics that limited the rig's force "
                 "gain (Sec. 4.4.2), so high K_F with velocity feedback, not the thesis's low "
                 "K_F, reaches the stiffest settings here"),
-        _metric("impedance.stiffness_ratio_to_natural", best / natural, "1", "",
-                "Sec. 5.5.1, p. 93: 'more than three times the natural stiffness of the "
-                "centered open-loop air cylinder'", thesis=THESIS_RATIO,
-                note=f"impedance.max_stable_stiffness over eq. 5.3 centred at 80 % of supply, "
-                f"n = k ({_lbf_ft(natural):.0f} lbf/ft); the thesis's 3 is a lower bound "
-                "('more than three times')" + (" that ours passes" if passes_ratio
-                                               else " that ours misses"),
-                explained_by=_REACHABLE_DOC if passes_ratio else ""),
+        Metric("impedance.stiffness_ratio_to_natural", float(passes_ratio), "1",
+               "Sec. 5.5.1, p. 93: 'more than three times the natural stiffness of the "
+               "centered open-loop air cylinder'", thesis=1.0,
+               note=f"1 if impedance.max_stable_stiffness is more than 3 x eq. 5.3 centred at "
+               f"the null pressure, n = k ({_lbf_ft(natural):.0f} lbf/ft): the ratio is "
+               f"{best / natural:.3g}; a lower bound, scored as the claim it is"),
     ]
 
 
@@ -308,6 +302,54 @@ def _end_metrics(centre: list[dict[str, Any]], ends: ImpedanceMap) -> list[Metri
     ]
 
 
+def _spearman(x: Sequence[float], y: Sequence[float]) -> float:
+    """Spearman's rank correlation of two equal-length sequences (NaN for fewer than 3)."""
+    if len(x) < 3:
+        return math.nan
+    from scipy.stats import spearmanr
+
+    return float(spearmanr(x, y).statistic)
+
+
+def _shape_metrics(everything: ImpedanceMap, actuator: ActuatorParameters) -> list[Metric]:
+    """How the map's edges run: the compliant end's highest stable force gain and least
+    damping, how damping follows the force gain at a middle stiffness (Sec. 5.5.1's 'reduce
+    the force gain'), and the stiffness reached at the highest force gain of the grid."""
+    rows = _at(everything.rows, actuator.supply_pressure, velocity_feedback=False)
+    softest = min(r["stiffness"] for r in rows)
+    soft = [r for r in rows if math.isclose(r["stiffness"], softest)]
+    soft_stable = [r for r in soft if r["stable"]]
+    middle = min({r["stiffness"] for r in rows},
+                 key=lambda k: abs(math.log(k / convert(300.0, "lbf/ft", "N/m"))))
+    settled_middle = sorted((r for r in rows if math.isclose(r["stiffness"], middle)
+                             and r["settled"] and math.isfinite(r["measured_damping"])),
+                            key=lambda r: r["force_gain"])
+    top_gain = max(r["force_gain"] for r in rows)
+    at_top = [r["measured_stiffness"] for r in rows
+              if math.isclose(r["force_gain"], top_gain) and r["settled"]]
+    source = "Sec. 5.5.1, pp. 93-95"
+    return [
+        _metric("impedance.compliant_end.max_stable_force_gain",
+                max((r["force_gain"] for r in soft_stable), default=math.nan), "A/N",
+                "mA/lbf", source, note=f"the highest force gain stable at the softest K_x "
+                f"({_lbf_ft(softest):.3g} lbf/ft), K_v = 0, the set's supply"),
+        _metric("impedance.compliant_end.min_damping",
+                min((r["measured_damping"] for r in soft_stable
+                     if math.isfinite(r["measured_damping"])), default=math.nan), "N*s/m",
+                "lbf*s/ft", source, note="the least fitted damping among them"),
+        Metric("impedance.force_gain_damping_correlation",
+               _spearman([r["force_gain"] for r in settled_middle],
+                         [r["measured_damping"] for r in settled_middle]), "1", source,
+               note=f"Spearman's rank correlation of the fitted damping with the force gain "
+                    f"over the settled tests at K_x = {_lbf_ft(middle):.3g} lbf/ft, K_v = 0: "
+                    "negative where a lower force gain adds damping"),
+        _metric("impedance.stiffness_at_top_force_gain", max(at_top, default=0.0), "N/m",
+                "lbf/ft", source, note=f"the largest settled static stiffness at the grid's "
+                f"highest force gain ({convert(top_gain, 'A/N', 'mA/lbf'):.3g} mA/lbf); 0 "
+                "if none settles there"),
+    ]
+
+
 def _coasts(actuator: ActuatorParameters, low: ActuatorParameters, grid: ImpedanceMap,
             payload_mass: float) -> dict[str, CoastMeasurement]:
     """The coast test at each supply at the highest force gain stable with the softest K_x."""
@@ -384,6 +426,7 @@ def reachable_impedance(
         + _natural_metrics(natural, actuator)
         + _low_supply_metrics(grid, low, coasts)
         + _end_metrics(centre, ends)
+        + _shape_metrics(everything, actuator)
     )
     return Reproduction(
         "table5_1", "Reachable stiffness and damping, natural and controlled",

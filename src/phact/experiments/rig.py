@@ -33,16 +33,18 @@ from phact.experiments.rig_calibration import (
     DAMPER_CASES,
     RIG_SET,
     TARGETS,
+    bandwidth,
     case_actuator,
     halting_frequency,
+    saturation_flow,
     smooth_fit,
     steady_force,
 )
 from phact.loads import RigidPayload, ShakenPayload
+from phact.model.null import null_equilibrium_pressure
 from phact.parameters import (
     THESIS_SET,
     ActuatorParameters,
-    load_linear_parameters,
     load_parameter_set,
     load_payload,
 )
@@ -90,11 +92,44 @@ def _target(name: str):
 
 
 _FITTED = "docs/rig.md#what-was-identified-and-from-what"
-"""Where a fitted target's departure, within the uncertainty taken for it, is shown."""
+"""Where the fit's residuals are shown: a fitted target within 1.5 sigma of its thesis number
+departs within the uncertainty the identification took for it."""
+EXPLAINED_WITHIN = 1.5
+"""Sigmas within which a fitted target's departure counts as explained by its uncertainty."""
+
+_TARGET_METRICS = {
+    "null_pressure_ratio": ("rig.null_3_3_5_2.pressure_ratio", "1", ""),
+    "steady_force": ("rig.fig3_12.steady_force", "1", ""),
+    "bandwidth": ("rig.sec_4_3.bandwidth_without_payload", "Hz", ""),
+    "halting_frequency": ("rig.sec_4_3.halting_frequency", "Hz", ""),
+    "saturation_flow": ("rig.sec_6_2_1.saturation_flow", "m**3/s", "ft**3/min"),
+}
+"""The fit's other targets: (metric name, unit, thesis unit)."""
+
+
+def _fit_target_metric(target_name: str, metric_name: str, value: float, unit: str,
+                       thesis_unit: str, note: str) -> Metric:
+    """A target the rig set was fitted to, with its residual in sigmas; explained (by the
+    uncertainty the fit took for it) where it departs within ``EXPLAINED_WITHIN`` sigmas."""
+    target = _target(target_name)
+    residual = target.residual(value)
+    sigma = (f"{100 * target.relative_sigma:g} %" if target.relative_sigma
+             else f"{target.absolute_sigma:g}")
+    fields = {"thesis_unit": thesis_unit,
+              "ours_in_thesis_unit": convert(value, unit, thesis_unit),
+              "thesis_in_thesis_unit": convert(target.thesis, unit, thesis_unit)
+              } if thesis_unit else {}
+    return Metric(
+        metric_name, value, unit, target.source, thesis=target.thesis,
+        note=f"{note}; a target the set was fitted to, {residual:+.2f} sigma (sigma {sigma})",
+        parameter_set=RIG_SET, origin="fit target",
+        explained_by=_FITTED if abs(residual) <= EXPLAINED_WITHIN else "", **fields)
 
 
 def rig_frequency_response() -> Reproduction:
-    """The thesis's identification run on the rig set: Table 4-I, Fig. 3-12, Sec. 4.3."""
+    """The thesis's tests run on the rig set, against what it was fitted to: Table 4-I's G_o and
+    B_o (sine tests, eq. 4.7), the null pressure and f_out of Sec. 3.3.5.2, the bandwidth and
+    friction's halting without payload (Sec. 4.3) and the saturation flow (Sec. 6.2.1)."""
     rig = load_parameter_set(RIG_SET)
     amplitude = sine_test_amplitude()
     payload = load_payload(RIG_SET).mass
@@ -105,100 +140,55 @@ def rig_frequency_response() -> Reproduction:
         response = simulate_frequency_response(variant.actuator, RigidPayload(payload, 0.0),
                                                frequency.FREQUENCIES, amplitude, label=case)
         responses[case] = response
-        table = load_linear_parameters(frequency.LINEAR_SET, case)
         try:
             fit = smooth_fit(variant, response)
         except ParameterError as failure:
             metrics.append(Metric(f"rig.table4_1.{case}.fit", math.nan, "1", "eq. 4.7",
-                                  note=f"no fit: {failure}"))
+                                  note=f"no fit: {failure}", parameter_set=RIG_SET))
             continue
         fits[(case, 2)] = fit
-        for name, unit, thesis_unit, value, std, printed in (
-            ("flow_gain", "m**5/(s*A)", "ft**5/(s*mA)", fit.flow_gain, fit.flow_gain_std,
-             table.flow_gain),
-            ("damping", "N*s/m", "lbf*s/ft", fit.damping, fit.damping_std, table.damping),
+        for name, unit, thesis_unit, value, std in (
+            ("flow_gain", "m**5/(s*A)", "ft**5/(s*mA)", fit.flow_gain, fit.flow_gain_std),
+            ("damping", "N*s/m", "lbf*s/ft", fit.damping, fit.damping_std),
         ):
-            metrics.append(Metric(
-                f"rig.table4_1.{case}.fitted_{name}", value, unit,
-                f"Table 4-I, p. 74 ({case})", thesis=printed,
-                note=f"eq. 4.7 fitted to the rig set's sine test at {amplitude * 1e3:.3g} mA "
+            metrics.append(_fit_target_metric(
+                f"{case}.{name}", f"rig.table4_1.{case}.fitted_{name}", value, unit,
+                thesis_unit,
+                f"eq. 4.7 fitted to the rig set's sine test at {amplitude * 1e3:.3g} mA "
                 f"(identified with the set), payload {convert(payload, 'kg', 'slug'):.2f} "
-                f"slug, up to {frequency.FIT_LIMIT:g} Hz; +- {std:.2g} {unit} (1 sigma); one "
-                f"of the targets the set was fitted to (+-10 %)",
-                thesis_unit=thesis_unit, ours_in_thesis_unit=convert(value, unit, thesis_unit),
-                thesis_in_thesis_unit=convert(printed, unit, thesis_unit),
-                explained_by=_FITTED,
-            ))
-    halting = halting_frequency(responses["no_damper"])
-    metrics.append(Metric(
-        "rig.sec_4_3.halting_frequency", halting, "Hz", _target("halting_frequency").source,
-        thesis=20.0,
-        note=f"frequency where the ram is stuck 90 % of the time, interpolated between test "
-        f"frequencies; damper removed, {amplitude * 1e3:.3g} mA, 0.32 slug; fitted to it "
-        "(+-15 %: the thesis's 'approximately')", explained_by=_FITTED,
-    ))
-    metrics.append(Metric(
-        "rig.fig3_12.steady_force", steady_force(rig), "1", _target("steady_force").source,
-        thesis=0.82,
-        note="f_out = steady sensor force / (A_p P*) of the immobilized, centred ram at rated "
-        "current (damper fitted); fitted to it (+-0.01)",
-    ))
-    metrics.append(_saturation_metric(rig))
-    metrics = [replace(m, parameter_set=RIG_SET) for m in metrics]
+                f"slug, up to {frequency.FIT_LIMIT:g} Hz; +- {std:.2g} {unit} (1 sigma)"))
+    unloaded = simulate_frequency_response(case_actuator(rig, "no_damper"),
+                                           RigidPayload(0.0, 0.0), frequency.FREQUENCIES,
+                                           amplitude, label="no payload, no damper")
+    responses["no payload, no damper"] = unloaded
+    for name, value, note in (
+        ("bandwidth", bandwidth(unloaded), "-3 dB of |v/I| without payload at 125 psia, the "
+         "damper removed"),
+        ("halting_frequency", halting_frequency(unloaded), "stuck 90 % of the time from here, "
+         "interpolated between test frequencies, without payload at 125 psia, no damper"),
+        ("null_pressure_ratio", null_equilibrium_pressure(rig) / rig.supply_pressure,
+         "the blocked chambers' rest pressure over supply, where the valve's edges balance"),
+        ("steady_force", steady_force(rig), "f_out = steady sensor force / (A_p P*) of the "
+         "immobilized, centred ram at rated current (damper fitted)"),
+        ("saturation_flow", saturation_flow(rig), "one supply edge at the spool's full travel, "
+         "125 psia to atmosphere, by the set's ISO 6358 law, standard air (1.204 kg/m^3)"),
+    ):
+        metric_name, unit, thesis_unit = _TARGET_METRICS[name]
+        metrics.append(_fit_target_metric(name, metric_name, value, unit, thesis_unit, note))
     return Reproduction(
-        "rig_table4_1", "The rig set's frequency response and Table 4-I",
-        "Table 4-I and Figure 4-5, on the calibrated rig set",
-        "The rig set (thesis1983 with the valve's flow gain, leakage, viscous damping and "
-        "damper discharge coefficient identified) driven with the sine current identified "
-        "with it; eq. 4.7 fitted to each case as the thesis fitted its hardware, with points "
-        "that friction disturbs weighted down (docs/rig.md).",
+        "rig_table4_1", "The rig set against what it was fitted to",
+        "Table 4-I, Figure 4-5, Sections 3.3.5.2, 4.3 and 6.2.1, on the identified rig set",
+        "The rig set (thesis1983 with the rig's two-stage servovalve, its ISO 6358 edges open "
+        "at null, chambers at their own pressure and lines, identified jointly: docs/rig.md) "
+        "driven with the sine current identified with it; eq. 4.7 fitted to each Table 4-I "
+        "case as the thesis fitted its hardware, with points that friction disturbs weighted "
+        "down, and the same test without payload; every target the set was fitted to, with "
+        "its residual in sigmas.",
         metrics=metrics,
         data=frequency.BodeFamily(responses, fits, frequency.fitted_models(fits)),
         settings={"parameter set": RIG_SET,
                   "current": f"{amplitude * 1e3:.3g} mA sine, open loop",
-                  "payload": f"{convert(payload, 'kg', 'slug'):.2f} slug"},
-    )
-
-
-STANDARD_AIR_DENSITY = 1.204
-"""kg/m^3 of a standard cubic foot: dry air at 14.7 psia and 68 degF (20 degC)."""
-
-
-def saturation_flow(actuator: ActuatorParameters) -> float:
-    """The valve's largest flow, standard m^3/s: one edge at full opening w z_max passing
-    supply to atmosphere by the set's orifice law (the jet-pipe's full opening is the linear
-    valve's, so its null gain leaves this unchanged)."""
-    from phact.elements.orifice import orifice_volume_flow
-    from phact.kernel_cache import plain_python
-
-    volume = plain_python(orifice_volume_flow)(
-        actuator.discharge_coefficient, actuator.port_width * actuator.max_spool_position,
-        actuator.average_density, actuator.supply_pressure, actuator.atmospheric_pressure)
-    return volume * actuator.average_density / STANDARD_AIR_DENSITY
-
-
-def _saturation_metric(rig_set: ActuatorParameters) -> Metric:
-    from phact.kernel_cache import plain_python
-    from phact.orifices.isentropic import isentropic_mass_flow
-
-    ours = saturation_flow(rig_set)
-    choked = plain_python(isentropic_mass_flow)(
-        rig_set.discharge_coefficient, rig_set.port_width * rig_set.max_spool_position,
-        rig_set.supply_pressure, rig_set.atmospheric_pressure, rig_set.supply_temperature,
-        rig_set.gas_constant, rig_set.heat_capacity_ratio) / STANDARD_AIR_DENSITY
-    scfm = convert(1.0, "ft**3/min", "m**3/s")
-    null_gain = getattr(rig_set.valve, "null_gain", 1.0)
-    return Metric(
-        "rig.sec_6_2_1.saturation_flow", ours, "m**3/s",
-        "Sec. 6.2.1: the servovalve flow saturates at 'approximately 16 SCFM for the "
-        "valve used'", thesis=16.0 * scfm, thesis_unit="ft**3/min",
-        ours_in_thesis_unit=ours / scfm, thesis_in_thesis_unit=16.0,
-        explained_by="docs/rig.md#the-valves-saturation-flow",
-        note=f"one edge at full opening w z_max, supply to atmosphere, standard air "
-        f"({STANDARD_AIR_DENSITY} kg/m^3): the incompressible law of eq. 3.26 at rho_av "
-        f"gives {ours / scfm:.3g} SCFM, the isentropic law choked {choked / scfm:.3g} SCFM; "
-        "the thesis's 16 lies between. The same flow gain at null from a w widened by the "
-        f"null gain ({null_gain:.3g}) would saturate at {ours / scfm * null_gain:.3g} SCFM",
+                  "payload": f"{convert(payload, 'kg', 'slug'):.2f} slug (and none)"},
     )
 
 
@@ -241,8 +231,7 @@ def _builder(actuator: ActuatorParameters, payload: float):
     """A Simulation at rest about the null pressure 0.8 P_s under the soft impedance
     controller, as a function of its force gain (A/N)."""
     stiffness = convert(SOFT_STIFFNESS_LBF_PER_FT, "lbf/ft", "N/m")
-    rest = 0.8 * actuator.supply_pressure
-    initial = InitialState(pressure_left=rest, pressure_right=rest)
+    initial = InitialState.at_null(actuator)
 
     def build(gain: float) -> Simulation:
         return Simulation(actuator, RigidPayload(payload, 0.0),
@@ -287,9 +276,8 @@ def _run_at(actuator: ActuatorParameters, payload: float, gain: float):
     stiffness = convert(SOFT_STIFFNESS_LBF_PER_FT, "lbf/ft", "N/m")
     push = ShakenPayload(mass=payload, force_amplitude=PUSH_STICTION_MULTIPLE
                          * actuator.stiction, frequency=PUSH_FREQUENCY)
-    rest = 0.8 * actuator.supply_pressure
     sim = Simulation(actuator, push, ImpedanceController(Step(0.0), stiffness, gain),
-                     InitialState(pressure_left=rest, pressure_right=rest))
+                     InitialState.at_null(actuator))
     return sim.run(RUN_DURATION)
 
 

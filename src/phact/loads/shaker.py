@@ -14,9 +14,10 @@ import numpy as np
 from numba import njit
 
 from phact.components import Key
+from phact.errors import ParameterError
 from phact.loads.base import Load, payload_mass
 from phact.loads.mass import check_payload
-from phact.units import DAMPING, FORCE, FREQUENCY, MASS
+from phact.units import DAMPING, FORCE, FREQUENCY, MASS, TIME
 from phact.validation import positive
 
 __all__ = ["ShakenPayload"]
@@ -24,9 +25,17 @@ __all__ = ["ShakenPayload"]
 
 @njit(error_model="numpy", cache=True, inline="always")
 def shaken_force(t: float, x: float, v: float, states: tuple, parameters: tuple) -> float:
-    """Drag and the sinusoidal disturbance on the ram, N."""
-    _mass, damping, force_offset, force_amplitude, frequency = parameters
+    """Drag and the sinusoidal disturbance on the ram (removed from ``force_duration`` on), N."""
+    _mass, damping, force_offset, force_amplitude, frequency, force_duration = parameters
+    if t >= force_duration:
+        return -damping * v
     return -damping * v + force_offset + force_amplitude * math.sin(2.0 * math.pi * frequency * t)
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def shaken_guard(t: float, x: float, v: float, states: tuple, parameters: tuple) -> float:
+    """Time left of the disturbance, s: its sign changes where the push is removed."""
+    return parameters[5] - t if parameters[5] < math.inf else 1.0
 
 
 @dataclass(frozen=True)
@@ -44,6 +53,7 @@ class ShakenPayload(Load):
     force_offset: float = 0.0
     force_amplitude: float = 0.0
     frequency: float = 1.0
+    force_duration: float = math.inf
 
     KIND = "shaken"
     KEYS = (
@@ -52,16 +62,25 @@ class ShakenPayload(Load):
         Key("force_offset", FORCE, "steady part of the disturbance force, along +x", 0.0),
         Key("force_amplitude", FORCE, "amplitude of its sinusoidal part", 0.0),
         Key("frequency", FREQUENCY, "frequency of its sinusoidal part", 1.0),
+        Key("force_duration", TIME, "how long the disturbance acts from t = 0 (a push, then "
+            "let go); inf: throughout", math.inf),
     )
-    PACKED = ("mass", "damping", "force_offset", "force_amplitude", "frequency")
+    PACKED = ("mass", "damping", "force_offset", "force_amplitude", "frequency",
+              "force_duration")
     added_mass = payload_mass
     force = shaken_force
+    guard = shaken_guard
 
     def __post_init__(self) -> None:
         check_payload(self, "mass", "damping", finite_fields=("force_offset", "force_amplitude"))
         positive("load.frequency", self.frequency, "must be a finite frequency > 0 Hz")
+        if not float(self.force_duration) > 0.0:  # NaN fails too; inf never stops
+            raise ParameterError("load.force_duration", self.force_duration,
+                                 'must be a time > 0 (e.g. "0.2 s"), or inf for a disturbance '
+                                 "that never stops")
 
     def applied_force(self, time: np.ndarray) -> np.ndarray:
         """The disturbance force F(t) at ``time`` (s), N, without the payload's drag."""
         t = np.asarray(time, dtype=float)
-        return self.force_offset + self.force_amplitude * np.sin(2.0 * np.pi * self.frequency * t)
+        force = self.force_offset + self.force_amplitude * np.sin(2.0 * np.pi * self.frequency * t)
+        return np.where(t < self.force_duration, force, 0.0)

@@ -108,6 +108,20 @@ def _draw_openings(ax: Axes, data: PassiveDamping) -> None:
     ax.legend(fontsize=7, loc="upper right")
 
 
+_TABLE_CASE = {"a_d_1.00": "damper_1.0", "a_d_0.63": "damper_0.63",
+               "damper_removed": "no_damper"}
+
+
+def _table4_1_damping(name: str) -> float:
+    """Table 4-I's B_o (lbf s/ft) for the damping case of a ``damping.total.*`` metric."""
+    from phact.parameters import load_linear_parameters
+    from phact.units import convert
+
+    case = _TABLE_CASE[name.removeprefix("damping.total.")]
+    return convert(load_linear_parameters("thesis1983_linear", case).damping, "N*s/m",
+                   "lbf*s/ft")
+
+
 def _draw_table(ax: Axes, rep: Reproduction) -> None:
     rows = [m for m in rep.metrics if m.name.startswith("damping.total.")]
     labels = [m.name.removeprefix("damping.total.").replace("a_d_", "a_d = ")
@@ -115,8 +129,8 @@ def _draw_table(ax: Axes, rep: Reproduction) -> None:
     place = np.arange(len(rows))
     ax.bar(place - 0.2, [m.ours_in_thesis_unit for m in rows], 0.4, color="C2",
            label="phact: total first-harmonic damping")
-    ax.bar(place + 0.2, [m.thesis_in_thesis_unit for m in rows], 0.4, color="0.6",
-           label="Table 4-I B_o (hardware fit)")
+    ax.bar(place + 0.2, [_table4_1_damping(m.name) for m in rows], 0.4, color="0.6",
+           label="Table 4-I B_o (another test: a sine fit with payload)")
     ax.set_xticks(place, labels)
     ax.set_ylabel("damping (lbf s/ft)")
     _right(ax, 1.0 / _DAMPING, "damping (N s/m)")

@@ -10,6 +10,7 @@ from pathlib import Path
 
 from phact.experiments.base import Metric, Observation, Reproduction
 from phact.files import write_text_atomic
+from phact.report.origins import origin_of
 from phact.report.status import (
     AGREEMENT,
     EXPLAINED,
@@ -165,6 +166,8 @@ def metric_record(metric: Metric, reproduction: str) -> dict:
     record["kind"] = "metric"
     record["reproduction"] = reproduction
     record["status"] = metric_status(metric)
+    if metric.thesis is not None:
+        record["origin"] = origin_of(metric)
     record["chapter"] = chapter_of(metric.name)
     thesis_t, ours_t, unit_t = in_thesis_units(metric)
     if unit_t:

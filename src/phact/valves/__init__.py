@@ -6,10 +6,9 @@ a parameter set chooses one in its ``[valve]`` table (default: the thesis's spoo
 """
 
 from phact.valves.base import Valve
-from phact.valves.jet_pipe import JetPipeValve
 from phact.valves.pressure_control import PressureControlValve
 from phact.valves.spool import SecondOrderSpoolValve, SpoolValve
 from phact.valves.two_stage import TwoStageSecondOrderValve, TwoStageValve
 
-__all__ = ["JetPipeValve", "PressureControlValve", "SecondOrderSpoolValve", "SpoolValve",
+__all__ = ["PressureControlValve", "SecondOrderSpoolValve", "SpoolValve",
            "TwoStageSecondOrderValve", "TwoStageValve", "Valve"]

@@ -29,9 +29,9 @@ from phact.elements.air_spring import (
     relaxation_time,
 )
 from phact.elements.chamber import chamber_volumes
-from phact.elements.orifice import null_pressure
 from phact.errors import ParameterError
 from phact.kernel_cache import plain_python
+from phact.model.null import null_equilibrium_pressure
 from phact.parameters import ActuatorParameters
 from phact.validation import within
 
@@ -69,11 +69,12 @@ def sealed_state(
     actuator: ActuatorParameters, position: float, chamber_pressure: float | None,
     exponent: float | None,
 ) -> tuple[float, float]:
-    """(P_i, n) of the sealed chambers with the defaults: the null pressure (80 % of supply)
-    and n = k; the position, the pressure and the exponent each checked."""
+    """(P_i, n) of the sealed chambers with the defaults: the null pressure (the valve's own
+    balance, 80 % of supply for the thesis's) and n = k; the position, the pressure and the
+    exponent each checked."""
     stroke_position(actuator, position)
     pressure = (
-        null_pressure(actuator.supply_pressure)
+        null_equilibrium_pressure(actuator)
         if chamber_pressure is None else float(chamber_pressure)
     )
     absolute_pressure("chamber_pressure", pressure)

@@ -307,7 +307,7 @@ def measure_dampings(
         # The cosine gives a zero-mean stroke about the centre (the current's integral);
         # the chambers start where a zero-mean sine leaves them on average.
         Simulation(a, RigidPayload(), OpenLoop(Sine(amplitude, frequency, math.pi / 2)),
-                   InitialState.at_pressure(balance_pressure(a)))
+                   InitialState.at_pressure(balance_pressure(a, amplitude)))
         for a, amplitude in zip(actuators, amplitudes, strict=True)
     ]
     duration = (settle_cycles + measure_cycles) / frequency + recording.interval

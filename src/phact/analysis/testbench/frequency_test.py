@@ -26,6 +26,7 @@ from phact.engine import RK4, Recording, Solver
 from phact.errors import ParameterError
 from phact.loads import Load
 from phact.model.linear import open_loop
+from phact.model.null import cycle_balance_pressure
 from phact.parameters import ActuatorParameters
 from phact.result import SimulationResult
 from phact.signals import Sine
@@ -156,15 +157,21 @@ def _referred_to_zero(coefficient: complex, frequency: float, start: float) -> c
 # ----- defaults derived from the actuator -----------------------------------------------------
 
 
-def balance_pressure(actuator: ActuatorParameters) -> float:
-    """(P_s + P_atm)/2, Pa absolute: where a zero-mean sine leaves the mean chamber pressure.
+def balance_pressure(actuator: ActuatorParameters, amplitude: float | None = None) -> float:
+    """Where a zero-mean sine current of ``amplitude`` A leaves the mean chamber pressure,
+    Pa absolute (``phact.model.null.cycle_balance_pressure`` with the spool's amplitude
+    K_s I_1).
 
-    With a critically lapped valve each chamber is open to supply half the cycle and to
-    exhaust the other half; over a cycle the two orifice flows, ~sqrt(P_s - P) and
-    ~sqrt(P - P_atm) (eq. 3.26), balance where the two pressure drops are equal. The 80 %
+    With the thesis's critically lapped valve and law each chamber is open to supply half the
+    cycle and to exhaust the other half; over a cycle the two orifice flows, ~sqrt(P_s - P)
+    and ~sqrt(P - P_atm) (eq. 3.26), balance where the two pressure drops are equal, (P_s +
+    P_atm)/2, at any amplitude. A valve that leaks at null, or a law that chokes, balances
+    elsewhere, and where depends on the amplitude (default: a tenth of rated current). The
     null pressure of Section 3.3.5.2 holds only with the spool at rest.
     """
-    return 0.5 * (actuator.supply_pressure + actuator.atmospheric_pressure)
+    current = 0.1 * actuator.rated_current if amplitude is None else amplitude
+    spool = min(abs(current) * actuator.spool_gain, actuator.max_spool_position)
+    return cycle_balance_pressure(actuator, spool)
 
 
 def minimum_settle_time(actuator: ActuatorParameters, load: Load) -> float:
@@ -478,7 +485,7 @@ def simulate_frequency_response(
     solver = RK4() if solver is None else solver
     recording = _recording(recording, solver, float(values.max()))
     if initial is None:
-        initial = InitialState.at_pressure(balance_pressure(actuator))
+        initial = InitialState.at_pressure(balance_pressure(actuator, amplitude))
     simulations = [
         Simulation(actuator, load, OpenLoop(Sine(amplitude, f, math.pi / 2, offset)), initial)
         for f in values

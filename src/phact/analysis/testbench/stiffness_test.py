@@ -206,9 +206,11 @@ class StiffnessTest:
         return (self.settle_cycles + self.measure_cycles) / self.frequency
 
     def expected(self) -> complex:
-        """The linear model's F/X for this test (:func:`linear_dynamic_stiffness`), N/m."""
+        """The linear model's F/X for this test (:func:`linear_dynamic_stiffness`), N/m; for
+        a set with parts eqs. 4.3-4.5 do not describe (a leaking valve, ISO 6358 edges), that
+        of the same set with the thesis's parts."""
         return linear_dynamic_stiffness(
-            self.tested_actuator(), self.frequency, position=self.position,
+            self.tested_actuator().with_thesis_parts(), self.frequency, position=self.position,
             chamber_pressure=self.chamber_pressure, payload_mass=self.payload_mass,
         )
 

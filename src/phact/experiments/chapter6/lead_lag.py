@@ -93,8 +93,7 @@ class LeadLagLimits(FigureData):
 
 def _builder(actuator: ActuatorParameters, filter_hz: tuple[float, float] | None):
     stiffness = convert(SOFT_STIFFNESS_LBF_PER_FT, "lbf/ft", "N/m")
-    rest = 0.8 * actuator.supply_pressure
-    initial = InitialState(pressure_left=rest, pressure_right=rest)
+    initial = InitialState.at_null(actuator)
     base = rest_simulation(actuator, ImpedanceController(Step(0.0), stiffness, FORCE_GAIN))
 
     def build(gain: float) -> Simulation:

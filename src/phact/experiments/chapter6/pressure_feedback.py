@@ -101,10 +101,9 @@ def _position_loop(actuator: ActuatorParameters, k_p: float, command: float = 0.
 def position_loop_damping_ratio(actuator: ActuatorParameters, k_p: float) -> float:
     """The damping ratio of the dominant pair of Fig. 3-14's loop (k_x = 1.3) at rest, the
     ram free (``small_signal``), with transient-pressure feedback of gain ``k_p``."""
-    rest = 0.8 * actuator.supply_pressure
     poles = rest_poles(Simulation(actuator.without_friction(), RigidPayload(mass=merit.PAYLOAD),
                                   _position_loop(actuator, k_p),
-                                  InitialState(pressure_left=rest, pressure_right=rest)))
+                                  InitialState.at_null(actuator)))
     pair = min((p for p in poles if p.imag > 1e-3), key=abs)
     return float(-pair.real / abs(pair))
 
