@@ -33,6 +33,7 @@ from phact.experiments import (
     chapter5_stiffness,
     delta_h,
     rig,
+    rig_band,
     rig_position,
 )
 from phact.experiments.base import Metric, Reproduction
@@ -237,6 +238,7 @@ REGISTRY: tuple[Entry, ...] = (
     Entry("rig_force_loop", rig.force_loop_limits, fig_rig.plot_force_loop_limits, cost=4.0),
     Entry("rig_position_loop", rig_position.rig_position_loop, cost=1.0),
     Entry("rig_table5_1", rig.rig_impedance, fig_map.plot_impedance_map, cost=12.0),
+    Entry("rig_line_band", rig_band.rig_line_band, cost=6.0),
     Entry("ch6_baseline", ch6_baseline.baseline, fig_ch6.plot_figures_of_merit, cost=1.5),
     Entry("ch6_zwidth", ch6_zwidth.passivity, fig_ch6.plot_z_width_maps, cost=3.0),
     Entry("ch6_state_feedback", ch6_state_feedback.state_feedback_impedance,

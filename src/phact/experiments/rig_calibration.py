@@ -549,7 +549,8 @@ START = {"orifice.sonic_conductance": 1.284e-8, "orifice.critical_pressure_ratio
 
 def main(argv: Sequence[str] = ()) -> int:
     """Fit the rig set from the thesis's set and print it (``--write PATH`` writes it;
-    ``--no-line`` fits without the lines, the quick first pass)."""
+    ``--no-line`` fits without the lines, the quick first pass; ``--start NAME=VALUE,...``
+    starts elsewhere; ``--max-evaluations N`` stops the search after N evaluations)."""
     from phact.parameters import load_parameter_set
 
     base = load_parameter_set("thesis1983")
@@ -559,7 +560,10 @@ def main(argv: Sequence[str] = ()) -> int:
         for pair in argv[list(argv).index("--start") + 1].split(","):
             name, value = pair.split("=")
             start[name] = float(value)
-    calibration = calibrate(base, start, line, progress=lambda row: print(row, flush=True))
+    most = int(argv[list(argv).index("--max-evaluations") + 1]) if "--max-evaluations" in argv \
+        else 200
+    calibration = calibrate(base, start, line, progress=lambda row: print(row, flush=True),
+                            max_evaluations=most)
     for name in calibration.names:
         print(f"{name:34s} {calibration.estimates[name]:.5g} +- {calibration.sigmas[name]:.2g}")
     for name, residual in calibration.residuals.items():

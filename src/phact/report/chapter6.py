@@ -39,6 +39,23 @@ class SummaryRow:
     recommendation: Recommendation
     parameter_set: str
     figures: dict[str, tuple[float, float]]
+    band: dict[str, float] | None = None
+    """Figure -> how far the unchanged actuator's figure moves over the rig's line band
+    (``rig.line_band.<figure>.high - low``), for the rig's rows; None where not measured."""
+
+    @property
+    def survives_line(self) -> str:
+        """Whether the verdict outlasts the line's uncertainty: "yes" where every figure that
+        moved changed by more than its band, "no" where one did not, "" where nothing moved
+        or no band was measured (the thesis's model has no line)."""
+        moved = [f for f in self.figures if self.direction(f) != 0]
+        if not self.band or not moved:
+            return ""
+        spread = [self.band.get(f) for f in moved]
+        if any(width is None or not math.isfinite(width) for width in spread):
+            return ""
+        changes = [abs(self.figures[f][0] - self.figures[f][1]) for f in moved]
+        return "yes" if all(c > w for c, w in zip(changes, spread, strict=True)) else "no"
 
     def change(self, figure: str) -> float | None:
         """(ours - baseline)/|baseline| of ``figure``; inf for a figure that appeared from a
@@ -89,6 +106,8 @@ def summary_rows(metrics: Iterable[Metric],
     own = {f.name for f in ITEM_FIGURES}
     values: dict[tuple[str, str, str], float] = {}
     unchanged_runs: dict[tuple[str, str, str], float] = {}  # an item's own, for ITEM_FIGURES
+    metrics = list(metrics)
+    band = _line_band(metrics)
     for metric in metrics:
         parsed = parse_metric_name(metric.name)
         if parsed is None or parsed.figure not in names:
@@ -108,8 +127,20 @@ def summary_rows(metrics: Iterable[Metric],
                 if key in values and base is not None:
                     figures[f.name] = (values[key], base)
             if figures:
-                rows.append(SummaryRow(rec, set_name, figures))
+                rows.append(SummaryRow(rec, set_name, figures,
+                                       band if set_name == RIG_SET and band else None))
     return rows
+
+
+def _line_band(metrics: list[Metric]) -> dict[str, float]:
+    """Figure -> the width of its band over the rig's line corners (``rig_line_band``)."""
+    ends: dict[str, dict[str, float]] = {}
+    for metric in metrics:
+        parts = metric.name.split(".")
+        if metric.name.startswith("rig.line_band.") and parts[-1] in ("low", "high"):
+            ends.setdefault(parts[2], {})[parts[-1]] = metric.ours
+    return {figure: e["high"] - e["low"] for figure, e in ends.items()
+            if {"low", "high"} <= set(e)}
 
 
 def _cell(row: SummaryRow, figure: str) -> str:
@@ -129,7 +160,7 @@ def summary_html(metrics: Iterable[Metric]) -> str:
     used = [f for f in SUMMARY_FIGURES if any(f.name in r.figures for r in rows)]
     head = ("<tr><th>recommendation</th><th>the thesis expects</th><th>set</th>"
             + "".join(f"<th>{escape(f.title)}</th>" for f in used)
-            + "<th>verdict</th></tr>")
+            + "<th>verdict</th><th>survives the line's band</th></tr>")
     body = []
     for row in rows:
         rec = row.recommendation
@@ -138,12 +169,16 @@ def summary_html(metrics: Iterable[Metric]) -> str:
             f"<td class=\"small\">{escape(rec.thesis_expects)}</td>"
             f"<td>{escape(row.parameter_set)}</td>"
             + "".join(_cell(row, f.name) for f in used)
-            + f"<td><b>{escape(row.verdict)}</b></td></tr>")
+            + f"<td><b>{escape(row.verdict)}</b></td>"
+            f"<td>{escape(row.survives_line or '—')}</td></tr>")
     return (
         "<h2>Chapter 6: what each recommendation buys</h2><p>Each of the thesis's design "
         "recommendations built and measured on the same figures of merit as the unchanged "
         "actuator (<code>ch6.baseline.*</code>, docs/chapter6.md): the change against it on "
         f"the same set, better or worse by more than {CHANGE_THRESHOLD:.0%} marked; the "
-        "verdict is <i>better</i> when every figure that moved improved.</p>"
+        "verdict is <i>better</i> when every figure that moved improved. On the rig set, "
+        "whose lines the thesis does not give, a verdict <i>survives the line's band</i> "
+        "where every figure that moved changed by more than the unchanged actuator's figure "
+        "moves over 0.3-3 m and 3-6 mm of line (<code>rig.line_band.*</code>).</p>"
         f'<table class="summary">{head}{"".join(body)}</table>'
     )

@@ -69,8 +69,10 @@ FORCE_GAINS = (convert(1e-3, "mA/lbf", "A/N"), convert(10.0, "mA/lbf", "A/N"))
 """The force gains K_aK_F searched for the force loop's limit: the criterion's 10 mA/lbf."""
 PUSH = convert(5.0, "lbf", "N")
 PUSH_FREQUENCY = 2.0
-VELOCITY_GAINS = (0.1, 0.2, 0.4)
-"""Fig. 4-9's velocity gains k_v at k_x = 1.7 (the thesis's are lost)."""
+VELOCITY_GAINS = (1.5, 3.0, 6.0)
+"""Fig. 4-9's velocity gains k_v at k_x = 1.7 (the thesis's are lost): past the k_v = 1.0 that
+first moves Table 4-I's poles back to the left (fig4_9.stabilizing_velocity_gain), as the
+thesis's increasing gains did."""
 BACKDRIVE_PAYLOAD = convert(10.0, "lb", "kg")
 
 
@@ -234,8 +236,9 @@ def _force_loops(actuator: ActuatorParameters, add) -> dict:
             runs[f"pushed at {scale:g} x the limit"] = run
             add(HIGH, f"x{scale:g}.band_force", high_frequency_force(run, nominal.frequency),
                 "N", "sensor force rms within 30 % of the crossing frequency")
-    if low.found:
-        gain = 0.8 * low.gain
+    # "The highest stable gain": the limit, or the top of the search where none is found.
+    gain = 0.8 * low.gain
+    if gain > 0.0:
         low_supply = actuator.with_supply_pressure(LOW_SUPPLY)
         for name, g in (("closed", gain), ("open", 0.0)):
             run = _push_and_let_go(low_supply, g)

@@ -169,11 +169,11 @@ def _impedance(actuator: ActuatorParameters, add) -> None:
     low = actuator.with_supply_pressure(LOW_SUPPLY)
     for name, supplied in (("nominal", actuator), ("low", low)):
         add(SUPPLY, f"{name}.natural", natural_stiffness(supplied), "N/m", "eq. 5.3, centred")
+        # At 0.8 x the limit, or of the top of the search where none is found (then stable).
         limit = force_loop_limit(supplied, PAYLOAD)
-        if limit.found:
-            loop = merit.ImpedanceLoop(force_gain=0.8 * limit.gain)
-            add(SUPPLY, f"{name}.backdrive", merit.backdrive_force(supplied, loop), "N",
-                "backdrive force under pure force feedback at 0.8 x the limit")
+        loop = merit.ImpedanceLoop(force_gain=0.8 * limit.gain)
+        add(SUPPLY, f"{name}.backdrive", merit.backdrive_force(supplied, loop), "N",
+            "backdrive force under pure force feedback at 0.8 x the limit")
     heavy = force_loop_limit(actuator, PAYLOAD, damping=convert(20.0, "lbf*s/ft", "N*s/m"))
     add(KV, "with_kv.limit", heavy.gain if heavy.found else math.inf, "A/N",
         "K_x = 30 lbf/ft, K_v = 20 lbf s/ft")

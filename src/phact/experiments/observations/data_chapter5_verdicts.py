@@ -134,7 +134,8 @@ def _range(v: Values) -> tuple[str, str]:
 def _position(v: Values) -> tuple[str, str]:
     controlled = [v.data(ENDS, f"at_{a}") for a in ENDS_AT]
     natural = [v.data(ENDS, f"natural_{a}") for a in ENDS_AT]
-    spread = max(controlled) / min(controlled) - 1.0 if min(controlled) > 0 else math.inf
+    settled = all(math.isfinite(k) and k > 0.0 for k in controlled)
+    spread = max(controlled) / min(controlled) - 1.0 if settled else math.inf
     varies = max(natural) / min(natural) > 2.0
     return (grade(spread <= 0.10 and varies, spread <= 0.25),
             f"controlled {', '.join(_lbf_ft(k) for k in controlled)} at -0.8, 0, +0.8 of the "

@@ -111,18 +111,18 @@ def chapter6_data(parameter_set: str) -> Reproduction:
             "small-signal force-gain limit, K_x = 30 lbf/ft")
         add(DAMPER, f"{name}.max_stiffness", merit.max_stable_stiffness(case).gain, "N/m",
             "chapter 6's largest stable stiffness")
+    # At 0.8 x the limit, or of the top of the search where none is found (then stable).
     limit = force_loop_limit(actuator, PAYLOAD)
-    if limit.found:
-        controller = ImpedanceController(Step(0.0), SOFT, 0.8 * limit.gain,
-                                         force_noise=NOISE_RMS,
-                                         force_noise_bandwidth=NOISE_BANDWIDTH, noise_seed=7)
-        run = Simulation(actuator, RigidPayload(PAYLOAD, 0.0), controller,
-                         InitialState.at_null(actuator)).run(1.0)
-        runs["load-cell noise at 0.8 x the force-loop limit"] = run
-        current = np.asarray(run["amplifier_current"] if "amplifier_current" in run.channels
-                             else run["current"])
-        add(NOISE, "current_rms", float(np.std(current[run.time >= 0.5])) /
-            actuator.rated_current, "1", "rms of the servo current over the rated current")
+    controller = ImpedanceController(Step(0.0), SOFT, 0.8 * limit.gain,
+                                     force_noise=NOISE_RMS,
+                                     force_noise_bandwidth=NOISE_BANDWIDTH, noise_seed=7)
+    run = Simulation(actuator, RigidPayload(PAYLOAD, 0.0), controller,
+                     InitialState.at_null(actuator)).run(1.0)
+    runs["load-cell noise at 0.8 x the force-loop limit"] = run
+    # The servo current the valve gets (the amplifier's state stays 0 when it is ideal).
+    current = np.asarray(run["current"])
+    add(NOISE, "current_rms", float(np.std(current[run.time >= 0.5])) /
+        actuator.rated_current, "1", "rms of the servo current over the rated current")
     return Reproduction(
         f"observations6_{parameter_set}", f"Chapter 6's observations of the hardware "
         f"({parameter_set})", "Sections 6.2.1-6.3.2.1",
