@@ -153,6 +153,16 @@ def table3_2() -> Reproduction:
                 thesis_in_thesis_unit=printed if dimensional else None,
             )
         )
+    params = load_parameter_set(THESIS_SET)
+    metrics.append(Metric(
+        "sec_6_5.maximum_supply_pressure", params.supply_pressure, "Pa",
+        "Sec. 6.5, p. 120: 'a maximum supply pressure of only 120 psig'",
+        thesis=convert(120.0, "psi", "Pa") + params.atmospheric_pressure,
+        note="the set's supply, Table 3-II's P* = 125 psia (110 psig, as Sec. 4.3's tests), "
+        "against the 120 psig of Sec. 6.5 (errata item 46)",
+        thesis_unit="psi", ours_in_thesis_unit=convert(params.supply_pressure, "Pa", "psi"),
+        thesis_in_thesis_unit=120.0 + convert(params.atmospheric_pressure, "Pa", "psi"),
+        origin="input"))
     return Reproduction(
         "table3_2", "Reference variables", "Table 3-II: Reference Variables",
         "Computed by phact from the thesis1983 parameter set (never typed in) and compared "

@@ -84,6 +84,7 @@ def force_immobilized(
                 note="time to 90 % of the steady force",
             )
         )
+    metrics += pressure_swings(runs["s_x = +0.00"], params, "fig3_12")
     ideal_params = params.without_friction().with_overrides(leakage_coefficient=0.0)
     ideal = Simulation(
         ideal_params, Immobilized(), OpenLoop(step), _null_initial(ideal_params)
@@ -125,6 +126,28 @@ def force_immobilized(
             "damper": "installed" if params.damper_installed else "removed",
         },
     )
+
+
+def pressure_swings(run, params: ActuatorParameters, prefix: str,
+                    parameter_set: str = THESIS_SET) -> list[Metric]:
+    """The chambers' swings of Fig. 3-12's centred run, as fractions of supply (p. 56): 'The
+    supply chamber need only raise its pressure by about 20% of the supply pressure, while the
+    exhaust chamber must lower its pressure from 80% of supply to atmospheric pressure (about
+    10% of supply for P* equal to 125 psia)'."""
+    supply = params.supply_pressure
+    left, right = run["pressure_left"], run["pressure_right"]
+    source = "Section 3.3.5.2, p. 56"
+    return [
+        Metric(f"{prefix}.supply_chamber_rise", (left[-1] - left[0]) / supply, "1", source,
+               thesis=0.20, note="the supply (left) chamber's rise over the step, over P_s",
+               parameter_set=parameter_set),
+        Metric(f"{prefix}.exhaust_chamber_start", right[0] / supply, "1", source, thesis=0.80,
+               note="the exhaust (right) chamber's pressure before the step, over P_s",
+               parameter_set=parameter_set),
+        Metric(f"{prefix}.exhaust_chamber_end", right[-1] / supply, "1", source, thesis=0.10,
+               note="the exhaust chamber's pressure at the end, over P_s: atmospheric is "
+               f"{params.atmospheric_pressure / supply:.3f} of it", parameter_set=parameter_set),
+    ]
 
 
 def velocity_open_loop(

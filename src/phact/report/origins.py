@@ -40,8 +40,8 @@ ORIGIN_RULES: tuple[tuple[str, str, str], ...] = (
     (r"position_stiffness_5_3\.max_force_available$", "closed form", "A_p (P_s - P_atm)"),
     (r"fig6_3\.", "closed form", "the valve chart's constants"),
     # The rig set: what it was fitted to, and what it predicts.
-    (r"rig\.(table4_1|fig3_12|sec_4_3|sec_6_2_1|null_3_3_5_2|fig3_14_rest)\.", "fit target",
-     "phact.experiments.rig_calibration fits the rig set to it"),
+    (r"rig\.(table4_1|sec_4_3|sec_6_2_1|null_3_3_5_2)\.|rig\.fig3_12\.steady_force$",
+     "fit target", "phact.experiments.rig_calibration fits the rig set to it"),
     (r"rig\.", "prediction", "a simulated number of the rig set, which was not fitted to it"),
     # Everything else: runs of the thesis's own model, fitted to nothing of phact's.
     (r".", "simulation", "a run or analysis of the thesis1983 model"),

@@ -54,6 +54,7 @@ THESIS_DEFECT_ITEMS = frozenset([
     1, 2, 3, 4, 5, 6, 7, 8, 9, 14,  # values misprinted, inconsistent or missing
     *range(17, 25),  # equations and symbols misprinted (chapters 3, 4, 6)
     33, 34, 35, 36, 37, 38, 39, 41, 43, 44,  # chapters 4 and 5: equations, captions, text
+    46,  # chapter 6: the supply's maximum
 ])
 """docs/thesis-errata.md items that record a defect of the printed thesis: a citing metric
 that departs is a ``misprint``."""

@@ -13,6 +13,7 @@ import numpy as np
 from phact.analysis.testbench.response import deceleration_time, response_time, steady_value
 from phact.control import OpenLoop, PositionFeedback
 from phact.experiments.base import Reproduction
+from phact.experiments.chapter3 import pressure_swings
 from phact.experiments.observations.base import (
     Values,
     data_metric,
@@ -24,7 +25,7 @@ from phact.experiments.observations.base import (
     within,
 )
 from phact.loads import Immobilized, RigidPayload
-from phact.parameters import ActuatorParameters, load_parameter_set, load_payload
+from phact.parameters import THESIS_SET, ActuatorParameters, load_parameter_set, load_payload
 from phact.parameters.reference import reference_variables
 from phact.result import SimulationResult
 from phact.signals import Pulse, Step
@@ -130,6 +131,8 @@ def chapter3_data(parameter_set: str) -> Reproduction:
         if s_x == 0.0:
             add(FORCE, "f_out", steady_value(run.time, run["sensor_force"]) / scale, "1",
                 "steady F/(A_p P*) at rated current, immobilized, centred")
+            if parameter_set != THESIS_SET:  # the thesis's set reports them in fig3_12
+                metrics += pressure_swings(run, actuator, "rig.fig3_12", parameter_set)
             add(EXHAUST, "t90.supply_chamber",
                 response_time(run.time, run["pressure_left"], 0.9), "s",
                 "the supply (left) chamber's time to 90 % of its pressure change, centred")
