@@ -260,6 +260,8 @@ def bandwidth(response: SimulatedFrequencyResponse) -> float:
     peak = int(np.nanargmax(np.where(weight > 0.0, magnitude, -np.inf)))
     for i in range(max(peak, good[0]) + 1, magnitude.size):
         if magnitude[i] < reference:
+            if not magnitude[i] > 0.0:  # the ram stopped: no level to interpolate to
+                return float(response.frequency[i])
             low, high = np.log(magnitude[i - 1]), np.log(magnitude[i])
             share = (low - math.log(reference)) / (low - high)
             f_low, f_high = np.log(response.frequency[i - 1]), np.log(response.frequency[i])

@@ -42,6 +42,8 @@ class SummaryRow:
     band: dict[str, float] | None = None
     """Figure -> how far the unchanged actuator's figure moves over the rig's line band
     (``rig.line_band.<figure>.high - low``), for the rig's rows; None where not measured."""
+    zero_reasons: dict[str, str] | None = None
+    """Figure -> why it came out 0 (its metric's note), shown in its cell."""
 
     @property
     def survives_line(self) -> str:
@@ -106,6 +108,7 @@ def summary_rows(metrics: Iterable[Metric],
     own = {f.name for f in ITEM_FIGURES}
     values: dict[tuple[str, str, str], float] = {}
     unchanged_runs: dict[tuple[str, str, str], float] = {}  # an item's own, for ITEM_FIGURES
+    notes: dict[tuple[str, str, str], str] = {}
     metrics = list(metrics)
     band = _line_band(metrics)
     for metric in metrics:
@@ -114,6 +117,7 @@ def summary_rows(metrics: Iterable[Metric],
             continue
         key = (parsed.item, _set_of(metric), parsed.figure)
         values[key] = metric.ours
+        notes[key] = metric.note
         if parsed.figure in own and metric.expected is not None:
             unchanged_runs[key] = metric.expected
     rows = []
@@ -127,8 +131,11 @@ def summary_rows(metrics: Iterable[Metric],
                 if key in values and base is not None:
                     figures[f.name] = (values[key], base)
             if figures:
+                zeros = {f: notes.get((rec.key, set_name, f), "") for f, (ours, _) in
+                         figures.items() if ours == 0.0}
                 rows.append(SummaryRow(rec, set_name, figures,
-                                       band if set_name == RIG_SET and band else None))
+                                       band if set_name == RIG_SET and band else None,
+                                       zeros or None))
     return rows
 
 
@@ -149,6 +156,11 @@ def _cell(row: SummaryRow, figure: str) -> str:
         return "<td>&mdash;</td>"
     mark = {1: "better", -1: "worse", 0: ""}[row.direction(figure)]
     text = "new" if math.isinf(change) else f"{change:+.0%}"
+    why = (row.zero_reasons or {}).get(figure)
+    if why is not None:
+        # A figure of merit of 0 (no stable stiffness at all, say) says why in words.
+        return (f'<td class="{mark}">{escape(text)}<br><span class="small">0: '
+                f"{escape(why or 'the item measured none')}</span></td>")
     return f'<td class="{mark}">{escape(text)}</td>'
 
 

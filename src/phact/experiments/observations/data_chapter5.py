@@ -72,6 +72,8 @@ STIFF = convert(1000.0, "lbf/ft", "N/m")
 TEN_POUNDS = convert(10.0, "lb", "kg")
 LOAD_FORCE = convert(20.0, "lbf", "N")
 RELEASE_FORCE = convert(25.0, "lbf", "N")
+SPIKE_WINDOW = 0.02
+"""s: the spike's window after the first impact (the criterion's 20 ms)."""
 MOST_GAIN = convert(1.0, "mA/lbf", "A/N")
 """The largest force gain a dynamic test is run at (Fig. 5-8's higher gain)."""
 STIFFNESS_SUPPLIES = (convert(40.0, "psi", "Pa"), convert(80.0, "psi", "Pa"),
@@ -84,9 +86,12 @@ STIFFNESS_POSITIONS = (0.0, 0.45, 0.9)
 
 def _stable_gain(actuator: ActuatorParameters, payload: float, stiffness: float,
                  fraction: float = 0.5) -> float:
-    """``fraction`` of the small-signal force-gain limit at ``stiffness``, at most 1 mA/lbf."""
+    """A stable force gain at ``stiffness``: ``fraction`` of the small-signal force-gain limit
+    there, at most 1 mA/lbf; where the rest state has no limit (a set without the rig's
+    high-frequency dynamics), chapter 6's 0.1 mA/lbf (``merit.FORCE_GAIN``), Fig. 5-8's
+    moderate gain."""
     limit = force_loop_limit(actuator, payload, stiffness=stiffness)
-    return min(fraction * limit.gain, MOST_GAIN) if limit.found else MOST_GAIN
+    return min(fraction * limit.gain, MOST_GAIN) if limit.found else merit.FORCE_GAIN
 
 
 def _air_spring(actuator: ActuatorParameters, add) -> None:
@@ -242,16 +247,20 @@ def _catch_metrics(run: SimulationResult, name: str, actuator: ActuatorParameter
     if onsets.size == 0:
         return
     first = int(onsets[0])
-    early = (time >= time[first]) & (time <= time[first] + 0.02) & touching
-    later = (time > time[first] + 0.02) & touching
+    # The spike is the first 20 ms of contact (the mass bouncing on the light ram included);
+    # "for the rest of the process" (Fig. 5-7) is what comes after it.
+    settled = time[first] + SPIKE_WINDOW
+    early = (time >= time[first]) & (time <= settled) & touching
+    later = (time > settled) & touching
     spike = float(np.max(force[early]))
     add(SPIKE, f"{name}.spike", spike, "N", "largest force within 20 ms of impact")
-    add(JUMP, f"{name}.impacts", float(onsets.size), "1", "contact onsets")
+    add(JUMP, f"{name}.impacts", float(1 + np.count_nonzero(time[onsets] > settled)), "1",
+        "the first impact and every contact onset after its 20 ms spike window")
     if name != "open":
         return
     add(CATCH, "later_peak", float(np.max(force[later])) if later.any() else 0.0, "N",
-        "largest force later in the first contact")
-    ends = np.flatnonzero(touching[:-1] & ~touching[1:])
+        "largest force later in contact, past the spike window")
+    ends = np.flatnonzero(touching[:-1] & ~touching[1:] & (time[:-1] > settled))
     deepest = int(np.argmax(-x))
     opened = int(ends[0]) if ends.size else x.size - 1
     add(CATCH, "reversed_before_opening", float(opened > deepest and x[opened] > x[deepest]),

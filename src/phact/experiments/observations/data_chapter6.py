@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from phact.analysis.testbench.response import crossing_time
 from phact.control import ImpedanceController, OpenLoop
 from phact.experiments import rig_calibration as rc
 from phact.experiments.base import Reproduction
@@ -60,9 +61,9 @@ def _spool_time_constant(actuator: ActuatorParameters) -> float:
     current = 0.2 * actuator.rated_current
     run = Simulation(actuator, Immobilized(), OpenLoop(Step(current)),
                      InitialState.at_null(actuator)).run(0.3)
-    z = np.asarray(run["spool_position"])
     final = actuator.spool_gain * current
-    return float(run.time[np.argmax(z >= (1.0 - math.exp(-1.0)) * final)])
+    return crossing_time(run.time, run["spool_position"], (1.0 - math.exp(-1.0)) * final,
+                         rising=True)
 
 
 def _rings(run) -> float:
