@@ -1,4 +1,4 @@
-"""The reproduction report: index.html, one PNG per figure and metrics.json in one folder."""
+"""The reproduction report: index.html, one PNG per figure, metrics.json and the one-file copy."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ from pathlib import Path
 from phact.files import write_text_atomic
 from phact.report.html import Section, render_index, write_errata_page
 from phact.report.metrics import write_metrics_json
+from phact.report.one_file import ONE_FILE, figure_files, write_one_file
 
 __all__ = ["ReportFiles", "Section", "write_report"]
 
@@ -21,10 +22,13 @@ class ReportFiles:
     metrics: Path
     figures: list[Path]
     errata: Path | None
+    one_file: Path | None = None
+    """``phact-report.html``: the page with its figures, errata and metrics inlined."""
 
 
 def write_report(out_dir: str | Path, sections: Sequence[Section]) -> ReportFiles:
-    """Write ``index.html``, ``metrics.json`` and the errata page for ``sections``.
+    """Write ``index.html``, ``metrics.json``, the errata page and the one-file copy
+    (``phact-report.html``) for ``sections``.
 
     The sections' figures must already be in ``out_dir`` (their names are relative to it);
     the folder is created if needed.
@@ -32,8 +36,11 @@ def write_report(out_dir: str | Path, sections: Sequence[Section]) -> ReportFile
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     errata = write_errata_page(out)
-    index = out / "index.html"
-    write_text_atomic(index, render_index(sections, errata))
     metrics = write_metrics_json(out / "metrics.json", [s.reproduction for s in sections])
+    index = out / "index.html"
+    write_text_atomic(index, render_index(sections, errata, figures=figure_files(out, sections),
+                                          one_file_href=ONE_FILE))
+    one_file = write_one_file(out, sections, metrics)
     figures = [out / s.figure for s in sections if s.figure is not None]
-    return ReportFiles(index, metrics, figures, None if errata is None else out / errata)
+    return ReportFiles(index, metrics, figures, None if errata is None else out / errata,
+                       one_file)

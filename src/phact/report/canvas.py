@@ -1,4 +1,4 @@
-"""The canvas every report figure is drawn on: its size, title, resolution and file."""
+"""The canvas every report figure is drawn on: its size, title, resolution, text size and file."""
 
 from __future__ import annotations
 
@@ -8,13 +8,33 @@ from pathlib import Path
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.text import Text
 
 from phact.experiments.base import Reproduction
 
-__all__ = ["DPI", "canvas", "complex_plane", "figure_title", "save"]
+__all__ = [
+    "CSS_DPI", "DENSITY", "DPI", "MIN_FONT_PT", "REPORT_DPI", "canvas", "complex_plane",
+    "figure_title", "readable", "save",
+]
 
 DPI = 110
+"""Resolution of the PNG files the other commands draw (``phact linear --plot`` ...), dots
+per inch."""
+
+CSS_DPI = 96
+"""CSS pixels per inch: a report figure shown at its native size has one figure inch in 96
+CSS pixels, so that its text reads at its point size."""
+
+DENSITY = 2
+"""Pixels of a report PNG per CSS pixel at its native size: sharp on 2x screens and when the
+report enlarges it to twice that."""
+
+REPORT_DPI = CSS_DPI * DENSITY
 """Resolution of the report's PNG files, dots per inch."""
+
+MIN_FONT_PT = 9.0
+"""No text of a report figure is smaller than this (points): at its native size it reads as
+that size."""
 
 
 def canvas(title: str, size: tuple[float, float]) -> Figure:
@@ -30,15 +50,31 @@ def figure_title(rep: Reproduction) -> str:
     return f"{rep.thesis_caption.split(':')[0]}: {rep.title} (phact)"
 
 
+def readable(fig: Figure, smallest: float = MIN_FONT_PT) -> Figure:
+    """Raise every text of ``fig`` smaller than ``smallest`` points to it (legends, insets'
+    labels, tick labels), laying the figure out once to find them; returns ``fig``."""
+    fig.draw_without_rendering()  # makes the ticks, so that their labels can be read
+    for ax in fig.findobj(Axes):
+        for which, axis in (("x", ax.xaxis), ("y", ax.yaxis)):
+            labels = axis.get_ticklabels(which="both")
+            if any(label.get_fontsize() < smallest for label in labels):
+                # On the axis, not its labels: the ticks a later layout makes keep the size.
+                ax.tick_params(axis=which, which="both", labelsize=smallest)
+    for text in fig.findobj(Text):
+        if text.get_text() and text.get_fontsize() < smallest:
+            text.set_fontsize(smallest)
+    return fig
+
+
 def save(fig: Figure, path: Path) -> Path:
-    """Write ``fig`` as a PNG at the report's resolution; returns the path.
+    """Write ``fig`` as a PNG at the report's resolution, its text readable; returns the path.
 
     Written under a temporary name and renamed: an interrupted run leaves whole figures only.
     """
     path = Path(path)
     partial = path.with_name(f".{path.name}.{os.getpid()}.partial")
     try:
-        fig.savefig(partial, dpi=DPI, format="png")
+        readable(fig).savefig(partial, dpi=REPORT_DPI, format="png")
         partial.replace(path)
     finally:
         partial.unlink(missing_ok=True)

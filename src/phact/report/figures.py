@@ -12,7 +12,7 @@ from matplotlib.figure import Figure
 from phact.experiments.base import Reproduction
 from phact.files import atomic_path
 from phact.parameters.reference import reference_variables
-from phact.report.canvas import DPI as _DPI
+from phact.report.canvas import REPORT_DPI, readable
 from phact.result import SimulationResult
 from phact.units import convert
 
@@ -42,7 +42,7 @@ def _figure(
 def _save(fig: Figure, path: Path) -> Path:
     path = Path(path)
     with atomic_path(path) as partial:  # whole figures only, if interrupted
-        fig.savefig(partial, dpi=_DPI, format=path.suffix.lstrip(".") or "png")
+        readable(fig).savefig(partial, dpi=REPORT_DPI, format=path.suffix.lstrip(".") or "png")
     return path
 
 
@@ -90,7 +90,8 @@ def plot_fig3_12(rep: Reproduction, path: Path) -> Path:
         pressure.plot(run.time, d["p_R"], color=colour, linestyle="--", label=f"p_R, {label}")
     f_max = (ref.pressure - actuator.atmospheric_pressure) / ref.pressure
     force.axhline(0.82, color="k", linestyle=":", label="thesis steady f_out = 0.82")
-    force.axhline(f_max, color="grey", linestyle="-.", label=f"f_max = {f_max:.2f}")
+    force.axhline(f_max, color="grey", linestyle="-.",
+                  label=f"f_max = {f_max:.2f} (thesis: 0.88 without leakage or friction)")
     force.set_ylabel("sensor force f_out = F/(A_p P*)")
     _scale_axis(force, convert(ref.force, "N", "lbf"), "sensor force (lbf)")
     force.legend(loc="lower right", fontsize=8)

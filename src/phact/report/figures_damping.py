@@ -116,7 +116,7 @@ def _draw_table(ax: Axes, rep: Reproduction) -> None:
     ax.bar(place - 0.2, [m.ours_in_thesis_unit for m in rows], 0.4, color="C2",
            label="phact: total first-harmonic damping")
     ax.bar(place + 0.2, [m.thesis_in_thesis_unit for m in rows], 0.4, color="0.6",
-           label="Table 4-I B_o (hardware fit)")
+           label="thesis: Table 4-I B_o (hardware fit)")
     ax.set_xticks(place, labels)
     ax.set_ylabel("damping (lbf s/ft)")
     _right(ax, 1.0 / _DAMPING, "damping (N s/m)")

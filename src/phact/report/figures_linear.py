@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 from matplotlib.axes import Axes
 
-from phact.experiments.base import Reproduction
+from phact.analysis.linear.frf_fit import FrequencyResponseFit
+from phact.experiments.base import Metric, Reproduction
 from phact.experiments.chapter4_frequency import BodeFamily
 from phact.experiments.chapter4_loci import LocusFigure, ParameterLoci
 from phact.experiments.poles import PoleMap, RootLocus
@@ -61,6 +64,7 @@ def plot_pole_map(rep: Reproduction, path: Path) -> Path:
         ax.plot(poles.real, poles.imag, "o", fillstyle="none", markersize=9, label=name)
     ax.legend(fontsize=8)
     return _save(fig, path)
+
 
 
 def plot_locus_with_steps(rep: Reproduction, path: Path) -> Path:
@@ -149,6 +153,7 @@ def plot_bode_family(rep: Reproduction, path: Path) -> Path:
     magnitude, phase = fig.subplots(2, 1, sharex=True)
     factor = convert(1.0, "m/s/A", "ft/s/mA")
     data = rep.figure_data(BodeFamily)
+    highest, drew_thesis = 0.0, False  # the thesis's curves in view too
     for index, (label, response) in enumerate(data.responses.items()):
         colour = f"C{index}"
         valid = np.asarray(response.usable())
@@ -166,12 +171,58 @@ def plot_bode_family(rep: Reproduction, path: Path) -> Path:
             magnitude.loglog(grid, factor * np.abs(values), "-", color=colour, linewidth=0.9)
             phase.semilogx(grid, np.unwrap(np.angle(values)) * 180 / np.pi, "-", color=colour,
                            linewidth=0.9)
+            printed = _thesis_fit(rep.metrics, label, data.fits.get((label, 2)))
+            if printed is not None:
+                thesis = printed.response(grid)
+                highest = max(highest, 1.25 * factor * float(np.max(np.abs(thesis))))
+                drew_thesis = True
+                magnitude.loglog(grid, factor * np.abs(thesis), ":", color=colour,
+                                 linewidth=1.4, label=f"thesis: {label}, Table 4-I G_o, B_o")
+                phase.semilogx(grid, np.unwrap(np.angle(thesis)) * 180 / np.pi, ":",
+                               color=colour, linewidth=1.4)
+    if highest > magnitude.get_ylim()[1]:
+        magnitude.set_ylim(top=highest)
     magnitude.set_ylabel("|v/I| ((ft/s)/mA)")
     magnitude.grid(True, which="both", alpha=0.3)
-    magnitude.legend(fontsize=8)
     phase.set_ylabel("phase (deg)")
     phase.set_xlabel("frequency (Hz)")
     phase.grid(True, which="both", alpha=0.3)
+    for metric in _printed_halting(rep.metrics):
+        for ax in (magnitude, phase):
+            ax.axvline(metric.thesis, color="k", linestyle="-.", linewidth=0.9,
+                       label=(f"thesis: friction halts the ram above ≈ {metric.thesis:g} Hz "
+                              "(Sec. 4.3)"
+                              if ax is magnitude else None))
+    magnitude.legend(fontsize=8)
+    dotted = "; dotted: the thesis's" if drew_thesis else ""
     magnitude.set_title("points: non-linear model (hollow: end stop; halted ram not drawn); "
-                        "lines: eq. 4.7 fitted", fontsize=9)
+                        f"lines: eq. 4.7 fitted{dotted}", fontsize=9)
     return _save(fig, path)
+
+
+def _tags(label: str) -> tuple[str, ...]:
+    """How a family's curve label appears in its metrics' names ("a_d = 1.0" -> "a_d_1.0")."""
+    return label, label.replace(" ", "").replace("=", "_").replace(",", ".")
+
+
+def _thesis_fit(metrics: list[Metric], label: str,
+                fit: FrequencyResponseFit | None) -> FrequencyResponseFit | None:
+    """Eq. 4.7 with the thesis's G_o and B_o (Table 4-I) where the curve's metrics carry
+    them, and the fit's own piston area, mass, compliance and leakage; else None."""
+    if fit is None:
+        return None
+    printed: dict[str, float] = {}
+    for metric in metrics:
+        for tag in _tags(label):
+            for name in ("flow_gain", "damping"):
+                if metric.name.endswith(f".{tag}.fitted_{name}") and metric.thesis is not None:
+                    printed[name] = metric.thesis
+    if set(printed) != {"flow_gain", "damping"}:
+        return None
+    return replace(fit, flow_gain=printed["flow_gain"], damping=printed["damping"])
+
+
+def _printed_halting(metrics: list[Metric]) -> list[Metric]:
+    """The metrics that set a friction-halting frequency against the thesis's (Sec. 4.3)."""
+    return [m for m in metrics if m.unit == "Hz" and m.thesis is not None
+            and "halt" in m.name and math.isfinite(m.thesis)]

@@ -28,9 +28,10 @@ from phact.analysis.testbench.verdicts import (
     VERDICTS,
 )
 from phact.experiments.base import Reproduction
-from phact.experiments.chapter5_map import ReachableImpedance
+from phact.experiments.chapter5_map import THESIS_RATIO, ReachableImpedance
 from phact.files import atomic_path
 from phact.report.canvas import DPI as _DPI
+from phact.report.canvas import REPORT_DPI, readable
 from phact.report.canvas import canvas as _canvas
 from phact.report.canvas import figure_title as _title
 from phact.units import convert
@@ -116,6 +117,8 @@ def _draw_stiffness(ax: Axes, rep: Reproduction, supply: float) -> None:
     _natural_band(ax, data.natural, supply, data.natural_eq_5_3)
     ax.axhline(data.thesis_max_stiffness, color="k", linestyle=":",
                label="thesis: 2050 lbf/ft")
+    ax.axhline(THESIS_RATIO * data.natural_eq_5_3, color="k", linestyle="--", linewidth=0.7,
+               label=f"thesis: more than {THESIS_RATIO:g} × eq. 5.3")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("commanded stiffness K_x (N/m)")
@@ -334,5 +337,6 @@ def plot_impedance_map(rep: Reproduction, path: Path) -> Path:
                          f"{dampings[j] * _LBF_S_FT:g} lbf s/ft")
     _region_legend(panels[1], grid.rows + plane.rows, 4.6 * columns)
     with atomic_path(path) as partial:  # whole figures only, if interrupted
-        fig.savefig(partial, dpi=_DPI, format=Path(path).suffix.lstrip(".") or "png")
+        readable(fig).savefig(partial, dpi=REPORT_DPI,
+                              format=Path(path).suffix.lstrip(".") or "png")
     return Path(path)

@@ -1,38 +1,34 @@
-"""The report's index.html: one self-contained page (inline CSS) a person reads top to bottom."""
+"""The report's page: its first screen, the sections folded under it, the contents beside.
+
+index.html is one page (its stylesheet and script inline, the figures beside it as files);
+``phact.report.one_file`` writes the same page with the figures and the errata inlined.
+"""
 
 from __future__ import annotations
 
 import datetime as dt
 import platform
 import re
-from collections.abc import Sequence
+from collections import Counter
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from html import escape
+from importlib import resources
 from pathlib import Path
 
 import phact
 from phact.experiments.base import Reproduction
+from phact.report.agreement import MARKERS, AgreementPoint, agreement_svg
 from phact.report.chapter6 import summary_html
-from phact.report.metrics import (
-    FLAG_THRESHOLD,
-    MetricRow,
-    format_percent,
-    format_value,
-    metric_row,
-    pretty_unit,
-)
-from phact.report.status import (
-    EXPLAINED,
-    MISPRINT,
-    STATUSES,
-    UNEXPLAINED,
-    StatusCounts,
-    status_counts,
-)
+from phact.report.first_screen import SetSummary, set_anchor, set_card, set_summaries
+from phact.report.metrics import FLAG_THRESHOLD, metric_row
+from phact.report.metrics_table import RowIds, metrics_table, status_class
+from phact.report.scoreboard import scoreboard_html
+from phact.report.status import NO_THESIS_NUMBER, STATUSES, StatusCounts, status_counts
 
 __all__ = [
-    "ERRATA_PAGE", "Section", "counts_table", "errata_html", "errata_source", "render_index",
-    "write_errata_page",
+    "ERRATA_PAGE", "FigureFile", "Section", "counts_table", "errata_body", "errata_html",
+    "errata_source", "render_index", "write_errata_page",
 ]
 
 ERRATA_PAGE = "thesis-errata.html"
@@ -42,31 +38,6 @@ THESIS = (
     "Modeling and Performance of a Pneumatic/Hydraulic Hybrid Actuator with Tunable "
     "Mechanical Impedance"
 )
-
-_CSS = """
-body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 0 auto;
-       max-width: 72rem; padding: 1rem 2rem 3rem; color: #222; line-height: 1.45; }
-h1 { margin-bottom: 0.2rem; } h2 { border-bottom: 2px solid #ccd; padding-bottom: 0.2rem;
-     margin-top: 2.5rem; }
-.subtitle { color: #555; margin-top: 0; }
-blockquote { margin: 0.5rem 0; padding: 0.4rem 1rem; border-left: 4px solid #99a;
-             background: #f4f4f8; font-style: italic; }
-.note { background: #fffbea; border: 1px solid #eadf9c; padding: 0.5rem 1rem; }
-table { border-collapse: collapse; margin: 0.8rem 0; font-size: 0.9rem; }
-th, td { border: 1px solid #ccd; padding: 0.25rem 0.5rem; vertical-align: top; }
-th { background: #eef; text-align: left; }
-td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
-tr.flag td { background: #fde8e8; } tr.flag td.diff { font-weight: bold; color: #a00; }
-tr.erratum td { background: #fff3dc; } tr.erratum td.diff { color: #a60; }
-tr.explained td { background: #eaf3fb; } tr.explained td.diff { color: #246; }
-table.counts td.num { min-width: 2.5rem; } table.counts td.zero { color: #bbb; }
-table.settings th { background: #f4f4f8; font-weight: normal; }
-img { max-width: 100%; border: 1px solid #ddd; }
-.small { font-size: 0.85rem; color: #555; }
-code { background: #f2f2f2; padding: 0 0.2rem; }
-table.summary td.better { background: #e8f6e8; } table.summary td.worse { background: #fbeaea; }
-"""
-
 
 @dataclass(frozen=True)
 class Section:
@@ -92,14 +63,19 @@ _ERRATA_CSS = (
 )
 
 
-def errata_html(markdown_text: str) -> str:
-    """The errata page's markdown as an HTML page: tables rendered as tables, and each item's
-    row anchored ``item-N`` so that a metric's note can link to it."""
+def errata_body(markdown_text: str) -> str:
+    """The errata's markdown as HTML: tables rendered as tables, and each item's row anchored
+    ``item-N`` so that a metric's note can link to it."""
     import markdown
 
     body = markdown.markdown(markdown_text, extensions=["tables"], output_format="html")
     # A table row whose first cell is an item number becomes that item's anchor.
-    body = re.sub(r"<tr>(\s*)<td>(\d+)</td>", r'<tr id="item-\2">\1<td>\2</td>', body)
+    return re.sub(r"<tr>(\s*)<td>(\d+)</td>", r'<tr id="item-\2">\1<td>\2</td>', body)
+
+
+def errata_html(markdown_text: str) -> str:
+    """The errata page's markdown as an HTML page of its own (``errata_body``)."""
+    body = errata_body(markdown_text)
     return (
         '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
         f"<title>Thesis errata</title><style>{_ERRATA_CSS}</style></head><body>\n"
@@ -118,79 +94,32 @@ def write_errata_page(out_dir: Path) -> str | None:
     return ERRATA_PAGE
 
 
-def _errata_link(errata_href: str | None, item: int | None = None, text: str = "") -> str:
-    label = text or ("docs/thesis-errata.md" + (f" item {item}" if item else ""))
-    if errata_href is None:
-        return f"<code>{escape(label)}</code>"
-    anchor = f"#item-{item}" if item else ""
-    return f'<a href="{escape(errata_href)}{anchor}">{escape(label)}</a>'
+@dataclass(frozen=True)
+class FigureFile:
+    """How the page shows one figure: its ``src`` (file name or data: URI), its size in
+    pixels and its ``density`` (pixels per CSS pixel: 2 for the report's PNGs)."""
+
+    src: str
+    width: int
+    height: int
+    density: float = 1.0
+
+    @property
+    def css_size(self) -> tuple[int, int]:
+        """Its native size on the page, CSS pixels (96 per figure inch at the report's DPI)."""
+        return round(self.width / self.density), round(self.height / self.density)
 
 
-def _status_cell(row: MetricRow, errata_href: str | None) -> str:
-    """The status, with what explains a departure: the errata item or the doc."""
-    status = row.status
-    if status == MISPRINT and row.erratum is not None:
-        link = _errata_link(errata_href, row.erratum, f"errata item {row.erratum}")
-        return f'<td>⚠ misprint<br><span class="small">{link}</span></td>'
-    if status == EXPLAINED:
-        doc = escape(row.metric.explained_by)
-        return f'<td>explained<br><span class="small"><code>{doc}</code></span></td>'
-    if status == UNEXPLAINED:
-        return "<td>⚠ unexplained</td>"
-    return f"<td>{escape(status)}</td>"
+def _asset(name: str) -> str:
+    return (resources.files("phact.report") / name).read_text(encoding="utf-8")
 
 
-_ROW_CLASS = {MISPRINT: ' class="erratum"', EXPLAINED: ' class="explained"',
-              UNEXPLAINED: ' class="flag"'}
-
-
-def _thesis_unit_cell(value: float | None, unit: str) -> str:
-    if not unit or value is None:
-        return f'<td class="num">{"—" if unit else ""}</td>'
-    return f'<td class="num">{escape(format_value(value))} {escape(pretty_unit(unit))}</td>'
-
-
-def _expected_cells(row: MetricRow) -> list[str]:
-    m = row.metric
-    if m.expected is None:
-        return ['<td class="num">—</td>', '<td class="num">—</td>']
-    formula = f'<br><span class="small">{escape(m.expected_formula)}</span>'
-    return [
-        f'<td class="num">{escape(format_value(m.expected))}{formula}</td>',
-        f'<td class="num">{escape(format_percent(m.expected_difference))}</td>',
-    ]
-
-
-def _metric_tr(row: MetricRow, errata_href: str | None) -> str:
-    m = row.metric
-    note = f'<br><span class="small">{escape(m.note)}</span>' if m.note else ""
-    cells = [
-        f"<td><code>{escape(m.name)}</code>{note}</td>",
-        f'<td class="num">{escape(format_value(m.thesis))}</td>',
-        f'<td class="num">{escape(format_value(m.ours))}</td>',
-        f"<td>{escape(pretty_unit(m.unit))}</td>",
-        _thesis_unit_cell(row.thesis_unit_thesis, row.thesis_unit),
-        _thesis_unit_cell(row.thesis_unit_ours, row.thesis_unit),
-        f'<td class="num diff">{escape(format_percent(row.relative_difference))}</td>',
-        _status_cell(row, errata_href),
-        *_expected_cells(row),
-        f"<td>{escape(m.source)}</td>",
-    ]
-    return f"<tr{_ROW_CLASS.get(row.status, '')}>" + "".join(cells) + "</tr>"
-
-
-def _metrics_table(rep: Reproduction, errata_href: str | None) -> str:
-    if not rep.metrics:
-        return "<p>No metrics.</p>"
-    head = (
-        "<tr><th>metric</th><th>thesis</th><th>ours</th><th>unit (SI)</th>"
-        "<th>thesis (lbf-ft-slug)</th><th>ours (lbf-ft-slug)</th>"
-        "<th>relative difference (%)</th><th>status</th>"
-        "<th>expected (phact's, not the thesis's)</th><th>ours vs expected (%)</th>"
-        "<th>source</th></tr>"
-    )
-    rows = "\n".join(_metric_tr(metric_row(m), errata_href) for m in rep.metrics)
-    return f'<table class="metrics">\n{head}\n{rows}\n</table>'
+def _text_link(href: str | None, text: str) -> str:
+    if href is None:
+        return f"<code>{escape(text)}</code>"
+    # A data: URI (the one file's metrics.json) is downloaded: browsers do not open one.
+    download = f' download="{escape(text)}"' if href.startswith("data:") else ""
+    return f'<a href="{escape(href)}"{download}>{escape(text)}</a>'
 
 
 def _settings_table(settings: dict[str, str]) -> str:
@@ -199,41 +128,63 @@ def _settings_table(settings: dict[str, str]) -> str:
     rows = "".join(
         f"<tr><th>{escape(k)}</th><td>{escape(v)}</td></tr>" for k, v in settings.items()
     )
-    return f'<h3>Settings</h3>\n<table class="settings">{rows}</table>'
+    return (f'<details class="settings"><summary>Settings ({len(settings)})</summary>'
+            f'<div class="wide"><table class="settings">{rows}</table></div></details>')
 
 
-def _figure_html(section: Section) -> str:
+def _figure_html(section: Section, figure: FigureFile | None) -> str:
     if section.figure is None:
         return ""
     rep = section.reproduction
     alt = escape(f"phact's reproduction of {rep.thesis_caption}")
+    if figure is None:  # a figure whose file the writer could not read: shown as it comes
+        figure = FigureFile(section.figure, 0, 0)
+    width, height = figure.css_size
+    size = f' width="{width}" height="{height}"' if width and height else ""
     return (
-        f'<figure><img src="{escape(section.figure)}" alt="{alt}">'
-        f"<figcaption class=\"small\">phact's simulation ({escape(section.figure)}). "
-        "The thesis's own figure, with its hardware traces, is lost.</figcaption></figure>"
+        f'<figure class="plot"><img src="{escape(figure.src)}"{size} loading="lazy" '
+        f'decoding="async" data-density="{figure.density:g}" alt="{alt}">'
+        f"<figcaption>phact's simulation ({escape(section.figure)}); click it to see it "
+        "whole. The thesis's own figure, with its hardware traces, is lost; where the thesis "
+        "prints a number the figure shows, it is drawn and labelled <i>thesis</i>."
+        "</figcaption></figure>"
     )
 
 
-def _section_html(section: Section, errata_href: str | None) -> str:
+def _tally(metrics: Sequence) -> str:
+    """A section's statuses in a few characters: "5 agree · 1 explained · 12 without"."""
+    counts = Counter(metric_row(m).status for m in metrics)
+    parts = [f'<span class="st-{status_class(s)}">{counts[s]} {escape(s)}</span>'
+             for s in STATUSES if counts[s] and s != NO_THESIS_NUMBER]
+    if counts[NO_THESIS_NUMBER]:
+        parts.append(f'<span class="st-no-thesis-number">{counts[NO_THESIS_NUMBER]} without '
+                     "a thesis number</span>")
+    return " · ".join(parts)
+
+
+def _section_html(section: Section, ids: RowIds, errata_href: str | None,
+                  figure: FigureFile | None) -> str:
     rep = section.reproduction
     return "\n".join(
         [
-            f'<section id="{escape(rep.key)}">',
-            f"<h2>{escape(rep.title)} <span class=\"small\">({escape(rep.key)})</span></h2>",
+            f'<section class="repro" id="{escape(rep.key)}"><details open>',
+            f"<summary><h2>{escape(rep.title)}</h2> <span class=\"small\">"
+            f"({escape(rep.key)})</span> <span class=\"tally\">{_tally(rep.metrics)}</span>"
+            "</summary>",
             f"<blockquote>Thesis caption: {escape(rep.thesis_caption)}</blockquote>",
             f'<p class="note">{escape(rep.note)}</p>',
             _settings_table(rep.settings),
-            _figure_html(section),
+            _figure_html(section, figure),
             "<h3>Comparison with the thesis</h3>",
-            _metrics_table(rep, errata_href),
-            "</section>",
+            metrics_table(rep.key, rep.metrics, ids, errata_href),
+            "</details></section>",
         ]
     )
 
 
 def counts_table(counts: StatusCounts) -> str:
-    """The first screen's table: the metrics of each status, per chapter, one column group
-    per parameter set (a set's metrics say which set they were computed with)."""
+    """The table of the metrics of each status, per chapter, one column group per parameter
+    set (a set's metrics say which set they were computed with)."""
     sets = counts.parameter_sets
     top = "".join(f'<th colspan="{len(STATUSES) + 1}">{escape(s)}</th>' for s in sets)
     names = "".join(f"<th>{escape(st)}</th>" for st in STATUSES) + "<th>all</th>"
@@ -252,46 +203,101 @@ def counts_table(counts: StatusCounts) -> str:
     return f'<table class="counts">{head}{"".join(rows)}</table>'
 
 
-def _summary(sections: Sequence[Section]) -> str:
-    metrics = [m for s in sections for m in s.reproduction.metrics]
-    return (
-        f"<h2>Status of every number</h2><p>{len(sections)} reproductions, {len(metrics)} "
-        f"metrics. A metric set against a number the thesis prints <b>agrees</b> within "
-        f"{FLAG_THRESHOLD:.0%}, or departs as a known <b>misprint</b> of the thesis (the "
-        "errata item it cites), as <b>explained</b> (the doc that shows why), or "
-        "<b>unexplained</b>. A metric without a thesis number is a measurement the lost "
+def _block(anchor: str, title: str, body: str, is_open: bool = False) -> str:
+    """A collapsible part of the page below the first screen."""
+    return (f'<section id="{anchor}"><details class="block"{" open" * is_open}>'
+            f"<summary>{title}</summary>{body}</details></section>")
+
+
+def _counts_block(metrics: Sequence) -> str:
+    return _block(
+        "counts", "Status of every number, per chapter",
+        f"<p>{len(metrics)} metrics. A metric set against a number the thesis prints "
+        f"<b>agrees</b> within {FLAG_THRESHOLD:.0%}, or departs as a known <b>misprint</b> of "
+        "the thesis (the errata item it cites), as <b>explained</b> (the doc that shows why), "
+        "or <b>unexplained</b>. A metric without a thesis number is a measurement the lost "
         "figures held, or a comparison with phact's own <i>expected</i> value (a commanded "
-        "or derived number, never counted as agreement with the thesis).</p>"
-        f"{counts_table(status_counts(metrics))}"
-    )
+        "or derived number, never counted as agreement with the thesis). This table counts "
+        "every row; the first screen's cards count the inputs apart.</p>"
+        f'<div class="wide">{counts_table(status_counts(metrics))}</div>')
 
 
-def _intro(errata_href: str | None) -> str:
-    return f"""
+def _intro(errata_href: str | None, metrics_href: str) -> str:
+    errata = _text_link(None if errata_href is None else errata_href or "#errata",
+                        "docs/thesis-errata.md")
+    return _block("about", "How to read this report", f"""
 <p><b>phact</b> is a Python toolkit that models, simulates and designs the impedance control
 of pneumatic/hydraulic hybrid actuators. It reproduces the 1983 MIT S.M. thesis
 <i>{escape(THESIS)}</i> (Department of Mechanical Engineering, supervisor Neville Hogan):
 its fifth-order non-linear model, its parameter tables, and its experiments.</p>
 <p>Each section below is one of the thesis's tables or figures. The thesis's figures are lost
 (only their captions survive), so each figure section shows phact's simulation and compares
-the numbers and trends the thesis's <i>text</i> states. Values are SI; where a metric is
-dimensional the thesis's lbf-ft-slug values stand beside it. The relative difference is
-(ours &minus; thesis)/|thesis|; rows beyond {FLAG_THRESHOLD:.0%} are flagged, and those
-explained by a misprint in the thesis link to {_errata_link(errata_href)}. The
-<i>thesis</i> column holds only numbers the thesis prints (or a statement it makes, as 1 for
-"holds"); a number phact commands or derives stands in the <i>expected</i> column with its
-formula and is compared apart. An em dash means there is no such number. Every metric, with
-its status, is also in <a href="metrics.json">metrics.json</a>.</p>
-"""
+the numbers and trends the thesis's <i>text</i> states; where a figure shows a quantity the
+thesis prints a number for, that number is drawn on it, labelled <i>thesis</i>. Each table
+has six columns: the metric, the thesis's number, ours, the SI unit, the relative difference
+(ours &minus; thesis)/|thesis| in percent, and the status; a click on a row unfolds its
+notes (the drive conditions, the reason for a departure), the values in lbf-ft-slug, phact's
+expected value with its formula, the origin of the number, and its source. Rows beyond
+{FLAG_THRESHOLD:.0%} are flagged, and those explained by a misprint in the thesis link to
+{errata}. The <i>thesis</i> column holds only numbers the thesis prints (or a statement it
+makes, as 1 for "holds"); a number phact commands or derives is <i>expected</i> and is
+compared apart. Rows without a thesis number are folded under a count in each section. An em
+dash means there is no such number. Every metric and every observation of the hardware, with
+its status, is also in {_text_link(metrics_href, "metrics.json")}.</p>
+""")
 
 
-def _contents(sections: Sequence[Section]) -> str:
+def _first_screen(summaries: Sequence[SetSummary], svg: str, points: int,
+                  drawn: int, sets: Sequence[str]) -> str:
+    cards = "".join(set_card(s) for s in summaries) or (
+        '<p class="plain-empty">This report has no metrics.</p>')
+    shapes = ", ".join(f"{MARKER_WORDS.get(MARKERS[i % len(MARKERS)], '')} {escape(s)}"
+                       for i, s in enumerate(sets))
+    if svg:
+        figure = (
+            f'<figure class="agreement" id="agreement">{svg}<figcaption>Every row with a '
+            f"thesis number ({drawn} of {points} drawn: "
+            "the others have no finite number of ours or a thesis zero), ours against the "
+            "thesis's on log axes, magnitudes; the band is ±10 %. Colour: "
+            '<span class="st-agrees">agrees</span>, <span class="st-misprint">misprint</span>, '
+            '<span class="st-explained">explained</span>, '
+            '<span class="st-unexplained">unexplained</span>; hollow grey: an input echoed '
+            f"back (not counted). Shape: {shapes}. A point links to its row. "
+            '<button type="button" class="enlarge">enlarge</button></figcaption></figure>')
+    else:
+        figure = ('<figure class="agreement" id="agreement"><p class="plain-empty">No row '
+                  "of this report has a thesis number to draw.</p></figure>")
+    return (f'<section id="first-screen" class="first"><div class="sets">{cards}</div>'
+            f"{figure}</section>")
+
+
+MARKER_WORDS = {"o": "circles", "s": "squares", "^": "triangles", "D": "diamonds",
+                "v": "down-triangles", "P": "pluses"}
+
+
+def _short_caption(rep: Reproduction) -> str:
+    return rep.thesis_caption.split(":")[0]
+
+
+def _contents(sections: Sequence[Section], one_file_href: str | None) -> str:
     items = "".join(
-        f'<li><a href="#{escape(s.reproduction.key)}">{escape(s.reproduction.thesis_caption)}'
-        "</a></li>"
+        f'<li><a href="#{escape(s.reproduction.key)}">{escape(_short_caption(s.reproduction))}'
+        f"</a> <span class=\"small\">{escape(s.reproduction.title)}</span></li>"
         for s in sections
     )
-    return f"<h2>Contents</h2><ol>{items}</ol>"
+    one_file = (f'<p><a href="{escape(one_file_href)}">the report as one file</a></p>'
+                if one_file_href else "")
+    return (
+        '<nav id="contents" aria-label="contents"><p class="group">Contents</p><ol>'
+        '<li><a href="#top">First screen</a></li>'
+        '<li><a href="#scoreboard">The hardware\'s observations</a></li>'
+        '<li><a href="#counts">Status per chapter</a></li>'
+        '<li><a href="#chapter6-summary">Chapter 6 summary</a></li>'
+        '<li><a href="#about">How to read this report</a></li></ol>'
+        f'<p class="group">The thesis\'s tables and figures</p><ol>{items}</ol>'
+        '<p class="tools"><button type="button" data-fold="close">fold all</button>'
+        f'<button type="button" data-fold="open">unfold all</button></p>{one_file}</nav>'
+    )
 
 
 def _footer() -> str:
@@ -303,26 +309,90 @@ def _footer() -> str:
     )
 
 
-def render_index(sections: Sequence[Section], errata_href: str | None = None) -> str:
-    """The whole index.html for ``sections``; ``errata_href`` links the errata (None: text)."""
-    body = "\n".join(_section_html(s, errata_href) for s in sections)
+def _agreement(sections: Sequence[Section], ids: RowIds) -> tuple[str, int, int, list[str]]:
+    points = []
+    for section in sections:
+        rep = section.reproduction
+        for index, metric in enumerate(rep.metrics):
+            row = metric_row(metric)
+            if row.status == NO_THESIS_NUMBER or metric.thesis is None:
+                continue
+            points.append(AgreementPoint(
+                ids.of(rep.key, index, metric), metric.name, metric.parameter_set,
+                metric.thesis, metric.ours, metric.unit, row.status, metric.origin))
+    sets = list(dict.fromkeys(p.parameter_set for p in points if p.drawable))
+    return agreement_svg(points), len(points), sum(p.drawable for p in points), sets
+
+
+def _chapter6_block(metrics: Sequence) -> str:
+    table = summary_html(metrics)
+    body = (f'<div class="wide">{table}</div>' if table else
+            '<p class="plain-empty">No chapter 6 recommendation is in this report.</p>')
+    return _block("chapter6-summary", "Chapter 6: what each recommendation buys", body)
+
+
+def render_index(
+    sections: Sequence[Section],
+    errata_href: str | None = None,
+    *,
+    figures: Mapping[str, FigureFile] | None = None,
+    metrics_href: str = "metrics.json",
+    one_file_href: str | None = None,
+    appendix: str = "",
+) -> str:
+    """The whole page for ``sections``.
+
+    ``errata_href`` links the errata ("" for the page's own ``#item-N`` anchors, None for
+    plain text); ``figures`` says how to show each section's figure file (by its name);
+    ``one_file_href`` links the one-file copy; ``appendix`` goes before the footer (the
+    one-file copy's errata).
+    """
+    figures = figures or {}
+    ids = RowIds()
+    metrics = [m for s in sections for m in s.reproduction.metrics]
+    observations = [o for s in sections for o in s.reproduction.observations]
+    rows = [(m, ids.of(s.reproduction.key, i, m))
+            for s in sections for i, m in enumerate(s.reproduction.metrics)]
+    summaries = set_summaries(rows, observations)
+    sets = [s.parameter_set for s in summaries]
+    svg, points, drawn, drawn_sets = _agreement(sections, ids)
+    board = scoreboard_html(observations, sets,
+                            {s: set_anchor(s, "scoreboard") for s in sets})
+    body = "\n".join(
+        _section_html(s, ids, errata_href, figures.get(s.figure or ""))
+        for s in sections)
+    total = len(metrics)
     return f"""<!DOCTYPE html>
 <html lang="en">
 <head>
 <meta charset="utf-8">
 <meta name="viewport" content="width=device-width, initial-scale=1">
 <title>phact: reproduction of the 1983 MIT hybrid-actuator thesis</title>
-<style>{_CSS}</style>
+<style>{_asset("page.css")}</style>
 </head>
 <body>
-<h1>phact: reproduction of the 1983 MIT hybrid-actuator thesis</h1>
-<p class="subtitle">{escape(THESIS)} (MIT, 1983)</p>
-{_summary(sections)}
-{summary_html(m for s in sections for m in s.reproduction.metrics)}
-{_intro(errata_href)}
-{_contents(sections)}
+<div class="layout">
+<main id="top">
+<header>
+<h1>phact: the 1983 MIT hybrid-actuator thesis reproduced</h1>
+<p class="subtitle"><i>{escape(THESIS)}</i> (MIT, 1983) · {len(sections)} reproductions,
+{total} metrics, {len(observations)} observations of the hardware ·
+<a href="#about">how to read it</a> · <a class="to-contents" href="#contents">contents</a></p>
+</header>
+{_first_screen(summaries, svg, points, drawn, drawn_sets)}
+{_block("scoreboard", "The hardware's observations, per parameter set", board)}
+{_counts_block(metrics)}
+{_chapter6_block(metrics)}
+{_intro(errata_href, metrics_href)}
 {body}
+{appendix}
 {_footer()}
+</main>
+{_contents(sections, one_file_href)}
+</div>
+<dialog id="enlarged" aria-label="enlarged figure"><button type="button" class="close">close
+</button><div class="frame"></div></dialog>
+<script>{_asset("page.js")}</script>
 </body>
 </html>
 """
