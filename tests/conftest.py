@@ -1,10 +1,12 @@
-"""Shared fixtures (the thesis's parameter set and payload), the lookup of a metric, and
-the command line's checks."""
+"""Shared fixtures (the thesis's parameter set and payload), the lookup of a metric, the
+command line's checks, and the headless browser the page tests drive."""
 
 from __future__ import annotations
 
 import json
 import math
+import os
+import shutil
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -110,3 +112,30 @@ def cli_json() -> Callable[[Sequence[str]], dict[str, Any]]:
     """``cli_json(args)``: run ``phact args`` (it must succeed) and parse its stdout as the one
     JSON document it prints."""
     return _cli_json
+
+
+def chromium() -> str:
+    """Debian's chromium (or ``PHACT_CHROMIUM``) for Playwright's ``executable_path``, once
+    Playwright is importable; else the test is skipped naming the fix, or fails where
+    ``PHACT_REQUIRE_BROWSER=1`` (CI's ``.ci/run`` sets it after installing chromium)."""
+    found = os.environ.get("PHACT_CHROMIUM") or shutil.which("chromium") \
+        or shutil.which("chromium-browser")
+    required = os.environ.get("PHACT_REQUIRE_BROWSER") == "1"
+    fix = ("needs Debian's chromium for the browser test: apt-get update && apt-get install "
+           "-y chromium (or PHACT_CHROMIUM=/path/to/chromium); .ci/run installs it")
+    if found is None:
+        if required:
+            pytest.fail(f"PHACT_REQUIRE_BROWSER=1 but no chromium: {fix}")
+        pytest.skip(fix)
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        message = 'needs Playwright for Python: pip install -e ".[test]"'
+        if required:
+            pytest.fail(f"PHACT_REQUIRE_BROWSER=1 but {message}")
+        pytest.skip(message)
+    return found
+
+
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu"]
+"""How the browser tests start chromium (as root in CI, without a GPU)."""

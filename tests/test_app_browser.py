@@ -8,9 +8,7 @@ after installing chromium), where it fails instead.
 
 from __future__ import annotations
 
-import os
 import re
-import shutil
 import socket
 import subprocess
 import sys
@@ -19,6 +17,7 @@ import urllib.request
 from pathlib import Path
 
 import pytest
+from conftest import chromium as _chromium
 from typer.testing import CliRunner
 
 from phact.app.page import CSS_CLASSES, RESPONSE_SOURCE
@@ -34,26 +33,6 @@ takes minutes; from the kernel cache it is seconds."""
 UPDATE_TIMEOUT = 60.0
 """Seconds the page may take to show a change (it takes under one warm; this only bounds a
 broken page, it is no speed claim)."""
-
-
-def _chromium() -> str:
-    found = os.environ.get("PHACT_CHROMIUM") or shutil.which("chromium") \
-        or shutil.which("chromium-browser")
-    required = os.environ.get("PHACT_REQUIRE_BROWSER") == "1"
-    fix = ("needs Debian's chromium for the browser test: apt-get update && apt-get install "
-           "-y chromium (or PHACT_CHROMIUM=/path/to/chromium); .ci/run installs it")
-    if found is None:
-        if required:
-            pytest.fail(f"PHACT_REQUIRE_BROWSER=1 but no chromium: {fix}")
-        pytest.skip(fix)
-    try:
-        import playwright.sync_api  # noqa: F401
-    except ImportError:
-        message = 'needs Playwright for Python: pip install -e ".[test]"'
-        if required:
-            pytest.fail(f"PHACT_REQUIRE_BROWSER=1 but {message}")
-        pytest.skip(message)
-    return found
 
 
 def _free_port() -> int:

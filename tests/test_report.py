@@ -190,11 +190,14 @@ def test_every_figure_is_a_png_linked_from_the_html(report, fabricated):
 def test_html_has_the_comparison_columns_and_flags(report):
     _, _, files = report
     html = files.index.read_text()
-    for heading in ("relative difference (%)", "thesis (lbf-ft-slug)", "source", "unit (SI)"):
-        assert f"<th>{heading}</th>" in html
+    head = html.split('<div class="mhead">', 1)[1].split("</div>", 1)[0]
+    for heading in ("thesis", "ours", "unit (SI)", "diff. (%)", "status"):
+        assert f">{heading}</span>" in head
     assert "+1.2" in html  # demo.close: (0.83 - 0.82)/0.82
-    assert 'class="erratum"' in html and "errata item 8" in html
-    assert 'class="flag"' in html and "unexplained" in html
+    assert 'class="mrow misprint"' in html and "errata item 8" in html
+    assert 'class="mrow unexplained"' in html and "unexplained" in html
+    # m/s in the thesis's unit, folded under the row: 1.0 m/s = 3.281 ft/s.
+    assert "thesis 3.281 ft/s; ours 6.562 ft/s" in html
     assert "Figure fig3_12: caption." in html and "The thesis&#x27;s figure is lost." in html
     assert "<style>" in html and "<link" not in html  # self-contained
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from phact.files import write_text_atomic
-from phact.report.html import Section, render_index, write_errata_page
+from phact.report.html import Section, agreement_figure, render_index, write_errata_page
 from phact.report.metrics import write_metrics_json
 from phact.report.one_file import ONE_FILE, figure_files, write_one_file
 
@@ -38,9 +38,10 @@ def write_report(out_dir: str | Path, sections: Sequence[Section]) -> ReportFile
     errata = write_errata_page(out)
     metrics = write_metrics_json(out / "metrics.json", [s.reproduction for s in sections])
     index = out / "index.html"
+    agreement = agreement_figure(sections)  # drawn once for both pages
     write_text_atomic(index, render_index(sections, errata, figures=figure_files(out, sections),
-                                          one_file_href=ONE_FILE))
-    one_file = write_one_file(out, sections, metrics)
+                                          one_file_href=ONE_FILE, agreement=agreement))
+    one_file = write_one_file(out, sections, metrics, agreement)
     figures = [out / s.figure for s in sections if s.figure is not None]
     return ReportFiles(index, metrics, figures, None if errata is None else out / errata,
                        one_file)

@@ -20,6 +20,7 @@ from html import escape
 import matplotlib
 from matplotlib.backends.backend_svg import FigureCanvasSVG
 from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter, NullLocator
 
 from phact.report.metrics import format_percent, format_value, pretty_unit
 from phact.report.status import AGREEMENT, AGREES, EXPLAINED, MISPRINT, UNEXPLAINED
@@ -134,6 +135,17 @@ def _ratio_shown(ratio: float) -> tuple[float, str | None]:
     return ratio, None
 
 
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def _decade(value: float, _position: int | None = None) -> str:
+    """A decade tick as plain text, 10⁻³ (no mathtext to parse: the page draws it fast)."""
+    exponent = round(math.log10(value)) if value > 0 else 0
+    if not math.isclose(value, 10.0**exponent, rel_tol=1e-6):
+        return ""
+    return "1" if exponent == 0 else "10" + str(exponent).translate(_SUPERSCRIPT)
+
+
 def _draw(fig: Figure, points: Sequence[AgreementPoint]) -> None:
     top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=[3, 2])
     shapes = _shape(points)
@@ -159,6 +171,9 @@ def _draw(fig: Figure, points: Sequence[AgreementPoint]) -> None:
     for ax in (top, bottom):
         ax.set_xscale("log")
         ax.set_yscale("log")
+        for axis in (ax.xaxis, ax.yaxis):
+            axis.set_major_formatter(FuncFormatter(_decade))
+            axis.set_minor_locator(NullLocator())  # decades suffice over 20 of them
         ax.grid(True, which="major", alpha=0.3)
         ax.tick_params(labelsize=9)
     top.set_xlim(low, high)

@@ -27,8 +27,8 @@ from phact.report.scoreboard import scoreboard_html
 from phact.report.status import NO_THESIS_NUMBER, STATUSES, StatusCounts, status_counts
 
 __all__ = [
-    "ERRATA_PAGE", "FigureFile", "Section", "counts_table", "errata_body", "errata_html",
-    "errata_source", "render_index", "write_errata_page",
+    "ERRATA_PAGE", "Agreement", "FigureFile", "Section", "agreement_figure", "counts_table",
+    "errata_body", "errata_html", "errata_source", "render_index", "write_errata_page",
 ]
 
 ERRATA_PAGE = "thesis-errata.html"
@@ -247,16 +247,15 @@ its status, is also in {_text_link(metrics_href, "metrics.json")}.</p>
 """)
 
 
-def _first_screen(summaries: Sequence[SetSummary], svg: str, points: int,
-                  drawn: int, sets: Sequence[str]) -> str:
+def _first_screen(summaries: Sequence[SetSummary], agreement: Agreement) -> str:
     cards = "".join(set_card(s) for s in summaries) or (
         '<p class="plain-empty">This report has no metrics.</p>')
     shapes = ", ".join(f"{MARKER_WORDS.get(MARKERS[i % len(MARKERS)], '')} {escape(s)}"
-                       for i, s in enumerate(sets))
-    if svg:
+                       for i, s in enumerate(agreement.sets))
+    if agreement.svg:
         figure = (
-            f'<figure class="agreement" id="agreement">{svg}<figcaption>Every row with a '
-            f"thesis number ({drawn} of {points} drawn: "
+            f'<figure class="agreement" id="agreement">{agreement.svg}<figcaption>Every row '
+            f"with a thesis number ({agreement.drawn} of {agreement.points} drawn: "
             "the others have no finite number of ours or a thesis zero), ours against the "
             "thesis's on log axes, magnitudes; the band is ±10 %. Colour: "
             '<span class="st-agrees">agrees</span>, <span class="st-misprint">misprint</span>, '
@@ -309,7 +308,24 @@ def _footer() -> str:
     )
 
 
-def _agreement(sections: Sequence[Section], ids: RowIds) -> tuple[str, int, int, list[str]]:
+@dataclass(frozen=True)
+class Agreement:
+    """The first screen's agreement figure: its SVG ("" when nothing can be drawn), how many
+    rows have a thesis number, how many are drawn, and the sets drawn in order."""
+
+    svg: str
+    points: int
+    drawn: int
+    sets: tuple[str, ...]
+
+
+def agreement_figure(sections: Sequence[Section]) -> Agreement:
+    """The agreement figure of ``sections``, its points linking to the rows of their page
+    (the anchors ``render_index`` gives them)."""
+    return _agreement(sections, RowIds())
+
+
+def _agreement(sections: Sequence[Section], ids: RowIds) -> Agreement:
     points = []
     for section in sections:
         rep = section.reproduction
@@ -320,8 +336,8 @@ def _agreement(sections: Sequence[Section], ids: RowIds) -> tuple[str, int, int,
             points.append(AgreementPoint(
                 ids.of(rep.key, index, metric), metric.name, metric.parameter_set,
                 metric.thesis, metric.ours, metric.unit, row.status, metric.origin))
-    sets = list(dict.fromkeys(p.parameter_set for p in points if p.drawable))
-    return agreement_svg(points), len(points), sum(p.drawable for p in points), sets
+    sets = tuple(dict.fromkeys(p.parameter_set for p in points if p.drawable))
+    return Agreement(agreement_svg(points), len(points), sum(p.drawable for p in points), sets)
 
 
 def _chapter6_block(metrics: Sequence) -> str:
@@ -339,13 +355,15 @@ def render_index(
     metrics_href: str = "metrics.json",
     one_file_href: str | None = None,
     appendix: str = "",
+    agreement: Agreement | None = None,
 ) -> str:
     """The whole page for ``sections``.
 
     ``errata_href`` links the errata ("" for the page's own ``#item-N`` anchors, None for
     plain text); ``figures`` says how to show each section's figure file (by its name);
     ``one_file_href`` links the one-file copy; ``appendix`` goes before the footer (the
-    one-file copy's errata).
+    one-file copy's errata); ``agreement`` is ``agreement_figure(sections)`` where the caller
+    has it already (it is drawn otherwise).
     """
     figures = figures or {}
     ids = RowIds()
@@ -355,7 +373,8 @@ def render_index(
             for s in sections for i, m in enumerate(s.reproduction.metrics)]
     summaries = set_summaries(rows, observations)
     sets = [s.parameter_set for s in summaries]
-    svg, points, drawn, drawn_sets = _agreement(sections, ids)
+    if agreement is None:
+        agreement = _agreement(sections, RowIds())
     board = scoreboard_html(observations, sets,
                             {s: set_anchor(s, "scoreboard") for s in sets})
     body = "\n".join(
@@ -379,7 +398,7 @@ def render_index(
 {total} metrics, {len(observations)} observations of the hardware ·
 <a href="#about">how to read it</a> · <a class="to-contents" href="#contents">contents</a></p>
 </header>
-{_first_screen(summaries, svg, points, drawn, drawn_sets)}
+{_first_screen(summaries, agreement)}
 {_block("scoreboard", "The hardware's observations, per parameter set", board)}
 {_counts_block(metrics)}
 {_chapter6_block(metrics)}

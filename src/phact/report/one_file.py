@@ -17,7 +17,14 @@ from PIL import Image
 
 from phact.files import write_text_atomic
 from phact.report.canvas import CSS_DPI
-from phact.report.html import FigureFile, Section, errata_body, errata_source, render_index
+from phact.report.html import (
+    Agreement,
+    FigureFile,
+    Section,
+    errata_body,
+    errata_source,
+    render_index,
+)
 
 __all__ = ["ONE_FILE", "figure_files", "write_one_file"]
 
@@ -65,16 +72,18 @@ def _errata_section() -> tuple[str | None, str]:
 
 
 def write_one_file(out_dir: str | Path, sections: Sequence[Section],
-                   metrics_json: Path | None = None) -> Path:
+                   metrics_json: Path | None = None, agreement: Agreement | None = None
+                   ) -> Path:
     """Write ``phact-report.html`` into ``out_dir``: the report page with every figure of
-    ``sections`` (already in ``out_dir``) inlined, the errata and ``metrics_json``."""
+    ``sections`` (already in ``out_dir``) inlined, the errata and ``metrics_json``
+    (``agreement``: the page's agreement figure, drawn here if not given)."""
     out = Path(out_dir)
     errata_href, appendix = _errata_section()
     metrics_href = "metrics.json"
     if metrics_json is not None and metrics_json.is_file():
         metrics_href = _data_uri(metrics_json.read_bytes(), "application/json")
     page = render_index(sections, errata_href, figures=figure_files(out, sections, inline=True),
-                        metrics_href=metrics_href, appendix=appendix)
+                        metrics_href=metrics_href, appendix=appendix, agreement=agreement)
     path = out / ONE_FILE
     write_text_atomic(path, page)
     return path
