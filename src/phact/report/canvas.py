@@ -5,9 +5,11 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import matplotlib
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.font_manager import FontProperties
 from matplotlib.text import Text
 
 from phact.experiments.base import Reproduction
@@ -50,16 +52,22 @@ def figure_title(rep: Reproduction) -> str:
     return f"{rep.thesis_caption.split(':')[0]}: {rep.title} (phact)"
 
 
+def _points(size: float | str | None, default: str) -> float:
+    """A font size (points, or a name like "small") in points; ``default``: its rcParam."""
+    chosen = matplotlib.rcParams[default] if size is None else size
+    return FontProperties(size=chosen).get_size_in_points()
+
+
 def readable(fig: Figure, smallest: float = MIN_FONT_PT) -> Figure:
     """Raise every text of ``fig`` smaller than ``smallest`` points to it (legends, insets'
-    labels, tick labels), laying the figure out once to find them; returns ``fig``."""
-    fig.draw_without_rendering()  # makes the ticks, so that their labels can be read
+    labels, tick labels); returns ``fig``. Nothing is drawn: the ticks' size is read from
+    their axis's settings, which the ticks a layout makes later take too."""
     for ax in fig.findobj(Axes):
-        for which, axis in (("x", ax.xaxis), ("y", ax.yaxis)):
-            labels = axis.get_ticklabels(which="both")
-            if any(label.get_fontsize() < smallest for label in labels):
-                # On the axis, not its labels: the ticks a later layout makes keep the size.
-                ax.tick_params(axis=which, which="both", labelsize=smallest)
+        for name, axis in (("x", ax.xaxis), ("y", ax.yaxis)):
+            for which in ("major", "minor"):
+                size = axis.get_tick_params(which=which).get("labelsize")
+                if _points(size, f"{name}tick.labelsize") < smallest:
+                    ax.tick_params(axis=name, which=which, labelsize=smallest)
     for text in fig.findobj(Text):
         if text.get_text() and text.get_fontsize() < smallest:
             text.set_fontsize(smallest)
