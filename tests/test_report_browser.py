@@ -108,6 +108,18 @@ def _check(page, url: str, width: int, links: bool = True, figures: int = 2) -> 
         assert figure["enlargedLoaded"] and figure["enlarged"] >= figure["native"] - 0.5
         assert figure["enlarged"] >= figure["shown"]
         assert figure["overflow"] <= 0  # the dialog scrolls, not the page
+    # The agreement figure enlarges too: a copy at its native width at least.
+    enlarged = page.evaluate("""() => {
+      document.querySelector("#agreement button.enlarge").click();
+      const dialog = document.querySelector("dialog#enlarged");
+      const copy = dialog.querySelector("svg").getBoundingClientRect().width;
+      const overflow = document.documentElement.scrollWidth
+                       - document.documentElement.clientWidth;
+      dialog.close();
+      return {copy, overflow,
+              native: Number(document.querySelector("#agreement svg").dataset.nativeWidth)};
+    }""")
+    assert enlarged["copy"] >= enlarged["native"] - 0.5 and enlarged["overflow"] <= 0
     if links:
         followed = page.evaluate(_LINKS)
         assert followed["count"] >= 8 and followed["missed"] == []

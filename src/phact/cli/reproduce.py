@@ -216,3 +216,5 @@ def reproduce(
     )
     console.print(status_table(reproductions))
     console.print(f"Done in {time.perf_counter() - start:.0f} s. Report: {files.index}")
+    if files.one_file is not None:
+        console.print(f"The same report as one file to share: {files.one_file}")
