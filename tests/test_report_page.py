@@ -97,6 +97,9 @@ def test_the_first_screen_shows_the_cards_and_the_scoreboard(built):
     assert re.search(r'3 observations</a>: <span class="badge v-reproduced"><b>1</b> '
                      r"reproduced</span> · .*<b>1</b> partly.*<b>1</b> not reproduced.*"
                      r"<b>0</b> not attempted", first)
+    # What the rig set fails, named on its card and linked to the observation's entry.
+    assert ('Not reproduced: <a href="#o-thesis1983_rig-observation.4_4_2.coasts_at_ten_psig">'
+            "4.4.2 coasts at ten psig</a>.") in first
     board = html.split('id="scoreboard"', 1)[1].split("</section>", 1)[0]
     for text in ("the hardware thirty times gain", "criterion of thirty_times_gain",
                  "measured thirty_times_gain", "20 times, not 30", "no chatter model"):

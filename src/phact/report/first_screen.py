@@ -20,7 +20,7 @@ from html import escape
 from phact.experiments.base import ORIGINS, Metric, Observation
 from phact.report.metrics import format_value, metric_row
 from phact.report.metrics_table import status_class
-from phact.report.scoreboard import verdict_line
+from phact.report.scoreboard import observation_anchor, observation_label, verdict_line
 from phact.report.status import AGREES, EXPLAINED, MISPRINT, NO_THESIS_NUMBER, UNEXPLAINED
 from phact.units import convert
 
@@ -61,6 +61,8 @@ class SetSummary:
     anchor of their row."""
     verdicts: Counter = field(default_factory=Counter)
     """Verdict -> observations of the hardware."""
+    not_reproduced: list[Observation] = field(default_factory=list)
+    """The observations this set does not reproduce, in order."""
 
     @property
     def compared(self) -> int:
@@ -92,7 +94,10 @@ def set_summaries(rows: Sequence[tuple[Metric, str]],
         else:
             summary.statuses[status] += 1
     for observation in observations:
-        of(observation.parameter_set).verdicts[observation.verdict] += 1
+        summary = of(observation.parameter_set)
+        summary.verdicts[observation.verdict] += 1
+        if observation.verdict == "not reproduced":
+            summary.not_reproduced.append(observation)
     return list(summaries.values())
 
 
@@ -189,6 +194,21 @@ def _origin_line(summary: SetSummary) -> str:
     return f'<p class="what">By origin: {" · ".join(parts)}.</p>'
 
 
+FAILED_SHOWN = 5
+"""How many of a set's observations not reproduced its card names (the rest are counted)."""
+
+
+def _failed_line(summary: SetSummary) -> str:
+    """"Not reproduced: 4.4.2 coasts at ten psig, ..." linked to each, or ""."""
+    failed = summary.not_reproduced
+    if not failed:
+        return ""
+    names = [f'<a href="#{escape(observation_anchor(o))}">{escape(observation_label(o))}</a>'
+             for o in failed[:FAILED_SHOWN]]
+    more = f" and {len(failed) - FAILED_SHOWN} more" if len(failed) > FAILED_SHOWN else ""
+    return f'<p class="what">Not reproduced: {", ".join(names)}{more}.</p>'
+
+
 def set_card(summary: SetSummary) -> str:
     """One set's card on the first screen."""
     board = set_anchor(summary.parameter_set, "scoreboard")
@@ -198,5 +218,5 @@ def set_card(summary: SetSummary) -> str:
         f"<h2>{escape(summary.parameter_set)}</h2>"
         f"{_impedance_line(summary)}{_status_line(summary)}{_origin_line(summary)}"
         f"<p><b>The hardware's observations</b>: {verdict_line(counts, board)}</p>"
-        "</article>"
+        f"{_failed_line(summary)}</article>"
     )

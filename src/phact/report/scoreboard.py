@@ -8,16 +8,32 @@ observation, its quote, criterion, measurement and reason folded under one line.
 
 from __future__ import annotations
 
+import re
 from collections import Counter
 from collections.abc import Iterable, Sequence
 from html import escape
 
 from phact.experiments.base import VERDICTS, Observation
 
-__all__ = ["NONE_SCORED", "scoreboard_html", "verdict_counts", "verdict_line"]
+__all__ = [
+    "NONE_SCORED", "observation_anchor", "observation_label", "scoreboard_html",
+    "verdict_counts", "verdict_line",
+]
 
 NONE_SCORED = "no observations of the hardware are scored for this set yet"
 """What the first screen says of a set without observations."""
+
+
+def observation_anchor(observation: Observation) -> str:
+    """The page's anchor of one observation of one set (a name may be scored on two)."""
+    return "o-" + re.sub(r"[^A-Za-z0-9_.-]+", "_",
+                         f"{observation.parameter_set}-{observation.name}")
+
+
+def observation_label(observation: Observation) -> str:
+    """"4.4.2 coasts at ten psig": the section and the slug of its name, in words."""
+    _, section, slug = observation.name.split(".", 2)
+    return f"{section.replace('_', '.')} {slug.replace('_', ' ')}"
 
 
 def verdict_counts(observations: Iterable[Observation]) -> dict[str, Counter]:
@@ -57,8 +73,10 @@ def _observation(observation: Observation) -> str:
     fields.append(("source", escape(observation.source)))
     body = "".join(f"<dt>{k}</dt><dd>{v}</dd>" for k, v in fields)
     slug = observation.name.removeprefix("observation.")
+    anchor = escape(observation_anchor(observation))
     return (
-        f'<details class="o"><summary><span class="badge {_verdict_class(observation.verdict)}">'
+        f'<details class="o" id="{anchor}"><summary>'
+        f'<span class="badge {_verdict_class(observation.verdict)}">'
         f"{escape(observation.verdict)}</span> · {escape(observation.source)} · "
         f"<code>{escape(slug)}</code></summary><div class=\"more\"><dl>{body}</dl></div>"
         "</details>"
