@@ -170,4 +170,4 @@ def _check_sidebar(page, width: int) -> None:
         assert top == pytest.approx(0.0, abs=1.0)
     else:
         assert top > NARROW[1]
-        assert page.locator("a.to-contents").is_visible()
+        assert page.locator(".to-contents a[href='#contents']").is_visible()

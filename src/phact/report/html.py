@@ -381,6 +381,8 @@ def render_index(
         _section_html(s, ids, errata_href, figures.get(s.figure or ""))
         for s in sections)
     total = len(metrics)
+    one_file = (f' · <a href="{escape(one_file_href)}">the report as one file</a>'
+                if one_file_href else "")
     return f"""<!DOCTYPE html>
 <html lang="en">
 <head>
@@ -396,7 +398,8 @@ def render_index(
 <h1>phact: the 1983 MIT hybrid-actuator thesis reproduced</h1>
 <p class="subtitle"><i>{escape(THESIS)}</i> (MIT, 1983) · {len(sections)} reproductions,
 {total} metrics, {len(observations)} observations of the hardware ·
-<a href="#about">how to read it</a> · <a class="to-contents" href="#contents">contents</a></p>
+<a href="#about">how to read it</a>{one_file}<span class="to-contents"> ·
+<a href="#contents">contents</a></span></p>
 </header>
 {_first_screen(summaries, agreement)}
 {_block("scoreboard", "The hardware's observations, per parameter set", board)}
