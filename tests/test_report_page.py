@@ -17,10 +17,12 @@ from matplotlib.text import Text
 from PIL import Image
 
 from phact.analysis.linear.frf_fit import FrequencyResponseFit
-from phact.experiments.base import Metric
+from phact.experiments.base import Metric, Reproduction
+from phact.report import Section
 from phact.report.canvas import DENSITY, MIN_FONT_PT, REPORT_DPI, canvas, readable
 from phact.report.figures_linear import _printed_halting, _thesis_fit
 from phact.report.first_screen import set_summaries
+from phact.report.html import render_index
 from phact.report.metrics_table import RowIds
 from phact.report.scoreboard import NONE_SCORED
 from phact.report.status import AGREES, EXPLAINED, MISPRINT, UNEXPLAINED
@@ -114,6 +116,16 @@ def test_without_observations_the_first_screen_says_so_plainly(tmp_path):
     assert first.count(NONE_SCORED) == 2  # each set
     assert "No reproduction in this report scores an observation" in html
     assert "0 observations of the hardware" in html
+
+
+def test_a_report_without_reproductions_says_so_and_escapes_what_it_shows():
+    empty = render_index([])
+    assert "This report has no metrics." in empty
+    assert "No row of this report has a thesis number to draw." in empty
+    hostile = Metric("<script>x</script>", 1.0, "1", "<b>s</b>", thesis=1.0)
+    page = render_index([Section(Reproduction("k", "<i>t</i>", "c", "n", metrics=[hostile]))])
+    assert "<script>x" not in page and "&lt;script&gt;x&lt;/script&gt;" in page
+    assert "<b>s</b>" not in page
 
 
 def test_the_agreement_figure_links_every_drawable_thesis_row_to_its_row(built):

@@ -11,7 +11,7 @@ grow with the notes, so the table fits the page at any width.
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from html import escape
 
 from phact.experiments.base import Metric
@@ -156,7 +156,3 @@ def metrics_table(reproduction: str, metrics: Sequence[Metric], ids: RowIds,
     parts.append("</div>")
     return "\n".join(parts)
 
-
-def thesis_rows(metrics: Iterable[Metric]) -> list[Metric]:
-    """The metrics that carry a thesis number."""
-    return [m for m in metrics if metric_row(m).status != NO_THESIS_NUMBER]
