@@ -7,7 +7,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from phact.files import write_text_atomic
-from phact.report.html import Section, agreement_figure, render_index, write_errata_page
+from phact.report.agreement import agreement_figure
+from phact.report.html import Section, render_index, write_errata_page
 from phact.report.metrics import write_metrics_json
 from phact.report.one_file import ONE_FILE, figure_files, write_one_file
 
@@ -38,7 +39,7 @@ def write_report(out_dir: str | Path, sections: Sequence[Section]) -> ReportFile
     errata = write_errata_page(out)
     metrics = write_metrics_json(out / "metrics.json", [s.reproduction for s in sections])
     index = out / "index.html"
-    agreement = agreement_figure(sections)  # drawn once for both pages
+    agreement = agreement_figure([s.reproduction for s in sections])  # once, for both pages
     write_text_atomic(index, render_index(sections, errata, figures=figure_files(out, sections),
                                           one_file_href=ONE_FILE, agreement=agreement))
     one_file = write_one_file(out, sections, metrics, agreement)

@@ -22,10 +22,22 @@ from matplotlib.backends.backend_svg import FigureCanvasSVG
 from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, NullLocator
 
-from phact.report.metrics import format_percent, format_value, pretty_unit
-from phact.report.status import AGREEMENT, AGREES, EXPLAINED, MISPRINT, UNEXPLAINED
+from phact.experiments.base import Reproduction
+from phact.report.metrics import format_percent, format_value, metric_row, pretty_unit
+from phact.report.metrics_table import RowIds
+from phact.report.status import (
+    AGREEMENT,
+    AGREES,
+    EXPLAINED,
+    MISPRINT,
+    NO_THESIS_NUMBER,
+    UNEXPLAINED,
+)
 
-__all__ = ["MARKERS", "RATIO_LIMIT", "STATUS_COLOURS", "AgreementPoint", "agreement_svg"]
+__all__ = [
+    "MARKERS", "MARKER_WORDS", "RATIO_LIMIT", "STATUS_COLOURS", "Agreement", "AgreementPoint",
+    "agreement_figure", "agreement_svg",
+]
 
 STATUS_COLOURS = {AGREES: "#1b7f3b", MISPRINT: "#d08300", EXPLAINED: "#1f5fa8",
                   UNEXPLAINED: "#c0262d"}
@@ -35,6 +47,10 @@ INPUT_COLOUR = "#8a8a8a"
 
 MARKERS = ("o", "s", "^", "D", "v", "P")
 """The parameter sets' shapes, in order of appearance."""
+
+MARKER_WORDS = {"o": "circles", "s": "squares", "^": "triangles", "D": "diamonds",
+                "v": "down-triangles", "P": "pluses"}
+"""Each shape as the figure's caption names it."""
 
 RATIO_LIMIT = 10.0
 """The ratio panel spans 1/RATIO_LIMIT to RATIO_LIMIT; a point beyond sits on its edge."""
@@ -198,3 +214,32 @@ def agreement_svg(points: Sequence[AgreementPoint]) -> str:
         buffer = io.StringIO()
         fig.savefig(buffer, format="svg", metadata={"Date": None})
     return _inline(buffer.getvalue(), {p.anchor: p.tooltip for p in drawn}, SIZE_IN[0] * 96)
+
+
+@dataclass(frozen=True)
+class Agreement:
+    """The figure as the page shows it: its SVG ("" when nothing can be drawn), how many
+    rows have a thesis number, how many are drawn, and the sets drawn, in order."""
+
+    svg: str
+    points: int
+    drawn: int
+    sets: tuple[str, ...]
+
+
+def agreement_figure(reproductions: Sequence[Reproduction]) -> Agreement:
+    """The figure of every row with a thesis number of ``reproductions``, each point linking
+    to its row's anchor on the page (``RowIds``, in page order)."""
+    ids = RowIds()
+    points = []
+    for rep in reproductions:
+        for index, metric in enumerate(rep.metrics):
+            anchor = ids.of(rep.key, index, metric)  # every row takes its anchor, in order
+            status = metric_row(metric).status
+            if status == NO_THESIS_NUMBER or metric.thesis is None:
+                continue
+            points.append(AgreementPoint(anchor, metric.name, metric.parameter_set,
+                                         metric.thesis, metric.ours, metric.unit, status,
+                                         metric.origin))
+    sets = tuple(dict.fromkeys(p.parameter_set for p in points if p.drawable))
+    return Agreement(agreement_svg(points), len(points), sum(p.drawable for p in points), sets)

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import phact
 from phact.experiments.base import Reproduction
-from phact.report.agreement import MARKERS, AgreementPoint, agreement_svg
+from phact.report.agreement import MARKER_WORDS, MARKERS, Agreement, agreement_figure
 from phact.report.chapter6 import summary_html
 from phact.report.first_screen import SetSummary, set_anchor, set_card, set_summaries
 from phact.report.metrics import FLAG_THRESHOLD, metric_row
@@ -27,8 +27,8 @@ from phact.report.scoreboard import scoreboard_html
 from phact.report.status import NO_THESIS_NUMBER, STATUSES, StatusCounts, status_counts
 
 __all__ = [
-    "ERRATA_PAGE", "Agreement", "FigureFile", "Section", "agreement_figure", "counts_table",
-    "errata_body", "errata_html", "errata_source", "render_index", "write_errata_page",
+    "ERRATA_PAGE", "FigureFile", "Section", "counts_table", "errata_body", "errata_html",
+    "errata_source", "render_index", "write_errata_page",
 ]
 
 ERRATA_PAGE = "thesis-errata.html"
@@ -250,7 +250,7 @@ its status, is also in {_text_link(metrics_href, "metrics.json")}.</p>
 def _first_screen(summaries: Sequence[SetSummary], agreement: Agreement) -> str:
     cards = "".join(set_card(s) for s in summaries) or (
         '<p class="plain-empty">This report has no metrics.</p>')
-    shapes = ", ".join(f"{MARKER_WORDS.get(MARKERS[i % len(MARKERS)], '')} {escape(s)}"
+    shapes = ", ".join(f"{MARKER_WORDS[MARKERS[i % len(MARKERS)]]} {escape(s)}"
                        for i, s in enumerate(agreement.sets))
     if agreement.svg:
         figure = (
@@ -268,10 +268,6 @@ def _first_screen(summaries: Sequence[SetSummary], agreement: Agreement) -> str:
                   "of this report has a thesis number to draw.</p></figure>")
     return (f'<section id="first-screen" class="first"><div class="sets">{cards}</div>'
             f"{figure}</section>")
-
-
-MARKER_WORDS = {"o": "circles", "s": "squares", "^": "triangles", "D": "diamonds",
-                "v": "down-triangles", "P": "pluses"}
 
 
 def _short_caption(rep: Reproduction) -> str:
@@ -308,38 +304,6 @@ def _footer() -> str:
     )
 
 
-@dataclass(frozen=True)
-class Agreement:
-    """The first screen's agreement figure: its SVG ("" when nothing can be drawn), how many
-    rows have a thesis number, how many are drawn, and the sets drawn in order."""
-
-    svg: str
-    points: int
-    drawn: int
-    sets: tuple[str, ...]
-
-
-def agreement_figure(sections: Sequence[Section]) -> Agreement:
-    """The agreement figure of ``sections``, its points linking to the rows of their page
-    (the anchors ``render_index`` gives them)."""
-    return _agreement(sections, RowIds())
-
-
-def _agreement(sections: Sequence[Section], ids: RowIds) -> Agreement:
-    points = []
-    for section in sections:
-        rep = section.reproduction
-        for index, metric in enumerate(rep.metrics):
-            row = metric_row(metric)
-            if row.status == NO_THESIS_NUMBER or metric.thesis is None:
-                continue
-            points.append(AgreementPoint(
-                ids.of(rep.key, index, metric), metric.name, metric.parameter_set,
-                metric.thesis, metric.ours, metric.unit, row.status, metric.origin))
-    sets = tuple(dict.fromkeys(p.parameter_set for p in points if p.drawable))
-    return Agreement(agreement_svg(points), len(points), sum(p.drawable for p in points), sets)
-
-
 def _chapter6_block(metrics: Sequence) -> str:
     table = summary_html(metrics)
     body = (f'<div class="wide">{table}</div>' if table else
@@ -362,8 +326,8 @@ def render_index(
     ``errata_href`` links the errata ("" for the page's own ``#item-N`` anchors, None for
     plain text); ``figures`` says how to show each section's figure file (by its name);
     ``one_file_href`` links the one-file copy; ``appendix`` goes before the footer (the
-    one-file copy's errata); ``agreement`` is ``agreement_figure(sections)`` where the caller
-    has it already (it is drawn otherwise).
+    one-file copy's errata); ``agreement`` is ``agreement_figure`` of the sections'
+    reproductions where the caller has it already (it is drawn otherwise).
     """
     figures = figures or {}
     ids = RowIds()
@@ -374,7 +338,7 @@ def render_index(
     summaries = set_summaries(rows, observations)
     sets = [s.parameter_set for s in summaries]
     if agreement is None:
-        agreement = _agreement(sections, RowIds())
+        agreement = agreement_figure([s.reproduction for s in sections])
     board = scoreboard_html(observations, sets,
                             {s: set_anchor(s, "scoreboard") for s in sets})
     body = "\n".join(

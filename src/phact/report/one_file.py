@@ -16,15 +16,9 @@ from pathlib import Path
 from PIL import Image
 
 from phact.files import write_text_atomic
+from phact.report.agreement import Agreement
 from phact.report.canvas import CSS_DPI
-from phact.report.html import (
-    Agreement,
-    FigureFile,
-    Section,
-    errata_body,
-    errata_source,
-    render_index,
-)
+from phact.report.html import FigureFile, Section, errata_body, errata_source, render_index
 
 __all__ = ["ONE_FILE", "figure_files", "write_one_file"]
 
