@@ -1,8 +1,9 @@
 """MkDocs hook: a Tutorials page listing the notebooks under docs/tutorials/, made at build time.
 
-The notebooks are copied into the site as files; this page links each by its title (its
-first markdown heading), so a notebook added to docs/tutorials/ appears without an edit to
-mkdocs.yml. Without notebooks the page says where they go.
+Each notebook is a page of the site, executed with its outputs (mkdocs-jupyter renders the
+copy docs/hooks/figures.py executed); when docs/ has no tutorials.md of its own, this makes
+one that links each notebook by its title (its first markdown heading). Without notebooks
+the page says where they go.
 """
 
 from __future__ import annotations
