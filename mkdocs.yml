@@ -31,9 +31,7 @@ nav:
       - Home: index.md
       - Tutorials:
           - tutorials.md
-          - tutorials/01_your_actuator.ipynb
-          - tutorials/02_fit_frequency_response.ipynb
-          - tutorials/03_impedance_design.ipynb
+          - tutorials/*.ipynb        # each notebook, by name (docs/hooks/pages.py)
       - Errors and their fixes: errors.md
   - The thesis:
       - "Chapter 3: the non-linear model": model.md

@@ -132,12 +132,13 @@ def test_a_page_that_would_fetch_from_outside_is_named():
     assert offline.strip_notebook_cdn(notebook).strip() == "<p>kept</p>"
 
 
+@pytest.mark.slow  # imports phact's registry (or its command line): seconds
 def test_a_figure_link_the_registry_does_not_have_fails_naming_the_page(tmp_path):
     from mkdocs.exceptions import PluginError
 
     figures = _hook("figures")
     (tmp_path / "page.md").write_text("![x](figures/fig3_12.png)\n![y](figures/fig9_99.png)\n"
-                                      "not a link: myfigures/fig4_8.png\n")
+                                      "named, not linked: `figures/fig4_8.png`\n")
     linked = figures.linked_figures(tmp_path)
     assert linked == {"fig3_12": ["page.md"], "fig9_99": ["page.md"]}
     with pytest.raises(PluginError, match=r"page\.md link figures/fig9_99\.png: no such "
@@ -158,11 +159,22 @@ def test_the_cache_key_moves_with_phacts_source(tmp_path, monkeypatch):
     assert figures.fingerprint() != before
 
 
+@pytest.mark.slow  # imports phact's registry (or its command line): seconds
 def test_a_tool_page_not_written_yet_says_what_there_is():
     pages = _hook("pages")
     assert "coming" in pages.coming_page("nothing.md", "no-such-command")
     page = pages.coming_page("simulate.md", "simulate")  # a command that exists: its --help
     assert "coming" not in page and "--plot" in page
+
+
+def test_a_navigation_pattern_stands_for_the_pages_it_matches():
+    pages = _hook("pages")
+    nav = [{"Home": "index.md"}, {"Tutorials": ["tutorials.md", "tutorials/*.ipynb"]}]
+    found = ["index.md", "tutorials.md", "tutorials/02_b.ipynb", "tutorials/01_a.ipynb",
+             "model.md"]
+    assert pages.expand_patterns(nav, found) == [
+        {"Home": "index.md"},
+        {"Tutorials": ["tutorials.md", "tutorials/01_a.ipynb", "tutorials/02_b.ipynb"]}]
 
 
 def test_the_tutorials_page_lists_each_notebook_by_its_heading(tmp_path):

@@ -1,9 +1,9 @@
 """MkDocs hook: the site's figures drawn from phact's own runs, and the tutorials executed, at
 build time.
 
-- **Figures.** A page shows a reproduction's figure by linking ``figures/KEY.png``, KEY one of
-  ``phact.reproduce.REGISTRY``'s (the name ``phact reproduce`` gives the same PNG in its
-  report). The build runs exactly the reproductions the pages link, with
+- **Figures.** A page shows a reproduction's figure as an image ``![...](figures/KEY.png)``,
+  KEY one of ``phact.reproduce.REGISTRY``'s (the name ``phact reproduce`` gives the same PNG
+  in its report). The build runs exactly the reproductions the pages link, with
   ``phact.reproduce.run_entry``, so a figure is always that of the code being documented; a
   KEY the registry does not have fails the build, naming the page. The pages link only cheap
   reproductions (about a second each on a warm kernel cache).
@@ -44,7 +44,8 @@ ROOT = Path(__file__).resolve().parents[2]
 CACHE_ENV = "PHACT_DOCS_CACHE"
 FIGURES = "figures"
 TUTORIALS = "tutorials"
-FIGURE_LINK = re.compile(r"(?<![\w/.-])(?:\.\./)*figures/(?P<key>[A-Za-z0-9_]+)\.png")
+FIGURE_LINK = re.compile(r"(?:\]\(|src=[\"'])(?:\.\./)*figures/(?P<key>[A-Za-z0-9_]+)\.png")
+"""A markdown image or link, or an HTML ``src``, to ``figures/KEY.png``."""
 
 DECIDING = ("src/phact", "examples")
 """The repository's folders whose content decides a figure or a tutorial's outputs."""

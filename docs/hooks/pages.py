@@ -9,12 +9,16 @@ written in parallel, and this hook keeps each to a page that says so:
   exists, the generated page is its ``--help`` (until docs/ has a page of its own);
 - a page under docs/ that the navigation does not list: it goes in a last group, ``More``,
   instead of being left out of the menus (or failing ``--strict``).
+
+A ``nav`` entry may also be a pattern (``tutorials/*.ipynb``): it stands for the pages it
+matches, in the order of their names, so that a new tutorial is listed where the others are.
 """
 
 from __future__ import annotations
 
 import logging
 from collections.abc import Iterable
+from fnmatch import fnmatchcase
 
 from mkdocs.plugins import CombinedEvent, event_priority
 from mkdocs.structure.files import File
@@ -61,6 +65,30 @@ def _listed(nav: object) -> Iterable[str]:
             yield from _listed(item)
 
 
+def expand_patterns(nav: object, pages: list[str]) -> object:
+    """``nav`` with each entry that is a pattern replaced by the ``pages`` it matches."""
+    if isinstance(nav, dict):
+        return {title: expand_patterns(value, pages) for title, value in nav.items()}
+    if isinstance(nav, list):
+        expanded: list = []
+        for item in nav:
+            if isinstance(item, str) and any(mark in item for mark in "*?["):
+                expanded.extend(sorted(page for page in pages if fnmatchcase(page, item)))
+            else:
+                expanded.append(expand_patterns(item, pages))
+        return expanded
+    return nav
+
+
+@event_priority(-50)  # once mkdocs-jupyter has made the notebooks pages
+def _expand_nav_patterns(files, config):
+    """Replace the navigation's patterns by the pages they match."""
+    if config["nav"]:
+        pages = [f.src_uri for f in files.documentation_pages()]
+        config["nav"] = expand_patterns(config["nav"], pages)
+    return files
+
+
 def _add_coming_pages(files, config):
     """Generate the missing tools' pages."""
     listed = set(_listed(config["nav"] or []))
@@ -84,4 +112,4 @@ def _file_unlisted_pages(files, config):
     return files
 
 
-on_files = CombinedEvent(_add_coming_pages, _file_unlisted_pages)
+on_files = CombinedEvent(_expand_nav_patterns, _add_coming_pages, _file_unlisted_pages)
