@@ -60,7 +60,7 @@ def test_natural_range_spans_the_stroke_and_the_supplies(thesis_sheet):
 
 def test_maximum_force_and_velocity(thesis_sheet):
     # Stall: A_p (P_s - P_atm) = 7.5e-3 ft^2 x (125 - 14.7) psi x 144 = 119.1 lbf.
-    assert thesis_sheet.quantity("maximum_force").thesis_value == pytest.approx(
+    assert thesis_sheet.quantity("force_peak").thesis_value == pytest.approx(
         7.5e-3 * (125.0 - 14.7) * 144.0, rel=1e-6)
     # The maximum velocity is the steady velocity whose spool opening is z_max = 0.0017 ft.
     actuator, payload = load_parameter_set("thesis1983"), load_payload("thesis1983")
@@ -164,12 +164,20 @@ def test_json_gives_every_number_with_its_unit(cli_json):
 
 @pytest.mark.slow
 def test_the_table_fits_80_columns():
-    result = CliRunner().invoke(app, ["datasheet", "thesis1983", "--no-measure"],
-                                env={"COLUMNS": "80"})
-    assert result.exit_code == 0, result.output
-    assert "natural stiffness, centred" in result.stdout
-    assert "648 lbf/ft" in result.stdout
-    assert max(len(line) for line in result.stdout.splitlines()) <= 80
+    # One unit system per view: the thesis's (lbf/ft, psi, SCFM) or SI (N/m, Pa, NL/min).
+    thesis = CliRunner().invoke(app, ["datasheet", "thesis1983", "--no-measure", "--units",
+                                      "thesis"], env={"COLUMNS": "80"})
+    assert thesis.exit_code == 0, thesis.output
+    assert "natural stiffness, centred" in thesis.stdout
+    assert "648 lbf/ft" in thesis.stdout and "SCFM" in thesis.stdout
+    assert "N/m" not in thesis.stdout and "NL/min" not in thesis.stdout
+    si = CliRunner().invoke(app, ["datasheet", "thesis1983", "--no-measure"],
+                            env={"COLUMNS": "80"})
+    assert si.exit_code == 0, si.output
+    assert "9457 N/m" in si.stdout and "NL/min" in si.stdout
+    assert "lbf" not in si.stdout and "psi" not in si.stdout and "SCFM" not in si.stdout
+    for result in (thesis, si):
+        assert max(len(line) for line in result.stdout.splitlines()) <= 80
 
 
 def test_bad_options_are_named(assert_user_error):
@@ -185,6 +193,8 @@ def test_bad_options_are_named(assert_user_error):
                                           "--model", "linear"]), "--model", "compiled")
     assert_user_error(runner.invoke(app, ["datasheet", "thesis1983", "--model", "exact"]),
                       "--model")
+    assert_user_error(runner.invoke(app, ["datasheet", "thesis1983", "--units", "imperial"]),
+                      "--units", "thesis")
 
 
 @pytest.mark.slow
@@ -195,7 +205,7 @@ def test_an_si_actuator_gets_a_whole_sheet(tmp_path):
     # m^3 = 1.0965e4 N/m; stall A_p (P_s - P_atm) = 8.042e-4 x (7.0e5 - 1.01325e5) = 481.5 N.
     assert sheet.value("natural_stiffness_centred") == pytest.approx(
         1.4 * 5.6e5 * 8.042e-4**2 * 2 / 9.248e-5, rel=1e-9)
-    assert sheet.value("maximum_force") == pytest.approx(8.042e-4 * (7.0e5 - 1.01325e5),
+    assert sheet.value("force_peak") == pytest.approx(8.042e-4 * (7.0e5 - 1.01325e5),
                                                          rel=1e-9)
     # The non-linear step-force tests reach the stiffness the linear model calls the most
     # stable one at this force gain, within 5 % (friction and the valve's non-linearity).

@@ -63,7 +63,7 @@ def _cases(tmp: Path) -> dict[str, tuple[list[str], tuple[str, ...]]]:
                           "-15,-25+25j,-25-25j,-300"], ("poles",)),
         "design lqr": (["design", "lqr", "thesis1983_linear", "--q", "1e4,1,0,0", "--r",
                         "1e4"], ("poles",)),
-        "datasheet": (["datasheet", "thesis1983", "--no-measure"],
+        "datasheet": (["datasheet", "thesis1983", "--no-measure", "--units", "thesis"],
                       ("natural stiffness, centred", "648 lbf/ft")),
         "reproduce": (["reproduce", "--only", "table3_2", "--only", "table3_4", "--jobs", "1",
                        "--out", str(tmp / "report")],

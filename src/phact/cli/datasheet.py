@@ -23,31 +23,35 @@ from phact.cli.common import (
 __all__ = ["datasheet"]
 
 
-def _quantity_text(value: float | None, unit: str) -> str:
+def _quantity_text(q, units: str) -> str:
+    value, unit = q.shown(units)
     if value is None:
         return "none"
-    return f"{fmt(value)} {unit_text(unit)}".strip()
+    text = f"{fmt(value)} {unit_text(unit)}".strip()
+    for other, other_unit in q.shown_also(units):
+        text += f" ({fmt(other)} {other_unit})"
+    return text
 
 
-def _table(sheet) -> Table:
-    """Three columns that fit 80: the quantity, SI, and the thesis's units (the method of each
-    is in ``--json`` and on the ``--out`` page)."""
+def _table(sheet, units: str) -> Table:
+    """Two columns that fit 80: the quantity and its value in one unit system (the method of
+    each is in ``--json`` and on the ``--out`` page)."""
+    from phact.analysis.datasheet import GROUPS
+
     where = ("the compiled system, linearized numerically" if sheet.model == "compiled"
              else "the linear model, eqs. 4.3-4.5")
-    table = Table(title=f"Datasheet: {sheet.actuator}",
+    system = "SI" if units == "si" else "the thesis's units"
+    table = Table(title=f"Datasheet: {sheet.actuator} ({system})",
                   caption=f"controlled numbers from {where}")
     table.add_column("quantity", overflow="fold", max_width=40)
-    table.add_column("SI", no_wrap=True, justify="right")
-    table.add_column("thesis units", no_wrap=True, justify="right")
+    table.add_column("value", no_wrap=True, justify="right")
     group = None
     for q in sheet.quantities:
         if q.group != group:
             group = q.group
             table.add_section()
-            table.add_row(f"{group}:", "", "")
-        thesis = "" if q.thesis_unit in ("", q.unit) else _quantity_text(q.thesis_value,
-                                                                         q.thesis_unit)
-        table.add_row(q.label, _quantity_text(q.value, q.unit), thesis)
+            table.add_row(f"{GROUPS.get(group, group)}:", "")
+        table.add_row(q.label, _quantity_text(q, units))
     return table
 
 
@@ -100,10 +104,15 @@ def datasheet(
                           "(eqs. 4.3-4.5), compiled (the compiled system linearized "
                           "numerically) or auto (linear where it describes the set's parts).")
     ] = "auto",
+    units: Annotated[
+        str, typer.Option("--units", help="Units of the table, the page and its figures: si, "
+                          "or thesis (lbf, ft, psi, mA/lbf, slug).")
+    ] = "si",
     as_json: JsonOption = False,
 ) -> None:
     """One page for an actuator: stiffness, damping, force, velocity, bandwidth, backdrivability
     and Z-width, natural and controlled (Grioli et al., IJRR 2015)."""
+    from phact.analysis.datasheet import check_units
     from phact.analysis.datasheet import datasheet as compute
     from phact.parameters import load_parameter_set, load_payload
 
@@ -116,7 +125,8 @@ def datasheet(
                             "stiffness": ("--stiffness", stiffness),
                             "damping": ("--damping", damping), "rate": ("--rate", rate),
                             "controller": ("--controller", controller),
-                            "model": ("--model", model)}):
+                            "model": ("--model", model), "units": ("--units", units)}):
+            check_units(units)
             sheet = compute(
                 actuator, payload, controller=controller,
                 force_gain=_parse(force_gain, "[current]/[force]", "--force-gain"),
@@ -127,12 +137,12 @@ def datasheet(
         if out is not None:
             from phact.report.datasheet_page import write_datasheet
 
-            write_datasheet(sheet, out)
+            write_datasheet(sheet, out, units)
     if as_json:
         document = sheet.as_json()
         document["page"] = None if out is None else str(out)
         print_json(document)
         return
-    stdout_console().print(_table(sheet))
+    stdout_console().print(_table(sheet, units))
     if out is not None:
         stderr_console().print(f"Page: {out}")

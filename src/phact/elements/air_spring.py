@@ -3,9 +3,10 @@
 Two sealed chambers on either side of the piston are two air springs in parallel. Their laws,
 in the actuator's own numbers (SI, pressures absolute): the polytropic change of a sealed
 chamber (eq. 5.1), the static force holding the ram off its equilibrium (eq. 5.2), its slope
-the linear stiffness n P A_p^2 (1/V_L + 1/V_R) (eq. 5.3), their dimensionless forms (eqs.
-5.4-5.5), the same static law for the model's own chamber compliance V/(k P_av) (eqs.
-3.20-3.21), and the time constant with which piston leakage relaxes the spring.
+the linear stiffness n P A_p^2 (1/V_L + 1/V_R) (eq. 5.3), the elastic energy eq. 5.2 stores
+(its integral in closed form), their dimensionless forms (eqs. 5.4-5.5), the same static law
+for the model's own chamber compliance V/(k P_av) (eqs. 3.20-3.21), and the time constant
+with which piston leakage relaxes the spring.
 
 Sign convention: phact's +x enlarges the left chamber (eqs. 3.23-3.24), so a force along +x
 compresses the right chamber (the thesis's eq. 5.2, whose lost figure has x compress its left
@@ -28,6 +29,7 @@ __all__ = [
     "dimensionless_linear_force",
     "dimensionless_static_force",
     "model_air_force",
+    "polytropic_energy",
     "polytropic_exponent",
     "polytropic_force",
     "polytropic_pressure",
@@ -85,6 +87,43 @@ def polytropic_force(
     squeezed = polytropic_pressure(initial_pressure, right_initial, right, exponent)
     expanded = polytropic_pressure(initial_pressure, left_initial, left, exponent)
     return piston_area * (squeezed - expanded)
+
+
+def polytropic_energy(
+    piston_area: float,
+    initial_pressure: float,
+    initial_volumes: tuple[float, float],
+    displacement: np.ndarray | float,
+    exponent: float,
+) -> np.ndarray | float:
+    """Work done on the sealed ram pushed ``displacement`` m from equilibrium, J: eq. 5.2
+    integrated from 0 to x in closed form, the elastic energy the air spring stores.
+
+    With V_R = V_Ri - A_p x squeezed and V_L = V_Li + A_p x expanded (phact's +x), the
+    integral of each chamber's A_p P dx is P_i V_i/(n - 1) [(V_i/V)^(n - 1) - 1] (the
+    polytropic work of eq. 5.1; positive for the squeezed chamber, negative for the expanded
+    one), so E = P_i/(n - 1) [V_Ri ((V_Ri/V_R)^(n-1) - 1) + V_Li ((V_Li/V_L)^(n-1) - 1)];
+    for n = 1 (isothermal) each share is its limit P_i V_i ln(V_i/V). For small x it is
+    (1/2) K x^2 with K of eq. 5.3. Vectorized over ``displacement``.
+    """
+    absolute_pressure("initial_pressure", initial_pressure)
+    polytropic_exponent(exponent)
+    left_initial, right_initial = initial_volumes
+    x = np.asarray(displacement, dtype=float)
+    right = right_initial - piston_area * x
+    left = left_initial + piston_area * x
+    if np.any(right <= 0.0) or np.any(left <= 0.0):
+        raise ParameterError("displacement", displacement,
+                             "empties a chamber: the volumes must stay positive")
+
+    def share(initial: float, volume: np.ndarray) -> np.ndarray:
+        if exponent == 1.0:
+            return initial_pressure * initial * np.log(initial / volume)
+        return initial_pressure * initial / (exponent - 1.0) * (
+            (initial / volume) ** (exponent - 1.0) - 1.0)
+
+    energy = share(right_initial, right) + share(left_initial, left)
+    return float(energy) if np.ndim(energy) == 0 else energy
 
 
 def air_spring_stiffness(

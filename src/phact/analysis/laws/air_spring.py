@@ -3,8 +3,9 @@
 Sealed chambers (spool at null) make the double-acting cylinder two air springs in parallel.
 Here are the thesis's laws for them evaluated for an actuator set, with the rig's defaults
 (ram centred, chambers at the null pressure of 80 % of supply, isentropic n = k): the
-polytropic static force (eqs. 5.1-5.2), its linear stiffness (eq. 5.3), the non-linear
-model's own static law and stiffness, and the time constant with which piston leakage
+polytropic static force (eqs. 5.1-5.2), the elastic energy it stores and how far a force
+pushes the sealed ram (eq. 5.2 integrated and inverted), its linear stiffness (eq. 5.3), the
+non-linear model's own static law and stiffness, and the time constant with which piston leakage
 "makes the restoring force decay with time". The formulas are :mod:`phact.elements.air_spring`'s.
 
 Sign convention. phact's +x enlarges the left chamber (eqs. 3.23-3.24), so an external force
@@ -19,11 +20,13 @@ mean pressure P_av, not their own pressure: its small-signal stiffness is k P_av
 from __future__ import annotations
 
 import numpy as np
+from scipy.optimize import brentq
 
 from phact.elements.air_spring import (
     absolute_pressure,
     air_spring_stiffness,
     model_air_force,
+    polytropic_energy,
     polytropic_exponent,
     polytropic_force,
     relaxation_time,
@@ -33,7 +36,7 @@ from phact.elements.orifice import null_pressure
 from phact.errors import ParameterError
 from phact.kernel_cache import plain_python
 from phact.parameters import ActuatorParameters
-from phact.validation import within
+from phact.validation import positive, within
 
 __all__ = [
     "CURVE_POINTS",
@@ -45,9 +48,11 @@ __all__ = [
     "model_static_force",
     "model_stiffness",
     "natural_stiffness",
+    "passive_deflection",
     "sealed_state",
     "static_force",
     "static_force_curve",
+    "stored_energy",
     "stroke_position",
 ]
 
@@ -124,6 +129,48 @@ def static_force(
     initial = chamber_volumes_at(actuator, position)
     volumes = _volumes(actuator.centre_chamber_volume, actuator.piston_area, moved)
     return polytropic_force(actuator.piston_area, pressure, initial, volumes, n)
+
+
+def stored_energy(
+    actuator: ActuatorParameters,
+    displacement: np.ndarray | float,
+    *,
+    position: float = 0.0,
+    chamber_pressure: float | None = None,
+    exponent: float | None = None,
+) -> np.ndarray | float:
+    """Elastic energy the sealed air spring stores pushed ``displacement`` m from its
+    equilibrium at ``position``, J: eq. 5.2 integrated in closed form
+    (:func:`phact.elements.air_spring.polytropic_energy`); defaults as :func:`static_force`."""
+    pressure, n = sealed_state(actuator, position, chamber_pressure, exponent)
+    displaced_position(actuator, position, displacement)
+    initial = chamber_volumes_at(actuator, position)
+    return polytropic_energy(actuator.piston_area, pressure, initial, displacement, n)
+
+
+def passive_deflection(
+    actuator: ActuatorParameters,
+    force: float,
+    *,
+    chamber_pressure: float | None = None,
+    exponent: float | None = None,
+) -> float:
+    """How far ``force`` N along +x pushes the sealed, centred ram, m: the root of eq. 5.2,
+    F(x) = ``force``, within the stroke (the half stroke where even the end stop holds less).
+
+    Defaults as :func:`static_force`. The spring stiffens as a chamber empties (eq. 5.2
+    grows without bound as V_R -> 0), so for any force a stop that leaves some volume is
+    reached only if the force exceeds eq. 5.2 there."""
+    positive("force", force, "must be a positive force in N")
+    stop = actuator.half_stroke
+
+    def excess(x: float) -> float:
+        return float(static_force(actuator, x, chamber_pressure=chamber_pressure,
+                                  exponent=exponent)) - force
+
+    if excess(stop) <= 0.0:
+        return stop
+    return float(brentq(excess, 0.0, stop, xtol=1e-12 * stop, rtol=1e-12))
 
 
 def linear_stiffness(

@@ -52,6 +52,7 @@ __all__ = [
     "continuous_margin",
     "continuous_passive",
     "force_source_port",
+    "least_impedance",
     "least_resistance",
     "port_impedance",
     "sampled_margin",
@@ -68,7 +69,10 @@ _FREQUENCIES = np.logspace(-2, 5, 600)
 below the air spring's corner to far above the spool's (Table 4-I, T of order 1 ms)."""
 
 _BASE = 240
-"""Base frequencies in (0, pi/T] at which the sampled condition is checked."""
+"""Evenly spaced base frequencies in (0, pi/T] at which the sampled condition is checked."""
+
+_LOW_BASE = 40
+"""Log-spaced base frequencies below the even grid's first, down to ``_FREQUENCIES[0]``."""
 
 
 @dataclass(frozen=True)
@@ -214,6 +218,16 @@ def continuous_margin(port: PortModel, stiffness: float, damping: float) -> floa
     return float(np.min(port_impedance(port, stiffness, damping, omega).real))
 
 
+def least_impedance(port: PortModel, stiffness: float, damping: float) -> tuple[float, float]:
+    """(min over w of Re Z(jw) [N s/m] with the continuous law K = ``stiffness``, B =
+    ``damping``, the w [rad/s] where it is least), on :func:`continuous_margin`'s frequencies
+    (the loop's stability aside): where a setting is most active."""
+    omega = _check_frequencies(port, port.loop_poles(stiffness, damping))
+    resistance = port_impedance(port, stiffness, damping, omega).real
+    least = int(np.argmin(resistance))
+    return float(resistance[least]), float(omega[least])
+
+
 def least_resistance(port: PortModel) -> tuple[float, float]:
     """(min over w of Re Z_p(jw) [N s/m], the w [rad/s] where it is least) of the
     force-controlled port (the outer law off, the port's velocity imposed), on
@@ -241,8 +255,26 @@ class _AliasSums:
     lossless: bool         # some Re Z_p(jw_k) <= 0
 
 
+def _base_frequencies(port: PortModel, period: float) -> np.ndarray:
+    """theta = w T in (0, pi] where the sampled condition is checked: an even grid, a log
+    grid below its first point down to the continuous check's lowest frequency (where a
+    force loop's lag makes a stiff spring active), and about every lightly damped pole of
+    the port folded into (0, pi] (a resonance narrower than the grid's spacing, such as a
+    line's, would else hide an active band, as it would from the continuous check)."""
+    even = np.linspace(math.pi / _BASE, math.pi, _BASE)
+    low = np.geomspace(_FREQUENCIES[0] * period, even[0], _LOW_BASE, endpoint=False)
+    low = low[low < even[0]]
+    poles = np.linalg.eigvals(port.A)
+    resonant = np.abs(poles.imag[poles.imag > 0.0])
+    near = np.outer(resonant, _NEAR_POLES).ravel() * period
+    folded = np.mod(near, 2.0 * math.pi)
+    folded = np.where(folded > math.pi, 2.0 * math.pi - folded, folded)
+    folded = folded[folded > 0.0]
+    return np.union1d(np.union1d(low, even), folded)
+
+
 def _alias_sums(port: PortModel, period: float, aliases: int) -> _AliasSums:
-    theta = np.linspace(math.pi / _BASE, math.pi, _BASE)
+    theta = _base_frequencies(port, period)
     k = np.arange(-aliases, aliases + 1)
     omega = (theta[:, None] + 2.0 * math.pi * k[None, :]) / period
     impedance, gain = port.responses(omega)
