@@ -15,7 +15,7 @@ from phact.cli.common import app as _typer_app
 # the analyses chapter by chapter, then the page.
 from phact.cli import reproduce, simulate, fmu, sweep, parameters, kinds  # noqa: F401
 from phact.cli import linear, fit, identify, impedance, passivity, design  # noqa: F401
-from phact.cli import datasheet  # noqa: F401
+from phact.cli import datasheet, optimize  # noqa: F401
 # isort: on
 
 import_module("phact.cli.app")  # `phact app`; importing it binds this package's name `app`

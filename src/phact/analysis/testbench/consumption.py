@@ -27,13 +27,13 @@ from scipy.integrate import trapezoid
 from scipy.optimize import root
 
 from phact.control import Controller, OpenLoop
-from phact.engine import Recording
-from phact.errors import ParameterError
+from phact.engine import Executor, Recording
+from phact.errors import ParameterError, PhysicalRangeError
 from phact.loads import Immobilized, RigidPayload
 from phact.model import actuator as model
 from phact.parameters import ActuatorParameters
 from phact.signals import Step
-from phact.simulation import InitialState, Simulation
+from phact.simulation import InitialState, Simulation, run_batch
 from phact.system import OUTPUT_NAMES
 from phact.validation import finite, non_negative, positive
 
@@ -42,6 +42,7 @@ __all__ = [
     "CycleConsumption",
     "HeldRest",
     "cycle_consumption",
+    "cycle_consumptions",
     "held_at_rest",
     "state_columns",
     "supply_flow",
@@ -183,14 +184,37 @@ def cycle_consumption(actuator: ActuatorParameters, controller: Controller, payl
     """Run ``controller`` on ``actuator`` carrying ``payload_mass`` [kg] for ``cycles`` periods
     of ``period`` s (the controller's command a periodic set-point of that period) and
     integrate the supply mass flow over the last one (the first is the start's transient)."""
+    (found,) = cycle_consumptions([(actuator, controller, payload_mass)], period, cycles,
+                                  initial=initial)
+    if isinstance(found, PhysicalRangeError):
+        raise found
+    return found
+
+
+def cycle_consumptions(cases, period: float, cycles: int = 2, *,
+                       initial: InitialState | None = None,
+                       executor: Executor | None = None) -> list:
+    """:func:`cycle_consumption` for many ``(actuator, controller, payload_mass)`` cases, run
+    as one of the engine's batches on ``executor`` (this process by default, or a Dask
+    cluster's); a case whose run leaves the model's range gives its PhysicalRangeError."""
     positive("period", period, "must be a cycle's period > 0 in s")
-    non_negative("payload_mass", payload_mass, "must be a payload mass >= 0 in kg")
     if not isinstance(cycles, int) or cycles < 1:
         raise ParameterError("cycles", cycles, "must be a whole number of cycles >= 1")
-    initial = InitialState.at_null(actuator) if initial is None else initial
-    simulation = Simulation(actuator, RigidPayload(mass=payload_mass), controller, initial)
-    result = simulation.run(cycles * period,
-                            recording=Recording(interval=period / CYCLE_SAMPLES))
+    simulations = []
+    for actuator, controller, payload_mass in cases:
+        non_negative("payload_mass", payload_mass, "must be a payload mass >= 0 in kg")
+        start = InitialState.at_null(actuator) if initial is None else initial
+        simulations.append(Simulation(actuator, RigidPayload(mass=payload_mass), controller,
+                                      start))
+    results = run_batch(simulations, cycles * period, errors="keep", executor=executor,
+                        recording=Recording(interval=period / CYCLE_SAMPLES))
+    return [result if isinstance(result, PhysicalRangeError)
+            else _last_cycle(simulation, result, period, cycles)
+            for simulation, result in zip(simulations, results, strict=True)]
+
+
+def _last_cycle(simulation: Simulation, result, period: float,
+                cycles: int) -> CycleConsumption:
     time = np.asarray(result.time)
     states = state_columns(simulation, result)
     last = time >= (cycles - 1) * period - 1e-12 * period
