@@ -65,6 +65,10 @@ def _cases(tmp: Path) -> dict[str, tuple[list[str], tuple[str, ...]]]:
                         "1e4"], ("poles",)),
         "datasheet": (["datasheet", "thesis1983", "--no-measure", "--units", "thesis"],
                       ("natural stiffness, centred", "648 lbf/ft")),
+        "optimize": (["optimize", "thesis1983", "--free",
+                      "centre_chamber_volume=6 in**3..12 in**3", "--target",
+                      "natural_stiffness_centred=500 lbf/ft"],
+                     ("centre_chamber_volume", "natural_stiffness_centred", "7296.951 N/m")),
         "reproduce": (["reproduce", "--only", "table3_2", "--only", "table3_4", "--jobs", "1",
                        "--out", str(tmp / "report")],
                       ("table3_2.natural_frequency", "misprint 8", "unexplained")),
@@ -100,7 +104,7 @@ def test_every_registered_command_is_run_here_or_says_why_not(tmp_path):
 
 CASE_NAMES = ("parameters", "kinds", "simulate", "sweep", "linearize", "bode", "rlocus",
               "fit-frf", "identify", "impedance-map", "stiffness", "zwidth", "design place",
-              "design lqr", "datasheet", "reproduce")
+              "design lqr", "datasheet", "optimize", "reproduce")
 
 
 @pytest.mark.parametrize("name", [

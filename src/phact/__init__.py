@@ -3,7 +3,8 @@
 ``import phact`` gives the names a user needs (``__all__``, documented in docs/api.md): the
 parameter sets, the components (loads, controllers, signals), ``Simulation`` and its solvers,
 scenario files and sweeps of them, the linear analysis, the virtual tests of the non-linear
-model, identification of its parameters from measured records, and ``reproduce``. Each is
+model, identification of its parameters from measured records, an actuator's datasheet and
+designs optimized to a specification of its figures, and ``reproduce``. Each is
 loaded the first time it is used, so ``import phact`` itself is quick; every other module of
 the package is phact's own and may change between versions.
 """
@@ -58,6 +59,10 @@ _PUBLIC = {
         "Identification", "RecordSetup", "frequency_experiment", "identify",
         "read_time_series", "time_series_experiment", "write_identified_set",
     ),
+    # an actuator's datasheet, and designs optimized to a specification of its figures
+    "phact.analysis.datasheet": ("Datasheet", "datasheet"),
+    "phact.optimization": ("Optimization", "optimize", "write_optimized"),
+    "phact.report.pareto": ("write_pareto",),
     # the thesis reproduced
     "phact.reproduce": ("reproduce",),
     # errors
@@ -70,6 +75,7 @@ __all__ = [
     "THESIS_SET",
     "ActuatorParameters",
     "Controller",
+    "Datasheet",
     "FreeMass",
     "Identification",
     "Immobilized",
@@ -79,6 +85,7 @@ __all__ = [
     "Load",
     "OpenLoop",
     "OperatingPoint",
+    "Optimization",
     "ParameterError",
     "Payload",
     "PhactError",
@@ -107,6 +114,7 @@ __all__ = [
     "convert",
     "critical_force_gain",
     "critical_gain",
+    "datasheet",
     "dimensionless_parameters",
     "fit_velocity_response",
     "frequency_experiment",
@@ -124,6 +132,7 @@ __all__ = [
     "measure_stiffness",
     "natural_stiffness",
     "open_loop",
+    "optimize",
     "parse_scenario",
     "read_frequency_response",
     "read_time_series",
@@ -134,6 +143,8 @@ __all__ = [
     "sweep",
     "time_series_experiment",
     "write_identified_set",
+    "write_optimized",
+    "write_pareto",
 ]
 """Every public name; each is loaded from its module (``_PUBLIC``) on first use."""
 

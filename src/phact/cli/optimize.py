@@ -1,6 +1,6 @@
 """The ``phact optimize`` command: the design that meets a datasheet specification.
 
-The search, its figures and what it writes are :mod:`phact.analysis.optimize`'s
+The search, its figures and what it writes are :mod:`phact.optimization`'s
 (docs/optimize.md); the Pareto front's plot is :mod:`phact.report.pareto`'s.
 """
 
@@ -105,7 +105,7 @@ def optimize_command(
     """Find the parameters, parts or gains that meet a specification of datasheet figures:
     seeded differential evolution, then a local polish (SciPy); two figures give a Pareto
     front and its plot."""
-    from phact.analysis.optimize import optimize, write_optimized
+    from phact.optimization import optimize, write_optimized
 
     start = time.perf_counter()
     with interruptible(lambda: "nothing written"), user_errors(), \

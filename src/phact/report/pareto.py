@@ -8,10 +8,10 @@ from pathlib import Path
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from phact.analysis.optimize import Optimization
-from phact.analysis.optimize.figures import resolve
 from phact.errors import ParameterError
 from phact.files import atomic_path
+from phact.optimization import Optimization
+from phact.optimization.figures import resolve
 from phact.report.canvas import DPI
 
 __all__ = ["pareto_png", "write_pareto"]
