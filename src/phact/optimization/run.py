@@ -201,8 +201,9 @@ def optimize(
     result = evolve(search, seed=seed, population=population, generations=generations)
     best = polish(search, result.x)
     (found,) = search.read(best[None])
-    method = ("least squares" if all(g.kind == "target" for g in problem.goals)
-              and not problem.bounds else "SLSQP")
+    targets = all(g.kind == "target" for g in problem.goals)
+    method = " and ".join((["least squares"] if targets else [])
+                          + (["SLSQP"] if problem.bounds or not targets else []))
     polished = "improved it" if not np.array_equal(best, np.clip(result.x, 0.0, 1.0)) else (
         "kept its best")
     message = (f"differential evolution, {result.nit} generations "

@@ -10,9 +10,10 @@ breaks every bound and scores :data:`UNREACHABLE`.
 
 The objective: for targets, the sum of squared relative misses ((f - t)/|t|)^2; for one
 figure to minimize or maximize, the figure (negated to maximize). The polish starts from the
-evolution's best: least squares (trust region reflective) on the relative misses for targets
-without bounds, SLSQP otherwise, each with forward-difference Jacobians evaluated as one batch
-of N + 1 designs; it is kept only where it improves a feasible design.
+evolution's best: for targets, least squares (trust region reflective) on the relative misses;
+with bounds, or for one figure, SLSQP with the bounds as inequalities; each with
+forward-difference Jacobians evaluated as one batch of N + 1 designs. The best feasible of
+the start and the polished designs is kept.
 """
 
 from __future__ import annotations
@@ -217,35 +218,52 @@ def polish(search: Search, start: np.ndarray) -> np.ndarray:
                                 for i, (row, step) in enumerate(zip(rows[1:], steps,
                                                                     strict=True))])
 
-    targets_only = all(g.kind == "target" for g in problem.goals) and not problem.bounds
-    try:
-        if targets_only:
-            def misses(u):
-                return _misses(problem, search.read(np.clip(u, 0.0, 1.0))[0].figures)
+    targets = all(g.kind == "target" for g in problem.goals)
+    methods = ([_least_squares] if targets else []) + (
+        [_slsqp] if problem.bounds or not targets else [])
+    candidates = []
+    for method in methods:  # least squares solves the misses to round-off; SLSQP keeps bounds
+        try:
+            candidates.append(method(search, start, difference))
+        except (ValueError, ArithmeticError, np.linalg.LinAlgError):
+            continue
+    best, best_value = start, search.read(start[None])[0]
+    for candidate in candidates:
+        (found,) = search.read(candidate[None])
+        if found.feasible and (not best_value.feasible
+                               or found.objective <= best_value.objective):
+            best, best_value = candidate, found
+    return best
 
-            found = least_squares(misses, start, bounds=(0.0, 1.0), method="trf",
-                                  jac=lambda u: difference(u, lambda e: _misses(
-                                      problem, e.figures)),
-                                  xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=50)
-            candidate = found.x
-        else:
-            def value(u):
-                return search.read(np.clip(u, 0.0, 1.0))[0].objective
 
-            cons = [{"type": "ineq", "fun": lambda u: -search.read(np.clip(u, 0.0, 1.0))[
-                0].violations, "jac": lambda u: -difference(u, lambda e: e.violations)}
-                    ] if problem.bounds else []
-            found = minimize(value, start, method="SLSQP", bounds=[(0.0, 1.0)] * n,
-                             jac=lambda u: difference(u, lambda e: np.array(
-                                 [e.objective]))[0], constraints=cons,
-                             options={"maxiter": 50, "ftol": 1e-12})
-            candidate = np.clip(found.x, 0.0, 1.0)
-    except (ValueError, ArithmeticError, np.linalg.LinAlgError):
-        return start
-    first, polished = search.read(np.vstack([start, candidate]))
-    if polished.feasible and (not first.feasible or polished.objective <= first.objective):
-        return candidate
-    return start
+def _least_squares(search: Search, start: np.ndarray, difference) -> np.ndarray:
+    """Trust-region reflective least squares on the targets' relative misses, in [0, 1]^N."""
+    problem = search.problem
+
+    def misses(u):
+        return _misses(problem, search.read(np.clip(u, 0.0, 1.0))[0].figures)
+
+    found = least_squares(misses, start, bounds=(0.0, 1.0), method="trf",
+                          jac=lambda u: difference(u, lambda e: _misses(problem, e.figures)),
+                          xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=50)
+    return np.clip(found.x, 0.0, 1.0)
+
+
+def _slsqp(search: Search, start: np.ndarray, difference) -> np.ndarray:
+    """SLSQP on the objective with the bounds as inequalities, in [0, 1]^N."""
+    problem = search.problem
+    n = start.size
+
+    def value(u):
+        return search.read(np.clip(u, 0.0, 1.0))[0].objective
+
+    cons = [{"type": "ineq",
+             "fun": lambda u: -search.read(np.clip(u, 0.0, 1.0))[0].violations,
+             "jac": lambda u: -difference(u, lambda e: e.violations)}] if problem.bounds else []
+    found = minimize(value, start, method="SLSQP", bounds=[(0.0, 1.0)] * n,
+                     jac=lambda u: difference(u, lambda e: np.array([e.objective]))[0],
+                     constraints=cons, options={"maxiter": 50, "ftol": 1e-14})
+    return np.clip(found.x, 0.0, 1.0)
 
 
 def _steps(u: np.ndarray, n: int) -> list[np.ndarray]:
