@@ -111,7 +111,9 @@ def datasheet(
     as_json: JsonOption = False,
 ) -> None:
     """One page for an actuator: stiffness, damping, force, velocity, bandwidth, backdrivability
-    and Z-width, natural and controlled (Grioli et al., IJRR 2015)."""
+    and Z-width, natural and controlled, and a VSA user's fields: force-deflection at presets,
+    passive deflection, stored energy, peak and continuous force, air consumption, stiffness
+    change time, reflected mass (Grioli et al., IJRR 2015)."""
     from phact.analysis.datasheet import check_units
     from phact.analysis.datasheet import datasheet as compute
     from phact.parameters import load_parameter_set, load_payload
