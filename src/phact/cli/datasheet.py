@@ -25,8 +25,10 @@ __all__ = ["datasheet"]
 
 def _quantity_text(q, units: str) -> str:
     value, unit = q.shown(units)
-    if value is None:
+    if value is None or value != value:
         return "none"
+    if value in (float("inf"), float("-inf")):
+        return "unbounded" if value > 0 else "none"  # as the page says it
     text = f"{fmt(value)} {unit_text(unit)}".strip()
     for other, other_unit in q.shown_also(units):
         text += f" ({fmt(other)} {other_unit})"
