@@ -90,6 +90,47 @@ def test_simulate_good_scenario_writes_csv_and_plot(tmp_path, flat):
         assert text in printed
 
 
+def test_simulate_without_out_writes_into_the_working_directory(tmp_path, monkeypatch):
+    # Beside the scenario would be the repository's examples/ (or the installed package).
+    scenario = tmp_path / "scenarios" / "good.toml"
+    scenario.parent.mkdir()
+    scenario.write_text(GOOD)
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    result = runner.invoke(app, ["simulate", str(scenario)])
+    assert result.exit_code == 0, result.output
+    assert (work / "good.csv").is_file()
+    assert not (scenario.parent / "good.csv").exists()
+
+
+def test_a_run_ends_at_its_duration_when_the_record_interval_does_not_divide_it(tmp_path):
+    # 0.021 s at the default step (about 0.1 ms for thesis1983, shortened to divide the
+    # duration) and the default ~2000 samples: 10.5 us apart, not a whole number of steps,
+    # so the last sample falls short of the end unless the last step is kept too.
+    scenario = tmp_path / "odd.toml"
+    scenario.write_text(GOOD.replace('"0.02 s"', '"0.021 s"'))
+    csv = tmp_path / "odd.csv"
+    result = runner.invoke(app, ["simulate", str(scenario), "--out", str(csv)])
+    assert result.exit_code == 0, result.output
+    time = pd.read_csv(csv)["time_s"]
+    assert time.iloc[-1] == pytest.approx(0.021, rel=1e-12)
+    assert time.is_monotonic_increasing and time.is_unique
+
+
+def test_parameters_export_is_quiet_and_names_the_set_after_its_file(tmp_path):
+    from phact.parameters import load_parameter_set
+
+    path = tmp_path / "my_actuator.toml"
+    result = runner.invoke(app, ["parameters", "thesis1983", "--export", str(path)])
+    assert result.exit_code == 0, result.output
+    # One line, what was written: the tables are `phact parameters FILE`'s.
+    assert result.stdout.strip().splitlines()[0].startswith("Written:")
+    assert len(result.stdout.strip().splitlines()) <= 2
+    assert load_parameter_set(path).name == "my_actuator"
+    assert 'name = "my_actuator"' in path.read_text()
+
+
 def test_reproduce_tables_only(tmp_path, flat):
     out = tmp_path / "rep"
     result = runner.invoke(

@@ -98,7 +98,8 @@ def test_help_shows_every_option_whole_with_its_default(path):
 def test_the_bug_that_was_there_stays_fixed():
     """The two defaults the first-hour report found dropped (issue 13, item 5)."""
     assert "absolute [default: 80 % of supply]" in _help(("stiffness",))
-    assert "CSV to write [default: SCENARIO.csv]" in _help(("simulate",))
+    assert ("CSV to write [default: SCENARIO's name with .csv, in the working directory]"
+            in _help(("simulate",)))
 
 
 def test_version_is_the_package_metadata():

@@ -178,12 +178,12 @@ def _record(shape):
 ])
 def test_verdicts_of_known_records(shape, verdict):
     time, deflection = _record(shape)
-    assert im._verdict(time, deflection, hit_stop=False)[0] == verdict
+    assert im.read_verdict(time, deflection, hit_stop=False)[0] == verdict
 
 
 def test_a_record_that_touches_a_stop_is_an_end_stop():
     time, deflection = _record(lambda t: 1.0 - np.exp(-2.0 * t))
-    assert im._verdict(time, deflection, hit_stop=True)[0] == "end stop"
+    assert im.read_verdict(time, deflection, hit_stop=True)[0] == "end stop"
 
 
 def test_disturbance_is_three_times_stiction_or_capped(thesis):

@@ -38,8 +38,12 @@ def _cases(tmp: Path) -> dict[str, tuple[list[str], tuple[str, ...]]]:
     (tmp / "measured.csv").write_text(MEASURED)
     position_step = str(EXAMPLES / "closed_loop_position_step.toml")
     return {
+        # Identifiers whole (centre_chamber_volume, not folded mid-word) and pressures in
+        # psi, as the thesis's text gives them (125 psia), not 1.8e+04 lbf/ft^2.
         "parameters": (["parameters", "thesis1983"],
-                       ("supply_pressure", "Reference variables (Table 3-II)")),
+                       ("supply_pressure", "Reference variables (Table 3-II)",
+                        "centre_chamber_volume", "damper_discharge_coefficient",
+                        "125 psi", "30.5 psi")),
         "kinds": (["kinds"], ("force_noise_bandwidth", "observer_state_feedback",
                               "`measured_velocity`,")),
         "simulate": (["simulate", str(EXAMPLES / "immobilized_force_step.toml"), "--out",

@@ -1,44 +1,43 @@
 """The page's model: from the slider settings to the numbers and curves the page shows.
 
 :func:`evaluate` takes a parameter set (:class:`~phact.app.sets.PageSet`) and the page's
-:class:`Settings` (SI) and returns an :class:`Outcome`: the chosen scenario's response (a
-Section 5.5.2 test of the impedance controller of eq. 5.11), the stiffness and damping the
-controller reaches on the step-force impedance test of Section 5.5.1
-(:func:`~phact.analysis.testbench.impedance_test.measure_impedance`, the test behind Table 5-I),
-that test's stability verdict, and where the setting sits on the impedance map: the linear
-model's force-gain limit (Figs. 5-5 and 6-1, :func:`~phact.analysis.linear.impedance.
-critical_force_gain`) over the stiffnesses, with the air column's own stiffness (eq. 5.3)
-beside it. No browser is needed: the page only draws what this returns.
+:class:`Settings` (SI) and returns an :class:`Outcome`, each verdict in it saying which run or
+model it is of: the chosen scenario's response (a Section 5.5.2 test of the impedance
+controller of eq. 5.11) and that run's own verdict (:mod:`phact.app.run_verdict`); the
+stiffness and damping the controller reaches on the step-force impedance test of Section 5.5.1
+(:func:`~phact.analysis.testbench.impedance_test.measure_impedance`, the test behind Table 5-I,
+with the set's payload) and that test's verdict; and the small-signal model at the setting and
+over the impedance map (:mod:`phact.app.small_signal`: the compiled system's port at rest, the
+spool's lag included, the same model for the map's shading and the verdict), with the air
+column's own stiffness (eq. 5.3) beside it. No browser is needed: the page only draws what
+this returns.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from phact.analysis.laws.air_spring import natural_stiffness
 from phact.analysis.laws.damper import damper_coefficient
-from phact.analysis.linear.impedance import (
-    critical_force_gain,
-    impedance_closed_loop,
-    routh_critical_force_gain,
-)
-from phact.analysis.linear.linearize import linearize
-from phact.analysis.linear.stability import is_stable
 from phact.analysis.testbench.impedance_map import impedance_tests
 from phact.analysis.testbench.impedance_test import (
     STABLE_VERDICTS,
+    VERDICTS,
     ImpedanceMeasurement,
     measure_impedances,
 )
+from phact.analysis.testbench.verdicts import CHAMBER_EMPTIED, DIVERGED
+from phact.app.run_verdict import RunVerdict, run_verdict
 from phact.app.sets import PageSet
+from phact.app.small_signal import MAP_STIFFNESSES, SmallSignal, small_signal
 from phact.control import ImpedanceController
 from phact.elements.orifice import null_pressure
 from phact.engine import Recording
-from phact.errors import ParameterError, PhactError
+from phact.errors import ParameterError, PhactError, PhysicalRangeError
 from phact.experiments.chapter5_catch import CATCH_DURATION, catch_simulation
 from phact.experiments.chapter5_dynamics import (
     BUNGEE_REST_POSITION,
@@ -61,6 +60,7 @@ __all__ = [
     "MAP_STIFFNESSES",
     "SCENARIOS",
     "Outcome",
+    "RunVerdict",
     "Scenario",
     "Settings",
     "actuator_for",
@@ -97,7 +97,9 @@ class Scenario:
     file, the thesis's test), how long it runs (s) and how it is built.
 
     ``build(actuator, payload, controller_settings)`` returns the Simulation;
-    ``record_interval`` (s) is None for the default recording (about 2000 samples).
+    ``record_interval`` (s) is None for the default recording (about 2000 samples);
+    ``drive_frequency`` (Hz) is the set-point's, for a run that tracks a moving one (its
+    verdict is read about the periodic response, :mod:`phact.app.run_verdict`).
     """
 
     name: str
@@ -108,6 +110,7 @@ class Scenario:
     duration: float
     build: Callable[[ActuatorParameters, RigidPayload, Settings], Simulation] | None
     record_interval: float | None = None
+    drive_frequency: float | None = None
 
 
 HOLD_FORCE_FRACTION = 0.8
@@ -165,7 +168,7 @@ SCENARIOS: dict[str, Scenario] = {
                  "the set-point moves 2 in sin(2 pi 0.05 Hz t) against a 100 lbf/ft cord "
                  "(Section 5.5.2)",
                  _si(2050.0, "lbf/ft"), _si(10.0, "lbf*s/ft"), _si(0.0147, "mA/lbf"), 20.0,
-                 _bungee),
+                 _bungee, drive_frequency=SETPOINT_FREQUENCY),
         Scenario("catch a mass",
                  "a 0.53 slug mass at 1 ft/s strikes the load cell of the ram at rest (Fig. 5-8)",
                  _si(518.0, "lbf/ft"), 0.0, _si(0.1, "mA/lbf"), CATCH_DURATION, _catch,
@@ -173,11 +176,6 @@ SCENARIOS: dict[str, Scenario] = {
     )
 }
 """The page's scenarios, by name, each with its example file's controller setting."""
-
-MAP_STIFFNESSES = np.geomspace(_si(10.0, "lbf/ft"), _si(10_000.0, "lbf/ft"), 41)
-"""The stiffnesses K_x (N/m) at which the map's force-gain limit is drawn: 10 to 10,000 lbf/ft,
-past the thesis's 2050 lbf/ft (Section 5.5.2) at both ends."""
-
 
 def scenario_settings(name: str, supply_pressure: float, damper_installed: bool = False,
                       damper_opening: float = 1.0) -> Settings:
@@ -208,18 +206,19 @@ def actuator_for(page_set: PageSet, settings: Settings) -> ActuatorParameters:
 
 @dataclass(frozen=True)
 class Outcome:
-    """What the page shows for one setting, SI.
+    """What the page shows for one setting, SI; each verdict says which run or model it is of.
 
-    The response: ``time`` (s), ``position`` and ``setpoint`` (m), ``sensor_force`` (N) of
+    The run shown: ``time`` (s), ``position`` and ``setpoint`` (m), ``sensor_force`` (N) of
     the scenario's run, or ``run_error`` (the message) if it failed; ``end_stop`` if the ram
-    struck a stop. The reached impedance: ``measurement`` of the step-force test (its
-    ``verdict``, ``static_stiffness`` N/m, fitted ``dynamic_stiffness`` N/m and ``damping``
-    N s/m). The map: the linear model's critical force gain (A/N) at this K_x and K_v
-    (``critical_force_gain``; ``math.inf`` when none destabilizes it, NaN with
-    ``linear_note`` when the set cannot be linearized), and ``map_critical`` (A/N) at each
-    ``map_stiffness`` (N/m), by the Routh condition (``routh_critical_force_gain``).
-    ``natural_stiffness`` is eq. 5.3 (N/m) and ``damper_coefficient`` eq. 5.6's c
-    (N s^2/m^2, 0 without the damper).
+    struck a stop; ``run`` its own verdict (:class:`~phact.app.run_verdict.RunVerdict`, None
+    when the run could not start). The reached impedance: ``measurement`` of the step-force
+    test with the set's payload (its ``verdict``, ``static_stiffness`` N/m, fitted
+    ``dynamic_stiffness`` N/m and ``damping`` N s/m), the test the map's plane (Table 5-I) is
+    of. The small-signal model at the setting and over the map: ``small_signal``
+    (:class:`~phact.app.small_signal.SmallSignal`), None with ``linear_note`` saying why when
+    the compiled system has no Jacobian at rest. ``natural_stiffness`` is eq. 5.3 (N/m) and
+    ``damper_coefficient`` eq. 5.6's c (N s^2/m^2, 0 without the damper); ``linear_note``
+    also says where the damper is felt.
     """
 
     settings: Settings
@@ -229,60 +228,58 @@ class Outcome:
     sensor_force: np.ndarray
     run_error: str | None
     end_stop: bool
+    run: RunVerdict | None
     measurement: ImpedanceMeasurement
-    critical_force_gain: float
+    small_signal: SmallSignal | None
     linear_note: str | None
     natural_stiffness: float
     damper_coefficient: float
-    map_stiffness: np.ndarray = field(repr=False)
-    map_critical: np.ndarray = field(repr=False)
-    linear_stable: bool | None = None
-    """The linear model's verdict: every closed-loop pole of eq. 5.11 on the linearized set
-    (no spool lag, as the limit) in the left half-plane; None if the set has no linear
-    model. Below ``critical_force_gain`` it is stable; above it, unstable, unless a band of
-    gains closes again (K_v > 0 can open a band between two roots of the Routh condition)."""
 
     @property
     def stable(self) -> bool:
         """The step-force test's verdict is a stable one (``STABLE_VERDICTS``)."""
         return self.measurement.verdict in STABLE_VERDICTS
 
+    @property
+    def map_stiffness(self) -> np.ndarray:
+        """The map's stiffnesses K_x, N/m."""
+        return MAP_STIFFNESSES
 
 
 def _response(scenario: Scenario, actuator: ActuatorParameters, payload: RigidPayload,
               settings: Settings, measured: ImpedanceMeasurement
-              ) -> tuple[SimulationResult | None, str | None]:
+              ) -> tuple[SimulationResult | None, str | None, str | None]:
+    """(the run, the error it failed with, the verdict word of that failure)."""
     if scenario.build is None:  # the step-force scenario is the impedance test's own run
-        return measured.run, None if measured.run is not None else measured.reason
+        if measured.run is None:
+            return None, measured.reason, measured.verdict
+        return measured.run, None, None
     try:
         simulation = scenario.build(actuator, payload, settings)
         recording = Recording(interval=scenario.record_interval)
-        return simulation.run(scenario.duration, recording=recording), None
+        return simulation.run(scenario.duration, recording=recording), None, None
+    except PhysicalRangeError as exc:
+        # A chamber emptied or a state diverged: the run's verdict, as the test words it.
+        text = str(exc)
+        return None, text, CHAMBER_EMPTIED if "emptied" in text else DIVERGED
     except PhactError as exc:
-        # A chamber emptied, or the held state needs more than the supply gives: said on
-        # the page beside the impedance test's numbers, which do not depend on the run.
-        return None, str(exc)
+        # The held state needs more than the supply gives: said on the page beside the
+        # impedance test's numbers, which do not depend on the run.
+        return None, str(exc), None
 
 
-def _linear_limits(actuator: ActuatorParameters, page_set: PageSet, settings: Settings
-                   ) -> tuple[float, np.ndarray, str | None, bool | None]:
+def _small_signal(actuator: ActuatorParameters, page_set: PageSet, settings: Settings
+                  ) -> tuple[SmallSignal | None, str | None]:
     try:
-        lp = linearize(actuator, page_set.payload)
+        model = small_signal(actuator, page_set.payload.mass, settings.stiffness,
+                             settings.damping, settings.force_gain)
     except ParameterError as exc:
-        nan = np.full(MAP_STIFFNESSES.shape, math.nan)
-        return math.nan, nan, f"no linear model for this set: {exc}", None
-    here = critical_force_gain(lp, settings.stiffness, settings.damping).gain
-    poles = impedance_closed_loop(lp, settings.stiffness, settings.damping,
-                                  settings.force_gain, spool_dynamics=False).poles()
-    # The curve by the Routh condition of eq. 5.12's cubic, in closed form: the same limit
-    # as the characteristic polynomial's (both without spool lag), at a fiftieth of the cost.
-    curve = np.array([routh_critical_force_gain(lp, k, settings.damping)[0]
-                      for k in MAP_STIFFNESSES])
+        return None, f"no small-signal model for this set: {exc}"
     note = None
     if actuator.damper_installed:
-        note = ("the linear model is taken at rest, where the damper's |v| v force (eq. 5.6) "
-                "has no slope: the damper is felt only by the non-linear test")
-    return here, curve, note, is_stable(poles)
+        note = ("the small-signal model is taken at rest, where the damper's |v| v force "
+                "(eq. 5.6) has no slope: the damper is felt only by the runs")
+    return model, note
 
 
 def evaluate(page_set: PageSet, settings: Settings) -> Outcome:
@@ -299,24 +296,26 @@ def evaluate(page_set: PageSet, settings: Settings) -> Outcome:
         force_gains=[settings.force_gain], supply_pressures=[actuator.supply_pressure],
         payload_mass=payload.mass)
     (measured,) = measure_impedances([test], keep_runs=scenario.build is None)
-    run, run_error = _response(scenario, actuator, payload, settings, measured)
-    critical, curve, note, linear_stable = _linear_limits(actuator, page_set, settings)
+    run, run_error, failure = _response(scenario, actuator, payload, settings, measured)
+    model, note = _small_signal(actuator, page_set, settings)
+    verdict = None
     if run is None:
         empty = np.zeros(0)
         time = position = setpoint = force = empty
         end_stop = False
+        if failure is not None:
+            verdict = RunVerdict(failure, VERDICTS[failure], math.nan, math.nan, False)
     else:
         time = np.asarray(run.time)
         position = np.asarray(run["position"])
         setpoint = np.asarray(run["command"])
         force = np.asarray(run["sensor_force"])
         end_stop = bool(np.any(np.abs(position) >= actuator.half_stroke * (1.0 - 1e-9)))
+        verdict = run_verdict(time, position, setpoint, end_stop, scenario.drive_frequency)
     return Outcome(
         settings=settings, time=time, position=position, setpoint=setpoint,
-        sensor_force=force, run_error=run_error, end_stop=end_stop, measurement=measured,
-        critical_force_gain=critical, linear_note=note,
+        sensor_force=force, run_error=run_error, end_stop=end_stop, run=verdict,
+        measurement=measured, small_signal=model, linear_note=note,
         natural_stiffness=natural_stiffness(actuator),
-        damper_coefficient=damper_coefficient(actuator), map_stiffness=MAP_STIFFNESSES,
-        map_critical=curve, linear_stable=linear_stable,
+        damper_coefficient=damper_coefficient(actuator),
     )
-

@@ -16,6 +16,14 @@ __all__ = ["parameters"]
 WIDE_CONSOLE = 120
 """From this many columns the sources sit beside the values; below, in a table of their own."""
 
+_THESIS_VIEW = {"lbf/ft**2": "psi"}
+"""Units the thesis-unit column shows otherwise: pressures in psi, as the thesis's text gives
+them (125 psia), not in the lbf/ft^2 its foot columns print (1.8e4)."""
+
+
+def _thesis_view(unit: str) -> str:
+    return _THESIS_VIEW.get(unit, unit)
+
 
 def _quantity(value: float, unit: str) -> str:
     return f"{fmt(value)} {unit_text(unit) if unit else ''}".strip()
@@ -32,10 +40,9 @@ def _field_rows(specs, record) -> list[tuple[str, str, str, str, str]]:
             si, thesis = str(value).lower(), ""
         else:
             si = _quantity(value, spec.si_unit)
-            same = spec.thesis_unit == spec.si_unit
-            thesis = "" if same else _quantity(
-                convert(value, spec.si_unit, spec.thesis_unit), spec.thesis_unit
-            )
+            shown = _thesis_view(spec.thesis_unit)
+            same = shown == spec.si_unit
+            thesis = "" if same else _quantity(convert(value, spec.si_unit, shown), shown)
         rows.append((spec.name, spec.symbol, si, thesis, record.sources.get(spec.name, "")))
     return rows
 
@@ -43,9 +50,12 @@ def _field_rows(specs, record) -> list[tuple[str, str, str, str, str]]:
 def _field_tables(title: str, rows, wide: bool) -> list[Table]:
     """The values with their sources beside them (wide console) or in a second table."""
     values = Table(title=title)
-    values.add_column("field", overflow="fold")
-    for column in ("symbol", "SI", "thesis units"):
-        values.add_column(column, no_wrap=True)
+    # A field name is an identifier: never broken (the numbers wrap at their spaces instead).
+    values.add_column("field", no_wrap=True)
+    values.add_column("symbol", no_wrap=True)
+    # Room for the longest unit whole (ft·lbf/(slug·degR)): a number wraps above its unit.
+    values.add_column("SI", overflow="fold", max_width=14)
+    values.add_column("thesis units", overflow="fold", min_width=18)
     if wide:
         values.add_column("source", ratio=1, min_width=24)
     for row in rows:
@@ -53,7 +63,7 @@ def _field_tables(title: str, rows, wide: bool) -> list[Table]:
     if wide:
         return [values]
     sources = Table(title=f"{title}: sources")
-    sources.add_column("field", overflow="fold")
+    sources.add_column("field", no_wrap=True)
     sources.add_column("source", ratio=1)
     for row in rows:
         sources.add_row(row[0], row[4])
@@ -61,12 +71,18 @@ def _field_tables(title: str, rows, wide: bool) -> list[Table]:
 
 
 def _rows_table(title: str, rows) -> Table:
+    from phact.units import convert
+
     table = Table(title=title)
-    for column in ("name", "symbol", "SI", "thesis units"):
+    table.add_column("name", no_wrap=True)
+    for column in ("symbol", "SI", "thesis units"):
         table.add_column(column)
     for name, symbol, si, si_unit, thesis, thesis_unit in rows:
         # The same number twice says nothing: show the thesis column only where units differ.
-        other = _quantity(thesis, thesis_unit) if thesis_unit != si_unit else ""
+        shown = _thesis_view(thesis_unit)
+        if shown != thesis_unit:
+            thesis = convert(si, si_unit, shown)
+        other = _quantity(thesis, shown) if thesis_unit != si_unit else ""
         table.add_row(name, symbol, _quantity(si, si_unit), other)
     return table
 
@@ -90,11 +106,13 @@ def parameters(
         Path | None,
         typer.Option(
             "--export",
-            help="Also write the set to this TOML file: a starting point for your own actuator.",
+            help="Write the set to this TOML file instead of showing it, named after the "
+            "file: a starting point for your own actuator.",
         ),
     ] = None,
 ) -> None:
-    """Show a parameter set (SI and thesis units, sources), its reference variables and groups."""
+    """Show a parameter set (SI and thesis units, sources), its reference variables and
+    groups; with --export, write it to a file named after it (and print only where)."""
     from phact.parameters import (
         ACTUATOR_FIELDS,
         PAYLOAD_FIELDS,
@@ -114,6 +132,11 @@ def parameters(
 
             write_parameter_set(params, export, payload)
     console = stdout_console()
+    if export is not None:
+        # Quiet: the tables are `phact parameters FILE`'s; an export says what it wrote.
+        console.print(f"Written: {export} (parameter set {export.stem!r}, from {params.name})",
+                      soft_wrap=True)
+        return
     wide = console.width >= WIDE_CONSOLE
     tables = _field_tables(
         f"Parameter set {params.name}", _field_rows(ACTUATOR_FIELDS, params), wide
@@ -125,5 +148,3 @@ def parameters(
     reference = reference_variables(params).as_rows()
     console.print(_rows_table("Reference variables (Table 3-II)", reference))
     console.print(_groups_table(groups.as_rows(), payload is not None))
-    if export is not None:
-        console.print(f"Written: {export}")

@@ -73,7 +73,8 @@ def _simulation_summary(scenario: Path, result: SimulationResult, csv: Path) -> 
 def simulate(
     scenario: Annotated[Path, typer.Argument(help="Scenario TOML file.")],
     out: Annotated[
-        Path | None, typer.Option("--out", "-o", help="CSV to write [default: SCENARIO.csv].")
+        Path | None, typer.Option("--out", "-o", help="CSV to write [default: SCENARIO's name "
+                                  "with .csv, in the working directory].")
     ] = None,
     plot: Annotated[
         Path | None, typer.Option("--plot", help="Also draw the run to this PNG, five panels "
@@ -95,7 +96,9 @@ def simulate(
     from phact.analysis.linear.simulation_stability import predicted_instability
     from phact.scenario import load_scenario
 
-    csv = out if out is not None else scenario.with_suffix(".csv")
+    # By default in the working directory, never beside the scenario (a shipped example's
+    # folder is the repository's, or the installed package's).
+    csv = out if out is not None else Path(f"{scenario.stem}.csv")
     with user_errors(), within_limits(max_steps, max_memory):
         loaded = load_scenario(scenario)
         warning = predicted_instability(loaded.simulation)

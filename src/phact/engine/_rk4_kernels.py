@@ -179,6 +179,13 @@ def steps(y, start, mode, p, t0, dt, n_steps, record_every, out, k1, k2, k3, k4,
                 keep(t + dt, y, p, current, command, force, friction, out, row, summarize,
                      samples)
                 row += 1
+    if (not summarize and status == 0.0 and done > 0 and until_record != record_every
+            and row < capacity):
+        # The record interval need not divide the run: its last step is kept too, so that a
+        # run's record ends at its duration (plan() leaves a row for it).
+        keep(t0 + (done - 1) * dt + dt, y, p, current, command, force, friction, out, row,
+             summarize, samples)
+        row += 1
     if summarize:
         close_summary(t0 + done * dt, y, current, force, summary, samples, row,
                       record_every * dt, band, status, done)

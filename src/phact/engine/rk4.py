@@ -99,6 +99,8 @@ class RK4:
             )
         n_steps = round(duration / self.step)
         record_every = max(1, round(recording.spacing(duration) / self.step))
+        # The first row, one every record_every steps, and the last step's (a run that
+        # stops early, or one whose record interval does not divide it, ends on a row).
         rows = n_steps // record_every + 1 + 1
         return n_steps, record_every, rows
 

@@ -12,7 +12,6 @@ the damper at the set's opening inside the force loop).
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Mapping
 from typing import Any
@@ -28,7 +27,7 @@ from phact.components import REQUIRED, Component, component_class, kinds
 from phact.errors import ParameterError
 from phact.units import parse_quantity, si_unit
 
-__all__ = ["DEFAULT_PARTS", "PARTS", "part_tables_toml", "read_parts"]
+__all__ = ["DEFAULT_PARTS", "PARTS", "part_tables", "read_parts"]
 
 PARTS = ("valve", "orifice", "chamber", "line", "supply", "friction", "damper")
 """The parts, as the tables and the ActuatorParameters fields that hold them."""
@@ -137,24 +136,27 @@ def read_parts(document: Mapping[str, Any], label: str,
     return parts, sources
 
 
-def part_tables_toml(parts: Mapping[str, Component], sources: Mapping[str, str],
-                     uncertainties: Mapping[str, float] | None = None) -> list[str]:
-    """TOML lines of the parts that are not the thesis's defaults (SI units written out)."""
-    lines: list[str] = []
+def part_tables(parts: Mapping[str, Component], sources: Mapping[str, str],
+                uncertainties: Mapping[str, float] | None = None
+                ) -> dict[str, dict[str, Any]]:
+    """The tables of the parts that are not the thesis's defaults, as a set's file writes
+    them: ``{part: {"kind": KIND, key: {"value": "<SI> <unit>", "source": ...,
+    ["uncertainty": ...]}}}``, in the parts' and their keys' order."""
+    tables: dict[str, dict[str, Any]] = {}
     for part in PARTS:
         component = parts[part]
         if component == DEFAULT_PARTS[part]():
             continue
-        lines += ["", f"[{part}]", f"kind = {json.dumps(component.KIND)}"]
+        table: dict[str, Any] = {"kind": component.KIND}
         for key in component.KEYS:
             value = float(getattr(component, key.target))
             unit = si_unit(key.quantity.dimension) if key.quantity else ""
-            text = f"{value:.9g} {unit}".strip()
-            source = sources.get(f"{part}.{key.name}", "default")
+            entry = {"value": f"{value:.9g} {unit}".strip(),
+                     "source": sources.get(f"{part}.{key.name}", "default")}
             sigma = (uncertainties or {}).get(f"{part}.{key.name}")
-            also = ("" if sigma is None else
-                    f", uncertainty = {json.dumps(f'{sigma:.9g} {unit}'.strip())}")
-            lines.append(f"{key.name} = {{ value = {json.dumps(text)}, source = "
-                         f"{json.dumps(source)}{also} }}")
-    return lines
+            if sigma is not None:
+                entry["uncertainty"] = f"{sigma:.9g} {unit}".strip()
+            table[key.name] = entry
+        tables[part] = table
+    return tables
 

@@ -59,6 +59,7 @@ __all__ = [
     "measure_chunk",
     "measure_impedance",
     "measure_impedances",
+    "read_verdict",
     "toward_centre",
 ]
 
@@ -253,15 +254,19 @@ def _detrended_half_range(time: np.ndarray, values: np.ndarray) -> float:
     return _half_range(values - (slope * time + intercept))
 
 
-def _verdict(time: np.ndarray, deflection: np.ndarray, hit_stop: bool) -> tuple[str, float]:
-    """(verdict, late half-amplitude) of a deflection record (see ``VERDICTS``)."""
+def read_verdict(time: np.ndarray, deflection: np.ndarray, hit_stop: bool,
+                 scale: float | None = None) -> tuple[str, float]:
+    """(verdict, late half-amplitude, m) of any record of a deflection [m] against time [s]
+    (see ``VERDICTS``), by the step-force test's rules: the last 30 % of the window against
+    the 30 % before it, settled within 5 % of ``scale`` (the peak |deflection| unless
+    given: the motion the run was asked to make)."""
     end = time[-1]
     late = time >= (1.0 - LATE_FRACTION) * end
     mid = (time >= (1.0 - 2.0 * LATE_FRACTION) * end) & ~late
     late_amplitude = _half_range(deflection[late])
     if hit_stop:
         return END_STOP, late_amplitude
-    peak = float(np.max(np.abs(deflection)))
+    peak = float(np.max(np.abs(deflection))) if scale is None else float(scale)
     if peak <= STUCK_DEFLECTION:
         return NEVER_MOVED, late_amplitude
     if late_amplitude <= SETTLED_BAND * peak:
@@ -304,7 +309,7 @@ def _analyse(test: ImpedanceTest, run, keep_run: bool) -> ImpedanceMeasurement:
     position = np.asarray(run["position"])
     deflection = position - test.position
     hit_stop = bool(np.any(np.abs(position) >= test.actuator.half_stroke * (1.0 - 1e-9)))
-    verdict, late_amplitude = _verdict(time, deflection, hit_stop)
+    verdict, late_amplitude = read_verdict(time, deflection, hit_stop)
     if test.natural and verdict in (GROWS, LIMIT_CYCLE):
         # Zero current and a closed valve feed no energy in: what looks like growth is the
         # leakage creep, stopped and restarted by stiction.
