@@ -291,6 +291,38 @@ def test_a_dense_full_grid_is_drawn_as_cells_and_a_sparse_one_as_markers():
     assert _as_image(rows[20:]) is None
 
 
+def test_a_dense_maps_legend_shows_the_colours_its_cells_are_drawn_in(tmp_path, monkeypatch):
+    """Settled cells are shaded in Blues by their stiffness, so the legend's "settled" is a
+    blue square, not the green dot of a sparse panel's marker (issue 23, item 6)."""
+    from matplotlib.colors import to_rgba
+
+    from phact.analysis.testbench.impedance_map import ImpedanceMap
+    from phact.report import figures_map
+    from phact.report.figures_map import SETTLED_CELL, VERDICT_STYLE
+
+    stiffnesses, gains = np.geomspace(1e3, 1e5, 20), np.geomspace(1e-6, 1e-3, 20)
+    rows = [{"stiffness": k, "force_gain": g, "damping": 0.0, "supply_pressure": 8.6e5,
+             "verdict": "settled" if g < 1e-4 else "grows", "settled": g < 1e-4,
+             "measured_stiffness": 0.5 * k} for k in stiffnesses for g in gains]
+    captured = {}
+    original = figures_map._region_legend
+
+    def spy(fig, rows, width, cells=False, markers=True):
+        original(fig, rows, width, cells, markers)
+        captured["handles"] = {h.get_label(): h for h in fig.legends[-1].legend_handles}
+
+    monkeypatch.setattr(figures_map, "_region_legend", spy)
+    figures_map.plot_map_grid(ImpedanceMap(rows=rows, payload_mass=4.67, duration=3.0),
+                              tmp_path / "map.png")
+    handles = captured["handles"]
+    settled = [h for label, h in handles.items() if label.startswith("settled")]
+    assert len(settled) == 1
+    assert to_rgba(settled[0].get_color()) == pytest.approx(to_rgba(SETTLED_CELL))
+    assert to_rgba(settled[0].get_color()) != to_rgba(VERDICT_STYLE["settled"]["color"])
+    grows = [h for label, h in handles.items() if label.startswith("grows")]
+    assert [to_rgba(h.get_color()) for h in grows] == [to_rgba(VERDICT_STYLE["grows"]["color"])]
+
+
 # ----- the commands ---------------------------------------------------------------------------
 
 

@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib import colormaps
 from matplotlib.colors import ListedColormap, LogNorm
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
@@ -35,7 +36,7 @@ from phact.report.canvas import canvas as _canvas
 from phact.report.canvas import figure_title as _title
 from phact.units import convert
 
-__all__ = ["VERDICT_STYLE", "plot_impedance_map", "plot_map_grid"]
+__all__ = ["SETTLED_CELL", "VERDICT_STYLE", "plot_impedance_map", "plot_map_grid"]
 
 _LBF_FT = convert(1.0, "N/m", "lbf/ft")
 _LBF_S_FT = convert(1.0, "N*s/m", "lbf*s/ft")
@@ -251,8 +252,8 @@ def _draw_markers(ax: Axes, rows: list[dict[str, Any]]) -> None:
                 linestyle="none", markersize=6, **options)
 
 
-def _draw_region(ax: Axes, rows: list[dict[str, Any]], title: str) -> None:
-    """Verdicts in the (K_x, K_aK_F) plane: markers, or cells for a dense grid."""
+def _draw_region(ax: Axes, rows: list[dict[str, Any]], title: str) -> bool:
+    """Verdicts in the (K_x, K_aK_F) plane: markers, or cells for a dense grid (True)."""
     image = _as_image(rows)
     if image is None:
         _draw_markers(ax, rows)
@@ -267,16 +268,38 @@ def _draw_region(ax: Axes, rows: list[dict[str, Any]], title: str) -> None:
     _secondary_y(ax, _MA_LBF, "(mA/lbf)")
     ax.grid(True, which="both", alpha=0.25)
     ax.set_title(title, fontsize=9)
+    return image is not None
 
 
-def _region_legend(fig: Figure, rows: list[dict[str, Any]], width: float) -> None:
-    """The verdicts' markers under the panels, as many to a line as ``width`` (in) holds."""
+SETTLED_CELL = colormaps["Blues"](0.6)
+"""The legend's colour for a settled cell: a mid shade of the Blues its static stiffness is
+drawn in (the colour bar under the panel gives the shade's stiffness)."""
+
+
+def _cell_handle(verdict: str, style: dict[str, Any]) -> Line2D:
+    """A square of the colour a dense panel's cell of ``verdict`` is drawn in."""
+    if verdict == SETTLED:
+        return Line2D([], [], linestyle="none", marker="s", markersize=8,
+                      color=SETTLED_CELL, label=f"{SETTLED} (cell: shade of its stiffness)")
+    return Line2D([], [], linestyle="none", marker="s", markersize=8, color=style["color"],
+                  label=f"{style['label']} (cell)")
+
+
+def _region_legend(fig: Figure, rows: list[dict[str, Any]], width: float,
+                   cells: bool = False, markers: bool = True) -> None:
+    """The verdicts under the panels, as many to a line as ``width`` (in) holds: the
+    markers of sparse panels, and the cells' colours where a panel is dense (a settled cell
+    is blue, shaded by its stiffness, not the settled marker's green)."""
     seen = {r["verdict"] for r in rows}
     handles = []
     for verdict, style in VERDICT_STYLE.items():
-        if verdict in seen:
+        if verdict not in seen:
+            continue
+        if markers:
             options = {k: v for k, v in style.items() if k != "label"}
             handles.append(Line2D([], [], linestyle="none", **options, label=style["label"]))
+        if cells:
+            handles.append(_cell_handle(verdict, style))
     columns = max(1, min(len(handles), int(width / 1.7)))
     fig.legend(handles=handles, loc="outside lower center", ncol=columns, fontsize=8)
 
@@ -294,11 +317,10 @@ def plot_map_grid(grid: ImpedanceMap, path: Path, title: str = "Impedance map") 
     size = (width * len(dampings) + 1.0, height * len(supplies) + 0.8)
     fig = _canvas(title, size)
     axes = np.atleast_2d(fig.subplots(len(supplies), len(dampings), squeeze=False))
-    for i, supply in enumerate(supplies):
-        for j, damping in enumerate(dampings):
-            _draw_region(axes[i][j], panels[(supply, damping)], f"{supply * _PSI:.3g} psia, "
-                         f"K_v = {damping * _LBF_S_FT:g} lbf s/ft")
-    _region_legend(fig, grid.rows, size[0])
+    drawn = [_draw_region(axes[i][j], panels[(supply, damping)],
+                          f"{supply * _PSI:.3g} psia, K_v = {damping * _LBF_S_FT:g} lbf s/ft")
+             for i, supply in enumerate(supplies) for j, damping in enumerate(dampings)]
+    _region_legend(fig, grid.rows, size[0], cells=any(drawn), markers=not all(drawn))
     with atomic_path(path) as partial:  # whole figures only, if interrupted
         fig.savefig(partial, dpi=_DPI, format=Path(path).suffix.lstrip(".") or "png")
     return Path(path)
@@ -320,6 +342,7 @@ def plot_impedance_map(rep: Reproduction, path: Path) -> Path:
     _draw_damping(top[1], rep, supplies[0])
     _draw_natural(top[2], rep)
     below = np.atleast_2d(panels[1].subplots(len(supplies), columns, squeeze=False))
+    drawn = []
     for i, supply in enumerate(supplies):
         for j in range(columns):
             ax = below[i][j]
@@ -330,9 +353,10 @@ def plot_impedance_map(rep: Reproduction, path: Path) -> Path:
                     and r["damping"] == dampings[j]]
             fine = [r for r in plane.rows if math.isclose(r["supply_pressure"], supply)
                     and r["damping"] == dampings[j]]
-            _draw_region(ax, fine or rows, f"stable region, {supply * _PSI:.3g} psia, K_v = "
-                         f"{dampings[j] * _LBF_S_FT:g} lbf s/ft")
-    _region_legend(panels[1], grid.rows + plane.rows, 4.6 * columns)
+            drawn.append(_draw_region(ax, fine or rows, f"stable region, {supply * _PSI:.3g} "
+                                      f"psia, K_v = {dampings[j] * _LBF_S_FT:g} lbf s/ft"))
+    _region_legend(panels[1], grid.rows + plane.rows, 4.6 * columns, cells=any(drawn),
+                   markers=not all(drawn))
     with atomic_path(path) as partial:  # whole figures only, if interrupted
         fig.savefig(partial, dpi=_DPI, format=Path(path).suffix.lstrip(".") or "png")
     return Path(path)
