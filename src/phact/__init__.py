@@ -43,7 +43,10 @@ _PUBLIC = {
     "phact.model.linear": ("closed_loop", "loop_transfer_function", "open_loop"),
     "phact.analysis.linear.linearize": ("OperatingPoint", "linearize"),
     "phact.analysis.linear.stability": ("critical_gain",),
-    "phact.analysis.linear.impedance": ("critical_force_gain",),
+    "phact.analysis.linear.impedance": (
+        "critical_force_gain", "impedance_closed_loop", "port_static_stiffness",
+    ),
+    "phact.analysis.linear.passivity": ("actuator_port", "continuous_margin", "z_width"),
     "phact.analysis.linear.frf_data": ("read_frequency_response",),
     "phact.analysis.linear.frf_fit": ("fit_velocity_response",),
     # the non-linear model on a virtual test bench (chapter 5)
@@ -101,9 +104,11 @@ __all__ = [
     "Step",
     "Tabulated",
     "TetheredPayload",
+    "actuator_port",
     "available_parameter_sets",
     "closed_loop",
     "cluster_executor",
+    "continuous_margin",
     "convert",
     "critical_force_gain",
     "critical_gain",
@@ -111,6 +116,7 @@ __all__ = [
     "fit_velocity_response",
     "frequency_experiment",
     "identify",
+    "impedance_closed_loop",
     "impedance_map",
     "kinds",
     "linearize",
@@ -125,6 +131,7 @@ __all__ = [
     "natural_stiffness",
     "open_loop",
     "parse_scenario",
+    "port_static_stiffness",
     "read_frequency_response",
     "read_time_series",
     "reference_variables",
@@ -134,6 +141,7 @@ __all__ = [
     "sweep",
     "time_series_experiment",
     "write_identified_set",
+    "z_width",
 ]
 """Every public name; each is loaded from its module (``_PUBLIC``) on first use."""
 
@@ -163,8 +171,13 @@ if TYPE_CHECKING:  # for type checkers and editors; at run time the names load o
     from phact.analysis.laws.air_spring import natural_stiffness
     from phact.analysis.linear.frf_data import read_frequency_response
     from phact.analysis.linear.frf_fit import fit_velocity_response
-    from phact.analysis.linear.impedance import critical_force_gain
+    from phact.analysis.linear.impedance import (
+        critical_force_gain,
+        impedance_closed_loop,
+        port_static_stiffness,
+    )
     from phact.analysis.linear.linearize import OperatingPoint, linearize
+    from phact.analysis.linear.passivity import actuator_port, continuous_margin, z_width
     from phact.analysis.linear.stability import critical_gain
     from phact.analysis.testbench.damping_test import measure_damping
     from phact.analysis.testbench.frequency_test import simulate_frequency_response

@@ -28,6 +28,7 @@ from phact.analysis.testbench.impedance_test import (
     STABLE_VERDICTS,
     VERDICTS,
     ImpedanceMeasurement,
+    ImpedanceTest,
     measure_impedances,
 )
 from phact.analysis.testbench.verdicts import CHAMBER_EMPTIED, DIVERGED
@@ -67,6 +68,7 @@ __all__ = [
     "evaluate",
     "release_displacement",
     "scenario_settings",
+    "scenario_simulation",
 ]
 
 
@@ -246,6 +248,30 @@ class Outcome:
         return MAP_STIFFNESSES
 
 
+def _payload(page_set: PageSet) -> RigidPayload:
+    return RigidPayload(mass=page_set.payload.mass, damping=page_set.payload.damping)
+
+
+def _impedance_test(actuator: ActuatorParameters, payload: RigidPayload,
+                    settings: Settings) -> ImpedanceTest:
+    (test,) = impedance_tests(
+        actuator, stiffnesses=[settings.stiffness], dampings=[settings.damping],
+        force_gains=[settings.force_gain], supply_pressures=[actuator.supply_pressure],
+        payload_mass=payload.mass)
+    return test
+
+
+def scenario_simulation(page_set: PageSet, settings: Settings) -> Simulation:
+    """The Simulation of the run shown for ``settings`` on ``page_set`` (the step-force
+    scenario's is the impedance test's own); ParameterError where it cannot be built."""
+    scenario = _scenario(settings.scenario)
+    actuator = actuator_for(page_set, settings)
+    payload = _payload(page_set)
+    if scenario.build is None:
+        return _impedance_test(actuator, payload, settings).simulation()
+    return scenario.build(actuator, payload, settings)
+
+
 def _response(scenario: Scenario, actuator: ActuatorParameters, payload: RigidPayload,
               settings: Settings, measured: ImpedanceMeasurement
               ) -> tuple[SimulationResult | None, str | None, str | None]:
@@ -290,11 +316,8 @@ def evaluate(page_set: PageSet, settings: Settings) -> Outcome:
     """
     scenario = _scenario(settings.scenario)
     actuator = actuator_for(page_set, settings)
-    payload = RigidPayload(mass=page_set.payload.mass, damping=page_set.payload.damping)
-    (test,) = impedance_tests(
-        actuator, stiffnesses=[settings.stiffness], dampings=[settings.damping],
-        force_gains=[settings.force_gain], supply_pressures=[actuator.supply_pressure],
-        payload_mass=payload.mass)
+    payload = _payload(page_set)
+    test = _impedance_test(actuator, payload, settings)
     (measured,) = measure_impedances([test], keep_runs=scenario.build is None)
     run, run_error, failure = _response(scenario, actuator, payload, settings, measured)
     model, note = _small_signal(actuator, page_set, settings)

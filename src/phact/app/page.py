@@ -4,25 +4,31 @@ One page per browser session (:func:`build_page`). The sliders are in the thesis
 (lbf/ft, lbf s/ft, mA/lbf, psia), converted to SI for the model; a slider's change is acted
 on when it is let go (``value_throttled``), so a drag costs one evaluation. The page reads
 only the shipped parameter sets, by name, and files uploaded to it (a FileInput, validated by
-phact's loader); no field takes a path.
+phact's loader); no field takes a path. Its verdicts each name the run or the model they are
+of (:mod:`phact.app.verdict_table`), the map is shaded by the same small-signal model as its
+verdict row, and the tuned settings download as a scenario and as a parameter set
+(:mod:`phact.app.export`). The layout is a wrapping flex box: controls beside the map and the
+numbers on a wide screen, one column on a phone (the page's template sets the viewport).
 """
 
 from __future__ import annotations
 
 import html
+import io
 import math
 from typing import Any
 
 import numpy as np
 
-from phact.analysis.testbench.verdicts import SETTLED, STILL_DRIFTING, STILL_RINGING
+from phact.app.export import parameter_set_export, scenario_export
 from phact.app.model import SCENARIOS, Outcome, Settings, actuator_for, evaluate
 from phact.app.sets import PageSet, load_page_set, page_sets, read_uploaded_set
+from phact.app.verdict_table import VERDICT_COLOURS, numbers_html
 from phact.errors import PhactError
 from phact.extras import require
 from phact.units import convert
 
-__all__ = ["CSS_CLASSES", "build_page", "display_settings"]
+__all__ = ["CSS_CLASSES", "PAGE_TEMPLATE", "build_page", "display_settings", "page_document"]
 
 CSS_CLASSES = {
     "numbers": "phact-numbers",
@@ -34,15 +40,30 @@ CSS_CLASSES = {
     "force_gain": "phact-force-gain",
     "supply": "phact-supply",
     "opening": "phact-opening",
+    "controls": "phact-controls",
+    "map": "phact-map",
+    "export_scenario": "phact-export-scenario",
+    "export_parameters": "phact-export-parameters",
 }
 """The CSS class of each element a test (or a user's stylesheet) finds the page by."""
 
 RESPONSE_SOURCE = "phact-response"
 MAP_LIMIT_SOURCE = "phact-map-limit"
+MAP_UNSTABLE_SOURCE = "phact-map-unstable"
 MAP_POINT_SOURCE = "phact-map-point"
 MAP_NATURAL_SOURCE = "phact-map-natural"
-"""Names of the Bokeh data sources: the response, the map's force-gain limit, its point and
-the open-loop air column's stiffness."""
+"""Names of the Bokeh data sources: the response, the map's force-gain limit, its unstable
+cells, its point and the open-loop air column's stiffness."""
+
+PAGE_TEMPLATE = """{% extends base %}
+{% block preamble %}{{ super() }}
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<style>body { margin: 0; }</style>
+{% endblock %}
+{% block contents %}{{ embed(roots.page) }}{% endblock %}
+"""
+"""The page's HTML: Panel's own, with the viewport a phone needs to lay it out at its width
+(without it a phone draws the page 980 px wide and zooms out)."""
 
 _LBF_FT = convert(1.0, "N/m", "lbf/ft")
 _LBF_S_FT = convert(1.0, "N*s/m", "lbf*s/ft")
@@ -53,8 +74,6 @@ _LBF = convert(1.0, "N", "lbf")
 
 GAIN_RANGE_MA_LBF = (1e-3, 10.0)
 """The force-gain slider's and the map's range, mA/lbf: Table 5-I's 0.001 to 3 and beyond."""
-
-_VERDICT_COLOURS = {SETTLED: "green", STILL_RINGING: "green", STILL_DRIFTING: "olive"}
 
 
 def display_settings(settings: Settings) -> dict[str, float]:
@@ -68,73 +87,68 @@ def display_settings(settings: Settings) -> dict[str, float]:
     }
 
 
-def _value(number: float, digits: int = 4) -> str:
-    if math.isnan(number):
-        return "—"
-    if math.isinf(number):
-        return "none"
-    return f"{number:.{digits}g}"
-
-
-def _numbers_html(outcome: Outcome, page_set: PageSet) -> str:
-    """The numbers, as an HTML table: SI beside the thesis's units."""
-    m = outcome.measurement
-    s = outcome.settings
-    linear = outcome.linear_stable
-    linear_text = ("no linear model" if linear is None else
-                   "stable" if linear else "unstable")
-    limit = (f"{_value(outcome.critical_force_gain)} A/N",
-             f"{_value(outcome.critical_force_gain * _MA_LBF)} mA/lbf")
-    if math.isinf(outcome.critical_force_gain):
-        limit = ("none: stable at every force gain", "")
-    rows = [
-        ("stability verdict (step-force test)",
-         f"<b>{html.escape(m.verdict)}</b>: {html.escape(m.reason)}", ""),
-        ("static stiffness F/x reached", f"{_value(m.static_stiffness)} N/m",
-         f"{_value(m.static_stiffness * _LBF_FT)} lbf/ft"),
-        ("fitted stiffness K", f"{_value(m.dynamic_stiffness)} N/m",
-         f"{_value(m.dynamic_stiffness * _LBF_FT)} lbf/ft"),
-        ("fitted damping B", f"{_value(m.damping)} N s/m",
-         f"{_value(m.damping * _LBF_S_FT)} lbf s/ft"),
-        ("asked: K_x, K_v", f"{_value(s.stiffness)} N/m, {_value(s.damping)} N s/m",
-         f"{_value(s.stiffness * _LBF_FT)} lbf/ft, {_value(s.damping * _LBF_S_FT)} lbf s/ft"),
-        ("linear model's force-gain limit", *limit),
-        ("linear model's verdict", html.escape(linear_text), ""),
-        ("air column's stiffness (eq. 5.3)", f"{_value(outcome.natural_stiffness)} N/m",
-         f"{_value(outcome.natural_stiffness * _LBF_FT)} lbf/ft"),
-        ("damper coefficient c (eq. 5.6)", f"{_value(outcome.damper_coefficient)} N s²/m²", ""),
-    ]
-    body = "".join(f"<tr><td>{name}</td><td>{si}</td><td>{thesis}</td></tr>"
-                   for name, si, thesis in rows)
-    notes = [f"payload: {html.escape(page_set.payload_source)}"]
-    if s.scenario == "hold a mass" and outcome.position.size:
-        notes.append(f"released {outcome.position[0] * _IN:.3g} in from the set-point (1 in, "
-                     "or nearer where the chambers cannot hold K_x x)")
-    if outcome.run_error:
-        notes.append(f"the scenario's run failed: {html.escape(outcome.run_error)}")
-    if outcome.end_stop:
-        notes.append("the ram struck an end stop in the scenario's run")
-    if outcome.linear_note:
-        notes.append(html.escape(outcome.linear_note))
-    return (f"<table class='phact-table'><tr><th></th><th>SI</th><th>thesis units</th></tr>"
-            f"{body}</table><p>" + "<br>".join(notes) + "</p>")
-
-
 def _response_data(outcome: Outcome) -> dict[str, Any]:
     return {"time": outcome.time, "position": outcome.position * _IN,
             "setpoint": outcome.setpoint * _IN, "force": outcome.sensor_force * _LBF}
 
 
-def _limit_data(outcome: Outcome) -> dict[str, Any]:
-    top = GAIN_RANGE_MA_LBF[1]
-    # No limit (stable at every gain) is drawn at the top of the map, NaN leaves a gap.
-    gains = np.minimum(outcome.map_critical * _MA_LBF, top)
-    return {"stiffness": outcome.map_stiffness * _LBF_FT, "gain": gains}
+def _edges(centres: np.ndarray) -> np.ndarray:
+    """Cell edges (geometric midpoints, the ends half a step out) of log-spaced centres."""
+    logs = np.log(centres)
+    middle = 0.5 * (logs[1:] + logs[:-1])
+    return np.exp(np.concatenate([[2 * logs[0] - middle[0]], middle,
+                                  [2 * logs[-1] - middle[-1]]]))
+
+
+def _crossing(gains: np.ndarray, growth: np.ndarray, i: int) -> float:
+    """Where the growth changes sign between gains ``i`` and ``i + 1``, interpolated in log."""
+    a, b = growth[i], growth[i + 1]
+    share = a / (a - b)
+    return float(np.exp(np.log(gains[i]) + share * (np.log(gains[i + 1]) - np.log(gains[i]))))
+
+
+def _unstable_bands(gains: np.ndarray, growth: np.ndarray) -> list[tuple[float, float]]:
+    """(bottom, top) of each run of unstable gains in one column of the map, A/N."""
+    unstable = growth > 0.0
+    bottom, top = gains[0] / 1.2, gains[-1] * 1.2
+    bands, start = [], None
+    for i, now in enumerate(unstable):
+        if now and start is None:
+            start = bottom if i == 0 else _crossing(gains, growth, i - 1)
+        if not now and start is not None:
+            bands.append((start, _crossing(gains, growth, i - 1)))
+            start = None
+    if start is not None:
+        bands.append((start, top))
+    return bands
+
+
+def _map_data(outcome: Outcome) -> tuple[dict[str, Any], dict[str, Any]]:
+    """The small-signal model's unstable cells (quads, one per run of unstable gains in a
+    column) and its limit line (the first crossing at each K_x, a gap where none), in lbf/ft
+    and mA/lbf."""
+    model = outcome.small_signal
+    quads: dict[str, list[float]] = {"left": [], "right": [], "bottom": [], "top": []}
+    limit: dict[str, list[float]] = {"stiffness": [], "gain": []}
+    if model is None:
+        return quads, limit
+    edges = _edges(model.map_stiffness) * _LBF_FT
+    for j, stiffness in enumerate(model.map_stiffness):
+        bands = _unstable_bands(model.map_force_gain, model.map_growth[:, j])
+        for bottom, top in bands:
+            quads["left"].append(edges[j])
+            quads["right"].append(edges[j + 1])
+            quads["bottom"].append(bottom * _MA_LBF)
+            quads["top"].append(top * _MA_LBF)
+        limit["stiffness"].append(stiffness * _LBF_FT)
+        first = bands[0][0] * _MA_LBF if bands else math.nan
+        limit["gain"].append(min(max(first, GAIN_RANGE_MA_LBF[0]), GAIN_RANGE_MA_LBF[1]))
+    return quads, limit
 
 
 def _point_data(outcome: Outcome) -> dict[str, Any]:
     s = outcome.settings
-    colour = _VERDICT_COLOURS.get(outcome.measurement.verdict, "red")
+    colour = VERDICT_COLOURS.get(outcome.measurement.verdict, "red")
     return {"stiffness": [s.stiffness * _LBF_FT], "gain": [s.force_gain * _MA_LBF],
             "colour": [colour], "verdict": [outcome.measurement.verdict]}
 
@@ -144,42 +158,55 @@ def _figures(bokeh_models: Any, plotting: Any) -> tuple[Any, ...]:
         name=RESPONSE_SOURCE, data={"time": [], "position": [], "setpoint": [], "force": []})
     limit = bokeh_models.ColumnDataSource(name=MAP_LIMIT_SOURCE,
                                           data={"stiffness": [], "gain": []})
+    unstable = bokeh_models.ColumnDataSource(
+        name=MAP_UNSTABLE_SOURCE, data={"left": [], "right": [], "bottom": [], "top": []})
     point = bokeh_models.ColumnDataSource(
         name=MAP_POINT_SOURCE, data={"stiffness": [], "gain": [], "colour": [], "verdict": []})
-    position = plotting.figure(height=260, sizing_mode="stretch_width",
-                               title="response: position", x_axis_label="time, s",
+    natural = bokeh_models.ColumnDataSource(name=MAP_NATURAL_SOURCE,
+                                            data={"stiffness": [], "gain": []})
+    position = plotting.figure(height=220, sizing_mode="stretch_width",
+                               title="the run shown: position", x_axis_label="time, s",
                                y_axis_label="position, in")
     position.line("time", "setpoint", source=response, color="gray", line_dash="dashed",
                   legend_label="set-point")
     position.line("time", "position", source=response, color="navy", legend_label="ram")
     position.legend.location = "top_right"
-    force = plotting.figure(height=200, sizing_mode="stretch_width", x_range=position.x_range,
-                            title="load cell force", x_axis_label="time, s",
+    force = plotting.figure(height=170, sizing_mode="stretch_width", x_range=position.x_range,
+                            title="the run shown: load cell force", x_axis_label="time, s",
                             y_axis_label="force, lbf")
     force.line("time", "force", source=response, color="firebrick")
     impedance_map = plotting.figure(
-        height=360, width=420, x_axis_type="log", y_axis_type="log",
+        height=340, sizing_mode="stretch_width", x_axis_type="log", y_axis_type="log",
         x_range=(10.0, 10_000.0), y_range=GAIN_RANGE_MA_LBF,
-        title="impedance map: K_x against K_aK_F", x_axis_label="stiffness K_x, lbf/ft",
-        y_axis_label="force gain K_aK_F, mA/lbf")
-    impedance_map.varea(x="stiffness", y1="gain", y2=GAIN_RANGE_MA_LBF[1], source=limit,
-                        fill_color="red", fill_alpha=0.12,
-                        legend_label="unstable (linear model)")
+        title="impedance map: K_x against K_aK_F (the set's payload)",
+        x_axis_label="stiffness K_x, lbf/ft", y_axis_label="force gain K_aK_F, mA/lbf")
+    impedance_map.quad(left="left", right="right", bottom="bottom", top="top", source=unstable,
+                       fill_color="red", fill_alpha=0.14, line_alpha=0.0,
+                       legend_label="unstable, small-signal model")
     impedance_map.line("stiffness", "gain", source=limit, color="red",
-                       legend_label="force-gain limit")
-    natural = bokeh_models.ColumnDataSource(name=MAP_NATURAL_SOURCE,
-                                            data={"stiffness": [], "gain": []})
+                       legend_label="its force-gain limit")
     impedance_map.line("stiffness", "gain", source=natural, color="gray", line_dash="dotted",
                        legend_label="air column alone (eq. 5.3)")
     impedance_map.scatter("stiffness", "gain", source=point, size=12, color="colour",
-                          legend_label="this setting (colour: the test's verdict)")
+                          line_color="black",
+                          legend_label="this setting: step-force test's verdict")
     impedance_map.legend.location = "bottom_left"
     impedance_map.legend.label_text_font_size = "8pt"
-    return response, limit, point, natural, position, force, impedance_map
+    impedance_map.legend.background_fill_alpha = 0.7
+    return response, limit, unstable, point, natural, position, force, impedance_map
+
+
+def page_document(page: Any) -> Any:
+    """``page`` (from :func:`build_page`) in the page's template (:data:`PAGE_TEMPLATE`)."""
+    pn = require("app")
+    template = pn.Template(PAGE_TEMPLATE)
+    template.add_panel("page", page)
+    return template
 
 
 def build_page() -> Any:
-    """The page for one browser session: controls on the left, plots and numbers beside."""
+    """The page for one browser session: controls, then the map and the numbers, then the
+    run's plots, wrapping into one column on a narrow screen."""
     pn = require("app")
     from bokeh import models as bokeh_models
     from bokeh import plotting
@@ -190,34 +217,38 @@ def build_page() -> Any:
     sets[names[0]] = first
     scenario_name = next(iter(SCENARIOS))
     scenario = SCENARIOS[scenario_name]
+    wide = {"sizing_mode": "stretch_width"}
 
-    set_select = pn.widgets.Select(label="parameter set", options=list(names), value=names[0])
+    set_select = pn.widgets.Select(label="parameter set", options=list(names), value=names[0],
+                                   **wide)
     upload = pn.widgets.FileInput(accept=".toml", multiple=False,
-                                  css_classes=[CSS_CLASSES["upload"]])
+                                  css_classes=[CSS_CLASSES["upload"]], **wide)
     upload_status = pn.pane.HTML("upload a parameter set (TOML, as `phact parameters "
                                  "--export` writes it)",
-                                 css_classes=[CSS_CLASSES["upload_status"]])
+                                 css_classes=[CSS_CLASSES["upload_status"]], **wide)
     scenario_select = pn.widgets.Select(label="scenario", options=list(SCENARIOS),
-                                        value=scenario_name)
-    description = pn.pane.HTML(html.escape(scenario.description))
+                                        value=scenario_name, **wide)
+    description = pn.pane.HTML(html.escape(scenario.description), **wide)
     gain_format = bokeh_models.CustomJSTickFormatter(code="return (10 ** tick).toPrecision(3)")
     stiffness = pn.widgets.FloatSlider(
         label="stiffness K_x, lbf/ft", start=10.0, end=3000.0, step=10.0,
-        css_classes=[CSS_CLASSES["stiffness"]])
+        css_classes=[CSS_CLASSES["stiffness"]], **wide)
     damping = pn.widgets.FloatSlider(label="damping K_v, lbf s/ft", start=0.0, end=20.0,
-                                     step=0.5, css_classes=[CSS_CLASSES["damping"]])
+                                     step=0.5, css_classes=[CSS_CLASSES["damping"]], **wide)
     force_gain = pn.widgets.FloatSlider(
         label="force gain K_aK_F, mA/lbf (log scale)", start=math.log10(GAIN_RANGE_MA_LBF[0]),
         end=math.log10(GAIN_RANGE_MA_LBF[1]), step=0.01, format=gain_format,
-        css_classes=[CSS_CLASSES["force_gain"]])
+        css_classes=[CSS_CLASSES["force_gain"]], **wide)
     supply = pn.widgets.FloatSlider(label="supply pressure P_s, psia", start=30.0, end=150.0,
-                                    step=1.0, css_classes=[CSS_CLASSES["supply"]])
+                                    step=1.0, css_classes=[CSS_CLASSES["supply"]], **wide)
     damper = pn.widgets.Checkbox(label="hydraulic damper fitted", value=False)
     opening = pn.widgets.FloatSlider(label="damper opening a_d, fraction of A_d*", start=0.05,
-                                     end=1.0, step=0.01, css_classes=[CSS_CLASSES["opening"]])
-    numbers = pn.pane.HTML("", css_classes=[CSS_CLASSES["numbers"]], sizing_mode="stretch_width")
-    error = pn.pane.HTML("", css_classes=[CSS_CLASSES["error"]], styles={"color": "#b00"})
-    response, limit, point, natural, position_plot, force_plot, map_plot = _figures(
+                                     end=1.0, step=0.01, css_classes=[CSS_CLASSES["opening"]],
+                                     **wide)
+    numbers = pn.pane.HTML("", css_classes=[CSS_CLASSES["numbers"]], **wide)
+    error = pn.pane.HTML("", css_classes=[CSS_CLASSES["error"]], styles={"color": "#b00"},
+                         **wide)
+    response, limit, unstable, point, natural, position_plot, force_plot, map_plot = _figures(
         bokeh_models, plotting)
 
     def current() -> PageSet:
@@ -238,20 +269,42 @@ def build_page() -> Any:
             force_gain=10.0 ** force_gain.value / _MA_LBF, supply_pressure=supply.value / _PSI,
             damper_installed=damper.value, damper_opening=opening.value)
 
+    def export_scenario() -> io.StringIO:
+        _, text = scenario_export(current(), settings_now(), set_select.value in names)
+        return io.StringIO(text)
+
+    def export_parameters() -> io.StringIO:
+        _, text = parameter_set_export(current(), settings_now())
+        return io.StringIO(text)
+
+    scenario_download = pn.widgets.FileDownload(
+        callback=export_scenario, filename="hold_a_mass.toml", label="export as scenario",
+        css_classes=[CSS_CLASSES["export_scenario"]], **wide)
+    parameters_download = pn.widgets.FileDownload(
+        callback=export_parameters, filename=f"{names[0]}_tuned.toml",
+        label="export as parameter set", css_classes=[CSS_CLASSES["export_parameters"]],
+        **wide)
+
     def refresh(*_: Any) -> None:
         page_set = current()
+        settings = settings_now()
         try:
-            outcome = evaluate(page_set, settings_now())
+            outcome = evaluate(page_set, settings)
+            scenario_download.filename = scenario_export(
+                page_set, settings, set_select.value in names)[0]
+            parameters_download.filename = parameter_set_export(page_set, settings)[0]
         except PhactError as exc:
             error.object = html.escape(f"error: {exc}")
             return
         error.object = ""
         response.data = _response_data(outcome)
-        limit.data = _limit_data(outcome)
+        quads, line = _map_data(outcome)
+        unstable.data = quads
+        limit.data = line
         point.data = _point_data(outcome)
         natural.data = {"stiffness": [outcome.natural_stiffness * _LBF_FT] * 2,
                         "gain": list(GAIN_RANGE_MA_LBF)}
-        numbers.object = _numbers_html(outcome, page_set)
+        numbers.object = numbers_html(outcome, page_set)
 
     def scenario_defaults(*_: Any) -> None:
         chosen = SCENARIOS[scenario_select.value]
@@ -308,12 +361,20 @@ def build_page() -> Any:
     refresh()
 
     controls = pn.Column(
-        "## phact: tune the impedance controller",
+        pn.pane.HTML("<h3 style='margin:4px 0'>phact: tune the impedance controller</h3>",
+                     **wide),
         set_select, upload, upload_status, scenario_select, description,
-        stiffness, damping, force_gain, supply, damper, opening, error, width=340)
-    plots = pn.Column(
+        stiffness, damping, force_gain, supply, damper, opening,
+        pn.Row(scenario_download, parameters_download, **wide), error,
+        css_classes=[CSS_CLASSES["controls"]], min_width=280, max_width=360,
+        sizing_mode="stretch_width", styles={"flex": "1 1 300px"})
+    plot_map = pn.pane.Bokeh(map_plot, css_classes=[CSS_CLASSES["map"]], min_width=300,
+                             sizing_mode="stretch_width", styles={"flex": "1 1 380px"})
+    numbers.styles = {"flex": "1 1 340px"}
+    numbers.min_width = 300
+    main = pn.Column(
+        pn.FlexBox(plot_map, numbers, flex_wrap="wrap", sizing_mode="stretch_width"),
         pn.pane.Bokeh(position_plot, sizing_mode="stretch_width"),
         pn.pane.Bokeh(force_plot, sizing_mode="stretch_width"),
-        pn.Row(pn.pane.Bokeh(map_plot), numbers, sizing_mode="stretch_width"),
-        sizing_mode="stretch_width")
-    return pn.Row(controls, plots, sizing_mode="stretch_width")
+        min_width=300, sizing_mode="stretch_width", styles={"flex": "999 1 600px"})
+    return pn.FlexBox(controls, main, flex_wrap="wrap", sizing_mode="stretch_width")

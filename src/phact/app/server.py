@@ -64,12 +64,12 @@ def serve(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, allow_origins: Seq
     if not host:
         raise ParameterError("host", host, 'must name an address to listen on, e.g. "127.0.0.1"')
     pn = require("app")
-    from phact.app.page import build_page
+    from phact.app.page import build_page, page_document
 
     warm = warm_kernels()
     url = f"http://{host}:{port}/"
     if ready is not None:
         ready(url, warm)
-    pn.serve({"/": build_page}, address=host, port=port, show=False, title="phact",
+    pn.serve({"/": lambda: page_document(build_page())}, address=host, port=port, show=False, title="phact",
              allow_websocket_origin=origins(host, port, allow_origins), start=True,
              print_url=False)
