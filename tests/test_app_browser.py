@@ -188,8 +188,8 @@ def test_an_uploaded_set_is_checked_on_the_page(served):
 
     url, chromium, _ = served
     good = parameter_set_toml(load_parameter_set("thesis1983"))
-    bad = good.replace('discharge_coefficient = { value = "0.65"',
-                       'discharge_coefficient = { value = "1.5"')
+    bad = good.replace('discharge_coefficient = {value = "0.65"',
+                       'discharge_coefficient = {value = "1.5"')
     assert bad != good
     status = f".{CSS_CLASSES['upload_status']}"
     with sync_playwright() as playwright:

@@ -14,11 +14,20 @@ import pytest
 
 from phact.analysis.linear.impedance import (
     critical_force_gain,
-    marginal_stiffness,
+    impedance_closed_loop,
     static_stiffness,
 )
 from phact.analysis.linear.linearize import linearize
-from phact.analysis.testbench.impedance_test import disturbance_for, measure_impedance
+from phact.analysis.linear.passivity import actuator_port
+from phact.analysis.testbench.compiled_sheet import FORCE_GAIN_SEARCH
+from phact.analysis.testbench.impedance_test import (
+    STABLE_VERDICTS,
+    disturbance_for,
+    measure_impedance,
+    read_verdict,
+)
+from phact.analysis.testbench.port import rest_simulation
+from phact.analysis.testbench.small_signal import stability_limit
 from phact.app import (
     SCENARIOS,
     evaluate,
@@ -117,35 +126,124 @@ def test_response_is_figure_5_6s_release(hold, thesis_set):
     assert outcome.run_error is None and not outcome.end_stop
 
 
-def test_linear_limit_is_phacts_critical_force_gain(thesis_set):
-    # K_x = 2050 lbf/ft is above the marginal stiffness (stable at every gain below it), so
-    # the linear model limits its force gain: the bungee example uses half the limit.
+def test_small_signal_limit_is_the_linear_models_with_the_spool_lag(thesis_set):
+    # On thesis1983 the compiled system's port at rest is the linear model of eqs. 4.3-4.5
+    # with the spool's lag: the page's limit at the bungee's K_x = 2050 lbf/ft, K_v = 10
+    # lbf s/ft is critical_force_gain(spool_dynamics=True) within the 0.1 % the page's
+    # bisection resolves (measured 0.06 %).
     settings = scenario_settings("track against a bungee", thesis_set.actuator.supply_pressure)
     outcome = evaluate(thesis_set, settings)
     lp = linearize(actuator_for(thesis_set, settings), thesis_set.payload)
-    assert settings.stiffness > marginal_stiffness(lp, settings.damping)
-    limit = critical_force_gain(lp, settings.stiffness, settings.damping).gain
-    assert outcome.critical_force_gain == pytest.approx(limit, rel=1e-12)
-    # The example takes half of Table 4-I's limit, 0.0294 mA/lbf; linearizing the actuator
-    # set gives 0.0302 (its C_air and leakage differ from Table 4-I's by a few %).
-    assert settings.force_gain == pytest.approx(0.5 * limit, rel=0.05)
-    assert outcome.linear_stable is True
-    # The verdict from the closed loop's poles changes sides at the limit (1 % either way).
+    limit = critical_force_gain(lp, settings.stiffness, settings.damping,
+                                spool_dynamics=True).gain
+    model = outcome.small_signal
+    assert model.critical_force_gain == pytest.approx(limit, rel=0.002)
+    # The spool's lag lowers the limit below the no-lag one (0.0302 mA/lbf): the example's
+    # 0.0147 mA/lbf is still below both.
+    no_lag = critical_force_gain(lp, settings.stiffness, settings.damping).gain
+    assert limit < no_lag and settings.force_gain < limit
+    assert model.stable
+    # The verdict from the loop's poles changes sides at the limit (1 % either way).
     below = evaluate(thesis_set, dataclasses.replace(settings, force_gain=0.99 * limit))
     above = evaluate(thesis_set, dataclasses.replace(settings, force_gain=1.01 * limit))
-    assert below.linear_stable is True and above.linear_stable is False
-    # The map's curve (Routh's closed form) is the same limit, from the polynomial's roots.
-    curve = [critical_force_gain(lp, k, settings.damping).gain for k in outcome.map_stiffness]
-    assert math.isinf(curve[0]) and math.isinf(outcome.map_critical[0])  # 10 lbf/ft
-    np.testing.assert_allclose(outcome.map_critical, curve, rtol=1e-6)
+    assert below.small_signal.stable and not above.small_signal.stable
+    # The map's cells are the same model: each growth is the largest pole real part of the
+    # linear port (actuator_port with the spool's lag) under F_d = -K_x x - K_v v.
+    for i, j in ((0, 0), (20, 30), (40, 40), (25, 12)):
+        port = actuator_port(lp, model.map_force_gain[i], spool_dynamics=True)
+        poles = port.loop_poles(model.map_stiffness[j], settings.damping)
+        assert model.map_growth[i, j] == pytest.approx(np.max(poles.real), rel=1e-5, abs=1e-6)
 
 
-def test_below_marginal_stiffness_no_force_gain_destabilizes(hold, thesis_set):
+def test_at_1430_lbf_ft_and_1_ma_lbf_the_map_the_verdict_and_the_test_agree(thesis_set):
+    """The issue's case: the map shaded it unstable, the table said "stable" (a no-lag model)
+    and the step-force test found a limit cycle. With the spool's lag the small-signal model
+    is unstable there (a pair growing at 2.2 1/s), as its map cell and the test say."""
+    settings = dataclasses.replace(
+        scenario_settings("hold a mass", thesis_set.actuator.supply_pressure),
+        stiffness=1430.0 * LBF_FT, force_gain=convert(1.0, "mA/lbf", "A/N"))
+    outcome = evaluate(thesis_set, settings)
+    model = outcome.small_signal
+    assert not model.stable and model.growth > 0.0
+    lp = linearize(actuator_for(thesis_set, settings), thesis_set.payload)
+    loop = impedance_closed_loop(lp, settings.stiffness, settings.damping, settings.force_gain,
+                                 spool_dynamics=True)
+    assert model.growth == pytest.approx(np.max(loop.poles().real), rel=1e-4)
+    i = int(np.argmin(np.abs(np.log(model.map_force_gain / settings.force_gain))))
+    j = int(np.argmin(np.abs(np.log(model.map_stiffness / settings.stiffness))))
+    assert model.map_growth[i, j] > 0.0  # the cell the point sits in is shaded
+    assert outcome.measurement.verdict not in STABLE_VERDICTS
+    # The run shown (the hold) is read by the same rules, and oscillates as the test does.
+    assert outcome.run.verdict not in STABLE_VERDICTS
+
+
+def test_the_verdict_shown_is_that_of_the_run_shown(thesis_set):
+    # Catching a mass at its own setting (518 lbf/ft, K_v = 0, 0.1 mA/lbf): the caught mass
+    # is brought to rest, while the step-force test with the set's 0.32 slug payload (another
+    # run) ends in a limit cycle. The page's first verdict is the catch's.
+    settings = scenario_settings("catch a mass", thesis_set.actuator.supply_pressure)
+    outcome = evaluate(thesis_set, settings)
+    assert outcome.run.verdict == "settled"
+    assert outcome.measurement.verdict == "limit cycle"
+    verdict, late = read_verdict(outcome.time, outcome.position - outcome.setpoint, False)
+    assert (outcome.run.verdict, outcome.run.late_amplitude) == (verdict, late)
+    # The step-force scenario's run is the test's own: one verdict for both.
+    step = evaluate(thesis_set, scenario_settings("step force",
+                                                  thesis_set.actuator.supply_pressure))
+    assert step.run.verdict == step.measurement.verdict == "settled"
+
+
+def test_a_tracking_runs_verdict_is_read_about_its_periodic_response(thesis_set):
+    # Against the bungee the set-point sweeps +-2 in at 0.05 Hz: that motion is no limit
+    # cycle. Taken out (a constant and five harmonics of 0.05 Hz), what is left late is
+    # within 5 % of the travel at the example's setting; at 0.2 mA/lbf, far above the
+    # small-signal limit (0.025), the loop oscillates over the whole travel.
+    settings = scenario_settings("track against a bungee", thesis_set.actuator.supply_pressure)
+    outcome = evaluate(thesis_set, settings)
+    assert outcome.run.tracking
+    assert outcome.run.scale == pytest.approx(0.5 * np.ptp(outcome.position), rel=1e-12)
+    assert outcome.run.verdict in STABLE_VERDICTS
+    assert outcome.run.late_amplitude < 0.05 * outcome.run.scale
+    wild = evaluate(thesis_set, dataclasses.replace(settings,
+                                                    force_gain=convert(0.2, "mA/lbf", "A/N")))
+    assert wild.run.verdict not in STABLE_VERDICTS
+    assert not wild.small_signal.stable
+
+
+def test_the_rig_sets_limit_comes_from_the_compiled_port():
+    # thesis1983_rig's jet-pipe valve and lines are outside eqs. 4.3-4.5: the page's model
+    # is the compiled system's port. At K_x = 10 lbf/ft and no K_v the loop is nearly pure
+    # force feedback, whose limit at rest phact reproduce finds at 0.109 mA/lbf, 85 Hz
+    # (rig_force_loop, Section 4.4.2): the map's limit there agrees within that search's 1 %.
+    rig = load_page_set("thesis1983_rig")
+    settings = dataclasses.replace(
+        scenario_settings("step force", rig.actuator.supply_pressure),
+        stiffness=10.0 * LBF_FT, damping=0.0)
+    outcome = evaluate(rig, settings)
+    model = outcome.small_signal
+    assert model is not None and outcome.linear_note is None
+    actuator = actuator_for(rig, settings)
+    force_loop = stability_limit(
+        lambda gain: rest_simulation(actuator, ImpedanceController(Step(0.0), 0.0, gain),
+                                     rig.payload.mass), *FORCE_GAIN_SEARCH, rtol=0.01)
+    assert force_loop.found
+    assert model.critical_force_gain == pytest.approx(force_loop.gain, rel=0.015)
+    # A limit curve across the map: finite at every stiffness up to 10,000 lbf/ft.
+    assert np.all(np.any(model.map_growth > 0.0, axis=0))
+    assert np.all(np.isfinite(model.map_growth))
+
+
+def test_no_force_gain_on_the_map_destabilizes_the_hold(hold, thesis_set):
+    # 300 lbf/ft with 5 lbf s/ft on the 0.32 slug payload: with the spool's lag too, the
+    # dominant poles go to the zeros of eq. 5.13 as K_aK_F grows; the linear model finds no
+    # critical gain at all, and the page none up to the map's 10 mA/lbf.
     settings, outcome = hold
     lp = linearize(actuator_for(thesis_set, settings), thesis_set.payload)
-    assert settings.stiffness < marginal_stiffness(lp, settings.damping)
-    assert outcome.critical_force_gain == math.inf
-    assert outcome.linear_stable is True
+    assert math.isinf(critical_force_gain(lp, settings.stiffness, settings.damping,
+                                          spool_dynamics=True).gain)
+    assert math.isinf(outcome.small_signal.critical_force_gain)
+    assert outcome.small_signal.stable
+    assert np.all(outcome.small_signal.map_growth[:, 0] < 0.0)  # 10 lbf/ft: every gain
 
 
 def test_air_column_stiffness_follows_the_supply_slider(hold, thesis_set):
@@ -168,6 +266,7 @@ def test_damper_opening_slider_is_eq_5_6(hold, thesis_set):
     assert full.damper_coefficient > 0.0
     assert half.damper_coefficient == pytest.approx(4.0 * full.damper_coefficient, rel=1e-12)
     assert full.linear_note is not None and "damper" in full.linear_note
+    assert full.small_signal is not None  # said, not refused
 
 
 def test_hold_releases_nearer_where_the_chambers_cannot_hold_one_inch(thesis_set):
@@ -241,7 +340,7 @@ def test_an_uploaded_set_is_validated_by_phacts_loader():
 @pytest.mark.parametrize(("content", "field"), [
     (b"not = [toml", None),
     (parameter_set_toml(load_parameter_set("thesis1983")).replace(
-        'discharge_coefficient = { value = "0.65"', 'discharge_coefficient = { value = "1.5"')
+        'discharge_coefficient = {value = "0.65"', 'discharge_coefficient = {value = "1.5"')
      .encode(), "discharge_coefficient"),
     (b"x" * 1_000_001, "file"),
 ])

@@ -176,9 +176,9 @@ def _figures(bokeh_models: Any, plotting: Any) -> tuple[Any, ...]:
                             y_axis_label="force, lbf")
     force.line("time", "force", source=response, color="firebrick")
     impedance_map = plotting.figure(
-        height=340, sizing_mode="stretch_width", x_axis_type="log", y_axis_type="log",
+        height=320, sizing_mode="stretch_width", x_axis_type="log", y_axis_type="log",
         x_range=(10.0, 10_000.0), y_range=GAIN_RANGE_MA_LBF,
-        title="impedance map: K_x against K_aK_F (the set's payload)",
+        title="impedance map, the set's payload",
         x_axis_label="stiffness K_x, lbf/ft", y_axis_label="force gain K_aK_F, mA/lbf")
     impedance_map.quad(left="left", right="right", bottom="bottom", top="top", source=unstable,
                        fill_color="red", fill_alpha=0.14, line_alpha=0.0,
@@ -366,7 +366,7 @@ def build_page() -> Any:
         set_select, upload, upload_status, scenario_select, description,
         stiffness, damping, force_gain, supply, damper, opening,
         pn.Row(scenario_download, parameters_download, **wide), error,
-        css_classes=[CSS_CLASSES["controls"]], min_width=280, max_width=360,
+        css_classes=[CSS_CLASSES["controls"]], min_width=280, max_width=400,
         sizing_mode="stretch_width", styles={"flex": "1 1 300px"})
     plot_map = pn.pane.Bokeh(map_plot, css_classes=[CSS_CLASSES["map"]], min_width=300,
                              sizing_mode="stretch_width", styles={"flex": "1 1 380px"})

@@ -70,6 +70,6 @@ def serve(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, allow_origins: Seq
     url = f"http://{host}:{port}/"
     if ready is not None:
         ready(url, warm)
-    pn.serve({"/": lambda: page_document(build_page())}, address=host, port=port, show=False, title="phact",
-             allow_websocket_origin=origins(host, port, allow_origins), start=True,
-             print_url=False)
+    pn.serve({"/": lambda: page_document(build_page())}, address=host, port=port, show=False,
+             title="phact", allow_websocket_origin=origins(host, port, allow_origins),
+             start=True, print_url=False)
