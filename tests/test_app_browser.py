@@ -25,6 +25,7 @@ from phact.app.page import CSS_CLASSES, RESPONSE_SOURCE
 from phact.app.server import DEFAULT_HOST, origins
 from phact.cli import app
 
+runner = CliRunner()
 ROOT = Path(__file__).resolve().parent.parent
 
 STARTUP_TIMEOUT = 600.0
@@ -216,6 +217,147 @@ def test_an_uploaded_set_is_checked_on_the_page(served):
         finally:
             browser.close()
     assert "uploaded: mine.toml" in options
+
+
+def _open(playwright, chromium: str, url: str, **context):
+    """A page of a fresh headless chromium at ``url``, loaded; (browser, page, problems)."""
+    browser = playwright.chromium.launch(executable_path=chromium,
+                                         args=["--no-sandbox", "--disable-gpu"])
+    page = browser.new_page(**context)
+    problems: list[str] = []
+    page.on("console", lambda message: problems.append(message.text)
+            if message.type == "error" else None)
+    page.on("pageerror", lambda error: problems.append(str(error)))
+    page.goto(url)
+    page.wait_for_function(_READY, timeout=UPDATE_TIMEOUT * 1000)
+    page.locator(f".{CSS_CLASSES['numbers']} table").wait_for(timeout=UPDATE_TIMEOUT * 1000)
+    return browser, page, problems
+
+
+def _box(page, css: str) -> dict:
+    box = page.locator(f".{CSS_CLASSES[css]}").first.bounding_box()
+    assert box is not None, css
+    return box
+
+
+@pytest.mark.slow
+def test_the_page_fits_a_phone(served):
+    """390 px wide, as a phone lays it out (is_mobile honours the page's viewport): no
+    zoomed-out desktop page, no sideways scrolling, sliders the width of the screen."""
+    from playwright.sync_api import sync_playwright
+
+    url, chromium, _ = served
+    with sync_playwright() as playwright:
+        browser, page, problems = _open(
+            playwright, chromium, url, viewport={"width": 390, "height": 844},
+            is_mobile=True, has_touch=True, device_scale_factor=2)
+        try:
+            shown = page.evaluate("() => ({inner: window.innerWidth, scale: "
+                                  "window.visualViewport.scale, wide: "
+                                  "document.documentElement.scrollWidth})")
+            slider = _box(page, "stiffness")
+            boxes = {css: _box(page, css) for css in ("controls", "map", "numbers")}
+            button = page.locator(f".{CSS_CLASSES['export_parameters']} button").bounding_box()
+        finally:
+            browser.close()
+    # Without the viewport a phone lays the page out 980 px wide and zooms out to fit.
+    assert shown == {"inner": 390, "scale": 1, "wide": 390}
+    assert slider["width"] >= 300  # most of the screen: a thumb can move it
+    for css, box in boxes.items():
+        assert box["x"] >= 0 and box["x"] + box["width"] <= 390 + 0.5, (css, box)
+    # One column: the map and the numbers under the controls.
+    assert boxes["map"]["y"] >= boxes["controls"]["y"] + boxes["controls"]["height"] - 1
+    assert button is not None and button["x"] + button["width"] <= 390
+    assert problems == [], problems
+
+
+@pytest.mark.slow
+def test_at_1280_by_800_the_numbers_and_the_maps_axis_are_above_the_fold(served):
+    from playwright.sync_api import sync_playwright
+
+    url, chromium, _ = served
+    with sync_playwright() as playwright:
+        browser, page, problems = _open(playwright, chromium, url,
+                                        viewport={"width": 1280, "height": 800})
+        try:
+            table = page.locator(f".{CSS_CLASSES['numbers']} table").bounding_box()
+            plot = _box(page, "map")
+            wide = page.evaluate("() => document.documentElement.scrollWidth")
+        finally:
+            browser.close()
+    assert table is not None
+    assert table["y"] + table["height"] <= 800, table  # every verdict and number in view
+    assert plot["y"] + plot["height"] <= 800, plot  # the map with its K_x axis
+    assert wide <= 1280
+    assert problems == [], problems
+
+
+@pytest.mark.slow
+def test_the_verdict_shown_is_that_of_the_run_shown_in_the_browser(served):
+    """Catching a mass (Fig. 5-8): the run on the screen settles while the step-force test
+    with the set's payload ends in a limit cycle; the page says each of its own run."""
+    from playwright.sync_api import sync_playwright
+
+    url, chromium, _ = served
+    with sync_playwright() as playwright:
+        browser, page, problems = _open(playwright, chromium, url,
+                                        viewport={"width": 1280, "height": 800})
+        try:
+            before = _numbers(page)
+            page.locator("select").nth(1).select_option("catch a mass")
+            deadline = time.monotonic() + UPDATE_TIMEOUT
+            numbers = _numbers(page)
+            while "catch a mass" not in numbers and time.monotonic() < deadline:
+                time.sleep(0.2)
+                numbers = _numbers(page)
+        finally:
+            browser.close()
+    assert "hold a mass" in before
+    flat = " ".join(numbers.split())
+    assert re.search(r"the run shown \(catch a mass, non-linear model\) settled", flat), flat
+    assert re.search(r"step-force test \(Section 5.5.1, the set's payload, non-linear "
+                     r"model\) limit cycle", flat), flat
+    assert "small-signal model at rest (the map's shading)" in flat
+    assert problems == [], problems
+
+
+@pytest.mark.slow
+def test_the_tuned_settings_download_and_load(served, tmp_path):
+    """Both exports of the page as it opens (holding a mass), downloaded in the browser and
+    read back by the commands a user would run on them."""
+    from playwright.sync_api import sync_playwright
+
+    from phact.parameters import load_parameter_set
+    from phact.scenario import load_scenario
+
+    url, chromium, _ = served
+    saved = {}
+    with sync_playwright() as playwright:
+        browser, page, problems = _open(playwright, chromium, url,
+                                        viewport={"width": 1280, "height": 800})
+        try:
+            position = page.evaluate(f"() => Array.from({_DATA}.position)")
+            for css in ("export_scenario", "export_parameters"):
+                with page.expect_download(timeout=UPDATE_TIMEOUT * 1000) as download:
+                    page.locator(f".{CSS_CLASSES[css]} button").click()
+                target = tmp_path / download.value.suggested_filename
+                download.value.save_as(target)
+                saved[css] = target
+        finally:
+            browser.close()
+    assert saved["export_scenario"].name == "hold_a_mass.toml"
+    assert saved["export_parameters"].name == "thesis1983_tuned.toml"
+    run = runner.invoke(app, ["simulate", str(saved["export_scenario"]), "--out",
+                              str(tmp_path / "run.csv")])
+    assert run.exit_code == 0, run.output
+    again = load_scenario(saved["export_scenario"]).run()
+    # The page's response is in inches; the file reruns the very run.
+    assert list(again["position"] * 39.37007874015748) == pytest.approx(position, rel=1e-12,
+                                                                     abs=1e-12)
+    shown = runner.invoke(app, ["parameters", str(saved["export_parameters"])])
+    assert shown.exit_code == 0, shown.output
+    assert load_parameter_set(saved["export_parameters"]).name == "thesis1983_tuned"
+    assert problems == [], problems
 
 
 def test_ci_installs_chromium_then_runs_the_readmes_test_command():

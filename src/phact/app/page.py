@@ -368,8 +368,9 @@ def build_page() -> Any:
         pn.Row(scenario_download, parameters_download, **wide), error,
         css_classes=[CSS_CLASSES["controls"]], min_width=280, max_width=400,
         sizing_mode="stretch_width", styles={"flex": "1 1 300px"})
-    plot_map = pn.pane.Bokeh(map_plot, css_classes=[CSS_CLASSES["map"]], min_width=300,
-                             sizing_mode="stretch_width", styles={"flex": "1 1 380px"})
+    plot_map = pn.Column(pn.pane.Bokeh(map_plot, sizing_mode="stretch_width"),
+                         css_classes=[CSS_CLASSES["map"]], min_width=300,
+                         sizing_mode="stretch_width", styles={"flex": "1 1 380px"})
     numbers.styles = {"flex": "1 1 340px"}
     numbers.min_width = 300
     main = pn.Column(
