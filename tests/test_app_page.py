@@ -88,3 +88,46 @@ def test_display_settings_are_the_thesis_units():
     assert shown["stiffness"] == pytest.approx(518.0, rel=1e-12)
     assert shown["supply"] == pytest.approx(125.0, rel=1e-12)
     assert shown["force_gain"] == pytest.approx(np.log10(0.1), rel=1e-12)
+
+
+def _source(page, name: str):
+    from bokeh.models import ColumnDataSource
+
+    for pane in page.select(pn.pane.Bokeh):
+        for source in pane.object.select({"type": ColumnDataSource}):
+            if source.name == name:
+                return source
+    raise AssertionError(f"no {name} source on the page")
+
+
+def test_each_verdict_names_its_run_or_model_and_the_map_is_shaded_by_the_same_model(page):
+    from phact.app.page import MAP_LIMIT_SOURCE, MAP_UNSTABLE_SOURCE
+
+    numbers = _pane(page, CSS_CLASSES["numbers"]).object
+    for said in ("the run shown (hold a mass, non-linear model)",
+                 "step-force test (Section 5.5.1, the set's payload, non-linear model)",
+                 "small-signal model at rest (the map's shading)"):
+        assert said in numbers
+    # K_x = 1430 lbf/ft at 1 mA/lbf: the small-signal row says unstable, and the point sits
+    # in a shaded cell (a quad spans it), above the limit line at that stiffness.
+    _let_go(_widget(page, pn.widgets.FloatSlider, "stiffness"), 1430.0)
+    numbers = _pane(page, CSS_CLASSES["numbers"]).object
+    assert "<b>unstable</b>" in numbers
+    quads = _source(page, MAP_UNSTABLE_SOURCE).data
+    inside = [left <= 1430.0 <= right and bottom <= 1.0 <= top
+              for left, right, bottom, top in zip(quads["left"], quads["right"],
+                                                  quads["bottom"], quads["top"], strict=True)]
+    assert any(inside)
+    line = _source(page, MAP_LIMIT_SOURCE).data
+    below = np.interp(np.log(1430.0), np.log(line["stiffness"]), line["gain"])
+    assert below < 1.0  # the first crossing at 1430 lbf/ft: 0.041 mA/lbf
+    assert below == pytest.approx(0.0406, rel=0.15)  # interpolated between the map's cells
+
+
+def test_the_export_buttons_are_named_after_what_they_write(page):
+    downloads = {w.label: w for w in page.select(pn.widgets.FileDownload)}
+    assert downloads["export as scenario"].filename == "hold_a_mass.toml"
+    assert downloads["export as parameter set"].filename == "thesis1983_tuned.toml"
+    scenario = _widget(page, pn.widgets.Select, "scenario")
+    scenario.value = "catch a mass"
+    assert downloads["export as scenario"].filename == "catch_a_mass.toml"

@@ -28,7 +28,8 @@ from phact.parameters.export import parameter_set_toml
 from phact.signals.base import SIGNAL_VALUE
 from phact.units import QuantityKind, si_unit
 
-__all__ = ["parameter_set_export", "scenario_export"]
+__all__ = ["TUNED_SOURCE", "parameter_set_export", "parameter_set_filename", "scenario_export",
+           "scenario_filename"]
 
 TUNED_SOURCE = "tuned on phact app's page from {label}"
 """The source of each field the page changed (supply pressure, damper), in an export."""
@@ -82,6 +83,16 @@ def _stem(label: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", stem) or "uploaded"
 
 
+def scenario_filename(settings: Settings) -> str:
+    """The file name the run shown is exported under: its scenario's (``hold_a_mass.toml``)."""
+    return f"{_stem(settings.scenario)}.toml"
+
+
+def parameter_set_filename(page_set: PageSet) -> str:
+    """The file name the tuned set is exported under, and its name: ``<set>_tuned.toml``."""
+    return f"{_stem(page_set.label)}_tuned.toml"
+
+
 def scenario_export(page_set: PageSet, settings: Settings, shipped: bool) -> tuple[str, str]:
     """(file name, TOML text) of the run shown as a scenario file; ``shipped`` says whether
     the set is one of phact's (named) or an upload (its file expected beside the scenario)."""
@@ -117,14 +128,14 @@ def scenario_export(page_set: PageSet, settings: Settings, shipped: bool) -> tup
         "pressure_right": f"{float(initial.pressure_right)!r} Pa",
         "spool_position": f"{float(initial.spool_position)!r} m",
     }
-    return f"{_stem(settings.scenario)}.toml", tomlkit.dumps(document)
+    return scenario_filename(settings), tomlkit.dumps(document)
 
 
 def parameter_set_export(page_set: PageSet, settings: Settings) -> tuple[str, str]:
     """(file name, TOML text) of the set at the page's supply pressure and damper, named
     after its file (``<set>_tuned``), each changed field's source saying so."""
     actuator = actuator_for(page_set, settings)
-    name = f"{_stem(page_set.label)}_tuned"
+    name = parameter_set_filename(page_set)[:-len(".toml")]
     source = TUNED_SOURCE.format(label=page_set.label)
     sources = dict(actuator.sources)
     sources.update(dict.fromkeys(_changed(actuator, page_set), source))
@@ -134,4 +145,4 @@ def parameter_set_export(page_set: PageSet, settings: Settings) -> tuple[str, st
                    f"{'fitted' if actuator.damper_installed else 'removed'} at opening "
                    f"{actuator.damper_opening:g}.")
     text = parameter_set_toml(tuned, page_set.payload, description, name=name)
-    return f"{name}.toml", text
+    return parameter_set_filename(page_set), text

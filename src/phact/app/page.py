@@ -20,7 +20,12 @@ from typing import Any
 
 import numpy as np
 
-from phact.app.export import parameter_set_export, scenario_export
+from phact.app.export import (
+    parameter_set_export,
+    parameter_set_filename,
+    scenario_export,
+    scenario_filename,
+)
 from phact.app.model import SCENARIOS, Outcome, Settings, actuator_for, evaluate
 from phact.app.sets import PageSet, load_page_set, page_sets, read_uploaded_set
 from phact.app.verdict_table import VERDICT_COLOURS, numbers_html
@@ -269,13 +274,21 @@ def build_page() -> Any:
             force_gain=10.0 ** force_gain.value / _MA_LBF, supply_pressure=supply.value / _PSI,
             damper_installed=damper.value, damper_opening=opening.value)
 
-    def export_scenario() -> io.StringIO:
-        _, text = scenario_export(current(), settings_now(), set_select.value in names)
+    def exported(make: Any) -> io.StringIO:
+        try:
+            _, text = make()
+        except PhactError as exc:
+            # A run that cannot be built (a held state beyond the supply) is no file.
+            error.object = html.escape(f"not exported: {exc}")
+            return io.StringIO(f"# not exported: {exc}\n")
         return io.StringIO(text)
 
+    def export_scenario() -> io.StringIO:
+        return exported(lambda: scenario_export(current(), settings_now(),
+                                                set_select.value in names))
+
     def export_parameters() -> io.StringIO:
-        _, text = parameter_set_export(current(), settings_now())
-        return io.StringIO(text)
+        return exported(lambda: parameter_set_export(current(), settings_now()))
 
     scenario_download = pn.widgets.FileDownload(
         callback=export_scenario, filename="hold_a_mass.toml", label="export as scenario",
@@ -288,11 +301,10 @@ def build_page() -> Any:
     def refresh(*_: Any) -> None:
         page_set = current()
         settings = settings_now()
+        scenario_download.filename = scenario_filename(settings)
+        parameters_download.filename = parameter_set_filename(page_set)
         try:
             outcome = evaluate(page_set, settings)
-            scenario_download.filename = scenario_export(
-                page_set, settings, set_select.value in names)[0]
-            parameters_download.filename = parameter_set_export(page_set, settings)[0]
         except PhactError as exc:
             error.object = html.escape(f"error: {exc}")
             return
