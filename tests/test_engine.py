@@ -178,6 +178,27 @@ def test_a_run_shorter_than_the_default_step_is_one_step(thesis) -> None:
     assert result.time[-1] == pytest.approx(1e-4, rel=1e-12)
 
 
+def test_a_run_ends_at_its_duration_whatever_its_record_interval(thesis, payload) -> None:
+    """70 steps of 0.1 ms recorded every 0.3 ms (3 steps): 23 samples after the first end at
+    6.9 ms, so the last step (7 ms) is kept too (issue 23: `duration = "1 s"` ended at
+    0.9996 s). What was recorded before is untouched: the run recorded every step has the
+    same samples there, bit for bit, and the same end."""
+    sim = _moving(thesis, payload)
+    solver = RK4(step=1e-4)
+    every_third = sim.run(7e-3, solver, Recording(interval=3e-4))
+    every_step = sim.run(7e-3, solver, Recording(interval=1e-4))
+    time = np.asarray(every_third.time)
+    assert time[-1] == pytest.approx(7e-3, rel=1e-12)
+    assert len(time) == 1 + 23 + 1
+    np.testing.assert_array_equal(time[:-1], np.asarray(every_step.time)[::3])
+    for channel in ("position", "velocity", "pressure_left", "sensor_force"):
+        np.testing.assert_array_equal(np.asarray(every_third[channel])[:-1],
+                                      np.asarray(every_step[channel])[::3])
+        assert every_third[channel][-1] == every_step[channel][-1]
+    # A record interval that divides the run gains no row: 7 ms every 0.7 ms, 11 samples.
+    assert len(sim.run(7e-3, solver, Recording(interval=7e-4)).time) == 11
+
+
 def test_bad_duration_and_step_are_named(thesis) -> None:
     sim = Simulation(
         thesis, Immobilized(), OpenLoop(Step(0.0)), InitialState.at_pressure(5e5)
