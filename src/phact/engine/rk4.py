@@ -21,13 +21,13 @@ from phact.errors import ParameterError
 from phact.kernel_cache import generate_module, kernel_files
 from phact.validation import positive
 
-__all__ = ["RK4", "compile_rk4", "precompile"]
+__all__ = ["RK4", "compile_rk4", "precompile", "stepping_loop"]
 
 
 @cache
-def compile_rk4(kernels) -> tuple:
-    """The compiled single-run and batch integrators of a system's kernels (cached on disk by
-    numba through a generated module, see ``phact.kernel_cache``)."""
+def _integrators(kernels):
+    """The generated module of a system's integrators (compiled and cached on disk by numba,
+    see ``phact.kernel_cache``)."""
     bindings = [
         "",
         "# ---- bindings of this system (generated) ----",
@@ -41,8 +41,21 @@ def compile_rk4(kernels) -> tuple:
     ]
     source = Path(_rk4_kernels.__file__).read_text() + "\n".join(bindings) + "\n"
     dependencies = kernel_files(vars(_rk4_kernels).values())
-    module = generate_module("rk4", source, dependencies)
+    return generate_module("rk4", source, dependencies)
+
+
+def compile_rk4(kernels) -> tuple:
+    """The compiled single-run and batch integrators of a system's kernels (cached on disk by
+    numba through a generated module, see ``phact.kernel_cache``)."""
+    module = _integrators(kernels)
     return module.integrate, module.integrate_batch, module.summarize_batch
+
+
+def stepping_loop(kernels):
+    """The compiled loop that ``integrate`` runs, ``steps``, on buffers its caller gives: for
+    code that compiles it into machine code of its own (the native FMU,
+    ``phact.fmu.machine_code``), so that it steps exactly as ``phact simulate`` does."""
+    return _integrators(kernels).steps
 
 
 def precompile(kernels, y0, mode0, p, summaries: bool = True) -> None:

@@ -43,9 +43,11 @@ from phact.loads import Load
 from phact.parameters import ACTUATOR_FIELDS
 from phact.scenario import Scenario, parse_scenario
 from phact.signals import Signal, Tabulated
+from phact.simulation import Simulation
 from phact.system import OUTPUT_NAMES, parameter_vector
 
-__all__ = ["OUTPUTS", "CoSimulation", "Variable", "check_carried"]
+__all__ = ["INPUTS", "OUTPUTS", "CoSimulation", "Variable", "check_carried", "driven",
+           "input_names"]
 
 # Components the FMU can carry are phact's own: the FMU's Python imports phact, never the
 # module of a kind registered by the user's own code.
@@ -63,6 +65,14 @@ OUTPUTS: tuple[tuple[str, str, str], ...] = (
     ("friction_force", "N", "friction force on the ram"),
 )
 """(name, SI unit, description) of every output: the channels of ``phact simulate``."""
+
+INPUTS: dict[str, tuple[str, str]] = {
+    "servo_current": ("A", "servo current added to the scenario's current signal"),
+    "position_setpoint": ("m", "set-point x_set added to the scenario's command"),
+    "velocity_setpoint": ("m/s", "velocity set-point v_set added to the scenario's"),
+    "external_force": ("N", "external force along +x added to the load's own"),
+}
+"""(SI unit, description) of every input an FMU may have (:func:`input_names` says which)."""
 
 _FORCE_FIELDS = ("external_force", "force_offset")
 """A load's field of a constant force along +x, in the order looked for."""
@@ -126,6 +136,35 @@ def _force_field(load: Load) -> str | None:
     return next((name for name in _FORCE_FIELDS if hasattr(load, name)), None)
 
 
+def input_names(simulation: Simulation) -> tuple[str, ...]:
+    """The inputs the FMU of ``simulation`` has: the servo current (open loop) or the
+    position set-point, the velocity set-point of an impedance controller, and the external
+    force where the load has a constant force to add it to."""
+    names = ["servo_current" if isinstance(simulation.controller, OpenLoop)
+             else "position_setpoint"]
+    if isinstance(simulation.controller, ImpedanceController):
+        names.append("velocity_setpoint")
+    if _force_field(simulation.load) is not None:
+        names.append("external_force")
+    return tuple(names)
+
+
+def driven(simulation: Simulation, values: Mapping[str, float]) -> tuple[Load, Controller]:
+    """The load and controller of ``simulation`` with the inputs ``values`` (by name, SI)
+    added to what the scenario drives: the signal's offset, v_set, the load's force."""
+    controller: Controller = simulation.controller
+    drive = values.get("servo_current", values.get("position_setpoint", 0.0))
+    controller = replace(controller, signal=_shifted(controller.signal, drive))
+    if values.get("velocity_setpoint", 0.0) != 0.0:
+        controller = replace(controller, velocity_setpoint=(
+            controller.velocity_setpoint + values["velocity_setpoint"]))
+    load = simulation.load
+    field = _force_field(load)
+    if field is not None and values.get("external_force", 0.0) != 0.0:
+        load = replace(load, **{field: getattr(load, field) + values["external_force"]})
+    return load, controller
+
+
 def _parameter_text(value: float | bool, unit: str) -> str | float | bool:
     """A parameter's SI value as a scenario's ``[actuator]`` override writes it."""
     if isinstance(value, bool) or not unit:
@@ -155,14 +194,7 @@ class CoSimulation:
     @property
     def inputs(self) -> tuple[str, ...]:
         """The input names this scenario's FMU has."""
-        simulation = self.scenario.simulation
-        names = ["servo_current" if isinstance(simulation.controller, OpenLoop)
-                 else "position_setpoint"]
-        if isinstance(simulation.controller, ImpedanceController):
-            names.append("velocity_setpoint")
-        if _force_field(simulation.load) is not None:
-            names.append("external_force")
-        return tuple(names)
+        return input_names(self.scenario.simulation)
 
     def _variables(self) -> tuple[Variable, ...]:
         actuator = self.scenario.simulation.actuator
@@ -172,13 +204,7 @@ class CoSimulation:
                      else float(getattr(actuator, spec.name)), spec.description)
             for spec in ACTUATOR_FIELDS
         )
-        about = {
-            "servo_current": ("A", "servo current added to the scenario's current signal"),
-            "position_setpoint": ("m", "set-point x_set added to the scenario's command"),
-            "velocity_setpoint": ("m/s", "velocity set-point v_set added to the scenario's"),
-            "external_force": ("N", "external force along +x added to the load's own"),
-        }
-        inputs = tuple(Variable(name, "input", about[name][0], 0.0, about[name][1])
+        inputs = tuple(Variable(name, "input", INPUTS[name][0], 0.0, INPUTS[name][1])
                        for name in self.inputs)
         outputs = tuple(Variable(name, "output", unit, None, text)
                         for name, unit, text in OUTPUTS)
@@ -235,17 +261,7 @@ class CoSimulation:
         if applied == self._applied:
             return self._parameters
         simulation = self.scenario.simulation
-        values = dict(zip(self.inputs, applied, strict=True))
-        controller: Controller = simulation.controller
-        drive = values.get("servo_current", values.get("position_setpoint", 0.0))
-        controller = replace(controller, signal=_shifted(controller.signal, drive))
-        if values.get("velocity_setpoint", 0.0) != 0.0:
-            controller = replace(controller, velocity_setpoint=(
-                controller.velocity_setpoint + values["velocity_setpoint"]))
-        load = simulation.load
-        field = _force_field(load)
-        if field is not None and values.get("external_force", 0.0) != 0.0:
-            load = replace(load, **{field: getattr(load, field) + values["external_force"]})
+        load, controller = driven(simulation, dict(zip(self.inputs, applied, strict=True)))
         self._applied = applied
         self._parameters = parameter_vector(simulation.actuator, load, controller)
         return self._parameters

@@ -22,7 +22,7 @@ from pythonfmu.enums import Fmi2Status
 
 from phact.errors import PhactError
 from phact.fmu.cosimulation import CoSimulation, Variable
-from phact.units import ureg
+from phact.fmu.fmi_units import fmi_unit, unit_element
 
 __all__ = ["META_FILE", "SCENARIO_FILE", "PhactSlave", "fmi_unit"]
 
@@ -38,28 +38,6 @@ environment's site-packages."""
 # fault of scipy in embedded interpreters: about one exit in three here, tests/fmi_host.c.
 # Freezing the collector at exit skips that collection (the process frees what is left).
 atexit.register(gc.freeze)
-
-_BASE_UNITS = {"[mass]": "kg", "[length]": "m", "[time]": "s", "[current]": "A",
-               "[temperature]": "K", "[substance]": "mol", "[luminosity]": "cd"}
-
-
-def fmi_unit(unit: str) -> str:
-    """A pint SI unit string in the Modelica/FMI notation: ``m**3/(s*Pa)`` -> ``m3/(s.Pa)``."""
-    return unit.replace("**", "").replace("*", ".").replace(" ", "")
-
-
-def _unit_element(unit: str) -> Element:
-    """``<Unit name=...><BaseUnit kg= m= .../></Unit>``: ``unit`` as SI base-unit exponents."""
-    base = ureg.Quantity(1.0, unit).to_base_units()
-    exponents = {_BASE_UNITS[dimension]: power
-                 for dimension, power in base.dimensionality.items()}
-    element = Element("Unit", {"name": fmi_unit(unit)})
-    attributes = {name: str(int(power)) for name, power in exponents.items() if power}
-    if abs(base.magnitude - 1.0) > 1e-12:
-        attributes["factor"] = repr(float(base.magnitude))
-    SubElement(element, "BaseUnit", attributes)
-    return element
-
 
 class _UnitReal(Real):
     """pythonfmu's Real with the FMI ``unit`` attribute."""
@@ -124,7 +102,7 @@ class PhactSlave(Fmi2Slave):
         units = sorted({v.unit for v in self.model.variables if v.unit and not v.boolean})
         definitions = Element("UnitDefinitions")
         for unit in units:
-            definitions.append(_unit_element(unit))
+            definitions.append(unit_element(unit))
         # The FMI 2.0 schema puts UnitDefinitions right after the CoSimulation element.
         position = list(root).index(root.find("CoSimulation")) + 1
         root.insert(position, definitions)

@@ -523,6 +523,13 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
         CALL(Error);
     }
 
+#ifdef DO_STEP  // phact: the model steps to the communication point itself
+    CALL(doStep(S, nextCommunicationPoint));
+    if (S->terminateSimulation) {
+        status = Discard;
+        goto TERMINATE;
+    }
+#else
     while (true) {
 
         const double nextSolverStepTime = S->time + FIXED_SOLVER_STEP;
@@ -546,6 +553,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
             goto TERMINATE;
         }
     }
+#endif
 
     S->nextCommunicationPoint = nextCommunicationPoint;
 
@@ -681,6 +689,13 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStat
 
     *enterEventMode = fmi2False;
     *terminateSimulation = fmi2False;
+
+#ifdef COMPLETED_INTEGRATOR_STEP  // phact: the model may ask for an event
+    bool enter = false, stop = false;
+    CALL(completedIntegratorStep(S, &enter, &stop));
+    *enterEventMode = enter ? fmi2True : fmi2False;
+    *terminateSimulation = stop ? fmi2True : fmi2False;
+#endif
 
     END_FUNCTION();
 }

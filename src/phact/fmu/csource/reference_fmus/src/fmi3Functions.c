@@ -1090,6 +1090,13 @@ fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
     *enterEventMode = fmi3False;
     *terminateSimulation = fmi3False;
 
+#ifdef COMPLETED_INTEGRATOR_STEP  // phact: the model may ask for an event
+    bool enter = false, stop = false;
+    CALL(completedIntegratorStep(S, &enter, &stop));
+    *enterEventMode = enter;
+    *terminateSimulation = stop;
+#endif
+
     END_FUNCTION();
 }
 
@@ -1228,6 +1235,10 @@ fmi3Status fmi3DoStep(fmi3Instance instance,
     *terminateSimulation = fmi3False;
     *earlyReturn         = fmi3False;
 
+#ifdef DO_STEP  // phact: the model steps to the communication point itself
+    CALL(doStep(S, nextCommunicationPoint));
+    nextCommunicationPointReached = !S->terminateSimulation;
+#else
     while (true) {
 
         const fmi3Float64 nextSolverStepTime = S->time + FIXED_SOLVER_STEP;
@@ -1271,6 +1282,7 @@ fmi3Status fmi3DoStep(fmi3Instance instance,
             break;
         }
     }
+#endif
 
     *terminateSimulation = S->terminateSimulation;
     *earlyReturn         = S->earlyReturnAllowed && !nextCommunicationPointReached;
