@@ -206,7 +206,8 @@ def test_a_kind_from_outside_phact_cannot_be_carried() -> None:
 
 def _build(name: str, folder: Path) -> Path:
     out = folder / f"{name}.fmu"
-    result = CliRunner().invoke(app, ["fmu", str(EXAMPLES / f"{name}.toml"), "-o", str(out)])
+    result = CliRunner().invoke(app, ["fmu", str(EXAMPLES / f"{name}.toml"), "-o", str(out),
+                                      "--python"])
     assert result.exit_code == 0, result.output
     return out
 
@@ -337,6 +338,6 @@ def test_without_pythonfmu_the_fmu_extra_is_named(tmp_path, monkeypatch, assert_
 
     monkeypatch.setitem(phact.extras.EXTRAS, "fmu", ("no_such_module_here", "writing an FMU"))
     result = CliRunner().invoke(app, ["fmu", str(EXAMPLES / "immobilized_force_step.toml"),
-                                      "-o", str(tmp_path / "a.fmu")])
+                                      "-o", str(tmp_path / "a.fmu"), "--python"])
     assert_user_error(result, 'pip install "phact[fmu]"')
     assert not (tmp_path / "a.fmu").exists()

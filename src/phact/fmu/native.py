@@ -36,6 +36,7 @@ from pathlib import Path
 import llvmlite
 import numba
 
+from phact.engine.rk4 import stepping_loop
 from phact.errors import MissingDependencyError, ParameterError
 from phact.files import atomic_path
 from phact.fmu import machine_code
@@ -113,8 +114,10 @@ def _compiler() -> list[str]:
 def _cached_object(kernels: SystemKernels) -> bytes:
     """The machine code of ``kernels``: from the kernel cache, else emitted and cached."""
     own = Path(machine_code.__file__).read_bytes()
+    # the generated modules' names carry the hashes of every kernel source they compile
+    loop = stepping_loop(kernels).py_func.__module__
     key = hashlib.sha256(b"\0".join([
-        kernels.module_name.encode(), own, numba.__version__.encode(),
+        kernels.module_name.encode(), loop.encode(), own, numba.__version__.encode(),
         llvmlite.__version__.encode(), platform.machine().encode(),
     ])).hexdigest()[:24]
     path = cache_dir() / f"native_fmu_{key}.o"
@@ -150,7 +153,13 @@ def _compile(folder: Path, identifier: str, fmi_version: int, kernels: bytes) ->
         str(folder / "phact_data.c"), str(folder / "phact_kernels.o"),
         "-o", str(library), "-lm", "-Wl,-z,defs", f"-Wl,--version-script={folder / 'exports.map'}",
     ]
-    run = subprocess.run(command, capture_output=True, text=True, check=False)
+    try:
+        run = subprocess.run(command, capture_output=True, text=True, check=False)
+    except OSError as error:
+        raise MissingDependencyError(
+            f"the C compiler {command[0]!r} cannot be run ({error.strerror}): install one "
+            "(Debian: apt-get install gcc) or point $CC at it"
+        ) from error
     if run.returncode != 0:
         raise MissingDependencyError(
             "the C compiler could not build the FMU's binary (is it a working gcc or clang "
