@@ -16,7 +16,7 @@ __all__ = ["EXTRAS", "require"]
 EXTRAS: dict[str, tuple[str, str]] = {
     "dask": ("distributed", "running batches on a Dask cluster (--cluster)"),
     "parquet": ("pyarrow", "writing Parquet files (.parquet)"),
-    "fmu": ("pythonfmu", "writing an FMU (phact fmu)"),
+    "fmu": ("pythonfmu", "writing the Python-embedding FMU (phact fmu --python)"),
     "app": ("panel", "the interactive page (phact app)"),
 }
 """Extra -> (the module it installs, what needs it)."""
