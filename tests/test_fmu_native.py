@@ -292,17 +292,33 @@ def test_tunable_gains_set_point_and_payload_are_the_scenario_with_them_written_
 
 
 @pytest.mark.slow
-def test_a_tunable_parameter_is_checked_as_phact_checks_it(built) -> None:
+def test_a_tunable_parameter_is_checked_as_phact_checks_it(built, capfd) -> None:
     from fmpy.fmi1 import FMICallException
 
-    for name, value in (("control.force_gain", 0.0), ("load.mass", -1.0),
-                        ("control.stiffness", float("nan"))):
+    for name, value, said in (("control.force_gain", 0.0, "must be > 0"),
+                              ("load.mass", -1.0, "must be >= 0"),
+                              ("control.stiffness", float("nan"), "must be a finite number")):
         with pytest.raises(FMICallException):
             fmpy.simulate_fmu(str(built["2"]), start_values={name: value})
+        logged = capfd.readouterr().out  # the importer's log names it, and what it must be
+        assert f"{name} = " in logged and said in logged
     description = fmpy.read_model_description(str(built["2"]))
     minimum = {v.name: v.min for v in description.modelVariables}
     assert minimum["control.force_gain"] == "0.0" and minimum["load.mass"] == "0.0"
     assert minimum["control.command.offset"] is None  # any set-point
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("interface", ["CoSimulation", "ModelExchange"])
+def test_a_run_that_leaves_its_physical_range_fails_with_the_reason(built, capfd, interface):
+    # a chamber started below vacuum: the range check of post_step stops it, as phact
+    # simulate's run stops, and the importer's log says why
+    from fmpy.fmi1 import FMICallException
+
+    with pytest.raises(FMICallException):
+        fmpy.simulate_fmu(str(built["2"]), fmi_type=interface,
+                          start_values={"state.pressure_left": -1.0e5})
+    assert "the run left its physical range at t = 0 s" in capfd.readouterr().out
 
 
 def _slave(fmu: Path, version: str):
@@ -368,6 +384,33 @@ def test_its_state_is_saved_serialized_and_restored(built, version) -> None:
     finally:
         slave.freeInstance()
         shutil.rmtree(unzipped, ignore_errors=True)
+
+
+@pytest.mark.slow
+def test_a_parameter_tuned_between_steps_acts_from_that_step_on(built) -> None:
+    # The load's own force tuned to 20 N at t = 0.5 s is the same element of the parameter
+    # array as the external_force input (added to it): the two runs are one, bit for bit, and
+    # the push moves the held mass by about F/K_x = 4.6 mm.
+    description = fmpy.read_model_description(str(built["2"]))
+    reference_of = {v.name: v.valueReference for v in description.modelVariables}
+    finals = []
+    for name in ("load.external_force", "external_force", None):
+        slave, position, unzipped = _slave(built["2"], "2")
+        try:
+            time, step = 0.0, 1e-3
+            while time < 1.5 - 1e-9:
+                if name is not None and abs(time - 0.5) < 1e-9:
+                    slave.setReal([reference_of[name]], [20.0])
+                slave.doStep(time, step)
+                time += step
+            finals.append(slave.getReal([position])[0])
+            slave.terminate()
+        finally:
+            slave.freeInstance()
+            shutil.rmtree(unzipped, ignore_errors=True)
+    tuned, pushed, untouched = finals
+    assert tuned == pushed
+    assert tuned - untouched == pytest.approx(20.0 / (300 * LBF_PER_FT), rel=0.1)
 
 
 # ----- hostile text --------------------------------------------------------------------------

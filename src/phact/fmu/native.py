@@ -97,9 +97,17 @@ def _check_out(out: Path) -> Path:
 
 
 def _compiler() -> list[str]:
+    """The C compiler's command: ``$CC``, else gcc, else cc; MissingDependencyError if none
+    can be run (said before anything is built)."""
     named = os.environ.get("CC")
     if named:
-        return shlex.split(named)
+        command = shlex.split(named)
+        if not command or shutil.which(command[0]) is None:
+            raise MissingDependencyError(
+                f"the C compiler $CC = {named!r} cannot be run (not found): install one "
+                "(Debian: apt-get install gcc) or point $CC at it"
+            )
+        return command
     for name in ("gcc", "cc"):
         found = shutil.which(name)
         if found:
@@ -140,13 +148,14 @@ def _description(scenario: Scenario, path: Path, model: NativeModel) -> str:
             f"{simulation.controller.KIND}) as native code; inputs {inputs}")
 
 
-def _compile(folder: Path, identifier: str, fmi_version: int, kernels: bytes) -> Path:
+def _compile(compiler: list[str], folder: Path, identifier: str, fmi_version: int,
+             kernels: bytes) -> Path:
     source = Path(str(files("phact.fmu") / "csource"))
     (folder / "phact_kernels.o").write_bytes(kernels)
     (folder / "exports.map").write_text(_EXPORTS, encoding="ascii")
     library = folder / f"{identifier}.so"
     command = [
-        *_compiler(), "-shared", "-fPIC", "-O2", "-std=gnu11", "-fvisibility=hidden",
+        *compiler, "-shared", "-fPIC", "-O2", "-std=gnu11", "-fvisibility=hidden",
         f"-DFMI_VERSION={fmi_version}", "-DDISABLE_PREFIX",
         f"-I{folder}", f"-I{source}", f"-I{source / 'reference_fmus' / 'include'}",
         *(str(source / s.format(version=fmi_version)) for s in _C_SOURCES),
@@ -182,6 +191,7 @@ def build_native_fmu(scenario: str | Path, out: str | Path, fmi_version: int = 2
     path = Path(scenario).expanduser()
     out = _check_out(Path(out))
     folder_name = platform_folder(fmi_version)
+    compiler = _compiler()
     loaded = load_scenario(path)  # every key checked, with the file named in errors
     model = native_model(loaded)
     identifier = native_identifier(path)
@@ -198,7 +208,7 @@ def build_native_fmu(scenario: str | Path, out: str | Path, fmi_version: int = 2
         folder = Path(temporary)
         (folder / "phact_sizes.h").write_text(sizes_header(model), encoding="ascii")
         (folder / "phact_data.c").write_text(data_source(model, token), encoding="ascii")
-        library = _compile(folder, identifier, fmi_version, kernels)
+        library = _compile(compiler, folder, identifier, fmi_version, kernels)
         license_text = (files("phact.fmu") / "csource" / _LICENSE).read_bytes()
         with atomic_path(out) as partial, zipfile.ZipFile(partial, "w",
                                                           zipfile.ZIP_DEFLATED) as fmu:
