@@ -140,6 +140,15 @@ def _cached_object(kernels: SystemKernels) -> bytes:
     return data
 
 
+def _token(model: NativeModel, fmi_version: int, kernels: SystemKernels) -> str:
+    """The FMU's GUID (instantiation token): a hash of its data, FMI version and compiled
+    system, so that the same scenario built by the same phact gets the same one."""
+    digest = hashlib.sha256("\0".join([
+        data_source(model, ""), str(fmi_version), kernels.module_name,
+    ]).encode()).hexdigest()
+    return "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"phact:{digest}")) + "}"
+
+
 def _description(scenario: Scenario, path: Path, model: NativeModel) -> str:
     simulation = scenario.simulation
     inputs = ", ".join(v.name for v in model.of_kind("input"))
@@ -195,9 +204,7 @@ def build_native_fmu(scenario: str | Path, out: str | Path, fmi_version: int = 2
     loaded = load_scenario(path)  # every key checked, with the file named in errors
     model = native_model(loaded)
     identifier = native_identifier(path)
-    data = data_source(model, "")
-    token = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, "phact:" + hashlib.sha256(
-        data.encode() + str(fmi_version).encode()).hexdigest())) + "}"
+    token = _token(model, fmi_version, loaded.simulation.kernels)
     kernels = _cached_object(loaded.simulation.kernels)
     description = model_description(
         model, fmi_version, identifier, name=path.stem,
