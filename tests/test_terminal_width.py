@@ -38,8 +38,12 @@ def _cases(tmp: Path) -> dict[str, tuple[list[str], tuple[str, ...]]]:
     (tmp / "measured.csv").write_text(MEASURED)
     position_step = str(EXAMPLES / "closed_loop_position_step.toml")
     return {
+        # Identifiers whole (centre_chamber_volume, not folded mid-word) and pressures in
+        # psi, as the thesis's text gives them (125 psia), not 1.8e+04 lbf/ft^2.
         "parameters": (["parameters", "thesis1983"],
-                       ("supply_pressure", "Reference variables (Table 3-II)")),
+                       ("supply_pressure", "Reference variables (Table 3-II)",
+                        "centre_chamber_volume", "damper_discharge_coefficient",
+                        "125 psi", "30.5 psi")),
         "kinds": (["kinds"], ("force_noise_bandwidth", "observer_state_feedback",
                               "`measured_velocity`,")),
         "simulate": (["simulate", str(EXAMPLES / "immobilized_force_step.toml"), "--out",
@@ -63,8 +67,12 @@ def _cases(tmp: Path) -> dict[str, tuple[list[str], tuple[str, ...]]]:
                           "-15,-25+25j,-25-25j,-300"], ("poles",)),
         "design lqr": (["design", "lqr", "thesis1983_linear", "--q", "1e4,1,0,0", "--r",
                         "1e4"], ("poles",)),
-        "datasheet": (["datasheet", "thesis1983", "--no-measure"],
+        "datasheet": (["datasheet", "thesis1983", "--no-measure", "--units", "thesis"],
                       ("natural stiffness, centred", "648 lbf/ft")),
+        "optimize": (["optimize", "thesis1983", "--free",
+                      "centre_chamber_volume=6 in**3..12 in**3", "--target",
+                      "natural_stiffness_centred=500 lbf/ft"],
+                     ("centre_chamber_volume", "natural_stiffness_centred", "7296.951 N/m")),
         "reproduce": (["reproduce", "--only", "table3_2", "--only", "table3_4", "--jobs", "1",
                        "--out", str(tmp / "report")],
                       ("table3_2.natural_frequency", "misprint 8", "unexplained")),
@@ -100,7 +108,7 @@ def test_every_registered_command_is_run_here_or_says_why_not(tmp_path):
 
 CASE_NAMES = ("parameters", "kinds", "simulate", "sweep", "linearize", "bode", "rlocus",
               "fit-frf", "identify", "impedance-map", "stiffness", "zwidth", "design place",
-              "design lqr", "datasheet", "reproduce")
+              "design lqr", "datasheet", "optimize", "reproduce")
 
 
 @pytest.mark.parametrize("name", [

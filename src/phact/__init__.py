@@ -3,7 +3,8 @@
 ``import phact`` gives the names a user needs (``__all__``, documented in docs/api.md): the
 parameter sets, the components (loads, controllers, signals), ``Simulation`` and its solvers,
 scenario files and sweeps of them, the linear analysis, the virtual tests of the non-linear
-model, identification of its parameters from measured records, and ``reproduce``. Each is
+model, identification of its parameters from measured records, an actuator's datasheet and
+designs optimized to a specification of its figures, and ``reproduce``. Each is
 loaded the first time it is used, so ``import phact`` itself is quick; every other module of
 the package is phact's own and may change between versions.
 """
@@ -43,7 +44,10 @@ _PUBLIC = {
     "phact.model.linear": ("closed_loop", "loop_transfer_function", "open_loop"),
     "phact.analysis.linear.linearize": ("OperatingPoint", "linearize"),
     "phact.analysis.linear.stability": ("critical_gain",),
-    "phact.analysis.linear.impedance": ("critical_force_gain",),
+    "phact.analysis.linear.impedance": (
+        "critical_force_gain", "impedance_closed_loop", "port_static_stiffness",
+    ),
+    "phact.analysis.linear.passivity": ("actuator_port", "continuous_margin", "z_width"),
     "phact.analysis.linear.frf_data": ("read_frequency_response",),
     "phact.analysis.linear.frf_fit": ("fit_velocity_response",),
     # the non-linear model on a virtual test bench (chapter 5)
@@ -58,6 +62,10 @@ _PUBLIC = {
         "Identification", "RecordSetup", "frequency_experiment", "identify",
         "read_time_series", "time_series_experiment", "write_identified_set",
     ),
+    # an actuator's datasheet, and designs optimized to a specification of its figures
+    "phact.analysis.datasheet": ("Datasheet", "datasheet"),
+    "phact.optimization": ("Optimization", "optimize", "write_optimized"),
+    "phact.report.pareto": ("write_pareto",),
     # the thesis reproduced
     "phact.reproduce": ("reproduce",),
     # errors
@@ -70,6 +78,7 @@ __all__ = [
     "THESIS_SET",
     "ActuatorParameters",
     "Controller",
+    "Datasheet",
     "FreeMass",
     "Identification",
     "Immobilized",
@@ -79,6 +88,7 @@ __all__ = [
     "Load",
     "OpenLoop",
     "OperatingPoint",
+    "Optimization",
     "ParameterError",
     "Payload",
     "PhactError",
@@ -101,16 +111,20 @@ __all__ = [
     "Step",
     "Tabulated",
     "TetheredPayload",
+    "actuator_port",
     "available_parameter_sets",
     "closed_loop",
     "cluster_executor",
+    "continuous_margin",
     "convert",
     "critical_force_gain",
     "critical_gain",
+    "datasheet",
     "dimensionless_parameters",
     "fit_velocity_response",
     "frequency_experiment",
     "identify",
+    "impedance_closed_loop",
     "impedance_map",
     "kinds",
     "linearize",
@@ -124,7 +138,9 @@ __all__ = [
     "measure_stiffness",
     "natural_stiffness",
     "open_loop",
+    "optimize",
     "parse_scenario",
+    "port_static_stiffness",
     "read_frequency_response",
     "read_time_series",
     "reference_variables",
@@ -134,6 +150,9 @@ __all__ = [
     "sweep",
     "time_series_experiment",
     "write_identified_set",
+    "write_optimized",
+    "write_pareto",
+    "z_width",
 ]
 """Every public name; each is loaded from its module (``_PUBLIC``) on first use."""
 
@@ -163,8 +182,13 @@ if TYPE_CHECKING:  # for type checkers and editors; at run time the names load o
     from phact.analysis.laws.air_spring import natural_stiffness
     from phact.analysis.linear.frf_data import read_frequency_response
     from phact.analysis.linear.frf_fit import fit_velocity_response
-    from phact.analysis.linear.impedance import critical_force_gain
+    from phact.analysis.linear.impedance import (
+        critical_force_gain,
+        impedance_closed_loop,
+        port_static_stiffness,
+    )
     from phact.analysis.linear.linearize import OperatingPoint, linearize
+    from phact.analysis.linear.passivity import actuator_port, continuous_margin, z_width
     from phact.analysis.linear.stability import critical_gain
     from phact.analysis.testbench.damping_test import measure_damping
     from phact.analysis.testbench.frequency_test import simulate_frequency_response
