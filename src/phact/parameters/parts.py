@@ -76,7 +76,7 @@ def _value(key: Key, text: object, dimension: str, field: str, label: str) -> An
     """A key's SI value: one of its ``choices`` as written, else a quantity of its unit."""
     if key.choices and key.quantity is None:
         if text not in key.choices:
-            allowed = ", ".join(json.dumps(choice) for choice in key.choices)
+            allowed = ", ".join(f"\"{choice}\"" for choice in key.choices)
             raise ParameterError(field, text, f"must be one of {allowed}, in {label}")
         return text
     return parse_quantity(text, dimension, field)
