@@ -32,7 +32,9 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from phact.errors import ParameterError
+from phact import plugins
+from phact.component_checks import check_declarations, number_fields
+from phact.errors import ComponentError, ParameterError, PhactError
 from phact.units import QuantityKind
 
 __all__ = [
@@ -42,12 +44,15 @@ __all__ = [
     "Key",
     "Role",
     "Slot",
+    "check_registry",
     "component_class",
     "key_cells",
     "kind_code",
     "kinds",
     "kinds_table",
+    "origin",
     "public_kinds",
+    "registry_signature",
     "registry_version",
     "slots",
 ]
@@ -72,6 +77,19 @@ class Role:
     fallback: str
     rates: bool = False
     arrays: bool = False
+
+    def kernel_arguments(self, array_parameters: bool = False) -> tuple[str, ...]:
+        """The arguments the system passes a component's kernel for this role, in order:
+        ``arguments``, with the arrays and offsets in place of the tuples for an ``arrays``
+        role (and ``dy`` for its rates), or ``p, at`` in place of ``parameters`` for a
+        component whose block has no fixed length (``ARRAY_PARAMETERS``)."""
+        arguments = self.arguments
+        if self.arrays:
+            arguments = arguments.replace("states", "y, offset").replace("parameters", "p, at")
+            arguments += ", dy" if self.rates else ""
+        elif array_parameters:
+            arguments = arguments.replace("parameters", "p, at")
+        return tuple(name.strip() for name in arguments.split(","))
 
 
 @dataclass(frozen=True)
@@ -162,6 +180,8 @@ class Component:
     KIND: ClassVar[str]
     KEYS: ClassVar[tuple[Key, ...]] = ()
     PACKED: ClassVar[tuple[str, ...]] = ()
+    """The fields its kernels read, in order (default: its fields annotated float, int or
+    bool, in their order)."""
     N_STATES: ClassVar[int] = 0
     STATE_NAMES: ClassVar[tuple[str, ...]] = ()
     STATE_UNITS: ClassVar[tuple[str, ...]] = ()
@@ -215,6 +235,9 @@ class Component:
 
 def _register(cls: type[Component]) -> None:
     slot = cls.SLOT.name
+    if not isinstance(cls.KIND, str) or not cls.KIND:
+        raise ComponentError(f"{cls.__qualname__}.KIND", cls.KIND,
+                             'must be the kind\'s name in scenario files, e.g. "constant_push"')
     existing = _REGISTRY[slot].get(cls.KIND)
     if existing is not None and existing.__qualname__ != cls.__qualname__:
         raise ParameterError(
@@ -222,24 +245,37 @@ def _register(cls: type[Component]) -> None:
             f"is already registered by {existing.__module__}.{existing.__qualname__}; "
             "give the new component another KIND",
         )
-    _check_declarations(cls)
+    if not any("PACKED" in klass.__dict__ for klass in cls.__mro__
+               if klass is not Component and klass not in _DEFAULT_PACKED):
+        # Not given: the fields a kernel can read, its numbers (a controller's signal is not).
+        cls.PACKED = number_fields(cls)
+        _DEFAULT_PACKED.add(cls)
+    designed = cls.from_scenario.__func__ is not Component.from_scenario.__func__
+    check_declarations(cls, designed, read_bytecode=origin(cls) != "phact")
     _REGISTRY[slot][cls.KIND] = cls
+    _ORIGINS[cls] = plugins.current_origin()
     _VERSION[0] += 1
 
 
-def _check_declarations(cls: type[Component]) -> None:
-    """A component's declarations must agree with each other (checked at import)."""
-    if len(cls.STATE_NAMES) != cls.N_STATES:
-        raise TypeError(f"{cls.__qualname__}: STATE_NAMES must name each of its N_STATES")
-    if cls.STATE_UNITS and len(cls.STATE_UNITS) != cls.N_STATES:
-        raise TypeError(f"{cls.__qualname__}: STATE_UNITS must give a unit per state")
-    for role in cls.SLOT.roles:
-        if getattr(cls, role.name, None) is None and (not role.rates or cls.N_STATES):
-            raise TypeError(f"{cls.__qualname__}: no kernel for the role {role.name!r}")
+_DEFAULT_PACKED: set[type] = set()
+"""Classes whose ``PACKED`` is the default (their number fields), not declared."""
+_ORIGINS: dict[type, str | None] = {}
+"""Where each registered class came from, if a plugin (``phact.plugins``) brought it."""
+
+
+def origin(cls: type[Component]) -> str:
+    """Where a registered class comes from: ``"phact"`` for a built-in one, else the plugin
+    that registered it (``"file /path/push.py"``, ``"entry point 'push' of pushes 1.0"``) or
+    the module a Python program imported it from (``"module mypackage.loads"``)."""
+    brought = _ORIGINS.get(cls)
+    if brought is not None:
+        return brought
+    return "phact" if cls.__module__.split(".")[0] == "phact" else f"module {cls.__module__}"
 
 
 def slots() -> tuple[Slot, ...]:
     """Every slot a component can fill, in the order the compiled system composes them."""
+    plugins.load_installed()
     return tuple(sorted(_SLOTS.values(), key=lambda s: (s.order, s.name)))
 
 
@@ -253,12 +289,17 @@ def kinds(slot: str) -> tuple[str, ...]:
 
 
 def public_kinds(slot: str) -> tuple[str, ...]:
-    """The kinds of ``slot`` a scenario file may name, sorted (variants left out)."""
+    """The kinds of ``slot`` a scenario file may name, sorted (variants left out).
+
+    The first look at the registry imports the installed plugins (``phact.components``
+    entry points), so that every kind code is given with them registered."""
+    plugins.load_installed()
     return tuple(sorted(kind for kind, cls in _REGISTRY.get(slot, {}).items() if not cls.VARIANT))
 
 
 def component_class(slot: str, kind: str) -> type[Component]:
     """The class registered as ``kind`` in ``slot`` (KeyError if none)."""
+    plugins.load_installed()
     return _REGISTRY[slot][kind]
 
 
@@ -282,7 +323,39 @@ def kind_code(cls: type[Component]) -> int:
 
 def registry_version() -> int:
     """Grows whenever a component registers: the compiled system is rebuilt on change."""
+    plugins.load_installed()
     return _VERSION[0]
+
+
+_SIGNATURES: dict[int, tuple[tuple[str, tuple[str, ...]], ...]] = {}
+
+
+def registry_signature() -> tuple[tuple[str, tuple[str, ...]], ...]:
+    """Every slot with its kinds in kind-code order: what packed parameter arrays mean. A
+    process that computes runs packed in another (a cluster's worker) checks that its own is
+    the same (:func:`check_registry`)."""
+    version = registry_version()
+    if version not in _SIGNATURES:
+        _SIGNATURES[version] = tuple((slot.name, kinds(slot.name)) for slot in slots())
+    return _SIGNATURES[version]
+
+
+def check_registry(signature: tuple[tuple[str, tuple[str, ...]], ...]) -> None:
+    """Refuse to compute runs packed under another registry (PhactError): their kind codes
+    would name other components here, a silently wrong answer."""
+    here = registry_signature()
+    if signature == here:
+        return
+    theirs = {(slot, kind) for slot, names in signature for kind in names}
+    ours = {(slot, kind) for slot, names in here for kind in names}
+    missing = ", ".join(f"{slot}.kind = {kind!r}" for slot, kind in sorted(theirs - ours))
+    extra = ", ".join(f"{slot}.kind = {kind!r}" for slot, kind in sorted(ours - theirs))
+    raise PhactError(
+        "the runs were packed where other components are registered than in this process "
+        f"(missing here: {missing or 'none'}; only here: {extra or 'none'}): a plugin named "
+        "by a scenario's plugins is imported only where the scenario is read; for a cluster's "
+        "workers install it as a package with a phact.components entry point"
+    )
 
 
 def registered() -> Iterator[tuple[Slot, type[Component]]]:
@@ -349,7 +422,8 @@ def kinds_table() -> str:
             lines += [
                 f"### `kind = \"{kind}\"`: {cls.__name__}",
                 "",
-                f"{_summary(cls)} (`{cls.__module__}`)",
+                f"{_summary(cls)} (`{cls.__module__}`"
+                + ("" if origin(cls) == "phact" else f", from {origin(cls)}") + ")",
                 "",
             ]
             keys = cls.scenario_keys()

@@ -39,3 +39,14 @@ class WorkLimitError(PhactError):
     ways out: a coarser ``record_interval``, a shorter ``duration``, or a higher limit
     (``--max-steps``, ``--max-memory``, ``PHACT_MAX_STEPS``, ``PHACT_MAX_MEMORY``).
     """
+
+
+class ComponentError(ParameterError, TypeError):
+    """A component's declarations disagree with its slot: a kernel's arguments, ``PACKED``
+    against its fields, a rate bound it must give. Raised as it registers; the message names
+    the class, the kernel and the signature its slot calls it with."""
+
+
+class PluginError(ParameterError):
+    """A plugin (a module, a ``.py`` file, an installed package's entry point) could not be
+    loaded: it does not exist, is a folder, fails to import, or a component in it is refused."""

@@ -44,6 +44,7 @@ __all__ = [
     "cache_dir",
     "generate_module",
     "import_line",
+    "kernel_copy",
     "kernel_files",
     "on_compile",
     "plain_python",
@@ -245,6 +246,68 @@ def generate_module(kind: str, source: str, dependencies: Iterable[Path]) -> Mod
     sys.modules[module_name] = module
     spec.loader.exec_module(module)
     return module
+
+
+_COPIES: dict[Any, tuple[str, str]] = {}
+"""Each kernel copy's Python function: (its cache file's disambiguator, its fingerprint)."""
+
+
+def kernel_copy(kernel: Any, **options: Any) -> Any:
+    """A copy of the compiled ``kernel`` compiled with ``options`` (its own, less inlining),
+    for a generated module to call, cached on disk apart from its callers.
+
+    A generated module (the one system) calls each component's kernel as a function of its
+    own, which LLVM inlines into the caller (numba caches a function's bitcode beside its
+    object code for that). Cached apart, the kernels of an unchanged component are loaded,
+    not compiled again, when the system is compiled anew because a kind was added or changed:
+    a plugin's first run compiles its own kernels and the system's dispatchers, not every
+    component's. numba checks only a function's own file for staleness, so the copy is
+    cached in :func:`cache_dir` under a fingerprint of every file it reaches
+    (:func:`kernel_files`) and of the versions, as the generated modules are.
+    """
+    function = getattr(kernel, "py_func", kernel)
+    where = f"{function.__module__}.{function.__qualname__} {sorted(options.items())!r}"
+    _COPIES[function] = (
+        hashlib.sha256(f"{where} {function.__code__.co_filename}".encode()).hexdigest()[:12],
+        _fingerprint(where, kernel_files([kernel])),
+    )
+    return numba.njit(cache=True, **options)(function)
+
+
+def _copy_locator() -> type:
+    """numba's cache locator for the kernel copies (:func:`kernel_copy`), first in its list:
+    other functions go on to numba's own locators."""
+    from numba.core import caching
+
+    class KernelCopyLocator(caching._CacheLocator):
+        def __init__(self, py_func: Any) -> None:
+            self._disambiguator, self._stamp = _COPIES[py_func]
+
+        def get_cache_path(self) -> str:
+            return str(cache_dir() / "copies")
+
+        def get_source_stamp(self) -> str:
+            return self._stamp
+
+        def get_disambiguator(self) -> str:
+            return self._disambiguator
+
+        @classmethod
+        def from_function(cls, py_func: Any, py_file: str) -> Any:
+            return cls(py_func) if py_func in _COPIES else None
+
+    return KernelCopyLocator
+
+
+def _locate_copies() -> None:
+    from numba.core import caching
+
+    implementation = getattr(caching, "CacheImpl", None) or caching._CacheImpl
+    if not any(c.__name__ == "KernelCopyLocator" for c in implementation._locator_classes):
+        implementation._locator_classes.insert(0, _copy_locator())
+
+
+_locate_copies()
 
 
 def _written(path: Path, source: str) -> Path:

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from phact.components import check_registry, registry_signature
 from phact.control import Controller, OpenLoop
 from phact.elements.orifice import null_pressure
 from phact.engine import RK4, Executor, LocalExecutor, RawTrajectory, Recording, Solver, Summary
@@ -358,8 +359,10 @@ class _LazilyPacked:
 
 def integrate_packed(work: tuple) -> list[RawTrajectory]:
     """One chunk of a batch of trajectories, from its packed arrays: ``(y0s, mode0s, ps,
-    scales, duration, solver, recording)``; what an executor's workers run."""
-    y0s, mode0s, ps, scales, duration, solver, recording = work
+    scales, duration, solver, recording, registry)``; what an executor's workers run (the
+    registry it was packed under must be theirs)."""
+    y0s, mode0s, ps, scales, duration, solver, recording, registry = work
+    check_registry(registry)
     return solver.integrate_batch(
         compiled_system(), y0s, mode0s, ps, duration, recording, scales=scales
     )
@@ -371,7 +374,7 @@ def _trajectory_chunks(
     for start in range(0, len(simulations), size):
         members = simulations[start:start + size]
         scales = [s.state_scale() for s in members]
-        yield (*_rows(members), scales, duration, solver, recording)
+        yield (*_rows(members), scales, duration, solver, recording, registry_signature())
 
 
 def _check_chunk(chunk: int) -> None:
@@ -457,15 +460,18 @@ _STATUS_WORDS = {
 
 def summarize_packed(work: tuple) -> np.ndarray:
     """One chunk of a summary batch, from its packed arrays: ``(y0s, mode0s, ps, duration,
-    solver, summary)``; what an executor's workers run (it imports only what it needs)."""
-    y0s, mode0s, ps, duration, solver, summary = work
+    solver, summary, registry)``; what an executor's workers run (it imports only what it
+    needs; the registry it was packed under must be theirs)."""
+    y0s, mode0s, ps, duration, solver, summary, registry = work
+    check_registry(registry)
     return solver.summarize_batch(compiled_system(), y0s, mode0s, ps, duration, summary)
 
 
 def _summary_chunks(runs, size: int, duration, solver, summary, first: int = 0
                     ) -> Iterator[tuple]:
     for start in range(first, len(runs), size):
-        yield (*runs.rows(start, start + size), duration, solver, summary)
+        yield (*runs.rows(start, start + size), duration, solver, summary,
+               registry_signature())
 
 
 def summarize_batch(

@@ -257,22 +257,24 @@ def dispatcher_arguments(role: Role) -> str:
     return f"{arguments}, dy" if role.rates else arguments
 
 
-def _called(kernel: object) -> str:
-    """The decorator of the copy of ``kernel`` the dispatchers call: its own options, but
-    compiled as a function of its own rather than inlined (``inline="always"``) and not
-    cached apart.
+def _called(kernel: object, alias: str) -> str:
+    """The line that makes ``alias`` the copy of ``kernel`` the dispatchers call: its own
+    options, but compiled as a function of its own rather than inlined (``inline="always"``),
+    and cached apart (``phact.kernel_cache.kernel_copy``).
 
     Inlined at numba's level, every kernel was typed and lowered again at each of its call
     sites, inside one ``rhs`` holding every registered kind: about two thirds of a first run's
     compilation. Called, each is compiled once, and LLVM still inlines it into ``rhs`` (the
     kernels take numbers and tuples, so no reference counting comes with the call): the same
-    machine arithmetic, bit for bit, for a third of the compile time. Not cached apart, since
-    a kernel loaded from numba's cache is object code that LLVM cannot inline: these copies
-    are compiled whenever ``rhs`` is, and ``rhs`` is cached whole.
+    machine arithmetic, bit for bit, for a third of the compile time. Cached apart (numba
+    keeps a cached function's bitcode for LLVM to inline), an unchanged kernel is loaded when
+    the system is compiled anew for a new kind, so that a plugin compiles its own kernels and
+    the system, not every component's kernels again.
     """
     options = {name: value for name, value in getattr(kernel, "targetoptions", {}).items()
                if name not in ("inline", "nopython") and value is not None}
-    return f"njit({', '.join(f'{name}={value!r}' for name, value in options.items())})"
+    keywords = "".join(f", {name}={value!r}" for name, value in options.items())
+    return f"{alias} = kernel_copy({alias}{keywords})"
 
 
 def _dispatcher(slot: Slot, role: Role) -> tuple[list[str], list[str], list[object]]:
@@ -301,7 +303,7 @@ def _dispatcher(slot: Slot, role: Role) -> tuple[list[str], list[str], list[obje
         alias = f"_{name}_{number}"
         imports.append(import_line(kernel, alias))
         if not role.arrays and n_parameters >= 0:
-            imports.append(f"{alias} = {_called(kernel)}({alias}.py_func)")
+            imports.append(_called(kernel, alias))
         block = "p, at" if n_parameters < 0 else _tuple("p", "at", n_parameters)
         call = role.arguments.replace("parameters", block)
         call = call.replace("states", _tuple("y", "offset", n_states_of_kind))
@@ -342,8 +344,8 @@ def _system_source() -> tuple[str, list[object]]:
             imports += wanted
             kernels += called
     template = Path(_system_kernels.__file__).read_text()
-    generated = ["", "# ---- dispatchers of the component registry (generated) ----", *imports,
-                 *functions]
+    generated = ["", "# ---- dispatchers of the component registry (generated) ----",
+                 "from phact.kernel_cache import kernel_copy", *imports, *functions]
     return template + "\n".join(generated) + "\n", kernels
 
 

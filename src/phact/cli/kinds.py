@@ -7,7 +7,7 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from phact.cli.common import app, stdout_console
+from phact.cli.common import app, stdout_console, user_errors
 
 __all__ = ["kinds"]
 
@@ -18,7 +18,7 @@ def _slot_table(slot) -> Table:
     (identifiers a user types) are never broken; the prose columns wrap at spaces."""
     from rich import box
 
-    from phact.components import component_class, key_cells
+    from phact.components import component_class, key_cells, origin
     from phact.components import public_kinds as kinds_of
 
     table = Table(title=f"[{slot.name}]: {slot.description}", title_justify="left",
@@ -32,8 +32,9 @@ def _slot_table(slot) -> Table:
     for kind in kinds_of(slot.name):
         cls = component_class(slot.name, kind)
         keys = cls.scenario_keys()
-        table.add_row(kind, "" if keys else "no keys besides kind", "", "",
-                      style="bold")
+        source = origin(cls)
+        table.add_row(kind, "" if keys else "no keys besides kind", "",
+                      "" if source == "phact" else f"from {source}", style="bold")
         for key in keys:
             name, written, default, meaning = key_cells(key)
             table.add_row(f"  {name}", written.replace("`", ""), default, meaning)
@@ -46,10 +47,24 @@ def kinds(
     markdown: Annotated[
         bool, typer.Option("--markdown", help="Print it as markdown instead, for the docs.")
     ] = False,
+    plugin: Annotated[
+        list[str] | None,
+        typer.Option("--plugin", help="A module or .py file of components to load first, as "
+                     "a scenario's plugins = [...] names it (repeat for more)."),
+    ] = None,
 ) -> None:
-    """The component kinds of [load], [control] and [signal]: keys, units and defaults."""
+    """The component kinds of [load], [control] and [signal]: keys, units and defaults.
+
+    Kinds from plugins (installed packages' phact.components entry points, and those
+    --plugin names) say where they came from."""
     import phact.system  # noqa: F401  (registers the built-in components)
     from phact.components import kinds_table, slots
+    from phact.plugins import load_plugin
+
+    with user_errors():
+        for entry in plugin or []:
+            load_plugin(entry, field="--plugin")
+        slots()  # the installed plugins, reported as errors here rather than mid-table
 
     if markdown:
         typer.echo(kinds_table())

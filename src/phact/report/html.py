@@ -77,9 +77,18 @@ class Section:
 
 
 def errata_source() -> Path | None:
-    """docs/thesis-errata.md of the source checkout phact runs from, if there is one."""
-    candidate = Path(phact.__file__).resolve().parents[2] / "docs" / "thesis-errata.md"
-    return candidate if candidate.is_file() else None
+    """The thesis errata, docs/thesis-errata.md, as the package ships it
+    (``phact/report/thesis-errata.md``: in a checkout a link to the docs' page, in a wheel a
+    copy of it); None if it is missing."""
+    candidate = Path(__file__).resolve().with_name("thesis-errata.md")
+    if not candidate.is_file():
+        return None
+    # A checkout made without symbolic links holds the link's target as text instead.
+    text = candidate.read_text(encoding="utf-8", errors="replace").strip()
+    if text.endswith(".md") and "\n" not in text and len(text) < 200:
+        linked = (candidate.parent / text).resolve()
+        return linked if linked.is_file() else None
+    return candidate
 
 
 _ERRATA_CSS = (
@@ -109,7 +118,8 @@ def errata_html(markdown_text: str) -> str:
 
 def write_errata_page(out_dir: Path) -> str | None:
     """Write the errata (docs/thesis-errata.md) into ``out_dir`` as HTML, its tables rendered
-    and its items anchored ``item-N``; return its file name, or None without a checkout."""
+    and its items anchored ``item-N``; return its file name, or None if phact was installed
+    without it."""
     source = errata_source()
     if source is None:
         return None

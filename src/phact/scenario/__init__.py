@@ -49,6 +49,7 @@ from phact.simulation import InitialState, Simulation
 from phact.units import LENGTH, PRESSURE, TIME, QuantityKind
 
 from .components import THESIS_PAYLOAD, BuildContext, build_component
+from .plugins import PLUGINS_KEY, load_plugins
 from .values import (
     MISSING,
     check_keys,
@@ -91,7 +92,8 @@ class Scenario:
         return self.simulation.run(self.duration, self.solver, self.recording)
 
 
-TOP_KEYS = ("duration", "step", "record_interval", "actuator", "load", "control", "initial")
+TOP_KEYS = ("duration", "step", "record_interval", "actuator", "load", "control", "initial",
+            PLUGINS_KEY)
 """The keys and tables at the top level of a scenario."""
 _ACTUATOR_KEYS = ("parameters", *FIELD_BY_NAME)
 INITIAL_KEYS: dict[str, QuantityKind] = {
@@ -221,7 +223,7 @@ def _simulation(
 def parse_scenario(data: Mapping[str, Any], base_dir: Path | None = None) -> Scenario:
     """Build a :class:`Scenario` from a parsed scenario document (e.g. ``tomllib`` output).
 
-    ``base_dir`` is the folder that relative parameter-file paths in ``actuator.parameters``
+    ``base_dir`` is the folder that relative paths (``actuator.parameters``, ``plugins``)
     are taken from (the scenario file's folder); None means the working directory. Values are
     converted to SI. Raises :class:`ScenarioError` naming the dotted key on any problem.
     """
@@ -242,6 +244,7 @@ def parse_scenario(data: Mapping[str, Any], base_dir: Path | None = None) -> Sce
 
 def _parse(data: Mapping[str, Any], base_dir: Path | None) -> Scenario:
     check_keys(data, "", TOP_KEYS)
+    load_plugins(data, base_dir)  # first: its kinds may fill any table below
     for section in ("actuator", "load", "control"):
         table(data, "", section)
     duration = positive_quantity(data, "", "duration", TIME)
