@@ -150,7 +150,7 @@ def test_the_whole_system_with_every_cache_file_truncated_runs_the_same(tmp_path
 
     clean = run()
     assert clean[1] == "0"
-    for path in (tmp_path / "cache" / "__pycache__").glob("*.nb*"):
+    for path in (tmp_path / "cache").rglob("*.nb*"):  # the system, its kernels' copies
         path.write_bytes(path.read_bytes()[:100])
     faulty = run()
     assert faulty == [clean[0], "1"]  # the same numbers to the last bit, said once

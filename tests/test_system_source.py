@@ -2,8 +2,10 @@
 
 Inlined at numba's level, a kernel is typed and lowered again at every call site, which made
 the one ``rhs`` of every registered kind take about two thirds of a first run's compilation;
-the copy keeps the kernel's own options (so its arithmetic is unchanged) but neither
-``inline`` nor a cache file of its own (LLVM cannot inline object code loaded from a cache).
+the copy keeps the kernel's own options (so its arithmetic is unchanged) but not ``inline``,
+and is cached apart (``kernel_cache.kernel_copy``: numba keeps a cached function's bitcode,
+which LLVM inlines) under a fingerprint of the files it reaches, so that a system compiled
+anew for a new kind loads the kernels that did not change.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from phact import system
 
 def test_every_kernel_of_a_fixed_size_block_is_called_as_a_copy_with_its_options() -> None:
     source, kernels = system._system_source()
-    copies = re.findall(r"^(_\w+) = njit\((.*)\)\(\1\.py_func\)$", source, re.MULTILINE)
+    copies = re.findall(r"^(_\w+) = kernel_copy\(\1(.*)\)$", source, re.MULTILINE)
     aliases = re.findall(r"^from \S+ import \w+ as (_\w+)$", source, re.MULTILINE)
     # Kernels that take the arrays themselves (a line's, a tabulated signal's) are called with
     # ``p, at`` and no tuple: those keep numba's inlining, every other is a copy.
@@ -35,9 +37,45 @@ def test_the_copy_keeps_options_such_as_fastmath() -> None:
     def kernel(x):
         return x + 1.0
 
-    decorator = system._called(kernel)
-    assert decorator == "njit(error_model='numpy', fastmath=True)" or (
-        decorator == "njit(fastmath=True, error_model='numpy')")
+    line = system._called(kernel, "_k")
+    assert line in ("_k = kernel_copy(_k, error_model='numpy', fastmath=True)",
+                    "_k = kernel_copy(_k, fastmath=True, error_model='numpy')")
+
+
+def test_a_copy_is_cached_apart_under_a_fingerprint_of_what_it_reaches(tmp_path, monkeypatch):
+    """numba checks only a function's own file: the copy's cache is stamped with every file
+    it reaches, so an edit to a callee in another file compiles the copy again."""
+    import importlib.util
+    import sys
+
+    from phact import kernel_cache
+
+    (tmp_path / "callee_module.py").write_text(
+        "from numba import njit\n@njit\ndef callee(x):\n    return 2.0 * x\n")
+    (tmp_path / "kernel_module.py").write_text(
+        "from numba import njit\nfrom callee_module import callee\n"
+        "@njit(error_model='numpy')\ndef kernel(x):\n    return callee(x) + 1.0\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setattr(kernel_cache, "cache_dir", lambda: tmp_path / "cache")
+
+    def copy_of_kernel():
+        for name in ("callee_module", "kernel_module"):
+            sys.modules.pop(name, None)
+        spec = importlib.util.find_spec("kernel_module")
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        return kernel_cache.kernel_copy(module.kernel, error_model="numpy")
+
+    first = copy_of_kernel()
+    assert first(1.0) == 3.0
+    assert first._cache._cache_path == str(tmp_path / "cache" / "copies")
+    stamp = first._cache._cache_file._source_stamp
+    assert copy_of_kernel()._cache._cache_file._source_stamp == stamp  # nothing changed
+    (tmp_path / "callee_module.py").write_text(
+        "from numba import njit\n@njit\ndef callee(x):\n    return 3.0 * x\n")
+    edited = copy_of_kernel()
+    assert edited._cache._cache_file._source_stamp != stamp
+    assert edited(1.0) == 4.0  # compiled again, not the stale copy loaded
 
 
 def test_the_generated_system_is_the_same_in_every_process() -> None:

@@ -6,7 +6,8 @@ base class (:class:`phact.loads.Load`, :class:`phact.control.Controller`,
 
 - ``KIND``: its name in scenario files (``kind = "tethered"``); defining it registers the class;
 - ``KEYS``: its scenario keys, each a :class:`Key` with its unit (see below);
-- ``PACKED``: the fields its compiled kernels read, in order, from the parameter array;
+- ``PACKED``: the fields its compiled kernels read, in order, from the parameter array
+  (default: its fields annotated ``float``, ``int`` or ``bool``);
 - ``N_STATES``, ``STATE_NAMES``, ``STATE_UNITS``: states of its own, after the actuator's;
 - one compiled kernel per *role* of its slot (the slot's base class gives defaults): a pure
   function of numbers, with the arguments the role states, its own states and its ``PACKED``
@@ -17,6 +18,13 @@ base class (:class:`phact.loads.Load`, :class:`phact.control.Controller`,
   filter states), that its parent's constructor picks for some values of its fields. It has a
   kind code of its own but is no kind of its own: scenario files, listings and the docs name
   only its parent (:func:`public_kinds`).
+
+Each class is checked as it registers (``phact.component_checks``: its kernels' arguments
+against its slot's, ``PACKED`` against its fields, a rate bound where it has states) and
+refused with a :class:`~phact.errors.ComponentError` naming the kernel and the signature
+expected. Components from outside phact come as plugins (``phact.plugins``): a scenario's
+``plugins`` files and modules, and installed packages' ``phact.components`` entry points,
+which the first look at the registry imports; :func:`origin` says where each kind came from.
 
 The compiled system (``phact.system``, which imports the built-in components) dispatches on the
 kind codes this registry assigns, so every composition runs in one compiled program; scenario
