@@ -19,9 +19,17 @@ from typer.testing import CliRunner
 import phact.system
 from phact.cli import app
 from phact.component_checks import check_declarations, number_fields
-from phact.components import Component, Key, kinds, origin, registered
+from phact.components import (
+    Component,
+    Key,
+    check_registry,
+    kinds,
+    origin,
+    registered,
+    registry_signature,
+)
 from phact.control.base import Controller
-from phact.errors import ComponentError, ScenarioError
+from phact.errors import ComponentError, PhactError, ScenarioError
 from phact.loads.base import Load
 from phact.scenario import load_scenario, parse_scenario
 from phact.units import FORCE
@@ -240,3 +248,16 @@ def test_simulate_refuses_a_wrong_kernel_before_compiling_anything(
     assert "wrong_push" not in kinds("load")
     with pytest.raises(ScenarioError):
         load_scenario(scenario)
+
+
+def test_runs_packed_under_another_registry_are_refused() -> None:
+    """A cluster's worker without a scenario's plugin would read its kind codes as other
+    kinds: a silently wrong answer, so it refuses, naming the kind it lacks."""
+    here = registry_signature()
+    check_registry(here)
+    elsewhere = tuple((slot, (*names, "constant_push") if slot == "load" else names)
+                      for slot, names in here)
+    with pytest.raises(PhactError) as error:
+        check_registry(elsewhere)
+    assert "missing here: load.kind = 'constant_push'" in str(error.value)
+    assert "phact.components entry point" in str(error.value)
