@@ -87,7 +87,9 @@ def _load_file(text: str, base_dir: Path | None, field: str) -> ModuleType:
     if not path.is_absolute() and base_dir is not None:
         path = Path(base_dir) / path
     path = path.resolve()
-    relative = " (a relative path is taken from the scenario file's folder)"
+    relative = "" if Path(text).expanduser().is_absolute() else (
+        " (a relative path is taken from the scenario file's folder)" if base_dir is not None
+        else " (a relative path is taken from the working directory)")
     if path.is_dir():
         raise PluginError(field, text, f"is a folder ({path}), not a .py file: name the file "
                           "of the components, or the package as a module on the Python path")
