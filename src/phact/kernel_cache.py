@@ -45,6 +45,7 @@ __all__ = [
     "generate_module",
     "import_line",
     "kernel_files",
+    "module_name",
     "on_compile",
     "plain_python",
 ]
@@ -227,22 +228,26 @@ def _fingerprint(source: str, dependencies: Iterable[Path]) -> str:
     return digest.hexdigest()[:20]
 
 
+def module_name(kind: str, source: str, dependencies: Iterable[Path]) -> str:
+    """The name :func:`generate_module` gives the module of ``source`` (nothing written)."""
+    return f"phact_kernels_{kind}_{_fingerprint(source, dependencies)}"
+
+
 def generate_module(kind: str, source: str, dependencies: Iterable[Path]) -> ModuleType:
     """Import the generated module of ``source``, compiled code depending on the files
     ``dependencies`` (see :func:`kernel_files`); written to :func:`cache_dir` if new."""
-    module_name = f"phact_kernels_{kind}_{_fingerprint(source, dependencies)}"
-    if module_name in sys.modules:
-        return sys.modules[module_name]
+    name = module_name(kind, source, dependencies)
+    if name in sys.modules:
+        return sys.modules[name]
     try:
-        path = _written(cache_dir() / f"{module_name}.py", source)
+        path = _written(cache_dir() / f"{name}.py", source)
     except OSError as exc:  # the folder became unwritable or unreadable since cache_dir()
-        _tell_once("module", f"the generated kernel module {module_name} could not be "
+        _tell_once("module", f"the generated kernel module {name} could not be "
                    f"written to {cache_dir()} ({exc}); compiling in a temporary folder")
-        path = _written(Path(tempfile.mkdtemp(prefix="phact-kernels-")) / f"{module_name}.py",
-                        source)
-    spec = importlib.util.spec_from_file_location(module_name, path)
+        path = _written(Path(tempfile.mkdtemp(prefix="phact-kernels-")) / f"{name}.py", source)
+    spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
-    sys.modules[module_name] = module
+    sys.modules[name] = module
     spec.loader.exec_module(module)
     return module
 

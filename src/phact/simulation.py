@@ -15,13 +15,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from phact.control import Controller, OpenLoop
+from phact.control import Controller, OpenLoop, PositionFeedback
 from phact.elements.orifice import null_pressure
 from phact.engine import RK4, Executor, LocalExecutor, RawTrajectory, Recording, Solver, Summary
 from phact.engine.limits import check_work, planned_work
 from phact.engine.rk4 import precompile
 from phact.errors import ParameterError, PhysicalRangeError
-from phact.loads import Immobilized, Load
+from phact.loads import Immobilized, Load, RigidPayload
 from phact.model import actuator as model
 from phact.model.timescales import default_step
 from phact.parameters import THESIS_SET, ActuatorParameters, load_parameter_set
@@ -32,9 +32,12 @@ from phact.system import (
     OUTPUT_UNITS,
     SystemKernels,
     compiled_system,
+    is_thesis_composition,
     n_states,
     parameter_vector,
+    specialized_system,
     state_parts,
+    system_for,
 )
 from phact.validation import finite, positive, within
 
@@ -120,7 +123,10 @@ class Simulation:
 
     @property
     def kernels(self) -> SystemKernels:
-        """The compiled kernels (one program for every composition, compiled once)."""
+        """The compiled kernels: the one program for every composition, compiled once, or for
+        the thesis's own composition the program specialized to it (``phact.system``)."""
+        if is_thesis_composition(self.actuator, self.load, self.controller):
+            return specialized_system()
         return compiled_system()
 
     @property
@@ -361,7 +367,7 @@ def integrate_packed(work: tuple) -> list[RawTrajectory]:
     scales, duration, solver, recording)``; what an executor's workers run."""
     y0s, mode0s, ps, scales, duration, solver, recording = work
     return solver.integrate_batch(
-        compiled_system(), y0s, mode0s, ps, duration, recording, scales=scales
+        system_for(ps), y0s, mode0s, ps, duration, recording, scales=scales
     )
 
 
@@ -379,18 +385,25 @@ def _check_chunk(chunk: int) -> None:
         raise ParameterError("chunk", chunk, "must be a whole number of runs >= 1, e.g. 4096")
 
 
-def load_kernels(summaries: bool = True) -> None:
+def load_kernels(summaries: bool = True, specialized: bool = True) -> None:
     """Compile the one system and its integrators now, or load them from the disk cache
     (``PHACT_CACHE_DIR``): what a worker process runs once before its first chunk.
-    ``summaries=False`` leaves the summary batch to its first use (``precompile``)."""
+    ``summaries=False`` leaves the summary batch to its first use (``precompile``);
+    ``specialized=False`` the system specialized to the thesis's own composition."""
     params = load_parameter_set(THESIS_SET)
-    simulation = Simulation(
-        params, Immobilized(), OpenLoop(Step(0.0)), InitialState.at_null(params)
-    )
-    precompile(
-        simulation.kernels, simulation.state_vector(), simulation.mode_vector(),
-        simulation.parameter_vector(), summaries=summaries,
-    )
+    simulations = [
+        Simulation(params, Immobilized(), OpenLoop(Step(0.0)), InitialState.at_null(params))
+    ]
+    if specialized:
+        simulations.append(Simulation(
+            params, RigidPayload(mass=1.0), PositionFeedback(Step(0.0), gain=1.0),
+            InitialState.at_null(params),
+        ))
+    for simulation in simulations:
+        precompile(
+            simulation.kernels, simulation.state_vector(), simulation.mode_vector(),
+            simulation.parameter_vector(), summaries=summaries,
+        )
 
 
 def cluster_executor(address: str) -> DaskExecutor:
@@ -459,7 +472,7 @@ def summarize_packed(work: tuple) -> np.ndarray:
     """One chunk of a summary batch, from its packed arrays: ``(y0s, mode0s, ps, duration,
     solver, summary)``; what an executor's workers run (it imports only what it needs)."""
     y0s, mode0s, ps, duration, solver, summary = work
-    return solver.summarize_batch(compiled_system(), y0s, mode0s, ps, duration, summary)
+    return solver.summarize_batch(system_for(ps), y0s, mode0s, ps, duration, summary)
 
 
 def _summary_chunks(runs, size: int, duration, solver, summary, first: int = 0
@@ -495,8 +508,7 @@ def summarize_batch(
     """
     _check_chunk(chunk)
     summary = Summary() if summary is None else summary
-    kernels = compiled_system()
-    names = kernels.summary_names
+    names = SystemKernels.summary_names
     if not len(simulations):
         return SummaryTable({name: np.zeros(0) for name in names}, dict(_STATUS_WORDS))
     if not isinstance(simulations, PackedRuns):

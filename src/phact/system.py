@@ -46,22 +46,32 @@ from phact.components import (
     registered,
     registry_version,
 )
-from phact.kernel_cache import generate_module, import_line, kernel_files, plain_python
+from phact.kernel_cache import (
+    generate_module,
+    import_line,
+    kernel_files,
+    plain_python,
+)
 from phact.model import actuator as model
 from phact.parameters import ActuatorParameters
+from phact.parameters.parts import DEFAULT_PARTS
 
 __all__ = [
     "N_BASE_OUTPUTS",
     "OUTPUT_NAMES",
     "OUTPUT_UNITS",
+    "THESIS_COMPOSITION",
     "SystemKernels",
     "compiled_system",
+    "is_thesis_composition",
     "kernel_dependencies",
     "kinds",
     "layout_vector",
     "n_states",
     "parameter_vector",
+    "specialized_system",
     "state_parts",
+    "system_for",
 ]
 
 OUTPUT_NAMES = (
@@ -82,6 +92,20 @@ N_BASE_OUTPUTS = _system_kernels.N_BASE_OUTPUTS
 N_GUARDS = _system_kernels.N_GUARDS
 LAYOUT_AT = _system_kernels.LAYOUT_AT
 N_LAYOUT = _system_kernels.N_LAYOUT
+
+THESIS_COMPOSITION: dict[str, type[Component]] = {
+    **DEFAULT_PARTS,
+    "load": phact.loads.RigidPayload,
+    "control": phact.control.PositionFeedback,
+    "signal": phact.signals.Step,
+}
+"""The thesis's own composition, each slot's kind: its parts, a rigid payload and position
+feedback on a step (Figs. 3-13 to 3-16). Its runs go through a system of their own, compiled
+from the same template with only these kinds' branches (:func:`specialized_system`): no
+branch on kinds, and the compiler inlines and folds across the parts and the integrator
+(about a quarter of a step off, to the same arithmetic, bit for bit). It is small, so it
+compiles in a fraction of the one system's time; only this composition has one, since each
+adds to a first run that composes several."""
 
 
 @dataclass(frozen=True)
@@ -208,10 +232,22 @@ def layout_vector(
         _system_kernels.DAMPER_AT: damper_at,
         _system_kernels.DAMPER_STATES_AT: (supply_states_at + actuator.supply.N_STATES
                                            + actuator.friction.N_STATES),
+        _system_kernels.THESIS_COMPOSITION: 1.0 if is_thesis_composition(
+            actuator, load, controller) else 0.0,
     }
     for index, value in values.items():
         layout[index - LAYOUT_AT] = value
     return layout
+
+
+def is_thesis_composition(
+    actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller
+) -> bool:
+    """Whether every part is of :data:`THESIS_COMPOSITION`'s kind (its exact class: a variant
+    is another kind), so that the specialized kernels run it."""
+    parts = {"load": load, "control": controller, "signal": controller.signal,
+             **{name: getattr(actuator, name) for name in DEFAULT_PARTS}}
+    return all(type(parts[slot]) is cls for slot, cls in THESIS_COMPOSITION.items())
 
 
 def parameter_vector(
@@ -275,17 +311,22 @@ def _called(kernel: object) -> str:
     return f"njit({', '.join(f'{name}={value!r}' for name, value in options.items())})"
 
 
-def _dispatcher(slot: Slot, role: Role) -> tuple[list[str], list[str], list[object]]:
+def _dispatcher(
+    slot: Slot, role: Role, only: dict[str, type[Component]] | None = None
+) -> tuple[list[str], list[str], list[object]]:
     """Source of ``<slot>_<role>(kind, ...)``, its imports, and the kernels it calls.
 
     Each kind's branch reads that component's own states and parameters into tuples and calls
     its kernel, so components' kernels see numbers only; a rates kernel's tuple is written into
-    ``dy``. Kinds that keep the slot's default kernel get the fallback.
+    ``dy``. Kinds that keep the slot's default kernel get the fallback. With ``only``, the
+    one kind it names for the slot is the only branch (a specialized system).
     """
     name = f"{slot.name}_{role.name}"
     branches: dict[tuple[object, int, int], list[int]] = {}
     for kind in kinds(slot.name):
         cls = component_class(slot.name, kind)
+        if only is not None and cls is not only.get(slot.name):
+            continue
         kernel = cls.kernel(role)
         if kernel is None or kernel is _default_kernel(cls, role):
             continue
@@ -329,7 +370,11 @@ def _dispatcher(slot: Slot, role: Role) -> tuple[list[str], list[str], list[obje
     return source, imports, [kernel for kernel, _, _ in branches]
 
 
-def _system_source() -> tuple[str, list[object]]:
+def _dispatchers_source(
+    only: dict[str, type[Component]] | None = None,
+) -> tuple[str, list[object]]:
+    """The template followed by every slot's dispatchers (of ``only``'s kinds, if given), and
+    the kernels they call."""
     imports: list[str] = []
     functions: list[str] = []
     kernels: list[object] = []
@@ -337,7 +382,7 @@ def _system_source() -> tuple[str, list[object]]:
     # differs between processes and would make every process compile afresh
     for slot in sorted({s for s, _ in registered()}, key=lambda s: (s.order, s.name)):
         for role in slot.roles:
-            source, wanted, called = _dispatcher(slot, role)
+            source, wanted, called = _dispatcher(slot, role, only)
             functions += source
             imports += wanted
             kernels += called
@@ -347,6 +392,17 @@ def _system_source() -> tuple[str, list[object]]:
     return template + "\n".join(generated) + "\n", kernels
 
 
+def _specialized_source() -> tuple[str, list[Path]]:
+    """The system specialized to :data:`THESIS_COMPOSITION`, and the files it depends on."""
+    source, kernels = _dispatchers_source(THESIS_COMPOSITION)
+    return source, kernel_files([*kernels, *vars(_system_kernels).values()])
+
+
+def _system_source() -> tuple[str, list[object]]:
+    """The one system's source, every registered kind's dispatchers, and their kernels."""
+    return _dispatchers_source()
+
+
 def kernel_dependencies() -> list[Path]:
     """Source files the compiled system is built from: an edit to any of them recompiles it,
     an edit anywhere else (the report, the CLI, an analysis) does not."""
@@ -354,16 +410,38 @@ def kernel_dependencies() -> list[Path]:
     return kernel_files([*kernels, *vars(_system_kernels).values()])
 
 
-@cache
-def _compiled(version: int) -> SystemKernels:
-    source, kernels = _system_source()
-    dependencies = kernel_files([*kernels, *vars(_system_kernels).values()])
-    module = generate_module("system", source, dependencies)
+def _kernels_of(module: object) -> SystemKernels:
     return SystemKernels(
         module.rhs, module.post_step, module.outputs, module.guards, module.__name__
     )
 
 
+@cache
+def _compiled(version: int) -> SystemKernels:
+    source, kernels = _system_source()
+    dependencies = kernel_files([*kernels, *vars(_system_kernels).values()])
+    return _kernels_of(generate_module("system", source, dependencies))
+
+
+@cache
+def _specialized(version: int) -> SystemKernels:
+    return _kernels_of(generate_module("system_thesis", *_specialized_source()))
+
+
 def compiled_system() -> SystemKernels:
     """The compiled kernels of every registered component (built once per registry)."""
     return _compiled(registry_version())
+
+
+def specialized_system() -> SystemKernels:
+    """The compiled kernels specialized to :data:`THESIS_COMPOSITION`: only its kinds'
+    branches, for its runs alone (built once per registry)."""
+    return _specialized(registry_version())
+
+
+def system_for(p: np.ndarray) -> SystemKernels:
+    """The kernels to run the parameter arrays ``p`` (one run's, or a batch's rows) with: the
+    specialized ones if every run is the thesis's own composition (its layout says so), else
+    the one system."""
+    flags = np.asarray(p)[..., _system_kernels.THESIS_COMPOSITION]
+    return specialized_system() if flags.size and bool(np.all(flags != 0.0)) else compiled_system()

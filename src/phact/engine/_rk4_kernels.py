@@ -17,7 +17,7 @@ in a whole stage: O(dt) errors either way.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 EVENT_RESOLUTION = 1e-3
 """An event is bracketed to this fraction of the step before it is stepped across."""
@@ -221,17 +221,23 @@ def summarize(y0, mode0, p, t0, dt, n_steps, record_every, samples, band, summar
     )
 
 
-@njit(parallel=True, cache=True)
-def summarize_batch(y0s, mode0s, ps, t0, dt, n_steps, record_every, samples, band, summaries):
-    """Every row's summary, in parallel; ``samples`` has one scratch row per member."""
-    for b in prange(y0s.shape[0]):
+# A batch is a slice of rows per call, the GIL released, so that threads take slices as they
+# finish (``phact.engine.threads``) rather than splitting the rows in advance as prange does,
+# which left the whole batch waiting on a thread the operating system held back.
+@njit(cache=True, nogil=True)
+def summarize_batch(y0s, mode0s, ps, t0, dt, n_steps, record_every, samples, band, summaries,
+                    start, stop):
+    """The summaries of rows ``start`` to ``stop``; ``samples`` has one scratch row per row."""
+    for b in range(start, stop):
         summarize(y0s[b], mode0s[b], ps[b], t0, dt, n_steps, record_every, samples[b], band,
                   summaries[b])
 
 
-@njit(parallel=True, cache=True)
-def integrate_batch(y0s, mode0s, ps, t0, dt, n_steps, record_every, outs, finals, modes, done):
-    for b in prange(y0s.shape[0]):
+@njit(cache=True, nogil=True)
+def integrate_batch(y0s, mode0s, ps, t0, dt, n_steps, record_every, outs, finals, modes, done,
+                    start, stop):
+    """Rows ``start`` to ``stop`` of a batch: each one's recording, final state and modes."""
+    for b in range(start, stop):
         y, mode, steps = integrate(y0s[b], mode0s[b], ps[b], t0, dt, n_steps, record_every, outs[b])
         finals[b] = y
         modes[b] = mode

@@ -17,6 +17,7 @@ import numpy as np
 
 from phact.engine import _rk4_kernels
 from phact.engine.solver import RawTrajectory, Recording, Summary, check_duration
+from phact.engine.threads import over_threads
 from phact.errors import ParameterError
 from phact.kernel_cache import generate_module, kernel_files
 from phact.validation import positive
@@ -167,7 +168,8 @@ class RK4:
     def integrate_batch(
         self, kernels, y0s, mode0s, ps, duration: float, recording: Recording, scales=None
     ) -> list[RawTrajectory]:
-        """Integrate many parameter sets in parallel over the cores (rows of the arrays)."""
+        """Integrate many parameter sets in parallel over the free cores (rows of the arrays,
+        ``phact.engine.threads``)."""
         _, integrate_batch, _ = compile_rk4(kernels)
         n_steps, record_every, rows = self.plan(duration, recording)
         count = y0s.shape[0]
@@ -176,18 +178,15 @@ class RK4:
         finals = np.empty((count, y0s.shape[1]))
         modes = np.empty((count, mode0s.shape[1]))
         done = np.zeros(count, dtype=np.int64)
-        integrate_batch(
-            np.ascontiguousarray(y0s, dtype=float),
-            np.ascontiguousarray(mode0s, dtype=float),
-            np.ascontiguousarray(ps, dtype=float),
-            0.0,
-            self.step,
-            n_steps,
-            record_every,
-            outs,
-            finals,
-            modes,
-            done,
+        y0s = np.ascontiguousarray(y0s, dtype=float)
+        mode0s = np.ascontiguousarray(mode0s, dtype=float)
+        ps = np.ascontiguousarray(ps, dtype=float)
+        over_threads(
+            lambda start, stop: integrate_batch(
+                y0s, mode0s, ps, 0.0, self.step, n_steps, record_every, outs, finals, modes,
+                done, start, stop,
+            ),
+            count,
         )
         return [
             RawTrajectory(
@@ -203,21 +202,21 @@ class RK4:
     def summarize_batch(
         self, kernels, y0s, mode0s, ps, duration: float, summary: Summary, scales=None
     ) -> np.ndarray:
-        """Every row's summary, in parallel over the cores: (rows, ``kernels.n_summary``)."""
+        """Every row's summary, in parallel over the free cores: (rows,
+        ``kernels.n_summary``)."""
         _, _, summarize_batch = compile_rk4(kernels)
         n_steps, record_every, rows = self.plan(duration, summary.as_recording())
         count = y0s.shape[0]
         summaries = np.full((count, kernels.n_summary), np.nan)
-        summarize_batch(
-            np.ascontiguousarray(y0s, dtype=float),
-            np.ascontiguousarray(mode0s, dtype=float),
-            np.ascontiguousarray(ps, dtype=float),
-            0.0,
-            self.step,
-            n_steps,
-            record_every,
-            np.empty((count, rows)),
-            summary.settling_band,
-            summaries,
+        y0s = np.ascontiguousarray(y0s, dtype=float)
+        mode0s = np.ascontiguousarray(mode0s, dtype=float)
+        ps = np.ascontiguousarray(ps, dtype=float)
+        samples = np.empty((count, rows))
+        over_threads(
+            lambda start, stop: summarize_batch(
+                y0s, mode0s, ps, 0.0, self.step, n_steps, record_every, samples,
+                summary.settling_band, summaries, start, stop,
+            ),
+            count,
         )
         return summaries
