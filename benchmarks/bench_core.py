@@ -4,7 +4,12 @@ The entry point of the core benchmark (Fig. 3-14, ``fig3_14.py``): phact's singl
 and step trade-off; the hand-written numpy/SciPy LSODA model (``handwritten_model.py``),
 single and batch in one process and in one process per core, and python-control
 (``baselines.py``); the ratios and the issue's targets; how the batch cost grows with size
-and duration (``scaling.py``); and the cold compile time (``cold_start.py``).
+and duration (``scaling.py``); and the cold compile time (``cold_start.py``). Also, each
+with its target: the ns per RK4 step of the specialized system against the one system
+(``per_step.py``), the batch against the single run, the commands' start (``startup.py``),
+the rig set against the thesis set (``rig_speed.py``); with ``--all``, what a first run
+compiles (``compile_time.py``) and ``phact reproduce`` from empty caches and warm, with each
+reproduction's time (``reproduce_profile.py``).
 """
 
 from __future__ import annotations
@@ -20,9 +25,14 @@ from pathlib import Path
 
 import baselines
 import cold_start
+import compile_time
 import handwritten_model as hand
 import numpy as np
+import per_step
+import reproduce_profile
+import rig_speed
 import scaling as scaling_module
+import startup
 import sweeps
 from fig3_14 import (
     ADAPTIVE_RTOL,
@@ -41,6 +51,7 @@ from fig3_14 import (
 from timing import best_of, load_average, machine_info, max_error_percent
 
 from phact.engine import RK4, Recording, ScipyReference
+from phact.engine.threads import batch_threads
 from phact.parameters import THESIS_SET
 from phact.simulation import run_batch
 
@@ -59,6 +70,8 @@ TARGET_VS_CONTROL = 50.0
 """RK4 single run over python-control."""
 TARGET_ERROR = 0.1
 """RK4 max position error at the default step, % of the stroke."""
+TARGET_BATCH_VS_SINGLE = 1.8
+"""RK4 run_batch throughput over the single run's real-time factor, on 2 idle cores."""
 
 
 @dataclass(frozen=True)
@@ -77,6 +90,9 @@ class Settings:
     scaling_duration_batch: int
     map_points: int
     sweep_members: int
+    per_step_repeats: int
+    startup_repeats: int
+    rig_repeats: int
 
 
 FULL = Settings(
@@ -92,6 +108,9 @@ FULL = Settings(
     scaling_duration_batch=scaling_module.DURATION_BATCH,
     map_points=sweeps.MAP_POINTS,
     sweep_members=sweeps.SWEEP_MEMBERS,
+    per_step_repeats=per_step.REPEATS,
+    startup_repeats=startup.REPEATS,
+    rig_repeats=rig_speed.REPEATS,
 )
 QUICK = Settings(
     rk4_repeats=5,
@@ -106,6 +125,9 @@ QUICK = Settings(
     scaling_duration_batch=100,
     map_points=20,
     sweep_members=10_000,
+    per_step_repeats=50,
+    startup_repeats=1,
+    rig_repeats=2,
 )
 
 
@@ -133,6 +155,11 @@ class Report:
     scaling: dict = field(default_factory=dict)
     cold_start: dict = field(default_factory=dict)
     sweeps: dict = field(default_factory=dict)
+    per_step: dict = field(default_factory=dict)
+    startup: dict = field(default_factory=dict)
+    rig: dict = field(default_factory=dict)
+    compile: dict = field(default_factory=dict)
+    reproduce: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
 
@@ -164,6 +191,11 @@ class Report:
             "scaling": self.scaling,
             "cold_start": self.cold_start,
             "sweeps": self.sweeps,
+            "per_step": self.per_step,
+            "startup": self.startup,
+            "rig": self.rig,
+            "compile": self.compile,
+            "reproduce": self.reproduce,
             "info": self.info,
             "notes": self.notes,
         }
@@ -175,10 +207,17 @@ def at_least(report: Report, key: str, label: str, value: float, unit: str, targ
     report.add(key, label, value, unit, f">= {target:g}", value >= target, note)
 
 
+def at_most(report: Report, key: str, label: str, value: float, unit: str, target: float,
+            note: str) -> None:
+    """A row with a "<= target" verdict."""
+    report.add(key, label, value, unit, f"<= {target:g}", value <= target, note)
+
+
 # --------------------------------------------------------------------------- the benchmark
 
 
-def benchmark(settings: Settings, log: Callable[[str], None], large: bool = False) -> Report:
+def benchmark(settings: Settings, log: Callable[[str], None], large: bool = False,
+              everything: bool = False) -> Report:
     machine = machine_info()
     cores = machine["cores"]
     sim = build_simulation()
@@ -275,11 +314,31 @@ def benchmark(settings: Settings, log: Callable[[str], None], large: bool = Fals
     start = time.perf_counter()
     run_batch(members[:2], DURATION, batch_solver, recording=batch_recording)
     info["compile_rk4_batch_s"] = time.perf_counter() - start
-    batch_wall, results = best_of(
-        lambda: run_batch(members, DURATION, batch_solver, recording=batch_recording),
-        settings.batch_repeats,
-    )
+    # In turn with single runs, so that both see the same load: the batch against the single
+    # run in one measurement. CPU time too (every thread's), which the load does not inflate.
+    batch_wall, single_wall = math.inf, math.inf
+    batch_cpu, single_cpu = math.inf, math.inf
+    threads_used = []
+    for _ in range(settings.batch_repeats):
+        threads_used.append(batch_threads(settings.batch_size))
+        wall, cpu = time.perf_counter(), time.process_time()
+        results = run_batch(members, DURATION, batch_solver, recording=batch_recording)
+        batch_wall = min(batch_wall, time.perf_counter() - wall)
+        batch_cpu = min(batch_cpu, time.process_time() - cpu)
+        for _ in range(5):
+            wall, cpu = time.perf_counter(), time.process_time()
+            sim.run(DURATION)
+            single_wall = min(single_wall, time.perf_counter() - wall)
+            single_cpu = min(single_cpu, time.process_time() - cpu)
     batch_throughput = settings.batch_size * DURATION / batch_wall
+    info["batch_threads"] = threads_used
+    info["batch_vs_single_same_run"] = batch_throughput * single_wall / DURATION
+    # CPU per simulated second: a batch on ``cores`` idle cores would run cores x this ratio
+    # times the single run (the load takes wall time, not CPU time).
+    info["batch_cpu_per_sim_s"] = batch_cpu / (settings.batch_size * DURATION)
+    info["single_cpu_per_sim_s"] = single_cpu / DURATION
+    info["batch_vs_single_idle_estimate"] = cores * (
+        info["single_cpu_per_sim_s"] / info["batch_cpu_per_sim_s"])
     info["batch_final_time_range_s"] = [
         min(float(r.time[-1]) for r in results),
         max(float(r.time[-1]) for r in results),
@@ -348,6 +407,14 @@ def benchmark(settings: Settings, log: Callable[[str], None], large: bool = Fals
         for x, r in zip(hand_positions, results, strict=True)
     )
 
+    log("ns per RK4 step, the specialized system and the one system in turn...")
+    report.per_step = per_step.measure(settings.per_step_repeats)
+    log("the rig set against the thesis set...")
+    report.rig = rig_speed.measure(settings.rig_repeats)
+    log("phact --help and phact parameters, fresh processes...")
+    report.machine["load_average_before_startup"] = load_average()
+    report.startup = startup.measure(settings.startup_repeats)
+
     log("batch scaling with size and duration...")
     sizes = settings.scaling_sizes
     if large:
@@ -365,6 +432,14 @@ def benchmark(settings: Settings, log: Callable[[str], None], large: bool = Fals
     log("cold start: a fresh process with empty caches...")
     report.machine["load_average_before_cold_start"] = load_average()
     report.cold_start = cold_start.measure_cold_start()
+    if everything:
+        log("compile time from empty caches (compile_time.py), fresh processes...")
+        report.machine["load_average_before_compile"] = load_average()
+        report.compile = compile_time.measure()
+        log("phact reproduce from empty caches and warm, then each reproduction...")
+        report.machine["load_average_before_reproduce"] = load_average()
+        report.reproduce = {"command": reproduce_profile.whole_command(),
+                            "entries": reproduce_profile.per_entry()}
 
     at_least(report, "rk4_real_time_factor", "RK4 compiled, single run", rk4_rtf,
              "sim s / wall s", TARGET_REAL_TIME,
@@ -404,6 +479,44 @@ def benchmark(settings: Settings, log: Callable[[str], None], large: bool = Fals
                batch_throughput / pool_throughput, "x", note="throughputs")
     at_least(report, "ratio_single_vs_control", "RK4 single / python-control",
              rk4_rtf / control_rtf, "x", TARGET_VS_CONTROL, "real-time factors")
+    report.add("ratio_batch_vs_single", "RK4 batch / RK4 single (same load)",
+               info["batch_vs_single_same_run"], "x",
+               f">= {TARGET_BATCH_VS_SINGLE:g} idle", None,
+               f"in turn; threads {min(threads_used)}-{max(threads_used)} of {cores} (free "
+               "cores by the load average)")
+    at_least(report, "ratio_batch_vs_single_idle", "RK4 batch / single, idle estimate",
+             info["batch_vs_single_idle_estimate"], "x", TARGET_BATCH_VS_SINGLE,
+             f"{cores} cores x single CPU per sim s / batch CPU per sim s")
+    steps = report.per_step
+    for name, label in (("specialized", "thesis composition"), ("one system", "one system")):
+        figures = steps[name]
+        value = figures["run_ns_per_step"]
+        note = (f"integrator alone {figures['integrator_ns_per_step']:.0f}, rhs "
+                f"{figures['rhs_ns']:.0f} ns")
+        if name == "specialized":
+            at_most(report, "rk4_ns_per_step", f"RK4 step, {label} (whole run)", value, "ns",
+                    per_step.TARGET_NS_PER_STEP, note + f"; identical: {steps['identical']}")
+        else:
+            report.add("rk4_ns_per_step_one_system", f"RK4 step, {label} (whole run)", value,
+                       "ns", note=note + "; every other composition runs here")
+    for label, result in report.startup.items():
+        at_most(report, "startup_" + label.split()[1].strip("-"), label, result["best_s"], "s",
+                startup.TARGET_S, f"warm, best of {len(result['walls_s'])}; imports "
+                f"{', '.join(result['imported']) or 'none of the heavy ones'}")
+    rig = report.rig
+    at_most(report, "rig_vs_thesis", "rig / thesis set per simulated s", rig["ratio"], "x",
+            rig_speed.TARGET_RATIO, f"Fig. 3-14 at k_x = {rig['gain']:g}; steps "
+            + " and ".join(f"{v * 1e6:.0f}" for v in rig["default_step_s"].values()) + " us")
+    at_most(report, "rig_error", "rig error against the reference",
+            rig["rig_error_percent_stroke"], "% stroke", rig_speed.TARGET_ERROR,
+            f"ScipyReference(rtol={rig_speed.REFERENCE_RTOL:g})")
+    if report.reproduce:
+        command = report.reproduce["command"]
+        at_most(report, "reproduce_first", "phact reproduce, empty caches", command["first_s"],
+                "s", reproduce_profile.TARGET_FIRST_S, "fresh process, whole report")
+        at_most(report, "reproduce_warm", "phact reproduce, warm", command["warm_s"], "s",
+                reproduce_profile.TARGET_WARM_S,
+                f"metrics.json equal to the first: {command['metrics_equal']}")
     impedance = report.sweeps["impedance_map"]
     full_map = impedance["points"] == sweeps.MAP_POINTS
     report.add("impedance_map_wall", f"impedance map {impedance['points']} x "
@@ -504,6 +617,7 @@ def print_report(report: Report) -> None:
         f"Machine: {m['cpu']}, {m['cores']} cores ({m['numba_threads']} numba threads); "
         f"Python {m['python']}, numpy {m['numpy']}, scipy {m['scipy']}, numba {m['numba']}, "
         f"control {m['control']}; load average {m['load_average_at_start']} (start), "
+        f"{m['load_average_before_startup']} (before the commands), "
         f"{m['load_average_before_scaling']} (before scaling), "
         f"{m['load_average_at_end']} (end)",
         soft_wrap=True,
@@ -567,7 +681,27 @@ def print_report(report: Report) -> None:
         f"load): {cold_start.summary(c)}",
         soft_wrap=True,
     )
+    console.print(f"Per RK4 step, in turn in one process:\n{per_step.summary(report.per_step)}",
+                  soft_wrap=True)
+    console.print(f"Rig: {rig_speed.summary(report.rig)}", soft_wrap=True)
+    console.print(f"Commands ({m['load_average_before_startup']} load): "
+                  f"{startup.summary(report.startup)}", soft_wrap=True)
+    if report.compile:
+        console.print(
+            f"Compile from empty caches ({m['load_average_before_compile']} load), CPU (wall): "
+            + "; ".join(f"{name.replace('_', ' ')} {r['cpu_s']:.1f} s ({r['wall_s']:.1f} s)"
+                        for name, r in report.compile.items()), soft_wrap=True)
+    if report.reproduce:
+        console.print(f"Reproduce ({m['load_average_before_reproduce']} load): "
+                      + reproduce_profile.summary(report.reproduce["command"],
+                                                  report.reproduce["entries"]), soft_wrap=True)
     i = report.info
+    console.print(
+        f"Batch against the single run: threads {i['batch_threads']}; CPU per simulated s "
+        f"{i['single_cpu_per_sim_s'] * 1e6:.0f} us single, {i['batch_cpu_per_sim_s'] * 1e6:.0f}"
+        f" us batch (every thread's).",
+        soft_wrap=True,
+    )
     console.print(
         f"Compile in this process (excluded above): RK4 single {i['compile_rk4_single_s']:.1f} "
         f"s, RK4 batch {i['compile_rk4_batch_s']:.1f} s, kernels for Python calls "
@@ -592,6 +726,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--large", action="store_true",
                         help=f"add a batch of {scaling_module.LARGE_SIZE:,} to the scaling table")
     parser.add_argument("--json", type=Path, metavar="OUT", help="write the numbers as JSON")
+    parser.add_argument("--all", action="store_true",
+                        help="also the compile from empty caches and phact reproduce, first "
+                        "and warm, with each reproduction (several minutes more)")
     parser.add_argument("--plot", type=Path, metavar="PNG",
                         help="scaling plot (default: benchmarks/scaling.png on a full run, "
                         "none with --quick)")
@@ -599,7 +736,8 @@ def main(argv: list[str] | None = None) -> int:
     settings = QUICK if args.quick else FULL
     start = time.perf_counter()
     report = benchmark(
-        settings, lambda message: print(message, file=sys.stderr, flush=True), args.large
+        settings, lambda message: print(message, file=sys.stderr, flush=True), args.large,
+        args.all,
     )
     report.info["benchmark_wall_s"] = time.perf_counter() - start
     plot_path = args.plot if args.plot is not None or args.quick else scaling_module.PLOT_PATH

@@ -43,7 +43,9 @@ class SimulationResult:
     @classmethod
     def from_rows(cls, rows, names, units, simulation=None, solver=None) -> SimulationResult:
         """Build from an (n_samples, n_channels) array of recorded outputs."""
-        channels = {name: np.array(rows[:, i]) for i, name in enumerate(names)}
+        # One copy, channel by channel contiguous: each channel a row of it.
+        columns = np.array(np.asarray(rows).T, order="C")
+        channels = {name: columns[i] for i, name in enumerate(names)}
         return cls(channels, dict(zip(names, units, strict=True)), simulation, solver)
 
     def __getitem__(self, name: str) -> np.ndarray:

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from phact.components import registry_version
 from phact.control import Controller, OpenLoop, PositionFeedback
 from phact.elements.orifice import null_pressure
 from phact.engine import RK4, Executor, LocalExecutor, RawTrajectory, Recording, Solver, Summary
@@ -101,6 +102,18 @@ class Simulation:
     def __post_init__(self) -> None:
         self._check_initial_state()
 
+    def _memo(self, key: str, compute: Callable[[], object]) -> object:
+        """``compute()``, once per registry (kind codes come from it): every field is frozen,
+        so what is built from them is built once, and a run repeated costs the run alone."""
+        memo = self.__dict__.get("_built")
+        if memo is None:
+            memo = {}
+            object.__setattr__(self, "_built", memo)  # not a field: no part of eq, repr
+        version = registry_version()
+        if key not in memo or memo[key][0] != version:
+            memo[key] = (version, compute())
+        return memo[key][1]
+
     def _check_initial_state(self) -> None:
         a, s = self.actuator, self.initial
         for name in ("pressure_left", "pressure_right"):
@@ -125,7 +138,8 @@ class Simulation:
     def kernels(self) -> SystemKernels:
         """The compiled kernels: the one program for every composition, compiled once, or for
         the thesis's own composition the program specialized to it (``phact.system``)."""
-        if is_thesis_composition(self.actuator, self.load, self.controller):
+        if self._memo("thesis", lambda: is_thesis_composition(
+                self.actuator, self.load, self.controller)):
             return specialized_system()
         return compiled_system()
 
@@ -136,11 +150,15 @@ class Simulation:
 
     def parameter_vector(self) -> np.ndarray:
         """[actuator | layout | load | controller | signal] parameters as one SI array."""
-        return parameter_vector(self.actuator, self.load, self.controller)
+        return self._memo("parameters", lambda: parameter_vector(
+            self.actuator, self.load, self.controller)).copy()
 
     def state_vector(self) -> np.ndarray:
         """Initial [x, v, P_L, P_R, z | load | controller | valve | chamber | line | supply]
         states; a line starts at rest at its chamber's pressure."""
+        return self._memo("states", self._state_vector).copy()
+
+    def _state_vector(self) -> np.ndarray:
         s = self.initial
         own = np.array(
             [s.position, s.velocity, s.pressure_left, s.pressure_right, s.spool_position]
@@ -173,11 +191,17 @@ class Simulation:
 
     def output_names(self) -> tuple[str, ...]:
         """Names of the recorded channels."""
+        return self._memo("names", self._output_names)
+
+    def _output_names(self) -> tuple[str, ...]:
         parts = state_parts(self.actuator, self.load, self.controller)
         return OUTPUT_NAMES + tuple(name for part in parts for name in part.STATE_NAMES)
 
     def output_units(self) -> tuple[str, ...]:
         """SI units of the recorded channels."""
+        return self._memo("units", self._output_units)
+
+    def _output_units(self) -> tuple[str, ...]:
         parts = state_parts(self.actuator, self.load, self.controller)
         extra = tuple(unit for part in parts
                       for unit in (part.STATE_UNITS or ("",) * part.N_STATES))
@@ -196,6 +220,9 @@ class Simulation:
         A load with a fast mode of its own (a stiff spring, a contact) shortens it, and so
         does a fast element of the controller's signal path (a filter, the amplifier).
         """
+        return self._memo("step", self._default_step)
+
+    def _default_step(self) -> float:
         moving_mass = self.moving_mass()
         load_rate = None if moving_mass is None else self.load.fastest_rate(moving_mass)
         # The controller's own states (the signal path's filters and amplifier) too.
@@ -235,8 +262,9 @@ class Simulation:
             self._raise_range_error(raw)
         names, units = self.output_names(), self.output_units()
         kept = recording.keep(names)
+        rows = raw.outputs if len(kept) == raw.outputs.shape[1] else raw.outputs[:, kept]
         return SimulationResult.from_rows(
-            raw.outputs[:, kept], [names[i] for i in kept], [units[i] for i in kept],
+            rows, [names[i] for i in kept], [units[i] for i in kept],
             simulation=self, solver=solver,
         )
 

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import math
+import os
 import re
 from dataclasses import dataclass
+from pathlib import Path
 
 import pint
 
@@ -33,12 +35,28 @@ __all__ = [
     "describe_dimension",
     "format_si",
     "parse_quantity",
+    "pretty_unit",
     "si_unit",
     "ureg",
 ]
 
+
+
+def _registry() -> pint.UnitRegistry:
+    """pint's default units, their parse cached on disk beside the compiled kernels
+    (``$PHACT_CACHE_DIR/pint``, else ``~/.cache/phact/pint``): parsing pint's definitions
+    file is most of what a command spends before it prints. Any fault with the cache (a
+    folder that cannot be written, a damaged file) parses afresh instead."""
+    folder = Path(os.environ.get("PHACT_CACHE_DIR") or Path.home() / ".cache" / "phact") / "pint"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        return pint.UnitRegistry(autoconvert_offset_to_baseunit=False, cache_folder=folder)
+    except Exception:  # the cache only saves time; parsing always works
+        return pint.UnitRegistry(autoconvert_offset_to_baseunit=False)
+
+
 #: The single unit registry of phact; every unit string goes through it.
-ureg: pint.UnitRegistry = pint.UnitRegistry(autoconvert_offset_to_baseunit=False)
+ureg: pint.UnitRegistry = _registry()
 # The thesis writes pressures as "psia" (absolute) and differences as "psid"; both are psi.
 ureg.define("psia = pound_force_per_square_inch")
 ureg.define("psid = pound_force_per_square_inch")
@@ -231,3 +249,10 @@ def format_si(value: float, si_unit: str, digits: int = 4) -> str:
     """Format an SI value with its unit, ``digits`` significant figures: ``"1.241e+05 Pa"``."""
     number = f"{value:.{digits}g}"
     return f"{number} {si_unit}".strip()
+
+
+def pretty_unit(unit: str) -> str:
+    """A pint unit string for people: ``lbf*s/ft**2`` -> ``lbf·s/ft²``; "1" -> "–"."""
+    if unit in ("", "1"):
+        return "–"
+    return unit.replace("**2", "²").replace("**3", "³").replace("**5", "⁵").replace("*", "·")

@@ -287,7 +287,7 @@ def num(value: float, digits: int = 4) -> str:
 
 def unit_text(unit: str) -> str:
     """A pint unit string as printed: superscripts and middle dots (``ft⁵/(s·mA)``)."""
-    from phact.report.metrics import pretty_unit
+    from phact.units import pretty_unit
 
     return pretty_unit(unit)
 

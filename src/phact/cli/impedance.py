@@ -37,7 +37,11 @@ from phact.cli.common import (
     within_limits,
 )
 from phact.errors import ParameterError
-from phact.parameters import THESIS_SET
+
+# phact.parameters.THESIS_SET written out: importing phact.parameters for a default would cost
+# every command, `phact --help` too, the parameter stack's start (pint, numba);
+# tests/test_cli_imports.py checks that the two agree.
+THESIS_SET = "thesis1983"
 
 if TYPE_CHECKING:
     from phact.analysis.testbench.impedance_map import ImpedanceMap

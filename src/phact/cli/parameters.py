@@ -9,7 +9,11 @@ import typer
 from rich.table import Table
 
 from phact.cli.common import app, fmt, stdout_console, unit_text, user_errors
-from phact.parameters import THESIS_SET
+
+# phact.parameters.THESIS_SET written out: importing phact.parameters for a default would cost
+# every command, `phact --help` too, the parameter stack's start (pint, numba);
+# tests/test_cli_imports.py checks that the two agree.
+THESIS_SET = "thesis1983"
 
 __all__ = ["parameters"]
 

@@ -136,7 +136,8 @@ class RK4:
             record_every,
             out,
         )
-        recorded = out[~np.isnan(out[:, 0])]
+        # Rows are written from the first on: the recorded ones are those before the NaNs.
+        recorded = out[: int(np.count_nonzero(~np.isnan(out[:, 0])))]
         return RawTrajectory(recorded, y, mode, int(done), n_steps)
 
     def resume(
@@ -188,9 +189,11 @@ class RK4:
             ),
             count,
         )
+        # Each member's rows are written from the first on: those before the NaNs (views).
+        recorded = np.count_nonzero(~np.isnan(outs[:, :, 0]), axis=1)
         return [
             RawTrajectory(
-                outs[b][~np.isnan(outs[b][:, 0])][:, : kernels.n_outputs(ps[b])],
+                outs[b, : recorded[b], : kernels.n_outputs(ps[b])],
                 finals[b][: kernels.n_states(ps[b])],
                 modes[b],
                 int(done[b]),

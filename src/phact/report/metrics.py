@@ -20,7 +20,7 @@ from phact.report.status import (
     errata_items,
     metric_status,
 )
-from phact.units import convert
+from phact.units import convert, pretty_unit
 
 __all__ = [
     "FLAG_THRESHOLD",
@@ -105,13 +105,6 @@ def format_percent(ratio: float | None) -> str:
     # Rounding noise (-1e-16) must not print as "-0.0".
     percent = 100.0 * ratio
     return "0.0" if abs(percent) < 0.05 else f"{percent:+.1f}"
-
-
-def pretty_unit(unit: str) -> str:
-    """A pint unit string for people: ``lbf*s/ft**2`` -> ``lbf·s/ft²``; "1" -> "–"."""
-    if unit in ("", "1"):
-        return "–"
-    return unit.replace("**2", "²").replace("**3", "³").replace("**5", "⁵").replace("*", "·")
 
 
 @dataclass(frozen=True)

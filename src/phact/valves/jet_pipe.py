@@ -20,7 +20,6 @@ import math
 from dataclasses import dataclass
 
 from numba import njit
-from scipy.optimize import brentq
 
 from phact.components import Key
 from phact.kernel_cache import plain_python
@@ -50,6 +49,8 @@ def shape_constant(null_gain: float) -> float:
     """k with k / tanh(k) = ``null_gain`` (0 for a gain of 1: the linear valve)."""
     if null_gain == 1.0:
         return 0.0
+    from scipy.optimize import brentq  # here: importing SciPy costs every command its start
+
     return brentq(lambda k: k / math.tanh(k) - null_gain, 1e-9, null_gain + 1.0, xtol=1e-14)
 
 
