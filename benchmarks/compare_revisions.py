@@ -9,8 +9,9 @@ alone in a compiled loop, at the state 0.3 s into that run; and a batch of 200 r
 supply and payload spread) runs in a fresh process of each revision in turn, ``--rounds``
 times, alternating, so that both see the same machine load. Compilation is excluded (each
 process compiles, or loads its cache, before timing). Reported: the best of each, the ratio
-new/old, and the largest difference between their final positions (the same model should
-give the same trajectory). Needs git and the project's environment (numba, numpy ...).
+new/old, the ns per RK4 step of the whole single run, and the largest difference between
+their final positions (the same model should give the same trajectory). Needs git and the
+project's environment (numba, numpy ...).
 """
 
 from __future__ import annotations
@@ -103,6 +104,7 @@ print(json.dumps({
     "batch_throughput": 200 * 2.0 / batch_wall,
     "final_positions": [float(r["position"][-1]) for r in results[:20]],
     "single_final_position": float(sim.run(2.0)["position"][-1]),
+    "steps": round(2.0 / sim.default_step()),
 }))
 """
 
@@ -154,6 +156,9 @@ def main() -> int:
         print(f"{label:<40}{old[key]:>12,.0f}{new[key]:>12,.0f}{new[key] / old[key]:>10.2f}")
     print(f"{'one rhs call, ns (compiled loop)':<40}{old['rhs_ns']:>12.1f}{new['rhs_ns']:>12.1f}"
           f"{new['rhs_ns'] / old['rhs_ns']:>10.2f}")
+    step_old, step_new = (2.0 / r["single_real_time_factor"] / r["steps"] * 1e9 for r in (old, new))
+    print(f"{'RK4 step, ns (whole single run)':<40}{step_old:>12.0f}{step_new:>12.0f}"
+          f"{step_new / step_old:>10.2f}")
     print(f"largest difference of final positions: {drift:.3g} m "
           f"(single run: {abs(old['single_final_position'] - new['single_final_position']):.3g} m)")
     return 0
