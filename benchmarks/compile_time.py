@@ -1,7 +1,7 @@
 """Where a first run's compilation goes: every numba compile of ``load_kernels``, timed.
 
     python benchmarks/compile_time.py            # in a fresh process with empty caches
-    python benchmarks/compile_time.py --no-summaries --no-specialized   # the one system only
+    python benchmarks/compile_time.py --no-summaries --no-specialized   # as phact reproduce
     python benchmarks/compile_time.py --fig3-14  # what a new user's first run of Fig. 3-14 compiles
 
 A child process with an empty ``PHACT_CACHE_DIR`` and an empty ``NUMBA_CACHE_DIR`` (so that
@@ -76,12 +76,13 @@ def _child(arguments: list[str], capture: bool) -> subprocess.CompletedProcess:
 
 CASES = {
     "fig3_14_first_run": ["--fig3-14"],
-    "reproduce_both_systems": ["--no-summaries"],
-    "reproduce_one_system_only": ["--no-summaries", "--no-specialized"],
+    "reproduce_one_system": ["--no-summaries", "--no-specialized"],
+    "both_systems": ["--no-summaries"],
 }
-"""What the benchmark compiles, each from empty caches: a new user's first run of Fig. 3-14,
-what ``phact reproduce`` compiles first (both systems), and the one system alone (as before
-the specialized system)."""
+"""What the benchmark compiles, each from empty caches: a new user's first run of Fig. 3-14
+(the specialized system alone), what ``phact reproduce`` compiles before its first experiment
+(the one system: its reproductions run unspecialized), and both systems (``load_kernels``
+without summaries, what a Dask worker warms up with)."""
 
 
 def measure() -> dict:

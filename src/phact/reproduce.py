@@ -57,6 +57,7 @@ from phact.report import figures_map as fig_map
 from phact.report import figures_rig as fig_rig
 from phact.report import figures_stiffness as fig_stiffness
 from phact.simulation import load_kernels
+from phact.system import unspecialized
 from phact.units import convert
 from phact.workers import start_workers
 
@@ -271,7 +272,10 @@ def run_entry(entry: Entry, out_dir: str | Path) -> Section:
     """Build one reproduction and draw its figure (``<key>.png`` in ``out_dir``) if it has runs."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    reproduction = entry.build()
+    # One compiled system for every reproduction: the few runs of the thesis's own
+    # composition would not repay compiling its specialized system too.
+    with unspecialized():
+        reproduction = entry.build()
     if not reproduction.runs and entry.plot is None:
         return Section(reproduction)
     plot = entry.plot or fig.plot_runs
@@ -330,8 +334,8 @@ def _reproduce_in_parallel(
     the longest entry while they are still importing, and a worker that finishes is handed
     the next entry at once. Ctrl-C stops them all (figures are written whole or not at all)."""
     # Compiled here, so that workers only load them; no reproduction summarizes, so the
-    # summary batch is not compiled for them.
-    load_kernels(summaries=False)
+    # summary batch is not compiled for them, nor the specialized system (``run_entry``).
+    load_kernels(summaries=False, specialized=False)
     waiting = sorted(range(len(entries)), key=lambda i: -entries[i].cost)
     lock = threading.Lock()
     done: dict[int, Section] = {}

@@ -37,6 +37,7 @@ from phact.system import (
     n_states,
     parameter_vector,
     specialized_system,
+    specializing,
     state_parts,
     system_for,
 )
@@ -138,7 +139,7 @@ class Simulation:
     def kernels(self) -> SystemKernels:
         """The compiled kernels: the one program for every composition, compiled once, or for
         the thesis's own composition the program specialized to it (``phact.system``)."""
-        if self._memo("thesis", lambda: is_thesis_composition(
+        if specializing() and self._memo("thesis", lambda: is_thesis_composition(
                 self.actuator, self.load, self.controller)):
             return specialized_system()
         return compiled_system()

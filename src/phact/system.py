@@ -18,6 +18,8 @@ starts at 0, so the model reads it with its own indices, and each component gets
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
@@ -70,8 +72,10 @@ __all__ = [
     "n_states",
     "parameter_vector",
     "specialized_system",
+    "specializing",
     "state_parts",
     "system_for",
+    "unspecialized",
 ]
 
 OUTPUT_NAMES = (
@@ -439,9 +443,32 @@ def specialized_system() -> SystemKernels:
     return _specialized(registry_version())
 
 
+_SPECIALIZING = [True]
+
+
+@contextmanager
+def unspecialized() -> Iterator[None]:
+    """Inside, every run goes to the one system, the thesis's composition too: for work that
+    composes many compositions and few of the thesis's own (``phact reproduce``), so that its
+    first run compiles one system rather than two. The same trajectories either way."""
+    before = _SPECIALIZING[0]
+    _SPECIALIZING[0] = False
+    try:
+        yield
+    finally:
+        _SPECIALIZING[0] = before
+
+
+def specializing() -> bool:
+    """Whether runs of the thesis's composition go to its specialized system now."""
+    return _SPECIALIZING[0]
+
+
 def system_for(p: np.ndarray) -> SystemKernels:
     """The kernels to run the parameter arrays ``p`` (one run's, or a batch's rows) with: the
-    specialized ones if every run is the thesis's own composition (its layout says so), else
-    the one system."""
+    specialized ones if every run is the thesis's own composition (its layout says so) and
+    not :func:`unspecialized`, else the one system."""
     flags = np.asarray(p)[..., _system_kernels.THESIS_COMPOSITION]
-    return specialized_system() if flags.size and bool(np.all(flags != 0.0)) else compiled_system()
+    if specializing() and flags.size and bool(np.all(flags != 0.0)):
+        return specialized_system()
+    return compiled_system()
