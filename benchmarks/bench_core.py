@@ -314,10 +314,13 @@ def benchmark(settings: Settings, log: Callable[[str], None], large: bool = Fals
     start = time.perf_counter()
     run_batch(members[:2], DURATION, batch_solver, recording=batch_recording)
     info["compile_rk4_batch_s"] = time.perf_counter() - start
-    # In turn with single runs, so that both see the same load: the batch against the single
-    # run in one measurement. CPU time too (every thread's), which the load does not inflate.
-    batch_wall, single_wall = math.inf, math.inf
-    batch_cpu, single_cpu = math.inf, math.inf
+    serial = members[: settings.serial_runs]
+    # In turn with the single runs, so that both see the same load: each batch repeat, then
+    # the same members one Simulation.run at a time (the serial loop), then the nominal single
+    # run a few times over. Wall and CPU time (every thread's) of each; the load takes wall
+    # time from a process, hardly its CPU time.
+    batch_wall = serial_wall = math.inf
+    batch_cpu = serial_cpu = single_cpu = math.inf
     threads_used = []
     for _ in range(settings.batch_repeats):
         threads_used.append(batch_threads(settings.batch_size))
@@ -325,34 +328,31 @@ def benchmark(settings: Settings, log: Callable[[str], None], large: bool = Fals
         results = run_batch(members, DURATION, batch_solver, recording=batch_recording)
         batch_wall = min(batch_wall, time.perf_counter() - wall)
         batch_cpu = min(batch_cpu, time.process_time() - cpu)
-        for _ in range(5):
-            wall, cpu = time.perf_counter(), time.process_time()
+        wall, cpu = time.perf_counter(), time.process_time()
+        for member in serial:
+            member.run(DURATION, batch_solver, batch_recording)
+        serial_wall = min(serial_wall, time.perf_counter() - wall)
+        serial_cpu = min(serial_cpu, time.process_time() - cpu)
+        cpu = time.process_time()
+        for _ in range(settings.serial_runs):
             sim.run(DURATION)
-            single_wall = min(single_wall, time.perf_counter() - wall)
-            single_cpu = min(single_cpu, time.process_time() - cpu)
+        single_cpu = min(single_cpu, (time.process_time() - cpu) / settings.serial_runs)
     batch_throughput = settings.batch_size * DURATION / batch_wall
+    serial_throughput = len(serial) * DURATION / serial_wall
     info["batch_threads"] = threads_used
-    info["batch_vs_single_same_run"] = batch_throughput * single_wall / DURATION
-    # CPU per simulated second: a batch on ``cores`` idle cores would run cores x this ratio
-    # times the single run (the load takes wall time, not CPU time).
+    info["rk4_serial_loop_throughput"] = serial_throughput
+    info["batch_parallel_speedup"] = batch_throughput / serial_throughput
     info["batch_cpu_per_sim_s"] = batch_cpu / (settings.batch_size * DURATION)
+    info["serial_cpu_per_sim_s"] = serial_cpu / (len(serial) * DURATION)
     info["single_cpu_per_sim_s"] = single_cpu / DURATION
+    # On ``cores`` idle cores the batch would run cores x (CPU per simulated second of the
+    # single run / of the batch) times the single run: what the cores give when they are free.
     info["batch_vs_single_idle_estimate"] = cores * (
         info["single_cpu_per_sim_s"] / info["batch_cpu_per_sim_s"])
     info["batch_final_time_range_s"] = [
         min(float(r.time[-1]) for r in results),
         max(float(r.time[-1]) for r in results),
     ]
-    serial = members[: settings.serial_runs]
-
-    def serial_loop():
-        for member in serial:
-            member.run(DURATION, batch_solver, batch_recording)
-
-    serial_wall, _ = best_of(serial_loop, 3)
-    serial_throughput = len(serial) * DURATION / serial_wall
-    info["rk4_serial_loop_throughput"] = serial_throughput
-    info["batch_parallel_speedup"] = batch_throughput / serial_throughput
     batch_steps = round(DURATION / batch_step)
     info["rk4_batch_ns_per_step_per_core"] = (
         batch_wall * cores / (settings.batch_size * batch_steps) * 1e9
@@ -479,11 +479,10 @@ def benchmark(settings: Settings, log: Callable[[str], None], large: bool = Fals
                batch_throughput / pool_throughput, "x", note="throughputs")
     at_least(report, "ratio_single_vs_control", "RK4 single / python-control",
              rk4_rtf / control_rtf, "x", TARGET_VS_CONTROL, "real-time factors")
-    report.add("ratio_batch_vs_single", "RK4 batch / RK4 single (same load)",
-               info["batch_vs_single_same_run"], "x",
-               f">= {TARGET_BATCH_VS_SINGLE:g} idle", None,
-               f"in turn; threads {min(threads_used)}-{max(threads_used)} of {cores} (free "
-               "cores by the load average)")
+    at_least(report, "ratio_batch_vs_serial", "RK4 batch / its runs one by one",
+             info["batch_parallel_speedup"], "x", 1.0,
+             f"same load, in turn; threads {min(threads_used)}-{max(threads_used)} of "
+             f"{cores} (the free cores)")
     at_least(report, "ratio_batch_vs_single_idle", "RK4 batch / single, idle estimate",
              info["batch_vs_single_idle_estimate"], "x", TARGET_BATCH_VS_SINGLE,
              f"{cores} cores x single CPU per sim s / batch CPU per sim s")
@@ -500,9 +499,12 @@ def benchmark(settings: Settings, log: Callable[[str], None], large: bool = Fals
             report.add("rk4_ns_per_step_one_system", f"RK4 step, {label} (whole run)", value,
                        "ns", note=note + "; every other composition runs here")
     for label, result in report.startup.items():
-        at_most(report, "startup_" + label.split()[1].strip("-"), label, result["best_s"], "s",
-                startup.TARGET_S, f"warm, best of {len(result['walls_s'])}; imports "
+        key = "startup_" + label.split()[1].strip("-")
+        at_most(report, key, label, result["best_s"], "s", startup.TARGET_S,
+                f"warm, best of {len(result['walls_s'])}; imports "
                 f"{', '.join(result['imported']) or 'none of the heavy ones'}")
+        at_most(report, key + "_cpu", f"{label}, CPU (idle estimate)", result["best_cpu_s"],
+                "s", startup.TARGET_S, "its process's user + system time")
     rig = report.rig
     at_most(report, "rig_vs_thesis", "rig / thesis set per simulated s", rig["ratio"], "x",
             rig_speed.TARGET_RATIO, f"Fig. 3-14 at k_x = {rig['gain']:g}; steps "
@@ -698,8 +700,9 @@ def print_report(report: Report) -> None:
     i = report.info
     console.print(
         f"Batch against the single run: threads {i['batch_threads']}; CPU per simulated s "
-        f"{i['single_cpu_per_sim_s'] * 1e6:.0f} us single, {i['batch_cpu_per_sim_s'] * 1e6:.0f}"
-        f" us batch (every thread's).",
+        f"{i['single_cpu_per_sim_s'] * 1e6:.0f} us single run (mean of a loop), "
+        f"{i['serial_cpu_per_sim_s'] * 1e6:.0f} us the batch's members one by one, "
+        f"{i['batch_cpu_per_sim_s'] * 1e6:.0f} us the batch (every thread's).",
         soft_wrap=True,
     )
     console.print(

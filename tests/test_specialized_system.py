@@ -20,7 +20,13 @@ from phact.loads import FreeMass
 from phact.parameters.reference import reference_variables
 from phact.signals import Sine, Step
 from phact.simulation import InitialState, Simulation, run_batch
-from phact.system import compiled_system, is_thesis_composition, specialized_system, system_for
+from phact.system import (
+    compiled_system,
+    is_thesis_composition,
+    specialized_system,
+    system_for,
+    unspecialized,
+)
 
 
 @pytest.fixture(scope="module")
@@ -89,3 +95,12 @@ def test_a_batch_of_the_thesis_composition_is_its_single_runs_on_the_one_system(
         assert np.array_equal(result["position"], raw.outputs[:, 1])
         assert np.array_equal(result["current"], raw.outputs[:, 6])
     assert batch[0]["position"][-1] != batch[2]["position"][-1]
+
+
+def test_unspecialized_work_runs_the_thesis_composition_in_the_one_system(fig3_14) -> None:
+    rows = fig3_14.parameter_vector()[None, :]
+    with unspecialized():
+        assert fig3_14.kernels is compiled_system()
+        assert system_for(rows) is compiled_system()
+    assert fig3_14.kernels is specialized_system()
+    assert system_for(rows) is specialized_system()

@@ -5,12 +5,32 @@ from __future__ import annotations
 import math
 import os
 import re
+import sys
 from dataclasses import dataclass
 from pathlib import Path
-
-import pint
+from types import ModuleType
 
 from phact.errors import ParameterError
+
+
+def _pint() -> ModuleType:
+    """pint, imported as if Dask were not installed (unless something imported Dask first):
+    pint's support for quantities in Dask arrays imports Dask, its HTML widgets and psutil,
+    about a tenth of what a command spends before printing, and phact never puts quantities
+    in Dask arrays (a sweep's Dask cluster handles plain floats)."""
+    if "dask" in sys.modules:
+        import pint
+
+        return pint
+    sys.modules["dask"] = None  # importlib.util.find_spec then finds no Dask
+    try:
+        import pint
+    finally:
+        del sys.modules["dask"]
+    return pint
+
+
+pint = _pint()
 
 __all__ = [
     "ANGLE",
