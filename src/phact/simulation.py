@@ -456,13 +456,13 @@ def run_batch(
     executor: Executor | None = None,
     chunk: int = CHUNK,
 ) -> list[SimulationResult | PhysicalRangeError]:
-    """Run many simulations in parallel (compiled, over all cores); results come in order.
+    """Run many simulations in parallel (compiled, over the free cores); results come in order.
 
     The simulations may differ in anything, the kinds of load, controller and signal
     included. Without a step, the batch runs at the smallest default step of its members.
     ``errors="raise"`` raises the first member's ``PhysicalRangeError``; ``errors="keep"``
     returns it in that member's place. The batch goes in chunks of ``chunk`` runs to
-    ``executor`` (default: this process, each chunk over all cores); the results do not
+    ``executor`` (default: this process, each chunk over the free cores); the results do not
     depend on either.
     """
     if errors not in ("raise", "keep"):
@@ -526,7 +526,7 @@ def summarize_batch(
 
     Memory is the number of runs times the number of figures (``Summary``), plus one chunk's
     arrays: the batch goes in chunks of ``chunk`` runs to ``executor`` (default: this process,
-    each chunk over all cores), and ``progress(done, total)`` follows each chunk. Without a
+    each chunk over the free cores), and ``progress(done, total)`` follows each chunk. Without a
     step, the batch runs at the smallest default step of its members. A run that fails (a
     chamber emptied) is a row with that status, not an error. ``simulations`` may come
     packed already (:class:`PackedRuns`).
