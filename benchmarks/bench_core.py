@@ -319,7 +319,7 @@ def benchmark(settings: Settings, log: Callable[[str], None], large: bool = Fals
     # the same members one Simulation.run at a time (the serial loop), then the nominal single
     # run a few times over. Wall and CPU time (every thread's) of each; the load takes wall
     # time from a process, hardly its CPU time.
-    batch_wall = serial_wall = math.inf
+    batch_wall = serial_wall = small_batch_wall = math.inf
     batch_cpu = serial_cpu = single_cpu = math.inf
     threads_used = []
     for _ in range(settings.batch_repeats):
@@ -328,6 +328,9 @@ def benchmark(settings: Settings, log: Callable[[str], None], large: bool = Fals
         results = run_batch(members, DURATION, batch_solver, recording=batch_recording)
         batch_wall = min(batch_wall, time.perf_counter() - wall)
         batch_cpu = min(batch_cpu, time.process_time() - cpu)
+        wall = time.perf_counter()  # the same members as a batch, for the same-load ratio
+        run_batch(serial, DURATION, batch_solver, recording=batch_recording)
+        small_batch_wall = min(small_batch_wall, time.perf_counter() - wall)
         wall, cpu = time.perf_counter(), time.process_time()
         for member in serial:
             member.run(DURATION, batch_solver, batch_recording)
@@ -341,7 +344,9 @@ def benchmark(settings: Settings, log: Callable[[str], None], large: bool = Fals
     serial_throughput = len(serial) * DURATION / serial_wall
     info["batch_threads"] = threads_used
     info["rk4_serial_loop_throughput"] = serial_throughput
-    info["batch_parallel_speedup"] = batch_throughput / serial_throughput
+    # The batch of the serial loop's own members: the same work, so the same exposure to the
+    # load (a longer run sees fewer quiet moments, and best-of favours the shorter).
+    info["batch_parallel_speedup"] = len(serial) * DURATION / small_batch_wall / serial_throughput
     info["batch_cpu_per_sim_s"] = batch_cpu / (settings.batch_size * DURATION)
     info["serial_cpu_per_sim_s"] = serial_cpu / (len(serial) * DURATION)
     info["single_cpu_per_sim_s"] = single_cpu / DURATION
@@ -481,8 +486,8 @@ def benchmark(settings: Settings, log: Callable[[str], None], large: bool = Fals
              rk4_rtf / control_rtf, "x", TARGET_VS_CONTROL, "real-time factors")
     at_least(report, "ratio_batch_vs_serial", "RK4 batch / its runs one by one",
              info["batch_parallel_speedup"], "x", 1.0,
-             f"same load, in turn; threads {min(threads_used)}-{max(threads_used)} of "
-             f"{cores} (the free cores)")
+             f"the same {len(serial)} runs, in turn; threads {min(threads_used)}-"
+             f"{max(threads_used)} of {cores} (the free cores)")
     at_least(report, "ratio_batch_vs_single_idle", "RK4 batch / single, idle estimate",
              info["batch_vs_single_idle_estimate"], "x", TARGET_BATCH_VS_SINGLE,
              f"{cores} cores x single CPU per sim s / batch CPU per sim s")

@@ -8,11 +8,13 @@ both see the same machine load; each figure is the best of the repeats. Three fi
 the whole run (``Simulation.run(2.0)``, result building included; for the one system the same
 run with its kernels given explicitly), the compiled integrator alone (no Python), and one
 call of the system's ``rhs`` in a compiled loop (at the state 0.3 s into the run). The two
-systems' trajectories are compared bit for bit. Compilation is done first and excluded.
+systems' trajectories are compared bit for bit. Compilation is done first and excluded, and
+the garbage collector is off while timing (as ``timeit`` does).
 """
 
 from __future__ import annotations
 
+import gc
 import sys
 import time
 
@@ -78,21 +80,15 @@ def measure(repeats: int = REPEATS) -> dict:
                                    sim.parameter_vector(), DURATION, recording)
             sim._result(raw, solver, recording)
 
-    for _ in range(repeats):
-        for name in systems:
-            start = time.perf_counter()
-            whole_run(name)
-            best[name]["run"] = min(best[name]["run"], time.perf_counter() - start)
-            start = time.perf_counter()
-            runs[name](y0, m0, p, 0.0, solver.step, n_steps, every, outs[name])
-            best[name]["integrator"] = min(best[name]["integrator"],
-                                           time.perf_counter() - start)
-    for _ in range(max(5, repeats // 10)):
-        for name in systems:
-            dy = np.zeros_like(y)
-            start = time.perf_counter()
-            loops[name](RHS_CALLS, y.copy(), modes[name], p, dy)
-            best[name]["rhs"] = min(best[name]["rhs"], time.perf_counter() - start)
+    # As timeit does: the garbage collector off while timing, so that a collection of what
+    # the rest of a long benchmark keeps alive is not charged to a run.
+    gc.collect()
+    gc.disable()
+    try:
+        _timed(repeats, systems, whole_run, runs, best, outs, loops, modes, y, y0, m0, p,
+               solver.step, n_steps, every)
+    finally:
+        gc.enable()
     return {
         "steps_per_run": n_steps,
         "repeats": repeats,
@@ -106,6 +102,26 @@ def measure(repeats: int = REPEATS) -> dict:
             for name, figures in best.items()
         },
     }
+
+
+def _timed(repeats, systems, whole_run, runs, best, outs, loops, modes, y, y0, m0, p, step,
+           n_steps, every) -> None:
+    """The repeats, in turn, each figure's best into ``best``."""
+    for _ in range(repeats):
+        for name in systems:
+            start = time.perf_counter()
+            whole_run(name)
+            best[name]["run"] = min(best[name]["run"], time.perf_counter() - start)
+            start = time.perf_counter()
+            runs[name](y0, m0, p, 0.0, step, n_steps, every, outs[name])
+            best[name]["integrator"] = min(best[name]["integrator"],
+                                           time.perf_counter() - start)
+    for _ in range(max(5, repeats // 10)):
+        for name in systems:
+            dy = np.zeros_like(y)
+            start = time.perf_counter()
+            loops[name](RHS_CALLS, y.copy(), modes[name], p, dy)
+            best[name]["rhs"] = min(best[name]["rhs"], time.perf_counter() - start)
 
 
 def summary(result: dict) -> str:
