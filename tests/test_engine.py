@@ -227,3 +227,19 @@ def test_impossible_initial_states_are_named(thesis, payload, initial, field) ->
 def test_negative_position_gain_is_refused() -> None:
     with pytest.raises(ParameterError, match=r"control\.gain"):
         PositionFeedback(Step(0.01), gain=-0.1)
+
+
+def test_a_simulation_builds_its_arrays_once_and_hands_out_copies(thesis, payload) -> None:
+    sim = _moving(thesis, payload)
+    first = sim.parameter_vector()
+    first[:] = np.nan  # a caller's change to its copy reaches nothing else
+    assert np.all(np.isfinite(sim.parameter_vector()))
+    states = sim.state_vector()
+    states[:] = np.nan
+    assert np.all(np.isfinite(sim.state_vector()))
+    assert sim.output_names() is sim.output_names()  # built once: the same tuple
+    assert sim.default_step() == sim._default_step()
+    # A replaced field is a new simulation with arrays of its own.
+    other = dataclasses.replace(sim, actuator=thesis.with_supply_pressure(
+        1.1 * thesis.supply_pressure))
+    assert not np.array_equal(other.parameter_vector(), sim.parameter_vector())
