@@ -15,14 +15,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from phact.components import check_registry, registry_signature
-from phact.control import Controller, OpenLoop
+from phact.components import check_registry, registry_signature, registry_version
+from phact.control import Controller, OpenLoop, PositionFeedback
 from phact.elements.orifice import null_pressure
 from phact.engine import RK4, Executor, LocalExecutor, RawTrajectory, Recording, Solver, Summary
 from phact.engine.limits import check_work, planned_work
 from phact.engine.rk4 import precompile
 from phact.errors import ParameterError, PhysicalRangeError
-from phact.loads import Immobilized, Load
+from phact.loads import Immobilized, Load, RigidPayload
 from phact.model import actuator as model
 from phact.model.timescales import default_step
 from phact.parameters import THESIS_SET, ActuatorParameters, load_parameter_set
@@ -33,9 +33,13 @@ from phact.system import (
     OUTPUT_UNITS,
     SystemKernels,
     compiled_system,
+    is_thesis_composition,
     n_states,
     parameter_vector,
+    specialized_system,
+    specializing,
     state_parts,
+    system_for,
 )
 from phact.validation import finite, positive, within
 
@@ -99,6 +103,18 @@ class Simulation:
     def __post_init__(self) -> None:
         self._check_initial_state()
 
+    def _memo(self, key: str, compute: Callable[[], object]) -> object:
+        """``compute()``, once per registry (kind codes come from it): every field is frozen,
+        so what is built from them is built once, and a run repeated costs the run alone."""
+        memo = self.__dict__.get("_built")
+        if memo is None:
+            memo = {}
+            object.__setattr__(self, "_built", memo)  # not a field: no part of eq, repr
+        version = registry_version()
+        if key not in memo or memo[key][0] != version:
+            memo[key] = (version, compute())
+        return memo[key][1]
+
     def _check_initial_state(self) -> None:
         a, s = self.actuator, self.initial
         for name in ("pressure_left", "pressure_right"):
@@ -121,7 +137,11 @@ class Simulation:
 
     @property
     def kernels(self) -> SystemKernels:
-        """The compiled kernels (one program for every composition, compiled once)."""
+        """The compiled kernels: the one program for every composition, compiled once, or for
+        the thesis's own composition the program specialized to it (``phact.system``)."""
+        if specializing() and self._memo("thesis", lambda: is_thesis_composition(
+                self.actuator, self.load, self.controller)):
+            return specialized_system()
         return compiled_system()
 
     @property
@@ -131,11 +151,15 @@ class Simulation:
 
     def parameter_vector(self) -> np.ndarray:
         """[actuator | layout | load | controller | signal] parameters as one SI array."""
-        return parameter_vector(self.actuator, self.load, self.controller)
+        return self._memo("parameters", lambda: parameter_vector(
+            self.actuator, self.load, self.controller)).copy()
 
     def state_vector(self) -> np.ndarray:
         """Initial [x, v, P_L, P_R, z | load | controller | valve | chamber | line | supply]
         states; a line starts at rest at its chamber's pressure."""
+        return self._memo("states", self._state_vector).copy()
+
+    def _state_vector(self) -> np.ndarray:
         s = self.initial
         own = np.array(
             [s.position, s.velocity, s.pressure_left, s.pressure_right, s.spool_position]
@@ -168,11 +192,17 @@ class Simulation:
 
     def output_names(self) -> tuple[str, ...]:
         """Names of the recorded channels."""
+        return self._memo("names", self._output_names)
+
+    def _output_names(self) -> tuple[str, ...]:
         parts = state_parts(self.actuator, self.load, self.controller)
         return OUTPUT_NAMES + tuple(name for part in parts for name in part.STATE_NAMES)
 
     def output_units(self) -> tuple[str, ...]:
         """SI units of the recorded channels."""
+        return self._memo("units", self._output_units)
+
+    def _output_units(self) -> tuple[str, ...]:
         parts = state_parts(self.actuator, self.load, self.controller)
         extra = tuple(unit for part in parts
                       for unit in (part.STATE_UNITS or ("",) * part.N_STATES))
@@ -191,6 +221,9 @@ class Simulation:
         A load with a fast mode of its own (a stiff spring, a contact) shortens it, and so
         does a fast element of the controller's signal path (a filter, the amplifier).
         """
+        return self._memo("step", self._default_step)
+
+    def _default_step(self) -> float:
         moving_mass = self.moving_mass()
         load_rate = None if moving_mass is None else self.load.fastest_rate(moving_mass)
         # The controller's own states (the signal path's filters and amplifier) too.
@@ -230,8 +263,9 @@ class Simulation:
             self._raise_range_error(raw)
         names, units = self.output_names(), self.output_units()
         kept = recording.keep(names)
+        rows = raw.outputs if len(kept) == raw.outputs.shape[1] else raw.outputs[:, kept]
         return SimulationResult.from_rows(
-            raw.outputs[:, kept], [names[i] for i in kept], [units[i] for i in kept],
+            rows, [names[i] for i in kept], [units[i] for i in kept],
             simulation=self, solver=solver,
         )
 
@@ -364,7 +398,7 @@ def integrate_packed(work: tuple) -> list[RawTrajectory]:
     y0s, mode0s, ps, scales, duration, solver, recording, registry = work
     check_registry(registry)
     return solver.integrate_batch(
-        compiled_system(), y0s, mode0s, ps, duration, recording, scales=scales
+        system_for(ps), y0s, mode0s, ps, duration, recording, scales=scales
     )
 
 
@@ -382,18 +416,25 @@ def _check_chunk(chunk: int) -> None:
         raise ParameterError("chunk", chunk, "must be a whole number of runs >= 1, e.g. 4096")
 
 
-def load_kernels(summaries: bool = True) -> None:
+def load_kernels(summaries: bool = True, specialized: bool = True) -> None:
     """Compile the one system and its integrators now, or load them from the disk cache
     (``PHACT_CACHE_DIR``): what a worker process runs once before its first chunk.
-    ``summaries=False`` leaves the summary batch to its first use (``precompile``)."""
+    ``summaries=False`` leaves the summary batch to its first use (``precompile``);
+    ``specialized=False`` the system specialized to the thesis's own composition."""
     params = load_parameter_set(THESIS_SET)
-    simulation = Simulation(
-        params, Immobilized(), OpenLoop(Step(0.0)), InitialState.at_null(params)
-    )
-    precompile(
-        simulation.kernels, simulation.state_vector(), simulation.mode_vector(),
-        simulation.parameter_vector(), summaries=summaries,
-    )
+    simulations = [
+        Simulation(params, Immobilized(), OpenLoop(Step(0.0)), InitialState.at_null(params))
+    ]
+    if specialized:
+        simulations.append(Simulation(
+            params, RigidPayload(mass=1.0), PositionFeedback(Step(0.0), gain=1.0),
+            InitialState.at_null(params),
+        ))
+    for simulation in simulations:
+        precompile(
+            simulation.kernels, simulation.state_vector(), simulation.mode_vector(),
+            simulation.parameter_vector(), summaries=summaries,
+        )
 
 
 def cluster_executor(address: str) -> DaskExecutor:
@@ -417,13 +458,13 @@ def run_batch(
     executor: Executor | None = None,
     chunk: int = CHUNK,
 ) -> list[SimulationResult | PhysicalRangeError]:
-    """Run many simulations in parallel (compiled, over all cores); results come in order.
+    """Run many simulations in parallel (compiled, over the free cores); results come in order.
 
     The simulations may differ in anything, the kinds of load, controller and signal
     included. Without a step, the batch runs at the smallest default step of its members.
     ``errors="raise"`` raises the first member's ``PhysicalRangeError``; ``errors="keep"``
     returns it in that member's place. The batch goes in chunks of ``chunk`` runs to
-    ``executor`` (default: this process, each chunk over all cores); the results do not
+    ``executor`` (default: this process, each chunk over the free cores); the results do not
     depend on either.
     """
     if errors not in ("raise", "keep"):
@@ -464,7 +505,7 @@ def summarize_packed(work: tuple) -> np.ndarray:
     needs; the registry it was packed under must be theirs)."""
     y0s, mode0s, ps, duration, solver, summary, registry = work
     check_registry(registry)
-    return solver.summarize_batch(compiled_system(), y0s, mode0s, ps, duration, summary)
+    return solver.summarize_batch(system_for(ps), y0s, mode0s, ps, duration, summary)
 
 
 def _summary_chunks(runs, size: int, duration, solver, summary, first: int = 0
@@ -490,7 +531,7 @@ def summarize_batch(
 
     Memory is the number of runs times the number of figures (``Summary``), plus one chunk's
     arrays: the batch goes in chunks of ``chunk`` runs to ``executor`` (default: this process,
-    each chunk over all cores), and ``progress(done, total)`` follows each chunk. Without a
+    each chunk over the free cores), and ``progress(done, total)`` follows each chunk. Without a
     step, the batch runs at the smallest default step of its members. A run that fails (a
     chamber emptied) is a row with that status, not an error. ``simulations`` may come
     packed already (:class:`PackedRuns`).
@@ -501,8 +542,7 @@ def summarize_batch(
     """
     _check_chunk(chunk)
     summary = Summary() if summary is None else summary
-    kernels = compiled_system()
-    names = kernels.summary_names
+    names = SystemKernels.summary_names
     if not len(simulations):
         return SummaryTable({name: np.zeros(0) for name in names}, dict(_STATUS_WORDS))
     if not isinstance(simulations, PackedRuns):
