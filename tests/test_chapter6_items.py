@@ -22,6 +22,7 @@ from phact.model.linear import open_loop
 from phact.parameters import THESIS_SET, load_parameter_set
 from phact.report.chapter6 import summary_html, summary_rows
 from phact.units import convert
+from phact.valves import TwoStageValve
 
 
 @pytest.fixture(scope="module")
@@ -48,18 +49,23 @@ def test_numerical_z_width_is_the_linear_models_on_the_thesis_set(thesis):
         np.testing.assert_array_equal(ours.passive, theirs.passive)
 
 
-def test_the_rigs_line_resonance_makes_its_port_active(rig):
-    # With the outer law off, Re Z_p dips below zero in a band a few Hz wide about the line's
-    # 202 Hz resonance (Q of a few hundred): a 600-point log grid alone steps over it, the
-    # check about every pole's frequency does not.
-    port = merit.numerical_port(rig)
+def test_the_rigs_line_resonance_is_damped_by_its_valves_null_leakage(rig):
+    """With the outer law off, the port dips at the lines' resonance near 202 Hz (a band a
+    few Hz wide): with the spool closed at null Re Z_p falls below -50 N s/m there (a
+    600-point log grid steps over it, the check about every pole's frequency does not); the
+    shipped valve's flow-pressure slope at null (C_P, docs/rig.md) damps the mode to within
+    a few N s/m of zero."""
     stiffness = convert(30.0, "lbf/ft", "N/m")
-    grid = np.logspace(-2, 5, 600)
-    assert np.min(port_impedance(port, stiffness, 0.0, grid).real) > 0.0
-    dense = np.linspace(2 * math.pi * 195.0, 2 * math.pi * 210.0, 20001)
-    lowest = float(np.min(port_impedance(port, stiffness, 0.0, dense).real))
-    assert lowest < -100.0
-    assert continuous_margin(port, stiffness, 0.0) == pytest.approx(lowest, rel=0.02)
+    dense = np.linspace(2 * math.pi * 180.0, 2 * math.pi * 230.0, 20001)
+    closed = merit.numerical_port(rig.with_parts(valve=TwoStageValve(null_opening=0.0)))
+    assert np.min(port_impedance(closed, stiffness, 0.0, np.logspace(-2, 5, 600)).real) > 0.0
+    real = port_impedance(closed, stiffness, 0.0, dense).real
+    lowest = float(np.min(real))
+    assert lowest < -50.0
+    assert dense[int(np.argmin(real))] / (2 * math.pi) == pytest.approx(202.0, rel=0.02)
+    assert continuous_margin(closed, stiffness, 0.0) == pytest.approx(lowest, rel=0.02)
+    leaking = port_impedance(merit.numerical_port(rig), stiffness, 0.0, dense).real
+    assert float(np.min(leaking)) > -5.0
 
 
 def test_colgate_schenkel_limit_is_2b_over_t():

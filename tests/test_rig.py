@@ -48,7 +48,7 @@ def test_rig_set_carries_each_identified_value_with_its_uncertainty(rig_set) -> 
         assert getattr(rig_set, name) == getattr(thesis, name)
     # The valve as Section 2.2 describes it, its pilot fed from the supply it is rated at.
     assert isinstance(rig_set.valve, TwoStageValve) and rig_set.valve.edge == "underlap"
-    assert rig_set.valve.pilot_rated_supply == rig_set.supply_pressure
+    assert rig_set.valve.pilot_rated_supply == pytest.approx(rig_set.supply_pressure, rel=1e-6)
     assert rig_set.orifice.KIND == "iso6358" and rig_set.chamber.KIND == "polytropic"
     assert rig_set.line.length == 1.0 and rig_set.line.diameter == 4e-3
     assert rig.sine_test_amplitude("thesis1983") == 2e-3

@@ -7,7 +7,7 @@ K_aK_F, every part the set has in it, the spool's lag included; friction removed
 centred and at rest, the chambers at the null pressure 0.8 P_s), closed by the outer law
 F_d = -K_x x - K_v v (:meth:`~phact.analysis.linear.passivity.PortModel.loop_poles`, eq. 5.11).
 On ``thesis1983`` that port is the linear model of eqs. 4.3-4.5 with the spool's lag
-(``actuator_port``; the tests hold the two to each other); on a set with lines or a jet-pipe
+(``actuator_port``; the tests hold the two to each other); on a set with lines or a two-stage
 valve (``thesis1983_rig``) it is the only linear model there is, as for ``phact zwidth
 --model compiled`` and ``phact datasheet``. Its stability is the sign of the loop's largest
 pole real part (the "growth", 1/s), read on a grid of K_x by K_aK_F (Table 5-I's plane) and

@@ -1,7 +1,7 @@
 """The datasheet's controlled figures on the compiled system, for sets the linear model refuses.
 
 The thesis's linear model (eqs. 4.3-4.5) describes its own valve, orifice and chamber laws
-only; a set with a line, a jet-pipe valve or a regulated supply (``thesis1983_rig``) gets its
+only; a set with a line, a leaking valve or a regulated supply (``thesis1983_rig``) gets its
 controlled numbers here instead, from the compiled system linearized numerically at rest
 (``phact.analysis.testbench.port.numerical_port``: the impedance law's inner force loop
 closed, every part the set has in it; friction removed, chambers at 0.8 P_s) and read with

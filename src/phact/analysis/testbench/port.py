@@ -4,7 +4,7 @@ The impedance law's port (inputs the desired force F_d and the environment's pus
 outputs the ram position x [m] and velocity v [m/s]) read off the compiled right-hand side
 itself, differentiated about the rest state (``phact.analysis.testbench.small_signal``: the
 ram free and centred, friction removed, chambers and lines at the null pressure 0.8 P_s), so
-that every part a set has (lines, a jet-pipe valve, a second-order spool) is in it. It is a
+that every part a set has (lines, a leaking valve, a second-order spool) is in it. It is a
 :class:`~phact.analysis.linear.passivity.PortModel`, the same object the linear model's
 ``actuator_port`` gives, so the passivity tests, Z-width maps and the datasheet's figures
 read either alike. Moved here from chapter 6's figures of merit so that the datasheet can
@@ -111,7 +111,7 @@ def numerical_port(actuator: ActuatorParameters, force_gain: float,
 
     The F_d column is the rates' change with the law's velocity set-point under a unit
     damping (F_d = -B (v - v_set) = v_set at rest), so every part the set has (lines, a
-    jet-pipe valve, a second-order spool) is in it. ``phact.analysis.linear.passivity``
+    leaking valve, a second-order spool) is in it. ``phact.analysis.linear.passivity``
     takes it as it takes the linear model's ``actuator_port``."""
     positive("force_gain", force_gain, "must be a positive K_aK_F in A/N")
     law = ImpedanceController(Step(0.0), 0.0, force_gain)

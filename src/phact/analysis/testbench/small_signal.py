@@ -1,7 +1,7 @@
 """The non-linear model linearized numerically about a rest state, with whatever parts it has.
 
 The thesis's linear model (eqs. 4.3-4.5) describes its own valve, orifice and chamber laws
-only; a set with a line, a jet-pipe valve, a second-order spool or a signal path needs another
+only; a set with a line, a leaking valve, a second-order spool or a signal path needs another
 route to its small-signal dynamics. Here the compiled right-hand side itself is differentiated
 by central differences about an equilibrium: the ram at rest and free (friction removed: Coulomb
 friction has no slope once the ram slides, and a stuck ram opens every loop through its

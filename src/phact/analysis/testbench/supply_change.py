@@ -8,9 +8,9 @@ A variable-stiffness actuator's datasheet asks how fast a preset changes (Grioli
 centre and the valve at null (zero current), and the time is that for eq. 5.3 at the
 chambers' mean pressure to cover 95 % of its change to the new rest state.
 
-A valve that seals the chambers at null (a critically lapped spool, eq. 3.5, or the rig's
-jet pipe, whose openings vanish at null) never passes the supply's change to them: the time
-does not exist, and :func:`stiffness_change` says so (``sealed``) rather than timing a run.
+A valve that seals the chambers at null (a critically lapped spool, eq. 3.5) never passes the
+supply's change to them: the time does not exist, and :func:`stiffness_change` says so
+(``sealed``) rather than timing a run.
 """
 
 from __future__ import annotations

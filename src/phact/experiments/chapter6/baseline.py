@@ -131,7 +131,7 @@ def baseline() -> Reproduction:
         "The figures every chapter 6 recommendation is measured on (docs/chapter6.md), for "
         "the thesis's model and the calibrated rig set as they are: the impedance law of Sec. "
         "5.4 at 0.1 mA/lbf carrying 0.32 slug. The small-signal figures come from the compiled "
-        "system linearized numerically at rest (so the rig's lines and jet-pipe valve are in "
+        "system linearized numerically at rest (so the rig's lines and leaking valve are in "
         "them); the others from short runs with friction.",
         metrics=metrics,
         settings={"sets": ", ".join(SETS), "force gain": "0.1 mA/lbf",

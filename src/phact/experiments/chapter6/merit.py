@@ -20,7 +20,7 @@ here on the same figures, on an actuator (``ActuatorParameters``) and a way of c
 The small-signal figures use the compiled system itself, linearized numerically about its rest
 state (``phact.analysis.testbench.small_signal``: the ram free and centred, chambers and lines at
 the null pressure 0.8 P_s, friction removed), so they hold on the rig set (``thesis1983_rig``:
-its jet-pipe valve and lines), whose parts the linear model of eqs. 4.3-4.5 refuses. The port
+its leaking valve and lines), whose parts the linear model of eqs. 4.3-4.5 refuses. The port
 is the environment's push F_ext on the payload along +x and the velocity v: its impedance
 Z(jw) = F_ext/v is read from the Jacobian and one more column, dy'/dF_ext, both by central
 differences. Each figure is cheap (a few dozen Jacobians, or one run of 0.03-4 s), so a

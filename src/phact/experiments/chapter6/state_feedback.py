@@ -16,7 +16,7 @@ controller it is asked for a target stiffness K_t and damping B_t at the port:
 The design model is the set's own linearization where the linear model describes it
 (``thesis1983``), else Table 4-I's identified model (``thesis1983_linear``, damper at a_d =
 1, the model the thesis says makes the system 'both controllable and observable'): so on the
-rig set the law meets dynamics (lines, a jet-pipe valve) it was not designed for. What the port
+rig set the law meets dynamics (lines, a leaking valve) it was not designed for. What the port
 then renders is measured on the compiled system (``merit.port_impedance``): its static
 stiffness and Re Z at the target's natural frequency.
 """
@@ -220,7 +220,7 @@ def state_feedback_impedance() -> Reproduction:
         "(its pair's frequency set so that the design model's static stiffness is the "
         "target) and run on the compiled system of each set: what the port renders, and the "
         "figures of merit. On the rig set the design model is Table 4-I's, which knows "
-        "neither the lines nor the jet-pipe valve.",
+        "neither the lines nor the leaking valve.",
         metrics=metrics, data=Sweeps(curves),
         settings={"sets": ", ".join(SETS), "observer": "position only, poles 4x",
                   "design model": f"thesis1983: its linearization; rig: {DESIGN_SET} "

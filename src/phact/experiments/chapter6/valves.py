@@ -12,7 +12,7 @@ open-center and pressure control electropneumatic servovalves in order to make t
 actuator look more like an effort source."
 
 Each choice replaces the set's valve (the thesis's critically lapped spool on ``thesis1983``,
-the identified jet-pipe valve on ``thesis1983_rig``; the lines and the rest kept) and is
+the identified two-stage valve on ``thesis1983_rig``; the lines and the rest kept) and is
 measured on ``merit``'s figures: maximum stable stiffness and minimum damping (the small
 signal at merit's rest state), the open-loop backdrive force and Fig. 3-14's limit cycle; and
 the null flow an open centre costs. The pilot is compared at 10 psig (24.7 psia, Sec. 4.4.2's
@@ -174,7 +174,7 @@ def valve_choices() -> Reproduction:
         "ch6_valves", "Valve choices: open-centre, pressure control, the pilot (item 5)",
         "Section 6.2.1: the controlled energy gate (electro-pneumatic servovalve)",
         "Each valve in place of the set's own (the critically lapped spool on thesis1983, the "
-        "jet-pipe valve on thesis1983_rig), on chapter 6's figures of merit; the pilot at "
+        "leaking valve on thesis1983_rig), on chapter 6's figures of merit; the pilot at "
         f"{LOW_SUPPLY_PSIA:g} psia fed from the supply or through a fifth port.",
         metrics=metrics, data=ValveChoices(values, baseline, flows),
         settings={"sets": f"{THESIS_SET}, {RIG_SET}",

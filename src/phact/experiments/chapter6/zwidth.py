@@ -5,7 +5,7 @@ The Z-width (Colgate and Brown, 1994) is the region of target stiffness K and da
 impedance law renders passively: the loop stable and Re Z(jw) >= 0 at every frequency
 (``phact.analysis.linear.passivity``). Here it is mapped for the thesis's model and for the
 rig set, whose port comes from the compiled system's Jacobian (``merit.numerical_port``: its
-lines and jet-pipe valve included), with the outer law continuous and sampled at 1 kHz (zero-
+lines and leaking valve included), with the outer law continuous and sampled at 1 kHz (zero-
 order hold, one sample of computation delay). Colgate and Schenkel's condition b > K T/2 + |B|
 for an ideal force source with physical damping b is checked as a metric; and on the
 non-linear model the environment never takes out more energy than it put in plus what was
