@@ -120,8 +120,12 @@ def null_flow(actuator: ActuatorParameters, underlap: float) -> float:
 
 def _pilot_figures(base: ActuatorParameters) -> dict[str, dict[str, float]]:
     low = base.with_supply_pressure(convert(LOW_SUPPLY_PSIA, "psi", "Pa"))
-    fed = dataclasses.replace(base.valve, pilot_pressure=base.supply_pressure)
-    separate = dataclasses.replace(base.valve, pilot_pressure=0.0)
+    # The spool valves rate their pilot as pilot_pressure, the two-stage valve as
+    # pilot_rated_supply: either, at the set's supply or 0 (a fifth port).
+    field = ("pilot_rated_supply" if hasattr(base.valve, "pilot_rated_supply")
+             else "pilot_pressure")
+    fed = dataclasses.replace(base.valve, **{field: base.supply_pressure})
+    separate = dataclasses.replace(base.valve, **{field: 0.0})
     return {name: {"max_stable_stiffness": stable_stiffness(low.with_parts(valve=v)),
                    "min_damping": min_damping(low.with_parts(valve=v))}
             for name, v in (("pilot_supply_fed", fed), ("pilot_separate", separate))}

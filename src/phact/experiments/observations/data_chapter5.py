@@ -15,7 +15,11 @@ import numpy as np
 
 from phact.analysis.laws.air_spring import natural_stiffness
 from phact.analysis.testbench.damping_test import measure_damping
-from phact.analysis.testbench.impedance_test import disturbance_for, measure_impedance
+from phact.analysis.testbench.impedance_test import (
+    disturbance_for,
+    measure_impedance,
+    toward_centre,
+)
 from phact.analysis.testbench.leakage_test import held_displacement_decay
 from phact.analysis.testbench.second_order_fit import fit_free_response
 from phact.analysis.testbench.small_signal import rest_poles
@@ -161,9 +165,11 @@ def _impedance(actuator: ActuatorParameters, add) -> None:
     gain = _stable_gain(actuator, PAYLOAD, MIDDLE)
     for fraction in (-0.8, 0.0, 0.8):
         position = fraction * actuator.half_stroke
+        # Pushed toward the centre, away from the nearer stop, as the map's ends are.
+        push = toward_centre(position) * disturbance_for(actuator, MIDDLE)
         found = measure_impedance(actuator, ImpedanceController(Step(position), MIDDLE, gain),
                                   payload_mass=PAYLOAD, position=position,
-                                  disturbance_force=disturbance_for(actuator, MIDDLE))
+                                  disturbance_force=push)
         add(ENDS, f"at_{fraction:+g}", found.static_stiffness, "N/m",
             f"static stiffness, K_x = 300 lbf/ft, {fraction:+g} of the half stroke")
         add(ENDS, f"natural_{fraction:+g}", natural_stiffness(actuator, position=position),
