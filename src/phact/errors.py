@@ -2,6 +2,46 @@
 
 from __future__ import annotations
 
+import reprlib
+
+ECHOED = 60
+"""Characters of a value (or a key) a message echoes: enough to recognise it, never the
+whole of a hostile file's megabytes."""
+
+
+
+class _Short(reprlib.Repr):
+    """reprlib's cut repr, with a table's keys in their own order (reprlib sorts them)."""
+
+    def repr_dict(self, x: dict, level: int) -> str:
+        if not x:
+            return "{}"
+        if level <= 0:
+            return "{...}"
+        pieces = [f"{self.repr1(key, level - 1)}: {self.repr1(x[key], level - 1)}"
+                  for key in list(x)[: self.maxdict]]
+        more = ", ..." if len(x) > self.maxdict else ""
+        return "{" + ", ".join(pieces) + more + "}"
+
+
+_SHORT = _Short()
+_SHORT.maxstring = _SHORT.maxother = _SHORT.maxlong = ECHOED
+_SHORT.maxlevel, _SHORT.maxlist, _SHORT.maxtuple, _SHORT.maxdict = 3, 6, 6, 6
+_SHORT.maxset = _SHORT.maxfrozenset = _SHORT.maxdeque = _SHORT.maxarray = 6
+
+
+def echoed(value: object) -> str:
+    """``repr(value)`` as a message shows it: cut to about :data:`ECHOED` characters (with
+    "..."), nested containers to 3 levels, so that neither a 6 MB list nor a 50,000-deep
+    table is printed whole (or recursed into)."""
+    text = _SHORT.repr(value)
+    return text if len(text) <= ECHOED + 10 else text[:ECHOED] + "..."
+
+
+def _key(field: str) -> str:
+    """A field as a message names it: a key from a user's file may be of any length."""
+    return field if len(field) <= ECHOED + 10 else field[:ECHOED] + "..."
+
 
 class PhactError(Exception):
     """Base of every error phact raises on purpose; the CLI prints its message, exits 2."""
@@ -10,14 +50,16 @@ class PhactError(Exception):
 class ParameterError(PhactError, ValueError):
     """A parameter (of a parameter set, a scenario or a call) is missing, malformed or impossible.
 
-    The message names the field, the value given and what is allowed.
+    The message names the field, the value given and what is allowed; the value (and a
+    field named from a user's key) is cut to a few dozen characters (:func:`echoed`), while
+    ``value`` keeps it whole.
     """
 
     def __init__(self, field: str, value: object, allowed: str) -> None:
         self.field = field
         self.value = value
         self.allowed = allowed
-        super().__init__(f"{field} = {value!r}: {allowed}")
+        super().__init__(f"{_key(str(field))} = {echoed(value)}: {allowed}")
 
 
 class ScenarioError(ParameterError):

@@ -20,6 +20,9 @@ __all__ = [
     "FREQUENCY",
     "LENGTH",
     "MASS",
+    "MAX_UNIT_CHARACTERS",
+    "MAX_UNIT_NESTING",
+    "MAX_UNIT_POWER",
     "POSITION_GAIN",
     "PRESSURE",
     "RATIO",
@@ -29,11 +32,13 @@ __all__ = [
     "VELOCITY_GAIN",
     "Quantity",
     "QuantityKind",
+    "check_unit_text",
     "convert",
     "describe_dimension",
     "format_si",
     "parse_quantity",
     "si_unit",
+    "unit_quantity",
     "ureg",
 ]
 
@@ -55,6 +60,119 @@ _NUMBER_UNIT = re.compile(
     r"\s*(?P<unit>.*?)\s*$",
     re.IGNORECASE,
 )
+
+MAX_UNIT_CHARACTERS = 80
+"""Longest unit expression read (``ft**5/(lbf*s)`` is 13): pint's parser is not for essays."""
+MAX_UNIT_NESTING = 6
+"""Deepest parentheses in a unit expression (``mA/(ft/s)`` is 1)."""
+MAX_UNIT_POWER = 1000
+"""Largest power any unit or number of an expression is raised to, through every enclosing
+parenthesis (``(km/m)**400`` is 400). pint raises whole numbers to whole powers exactly, so
+``(m/m)**(9**9**9)`` would compute a number of 370 million digits for hours."""
+
+_UNIT_TOKEN = re.compile(
+    r"\s+|(?P<number>(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?)|(?P<power>\*\*|\^)"
+    r"|(?P<name>[^\W\d]\w*)|(?P<symbol>[°%‰])|(?P<operator>[*/+\-()])"
+)
+
+
+def _unit_tokens(unit: str) -> list[tuple[str, str]] | str:
+    """(kind, text) of each token of ``unit`` (no spaces), or why it is not a unit expression."""
+    tokens, at = [], 0
+    while at < len(unit):
+        found = _UNIT_TOKEN.match(unit, at)
+        if found is None:
+            return f"the character {unit[at]!r} is not part of one"
+        if found.lastgroup is not None:
+            tokens.append((found.lastgroup, found.group()))
+        at = found.end()
+    return tokens
+
+
+def _exponent(tokens: list[tuple[str, str]], at: int) -> tuple[float, int] | str:
+    """The exponent after a power at ``tokens[at - 1]``: a number, signed, or a fraction of two
+    numbers, in parentheses or not; (its value, the index after it), or why not."""
+    wanted = "an exponent must be a plain number: 2, -1, 0.5 or (1/2)"
+    inside = at < len(tokens) and tokens[at][1] == "("
+    index = at + 1 if inside else at
+    sign = 1.0
+    if index < len(tokens) and tokens[index][1] in "+-":
+        sign, index = (-1.0 if tokens[index][1] == "-" else 1.0), index + 1
+    if index >= len(tokens) or tokens[index][0] != "number":
+        return wanted
+    value, index = sign * float(tokens[index][1]), index + 1
+    if inside and index + 1 < len(tokens) and tokens[index][1] == "/" \
+            and tokens[index + 1][0] == "number":
+        value, index = value / (float(tokens[index + 1][1]) or math.nan), index + 2
+    if inside:
+        if index >= len(tokens) or tokens[index][1] != ")":
+            return wanted
+        index += 1
+    if index < len(tokens) and tokens[index][0] == "power":
+        return "a power of a power, such as 9**9**9"
+    return value, index
+
+
+def check_unit_text(unit: str) -> str | None:
+    """Why the unit expression ``unit`` is refused before pint reads it (a phrase: "a power
+    of a power, such as 9**9**9"), or None if pint may.
+
+    Its length (at most :data:`MAX_UNIT_CHARACTERS`), its parentheses (nested at most
+    :data:`MAX_UNIT_NESTING` deep), and its powers: each a plain number, no power of a power,
+    no unit or number raised past :data:`MAX_UNIT_POWER` through its parentheses. Whatever
+    passes is read by pint in well under a second; what pint then refuses is its own error.
+    """
+    if len(unit) > MAX_UNIT_CHARACTERS:
+        return f"{len(unit)} characters, more than {MAX_UNIT_CHARACTERS}"
+    tokens = _unit_tokens(unit)
+    if isinstance(tokens, str):
+        return tokens
+    open_at: list[int] = []  # the index of each enclosing "(" not yet closed
+    groups: dict[int, int] = {}  # "(" index -> its ")" index
+    for index, (_, text) in enumerate(tokens):
+        if text == "(":
+            open_at.append(index)
+            if len(open_at) > MAX_UNIT_NESTING:
+                return f"parentheses nested deeper than {MAX_UNIT_NESTING}"
+        elif text == ")" and open_at:
+            groups[open_at.pop()] = index
+    powers: list[tuple[int, int, float]] = []  # (first, last token index raised, power)
+    index = 0
+    while index < len(tokens):
+        if tokens[index][0] != "power":
+            index += 1
+            continue
+        exponent = _exponent(tokens, index + 1)
+        if isinstance(exponent, str):
+            return exponent
+        value, after = exponent
+        if not abs(value) <= MAX_UNIT_POWER:
+            return f"a power of {value:g}, past {MAX_UNIT_POWER}"
+        before = index - 1
+        first = next((start for start, stop in groups.items() if stop == before), before)
+        powers.append((first, before, value))
+        index = after
+    for first, last, value in powers:
+        total = abs(value)
+        for other_first, other_last, other in powers:
+            if other_first < first and last <= other_last:
+                total *= abs(other)
+        if total > MAX_UNIT_POWER:
+            return f"a power of {total:g} through its parentheses, past {MAX_UNIT_POWER}"
+    return None
+
+
+def unit_quantity(unit: str, field: str, given: object = None) -> pint.Quantity:
+    """``1 unit`` as a pint Quantity, the unit checked first (:func:`check_unit_text`):
+    ParameterError naming ``field`` and ``given`` (default: the unit) if it is refused.
+    pint's own errors (an unknown unit, bad syntax) pass to the caller."""
+    why = check_unit_text(unit)
+    if why is not None:
+        raise ParameterError(field, unit if given is None else given,
+                             f"is not a unit expression phact reads ({why}); write a unit "
+                             'such as "psi" or "lbf*s/ft"')
+    return ureg.Quantity(1.0, unit)
+
 
 #: Examples shown in error messages, by pint dimensionality string.
 DIMENSION_EXAMPLES: dict[str, str] = {
@@ -153,6 +271,8 @@ def parse_quantity(text: str | float | int, dimension: str, field: str) -> float
             raise ParameterError(field, text, f"is not finite; must be {expected}")
         return value
 
+    if len(text) > MAX_UNIT_CHARACTERS + 40:
+        raise ParameterError(field, text, f"is {len(text)} characters long; must be {expected}")
     match = _NUMBER_UNIT.match(text)
     if match is None:
         raise ParameterError(
@@ -169,6 +289,11 @@ def parse_quantity(text: str | float | int, dimension: str, field: str) -> float
     if re.search(r"\bpsig\b", unit, re.IGNORECASE):
         raise ParameterError(
             field, text, f"gauge pressures are not accepted; must be {expected} (or psia)"
+        )
+    why = check_unit_text(unit)
+    if why is not None:
+        raise ParameterError(
+            field, text, f"is not a unit expression phact reads ({why}); must be {expected}"
         )
     try:
         quantity = ureg.Quantity(number, unit)

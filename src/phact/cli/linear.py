@@ -192,6 +192,7 @@ def _frequency_hz(text: str, option: str) -> float:
     except ValueError:
         value = parse_quantity(text, "1/[time]", option)
         # pint counts rad/s as 1/s, like Hz: a unit built on radians is angular.
+        # parse_quantity checked the unit: pint reads the text again in well under a second.
         if dict(ureg.Quantity(text).to_root_units().unit_items()).get("radian", 0) == 1:
             value /= 2.0 * math.pi
     if not math.isfinite(value) or value <= 0.0:

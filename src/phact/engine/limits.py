@@ -19,12 +19,12 @@ from __future__ import annotations
 
 import math
 import os
-import re
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 
 from phact.errors import ParameterError, WorkLimitError
+from phact.files import parse_size
 
 __all__ = [
     "DEFAULT_MAX_MEMORY",
@@ -52,31 +52,9 @@ MAX_MEMORY_ENV = "PHACT_MAX_MEMORY"
 _BYTES = 8
 """Bytes per kept value (float64)."""
 
-_UNITS = {"": 1, "b": 1, "kb": 10**3, "mb": 10**6, "gb": 10**9, "tb": 10**12,
-          "kib": 2**10, "mib": 2**20, "gib": 2**30, "tib": 2**40}
-_MEMORY = re.compile(r"^\s*(?P<number>[0-9.eE+]+)\s*(?P<unit>[a-zA-Z]*)\s*$")
-
-
 def parse_memory(field: str, text: str | int | float) -> int:
     """A size in bytes from ``"4 GB"``, ``"512 MiB"``, ``"1e9"`` or a number of bytes."""
-    allowed = 'must be a positive size in bytes, or with a unit: "4 GB", "512 MiB"'
-    if isinstance(text, bool):
-        raise ParameterError(field, text, allowed)
-    if isinstance(text, int | float):
-        number, unit = float(text), ""
-    else:
-        match = _MEMORY.match(str(text))
-        if match is None or match["unit"].lower() not in _UNITS:
-            raise ParameterError(field, text, allowed)
-        try:
-            number = float(match["number"])
-        except ValueError:
-            raise ParameterError(field, text, allowed) from None
-        unit = match["unit"].lower()
-    size = number * _UNITS[unit]
-    if not math.isfinite(size) or size < 1:
-        raise ParameterError(field, text, allowed)
-    return int(size)
+    return parse_size(field, text)
 
 
 def _steps(field: str, value: object) -> int:

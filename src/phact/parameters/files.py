@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from phact.errors import ParameterError
+from phact.files import parse_toml, read_input
 from phact.parameters.schema import FieldSpec, parse_field, unknown_field_error
 from phact.units import parse_quantity
 
@@ -86,12 +87,7 @@ def read_document(name_or_path: str | Path,
     if is_parameter_file(name_or_path):
         path = Path(name_or_path)
         label = str(path)
-        try:
-            data = path.read_bytes()
-        except FileNotFoundError as exc:
-            raise ParameterError(SET_FIELD, label, "no such parameter file") from exc
-        except OSError as exc:
-            raise ParameterError(SET_FIELD, label, f"cannot be read ({exc})") from exc
+        data = read_input(path, SET_FIELD, "parameter file")
     else:
         entry = _sets_dir().joinpath(f"{name_or_path}.toml")
         label = f"{name_or_path} (shipped set {name_or_path}.toml)"
@@ -104,11 +100,7 @@ def read_document(name_or_path: str | Path,
                 "nor a path to a .toml file",
             )
         data = entry.read_bytes()
-    try:
-        document = tomllib.loads(data.decode("utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ParameterError(SET_FIELD, label, f"is not a valid TOML file ({exc})") from exc
-    return document, label
+    return parse_toml(data, SET_FIELD, label), label
 
 
 def entry_uncertainty(name: str, text: object, spec: FieldSpec, value: float, where: str) -> float:

@@ -26,7 +26,6 @@ scenario key (``control.current.amplitude``).
 
 from __future__ import annotations
 
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -36,6 +35,7 @@ from phact.control import Controller
 from phact.elements.orifice import null_pressure
 from phact.engine import RK4, Recording
 from phact.errors import ParameterError, PhactError, ScenarioError
+from phact.files import parse_toml, read_input
 from phact.loads import Load
 from phact.loads.base import RAM_POSITION, RAM_VELOCITY
 from phact.parameters import (
@@ -262,20 +262,8 @@ def read_scenario_document(path: str | Path) -> dict[str, Any]:
     if not isinstance(path, str | Path):
         raise ScenarioError("scenario", path, "must be a path to a .toml scenario file")
     file = Path(path).expanduser()
-    try:
-        text = file.read_bytes().decode("utf-8")
-    except FileNotFoundError as exc:
-        raise ScenarioError("scenario", str(file), "no such scenario file") from exc
-    except IsADirectoryError as exc:
-        raise ScenarioError("scenario", str(file), "is a folder, not a scenario file") from exc
-    except UnicodeDecodeError as exc:
-        raise ScenarioError("scenario", str(file), f"is not UTF-8 text ({exc})") from exc
-    except OSError as exc:
-        raise ScenarioError("scenario", str(file), f"cannot be read ({exc})") from exc
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError("scenario", str(file), f"is not a valid TOML file ({exc})") from exc
+    data = read_input(file, "scenario", "scenario file", error=ScenarioError)
+    return parse_toml(data, "scenario", str(file), error=ScenarioError)
 
 
 def load_scenario(path: str | Path) -> Scenario:

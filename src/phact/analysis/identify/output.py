@@ -17,7 +17,7 @@ from phact.files import write_text_atomic
 from phact.parameters import Payload
 from phact.parameters.export import parameter_set_toml
 from phact.parameters.files import read_document
-from phact.units import ureg
+from phact.units import check_unit_text, ureg
 
 from .fit import Identification
 
@@ -27,7 +27,7 @@ __all__ = ["file_units", "identified_set_toml", "write_identified_set"]
 def _unit_written(value: object) -> str | None:
     """The unit of a value as a set's file writes it (``"5.753 lbf*s/ft"`` -> ``lbf*s/ft``);
     None for a bare number or a value pint reads otherwise alone (an offset temperature)."""
-    if not isinstance(value, str):
+    if not isinstance(value, str) or check_unit_text(value) is not None:
         return None
     try:
         quantity = ureg.Quantity(value)

@@ -19,6 +19,7 @@ each unit within 1e-100 to 1e100 of SI (a unit such as ``m*(km/m)**400`` would o
 from __future__ import annotations
 
 import csv
+import io
 import math
 import re
 from dataclasses import dataclass, field
@@ -27,7 +28,8 @@ from pathlib import Path
 import numpy as np
 
 from phact.errors import ParameterError
-from phact.units import describe_dimension, ureg
+from phact.files import MAX_DATA_ENV, data_limit, read_input
+from phact.units import describe_dimension, unit_quantity, ureg
 
 __all__ = [
     "ALIASES",
@@ -106,7 +108,9 @@ class MeasuredRecord:
         messages); ParameterError naming the column if its unit is of another kind."""
         unit = self.units.get("command", "")
         try:
-            factor = ureg.Quantity(1.0, unit).to(si_unit).magnitude
+            factor = unit_quantity(unit, f"{self.label} column command").to(si_unit).magnitude
+        except ParameterError:
+            raise
         except Exception as exc:  # pint raises several kinds for a wrong dimension
             raise ParameterError(
                 f"{self.label} column command", unit,
@@ -163,7 +167,9 @@ def _factor(label: str, cell: str, name: str, unit: str) -> float:
         raise ParameterError(field_name, cell, f"has no unit; write {name}_<unit> or "
                              f"{name} [<unit>] with {what}")
     try:
-        quantity = ureg.Quantity(1.0, unit)
+        quantity = unit_quantity(unit, field_name)
+    except ParameterError:
+        raise
     except Exception as exc:  # pint raises many kinds for unknown or malformed units
         raise ParameterError(field_name, unit, f"cannot read the unit {unit!r}; {name} needs "
                              f"{what}") from exc
@@ -187,9 +193,10 @@ def _rows(path: Path) -> tuple[list[str], list[tuple[int, list[str]]]]:
     field_name = "time-series file"
     if not path.is_file():
         raise ParameterError(field_name, str(path), "does not exist (or is not a file)")
+    data = read_input(path, field_name, "CSV file", limit=data_limit(), variable=MAX_DATA_ENV)
     try:
         # utf-8-sig: spreadsheet programs often start a CSV with a byte-order mark.
-        with path.open(newline="", encoding="utf-8-sig") as stream:
+        with io.StringIO(data.decode("utf-8-sig"), newline="") as stream:
             reader = csv.reader(stream)
             numbered = [(reader.line_num, row) for row in reader if any(c.strip() for c in row)]
     except (UnicodeDecodeError, csv.Error) as exc:
@@ -279,7 +286,9 @@ def read_time_series(path: str | Path) -> MeasuredRecord:
 def is_frequency_response(path: str | Path) -> bool:
     """Whether the CSV at ``path`` is a frequency response (its header has a ``frequency``
     column, the ``fit-frf`` format) rather than a time series. False for a file that cannot
-    be read: reading it as a time series then says why."""
+    be read (a named pipe, a folder): reading it as a time series then says why."""
+    if not Path(path).is_file():  # never opened: a named pipe would wait for a writer
+        return False
     try:
         with Path(path).open(newline="", encoding="utf-8-sig") as stream:
             for row in csv.reader(stream):

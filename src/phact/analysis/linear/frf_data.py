@@ -11,6 +11,7 @@ per current (``m/s/A``, ``ft/s/mA``, ...). A magnitude may also be given in ``dB
 from __future__ import annotations
 
 import csv
+import io
 import math
 import re
 from collections.abc import Callable
@@ -21,7 +22,8 @@ import numpy as np
 import pint
 
 from phact.errors import ParameterError
-from phact.units import ureg
+from phact.files import MAX_DATA_ENV, data_limit, read_input
+from phact.units import unit_quantity, ureg
 from phact.validation import positive
 
 __all__ = [
@@ -180,9 +182,10 @@ def _read_rows(path: Path) -> tuple[list[str], list[tuple[int, list[str]]]]:
     field = "frequency-response file"
     if not path.is_file():
         raise ParameterError(field, str(path), "does not exist (or is not a file)")
+    data = read_input(path, field, "CSV file", limit=data_limit(), variable=MAX_DATA_ENV)
     try:
         # utf-8-sig: spreadsheet programs often start a CSV with a byte-order mark.
-        with path.open(newline="", encoding="utf-8-sig") as stream:
+        with io.StringIO(data.decode("utf-8-sig"), newline="") as stream:
             reader = csv.reader(stream)
             numbered = [(reader.line_num, row) for row in reader if any(c.strip() for c in row)]
     except (UnicodeDecodeError, csv.Error) as exc:
@@ -299,7 +302,9 @@ def _unit_text(column: str) -> str:
 def _unit(column: str, unit: str, dimension: str, expected: str, field: str) -> pint.Quantity:
     """One ``unit`` as a pint quantity, checked to have ``dimension``."""
     try:
-        quantity = ureg.Quantity(1.0, unit) if unit else None
+        quantity = unit_quantity(unit, field, column) if unit else None
+    except ParameterError:
+        raise
     except Exception as exc:  # pint raises many kinds for unknown or malformed units
         raise ParameterError(field, column, f"cannot read the unit; must be {expected}") from exc
     if quantity is None or quantity.dimensionality != ureg.get_dimensionality(dimension):
