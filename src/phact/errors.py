@@ -30,10 +30,17 @@ _SHORT.maxlevel, _SHORT.maxlist, _SHORT.maxtuple, _SHORT.maxdict = 3, 6, 6, 6
 _SHORT.maxset = _SHORT.maxfrozenset = _SHORT.maxdeque = _SHORT.maxarray = 6
 
 
+class FileName(str):
+    """A file's path as a message names it: shown whole (up to 1000 characters), not cut as
+    values are; the user wrote it to say which file."""
+
+
 def echoed(value: object) -> str:
     """``repr(value)`` as a message shows it: cut to about :data:`ECHOED` characters (with
     "..."), nested containers to 3 levels, so that neither a 6 MB list nor a 50,000-deep
-    table is printed whole (or recursed into)."""
+    table is printed whole (or recursed into); a :class:`FileName` whole."""
+    if isinstance(value, FileName) and len(value) <= 1000:
+        return repr(str(value))
     text = _SHORT.repr(value)
     return text if len(text) <= ECHOED + 10 else text[:ECHOED] + "..."
 

@@ -26,7 +26,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from phact.errors import ParameterError
+from phact.errors import FileName, ParameterError
 
 __all__ = [
     "DEFAULT_MAX_DATA",
@@ -124,7 +124,7 @@ def read_input(path: str | Path, field: str, kind: str = "file", *, limit: int |
     why)`` otherwise: no such file, a folder, a named pipe, a device or a socket (named as
     such, never waited on), too large (with the limit and how to raise it), unreadable."""
     limit = input_limit() if limit is None else limit
-    shown = str(path)
+    shown = FileName(path)
     flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0)
     try:
         # Non-blocking: opening a named pipe with no writer returns at once (fstat names it).
@@ -135,20 +135,21 @@ def read_input(path: str | Path, field: str, kind: str = "file", *, limit: int |
         raise error(field, shown, f"is a folder, not a {kind}") from None
     except OSError as exc:
         raise error(field, shown, f"cannot be read ({exc.strerror or exc})") from None
-    with os.fdopen(descriptor, "rb") as stream:
-        mode = os.fstat(descriptor).st_mode
+    try:
+        info = os.fstat(descriptor)
         for test, what in _NOT_REGULAR:
-            if test(mode):
+            if test(info.st_mode):
                 raise error(field, shown, f"{what}, not a {kind}: phact reads regular files only")
-        size = os.fstat(descriptor).st_size
         too_large = (f"more than the limit of {_size_text(limit)} for a {kind}; raise it with "
                      f"{variable} (e.g. {variable}=\"{_size_text(10 * limit)}\") if you mean it")
-        if size > limit:
-            raise error(field, shown, f"is {_size_text(size)}, {too_large}")
-        try:
+        if info.st_size > limit:
+            raise error(field, shown, f"is {_size_text(info.st_size)}, {too_large}")
+        with os.fdopen(descriptor, "rb", closefd=False) as stream:
             data = stream.read(limit + 1)
-        except OSError as exc:
-            raise error(field, shown, f"cannot be read ({exc.strerror or exc})") from None
+    except OSError as exc:
+        raise error(field, shown, f"cannot be read ({exc.strerror or exc})") from None
+    finally:
+        os.close(descriptor)
     if len(data) > limit:  # it grew since fstat
         raise error(field, shown, f"is larger than {_size_text(limit)}, {too_large}")
     return data
@@ -200,10 +201,11 @@ def parse_toml(data: bytes, field: str, label: str,
     """The TOML document ``data`` (UTF-8) of the file called ``label``; ``error(field, label,
     why)`` if it is not UTF-8 or TOML, or nests deeper than :data:`MAX_TOML_NESTING` (said
     before the parser, which recurses, is given it)."""
+    label = FileName(label)
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise error(field, label, f"is not UTF-8 text ({exc})") from None
+        raise error(field, label, f"is not a valid TOML file: not UTF-8 text ({exc})") from None
     deep = f"its arrays and tables nest deeper than {MAX_TOML_NESTING}"
     if _too_deep(text):
         raise error(field, label, f"is not a TOML file phact reads: {deep}")
@@ -223,7 +225,7 @@ def check_output(path: str | Path, field: str, suffixes: tuple[str, ...] = ()) -
     naming ``field`` and the path for a folder, a missing folder, a place that cannot be
     written (tried: a file is made there and removed), or a suffix not among ``suffixes``."""
     path = Path(path).expanduser()
-    shown = str(path)
+    shown = FileName(path)
     if suffixes and path.suffix.lower() not in suffixes:
         raise ParameterError(field, shown, f"must be a file ending in {' or '.join(suffixes)}")
     if path.is_dir():
@@ -252,7 +254,7 @@ def check_output_folder(path: str | Path, field: str) -> Path:
     before any work: ParameterError naming ``field`` for a file, a parent that is not a
     folder, or a place that cannot be written. The folder is made if missing."""
     path = Path(path).expanduser()
-    shown = str(path)
+    shown = FileName(path)
     if path.exists() and not path.is_dir():
         raise ParameterError(field, shown, "is a file, not a folder: give a folder's path")
     try:

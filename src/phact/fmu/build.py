@@ -18,7 +18,7 @@ import tempfile
 from importlib.metadata import version
 from pathlib import Path
 
-from phact.errors import ParameterError
+from phact.errors import FileName, ParameterError
 from phact.extras import require
 from phact.files import atomic_path
 from phact.fmu.cosimulation import CoSimulation
@@ -80,7 +80,7 @@ def model_identifier(scenario: Path) -> str:
 
 def _check_out(out: Path) -> Path:
     if out.suffix != ".fmu":
-        raise ParameterError("--out", str(out), 'must be a file name ending in ".fmu"')
+        raise ParameterError("--out", FileName(out), 'must be a file name ending in ".fmu"')
     folder = out.expanduser().resolve().parent
     if not folder.is_dir():
         raise ParameterError(
@@ -89,7 +89,7 @@ def _check_out(out: Path) -> Path:
             "folder that does",
         )
     if out.is_dir():
-        raise ParameterError("--out", str(out), "is a folder; give a file name ending in .fmu")
+        raise ParameterError("--out", FileName(out), "is a folder; give a file name ending in .fmu")
     return out.expanduser()
 
 

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from phact.errors import ParameterError
+from phact.errors import FileName, ParameterError
 from phact.files import MAX_DATA_ENV, data_limit, read_input
 from phact.units import describe_dimension, unit_quantity, ureg
 
@@ -192,7 +192,7 @@ def _factor(label: str, cell: str, name: str, unit: str) -> float:
 def _rows(path: Path) -> tuple[list[str], list[tuple[int, list[str]]]]:
     field_name = "time-series file"
     if not path.is_file():
-        raise ParameterError(field_name, str(path), "does not exist (or is not a file)")
+        raise ParameterError(field_name, FileName(path), "does not exist (or is not a file)")
     data = read_input(path, field_name, "CSV file", limit=data_limit(), variable=MAX_DATA_ENV)
     try:
         # utf-8-sig: spreadsheet programs often start a CSV with a byte-order mark.
@@ -200,9 +200,9 @@ def _rows(path: Path) -> tuple[list[str], list[tuple[int, list[str]]]]:
             reader = csv.reader(stream)
             numbered = [(reader.line_num, row) for row in reader if any(c.strip() for c in row)]
     except (UnicodeDecodeError, csv.Error) as exc:
-        raise ParameterError(field_name, str(path), f"is not a text CSV file ({exc})") from exc
+        raise ParameterError(field_name, FileName(path), f"is not a text CSV file ({exc})") from exc
     if not numbered:
-        raise ParameterError(field_name, str(path),
+        raise ParameterError(field_name, FileName(path),
                              "is empty; expected a header such as time_s,current_mA,position_m")
     return numbered[0][1], numbered[1:]
 

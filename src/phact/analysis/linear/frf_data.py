@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pint
 
-from phact.errors import ParameterError
+from phact.errors import FileName, ParameterError
 from phact.files import MAX_DATA_ENV, data_limit, read_input
 from phact.units import unit_quantity, ureg
 from phact.validation import positive
@@ -181,7 +181,7 @@ def _read_rows(path: Path) -> tuple[list[str], list[tuple[int, list[str]]]]:
     """The header and the (row number, cells) of every non-blank data row."""
     field = "frequency-response file"
     if not path.is_file():
-        raise ParameterError(field, str(path), "does not exist (or is not a file)")
+        raise ParameterError(field, FileName(path), "does not exist (or is not a file)")
     data = read_input(path, field, "CSV file", limit=data_limit(), variable=MAX_DATA_ENV)
     try:
         # utf-8-sig: spreadsheet programs often start a CSV with a byte-order mark.
@@ -189,9 +189,10 @@ def _read_rows(path: Path) -> tuple[list[str], list[tuple[int, list[str]]]]:
             reader = csv.reader(stream)
             numbered = [(reader.line_num, row) for row in reader if any(c.strip() for c in row)]
     except (UnicodeDecodeError, csv.Error) as exc:
-        raise ParameterError(field, str(path), f"is not a text CSV file ({exc})") from exc
+        raise ParameterError(field, FileName(path), f"is not a text CSV file ({exc})") from exc
     if not numbered:
-        raise ParameterError(field, str(path), f"is empty; expected a header {_HEADER_EXAMPLE}")
+        raise ParameterError(field, FileName(path),
+                             f"is empty; expected a header {_HEADER_EXAMPLE}")
     (line, header), rows = numbered[0], numbered[1:]
     if not all(_COLUMN.match(cell) for cell in header):
         raise ParameterError(
