@@ -220,50 +220,59 @@ def parse_toml(data: bytes, field: str, label: str,
     return document
 
 
+def _unwritable(folder: Path, name: str) -> str | None:
+    """Why a file called ``name`` cannot be made in ``folder`` (tried: made and removed)."""
+    probe = folder / f".{name}.{os.getpid()}{PARTIAL}"
+    try:
+        with open(probe, "xb"):
+            pass
+    except OSError as exc:
+        return f"cannot be written there ({exc.strerror or exc})"
+    finally:
+        probe.unlink(missing_ok=True)
+    return None
+
+
 def check_output(path: str | Path, field: str, suffixes: tuple[str, ...] = ()) -> Path:
     """``path`` if a file can be written there, checked before any work: ParameterError
-    naming ``field`` and the path for a folder, a missing folder, a place that cannot be
-    written (tried: a file is made there and removed), or a suffix not among ``suffixes``."""
+    naming ``field`` and the path for a folder, a missing folder, something not a regular
+    file (a device), a place that cannot be written (tried: a file is made there and
+    removed), or a suffix not among ``suffixes``."""
     path = Path(path).expanduser()
     shown = FileName(path)
     if suffixes and path.suffix.lower() not in suffixes:
         raise ParameterError(field, shown, f"must be a file ending in {' or '.join(suffixes)}")
     if path.is_dir():
         raise ParameterError(field, shown, "is a folder; give a file name")
-    folder = path.parent
-    if not folder.is_dir():
-        raise ParameterError(field, shown, f"the folder {str(folder)!r} does not exist: create "
-                             "it, or give a path in a folder that does")
+    if not path.parent.is_dir():
+        raise ParameterError(field, shown, f"the folder {str(path.parent)!r} does not exist: "
+                             "create it, or give a path in a folder that does")
     if path.exists() and not path.is_file():
         raise ParameterError(field, shown, "is not a regular file (a device, a pipe): give a "
                              "file name")
-    probe = path.with_name(f".{path.name}.{os.getpid()}{PARTIAL}")
-    try:
-        with open(probe, "xb"):
-            pass
-    except OSError as exc:
-        raise ParameterError(field, shown, f"cannot be written there "
-                             f"({exc.strerror or exc})") from None
-    finally:
-        probe.unlink(missing_ok=True)
+    why = _unwritable(path.parent, path.name)
+    if why is not None:
+        raise ParameterError(field, shown, why)
     return path
 
 
 def check_output_folder(path: str | Path, field: str) -> Path:
-    """``path`` if it is (or can be made as) a folder files can be written into, checked
-    before any work: ParameterError naming ``field`` for a file, a parent that is not a
-    folder, or a place that cannot be written. The folder is made if missing."""
+    """``path`` if files can be written into it as a folder (one that exists, or one that can
+    be made in an existing folder), checked before any work and without making it:
+    ParameterError naming ``field`` for a file, a missing parent, a place that cannot be
+    written."""
     path = Path(path).expanduser()
     shown = FileName(path)
     if path.exists() and not path.is_dir():
         raise ParameterError(field, shown, "is a file, not a folder: give a folder's path")
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ParameterError(field, shown, f"cannot be made ({exc.strerror or exc})") from None
-    check_output(path / "phact-probe", field)
+    folder = next((above for above in (path, *path.parents) if above.exists()), Path("."))
+    if not folder.is_dir():
+        raise ParameterError(field, shown, f"{str(folder)!r} is a file, not a folder: give a "
+                             "folder's path")
+    why = _unwritable(folder, "phact")
+    if why is not None:
+        raise ParameterError(field, shown, why)
     return path
-
 PARTIAL = ".partial"
 """Suffix of a file being written (``.<name>.<pid>.partial``); one left behind is garbage."""
 

@@ -315,6 +315,16 @@ class PackedRuns:
     def __len__(self) -> int:
         return self.states.shape[0]
 
+    @staticmethod
+    def summarized_bytes(simulation: Simulation) -> int:
+        """Bytes each run like ``simulation`` holds in a summarized batch (a sweep) until its
+        table is made: its packed row twice (the blocks, then joined), its figures four times
+        (the chunk's rows, the table, its frame, a column being filled) and its status; what
+        a sweep is sized by before it builds anything (about 1.5 kB, docs/scale.md)."""
+        packed = (simulation.state_vector().size + simulation.mode_vector().size
+                  + simulation.parameter_vector().size + 1)
+        return 8 * (2 * packed + 4 * len(SystemKernels.summary_names)) + 64
+
     def rows(self, start: int, stop: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(states, modes, parameters) of runs ``start`` to ``stop``."""
         return self.states[start:stop], self.modes[start:stop], self.parameters[start:stop]

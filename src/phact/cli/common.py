@@ -12,6 +12,7 @@ import math
 import re
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Annotated, Any
 
 import numpy as np
@@ -31,6 +32,7 @@ __all__ = [
     "MaxMemoryOption",
     "MaxStepsOption",
     "app",
+    "check_outputs",
     "command_group",
     "fail",
     "first_sentence",
@@ -221,6 +223,17 @@ def user_errors() -> Iterator[None]:
     except OSError as exc:
         where = f"{exc.filename}: " if exc.filename else ""
         raise fail(f"{where}{exc.strerror or exc}") from None
+
+
+def check_outputs(*outputs: tuple[str, Path | None], folders: bool = False) -> None:
+    """Check each output, ``(option, path)`` (None: not asked for), before any work: a folder
+    given for a file, a missing folder, a place that cannot be written is an error naming the
+    option and the path (``phact.files``). ``folders``: each path is a folder to write into."""
+    from phact.files import check_output, check_output_folder
+
+    for option, path in outputs:
+        if path is not None:
+            (check_output_folder if folders else check_output)(path, option)
 
 
 @contextmanager

@@ -11,6 +11,7 @@ from rich.table import Table
 from phact.cli.common import (
     JsonOption,
     app,
+    check_outputs,
     fmt,
     options_named,
     print_json,
@@ -108,6 +109,7 @@ def datasheet(
     from phact.parameters import load_parameter_set, load_payload
 
     with user_errors():
+        check_outputs(("--out", out))
         actuator = load_parameter_set(parameters)
         payload = load_payload(parameters)
         if thesis_parts:

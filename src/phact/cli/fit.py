@@ -16,6 +16,7 @@ from rich.table import Table
 from phact.cli.common import (
     JsonOption,
     app,
+    check_outputs,
     fmt,
     num,
     print_json,
@@ -111,6 +112,7 @@ def fit_frf(
     from phact.analysis.linear.frf_fit import fit_velocity_response
 
     with user_errors():
+        check_outputs(("--plot", plot))
         measured = read_frequency_response(data)
         found = resolve(source, case, pressure, damping_velocity, velocity)
         lp = found.parameters

@@ -19,6 +19,7 @@ from phact.cli.common import (
     MaxMemoryOption,
     MaxStepsOption,
     app,
+    check_outputs,
     fmt,
     in_unit,
     interruptible,
@@ -253,6 +254,7 @@ def identify_command(
                 "ends; nothing else is kept")
 
     with interruptible(kept), user_errors(), within_limits(max_steps, max_memory):
+        check_outputs(("--out", out))
         names = _names(free)
         actuator = load_parameter_set(parameters)
         starts: dict[str, float] = {}

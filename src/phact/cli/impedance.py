@@ -24,6 +24,7 @@ from phact.cli.common import (
     MaxMemoryOption,
     MaxStepsOption,
     app,
+    check_outputs,
     fmt,
     in_unit,
     interruptible,
@@ -288,6 +289,8 @@ def impedance_map_command(
     }
     nothing = "no map written (the tests run before anything is written)"
     with interruptible(lambda: nothing), user_errors(), within_limits(max_steps, max_memory):
+        check_outputs(("--out", out), folders=True)
+        check_outputs(("--plot", plot))
         actuator = load_parameter_set(parameters)
         grids = {
             "stiffnesses": parse_list(stiffness, "[mass]/[time]**2", "--stiffness"),
@@ -393,6 +396,7 @@ def stiffness_command(
     from phact.units import parse_quantity
 
     with user_errors():
+        check_outputs(("--plot", plot))
         actuator = load_parameter_set(parameters)
         where = parse_quantity(position, "[length]", "--position")
         charged = (null_pressure(actuator.supply_pressure) if pressure is None

@@ -21,6 +21,7 @@ from rich.table import Table
 from phact.cli.common import (
     JsonOption,
     app,
+    check_outputs,
     fmt,
     in_unit,
     num,
@@ -260,6 +261,7 @@ def bode(
     out_name, in_name = output.value, input_.value
     si_unit, thesis_unit = response_units(out_name, in_name)
     with user_errors():
+        check_outputs(("--plot", plot))
         low, high = _frequency_hz(fmin, "--fmin"), _frequency_hz(fmax, "--fmax")
         if not low < high:
             raise ParameterError("--fmax", fmax, f"must be above --fmin ({fmin})")
@@ -499,6 +501,7 @@ def rlocus(
     name = loop.value
     info = LOOP_INFO[name]
     with user_errors():
+        check_outputs(("--plot", plot))
         found = resolve(source, case, pressure, damping_velocity, velocity)
         references, reference_note = source_references(found)
         defaults = found.gains or Gains()

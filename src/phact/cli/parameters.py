@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from phact.cli.common import app, fmt, stdout_console, unit_text, user_errors
+from phact.cli.common import app, check_outputs, fmt, stdout_console, unit_text, user_errors
 from phact.parameters import THESIS_SET
 
 __all__ = ["parameters"]
@@ -105,6 +105,7 @@ def parameters(
     from phact.parameters.reference import reference_variables
 
     with user_errors():
+        check_outputs(("--export", export))
         params = load_parameter_set(name_or_path)
         payload = load_payload(name_or_path)
         mass, damping = (0.0, 0.0) if payload is None else (payload.mass, payload.damping)

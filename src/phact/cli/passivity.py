@@ -19,7 +19,14 @@ import numpy as np
 import typer
 from rich.table import Table
 
-from phact.cli.common import JsonOption, app, print_json, stdout_console, user_errors
+from phact.cli.common import (
+    JsonOption,
+    app,
+    check_outputs,
+    print_json,
+    stdout_console,
+    user_errors,
+)
 from phact.cli.source import (
     CaseOption,
     DampingVelocityOption,
@@ -184,6 +191,7 @@ def zwidth(
     from phact.analysis.linear.passivity import actuator_port, least_resistance, z_width
 
     with user_errors():
+        check_outputs(("--plot", plot))
         hz = _rate_hz(rate)
         if _wants_compiled(source, model):
             given = dict(zip(_LINEAR_ONLY, (case is not None, pressure is not None,

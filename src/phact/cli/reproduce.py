@@ -19,6 +19,7 @@ from phact.cli.common import (
     MaxMemoryOption,
     MaxStepsOption,
     app,
+    check_outputs,
     fail,
     fmt,
     interruptible,
@@ -186,6 +187,8 @@ def reproduce(
     # The whole report is worth its workers: start them first, so that they import phact
     # while this process does; they are given the limits checked here.
     early = jobs > 1 and not only
+    with user_errors():
+        check_outputs(("--out", out), folders=True)
     with user_errors(), within_limits(max_steps, max_memory), (
         start_workers(jobs - 1, "phact.reproduce", limits_environment()) if early
         else nullcontext()

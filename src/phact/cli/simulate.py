@@ -12,6 +12,7 @@ from phact.cli.common import (
     MaxMemoryOption,
     MaxStepsOption,
     app,
+    check_outputs,
     stdout_console,
     user_errors,
     warn,
@@ -97,6 +98,7 @@ def simulate(
 
     csv = out if out is not None else scenario.with_suffix(".csv")
     with user_errors(), within_limits(max_steps, max_memory):
+        check_outputs(("--out", csv), ("--plot", plot))
         loaded = load_scenario(scenario)
         warning = predicted_instability(loaded.simulation)
         if warning is not None:

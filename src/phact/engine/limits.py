@@ -32,6 +32,7 @@ __all__ = [
     "MAX_MEMORY_ENV",
     "MAX_STEPS_ENV",
     "WorkLimits",
+    "check_memory",
     "check_work",
     "current_limits",
     "limits_environment",
@@ -137,6 +138,21 @@ def _size(count: float) -> str:
         if count >= factor:
             return f"{count / factor:.3g} {unit}"
     return f"{count:.0f} B"
+
+
+def check_memory(what: str, count: float, each: float, fix: str,
+                 limits: WorkLimits | None = None) -> None:
+    """WorkLimitError if ``count`` items of ``each`` bytes (``what``: "this sweep's 1e+12
+    runs") exceed the memory limit (default: the one in force), said before any of them is
+    built, with ``fix`` (what to make smaller) and how to raise the limit."""
+    limits = current_limits() if limits is None else limits
+    held = float(count) * float(each)
+    if held > limits.max_memory:
+        raise WorkLimitError(
+            f"{what} would hold {_size(held)} ({float(count):.3g} x {_size(each)}), more than "
+            f"the limit of {_size(limits.max_memory)}. {fix}, or raise the limit "
+            f"(--max-memory, or {MAX_MEMORY_ENV}) if you mean it."
+        )
 
 
 def check_work(steps: int | None, rows: int, width: int, runs: int = 1,

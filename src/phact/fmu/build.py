@@ -18,9 +18,8 @@ import tempfile
 from importlib.metadata import version
 from pathlib import Path
 
-from phact.errors import FileName, ParameterError
 from phact.extras import require
-from phact.files import atomic_path
+from phact.files import atomic_path, check_output
 from phact.fmu.cosimulation import CoSimulation
 from phact.parameters import is_parameter_file
 from phact.scenario import load_scenario, read_scenario_document
@@ -79,18 +78,7 @@ def model_identifier(scenario: Path) -> str:
 
 
 def _check_out(out: Path) -> Path:
-    if out.suffix != ".fmu":
-        raise ParameterError("--out", FileName(out), 'must be a file name ending in ".fmu"')
-    folder = out.expanduser().resolve().parent
-    if not folder.is_dir():
-        raise ParameterError(
-            "--out", str(out),
-            f"the folder {str(folder)!r} does not exist: create it, or give -o a path in a "
-            "folder that does",
-        )
-    if out.is_dir():
-        raise ParameterError("--out", FileName(out), "is a folder; give a file name ending in .fmu")
-    return out.expanduser()
+    return check_output(out, "--out", (".fmu",))
 
 
 def _document_inside(scenario: Path, folder: Path) -> dict:

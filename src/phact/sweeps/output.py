@@ -16,7 +16,7 @@ import pandas as pd
 
 from phact.errors import ParameterError
 from phact.extras import require
-from phact.files import atomic_path
+from phact.files import atomic_path, check_output
 
 __all__ = [
     "COMPLETED",
@@ -58,7 +58,7 @@ def check_destination(path: str | Path) -> Path:
     path = Path(path)
     if _format(path) == ".parquet":
         require("parquet")
-    return path
+    return check_output(path, "out")
 
 
 def write_table(frame: pd.DataFrame, path: str | Path) -> Path:

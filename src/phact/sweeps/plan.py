@@ -11,6 +11,7 @@ runs, wherever they are computed.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -39,8 +40,8 @@ class SweepPlan:
 
     @property
     def grid_points(self) -> int:
-        """Points of the product of the axes (1 without any)."""
-        return int(np.prod([v.points().size for v in self.variations if not v.random]))
+        """Points of the product of the axes (1 without any), counted, not made."""
+        return math.prod(v.size for v in self.variations if not v.random)
 
     def __len__(self) -> int:
         return self.grid_points * self.draws

@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 
 from phact.engine import RK4, Executor, Summary
+from phact.engine.limits import check_memory
 from phact.errors import ScenarioError
 from phact.scenario import Scenario, load_scenario, parse_scenario, read_scenario_document
 from phact.simulation import CHUNK, PackedRuns, Simulation, summarize_batch
@@ -58,6 +59,11 @@ def sweep_plan(
     """The plan of a sweep and the builder of its runs, checked before anything runs."""
     document, base_dir, base = _base(scenario)
     plan = plan_sweep(document, vary, n, seed)
+    # Sized before any value is made: the runs' values, packed arrays, figures and table.
+    each = PackedRuns.summarized_bytes(base.simulation) + 8 * 2 * len(plan.targets)
+    check_memory(f"this sweep's {len(plan):,} runs", len(plan), each,
+                 "Make fewer runs (a smaller -n, fewer grid points; or split the sweep with a "
+                 "--seed per part)")
     return plan, RunBuilder(document, base_dir, plan.targets, base)
 
 

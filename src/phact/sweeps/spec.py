@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from phact.engine.limits import check_memory
 from phact.errors import ParameterError
 from phact.scenario.values import suggest
 from phact.units import QuantityKind, parse_quantity
@@ -51,8 +52,19 @@ class Variation:
         """Whether its values are drawn at random (uniform, normal)."""
         return self.law in RANDOM_LAWS
 
+    @property
+    def size(self) -> int:
+        """The number of points of a grid or a list (1 for a random law), counted, not made."""
+        if self.law in ("grid", "loggrid"):
+            return int(self.arguments[2])
+        return len(self.arguments) if self.law == "values" else 1
+
     def points(self) -> np.ndarray:
-        """The values of a grid or a list, SI, in order."""
+        """The values of a grid or a list, SI, in order; WorkLimitError before a grid larger
+        than the memory limit is made."""
+        if self.law in ("grid", "loggrid"):
+            check_memory(f"{self.text} ({self.size} points)", self.size, 8,
+                         "Give the grid fewer points")
         if self.law == "grid":
             first, last, count = self.arguments
             return np.linspace(first, last, int(count))

@@ -30,6 +30,7 @@ from phact.analysis.testbench.impedance_test import (
 )
 from phact.control import ImpedanceController, OpenLoop
 from phact.engine import Executor
+from phact.engine.limits import check_memory
 from phact.errors import ParameterError
 from phact.parameters import ActuatorParameters
 from phact.signals import Step
@@ -37,6 +38,7 @@ from phact.validation import non_negative, positive, within
 
 __all__ = [
     "END_FRACTION",
+    "TEST_BYTES",
     "ImpedanceMap",
     "NaturalRange",
     "end_of_travel",
@@ -45,6 +47,10 @@ __all__ = [
     "natural_range",
     "sweep_values",
 ]
+
+TEST_BYTES = 4_000
+"""Bytes a map holds per test until it is written (the test, its measurement, its row): about
+2.5 kB measured; what a map is sized by, against the memory limit, before a test is made."""
 
 END_FRACTION = 0.8
 """Where the end-of-travel tests put the ram: 0.8 of the half stroke from centre (4 in)."""
@@ -189,6 +195,10 @@ def impedance_tests(
     """Every combination of the grids as an ImpedanceTest of an ImpedanceController (SI:
     K_x N/m, K_v N s/m, K_aK_F A/N, P_s Pa absolute, x m), each pushed by
     ``disturbance_for(actuator at that supply, K_x)``."""
+    count = math.prod(len(axis) for axis in (stiffnesses, dampings, force_gains,
+                                             supply_pressures, positions))
+    check_memory(f"this map's {count:,} tests", count, TEST_BYTES,
+                 "Give fewer stiffnesses, dampings, force gains or supplies")
     stiffnesses = sweep_values("stiffnesses", stiffnesses, '"300 lbf/ft"', zero_allowed=False)
     dampings = sweep_values("dampings", dampings, '"0 lbf*s/ft"')
     force_gains = sweep_values("force_gains", force_gains, '"0.3 mA/lbf"', zero_allowed=False)
