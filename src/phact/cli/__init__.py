@@ -2,7 +2,7 @@
 
 :mod:`phact.cli.common` holds the app and what every command shares; importing this package
 imports each command module, which registers its commands on :data:`app` (the console script
-``phact = "phact.cli:app"``).
+``phact = "phact.__main__:main"``, which runs :data:`app`).
 """
 
 from importlib import import_module
@@ -19,6 +19,6 @@ from phact.cli import datasheet  # noqa: F401
 # isort: on
 
 import_module("phact.cli.app")  # `phact app`; importing it binds this package's name `app`
-app = _typer_app  # to the submodule, and the console script `phact.cli:app` wants the Typer app
+app = _typer_app  # to the submodule, and `phact.__main__` runs the Typer app
 
 __all__ = ["EXIT_USER_ERROR", "app"]

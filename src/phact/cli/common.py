@@ -39,6 +39,7 @@ __all__ = [
     "fmt",
     "in_unit",
     "installed_version",
+    "interrupt_said",
     "interruptible",
     "json_ready",
     "num",
@@ -255,6 +256,15 @@ def options_named(options: Mapping[str, str | tuple[str, object]]) -> Iterator[N
             raise
 
 
+_SAID = {"interrupted": False}
+
+
+def interrupt_said() -> bool:
+    """Whether a command said what Ctrl-C kept (:func:`interruptible`): the console script
+    (``phact.__main__``) says one line itself when none did."""
+    return _SAID["interrupted"]
+
+
 @contextmanager
 def interruptible(kept: Callable[[], str]) -> Iterator[None]:
     """Turn Ctrl-C into one line on stderr, ``interrupted: <kept()>`` (what was kept, what
@@ -263,6 +273,7 @@ def interruptible(kept: Callable[[], str]) -> Iterator[None]:
     try:
         yield
     except KeyboardInterrupt:
+        _SAID["interrupted"] = True
         stderr_console().print(Text(f"interrupted: {kept()}", style="yellow"))
         raise typer.Exit(EXIT_INTERRUPTED) from None
 

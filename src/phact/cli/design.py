@@ -12,7 +12,16 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from phact.cli.common import JsonOption, command_group, num, print_json, stdout_console, user_errors
+from phact.cli.common import (
+    JsonOption,
+    command_group,
+    num,
+    options_named,
+    print_json,
+    stdout_console,
+    user_errors,
+    warn,
+)
 from phact.cli.source import (
     CaseOption,
     DampingVelocityOption,
@@ -50,6 +59,9 @@ def _numbers(text: str, option: str, complex_ok: bool) -> list:
 
 
 def _report(found, spool: bool, design, as_json: bool) -> None:
+    problem = design.instability()
+    if problem is not None:  # as `phact simulate` warns of an unstable loop
+        warn(problem)
     if as_json:
         print_json({"source": found.description, "spool_dynamics": spool} | design.as_dict())
         return
@@ -84,7 +96,8 @@ def place(
     with user_errors():
         wanted = _numbers(poles, "--poles", complex_ok=True)
         found = resolve(source, case, pressure, damping_velocity, velocity)
-        design = place_design(found.parameters, wanted, spool_dynamics=spool)
+        with options_named({"poles": ("--poles", poles)}):
+            design = place_design(found.parameters, wanted, spool_dynamics=spool)
     _report(found, spool, design, as_json)
 
 
@@ -108,5 +121,6 @@ def lqr(
         weights = _numbers(q, "--q", complex_ok=False)
         (weight,) = _numbers(r, "--r", complex_ok=False)[:1]
         found = resolve(source, case, pressure, damping_velocity, velocity)
-        design = lqr_design(found.parameters, weights, weight, spool_dynamics=spool)
+        with options_named({"q": ("--q", q), "r": ("--r", r)}):
+            design = lqr_design(found.parameters, weights, weight, spool_dynamics=spool)
     _report(found, spool, design, as_json)

@@ -31,7 +31,11 @@ PARAMETER_FILE = "parameters.toml"
 SITE_VARIABLE = "PHACT_FMU_SITE"
 """Environment variable naming the site-packages folder where the FMU finds phact."""
 
-_SCRIPT = '''"""FMU of the phact scenario {stem}.toml, by `phact fmu`: the model is phact's."""
+# The FMU's script carries no name, path or value of the user's: those are data in its
+# resources (phact_fmu.json, scenario.json), read when it runs. Only phact's own constants are
+# put into it, as Python literals (repr), so no file name can become code.
+_SCRIPT = '''"""FMU of a phact scenario, by `phact fmu`: the model is phact's (which scenario:
+resources/phact_fmu.json)."""
 
 import json
 import os
@@ -51,14 +55,14 @@ def _first_on_path(folder):
 def _find_phact():
     """Make phact importable: the folder {site_variable} names, else the importer's own
     Python, else the site-packages of the environment this FMU was built from."""
-    named = os.environ.get("{site_variable}")
+    named = os.environ.get({site_variable!r})
     if named:
         _first_on_path(named)
         return
     try:
         import phact  # noqa: F401
     except ImportError:
-        meta = json.loads((Path(__file__).parent / "{meta}").read_text(encoding="utf-8"))
+        meta = json.loads((Path(__file__).parent / {meta!r}).read_text(encoding="utf-8"))
         _first_on_path(meta["site_packages"])
 
 
@@ -67,14 +71,16 @@ _find_phact()
 from phact.fmu.slave import PhactSlave  # noqa: E402
 
 
-class {class_name}(PhactSlave):
-    """The actuator of {stem}.toml with its load and controller (FMI 2.0 co-simulation)."""
+class PhactScenario(PhactSlave):
+    """The scenario's actuator with its load and controller (FMI 2.0 co-simulation); its
+    model identifier and description come from resources/phact_fmu.json."""
 '''
 
 
 def model_identifier(scenario: Path) -> str:
     """The FMU's model identifier (and binary's name) for a scenario file: ``phact_<stem>``."""
-    return "phact_" + re.sub(r"\W", "_", scenario.stem)
+    # ASCII letters, digits and _ only: FMI wants a C identifier (it names the binary).
+    return "phact_" + re.sub(r"\W", "_", scenario.stem, flags=re.ASCII)
 
 
 def _check_out(out: Path) -> Path:
@@ -138,10 +144,8 @@ def build_fmu(scenario: str | Path, out: str | Path) -> Path:
         (resources / META_FILE).write_text(json.dumps(meta, indent=2), encoding="utf-8")
         shutil.copyfile(scenario, resources / f"{scenario.stem}.scenario.toml")
         script = folder / f"{identifier}.py"
-        script.write_text(_SCRIPT.format(
-            stem=scenario.stem, site_variable=SITE_VARIABLE, meta=META_FILE,
-            class_name=identifier.title().replace("_", ""),
-        ), encoding="utf-8")
+        script.write_text(_SCRIPT.format(site_variable=SITE_VARIABLE, meta=META_FILE),
+                          encoding="utf-8")
         built = FmuBuilder.build_FMU(
             script, dest=folder / "built" / f"{identifier}.fmu",
             project_files=sorted(resources.iterdir()),

@@ -64,6 +64,22 @@ class StateFeedbackDesign:
     A: np.ndarray
     B: np.ndarray
 
+    def instability(self) -> str | None:
+        """What is wrong with the designed loop, in words, if it is not asymptotically stable
+        (a closed-loop pole on or right of the imaginary axis); None if it is."""
+        poles = np.sort_complex(self.closed_loop_poles)
+        scale = max(float(np.max(np.abs(poles))), 1.0)
+        # Within rounding of the axis (relative to the fastest pole) counts as on it.
+        right = [p for p in poles if p.real >= -1e-9 * scale]
+        if not right:
+            return None
+        listed = ", ".join(f"{p.real:.4g}{p.imag:+.4g}j" if p.imag else f"{p.real:.4g}"
+                           for p in right)
+        unstable = any(p.real > 1e-9 * scale for p in right)
+        return (f"the designed loop is {'unstable' if unstable else 'not asymptotically stable'}"
+                f": closed-loop pole{'s' if len(right) > 1 else ''} {listed} rad/s "
+                f"{'right of' if unstable else 'on'} the imaginary axis")
+
     def as_dict(self) -> dict:
         """JSON-ready: ``gain`` (list, SI), ``states``, ``closed_loop_poles`` as [re, im]."""
         poles = np.sort_complex(self.closed_loop_poles)
@@ -103,7 +119,31 @@ def place_design(
         gain = control.place(A, B, wanted)
     except (ValueError, np.linalg.LinAlgError) as error:
         raise ParameterError("poles", poles, f"cannot be placed: {error}") from error
-    return _design(A, B, states, gain)
+    design = _design(A, B, states, gain)
+    _check_placed(design, wanted, poles)
+    return design
+
+
+PLACE_TOLERANCE = 1e-4
+"""How near (relative to each pole) the gain found must put the poles asked for; a gain that
+misses by more is refused rather than reported as if it met them."""
+
+
+def _check_placed(design: StateFeedbackDesign, wanted: np.ndarray, poles: object) -> None:
+    """ParameterError if the gain's closed-loop poles are not the poles asked for: poles too
+    far from the model's own (1e10 rad/s beside its 1e2) leave rounding as the answer."""
+    got = np.sort_complex(design.closed_loop_poles)
+    asked = np.sort_complex(wanted)
+    miss = np.abs(got - asked) > PLACE_TOLERANCE * np.abs(asked) + 1e-9
+    if np.any(miss):
+        own = float(np.max(np.abs(np.linalg.eigvals(design.A))))
+        raise ParameterError(
+            "poles", poles,
+            f"cannot be placed on this model in double precision: the gain found puts them "
+            f"at {', '.join(f'{p:.4g}' for p in got)} rad/s; poles this far from the "
+            f"model's own (up to {own:.3g} rad/s) leave rounding as the answer: ask for "
+            "poles within a few decades of them",
+        )
 
 
 def lqr_design(
@@ -117,8 +157,19 @@ def lqr_design(
         raise ParameterError("q", q, f"must be {A.shape[0]} finite weights >= 0, one per state")
     if not (np.isfinite(r) and r > 0.0):
         raise ParameterError("r", r, "must be a positive weight on the current, 1/A^2")
-    gain, _, _ = control.lqr(A, B, np.diag(weights), np.array([[r]]))
-    return _design(A, B, states, gain)
+    try:
+        gain, _, _ = control.lqr(A, B, np.diag(weights), np.array([[r]]))
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as error:
+        raise ParameterError("r", r, f"with q = {weights.tolist()}: the Riccati equation of "
+                             f"the LQR cannot be solved ({error}): weights this far apart "
+                             "are beyond double precision; bring q and r nearer") from error
+    design = _design(A, B, states, gain)
+    if np.any(design.closed_loop_poles.real > 0.0) or not np.all(np.isfinite(design.gain)):
+        # An LQR gain stabilizes whatever it can reach; one that does not was lost to rounding.
+        raise ParameterError("r", r, f"with q = {weights.tolist()}: the LQR gain came out "
+                             "unstable, lost to rounding: weights this far apart are beyond "
+                             "double precision; bring q and r nearer")
+    return design
 
 
 def observer_gain(design: StateFeedbackDesign, poles=None,
