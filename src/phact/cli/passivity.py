@@ -23,6 +23,7 @@ from phact.cli.common import (
     JsonOption,
     app,
     check_outputs,
+    options_named,
     print_json,
     stdout_console,
     user_errors,
@@ -190,7 +191,8 @@ def zwidth(
     """The Z-width of SOURCE: stiffness and damping rendered passively, continuous and sampled."""
     from phact.analysis.linear.passivity import actuator_port, least_resistance, z_width
 
-    with user_errors():
+    named = {"force_gain": ("--force-gain", force_gain), "period": ("--rate", rate)}
+    with user_errors(), options_named(named):
         check_outputs(("--plot", plot))
         hz = _rate_hz(rate)
         if _wants_compiled(source, model):

@@ -49,6 +49,7 @@ __all__ = [
     "PortModel",
     "ZWidth",
     "actuator_port",
+    "check_force_loop",
     "continuous_margin",
     "continuous_passive",
     "force_source_port",
@@ -66,6 +67,12 @@ terms fall as 1/k^2 or faster, so the truncation error of the margin is about 1/
 _FREQUENCIES = np.logspace(-2, 5, 600)
 """Angular frequencies [rad/s] on which the continuous Re Z(jw) >= 0 is checked: from well
 below the air spring's corner to far above the spool's (Table 4-I, T of order 1 ms)."""
+
+RESOLVED = 1e6
+"""How much faster than a port's own fastest pole the analysis follows anything: an inner
+force loop's poles, or a sample rate. Past it the answer is rounding (at 1e8 times, the
+thesis's port under K_aK_F = 1e12 A/N or sampled at 10 GHz gives maps that no longer agree
+with 1e9 A/N or 1 GHz), and no servovalve or controller is that fast."""
 
 _BASE = 240
 """Base frequencies in (0, pi/T] at which the sampled condition is checked."""
@@ -163,6 +170,7 @@ def actuator_port(
         "must be a positive inner force-loop gain K_aK_F in A/N (e.g. 2e-6 A/N)",
     )
     plant = open_loop(lp, spool_dynamics=spool_dynamics, with_position=True)
+    own = _fastest(plant.A)
     A, B, C, D = plant.A, plant.B, plant.C, plant.D
     current, external = B[:, 0], B[:, 1]
     sensor, sensor_external = C[2], D[2, 1]
@@ -170,7 +178,28 @@ def actuator_port(
     B_cl = np.column_stack(
         [force_gain * current, external - force_gain * current * sensor_external]
     )
+    check_force_loop(A_cl, own, force_gain)
     return PortModel(A_cl, B_cl, C[:2], f"{lp.name}, K_aK_F = {force_gain:g} A/N")
+
+
+def _fastest(A: np.ndarray) -> float:
+    """The largest pole magnitude of ``A`` [rad/s], at least 1 rad/s."""
+    return max(float(np.max(np.abs(np.linalg.eigvals(A)))), 1.0)
+
+
+def check_force_loop(closed: np.ndarray, own: float, force_gain: float) -> None:
+    """ParameterError(``force_gain``) if the inner force loop's state matrix ``closed`` has a
+    pole more than :data:`RESOLVED` times faster than ``own`` [rad/s], the actuator's own
+    fastest: what such a port answers is rounding (1e30 A/N: a pole at 1.7e19 rad/s)."""
+    fastest = _fastest(closed) if np.all(np.isfinite(closed)) else math.inf
+    if not fastest <= RESOLVED * own:
+        raise ParameterError(
+            "force_gain", force_gain,
+            f"puts the inner force loop's fastest pole at {fastest:.3g} rad/s, more than "
+            f"{RESOLVED:.0e} times the actuator's own fastest ({own:.3g} rad/s): no valve is "
+            "that fast, and the port's response there is rounding; give a gain such as "
+            "2e-6 A/N (the thesis's are about 1e-6 to 1e-4 A/N)",
+        )
 
 
 def port_impedance(
@@ -274,8 +303,18 @@ def _sampled_margin_from(
     return float(np.min(1.0 + 0.5 * (cross.real - root)))
 
 
-def _check_sampling(period: float, delay: int) -> None:
+def _check_sampling(period: float, delay: int, port: PortModel | None = None) -> None:
     positive("period", period, "must be a positive sample period in s (e.g. 1e-3 for 1 kHz)")
+    if port is not None:
+        fastest = _fastest(port.A) / (2.0 * math.pi)
+        if 1.0 / period > RESOLVED * fastest:
+            raise ParameterError(
+                "period", period,
+                f"is a sample rate of {1.0 / period:.3g} Hz, more than {RESOLVED:.0e} times the "
+                f"port's fastest pole ({fastest:.3g} Hz): sampled that fast the law is the "
+                "continuous one (whose map is beside it), and the sampled condition is "
+                f"rounding; give a rate of at most {RESOLVED * fastest:.3g} Hz",
+            )
     if not isinstance(delay, int) or delay < 0:
         raise ParameterError("delay", delay, "must be a whole number of samples >= 0")
 
@@ -289,7 +328,7 @@ def sampled_margin(
     ``period`` T [s], ``delay`` d samples of computation delay; -inf where the sampled loop
     with the port free is unstable, or the port alone is lossless at some alias.
     """
-    _check_sampling(period, delay)
+    _check_sampling(period, delay, port)
     poles = port.sampled_loop_poles(stiffness, damping, period, delay)
     if np.max(np.abs(poles)) >= 1.0:
         return -math.inf
@@ -351,7 +390,7 @@ def z_width(
             for j, b in enumerate(damping):
                 passive[i, j] = continuous_passive(port, float(k), float(b))
         return ZWidth(stiffness, damping, passive, None, 0)
-    _check_sampling(period, delay)
+    _check_sampling(period, delay, port)
     sums = _alias_sums(port, period, aliases)
     for i, k in enumerate(stiffness):
         for j, b in enumerate(damping):

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import matrix_balance
 
-from phact.analysis.linear.passivity import PortModel
+from phact.analysis.linear.passivity import PortModel, check_force_loop
 from phact.analysis.testbench.small_signal import rest_jacobian
 from phact.control import Controller, ImpedanceController
 from phact.loads import ShakenPayload
@@ -117,6 +117,10 @@ def numerical_port(actuator: ActuatorParameters, force_gain: float,
     law = ImpedanceController(Step(0.0), 0.0, force_gain)
     rest = rest_simulation(actuator, law, payload)
     A = rest_jacobian(rest)
+    # The same actuator under a vanishing force loop: its own fastest pole, for scale.
+    own = rest_jacobian(rest_simulation(actuator, ImpedanceController(Step(0.0), 0.0, 1e-12),
+                                        payload))
+    check_force_loop(A, max(float(np.max(np.abs(np.linalg.eigvals(own)))), 1.0), force_gain)
     h = 1e-3  # m/s of v_set: the law is linear in it, so any small step is exact
     desired = _column(actuator, (
         ImpedanceController(Step(0.0), 0.0, force_gain, 1.0, velocity_setpoint=-h),
