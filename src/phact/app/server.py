@@ -7,7 +7,9 @@ answered as fast as every later one. It listens on 127.0.0.1 unless told otherwi
 
 from __future__ import annotations
 
+import errno
 import ipaddress
+import socket
 import time
 from collections.abc import Callable, Sequence
 
@@ -17,7 +19,7 @@ from phact.errors import ParameterError
 from phact.extras import require
 from phact.validation import whole_number
 
-__all__ = ["DEFAULT_HOST", "DEFAULT_PORT", "origins", "serve", "warm_kernels"]
+__all__ = ["DEFAULT_HOST", "DEFAULT_PORT", "check_address", "origins", "serve", "warm_kernels"]
 
 DEFAULT_HOST = "127.0.0.1"
 """Loopback only: the page is reachable from this machine alone unless ``--host`` says so."""
@@ -50,6 +52,29 @@ def origins(host: str, port: int, extra: Sequence[str] = ()) -> list[str]:
     return sorted(f"{name}:{port}" for name in names) + list(extra)
 
 
+def check_address(host: str, port: int) -> None:
+    """ParameterError naming ``host`` or ``port`` unless the server can listen there: the host
+    must resolve and be one of this machine's addresses, the port free. Tried (a socket bound
+    and closed) before the kernels are warmed, so a bad address is said at once."""
+    allowed = 'give an address of this machine to listen on, e.g. "127.0.0.1" or "0.0.0.0"'
+    try:
+        found = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
+    except (OSError, UnicodeError) as exc:
+        raise ParameterError("host", host, f"does not resolve "
+                             f"({getattr(exc, 'strerror', None) or exc}): {allowed}") from None
+    family, kind, protocol, _, address = found[0]
+    with socket.socket(family, kind, protocol) as probe:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as the server does
+        try:
+            probe.bind(address)
+        except OSError as exc:
+            if exc.errno == errno.EADDRINUSE:
+                raise ParameterError("port", port, "is in use by another program (another "
+                                     "phact app?): give another port") from None
+            raise ParameterError("host", host, f"cannot be listened on here "
+                                 f"({exc.strerror or exc}): {allowed}") from None
+
+
 def serve(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, allow_origins: Sequence[str] = (),
           ready: Callable[[str, float], None] | None = None) -> None:
     """Serve the page at http://``host``:``port``/ until interrupted (blocks).
@@ -63,6 +88,7 @@ def serve(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, allow_origins: Seq
         raise ParameterError("port", port, "must be a TCP port from 1 to 65535, e.g. 5006")
     if not host:
         raise ParameterError("host", host, 'must name an address to listen on, e.g. "127.0.0.1"')
+    check_address(host, port)
     pn = require("app")
     from phact.app.page import build_page
 

@@ -6,7 +6,7 @@ from typing import Annotated
 
 import typer
 
-from phact.cli.common import app, stderr_console, user_errors
+from phact.cli.common import app, options_named, stderr_console, user_errors
 
 __all__ = ["app_command"]
 
@@ -25,7 +25,7 @@ def app_command(
     ] = None,
 ) -> None:
     """Serve the interactive page: pick a set and a scenario, tune the impedance controller."""
-    with user_errors():
+    with user_errors(), options_named({"host": "--host", "port": "--port"}):
         from phact.app.server import serve
 
         def ready(url: str, warm: float) -> None:

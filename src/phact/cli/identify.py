@@ -81,7 +81,11 @@ def _load(text: str, parameters: str) -> Load:
                 raise ParameterError("--load", text, f"the set {parameters!r} has no "
                                      "[payload]; give its mass, payload:MASS")
             return RigidPayload(mass=payload.mass, damping=payload.damping)
-        return RigidPayload(mass=parse_quantity(value.strip(), "[mass]", "--load"))
+        from phact.validation import relabelled
+
+        mass = parse_quantity(value.strip(), "[mass]", "--load")
+        with relabelled("--load", text):  # the option as given, not the SI value checked
+            return RigidPayload(mass=mass)
     raise ParameterError("--load", text, LOAD_HELP)
 
 
