@@ -50,6 +50,11 @@ def _key(field: str) -> str:
     return field if len(field) <= ECHOED + 10 else field[:ECHOED] + "..."
 
 
+class PhactWarning(UserWarning):
+    """Base of the warnings phact gives (the command goes on); the CLI prints each as one
+    line, ``warning: <message>``."""
+
+
 class PhactError(Exception):
     """Base of every error phact raises on purpose; the CLI prints its message, exits 2."""
 

@@ -38,6 +38,8 @@ import numba
 import numpy as np
 from numba.core.registry import CPUDispatcher
 
+from phact.errors import PhactWarning
+
 __all__ = [
     "CACHE_ENV",
     "KernelCacheWarning",
@@ -58,7 +60,7 @@ with the source file's time and size; content named by its own hash and a fixed 
 rewrite by a concurrent process harmless."""
 
 
-class KernelCacheWarning(UserWarning):
+class KernelCacheWarning(PhactWarning):
     """The compiled-code cache could not be used as it is; phact compiled instead."""
 
 

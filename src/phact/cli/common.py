@@ -10,6 +10,7 @@ import inspect
 import json
 import math
 import re
+import warnings
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
@@ -166,6 +167,17 @@ def _main(
 ) -> None:
     """Model and simulate the pneumatic/hydraulic hybrid actuator of the 1983 MIT thesis."""
     tell_when_compiling()
+    warnings.showwarning = _one_line_warning
+
+
+def _one_line_warning(message: Warning | str, category: type[Warning], *_: Any,
+                      **__: Any) -> None:
+    """A warning as one yellow line, ``warning: <message>``: phact's own (a PhactWarning) in
+    its words, any other with its kind, never a source path and line."""
+    from phact.errors import PhactWarning
+
+    kind = "" if issubclass(category, PhactWarning) else f" ({category.__name__})"
+    warn(f"{message}{kind}")
 
 EXIT_USER_ERROR = 2
 """Exit status for bad input (any PhactError): the message is printed, never a traceback."""

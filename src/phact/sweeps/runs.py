@@ -22,6 +22,7 @@ from phact.engine.limits import check_memory
 from phact.errors import ScenarioError
 from phact.scenario import Scenario, load_scenario, parse_scenario, read_scenario_document
 from phact.simulation import CHUNK, PackedRuns, Simulation, summarize_batch
+from phact.system import SystemKernels
 from phact.validation import whole_number
 
 from .build import RunBuilder
@@ -158,7 +159,7 @@ def sweep(
     done, keep = None, None
     if checkpoint is not None and len(packed):
         kept = Checkpoint(checkpoint, fingerprint(packed, solver, base.duration, summary),
-                          len(packed))
+                          len(packed), len(SystemKernels.summary_names))
         done, keep = kept.start(resume), kept.save
     table = summarize_batch(packed, base.duration, solver, summary, executor, chunk, ran,
                             done=done, on_chunk=keep)
