@@ -12,10 +12,27 @@ EXIT_INTERRUPTED = 130
 """Exit status after Ctrl-C (128 + SIGINT), as ``phact.cli.common`` gives it."""
 
 
-def _interrupted(what: str) -> None:
-    sys.stderr.write(f"interrupted: {what}\n")
-    sys.stderr.flush()
-    raise SystemExit(EXIT_INTERRUPTED)
+def _interrupted(what: str | None) -> None:
+    """Say ``interrupted: <what>`` (unless the command said what it kept) and exit 130."""
+    if what is not None:
+        sys.stderr.write(f"interrupted: {what}\n")
+    _exit_interrupted()
+
+
+def _exit_interrupted() -> None:
+    """Exit with status 130 now, the exit handlers run first. Not by SystemExit alone: a
+    Ctrl-C that landed in code an extension module runs through ``PyRun_String`` (Cython's,
+    in scipy) leaves CPython's flag of an unhandled KeyboardInterrupt set, and the
+    interpreter would then kill itself with SIGINT at the end instead of exiting 130."""
+    import atexit
+    import contextlib
+    import os
+
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(OSError, ValueError):  # a closed pipe: nothing more to say
+            stream.flush()
+    os._exit(EXIT_INTERRUPTED)
 
 
 def main() -> None:
@@ -30,8 +47,8 @@ def main() -> None:
     except KeyboardInterrupt:  # outside any command (typer turns a command's into 130)
         _interrupted("nothing was written")
     except SystemExit as exit_:
-        if exit_.code == EXIT_INTERRUPTED and not interrupt_said():
-            _interrupted("stopped; nothing half-written is left")
+        if exit_.code == EXIT_INTERRUPTED:
+            _interrupted(None if interrupt_said() else "stopped; nothing half-written is left")
         raise
 
 

@@ -155,27 +155,35 @@ def read_input(path: str | Path, field: str, kind: str = "file", *, limit: int |
     return data
 
 
-# A TOML string, comment or bracket, longest first at each place: strings and comments are
-# skipped whole (their brackets are text), the brackets counted.
+# A TOML string, comment, bracket, dot or separator, longest first at each place: strings and
+# comments are skipped whole (their brackets and dots are text), the rest counted.
 _TOML_TOKEN = re.compile(
     r'"{3}(?:\\[\s\S]|[^\\])*?"{3,5}|\'{3}[\s\S]*?\'{3,5}|"(?:\\.|[^"\\\n])*"|\'[^\'\n]*\''
-    r"|#[^\n]*|[\[\]{}]"
+    r"|#[^\n]*|[\[\]{}.=,\n]"
 )
 
 
 def _too_deep(text: str) -> bool:
-    """Whether the arrays and inline tables of a TOML text nest deeper than
-    :data:`MAX_TOML_NESTING`, read without the parser (and stopped there)."""
-    if text.count("[") + text.count("{") <= MAX_TOML_NESTING:
+    """Whether the arrays, inline tables or dotted keys (``a.b.c = 1``) of a TOML text nest
+    deeper than :data:`MAX_TOML_NESTING`, read without the parser (and stopped there): the
+    parser recurses into brackets, and takes quadratic time over a long dotted key."""
+    if text.count("[") + text.count("{") + text.count(".") <= MAX_TOML_NESTING:
         return False
-    depth = 0
+    depth = dots = 0
     for token in _TOML_TOKEN.finditer(text):
         mark = token.group()
-        if mark in "[{":
+        if mark == ".":
+            dots += 1
+            if dots > MAX_TOML_NESTING:
+                return True
+            continue
+        if len(mark) == 1:
+            dots = 0  # a key's dots end at "=", a separator, a line's end or a bracket
+        if mark in ("[", "{"):
             depth += 1
             if depth > MAX_TOML_NESTING:
                 return True
-        elif mark in "]}":
+        elif mark in ("]", "}"):
             depth = max(depth - 1, 0)
     return False
 
@@ -206,7 +214,7 @@ def parse_toml(data: bytes, field: str, label: str,
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise error(field, label, f"is not a valid TOML file: not UTF-8 text ({exc})") from None
-    deep = f"its arrays and tables nest deeper than {MAX_TOML_NESTING}"
+    deep = f"its arrays, tables or dotted keys nest deeper than {MAX_TOML_NESTING}"
     if _too_deep(text):
         raise error(field, label, f"is not a TOML file phact reads: {deep}")
     try:

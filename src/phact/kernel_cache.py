@@ -16,6 +16,13 @@ a file numba cannot save (then the compiled code lives in memory only). Each is 
 process, as a :class:`KernelCacheWarning`, never an error; a file of another numba or phact
 version is never loaded, since both are in the module's name (and numba's own index checks
 its version).
+
+The cache trusts nothing it did not check: a generated module runs from the source phact
+just generated and compared with the file (compiled in memory, never from a ``__pycache__``
+file beside it, which no check covers), and numba's index and data files, which are pickles
+no check can read safely, are used only from a folder no other user can write
+(:func:`private_problem`): a shared or world-writable folder is refused, said once, and a
+private temporary one is used instead.
 """
 
 from __future__ import annotations
@@ -24,6 +31,7 @@ import contextlib
 import hashlib
 import importlib.util
 import os
+import stat
 import sys
 import tempfile
 import types
@@ -49,6 +57,7 @@ __all__ = [
     "kernel_files",
     "on_compile",
     "plain_python",
+    "private_problem",
 ]
 
 CACHE_ENV = "PHACT_CACHE_DIR"
@@ -74,9 +83,26 @@ def _tell_once(kind: str, message: str) -> None:
         warnings.warn(message, KernelCacheWarning, stacklevel=3)
 
 
+def private_problem(folder: Path) -> str | None:
+    """Why other users could put files in ``folder`` (it, or numba's ``__pycache__`` in it,
+    belongs to another user, or its group or others may write to it), or None if only this
+    user can. A symbolic link is judged by the folder it leads to."""
+    for place in (folder, folder / "__pycache__"):
+        try:
+            info = place.stat()
+        except OSError:
+            continue  # not there (yet): made private below
+        owner = getattr(os, "getuid", None)
+        if owner is not None and info.st_uid != owner():
+            return f"{place} belongs to another user (uid {info.st_uid})"
+        if info.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
+            return f"other users may write to {place} (chmod go-w {place} makes it private)"
+    return None
+
+
 def _writable(folder: Path) -> bool:
     try:
-        folder.mkdir(parents=True, exist_ok=True)
+        folder.mkdir(mode=0o700, parents=True, exist_ok=True)
         probe = folder / f".writable.{os.getpid()}"
         probe.write_text("")
         probe.unlink()
@@ -92,12 +118,21 @@ def cache_dir() -> Path:
     asked = Path(os.environ[CACHE_ENV]) if os.environ.get(CACHE_ENV) else None
     home = Path.home() / ".cache" / "phact" / "kernels"
     for folder in (asked, home):
-        if folder is not None and _writable(folder):
+        if folder is None:
+            continue
+        shared = private_problem(folder)
+        if shared is not None:
+            # numba's cache files are pickles: one planted there would run as this user.
+            _tell_once("shared", f"the kernel cache folder {folder} is not private ({shared}): "
+                       "compiled code there could be planted by another user, so it is not "
+                       "used; compiling into a private folder (set PHACT_CACHE_DIR to a folder "
+                       "only you can write)")
+            continue
+        if _writable(folder):
             return folder
-        if folder is not None:
-            _tell_once("folder", f"the kernel cache folder {folder} cannot be written; "
-                       "compiling into another (set PHACT_CACHE_DIR to a writable folder "
-                       "to keep compiled code between runs)")
+        _tell_once("folder", f"the kernel cache folder {folder} cannot be written; "
+                   "compiling into another (set PHACT_CACHE_DIR to a writable folder "
+                   "to keep compiled code between runs)")
     return Path(tempfile.mkdtemp(prefix="phact-kernels-"))
 
 
@@ -245,7 +280,9 @@ def generate_module(kind: str, source: str, dependencies: Iterable[Path]) -> Mod
     spec = importlib.util.spec_from_file_location(module_name, path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[module_name] = module
-    spec.loader.exec_module(module)
+    # What runs is the source checked above, compiled here: never a __pycache__ file beside
+    # it (the file's fixed time would let a planted one pass Python's own staleness check).
+    exec(compile(source, str(path), "exec", dont_inherit=True), module.__dict__)
     return module
 
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from phact.analysis.testbench.verdicts import SETTLED, STILL_DRIFTING, STILL_RINGING
 from phact.app.model import SCENARIOS, Outcome, Settings, actuator_for, evaluate
-from phact.app.sets import PageSet, load_page_set, page_sets, read_uploaded_set
+from phact.app.sets import PageSet, load_page_set, page_sets, read_upload
 from phact.errors import PhactError
 from phact.extras import require
 from phact.units import convert
@@ -272,11 +272,12 @@ def build_page() -> Any:
         opening.value = page_set.actuator.damper_opening
         refresh()
 
-    def uploaded(*_: Any) -> None:
+    async def uploaded(*_: Any) -> None:
         if not upload.value:
             return
         try:
-            page_set = read_uploaded_set(upload.value, upload.filename or "uploaded.toml")
+            # Parsed off the server's thread: another session's sliders go on meanwhile.
+            page_set = await read_upload(upload.value, upload.filename or "uploaded.toml")
             actuator_for(page_set, settings_now())
         except PhactError as exc:
             upload_status.object = html.escape(f"not loaded: {exc}")

@@ -2,13 +2,17 @@
 
 The page never opens a path that a user typed: it lists the shipped sets by name
 (:func:`page_sets`) and reads an uploaded TOML file's bytes (:func:`read_uploaded_set`) with
-phact's own loader, so an uploaded set is validated exactly as ``phact parameters FILE`` does
-and its errors name the field and the fix.
+phact's own loader, so an uploaded set is validated exactly as ``phact parameters FILE`` does,
+under the same limits (its size, its TOML nesting, every unit checked before pint reads it),
+and its errors name the field and the fix. The page parses it off the server's thread
+(:func:`read_upload`), so that one upload never holds up another session.
 """
 
 from __future__ import annotations
 
+import asyncio
 import tempfile
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,7 +26,8 @@ from phact.parameters import (
     load_payload,
 )
 
-__all__ = ["MAX_UPLOAD_BYTES", "PageSet", "load_page_set", "page_sets", "read_uploaded_set"]
+__all__ = ["MAX_UPLOAD_BYTES", "PageSet", "load_page_set", "page_sets", "read_upload",
+           "read_uploaded_set"]
 
 MAX_UPLOAD_BYTES = 1_000_000
 """Largest parameter file the page accepts, bytes: a parameter set is a few kilobytes."""
@@ -95,6 +100,17 @@ def read_uploaded_set(content: bytes, filename: str) -> PageSet:
             raise ParameterError(exc.field, value,
                                  _renamed(exc.allowed, str(path), shown)) from None
     return _with_payload(shown, actuator, payload)
+
+
+_PARSERS = ThreadPoolExecutor(max_workers=2, thread_name_prefix="phact-upload")
+"""Where uploads are parsed: threads beside the server's own, which answers every session."""
+
+
+async def read_upload(content: bytes, filename: str) -> PageSet:
+    """:func:`read_uploaded_set` in a worker thread, awaited: the server's event loop (every
+    session's sliders and plots) goes on while the file is parsed and validated."""
+    loop = asyncio.get_running_loop()
+    return await loop.run_in_executor(_PARSERS, read_uploaded_set, content, filename)
 
 
 def _renamed(text: object, path: str, shown: str) -> object:

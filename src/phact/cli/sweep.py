@@ -166,6 +166,7 @@ def sweep_command(
     with interruptible(kept), user_errors(), within_limits(max_steps, max_memory):
         with _as_options():
             check_destination(out)
+            Checkpoint(folder, "", 0).check()  # before the work: afresh, it is deleted
         frame = _run(scenario, vary, draws, seed, cluster, chunk, folder, resume)
         write_table(frame, out)
     Checkpoint(folder, "", 0).clear()

@@ -84,7 +84,7 @@ class Checkpoint:
         """Begin: with ``resume``, the rows already done (None if none); without, any old
         checkpoint is cleared. ParameterError("--resume") if the folder holds another sweep's
         rows, ParameterError("out") if it is not a checkpoint folder at all."""
-        self._check_folder()
+        self.check()
         if not resume:
             self.clear()
         done = self._load() if resume else None
@@ -93,9 +93,10 @@ class Checkpoint:
         write_text_atomic(self.folder / _HEADER, json.dumps(header, indent=1) + "\n")
         return done
 
-    def _check_folder(self) -> bool:
+    def check(self) -> bool:
         """Whether the folder exists; ParameterError if it is not a folder of checkpoint
-        files (a file of that name, a link, a folder of the user's own)."""
+        files (a file of that name, a link, a folder of the user's own): said before the
+        sweep starts, since starting afresh deletes it."""
         if not self.folder.exists() and not self.folder.is_symlink():
             return False
         if self.folder.is_symlink() or not self.folder.is_dir():
@@ -122,7 +123,7 @@ class Checkpoint:
         return header if isinstance(header, dict) else {}
 
     def _load(self, check: bool = True) -> np.ndarray | None:
-        if not self._check_folder() or not (self.folder / _HEADER).exists():
+        if not self.check() or not (self.folder / _HEADER).exists():
             return None
         header = self._header()
         mismatch = header.get("fingerprint") != self.key or header.get("format") != _FORMAT
@@ -197,7 +198,7 @@ class Checkpoint:
         """Delete the checkpoint (when the table is written, or to start afresh): only a
         folder of the sweep's own files; one that holds anything else is kept, and said."""
         try:
-            ours = self._check_folder()
+            ours = self.check()
         except ParameterError as exc:
             warnings.warn(f"{exc}; it is kept as it is", CheckpointWarning, stacklevel=2)
             return
