@@ -254,3 +254,58 @@ def test_a_bad_upload_is_refused_naming_the_field(content, field):
     assert "phact-upload-" not in message  # the private copy's path is never shown
     assert "mine.toml" in message or field == "discharge_coefficient"
 
+
+
+# ----- uploads under the same limits, off the server's thread (issue 19) ---------------------
+
+_THESIS_TOML = parameter_set_toml(load_parameter_set("thesis1983"))
+
+
+@pytest.mark.parametrize(("content", "said"), [
+    # The issue's 5 KB file: pint would compute 9**387420489 for minutes, on the server.
+    (_THESIS_TOML.replace('supply_pressure = { value = "', 'supply_pressure = { value = '
+                          '"1 psi*(m/m)**(9**9**9)*', 1).encode(), "9**9**9"),
+    (b"a = " + b"[" * 100_000 + b"]" * 100_000, "nest deeper than"),
+    (b"a = \"\xff\xfe\"", "not UTF-8"),
+])
+def test_a_hostile_upload_is_refused_as_the_command_line_refuses_it(content, said):
+    with pytest.raises(ParameterError) as caught:
+        read_uploaded_set(content, "mine.toml")
+    assert said in str(caught.value)
+    assert "phact-upload-" not in str(caught.value)  # the private copy's path is never shown
+
+
+def test_an_upload_is_parsed_off_the_event_loop_which_goes_on_meanwhile():
+    """The server answers every session from one event loop: an upload parsed on it would
+    hold up every other session's sliders for as long as it takes."""
+    import asyncio
+    import threading
+
+    from phact.app.sets import read_upload
+
+    big = (_THESIS_TOML + "".join(f"# {i}\n" for i in range(20_000))).encode()
+    threads: list[str] = []
+
+    def watch(*args):
+        threads.append(threading.current_thread().name)
+        return read_uploaded_set(*args)
+
+    async def session() -> tuple[int, object]:
+        ticks = 0
+        task = asyncio.ensure_future(read_upload(big, "mine.toml"))
+        while not task.done():
+            ticks += 1  # another session's work, done while the upload is read
+            await asyncio.sleep(0)
+        return ticks, task.result()
+
+    import phact.app.sets as sets
+
+    original = sets.read_uploaded_set
+    sets.read_uploaded_set = watch
+    try:
+        ticks, uploaded = asyncio.run(session())
+    finally:
+        sets.read_uploaded_set = original
+    assert uploaded.label == "mine.toml"
+    assert threads and threads[0].startswith("phact-upload")  # not the loop's own thread
+    assert ticks > 1

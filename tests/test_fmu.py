@@ -340,3 +340,72 @@ def test_without_pythonfmu_the_fmu_extra_is_named(tmp_path, monkeypatch, assert_
                                       "-o", str(tmp_path / "a.fmu")])
     assert_user_error(result, 'pip install "phact[fmu]"')
     assert not (tmp_path / "a.fmu").exists()
+
+
+# ----- no file name becomes code (issue 19) ---------------------------------------------------
+
+HOSTILE_NAMES = [
+    'x"""+str(__import__("os").system("touch RAN"))+"""y',
+    "a'b\\c{d}e$(touch RAN)`touch RAN`;",
+    "ünï\ncödé {0} %s\"'",
+]
+
+
+def _hostile_scenario(folder: Path, name: str) -> Path:
+    path = folder / f"{name}.toml"
+    path.write_text((EXAMPLES / "immobilized_force_step.toml").read_text(), encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize("name", HOSTILE_NAMES, ids=["triple quotes", "shell", "newline"])
+def test_a_hostile_scenario_name_is_data_in_the_fmu_never_code(name, tmp_path, monkeypatch):
+    """The script an FMU runs carries none of the scenario's name; the name is in its
+    resources as data (JSON, a file name), and nothing in it runs while building."""
+    pytest.importorskip("pythonfmu")
+    import json
+
+    from pythonfmu import FmuBuilder
+
+    from phact.fmu import build_fmu
+    from phact.fmu.build import model_identifier
+
+    built: dict = {}
+
+    def capture(script, dest, project_files):
+        built["script"] = Path(script).read_text(encoding="utf-8")
+        built["files"] = {Path(f).name: Path(f).read_bytes() for f in project_files}
+        Path(dest).parent.mkdir(parents=True, exist_ok=True)
+        Path(dest).write_bytes(b"an FMU")
+        return Path(dest)
+
+    monkeypatch.setattr(FmuBuilder, "build_FMU", staticmethod(capture))
+    monkeypatch.chdir(tmp_path)
+    scenario = _hostile_scenario(tmp_path, name)
+    out = build_fmu(scenario, tmp_path / "out.fmu")
+    assert out.read_bytes() == b"an FMU"
+    script = built["script"]
+    for part in ("RAN", "__import__", "$(", "{d}", "ünï", "{0}"):
+        assert part not in script
+    compile(script, "the FMU's script", "exec")  # it is valid Python as it stands
+    assert model_identifier(scenario).isascii() and model_identifier(scenario).isidentifier()
+    meta = json.loads(built["files"]["phact_fmu.json"])
+    assert scenario.name in meta["description"]  # the name, as data
+    assert f"{scenario.stem}.scenario.toml" in built["files"]
+    assert not list(tmp_path.glob("RAN")) and not Path("RAN").exists()
+
+
+@pytest.mark.slow
+def test_an_fmu_of_a_hostile_name_validates_runs_and_runs_nothing_else(tmp_path, monkeypatch):
+    fmpy = pytest.importorskip("fmpy")
+    from fmpy.validation import validate_fmu
+
+    monkeypatch.chdir(tmp_path)
+    scenario = _hostile_scenario(tmp_path, HOSTILE_NAMES[0])
+    out = tmp_path / "hostile.fmu"
+    result = CliRunner().invoke(app, ["fmu", str(scenario), "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    assert validate_fmu(str(out)) == []
+    simulated = fmpy.simulate_fmu(str(out))  # the importer runs it: still the scenario
+    reference = _reference(_document("immobilized_force_step"))
+    assert simulated["time"][-1] == pytest.approx(reference.time[-1], abs=2e-3)
+    assert not (tmp_path / "RAN").exists()

@@ -105,3 +105,84 @@ def test_two_processes_on_an_empty_cache_both_succeed_and_agree(tmp_path: Path) 
     )
     assert third.returncode == 0, third.stderr
     assert third.stdout == outputs[0][0]
+
+
+# ----- the cache trusts nothing it did not check (issue 19) -----------------------------------
+
+
+def test_a_planted_pyc_beside_a_generated_module_never_runs(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The generated source is compared with its file and compiled in memory: a .pyc planted
+    in its __pycache__ with the file's own fixed time and size would pass Python's staleness
+    check, but is never read."""
+    import importlib.util
+    import marshal
+
+    from phact import kernel_cache
+
+    monkeypatch.setenv("PHACT_CACHE_DIR", str(tmp_path / "cache"))
+    kernel_cache.cache_dir.cache_clear()
+    try:
+        source = "VALUE = 'checked'\n"
+        module = generate_module("planted", source, [])
+        path = Path(module.__file__)
+        del sys.modules[module.__name__]
+        # What Python's import would load instead: a valid pyc of other code, stamped with
+        # the source's own modification time and size.
+        stat = path.stat()
+        planted = compile("VALUE = 'planted'\nRAN = True\n", str(path), "exec")
+        header = importlib.util.MAGIC_NUMBER + (0).to_bytes(4, "little") + int(
+            stat.st_mtime).to_bytes(4, "little") + (stat.st_size & 0xFFFFFFFF).to_bytes(4, "little")
+        pyc = Path(importlib.util.cache_from_source(str(path)))
+        pyc.parent.mkdir(exist_ok=True)
+        pyc.write_bytes(header + marshal.dumps(planted))
+        again = generate_module("planted", source, [])
+        assert again.VALUE == "checked" and not hasattr(again, "RAN")
+    finally:
+        kernel_cache.cache_dir.cache_clear()
+
+
+@pytest.mark.skipif(os.name != "posix", reason="POSIX permissions")
+def test_a_cache_folder_others_can_write_is_refused_said_once(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """numba's index and data files are pickles no check can read safely: a cache folder
+    another user can write is not used (a private temporary one is), and it is said."""
+    from phact import kernel_cache
+
+    shared = tmp_path / "shared"
+    shared.mkdir()
+    shared.chmod(0o777)
+    assert "other users may write" in kernel_cache.private_problem(shared)
+    private = tmp_path / "private"
+    private.mkdir(mode=0o700)
+    assert kernel_cache.private_problem(private) is None
+    (private / "__pycache__").mkdir()
+    (private / "__pycache__").chmod(0o775)  # numba's files are there
+    assert "__pycache__" in kernel_cache.private_problem(private)
+    monkeypatch.setenv("PHACT_CACHE_DIR", str(shared))
+    monkeypatch.setattr(kernel_cache, "_TOLD", set())
+    kernel_cache.cache_dir.cache_clear()
+    try:
+        with pytest.warns(kernel_cache.KernelCacheWarning, match="is not private"):
+            folder = kernel_cache.cache_dir()
+        assert folder != shared and not list(shared.iterdir())
+    finally:
+        kernel_cache.cache_dir.cache_clear()
+
+
+def test_a_cache_folder_made_by_phact_is_private(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from phact import kernel_cache
+
+    made = tmp_path / "new" / "kernels"
+    monkeypatch.setenv("PHACT_CACHE_DIR", str(made))
+    kernel_cache.cache_dir.cache_clear()
+    try:
+        assert kernel_cache.cache_dir() == made
+    finally:
+        kernel_cache.cache_dir.cache_clear()
+    assert made.stat().st_mode & 0o077 == 0  # only its owner may write (or read) it
+    assert kernel_cache.private_problem(made) is None
