@@ -163,6 +163,14 @@ def test_deep_toml_is_refused_before_the_parser_recurses(nested, tmp_path, asser
     assert_user_error(_run("parameters", path), "deep.toml", "nest deeper than")
 
 
+def test_a_number_too_long_for_python_is_refused(tmp_path, assert_user_error):
+    with pytest.raises(ParameterError, match="4300 digits"):
+        parse_toml(b"a = " + b"9" * 5000, "scenario", "long.toml")
+    assert_user_error(_run("sweep", STEP, "--vary",
+                           f"supply_pressure=grid(90 psi, 110 psi, {'9' * 5000})", "-o",
+                           tmp_path / "s.csv"), "--vary supply_pressure", "whole number")
+
+
 def test_brackets_inside_strings_and_comments_are_not_nesting():
     text = "".join(f'a{i} = "[[[[{{{{{{{{"\nb{i} = \'[[[[\'\nc{i} = """ [[[ \\" """\n# [[[[[[\n'
                    for i in range(20)) + "d = [[1], {e = 2}]\n"
@@ -189,6 +197,7 @@ def test_a_huge_value_is_echoed_cut_to_a_few_dozen_characters(tmp_path):
 @pytest.mark.parametrize("vary, draws, size", [
     (["supply_pressure=uniform(90 psi, 110 psi)"], "1000000000000", "1,000,000,000,000 runs"),
     (["supply_pressure=uniform(90 psi, 110 psi)"], "100000000", "100,000,000 runs"),
+    (["supply_pressure=uniform(90 psi, 110 psi)"], str(10**20), f"{10**20:,} runs"),
     (["supply_pressure=grid(90 psi, 110 psi, 1000000000)"], None, "1,000,000,000 runs"),
     (["supply_pressure=grid(90 psi, 110 psi, 100000)",
       "load.mass=grid(0.2 slug, 0.4 slug, 100000)"], None, "10,000,000,000 runs"),
@@ -374,3 +383,13 @@ def test_a_checkpoint_folder_holding_a_users_files_is_never_deleted(tmp_path,
                       "thesis.tex")
     assert (folder / "thesis.tex").read_text() == "years of work"
     assert not (tmp_path / "s.csv").exists()
+
+
+def test_a_name_that_is_mathtext_is_a_plain_title(tmp_path):
+    """A scenario's name titles its figure as plain text: matplotlib's mathtext parser raised
+    on it (after the CSV was written)."""
+    scenario = tmp_path / "x$\\frac{$y.toml"
+    scenario.write_text(SCENARIO.read_text())
+    result = _run("simulate", scenario, "-o", tmp_path / "run.csv", "--plot", tmp_path / "p.png")
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "p.png").stat().st_size > 1000 and (tmp_path / "run.csv").is_file()

@@ -221,6 +221,8 @@ def parse_toml(data: bytes, field: str, label: str,
         document = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise error(field, label, f"is not a valid TOML file ({exc})") from None
+    except ValueError as exc:  # an integer of more than 4300 digits, which Python refuses
+        raise error(field, label, f"is not a TOML file phact reads ({exc})") from None
     except RecursionError:  # not reached after the check above; never a traceback
         raise error(field, label, f"is not a TOML file phact reads: {deep}") from None
     if _document_depth(document) > MAX_TOML_NESTING:
@@ -249,7 +251,8 @@ def check_output(path: str | Path, field: str, suffixes: tuple[str, ...] = ()) -
     path = Path(path).expanduser()
     shown = FileName(path)
     if suffixes and path.suffix.lower() not in suffixes:
-        raise ParameterError(field, shown, f"must be a file ending in {' or '.join(suffixes)}")
+        endings = " or ".join(f'"{suffix}"' for suffix in suffixes)
+        raise ParameterError(field, shown, f"must be a file name ending in {endings}")
     if path.is_dir():
         raise ParameterError(field, shown, "is a folder; give a file name")
     if not path.parent.is_dir():

@@ -104,11 +104,16 @@ def simulate(
         if warning is not None:
             warn(warning)
         result = loaded.run()
-        result.to_csv(csv, dimensionless=dimensionless)
-        if plot is not None:
+        if plot is not None:  # the figure first: it is what fails, if anything does
             from phact.report.figures import plot_run
 
             plot_run(result, plot, scenario.stem)
+        try:
+            result.to_csv(csv, dimensionless=dimensionless)
+        except BaseException:
+            if plot is not None:  # a command that fails on an output writes none of them
+                plot.unlink(missing_ok=True)
+            raise
     console = stdout_console()
     console.print(_simulation_summary(scenario, result, csv))
     # Under the table, not in it: a long path would squeeze the table's columns.

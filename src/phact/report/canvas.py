@@ -21,7 +21,9 @@ def canvas(title: str, size: tuple[float, float]) -> Figure:
     """A figure of ``size`` inches with its own Agg canvas (no pyplot state) and a title."""
     fig = Figure(figsize=size, layout="constrained")
     FigureCanvasAgg(fig)
-    fig.suptitle(title, fontsize=12)
+    # Plain text: a "$" in a scenario's or a set's name is a dollar, never mathtext (whose
+    # parser raised on "x$\frac{$y").
+    fig.suptitle(title, fontsize=12, parse_math=False)
     return fig
 
 

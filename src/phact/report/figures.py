@@ -33,7 +33,7 @@ def _figure(
     fig = Figure(figsize=size, layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(panels, 1, sharex=True)
-    fig.suptitle(title, fontsize=12)
+    fig.suptitle(title, fontsize=12, parse_math=False)  # plain: a scenario's name
     for ax in axes:
         ax.grid(True, alpha=0.3)
     return fig, list(axes)

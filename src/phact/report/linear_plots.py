@@ -54,7 +54,7 @@ def _panels(rows: int, title: str) -> tuple[Figure, list[Axes]]:
     fig = Figure(figsize=(8.0, 3.4 * rows + 0.6), layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]
-    fig.suptitle(title, fontsize=11)
+    fig.suptitle(title, fontsize=11, parse_math=False)  # plain: a set's name
     for ax in axes:
         ax.grid(True, which="both", alpha=0.3)
     return fig, list(axes)

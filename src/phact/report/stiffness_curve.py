@@ -46,7 +46,8 @@ def plot_stiffness_curve(
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(f"{actuator.name}: sealed cylinder at x = {position * 1e3:.3g} mm, "
-                 f"P_i = {convert(pressure, 'Pa', 'psi'):.4g} psia", fontsize=10)
+                 f"P_i = {convert(pressure, 'Pa', 'psi'):.4g} psia", fontsize=10,
+                 parse_math=False)  # plain: the set's name
     with atomic_path(path) as partial:  # whole figures only, if interrupted
         fig.savefig(partial, dpi=DPI, format=Path(path).suffix.lstrip(".") or "png")
     return path

@@ -34,7 +34,7 @@ def plot_z_width(path: Path, title: str, maps: list[tuple[str, ZWidth]]) -> Path
         ax.set_xlabel("damping B [N s/m]")
         ax.set_ylabel("stiffness K [N/m]")
         ax.set_title(f"{label}: passive (green)", fontsize=9)
-    fig.suptitle(title, fontsize=10)
+    fig.suptitle(title, fontsize=10, parse_math=False)  # plain: a set's name
     fig.tight_layout()
     with atomic_path(path) as partial:  # whole figures only, if interrupted
         fig.savefig(partial, dpi=DPI, format=Path(path).suffix.lstrip(".") or "png")

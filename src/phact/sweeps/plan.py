@@ -43,8 +43,14 @@ class SweepPlan:
         """Points of the product of the axes (1 without any), counted, not made."""
         return math.prod(v.size for v in self.variations if not v.random)
 
-    def __len__(self) -> int:
+    @property
+    def runs(self) -> int:
+        """Runs of the sweep, counted (a Python int, whatever its size: ``len`` stops at
+        2**63)."""
         return self.grid_points * self.draws
+
+    def __len__(self) -> int:
+        return self.runs
 
     def values(self) -> np.ndarray:
         """Every run's values, SI: one row per run, one column per target."""

@@ -62,7 +62,7 @@ def sweep_plan(
     plan = plan_sweep(document, vary, n, seed)
     # Sized before any value is made: the runs' values, packed arrays, figures and table.
     each = PackedRuns.summarized_bytes(base.simulation) + 8 * 2 * len(plan.targets)
-    check_memory(f"this sweep's {len(plan):,} runs", len(plan), each,
+    check_memory(f"this sweep's {plan.runs:,} runs", plan.runs, each,
                  "Make fewer runs (a smaller -n, fewer grid points; or split the sweep with a "
                  "--seed per part)")
     return plan, RunBuilder(document, base_dir, plan.targets, base)

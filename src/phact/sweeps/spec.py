@@ -35,7 +35,7 @@ RANDOM_LAWS = ("uniform", "normal")
 """The laws drawn at random (the others are axes of the sweep's grid)."""
 
 _CALL = re.compile(r"^\s*(?P<law>[A-Za-z_]\w*)\s*\((?P<arguments>.*)\)\s*$", re.DOTALL)
-_WHOLE = re.compile(r"^\s*\d+\s*$")
+_WHOLE = re.compile(r"^\s*\d{1,100}\s*$")  # a count past 100 digits is no count
 
 
 @dataclass(frozen=True)
