@@ -206,7 +206,8 @@ def test_a_kind_from_outside_phact_cannot_be_carried() -> None:
 
 def _build(name: str, folder: Path) -> Path:
     out = folder / f"{name}.fmu"
-    result = CliRunner().invoke(app, ["fmu", str(EXAMPLES / f"{name}.toml"), "-o", str(out)])
+    result = CliRunner().invoke(app, ["fmu", str(EXAMPLES / f"{name}.toml"), "-o", str(out),
+                                      "--python"])
     assert result.exit_code == 0, result.output
     return out
 
@@ -337,7 +338,7 @@ def test_without_pythonfmu_the_fmu_extra_is_named(tmp_path, monkeypatch, assert_
 
     monkeypatch.setitem(phact.extras.EXTRAS, "fmu", ("no_such_module_here", "writing an FMU"))
     result = CliRunner().invoke(app, ["fmu", str(EXAMPLES / "immobilized_force_step.toml"),
-                                      "-o", str(tmp_path / "a.fmu")])
+                                      "-o", str(tmp_path / "a.fmu"), "--python"])
     assert_user_error(result, 'pip install "phact[fmu]"')
     assert not (tmp_path / "a.fmu").exists()
 
@@ -402,7 +403,7 @@ def test_an_fmu_of_a_hostile_name_validates_runs_and_runs_nothing_else(tmp_path,
     monkeypatch.chdir(tmp_path)
     scenario = _hostile_scenario(tmp_path, HOSTILE_NAMES[0])
     out = tmp_path / "hostile.fmu"
-    result = CliRunner().invoke(app, ["fmu", str(scenario), "-o", str(out)])
+    result = CliRunner().invoke(app, ["fmu", str(scenario), "-o", str(out), "--python"])
     assert result.exit_code == 0, result.output
     assert validate_fmu(str(out)) == []
     simulated = fmpy.simulate_fmu(str(out))  # the importer runs it: still the scenario

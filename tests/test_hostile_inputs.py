@@ -249,6 +249,7 @@ def test_outputs_are_checked_before_any_work_and_nothing_is_written(tmp_path,
                       "does not exist")
     assert not csv.exists()  # the CSV is not written when the plot cannot be
     assert_user_error(_run("fmu", SCENARIO, "-o", tmp_path / "no" / "x.fmu"), "--out")
+    assert_user_error(_run("fmu", SCENARIO, "--python", "-o", folder), "--out", "is a folder")
     assert_user_error(_run("zwidth", "thesis1983_linear", "--force-gain", "2e-6 A/N",
                            "--plot", missing), "--plot")
     assert_user_error(_run("datasheet", "thesis1983", "--out", folder), "--out", "is a folder")
@@ -261,6 +262,9 @@ def test_outputs_are_checked_before_any_work_and_nothing_is_written(tmp_path,
     if Path("/proc/self").is_dir() and os.name == "posix":
         assert_user_error(_run("simulate", SCENARIO, "-o", "/proc/x.csv"), "--out",
                           "cannot be written there")
+        for python in ([], ["--python"]):  # the native FMU and the Python-embedding one
+            assert_user_error(_run("fmu", SCENARIO, *python, "-o", "/proc/x.fmu"), "--out",
+                              "'/proc/x.fmu': cannot be written there")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a folder"]
     assert not list(folder.iterdir())
 
