@@ -19,6 +19,7 @@ from phact.cli.common import (
     MaxMemoryOption,
     MaxStepsOption,
     app,
+    check_outputs,
     fmt,
     interruptible,
     print_json,
@@ -115,6 +116,9 @@ def optimize_command(
 
             raise ParameterError("--out", str(out), "must be a .toml file, e.g. "
                                  "--out optimized.toml")
+        check_outputs(("--out", out))  # before the search, not after it
+        if len(minimize or ()) + len(maximize or ()) == 2:  # a Pareto front: its plot too
+            check_outputs(("--plot", plot))
         connected = nullcontext()
         if cluster is not None:
             from phact.simulation import cluster_executor

@@ -83,11 +83,11 @@ def read_source(text: str | Path) -> Source:
 
 
 def _is_scenario(path: Path) -> bool:
-    import tomllib
+    from phact.files import parse_toml, read_input
 
-    try:
-        document = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+    try:  # under the input limits: a regular file, its size, its nesting
+        document = parse_toml(read_input(path, "source"), "source", str(path))
+    except ParameterError:
         return False  # the parameter loader says what is wrong with it
     return isinstance(document.get("actuator"), dict) and "parameters" not in document
 
