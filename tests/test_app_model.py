@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 
 import numpy as np
 import pytest
@@ -358,12 +359,14 @@ def test_a_bad_upload_is_refused_naming_the_field(content, field):
 # ----- uploads under the same limits, off the server's thread (issue 19) ---------------------
 
 _THESIS_TOML = parameter_set_toml(load_parameter_set("thesis1983"))
+_HANGING = re.sub(r'(supply_pressure\s*=\s*\{\s*value\s*=\s*")[^"]*"',
+                  r'\g<1>125 psi*(m/m)**(9**9**9)"', _THESIS_TOML, count=1)
+assert "9**9**9" in _HANGING
 
 
 @pytest.mark.parametrize(("content", "said"), [
     # The issue's 5 KB file: pint would compute 9**387420489 for minutes, on the server.
-    (_THESIS_TOML.replace('supply_pressure = { value = "', 'supply_pressure = { value = '
-                          '"1 psi*(m/m)**(9**9**9)*', 1).encode(), "9**9**9"),
+    (_HANGING.encode(), "9**9**9"),
     (b"a = " + b"[" * 100_000 + b"]" * 100_000, "nest deeper than"),
     (b"a = \"\xff\xfe\"", "not UTF-8"),
 ])

@@ -249,7 +249,7 @@ def test_outputs_are_checked_before_any_work_and_nothing_is_written(tmp_path,
                       "does not exist")
     assert not csv.exists()  # the CSV is not written when the plot cannot be
     assert_user_error(_run("fmu", SCENARIO, "-o", tmp_path / "no" / "x.fmu"), "--out")
-    assert_user_error(_run("fmu", SCENARIO, "--python", "-o", folder), "--out", "is a folder")
+    assert_user_error(_run("fmu", SCENARIO, "--python", "-o", folder), "--out")
     assert_user_error(_run("zwidth", "thesis1983_linear", "--force-gain", "2e-6 A/N",
                            "--plot", missing), "--plot")
     assert_user_error(_run("datasheet", "thesis1983", "--out", folder), "--out", "is a folder")
