@@ -397,3 +397,12 @@ def test_a_name_that_is_mathtext_is_a_plain_title(tmp_path):
     result = _run("simulate", scenario, "-o", tmp_path / "run.csv", "--plot", tmp_path / "p.png")
     assert result.exit_code == 0, result.output
     assert (tmp_path / "p.png").stat().st_size > 1000 and (tmp_path / "run.csv").is_file()
+
+
+def test_a_file_name_holding_a_nul_is_refused_by_name(tmp_path, assert_user_error):
+    scenario = tmp_path / "nul.toml"
+    scenario.write_text(SCENARIO.read_text().replace('parameters = "thesis1983"',
+                                                     'parameters = "a\\u0000b.toml"'))
+    assert_user_error(_run("simulate", scenario, "-o", tmp_path / "run.csv"),
+                      "holds a NUL character")
+    assert not (tmp_path / "run.csv").exists()

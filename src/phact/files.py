@@ -135,6 +135,9 @@ def read_input(path: str | Path, field: str, kind: str = "file", *, limit: int |
         raise error(field, shown, f"is a folder, not a {kind}") from None
     except OSError as exc:
         raise error(field, shown, f"cannot be read ({exc.strerror or exc})") from None
+    except ValueError:  # a NUL character, which no file name holds
+        raise error(field, shown, f"is not a file name (it holds a NUL character): give the "
+                    f"{kind}'s path") from None
     try:
         info = os.fstat(descriptor)
         for test, what in _NOT_REGULAR:
@@ -250,6 +253,8 @@ def check_output(path: str | Path, field: str, suffixes: tuple[str, ...] = ()) -
     removed), or a suffix not among ``suffixes``."""
     path = Path(path).expanduser()
     shown = FileName(path)
+    if "\0" in str(path):
+        raise ParameterError(field, shown, "is not a file name (it holds a NUL character)")
     if suffixes and path.suffix.lower() not in suffixes:
         endings = " or ".join(f'"{suffix}"' for suffix in suffixes)
         raise ParameterError(field, shown, f"must be a file name ending in {endings}")
@@ -274,6 +279,8 @@ def check_output_folder(path: str | Path, field: str) -> Path:
     written."""
     path = Path(path).expanduser()
     shown = FileName(path)
+    if "\0" in str(path):
+        raise ParameterError(field, shown, "is not a folder's name (it holds a NUL character)")
     if path.exists() and not path.is_dir():
         raise ParameterError(field, shown, "is a file, not a folder: give a folder's path")
     folder = next((above for above in (path, *path.parents) if above.exists()), Path("."))
