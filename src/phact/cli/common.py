@@ -10,8 +10,10 @@ import inspect
 import json
 import math
 import re
+import warnings
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Annotated, Any
 
 import numpy as np
@@ -31,12 +33,14 @@ __all__ = [
     "MaxMemoryOption",
     "MaxStepsOption",
     "app",
+    "check_outputs",
     "command_group",
     "fail",
     "first_sentence",
     "fmt",
     "in_unit",
     "installed_version",
+    "interrupt_said",
     "interruptible",
     "json_ready",
     "num",
@@ -163,6 +167,17 @@ def _main(
 ) -> None:
     """Model and simulate the pneumatic/hydraulic hybrid actuator of the 1983 MIT thesis."""
     tell_when_compiling()
+    warnings.showwarning = _one_line_warning
+
+
+def _one_line_warning(message: Warning | str, category: type[Warning], *_: Any,
+                      **__: Any) -> None:
+    """A warning as one yellow line, ``warning: <message>``: phact's own (a PhactWarning) in
+    its words, any other with its kind, never a source path and line."""
+    from phact.errors import PhactWarning
+
+    kind = "" if issubclass(category, PhactWarning) else f" ({category.__name__})"
+    warn(f"{message}{kind}")
 
 EXIT_USER_ERROR = 2
 """Exit status for bad input (any PhactError): the message is printed, never a traceback."""
@@ -223,6 +238,17 @@ def user_errors() -> Iterator[None]:
         raise fail(f"{where}{exc.strerror or exc}") from None
 
 
+def check_outputs(*outputs: tuple[str, Path | None], folders: bool = False) -> None:
+    """Check each output, ``(option, path)`` (None: not asked for), before any work: a folder
+    given for a file, a missing folder, a place that cannot be written is an error naming the
+    option and the path (``phact.files``). ``folders``: each path is a folder to write into."""
+    from phact.files import check_output, check_output_folder
+
+    for option, path in outputs:
+        if path is not None:
+            (check_output_folder if folders else check_output)(path, option)
+
+
 @contextmanager
 def options_named(options: Mapping[str, str | tuple[str, object]]) -> Iterator[None]:
     """Re-raise a ParameterError about one of ``options``' fields under the user's option.
@@ -242,6 +268,15 @@ def options_named(options: Mapping[str, str | tuple[str, object]]) -> Iterator[N
             raise
 
 
+_SAID = {"interrupted": False}
+
+
+def interrupt_said() -> bool:
+    """Whether a command said what Ctrl-C kept (:func:`interruptible`): the console script
+    (``phact.__main__``) says one line itself when none did."""
+    return _SAID["interrupted"]
+
+
 @contextmanager
 def interruptible(kept: Callable[[], str]) -> Iterator[None]:
     """Turn Ctrl-C into one line on stderr, ``interrupted: <kept()>`` (what was kept, what
@@ -250,6 +285,7 @@ def interruptible(kept: Callable[[], str]) -> Iterator[None]:
     try:
         yield
     except KeyboardInterrupt:
+        _SAID["interrupted"] = True
         stderr_console().print(Text(f"interrupted: {kept()}", style="yellow"))
         raise typer.Exit(EXIT_INTERRUPTED) from None
 

@@ -19,6 +19,7 @@ from phact.cli.common import (
     MaxMemoryOption,
     MaxStepsOption,
     app,
+    check_outputs,
     fmt,
     in_unit,
     interruptible,
@@ -80,7 +81,11 @@ def _load(text: str, parameters: str) -> Load:
                 raise ParameterError("--load", text, f"the set {parameters!r} has no "
                                      "[payload]; give its mass, payload:MASS")
             return RigidPayload(mass=payload.mass, damping=payload.damping)
-        return RigidPayload(mass=parse_quantity(value.strip(), "[mass]", "--load"))
+        from phact.validation import relabelled
+
+        mass = parse_quantity(value.strip(), "[mass]", "--load")
+        with relabelled("--load", text):  # the option as given, not the SI value checked
+            return RigidPayload(mass=mass)
     raise ParameterError("--load", text, LOAD_HELP)
 
 
@@ -253,6 +258,7 @@ def identify_command(
                 "ends; nothing else is kept")
 
     with interruptible(kept), user_errors(), within_limits(max_steps, max_memory):
+        check_outputs(("--out", out))
         names = _names(free)
         actuator = load_parameter_set(parameters)
         starts: dict[str, float] = {}

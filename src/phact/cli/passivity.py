@@ -19,7 +19,15 @@ import numpy as np
 import typer
 from rich.table import Table
 
-from phact.cli.common import JsonOption, app, print_json, stdout_console, user_errors
+from phact.cli.common import (
+    JsonOption,
+    app,
+    check_outputs,
+    options_named,
+    print_json,
+    stdout_console,
+    user_errors,
+)
 from phact.cli.source import (
     CaseOption,
     DampingVelocityOption,
@@ -183,7 +191,9 @@ def zwidth(
     """The Z-width of SOURCE: stiffness and damping rendered passively, continuous and sampled."""
     from phact.analysis.linear.passivity import actuator_port, least_resistance, z_width
 
-    with user_errors():
+    named = {"force_gain": ("--force-gain", force_gain), "period": ("--rate", rate)}
+    with user_errors(), options_named(named):
+        check_outputs(("--plot", plot))
         hz = _rate_hz(rate)
         if _wants_compiled(source, model):
             given = dict(zip(_LINEAR_ONLY, (case is not None, pressure is not None,

@@ -38,7 +38,7 @@ import numba
 
 from phact.engine.rk4 import stepping_loop
 from phact.errors import MissingDependencyError, ParameterError
-from phact.files import atomic_path
+from phact.files import atomic_path, check_output
 from phact.fmu import machine_code
 from phact.fmu.c_source import data_source, sizes_header
 from phact.fmu.model_description import model_description
@@ -82,18 +82,7 @@ def platform_folder(fmi_version: int) -> str:
 
 
 def _check_out(out: Path) -> Path:
-    if out.suffix != ".fmu":
-        raise ParameterError("--out", str(out), 'must be a file name ending in ".fmu"')
-    folder = out.expanduser().resolve().parent
-    if not folder.is_dir():
-        raise ParameterError(
-            "--out", str(out),
-            f"the folder {str(folder)!r} does not exist: create it, or give -o a path in a "
-            "folder that does",
-        )
-    if out.is_dir():
-        raise ParameterError("--out", str(out), "is a folder; give a file name ending in .fmu")
-    return out.expanduser()
+    return check_output(out, "--out", (".fmu",))  # before any work: a folder, a missing one
 
 
 def _compiler() -> list[str]:
