@@ -12,10 +12,11 @@ from scipy.optimize import root
 
 from phact.control import ImpedanceController, OpenLoop
 from phact.elements.line import BLASIUS_COEFFICIENT, bore_area, hagen_poiseuille_drop
-from phact.engine import RK4, Recording
+from phact.engine import RK4, Recording, ScipyReference
+from phact.engine.exponential import plan_of
 from phact.errors import ParameterError
 from phact.lines import LumpedLine, NoLine
-from phact.lines.lumped import ladder_frequency, lumped_derivatives
+from phact.lines.lumped import WAVE_PHASE_PER_STEP, ladder_frequency, lumped_derivatives
 from phact.loads import Immobilized
 from phact.parameters import load_parameter_set
 from phact.parameters.export import write_parameter_set
@@ -179,10 +180,17 @@ def test_regulator_droops_a_blocked_rams_null_flow_as_its_closed_form(thesis, li
     assert result["pressure_right"][-1] == pytest.approx(mean, rel=1e-6)
 
 
-def test_default_step_follows_the_line_and_agrees_with_a_quarter_of_it(thesis, payload) -> None:
-    """The default step resolves the line's highest mode 2 c / l (2 m in 8 segments: 0.25 m,
-    c = 340.7 m/s at T*): 1 / (5 x 2726 /s) = 73.4 us; a run at it and one at a quarter agree
-    to 1e-4 of the peak pressure (the force loop with the thesis's payload)."""
+def test_default_step_keeps_the_waves_at_2_5_rad_a_step_and_agrees_with_the_reference(
+        thesis, payload) -> None:
+    """The waves are propagated exactly (``phact.engine.exponential``), so the default step is
+    the line's limit, its highest wave advancing WAVE_PHASE_PER_STEP = 2.5 rad a step: 2 m in
+    8 segments (l = 0.25 m, c = 340.7 m/s at T*), b_8 = (c / l) 2 sin(15 pi / 32) = 2714 rad/s,
+    0.921 ms, against the 73.4 us of resolving 2 c / l explicitly at 1/5 of its time scale
+    (and below the thesis actuator's own 1.3 ms). At that step RK4 would not keep the waves
+    (every one past RK4_STABLE_PHASE), so the run takes the exponential step, and it agrees with
+    the tight reference to 1e-4 of the peak chamber pressure and of the valve end's, and to
+    1e-3 of the ram's travel (the force loop with the thesis's payload, its chambers started
+    apart so that every wave rings)."""
     line = LumpedLine(length=2.0, diameter=0.004)
     params = thesis.with_parts(line=line).without_friction()
     speed = line.sound_speed(thesis.gas_constant, thesis.supply_temperature)
@@ -193,14 +201,18 @@ def test_default_step_follows_the_line_and_agrees_with_a_quarter_of_it(thesis, p
                      InitialState(pressure_left=0.85 * thesis.supply_pressure,
                                   pressure_right=0.75 * thesis.supply_pressure))
     step = sim.default_step()
-    assert step == pytest.approx(line.segment_length / (10.0 * speed), rel=1e-12)
-    assert step == pytest.approx(73.4e-6, rel=1e-3)
+    highest = speed / line.segment_length * 2.0 * math.sin(15.0 * math.pi / 32.0)
+    assert step == pytest.approx(WAVE_PHASE_PER_STEP / highest, rel=1e-12)
+    assert step == pytest.approx(0.9217e-3, rel=1e-3)
+    p = sim.parameter_vector()
+    assert plan_of(sim.kernels.linear_part(p), step)[0] == 2.0  # both lines, exponentially
     recording = Recording(interval=16 * step)
-    coarse = sim.run(0.1, RK4(step=step), recording)
-    fine = sim.run(0.1, RK4(step=step / 4.0), recording)
-    for name in ("pressure_left", "pressure_right", "line_left_pressure_1"):
-        peak = np.max(fine[name])
-        assert np.max(np.abs(coarse[name] - fine[name])) < 1e-4 * peak, name
+    run = sim.run(0.1, RK4(step=step), recording)
+    reference = sim.run(0.1, ScipyReference(rtol=1e-10), recording)
+    for name, tolerance in (("pressure_left", 1e-4), ("pressure_right", 1e-4),
+                            ("line_left_pressure_1", 1e-4), ("position", 1e-3)):
+        peak = np.max(np.abs(reference[name]))
+        assert np.max(np.abs(run[name] - reference[name])) < tolerance * peak, name
 
 
 def _ringing(sim: Simulation, duration: float) -> tuple[float, float, float]:

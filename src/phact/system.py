@@ -19,7 +19,7 @@ starts at 0, so the model reads it with its own indices, and each component gets
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -47,6 +47,7 @@ from phact.components import (
     registry_version,
 )
 from phact.kernel_cache import generate_module, import_line, kernel_files, plain_python
+from phact.lines import Line
 from phact.model import actuator as model
 from phact.parameters import ActuatorParameters
 
@@ -122,6 +123,17 @@ class SystemKernels:
         return summary
 
     @staticmethod
+    def linear_part(p: np.ndarray) -> LinearPart | None:
+        """The stiff linear blocks the integrator propagates exactly for the composition
+        ``p`` (``phact.engine.exponential``): both lines' waves, if its line has them."""
+        return linear_part(p)
+
+    @staticmethod
+    def linear_parts(ps: np.ndarray) -> list[LinearPart | None]:
+        """``linear_part`` of each row of ``ps``."""
+        return linear_parts(ps)
+
+    @staticmethod
     def n_states(p: np.ndarray) -> int:
         """States of the composition whose parameter array is ``p`` (from its layout)."""
         return int(p[_system_kernels.N_STATES])
@@ -130,6 +142,49 @@ class SystemKernels:
     def n_outputs(p: np.ndarray) -> int:
         """Recorded channels of the composition whose parameter array is ``p``."""
         return N_BASE_OUTPUTS + int(p[_system_kernels.N_STATES]) - model.N_STATES
+
+
+@cache
+def _line_classes(version: int) -> dict[float, type[Line]]:
+    """Line kinds by kind code, those with a linear part only (registry ``version``)."""
+    classes = (component_class("line", kind) for kind in kinds("line"))
+    return {float(kind_code(cls)): cls for cls in classes
+            if cls.linear_part is not Line.linear_part}
+
+
+LinearPart = tuple[tuple[int, ...], np.ndarray, np.ndarray, np.ndarray, int]
+"""(state offsets of the blocks, b_j rad/s, modes, inverse, resolved): blocks sharing the
+lossless operator ``modes @ Omega @ inverse``, Omega block-diagonal with [[0, b_j],
+[-b_j, 0]], whose first ``resolved`` modes must be integrated accurately, the rest stably."""
+
+
+@lru_cache(maxsize=4096)
+def _line_part(cls: type[Line], block: tuple[float, ...], gas_constant: float,
+               temperature: float, states_at: int) -> LinearPart:
+    line = cls.from_packed(np.array(block))
+    frequencies, modes, inverse, resolved = line.linear_part(gas_constant, temperature)
+    return (states_at, states_at + modes.shape[0]), frequencies, modes, inverse, resolved
+
+
+def linear_part(p: np.ndarray) -> LinearPart | None:
+    """The linear part of the composition whose parameter array is ``p``: its line's waves
+    (``Line.linear_part``) on the left line's states and on the right's, or None."""
+    k = _system_kernels
+    cls = _line_classes(registry_version()).get(float(p[k.LINE_KIND]))
+    if cls is None:
+        return None
+    at = int(p[k.LINE_AT])
+    block = tuple(float(value) for value in p[at:at + len(cls.PACKED)])
+    return _line_part(cls, block, float(p[model.GAS_CONSTANT]),
+                      float(p[model.SUPPLY_TEMPERATURE]), int(p[k.LINE_STATES_AT]))
+
+
+def linear_parts(ps: np.ndarray) -> list[LinearPart | None]:
+    """``linear_part`` of each row of ``ps`` (a batch without lines costs one look)."""
+    codes = _line_classes(registry_version())
+    if not any(float(code) in codes for code in np.unique(ps[:, _system_kernels.LINE_KIND])):
+        return [None] * ps.shape[0]
+    return [linear_part(p) for p in ps]
 
 
 def state_parts(

@@ -21,7 +21,9 @@ from numba import njit
 
 __all__ = [
     "BLASIUS_COEFFICIENT",
+    "LAMINAR_REYNOLDS",
     "bore_area",
+    "face_friction_rate",
     "friction_rate",
     "hagen_poiseuille_drop",
     "quarter_wave_frequency",
@@ -31,6 +33,10 @@ __all__ = [
 BLASIUS_COEFFICIENT = 0.316
 """Blasius's smooth-tube turbulent friction factor f = 0.316 Re^-1/4 (Darcy), valid to
 Re ~ 1e5 (Blasius 1913)."""
+
+LAMINAR_REYNOLDS = 1180.0
+"""A Reynolds number below which the laminar loss 64/Re is the larger, whatever the rounding:
+0.316 Re^-1/4 = 64/Re at Re = (64/0.316)^(4/3) = 1189.4."""
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -58,7 +64,32 @@ def friction_rate(mass_flow: float, density: float, diameter: float, viscosity: 
         return laminar
     area = bore_area(diameter)
     reynolds = flow * diameter / (area * viscosity)
+    # Below LAMINAR_REYNOLDS the laminar rate is the larger: the power need not be taken.
+    if reynolds < LAMINAR_REYNOLDS:
+        return laminar
     turbulent = BLASIUS_COEFFICIENT * reynolds ** -0.25 * flow / (2.0 * density * area * diameter)
+    return max(laminar, turbulent)
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def face_friction_rate(mass_flow: float, pressure_sum: float, laminar_factor: float,
+                       reynolds_factor: float, turbulent_factor: float) -> float:
+    """``friction_rate`` at the density (P_i + P_(i+1)) / (2 R T) of a face between pressures
+    summing to ``pressure_sum`` Pa, with the tube's constants folded in, 1/s: one division
+    instead of five (what a line's right-hand side evaluates at every face of every stage).
+
+    ``laminar_factor`` = 64 mu R T / D^2 (so that 32 mu / (rho D^2) = laminar_factor /
+    pressure_sum), ``reynolds_factor`` = D / (A mu) (Re = |m| reynolds_factor) and
+    ``turbulent_factor`` = 0.316 R T / (A D) (Blasius's rate = turbulent_factor Re^-1/4 |m| /
+    pressure_sum); a lossless tube (mu = 0) has all three 0 and no friction.
+    """
+    inverse = 1.0 / pressure_sum
+    laminar = laminar_factor * inverse
+    flow = abs(mass_flow)
+    reynolds = flow * reynolds_factor
+    if reynolds < LAMINAR_REYNOLDS:
+        return laminar
+    turbulent = turbulent_factor * flow * inverse / math.sqrt(math.sqrt(reynolds))
     return max(laminar, turbulent)
 
 

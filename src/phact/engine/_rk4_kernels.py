@@ -5,6 +5,10 @@ bindings of one system (its ``rhs``, ``post_step``, ``outputs`` and ``guards`` k
 number of guards), and that module is compiled and cached by numba. The number of states is
 the length of the state array.
 
+Linear blocks: a run's *plan* (``phact.engine.exponential``) names blocks of states whose
+stiff linear part the step propagates exactly (a pneumatic line's waves); with an empty plan
+every step is the classical RK4 step, to the bit.
+
 Events: the system's guard functions are evaluated after every step; if one changes sign,
 the step is redone in three parts: up to just short of the crossing (bracketed by probes), so
 that no stage of it sees the far side of a jump in the right-hand side (a contact closing,
@@ -18,6 +22,17 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit, prange
+
+from phact.engine.exponential import (
+    FIRST_COEFFICIENT,
+    N_COEFFICIENTS,
+    block_stage,
+    fill_coefficients,
+    fill_matrices,
+    finish,
+    spread,
+    to_modal,
+)
 
 EVENT_RESOLUTION = 1e-3
 """An event is bracketed to this fraction of the step before it is stepped across."""
@@ -55,6 +70,68 @@ def advance(t, y0, y, mode, p, h, k1, k2, k3, k4, stage):
         y[j] = y0[j] + sixth * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
 
+@njit(error_model="numpy", cache=True, _nrt=False, inline="always")
+def _block_stage(plan, matrices, coefficients, r, rates, hat, y0, out, modal):
+    """The plan's blocks' share of stage ``r`` (a, b, c, the step), now that its rates
+    ``rates`` (the r-th of the step) are known: ``y0`` plus the coefficients on the rates so
+    far, as matrices at the run's step or (``modal``) mode by mode at any other."""
+    if modal:
+        to_modal(plan, rates, hat, r)
+        block_stage(plan, coefficients, FIRST_COEFFICIENT[r], r + 1, hat, y0, out)
+    else:
+        sums = hat[0]
+        if r == 0:
+            for i in range(sums.size):
+                sums[i] = 0.0
+        spread(plan, matrices, r, rates, sums)
+        finish(plan, sums, r, y0, out)
+
+
+@njit(error_model="numpy", cache=True, _nrt=False)
+def advance_exponential(t, y0, y, mode, p, h, k1, k2, k3, k4, stage, plan, matrices,
+                        coefficients, hat, modal):
+    """One exponential RK4 step (ETDRK4, ``phact.engine.exponential``) of ``h`` from
+    (t, y0) into ``y``, ``k1`` = rhs(t, y0) given: RK4's stages for the states outside the
+    plan's blocks, the exponential ones for those in them, by ``matrices`` (filled for the
+    run's step) or, ``modal``, by ``coefficients`` filled for ``h``."""
+    n_states = y0.size
+    half = 0.5 * h
+    for j in range(n_states):
+        stage[j] = y0[j] + half * k1[j]
+    _block_stage(plan, matrices, coefficients, 0, k1, hat, y0, stage, modal)
+    rhs(t + half, stage, mode, p, k2)
+    for j in range(n_states):
+        stage[j] = y0[j] + half * k2[j]
+    _block_stage(plan, matrices, coefficients, 1, k2, hat, y0, stage, modal)
+    rhs(t + half, stage, mode, p, k3)
+    for j in range(n_states):
+        stage[j] = y0[j] + h * k3[j]
+    _block_stage(plan, matrices, coefficients, 2, k3, hat, y0, stage, modal)
+    rhs(t + h, stage, mode, p, k4)
+    sixth = h / 6.0
+    for j in range(n_states):
+        y[j] = y0[j] + sixth * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+    _block_stage(plan, matrices, coefficients, 3, k4, hat, y0, y, modal)
+
+
+@njit(error_model="numpy", cache=True, _nrt=False)
+def take_step(t, y0, y, mode, p, h, k1, k2, k3, k4, stage, plan, matrices, coefficients, hat,
+              dt):
+    """A step of ``h``: RK4's, or the exponential one where the plan has blocks
+    (``matrices`` hold its coefficients at the run's step ``dt``; another ``h``, of event
+    location, fills ``coefficients`` and goes mode by mode)."""
+    if plan[0] == 0.0:
+        advance(t, y0, y, mode, p, h, k1, k2, k3, k4, stage)
+        return
+    if h == dt:
+        advance_exponential(t, y0, y, mode, p, h, k1, k2, k3, k4, stage, plan, matrices,
+                            coefficients, hat, False)
+        return
+    fill_coefficients(plan, h, coefficients)
+    advance_exponential(t, y0, y, mode, p, h, k1, k2, k3, k4, stage, plan, matrices,
+                        coefficients, hat, True)
+
+
 @njit(error_model="numpy", cache=True, _nrt=False)
 def first_crossing(low, high, g_low, g_high):
     """Offset in (low, high] where the first guard to change sign between ``g_low`` (at
@@ -71,7 +148,7 @@ def first_crossing(low, high, g_low, g_high):
 
 @njit(error_model="numpy", cache=True, _nrt=False)
 def step_to_event(t, start, y, mode, p, dt, crossing, k1, k2, k3, k4, stage, before, after,
-                  probe):
+                  probe, plan, full, other, hat):
     """From (t, ``start``), with a guard crossing found at offset ``crossing`` of the step
     ``dt``, step into ``y`` just past the event and return the offset reached.
 
@@ -92,7 +169,8 @@ def step_to_event(t, start, y, mode, p, dt, crossing, k1, k2, k3, k4, stage, bef
             trial = low + 0.5 * width
         else:
             trial = min(max(crossing, low + 0.01 * width), high - 0.01 * width)
-        advance(t + low, start, y, mode, p, trial - low, k1, k2, k3, k4, stage)
+        take_step(t + low, start, y, mode, p, trial - low, k1, k2, k3, k4, stage, plan, full,
+                  other, hat, dt)
         guards(t + trial, y, mode, p, probe)
         if first_crossing(low, trial, before, probe) <= trial:
             side = 1
@@ -111,7 +189,8 @@ def step_to_event(t, start, y, mode, p, dt, crossing, k1, k2, k3, k4, stage, bef
         moved = side
         crossing = first_crossing(low, high, before, after)
     reached = min(high + EVENT_RESOLUTION * dt, dt)
-    advance(t + low, start, y, mode, p, reached - low, k1, k2, k3, k4, stage)
+    take_step(t + low, start, y, mode, p, reached - low, k1, k2, k3, k4, stage, plan, full,
+              other, hat, dt)
     return reached
 
 
@@ -129,9 +208,12 @@ def keep(t, y, p, current, command, force, friction, out, row, summarize, sample
 
 
 @njit(error_model="numpy", cache=True, _nrt=False)
-def steps(y, start, mode, p, t0, dt, n_steps, record_every, out, k1, k2, k3, k4, stage,
-          before, after, probe, summarize, summary, samples, band):
+def steps(y, start, mode, p, plan, t0, dt, n_steps, record_every, out, k1, k2, k3, k4, stage,
+          before, after, probe, summarize, summary, samples, band, full, other, hat):
     n_states = y.size
+    if plan[0] != 0.0:
+        fill_coefficients(plan, dt, other)
+        fill_matrices(plan, other, full)
     capacity = samples.size if summarize else out.shape[0]
     # The modes must agree with the initial state (a ram released at rest under a force above
     # breakaway slides from t0, as in the reference), or a stick lasts a whole first step.
@@ -148,18 +230,19 @@ def steps(y, start, mode, p, t0, dt, n_steps, record_every, out, k1, k2, k3, k4,
         t = t0 + i * dt
         for j in range(n_states):
             start[j] = y[j]
-        advance(t, start, y, mode, p, dt, k1, k2, k3, k4, stage)
+        take_step(t, start, y, mode, p, dt, k1, k2, k3, k4, stage, plan, full, other, hat, dt)
         guards(t + dt, y, mode, p, after)
         crossing = first_crossing(0.0, dt, before, after)
         if crossing < dt:
             h = step_to_event(t, start, y, mode, p, dt, crossing, k1, k2, k3, k4, stage,
-                              before, after, probe)
+                              before, after, probe, plan, full, other, hat)
             status = post_step(t + h, y, mode, p)
             if status == 0.0:
                 for j in range(n_states):
                     start[j] = y[j]
                 rhs(t + h, start, mode, p, k1)
-                advance(t + h, start, y, mode, p, dt - h, k1, k2, k3, k4, stage)
+                take_step(t + h, start, y, mode, p, dt - h, k1, k2, k3, k4, stage, plan, full,
+                          other, hat, dt)
         status = post_step(t + dt, y, mode, p)
         current, command, force, friction = rhs(t + dt, y, mode, p, k1)
         if summarize:
@@ -186,46 +269,61 @@ def steps(y, start, mode, p, t0, dt, n_steps, record_every, out, k1, k2, k3, k4,
 
 
 @njit(error_model="numpy", cache=True)
-def integrate(y0, mode0, p, t0, dt, n_steps, record_every, out):
+def _coefficients(plan):
+    """Scratch for the exponential step: its coefficients as matrices at the run's step,
+    mode by mode at another (event location), and its blocks' modal rates."""
+    size = max(int(plan[1]), 1)
+    blocks = int(plan[0])
+    return (np.zeros(N_COEFFICIENTS * size * size), np.zeros((N_COEFFICIENTS, size)),
+            np.zeros((5, max(4 * blocks * size, size))))
+
+
+@njit(error_model="numpy", cache=True)
+def integrate(y0, mode0, p, plan, t0, dt, n_steps, record_every, out):
     n_states = y0.size
     y = y0.copy()
     mode = mode0.copy()
+    full, other, hat = _coefficients(plan)
     done = steps(
-        y, y0.copy(), mode, p, t0, dt, n_steps, record_every, out, np.zeros(n_states),
+        y, y0.copy(), mode, p, plan, t0, dt, n_steps, record_every, out, np.zeros(n_states),
         np.zeros(n_states), np.zeros(n_states), np.zeros(n_states), np.empty(n_states),
         np.empty(N_GUARDS), np.empty(N_GUARDS), np.empty(N_GUARDS), False, np.empty(0),
-        np.empty(0), 0.0,
+        np.empty(0), 0.0, full, other, hat,
     )
     return y, mode, done
 
 
 @njit(error_model="numpy", cache=True)
-def summarize(y0, mode0, p, t0, dt, n_steps, record_every, samples, band, summary):
+def summarize(y0, mode0, p, plan, t0, dt, n_steps, record_every, samples, band, summary):
     """A run kept as its summary (``summary``, filled in), its position sampled into
     ``samples`` every ``record_every`` steps for the settling time."""
     n_states = y0.size
     y = y0.copy()
     mode = mode0.copy()
+    full, other, hat = _coefficients(plan)
     steps(
-        y, y0.copy(), mode, p, t0, dt, n_steps, record_every, np.empty((0, 0)),
+        y, y0.copy(), mode, p, plan, t0, dt, n_steps, record_every, np.empty((0, 0)),
         np.zeros(n_states), np.zeros(n_states), np.zeros(n_states), np.zeros(n_states),
         np.empty(n_states), np.empty(N_GUARDS), np.empty(N_GUARDS), np.empty(N_GUARDS), True,
-        summary, samples, band,
+        summary, samples, band, full, other, hat,
     )
 
 
 @njit(parallel=True, cache=True)
-def summarize_batch(y0s, mode0s, ps, t0, dt, n_steps, record_every, samples, band, summaries):
+def summarize_batch(y0s, mode0s, ps, plans, t0, dt, n_steps, record_every, samples, band,
+                    summaries):
     """Every row's summary, in parallel; ``samples`` has one scratch row per member."""
     for b in prange(y0s.shape[0]):
-        summarize(y0s[b], mode0s[b], ps[b], t0, dt, n_steps, record_every, samples[b], band,
-                  summaries[b])
+        summarize(y0s[b], mode0s[b], ps[b], plans[b], t0, dt, n_steps, record_every, samples[b],
+                  band, summaries[b])
 
 
 @njit(parallel=True, cache=True)
-def integrate_batch(y0s, mode0s, ps, t0, dt, n_steps, record_every, outs, finals, modes, done):
+def integrate_batch(y0s, mode0s, ps, plans, t0, dt, n_steps, record_every, outs, finals, modes,
+                    done):
     for b in prange(y0s.shape[0]):
-        y, mode, steps = integrate(y0s[b], mode0s[b], ps[b], t0, dt, n_steps, record_every, outs[b])
+        y, mode, steps = integrate(y0s[b], mode0s[b], ps[b], plans[b], t0, dt, n_steps,
+                                   record_every, outs[b])
         finals[b] = y
         modes[b] = mode
         done[b] = steps

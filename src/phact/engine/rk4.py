@@ -1,9 +1,12 @@
 """Fixed-step fourth-order Runge-Kutta, compiled with numba, for one system or a batch.
 
-As in the thesis, the step is fixed. Discrete events (stick/slip, end stops, input jumps,
-range checks) are located inside the step from the system's guard functions and applied by
-its ``post_step`` kernel, with the modes held constant between events, so a stuck ram stays
-exactly stuck. The compiled loops themselves are in ``phact.engine._rk4_kernels``.
+As in the thesis, the step is fixed. A system's stiff linear blocks (a pneumatic line's
+waves: ``SystemKernels.linear_part``) are propagated exactly within it, the rest by RK4
+(``phact.engine.exponential``), so that they do not set the step. Discrete events (stick/slip,
+end stops, input jumps, range checks) are located inside the step from the system's guard
+functions and applied by its ``post_step`` kernel, with the modes held constant between
+events, so a stuck ram stays exactly stuck. The compiled loops themselves are in
+``phact.engine._rk4_kernels``.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from phact.engine import _rk4_kernels
+from phact.engine.exponential import empty_plan, plan_of, stacked_plans
 from phact.engine.solver import RawTrajectory, Recording, Summary, check_duration
 from phact.errors import ParameterError
 from phact.kernel_cache import generate_module, kernel_files
@@ -67,13 +71,35 @@ class RK4:
     ``step=None`` lets the simulation choose one from the system's fastest time scale
     (``phact.model.timescales.default_step``), shortened so that it divides the record
     interval (or the duration): samples fall on steps and a run ends exactly at its duration.
+
+    ``exponential`` says how a system's linear blocks (a line's waves) are stepped: None, by
+    the exponential step where RK4 would not integrate them well enough at this step
+    (``phact.engine.exponential.rk4_suffices``), else by RK4 itself; True, always by the
+    exponential step; False, always by RK4 (as before there was one).
     """
 
     step: float | None = None
+    exponential: bool | None = None
 
     def __post_init__(self) -> None:
         if self.step is not None:
             positive("step", self.step, 'must be a positive time step, e.g. "20 us"')
+        if not (self.exponential is None or isinstance(self.exponential, bool)):
+            raise ParameterError("exponential", self.exponential,
+                                 "must be None (where RK4 would not do), True or False")
+
+    def _plan(self, kernels, p: np.ndarray, step: float) -> np.ndarray:
+        """The linear plan of one run at ``step`` s, as ``exponential`` says."""
+        if self.exponential is False:
+            return empty_plan()
+        return plan_of(kernels.linear_part(p), step, forced=self.exponential is True)
+
+    def _plans(self, kernels, ps: np.ndarray) -> np.ndarray:
+        """The linear plans of a batch's rows at this step, stacked."""
+        if self.exponential is False:
+            return np.zeros((ps.shape[0], empty_plan().size))
+        return stacked_plans(kernels.linear_parts(ps), self.step,
+                             forced=self.exponential is True)
 
     def for_run(self, default_step: float, duration: float, recording: Recording) -> RK4:
         """This solver with its step filled in (``default_step`` s if it has none)."""
@@ -110,10 +136,12 @@ class RK4:
         integrate, _, _ = compile_rk4(kernels)
         n_steps, record_every, rows = self.plan(duration, recording)
         out = np.full((rows, kernels.n_outputs(p)), np.nan)
+        p = np.ascontiguousarray(p, dtype=float)
         y, mode, done = integrate(
             np.ascontiguousarray(y0, dtype=float),
             np.ascontiguousarray(mode0, dtype=float),
-            np.ascontiguousarray(p, dtype=float),
+            p,
+            self._plan(kernels, p, self.step),
             0.0,
             self.step,
             n_steps,
@@ -137,10 +165,12 @@ class RK4:
         integrate, _, _ = compile_rk4(kernels)
         count = int(n_steps)
         out = np.full((2, kernels.n_outputs(p)), np.nan)
+        p = np.ascontiguousarray(p, dtype=float)
         y_end, mode_end, done = integrate(
             np.ascontiguousarray(y, dtype=float),
             np.ascontiguousarray(mode, dtype=float),
-            np.ascontiguousarray(p, dtype=float),
+            p,
+            self._plan(kernels, p, dt),
             float(t0),
             float(dt),
             count,
@@ -161,10 +191,12 @@ class RK4:
         finals = np.empty((count, y0s.shape[1]))
         modes = np.empty((count, mode0s.shape[1]))
         done = np.zeros(count, dtype=np.int64)
+        ps = np.ascontiguousarray(ps, dtype=float)
         integrate_batch(
             np.ascontiguousarray(y0s, dtype=float),
             np.ascontiguousarray(mode0s, dtype=float),
-            np.ascontiguousarray(ps, dtype=float),
+            ps,
+            self._plans(kernels, ps),
             0.0,
             self.step,
             n_steps,
@@ -193,10 +225,12 @@ class RK4:
         n_steps, record_every, rows = self.plan(duration, summary.as_recording())
         count = y0s.shape[0]
         summaries = np.full((count, kernels.n_summary), np.nan)
+        ps = np.ascontiguousarray(ps, dtype=float)
         summarize_batch(
             np.ascontiguousarray(y0s, dtype=float),
             np.ascontiguousarray(mode0s, dtype=float),
-            np.ascontiguousarray(ps, dtype=float),
+            ps,
+            self._plans(kernels, ps),
             0.0,
             self.step,
             n_steps,

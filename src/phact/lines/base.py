@@ -6,10 +6,15 @@ its own states. Flows are volume flows at the mean density rho_av, as every orif
 them (:mod:`phact.orifices`). A line's number of states is one of its keys (its segments), so
 its kernels take the state and parameter arrays (``Role(arrays=True)``) and it sets
 ``N_STATES``, ``STATE_NAMES`` and ``STATE_UNITS`` on each instance.
+
+A line whose fast dynamics are linear and lossless (its waves) gives them as a
+``linear_part``: the integrator then propagates them exactly (``phact.engine.exponential``)
+and the step need only satisfy its ``step_limit``, not resolve its waves.
 """
 
 from __future__ import annotations
 
+import math
 from typing import ClassVar
 
 import numpy as np
@@ -64,6 +69,11 @@ class Line(Component):
     derivatives = None
     lowest_pressure = no_lowest_pressure
 
+    @classmethod
+    def from_packed(cls, block: np.ndarray) -> Line:
+        """The line whose packed parameters (``parameters()``) are ``block``."""
+        return cls(**{name: float(value) for name, value in zip(cls.PACKED, block, strict=True)})
+
     def initial_state_at(self, pressure_left: float, pressure_right: float) -> np.ndarray:
         """Its states at t = 0 with the chambers at ``pressure_left`` and ``pressure_right``
         Pa: at rest, each line at its chamber's pressure."""
@@ -75,6 +85,23 @@ class Line(Component):
         ``temperature`` K, its pressure down to ``lowest_pressure`` Pa and its flow up to
         ``largest_flow`` kg/s (0: it has no states)."""
         return 0.0
+
+    def linear_part(self, gas_constant: float, temperature: float
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int] | None:
+        """The linear, lossless part of each of its two lines' rates, which the integrator
+        propagates exactly where RK4 would not: (b_j rad/s by |b_j|, modes, inverse,
+        resolved) with the operator ``modes @ Omega @ inverse`` on one line's states (Omega
+        block-diagonal, [[0, b_j], [-b_j, 0]]), the left line's states first, the right's
+        after them, of which the first ``resolved`` modes are the line's own resonances (the
+        rest the lumping's, which need only stay stable); None: none (plain RK4)."""
+        return None
+
+    def step_limit(self, gas_constant: float, temperature: float,
+                   lowest_pressure: float, largest_flow: float) -> float:
+        """The longest integration step its states allow besides ``fastest_rate``'s time
+        scales, s (arguments as ``fastest_rate``'s): infinite unless it has a
+        ``linear_part``."""
+        return math.inf
 
     @property
     def is_thesis(self) -> bool:

@@ -21,24 +21,48 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numba import njit
 
 from phact.components import Key
-from phact.elements.line import bore_area, friction_rate, sound_speed
+from phact.elements.line import (
+    BLASIUS_COEFFICIENT,
+    bore_area,
+    face_friction_rate,
+    friction_rate,
+    sound_speed,
+)
 from phact.kernel_cache import plain_python
 from phact.lines.base import Line
+from phact.lines.waves import wave_modes
 from phact.units import LENGTH, RATIO, QuantityKind
 from phact.validation import non_negative, positive, whole_number, within
 
-__all__ = ["AIR_VISCOSITY", "VISCOSITY", "LumpedLine", "ladder_frequency"]
+__all__ = ["AIR_VISCOSITY", "FRICTION_STEP", "RESOLVED_MODE", "VISCOSITY", "WAVE_PHASE_PER_STEP",
+           "LumpedLine", "ladder_frequency", "resolved_modes"]
 
 VISCOSITY = QuantityKind("[pressure]*[time]", 'a dynamic viscosity such as "1.8e-5 Pa*s"')
 
 AIR_VISCOSITY = 1.8e-5
 """Dynamic viscosity of air at 15-20 degC, Pa s (Sutherland's law gives 1.79e-5 at the
 thesis's 60 degF supply, 1.81e-5 at 20 degC)."""
+
+WAVE_PHASE_PER_STEP = 2.5
+"""The most phase, rad, that the line's highest wave may advance in one step. The waves are
+propagated exactly whatever the step; what is taken explicitly (the valve's flow, the
+chamber's pressure, the friction) couples to them, and ETDRK4 stays stable and keeps every
+wave's frequency within 0.1 % and its damping within a few per second up to about 2.5 rad (at
+3, a 6 mm line ending in the chamber near an end stop grows; docs/scale.md)."""
+
+RESOLVED_MODE = 0.05
+"""How close (relative) a ladder mode must lie to the tube's resonance (2j - 1) c / (4 L) to
+be one of the line's own: the integrator keeps those accurate, the others only stable."""
+
+FRICTION_STEP = 2.5
+"""The most h times the wall friction's slope, 1.75 f|m|/(2 rho A D): the friction is taken
+explicitly, and RK4's stability on a decaying rate ends at 2.79."""
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -56,10 +80,11 @@ def lumped_chamber_inflows(valve_left, valve_right, density, y, offset, p, at):
 
 
 @njit(error_model="numpy", cache=True, inline="always")
-def _one_line(entering, chamber_pressure, segments, segment, area, diameter, capacity,
-              viscosity, gas_energy, y, start, dy):
+def _one_line(entering, chamber_pressure, segments, capacity, reach, laminar, reynolds,
+              turbulent, y, start, dy):
     """Rates of one line whose states start at ``start``: entering its first segment
-    ``entering`` kg/s, ending in a chamber at ``chamber_pressure`` Pa."""
+    ``entering`` kg/s, ending in a chamber at ``chamber_pressure`` Pa (``capacity`` n R T /
+    (A l), ``reach`` A / l, the friction's factors as ``face_friction_rate`` takes them)."""
     inflow = entering
     for i in range(segments):
         outflow = y[start + segments + i]
@@ -69,31 +94,29 @@ def _one_line(entering, chamber_pressure, segments, segment, area, diameter, cap
         upstream = y[start + i]
         last = i == segments - 1
         downstream = chamber_pressure if last else y[start + i + 1]
-        length = 0.5 * segment if last else segment
+        # The last face is half a segment from the chamber: twice the reach.
+        drive = (2.0 * reach if last else reach) * (upstream - downstream)
         flow = y[start + segments + i]
-        density = 0.5 * (upstream + downstream) / gas_energy
-        dy[start + segments + i] = (
-            area / length * (upstream - downstream)
-            - friction_rate(flow, density, diameter, viscosity) * flow
-        )
+        dy[start + segments + i] = drive - face_friction_rate(
+            flow, upstream + downstream, laminar, reynolds, turbulent) * flow
 
 
 @njit(error_model="numpy", cache=True, inline="always")
 def lumped_derivatives(valve_left, valve_right, pressure_left, pressure_right, density,
                        gas_constant, temperature, y, offset, p, at, dy):
     """Both lines' rates into ``dy``: Pa/s for the pressures, kg/s^2 for the flows."""
-    length, diameter, segments_value, exponent, viscosity = (
-        p[at], p[at + 1], p[at + 2], p[at + 3], p[at + 4]
-    )
-    segments = int(segments_value)
-    area = bore_area(diameter)
-    segment = length / segments
+    segments = int(p[at + 2])
     gas_energy = gas_constant * temperature
-    capacity = exponent * gas_energy / (area * segment)
-    _one_line(valve_left * density, pressure_left, segments, segment, area, diameter, capacity,
-              viscosity, gas_energy, y, offset, dy)
-    _one_line(valve_right * density, pressure_right, segments, segment, area, diameter,
-              capacity, viscosity, gas_energy, y, offset + 2 * segments, dy)
+    # The tube's constants, packed after its keys (``LumpedLine.parameters``).
+    capacity = p[at + 5] * gas_energy
+    reach = p[at + 6]
+    laminar = p[at + 7] * gas_energy
+    reynolds = p[at + 8]
+    turbulent = p[at + 9] * gas_energy
+    _one_line(valve_left * density, pressure_left, segments, capacity, reach, laminar,
+              reynolds, turbulent, y, offset, dy)
+    _one_line(valve_right * density, pressure_right, segments, capacity, reach, laminar,
+              reynolds, turbulent, y, offset + 2 * segments, dy)
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -157,6 +180,12 @@ class LumpedLine(Line):
         object.__setattr__(self, "STATE_NAMES", names)
         object.__setattr__(self, "STATE_UNITS", units)
 
+    def parameters(self) -> np.ndarray:
+        """Its keys (``PACKED``), then the tube's constants its kernel reads rather than
+        divides out at every face: n / (A l), A / l, 64 mu / D^2, D / (A mu), 0.316 / (A D)
+        (the last three 0 for a lossless tube; see ``face_friction_rate``)."""
+        return np.array(_packed(self))
+
     @property
     def segment_length(self) -> float:
         """l = L / N, m."""
@@ -177,16 +206,73 @@ class LumpedLine(Line):
         return np.concatenate([np.full(n, pressure_left), np.zeros(n),
                                np.full(n, pressure_right), np.zeros(n)])
 
-    def fastest_rate(self, gas_constant: float, temperature: float,
-                     lowest_pressure: float, largest_flow: float) -> float:
-        """The ladder's highest mode, at most 2 c / l (a segment's volume against its
-        inertance), or the wall friction's rate at the lowest density and the largest flow
-        (1.75 times f|m|/(2 rho A D) where the Blasius law holds, its slope), 1/s."""
-        wave = 2.0 * self.sound_speed(gas_constant, temperature) / self.segment_length
-        density = lowest_pressure / (gas_constant * temperature)
-        friction = plain_python(friction_rate)(largest_flow, density, self.diameter,
-                                               self.viscosity)
-        return max(wave, 1.75 * friction)
+    def linear_part(self, gas_constant: float, temperature: float
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+        """Its lossless waves (:mod:`phact.lines.waves`): the line's rates without friction,
+        the valve's flow into the first segment and the chamber's pressure beyond the last,
+        as modes b_j = (c / l) 2 sin((2j - 1) pi / 4N) rad/s on [P_1..P_N, m_1..m_N]; the
+        line's own resonances are those within ``RESOLVED_MODE`` of the tube's
+        (2j - 1) c / (4 L), the first at least (``resolved_modes``)."""
+        speed = self.sound_speed(gas_constant, temperature)
+        frequencies, modes, inverse = wave_modes(self.segments)
+        n = self.segments
+        # m = (A / c) q: the modes of the flows in kg/s, of the pressures in Pa.
+        flow_scale = plain_python(bore_area)(self.diameter) / speed
+        scales = np.concatenate([np.ones(n), np.full(n, flow_scale)])
+        return (speed / self.segment_length * frequencies, scales[:, None] * modes,
+                inverse / scales[None, :], resolved_modes(self.segments))
+
+    def step_limit(self, gas_constant: float, temperature: float,
+                   lowest_pressure: float, largest_flow: float) -> float:
+        """The longest step, s, at which its exactly propagated waves advance at most
+        ``WAVE_PHASE_PER_STEP`` rad a step (their highest, b_N), and its wall friction, which
+        the step takes explicitly, keeps ``FRICTION_STEP`` of RK4's stability: the friction's
+        slope (1.75 f|m|/(2 rho A D) where Blasius's law holds) at the lowest density and the
+        largest flow, the flow at most what the bore carries at the speed of sound (a line
+        chokes there)."""
+        return _step_limit(self, gas_constant, temperature, lowest_pressure, largest_flow)
+
+
+@lru_cache(maxsize=1024)
+def _packed(line: LumpedLine) -> tuple[float, ...]:
+    area = plain_python(bore_area)(line.diameter)
+    lossy = line.viscosity > 0.0
+    keys = tuple(float(getattr(line, name)) for name in line.PACKED)
+    return (
+        *keys,
+        line.exponent / (area * line.segment_length),
+        area / line.segment_length,
+        64.0 * line.viscosity / line.diameter**2,
+        line.diameter / (area * line.viscosity) if lossy else 0.0,
+        BLASIUS_COEFFICIENT / (area * line.diameter) if lossy else 0.0,
+    )
+
+
+@lru_cache(maxsize=1024)
+def _step_limit(line: LumpedLine, gas_constant: float, temperature: float,
+                lowest_pressure: float, largest_flow: float) -> float:
+    speed = line.sound_speed(gas_constant, temperature)
+    highest = speed / line.segment_length * float(np.max(np.abs(wave_modes(line.segments)[0])))
+    density = lowest_pressure / (gas_constant * temperature)
+    area = plain_python(bore_area)(line.diameter)
+    flow = min(largest_flow, density * speed * area)
+    friction = 1.75 * plain_python(friction_rate)(flow, density, line.diameter, line.viscosity)
+    return min(WAVE_PHASE_PER_STEP / highest, FRICTION_STEP / friction)
+
+
+def resolved_modes(segments: int) -> int:
+    """How many of the N-segment ladder's modes are the tube's own resonances: the j-th,
+    (2 N c / L) sin((2j - 1) pi / 4N), within ``RESOLVED_MODE`` of (2j - 1) c / (4 L); the
+    first always (10 % low at N = 1, 2.6 % at N = 2). Two segments resolve the first, eight
+    the first three."""
+    count = 0
+    for j in range(1, segments + 1):
+        odd = 2 * j - 1
+        ratio = 2.0 * segments / (odd * math.pi) * math.sin(odd * math.pi / (4.0 * segments))
+        if 1.0 - ratio > RESOLVED_MODE:
+            break
+        count = j
+    return max(count, 1)
 
 
 def ladder_frequency(segments: int, length: float, speed: float) -> float:

@@ -20,6 +20,25 @@ Measured against the tight reference on every example (``benchmarks/step_error.p
 position error is under 3e-6 of the stroke and the sensor force under 0.04 % of its peak."""
 
 
+def _line_conditions(params: ActuatorParameters) -> tuple[float, float, float, float]:
+    """What a line's time scales are read at: the gas, atmospheric pressure (its lowest
+    density) and the valve's rated flow (its largest)."""
+    full_area = params.port_width * params.max_spool_position
+    rated_flow = plain_python(rated_mass_flow)(
+        params.discharge_coefficient, full_area, params.average_density,
+        params.supply_pressure, params.atmospheric_pressure,
+    )
+    return (params.gas_constant, params.supply_temperature, params.atmospheric_pressure,
+            rated_flow)
+
+
+def line_step_limit(params: ActuatorParameters) -> float:
+    """The longest step the line allows, s (``Line.step_limit``; infinite without one): its
+    waves are propagated exactly (``phact.engine.exponential``), so the step need not resolve
+    them, only keep their coupling to the rest and the explicit friction stable."""
+    return params.line.step_limit(*_line_conditions(params))
+
+
 def fastest_rate(params: ActuatorParameters, moving_mass: float | None) -> float:
     """Largest characteristic rate of the actuator, 1/s.
 
@@ -28,20 +47,15 @@ def fastest_rate(params: ActuatorParameters, moving_mass: float | None) -> float
     air-spring frequency with the ram against an end stop, where the smaller chamber is
     stiffest (eq. 5.3 with the chamber law's n P: k P_av for the thesis's), and the damping
     rate (b + linearized damper at the reference velocity v*, eq. 5.7) over the mass. A line
-    adds its highest mode (2 c / l for segments of length l) or its friction's rate at
-    atmospheric density and the valve's rated flow; a regulator its lag's rate; a friction law
-    its own (``Friction.fastest_rate`` at the reference velocity).
+    whose waves the integrator propagates exactly adds none (its bound is ``line_step_limit``);
+    a regulator adds its lag's rate; a friction law its own (``Friction.fastest_rate`` at the
+    reference velocity).
     """
     full_area = params.port_width * params.max_spool_position
     gas = (params.heat_capacity_ratio, params.gas_constant, params.supply_temperature)
-    rated_flow = plain_python(rated_mass_flow)(
-        params.discharge_coefficient, full_area, params.average_density,
-        params.supply_pressure, params.atmospheric_pressure,
-    )
     rates = [params.valve.fastest_rate(params.spool_time_constant, params.supply_pressure),
              params.chamber.fastest_rate(),
-             params.line.fastest_rate(params.gas_constant, params.supply_temperature,
-                                      params.atmospheric_pressure, rated_flow),
+             params.line.fastest_rate(*_line_conditions(params)),
              params.supply.fastest_rate(params.supply_pressure, params.atmospheric_pressure,
                                         params.discharge_coefficient, full_area,
                                         params.average_density, *gas),
@@ -73,11 +87,12 @@ def fastest_rate(params: ActuatorParameters, moving_mass: float | None) -> float
 def default_step(
     params: ActuatorParameters, moving_mass: float | None, load_rate: float | None = None
 ) -> float:
-    """A fixed RK4 step, s: 1/5 of the fastest time scale (see ``fastest_rate``).
+    """A fixed RK4 step, s: 1/5 of the fastest time scale (see ``fastest_rate``), or the
+    line's limit if shorter (``line_step_limit``).
 
     ``load_rate`` (1/s) is the load's own fastest rate, if it has one (a contact spring).
     """
     rate = fastest_rate(params, moving_mass)
     if load_rate is not None:
         rate = max(rate, load_rate)
-    return 1.0 / (STEPS_PER_TIME_SCALE * rate)
+    return min(1.0 / (STEPS_PER_TIME_SCALE * rate), line_step_limit(params))

@@ -34,7 +34,7 @@ from phact.elements.damper import (
 from phact.engine import RK4, Recording, Solver
 from phact.errors import ParameterError
 from phact.loads import RigidPayload
-from phact.model.timescales import STEPS_PER_TIME_SCALE, fastest_rate
+from phact.model.timescales import STEPS_PER_TIME_SCALE, fastest_rate, line_step_limit
 from phact.parameters import ActuatorParameters
 from phact.parameters.reference import reference_variables
 from phact.result import SimulationResult
@@ -175,7 +175,9 @@ def _step(actuators: Sequence[ActuatorParameters]) -> float:
     for a in actuators:
         bare = a.with_overrides(damper_installed=False)
         rates.append(max(fastest_rate(bare, a.actuator_mass), _damper_rate(a)))
-    return 1.0 / (STEPS_PER_TIME_SCALE * max(rates))
+    # A line bounds the step apart from the rates (its waves are propagated exactly).
+    return min(1.0 / (STEPS_PER_TIME_SCALE * max(rates)),
+               *(line_step_limit(a) for a in actuators))
 
 
 def _solver(
