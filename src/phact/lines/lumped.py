@@ -15,6 +15,13 @@ receives m_N / rho_av. This is the lumped counterpart of Richer and Hurmuzlu's l
 Dyn. Syst. Meas. Control 122, 2000): a wave takes L / c to cross it, c = sqrt(n R T), the friction
 attenuates it, and closed at the valve (a shut or choked opening) and open into a large
 chamber it rings at c / (4 L) (N = 8: 0.16 % low, (2 N c / L) sin(pi / 4N)).
+
+Without friction and with the valve's flow and the chamber's pressure as inputs the line is
+linear: its waves (:mod:`phact.lines.waves`) are its ``linear_part``, which the integrator
+propagates exactly wherever RK4 would not keep them at the step the rest of the actuator
+needs (``phact.engine.exponential``). So the step need not resolve 2 c / l, only keep the
+highest wave under ``WAVE_PHASE_PER_STEP`` rad a step and the friction, taken explicitly,
+within RK4's stability (``step_limit``).
 """
 
 from __future__ import annotations
@@ -262,13 +269,14 @@ def _step_limit(line: LumpedLine, gas_constant: float, temperature: float,
 
 def resolved_modes(segments: int) -> int:
     """How many of the N-segment ladder's modes are the tube's own resonances: the j-th,
-    (2 N c / L) sin((2j - 1) pi / 4N), within ``RESOLVED_MODE`` of (2j - 1) c / (4 L); the
-    first always (10 % low at N = 1, 2.6 % at N = 2). Two segments resolve the first, eight
-    the first three."""
+    (2 N c / L) sin((2j - 1) pi / 4N) / (2 pi) Hz, within ``RESOLVED_MODE`` of the tube's
+    (2j - 1) c / (4 L) (their ratio (4N / ((2j - 1) pi)) sin((2j - 1) pi / 4N)); the first
+    always (10 % low at N = 1, 2.6 % at N = 2). Two segments resolve the first, eight the
+    first three."""
     count = 0
     for j in range(1, segments + 1):
         odd = 2 * j - 1
-        ratio = 2.0 * segments / (odd * math.pi) * math.sin(odd * math.pi / (4.0 * segments))
+        ratio = 4.0 * segments / (odd * math.pi) * math.sin(odd * math.pi / (4.0 * segments))
         if 1.0 - ratio > RESOLVED_MODE:
             break
         count = j

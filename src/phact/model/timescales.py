@@ -20,7 +20,7 @@ Measured against the tight reference on every example (``benchmarks/step_error.p
 position error is under 3e-6 of the stroke and the sensor force under 0.04 % of its peak."""
 
 
-def _line_conditions(params: ActuatorParameters) -> tuple[float, float, float, float]:
+def line_conditions(params: ActuatorParameters) -> tuple[float, float, float, float]:
     """What a line's time scales are read at: the gas, atmospheric pressure (its lowest
     density) and the valve's rated flow (its largest)."""
     full_area = params.port_width * params.max_spool_position
@@ -36,7 +36,7 @@ def line_step_limit(params: ActuatorParameters) -> float:
     """The longest step the line allows, s (``Line.step_limit``; infinite without one): its
     waves are propagated exactly (``phact.engine.exponential``), so the step need not resolve
     them, only keep their coupling to the rest and the explicit friction stable."""
-    return params.line.step_limit(*_line_conditions(params))
+    return params.line.step_limit(*line_conditions(params))
 
 
 def fastest_rate(params: ActuatorParameters, moving_mass: float | None) -> float:
@@ -55,7 +55,7 @@ def fastest_rate(params: ActuatorParameters, moving_mass: float | None) -> float
     gas = (params.heat_capacity_ratio, params.gas_constant, params.supply_temperature)
     rates = [params.valve.fastest_rate(params.spool_time_constant, params.supply_pressure),
              params.chamber.fastest_rate(),
-             params.line.fastest_rate(*_line_conditions(params)),
+             params.line.fastest_rate(*line_conditions(params)),
              params.supply.fastest_rate(params.supply_pressure, params.atmospheric_pressure,
                                         params.discharge_coefficient, full_area,
                                         params.average_density, *gas),
