@@ -9,7 +9,9 @@ exponential time-differencing Runge-Kutta method, ETDRK4 (S. M. Cox and P. C. Ma
 ``L`` is propagated exactly (``exp(h L)`` and its phi-functions), the remainder ``N`` (here
 the valve's flow into the line, the chamber's pressure at its far end, the wall friction) by
 four stages at the instants RK4 uses. Where ``L = 0`` its coefficients are RK4's, so the
-other states get RK4's own arithmetic.
+other states get RK4's own arithmetic. A run takes it only where RK4 would not keep the
+modes at the run's step (``rk4_suffices``: the line's own resonances within 0.2 % of their
+frequency, every mode stable): RK4 is the cheaper of the two.
 
 Written for the rates ``f`` (what the system's ``rhs`` gives) instead of ``N``, each stage
 is ``Y_i = y + sum_j A_ij(h L) f_j`` and the step ``y + sum_j D_j(h L) f_j``: a Runge-Kutta
@@ -17,11 +19,14 @@ method whose ten coefficients are functions of ``h L`` (:func:`fill_coefficients
 equilibrium of ``f`` is one of the step, exactly, whatever the step, and ``L`` itself is
 never needed: only its real modal form. ``L = T Omega T^-1``, ``Omega`` block-diagonal with
 ``[[0, beta_j], [-beta_j, 0]]`` blocks, on which a function ``g`` of ``h L`` acts as
-``[[Re g, Im g], [-Im g, Re g]]`` of ``g(i h beta_j)``. Computing the coefficients anew is a
-few complex numbers per mode, so a step of any length (the short steps of event location)
-costs no more than one of the run's own.
+``[[Re g, Im g], [-Im g, Re g]]`` of ``g(i h beta_j)``. A step of the run's own length
+applies the coefficients as matrices on the rates (``fill_matrices`` once a run, then
+``spread`` and ``finish`` at each stage); a step of another length (event location's) fills
+the coefficients for it, a few complex numbers per mode, and goes mode by mode (``to_modal``,
+``block_stage``): the same arithmetic to rounding.
 
-The plan a system gives for one run (its parameters, not its step) is one float array:
+The plan of one run (``plan_of``: the system's linear part, at the run's step) is one float
+array:
 ``[blocks, size, offset_1 .. offset_blocks, beta_1 .. beta_(size/2), T (size x size, by
 rows), T^-1 (size x size)]``: ``blocks`` blocks of ``size`` states starting at the offsets,
 every block with the same operator. An empty plan (``blocks = 0``) is plain RK4, to the bit.
@@ -64,13 +69,14 @@ FIRST_COEFFICIENT = (0, 1, 3, 6)
 A_cb; the step: D_n .. D_c), in the order of ``N_COEFFICIENTS``."""
 
 RK4_ACCURATE_PHASE = 0.75
-"""The most phase, rad a step, at which RK4 keeps a mode accurate: its frequency within
-theta^4/120 = 0.26 % and its amplitude within theta^6/144 per step (a damping ratio of
-theta^5/288 = 0.08 % added)."""
+"""The most phase, rad a step, at which RK4 keeps a mode accurate: at 0.75 its frequency
+0.21 % low and a damping ratio of 0.15 % added (|R(i theta)| = 1 - theta^6/144 a step); at
+1.5 these are 1.4 % and 4 %."""
 
 RK4_STABLE_PHASE = 2.0
 """The most phase, rad a step, RK4 is trusted to keep a mode stable with what is coupled to
-it (its own limit on a pure oscillation is 2.83)."""
+it (its own limit on a pure oscillation is 2.83); such a mode, not one of the line's own
+resonances, is damped (by a quarter a step at 2 rad)."""
 
 SERIES_RADIUS = 1.0
 """Below this |z| the phi-functions are summed as their series (their closed forms lose
