@@ -18,17 +18,11 @@ from phact.analysis.testbench.small_signal import rest_jacobian
 from phact.control import ImpedanceController, OpenLoop, PositionFeedback
 from phact.engine import RK4, Recording, ScipyReference
 from phact.engine.exponential import (
-    FIRST_COEFFICIENT,
-    N_COEFFICIENTS,
     RK4_ACCURATE_PHASE,
-    block_stage,
-    fill_coefficients,
-    fill_matrices,
-    finish,
+    coefficients,
     linear_plan,
     plan_of,
-    spread,
-    to_modal,
+    stage_blocks,
 )
 from phact.lines import LumpedLine, NoLine
 from phact.lines.lumped import WAVE_PHASE_PER_STEP, lumped_derivatives, resolved_modes
@@ -111,55 +105,39 @@ def test_coefficients_are_rk4s_without_waves() -> None:
     """With L = 0 every coefficient is RK4's: stages y + h/2 f_n, y + h/2 f_a, y + h f_b, the
     step y + h (f_n + 2 f_a + 2 f_b + f_c) / 6."""
     h = 1.3e-3
-    plan = linear_plan([0], np.array([0.0]), np.eye(2), np.eye(2))
-    coefficients = np.zeros((N_COEFFICIENTS, 2))
-    fill_coefficients(plan, h, coefficients)
+    values = coefficients(np.array([0.0]), h)[:, 0]
     rk4 = [h / 2, 0.0, h / 2, 0.0, 0.0, h, h / 6, h / 3, h / 3, h / 6]
-    assert np.allclose(coefficients[:, 0], rk4, rtol=1e-15, atol=1e-20)
-    assert np.all(coefficients[:, 1] == 0.0)
+    assert np.allclose(values.real, rk4, rtol=1e-15, atol=1e-20)
+    assert np.all(values.imag == 0.0)
 
 
-def _step(plan, h, rates, y0, modal):
+def _step(plan, rates, y0):
     """One exponential step of the plan's (only) block, as ``_rk4_kernels.advance_exponential``
     stages it, for rates ``rates(y)``."""
-    size = int(plan[1])
-    coefficients = np.zeros((N_COEFFICIENTS, size))
-    fill_coefficients(plan, h, coefficients)
-    matrices = np.zeros(N_COEFFICIENTS * size * size)
-    fill_matrices(plan, coefficients, matrices)
-    hat = np.zeros((5, 4 * size))
+    sums = np.zeros(4 * int(plan[1]))
     stage, y = y0.copy(), y0.copy()
     for r in range(4):
-        out = y if r == 3 else stage
-        k = rates(y0 if r == 0 else stage)
-        if modal:
-            to_modal(plan, k, hat, r)
-            block_stage(plan, coefficients, FIRST_COEFFICIENT[r], r + 1, hat, y0, out)
-        else:
-            spread(plan, matrices, r, k, hat[0])
-            finish(plan, hat[0], r, y0, out)
+        stage_blocks(plan, r, rates(y0 if r == 0 else stage), sums, y0, y if r == 3 else stage)
     return y
 
 
 @pytest.mark.parametrize("phase", [0.3, 2.5, 12.0])
-@pytest.mark.parametrize("modal", [False, True])
-def test_step_is_exact_for_a_lossless_line_under_constant_forcing(phase, modal) -> None:
+def test_step_is_exact_for_a_lossless_line_under_constant_forcing(phase) -> None:
     """ETDRK4 is exact where the remainder N is constant: y' = L y + b from y0 gives
     e^(hL) y0 + h phi_1(hL) b whatever the step, here with the highest wave of 1 m in 4
-    segments at 0.3, 2.5 and 12 rad a step; the matrices of a step of the run's length and
-    the mode-by-mode coefficients of another (event location) agree to rounding."""
+    segments at 0.3, 2.5 and 12 rad a step."""
     line = LumpedLine(length=1.0, diameter=0.004, segments=4, viscosity=0.0)
     frequencies, modes, inverse, _ = line.linear_part(AIR_R, ROOM)
     operator = modes @ _omega(frequencies) @ inverse
     size = operator.shape[0]
     h = phase / abs(frequencies[-1])
-    plan = linear_plan([0], frequencies, modes, inverse)
+    plan = linear_plan([0], frequencies, modes, inverse, h)
     rng = np.random.default_rng(4)
     y0 = np.concatenate([6e5 + 1e3 * rng.standard_normal(size // 2),
                          1e-3 * rng.standard_normal(size // 2)])
     forcing = np.concatenate([1e6 * rng.standard_normal(size // 2),
                               10.0 * rng.standard_normal(size // 2)])
-    y = _step(plan, h, lambda state: operator @ state + forcing, y0, modal)
+    y = _step(plan, lambda state: operator @ state + forcing, y0)
     augmented = np.zeros((size + 1, size + 1))
     augmented[:size, :size], augmented[:size, size] = operator, forcing
     exact = (expm(h * augmented) @ np.append(y0, 1.0))[:size]
@@ -170,10 +148,9 @@ def test_step_is_exact_for_a_lossless_line_under_constant_forcing(phase, modal) 
 def test_an_equilibrium_is_one_of_the_step_to_the_bit() -> None:
     line = LumpedLine(length=0.3, diameter=0.006, segments=2)
     frequencies, modes, inverse, _ = line.linear_part(AIR_R, ROOM)
-    plan = linear_plan([0], frequencies, modes, inverse)
+    plan = linear_plan([0], frequencies, modes, inverse, 7e-3)
     y0 = np.array([6.1e5, 6.0e5, 1e-4, 1e-4])
-    for modal in (False, True):
-        assert np.array_equal(_step(plan, 7e-3, np.zeros_like, y0, modal), y0)
+    assert np.array_equal(_step(plan, np.zeros_like, y0), y0)
 
 
 # --- which step a run takes --------------------------------------------------------------------

@@ -163,6 +163,8 @@ def _line_part(cls: type[Line], block: tuple[float, ...], gas_constant: float,
                temperature: float, states_at: int) -> LinearPart:
     line = cls.from_packed(np.array(block))
     frequencies, modes, inverse, resolved = line.linear_part(gas_constant, temperature)
+    for array in (frequencies, modes, inverse):
+        array.setflags(write=False)  # shared by every caller of the cache
     return (states_at, states_at + modes.shape[0]), frequencies, modes, inverse, resolved
 
 

@@ -23,16 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from phact.engine.exponential import (
-    FIRST_COEFFICIENT,
-    N_COEFFICIENTS,
-    block_stage,
-    fill_coefficients,
-    fill_matrices,
-    finish,
-    spread,
-    to_modal,
-)
+from phact.engine.exponential import stage_blocks, substeps
 
 EVENT_RESOLUTION = 1e-3
 """An event is bracketed to this fraction of the step before it is stepped across."""
@@ -70,66 +61,61 @@ def advance(t, y0, y, mode, p, h, k1, k2, k3, k4, stage):
         y[j] = y0[j] + sixth * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
 
-@njit(error_model="numpy", cache=True, _nrt=False, inline="always")
-def _block_stage(plan, matrices, coefficients, r, rates, hat, y0, out, modal):
-    """The plan's blocks' share of stage ``r`` (a, b, c, the step), now that its rates
-    ``rates`` (the r-th of the step) are known: ``y0`` plus the coefficients on the rates so
-    far, as matrices at the run's step or (``modal``) mode by mode at any other."""
-    if modal:
-        to_modal(plan, rates, hat, r)
-        block_stage(plan, coefficients, FIRST_COEFFICIENT[r], r + 1, hat, y0, out)
-    else:
-        sums = hat[0]
-        if r == 0:
-            for i in range(sums.size):
-                sums[i] = 0.0
-        spread(plan, matrices, r, rates, sums)
-        finish(plan, sums, r, y0, out)
-
-
 @njit(error_model="numpy", cache=True, _nrt=False)
-def advance_exponential(t, y0, y, mode, p, h, k1, k2, k3, k4, stage, plan, matrices,
-                        coefficients, hat, modal):
-    """One exponential RK4 step (ETDRK4, ``phact.engine.exponential``) of ``h`` from
-    (t, y0) into ``y``, ``k1`` = rhs(t, y0) given: RK4's stages for the states outside the
-    plan's blocks, the exponential ones for those in them, by ``matrices`` (filled for the
-    run's step) or, ``modal``, by ``coefficients`` filled for ``h``."""
+def advance_exponential(t, y0, y, mode, p, h, k1, k2, k3, k4, stage, plan, sums):
+    """One exponential RK4 step (ETDRK4, ``phact.engine.exponential``) of the run's step
+    ``h`` from (t, y0) into ``y``, ``k1`` = rhs(t, y0) given: RK4's stages for the states
+    outside the plan's blocks, the exponential ones (the plan's matrices) for those in them."""
     n_states = y0.size
     half = 0.5 * h
+    # The stage's number as a variable, not a constant: numba would compile a copy of
+    # stage_blocks for each constant it is called with.
+    r = np.int64(0)
     for j in range(n_states):
         stage[j] = y0[j] + half * k1[j]
-    _block_stage(plan, matrices, coefficients, 0, k1, hat, y0, stage, modal)
+    stage_blocks(plan, r, k1, sums, y0, stage)
     rhs(t + half, stage, mode, p, k2)
     for j in range(n_states):
         stage[j] = y0[j] + half * k2[j]
-    _block_stage(plan, matrices, coefficients, 1, k2, hat, y0, stage, modal)
+    r += 1
+    stage_blocks(plan, r, k2, sums, y0, stage)
     rhs(t + half, stage, mode, p, k3)
     for j in range(n_states):
         stage[j] = y0[j] + h * k3[j]
-    _block_stage(plan, matrices, coefficients, 2, k3, hat, y0, stage, modal)
+    r += 1
+    stage_blocks(plan, r, k3, sums, y0, stage)
     rhs(t + h, stage, mode, p, k4)
     sixth = h / 6.0
     for j in range(n_states):
         y[j] = y0[j] + sixth * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
-    _block_stage(plan, matrices, coefficients, 3, k4, hat, y0, y, modal)
+    r += 1
+    stage_blocks(plan, r, k4, sums, y0, y)
 
 
 @njit(error_model="numpy", cache=True, _nrt=False)
-def take_step(t, y0, y, mode, p, h, k1, k2, k3, k4, stage, plan, matrices, coefficients, hat,
-              dt):
-    """A step of ``h``: RK4's, or the exponential one where the plan has blocks
-    (``matrices`` hold its coefficients at the run's step ``dt``; another ``h``, of event
-    location, fills ``coefficients`` and goes mode by mode)."""
+def take_step(t, y0, y, mode, p, h, k1, k2, k3, k4, stage, plan, sums, spare, dt):
+    """A step of ``h`` from (t, y0) into ``y``, ``k1`` = rhs(t, y0) given (and left as it
+    is): RK4's; or, where the plan has blocks, the exponential step at the run's step ``dt``
+    and, at another (event location's), RK4 in sub-steps short enough for the plan's waves
+    (``spare``: two scratch rows, the sub-step's start and its k1)."""
     if plan[0] == 0.0:
         advance(t, y0, y, mode, p, h, k1, k2, k3, k4, stage)
         return
     if h == dt:
-        advance_exponential(t, y0, y, mode, p, h, k1, k2, k3, k4, stage, plan, matrices,
-                            coefficients, hat, False)
+        advance_exponential(t, y0, y, mode, p, h, k1, k2, k3, k4, stage, plan, sums)
         return
-    fill_coefficients(plan, h, coefficients)
-    advance_exponential(t, y0, y, mode, p, h, k1, k2, k3, k4, stage, plan, matrices,
-                        coefficients, hat, True)
+    count = substeps(plan, h)
+    sub = h / count
+    start, rates = spare[0], spare[1]
+    for j in range(y0.size):
+        start[j] = y0[j]
+        rates[j] = k1[j]
+    for i in range(count):
+        if i > 0:
+            for j in range(y0.size):
+                start[j] = y[j]
+            rhs(t + i * sub, start, mode, p, rates)
+        advance(t + i * sub, start, y, mode, p, sub, rates, k2, k3, k4, stage)
 
 
 @njit(error_model="numpy", cache=True, _nrt=False)
@@ -148,7 +134,7 @@ def first_crossing(low, high, g_low, g_high):
 
 @njit(error_model="numpy", cache=True, _nrt=False)
 def step_to_event(t, start, y, mode, p, dt, crossing, k1, k2, k3, k4, stage, before, after,
-                  probe, plan, full, other, hat):
+                  probe, plan, sums, spare):
     """From (t, ``start``), with a guard crossing found at offset ``crossing`` of the step
     ``dt``, step into ``y`` just past the event and return the offset reached.
 
@@ -169,8 +155,8 @@ def step_to_event(t, start, y, mode, p, dt, crossing, k1, k2, k3, k4, stage, bef
             trial = low + 0.5 * width
         else:
             trial = min(max(crossing, low + 0.01 * width), high - 0.01 * width)
-        take_step(t + low, start, y, mode, p, trial - low, k1, k2, k3, k4, stage, plan, full,
-                  other, hat, dt)
+        take_step(t + low, start, y, mode, p, trial - low, k1, k2, k3, k4, stage, plan, sums,
+                  spare, dt)
         guards(t + trial, y, mode, p, probe)
         if first_crossing(low, trial, before, probe) <= trial:
             side = 1
@@ -189,8 +175,8 @@ def step_to_event(t, start, y, mode, p, dt, crossing, k1, k2, k3, k4, stage, bef
         moved = side
         crossing = first_crossing(low, high, before, after)
     reached = min(high + EVENT_RESOLUTION * dt, dt)
-    take_step(t + low, start, y, mode, p, reached - low, k1, k2, k3, k4, stage, plan, full,
-              other, hat, dt)
+    take_step(t + low, start, y, mode, p, reached - low, k1, k2, k3, k4, stage, plan, sums,
+              spare, dt)
     return reached
 
 
@@ -209,11 +195,8 @@ def keep(t, y, p, current, command, force, friction, out, row, summarize, sample
 
 @njit(error_model="numpy", cache=True, _nrt=False)
 def steps(y, start, mode, p, plan, t0, dt, n_steps, record_every, out, k1, k2, k3, k4, stage,
-          before, after, probe, summarize, summary, samples, band, full, other, hat):
+          before, after, probe, summarize, summary, samples, band, sums, spare):
     n_states = y.size
-    if plan[0] != 0.0:
-        fill_coefficients(plan, dt, other)
-        fill_matrices(plan, other, full)
     capacity = samples.size if summarize else out.shape[0]
     # The modes must agree with the initial state (a ram released at rest under a force above
     # breakaway slides from t0, as in the reference), or a stick lasts a whole first step.
@@ -230,19 +213,19 @@ def steps(y, start, mode, p, plan, t0, dt, n_steps, record_every, out, k1, k2, k
         t = t0 + i * dt
         for j in range(n_states):
             start[j] = y[j]
-        take_step(t, start, y, mode, p, dt, k1, k2, k3, k4, stage, plan, full, other, hat, dt)
+        take_step(t, start, y, mode, p, dt, k1, k2, k3, k4, stage, plan, sums, spare, dt)
         guards(t + dt, y, mode, p, after)
         crossing = first_crossing(0.0, dt, before, after)
         if crossing < dt:
             h = step_to_event(t, start, y, mode, p, dt, crossing, k1, k2, k3, k4, stage,
-                              before, after, probe, plan, full, other, hat)
+                              before, after, probe, plan, sums, spare)
             status = post_step(t + h, y, mode, p)
             if status == 0.0:
                 for j in range(n_states):
                     start[j] = y[j]
                 rhs(t + h, start, mode, p, k1)
-                take_step(t + h, start, y, mode, p, dt - h, k1, k2, k3, k4, stage, plan, full,
-                          other, hat, dt)
+                take_step(t + h, start, y, mode, p, dt - h, k1, k2, k3, k4, stage, plan, sums,
+                          spare, dt)
         status = post_step(t + dt, y, mode, p)
         current, command, force, friction = rhs(t + dt, y, mode, p, k1)
         if summarize:
@@ -269,13 +252,9 @@ def steps(y, start, mode, p, plan, t0, dt, n_steps, record_every, out, k1, k2, k
 
 
 @njit(error_model="numpy", cache=True)
-def _coefficients(plan):
-    """Scratch for the exponential step: its coefficients as matrices at the run's step,
-    mode by mode at another (event location), and its blocks' modal rates."""
-    size = max(int(plan[1]), 1)
-    blocks = int(plan[0])
-    return (np.zeros(N_COEFFICIENTS * size * size), np.zeros((N_COEFFICIENTS, size)),
-            np.zeros((5, max(4 * blocks * size, size))))
+def _scratch(plan, n_states):
+    """Scratch for the exponential step: its stages' sums, and two rows for sub-steps."""
+    return np.zeros(max(4 * int(plan[0]) * int(plan[1]), 1)), np.zeros((2, n_states))
 
 
 @njit(error_model="numpy", cache=True)
@@ -283,12 +262,12 @@ def integrate(y0, mode0, p, plan, t0, dt, n_steps, record_every, out):
     n_states = y0.size
     y = y0.copy()
     mode = mode0.copy()
-    full, other, hat = _coefficients(plan)
+    sums, spare = _scratch(plan, n_states)
     done = steps(
         y, y0.copy(), mode, p, plan, t0, dt, n_steps, record_every, out, np.zeros(n_states),
         np.zeros(n_states), np.zeros(n_states), np.zeros(n_states), np.empty(n_states),
         np.empty(N_GUARDS), np.empty(N_GUARDS), np.empty(N_GUARDS), False, np.empty(0),
-        np.empty(0), 0.0, full, other, hat,
+        np.empty(0), 0.0, sums, spare,
     )
     return y, mode, done
 
@@ -300,12 +279,12 @@ def summarize(y0, mode0, p, plan, t0, dt, n_steps, record_every, samples, band, 
     n_states = y0.size
     y = y0.copy()
     mode = mode0.copy()
-    full, other, hat = _coefficients(plan)
+    sums, spare = _scratch(plan, n_states)
     steps(
         y, y0.copy(), mode, p, plan, t0, dt, n_steps, record_every, np.empty((0, 0)),
         np.zeros(n_states), np.zeros(n_states), np.zeros(n_states), np.zeros(n_states),
         np.empty(n_states), np.empty(N_GUARDS), np.empty(N_GUARDS), np.empty(N_GUARDS), True,
-        summary, samples, band, full, other, hat,
+        summary, samples, band, sums, spare,
     )
 
 

@@ -15,21 +15,20 @@ frequency, every mode stable): RK4 is the cheaper of the two.
 
 Written for the rates ``f`` (what the system's ``rhs`` gives) instead of ``N``, each stage
 is ``Y_i = y + sum_j A_ij(h L) f_j`` and the step ``y + sum_j D_j(h L) f_j``: a Runge-Kutta
-method whose ten coefficients are functions of ``h L`` (:func:`fill_coefficients`). So an
-equilibrium of ``f`` is one of the step, exactly, whatever the step, and ``L`` itself is
-never needed: only its real modal form. ``L = T Omega T^-1``, ``Omega`` block-diagonal with
-``[[0, beta_j], [-beta_j, 0]]`` blocks, on which a function ``g`` of ``h L`` acts as
-``[[Re g, Im g], [-Im g, Re g]]`` of ``g(i h beta_j)``. A step of the run's own length
-applies the coefficients as matrices on the rates (``fill_matrices`` once a run, then
-``spread`` and ``finish`` at each stage); a step of another length (event location's) fills
-the coefficients for it, a few complex numbers per mode, and goes mode by mode (``to_modal``,
-``block_stage``): the same arithmetic to rounding.
+method whose ten coefficients are functions of ``h L`` (:func:`coefficients`). So an
+equilibrium of ``f`` is one of the step, exactly, whatever the step. Only the real modal form
+of ``L`` is needed: ``L = T Omega T^-1``, ``Omega`` block-diagonal with ``[[0, beta_j],
+[-beta_j, 0]]`` blocks, on which a function ``g`` of ``h L`` acts as ``[[Re g, Im g],
+[-Im g, Re g]]`` of ``g(i h beta_j)``. The coefficients are made once a run, as matrices on a
+block's rates (:func:`step_matrices`, NumPy), and the compiled step only multiplies
+(``spread``, ``finish``). A step of another length (event location's) is RK4's, in sub-steps
+short enough that no wave advances more than ``RK4_ACCURATE_PHASE`` rad in one: so little of
+a run that its cost does not matter, and nothing more to compile.
 
-The plan of one run (``plan_of``: the system's linear part, at the run's step) is one float
-array:
-``[blocks, size, offset_1 .. offset_blocks, beta_1 .. beta_(size/2), T (size x size, by
-rows), T^-1 (size x size)]``: ``blocks`` blocks of ``size`` states starting at the offsets,
-every block with the same operator. An empty plan (``blocks = 0``) is plain RK4, to the bit.
+The plan of one run (``plan_of``: the system's linear part at the run's step) is one float
+array: ``[blocks, size, offset_1 .. offset_blocks, substeps_per_second, matrices]``, the
+blocks of ``size`` states starting at the offsets sharing one operator, ``matrices`` laid out
+as ``step_matrices`` says. An empty plan (``blocks = 0``) is plain RK4, to the bit.
 """
 
 from __future__ import annotations
@@ -40,33 +39,27 @@ import numpy as np
 from numba import njit
 
 __all__ = [
-    "FIRST_COEFFICIENT",
     "N_COEFFICIENTS",
     "RK4_ACCURATE_PHASE",
     "RK4_STABLE_PHASE",
     "TARGETS",
-    "TARGETS_AT",
-    "block_stage",
+    "coefficients",
     "empty_plan",
-    "fill_coefficients",
-    "fill_matrices",
     "finish",
     "linear_plan",
+    "phi_functions",
     "plan_blocks",
     "plan_of",
     "rk4_suffices",
     "spread",
     "stacked_plans",
-    "to_modal",
+    "stage_blocks",
+    "step_matrices",
 ]
 
 N_COEFFICIENTS = 10
 """Coefficient functions of the step: A_an; A_bn, A_ba; A_cn, A_ca, A_cb (the stages a, b,
 c on the rates at the start and at the stages before) and D_n, D_a, D_b, D_c (the step)."""
-
-FIRST_COEFFICIENT = (0, 1, 3, 6)
-"""Where each stage's coefficients start (stage a: A_an; b: A_bn, A_ba; c: A_cn, A_ca,
-A_cb; the step: D_n .. D_c), in the order of ``N_COEFFICIENTS``."""
 
 RK4_ACCURATE_PHASE = 0.75
 """The most phase, rad a step, at which RK4 keeps a mode accurate: at 0.75 its frequency
@@ -84,23 +77,93 @@ digits to cancellation there); 20 terms leave under 1e-18."""
 
 _SERIES_TERMS = 20
 
+TARGETS = ((0, 1, 3, 6), (2, 4, 7), (5, 8), (9,))
+"""The coefficients each of the step's four rates enters, in the order of the stages they
+make (a, b, c, the step): f_n in A_an, A_bn, A_cn, D_n; f_a in A_ba, A_ca, D_a; f_b in A_cb,
+D_b; f_c in D_c."""
+
+_HEADER = 3
+"""Plan entries before the offsets: blocks, size; and after them: sub-steps per second."""
+
 
 def empty_plan() -> np.ndarray:
     """The plan of a system with no linear block: plain RK4."""
     return np.zeros(2)
 
 
+def phi_functions(z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(e^z, phi_1, phi_2, phi_3) of complex ``z``: phi_k(z) = sum_j z^j / (j + k)!, the closed
+    forms (e^z - 1)/z, (e^z - 1 - z)/z^2, (e^z - 1 - z - z^2/2)/z^3 away from 0."""
+    z = np.asarray(z, dtype=complex)
+    exponential = np.exp(z)
+    near = np.abs(z) < SERIES_RADIUS
+    far = np.where(near, 1.0, z)  # no division by 0 where the series is taken instead
+    closed = ((exponential - 1.0) / far, (exponential - 1.0 - far) / far**2,
+              (exponential - 1.0 - far - 0.5 * far**2) / far**3)
+    series = [np.zeros_like(z) for _ in range(3)]
+    terms = [np.ones_like(z), np.full_like(z, 0.5), np.full_like(z, 1.0 / 6.0)]
+    for j in range(_SERIES_TERMS):
+        for k in range(3):
+            series[k] = series[k] + terms[k]
+            terms[k] = terms[k] * z / (j + 2.0 + k)
+    return (exponential, *(np.where(near, s, c) for s, c in zip(series, closed, strict=True)))
+
+
+def coefficients(frequencies: np.ndarray, h: float) -> np.ndarray:
+    """The ten coefficients of a step of ``h`` s at each mode i beta_j (rad/s) of
+    ``frequencies``: ``N_COEFFICIENTS`` x modes, complex, at z = i h beta_j.
+
+    Cox and Matthews's stages, a = e^(z/2) y + Q N_n, b = e^(z/2) y + Q N_a,
+    c = e^(z/2) a + Q (2 N_b - N_n), with Q = h (e^(z/2) - 1)/z, and the step
+    e^z y + h [f1 N_n + 2 f2 (N_a + N_b) + f3 N_c], f1 = phi_1 - 3 phi_2 + 4 phi_3,
+    f2 = phi_2 - 2 phi_3, f3 = 4 phi_3 - phi_2, with N = f - L y substituted."""
+    z = 1j * h * np.asarray(frequencies, dtype=float)
+    half, quarter_first, _, _ = phi_functions(0.5 * z)
+    _, first, second, third = phi_functions(z)
+    q = 0.5 * h * quarter_first
+    a_an, a_bn, a_ba = q, q * (1.0 - half), q
+    a_cn, a_ca, a_cb = (1.0 - 2.0 * half) * q * (1.0 - half), 2.0 * q * (1.0 - half), 2.0 * q
+    f1 = first - 3.0 * second + 4.0 * third
+    f2 = second - 2.0 * third
+    f3 = 4.0 * third - second
+    d_n = h * f1 - z * (2.0 * f2 * (a_an + a_bn) + f3 * a_cn)
+    d_a = 2.0 * h * f2 - z * (2.0 * f2 * a_ba + f3 * a_ca)
+    d_b = 2.0 * h * f2 - z * f3 * a_cb
+    d_c = h * f3
+    return np.array([a_an, a_bn, a_ba, a_cn, a_ca, a_cb, d_n, d_a, d_b, d_c])
+
+
+def step_matrices(frequencies: np.ndarray, modes: np.ndarray, inverse: np.ndarray,
+                  h: float) -> np.ndarray:
+    """Each coefficient of a step of ``h`` s as the matrix it is on a block's states,
+    T g(h Omega) T^-1 (``modes`` T, ``inverse`` T^-1), laid out for ``spread``: for each rate r
+    in turn (f_n, f_a, f_b, f_c), the matrices of the coefficients it enters (``TARGETS[r]``)
+    stacked row-wise, column by column, so that a rate's share of every later stage is one
+    product with long columns."""
+    values = coefficients(frequencies, h)
+    real, imaginary = values.real[:, :, None], values.imag[:, :, None]
+    even, odd = inverse[0::2], inverse[1::2]
+    scaled = np.empty((N_COEFFICIENTS, *inverse.shape))
+    scaled[:, 0::2] = real * even + imaginary * odd
+    scaled[:, 1::2] = real * odd - imaginary * even
+    matrices = modes @ scaled  # [coefficient, row i, column k]
+    # For rate r: [column k, target t, row i], flattened.
+    return np.concatenate([matrices[list(targets)].transpose(2, 0, 1).ravel()
+                           for targets in TARGETS])
+
+
 def linear_plan(offsets: Sequence[int], frequencies: np.ndarray, modes: np.ndarray,
-                inverse: np.ndarray) -> np.ndarray:
+                inverse: np.ndarray, step: float) -> np.ndarray:
     """The plan of blocks at state ``offsets`` sharing one lossless operator ``L = modes
-    Omega inverse``, ``Omega`` block-diagonal with ``[[0, beta_j], [-beta_j, 0]]``,
-    ``frequencies`` the beta_j (rad/s)."""
+    Omega inverse`` (Omega block-diagonal with ``[[0, beta_j], [-beta_j, 0]]``,
+    ``frequencies`` the beta_j, rad/s) for a run at ``step`` s."""
     size = modes.shape[0]
     if size % 2 or modes.shape != (size, size) or inverse.shape != (size, size) \
-            or frequencies.shape != (size // 2,):
+            or np.shape(frequencies) != (size // 2,):
         raise ValueError("a linear block needs size/2 frequencies and size x size modes")
+    substeps = np.max(np.abs(frequencies)) / RK4_ACCURATE_PHASE
     return np.concatenate([[float(len(offsets)), float(size)], np.asarray(offsets, float),
-                           frequencies, modes.ravel(), inverse.ravel()])
+                           [substeps], step_matrices(frequencies, modes, inverse, step)])
 
 
 def rk4_suffices(frequencies: np.ndarray, resolved: int, step: float) -> bool:
@@ -122,7 +185,7 @@ def plan_of(part, step: float, forced: bool = False) -> np.ndarray:
     offsets, frequencies, modes, inverse, resolved = part
     if not forced and rk4_suffices(frequencies, resolved, step):
         return empty_plan()
-    return linear_plan(offsets, frequencies, modes, inverse)
+    return linear_plan(offsets, frequencies, modes, inverse, step)
 
 
 def stacked_plans(parts: Sequence, step: float, forced: bool = False) -> np.ndarray:
@@ -140,159 +203,23 @@ def plan_blocks(plan: np.ndarray) -> int:
     return int(plan[0])
 
 
-@njit(error_model="numpy", cache=True)
-def phi_functions(z: complex) -> tuple[complex, complex, complex, complex]:
-    """(e^z, phi_1, phi_2, phi_3) of z: phi_k(z) = sum_j z^j / (j + k)!, the closed forms
-    (e^z - 1)/z, (e^z - 1 - z)/z^2, (e^z - 1 - z - z^2/2)/z^3 away from 0."""
-    exponential = np.exp(z)
-    if abs(z) >= SERIES_RADIUS:
-        return (exponential, (exponential - 1.0) / z, (exponential - 1.0 - z) / (z * z),
-                (exponential - 1.0 - z - 0.5 * z * z) / (z * z * z))
-    first = 0.0 + 0.0j
-    second = 0.0 + 0.0j
-    third = 0.0 + 0.0j
-    # The j-th terms z^j/(j+1)!, z^j/(j+2)!, z^j/(j+3)!, each from the one before.
-    term_first = 1.0 + 0.0j
-    term_second = 0.5 + 0.0j
-    term_third = 1.0 / 6.0 + 0.0j
-    for j in range(_SERIES_TERMS):
-        first += term_first
-        second += term_second
-        third += term_third
-        term_first *= z / (j + 2.0)
-        term_second *= z / (j + 3.0)
-        term_third *= z / (j + 4.0)
-    return exponential, first, second, third
-
-
-@njit(error_model="numpy", cache=True)
-def fill_coefficients(plan: np.ndarray, h: float, out: np.ndarray) -> None:
-    """The ten coefficients of a step of ``h`` s for each mode of ``plan``'s operator, into
-    ``out`` (``N_COEFFICIENTS`` x size): row k, columns 2j and 2j + 1, Re and Im of the k-th
-    function at z = i h beta_j (their order is ``N_COEFFICIENTS``'s).
-
-    Cox and Matthews's stages, a = e^(z/2) y + Q N_n, b = e^(z/2) y + Q N_a,
-    c = e^(z/2) a + Q (2 N_b - N_n), with Q = h (e^(z/2) - 1)/z, and the step
-    e^z y + h [f1 N_n + 2 f2 (N_a + N_b) + f3 N_c], f1 = phi_1 - 3 phi_2 + 4 phi_3,
-    f2 = phi_2 - 2 phi_3, f3 = 4 phi_3 - phi_2, with N = f - L y substituted."""
-    blocks, size = int(plan[0]), int(plan[1])
-    for j in range(size // 2):
-        z = 1j * h * plan[2 + blocks + j]
-        half, quarter_first, _, _ = phi_functions(0.5 * z)
-        _, first, second, third = phi_functions(z)
-        q = 0.5 * h * quarter_first
-        a_an = q
-        a_bn = q * (1.0 - half)
-        a_ba = q
-        a_cn = (1.0 - 2.0 * half) * q * (1.0 - half)
-        a_ca = 2.0 * q * (1.0 - half)
-        a_cb = 2.0 * q
-        f1 = first - 3.0 * second + 4.0 * third
-        f2 = second - 2.0 * third
-        f3 = 4.0 * third - second
-        d_n = h * f1 - z * (2.0 * f2 * (a_an + a_bn) + f3 * a_cn)
-        d_a = 2.0 * h * f2 - z * (2.0 * f2 * a_ba + f3 * a_ca)
-        d_b = 2.0 * h * f2 - z * f3 * a_cb
-        d_c = h * f3
-        values = (a_an, a_bn, a_ba, a_cn, a_ca, a_cb, d_n, d_a, d_b, d_c)
-        for k in range(N_COEFFICIENTS):
-            out[k, 2 * j] = values[k].real
-            out[k, 2 * j + 1] = values[k].imag
-
-
 @njit(error_model="numpy", cache=True, _nrt=False)
-def to_modal(plan, rates, hat, row):
-    """``hat[row]``: T^-1 times each block's share of ``rates`` (its modal coordinates)."""
-    blocks, size = int(plan[0]), int(plan[1])
-    inverse_at = 2 + blocks + size // 2 + size * size
-    for b in range(blocks):
-        start = int(plan[2 + b])
-        for i in range(size):
-            total = 0.0
-            for k in range(size):
-                total += plan[inverse_at + i * size + k] * rates[start + k]
-            hat[row, b * size + i] = total
-
-
-@njit(error_model="numpy", cache=True, _nrt=False)
-def block_stage(plan, coefficients, first, count, hat, y0, out):
-    """Each block's share of ``out``: ``y0`` plus T times the sum over r < ``count`` of the
-    coefficient ``first + r`` applied to ``hat[r]`` (mode by mode, as 2 x 2 rotations-and-
-    scalings); ``hat``'s last row is the scratch for the modal sum."""
-    blocks, size = int(plan[0]), int(plan[1])
-    modes_at = 2 + blocks + size // 2
-    work = hat.shape[0] - 1
-    for b in range(blocks):
-        start = int(plan[2 + b])
-        column = b * size
-        for j in range(size // 2):
-            one = 0.0
-            two = 0.0
-            for r in range(count):
-                real = coefficients[first + r, 2 * j]
-                imaginary = coefficients[first + r, 2 * j + 1]
-                u = hat[r, column + 2 * j]
-                w = hat[r, column + 2 * j + 1]
-                one += real * u + imaginary * w
-                two += real * w - imaginary * u
-            hat[work, 2 * j] = one
-            hat[work, 2 * j + 1] = two
-        for i in range(size):
-            total = 0.0
-            for k in range(size):
-                total += plan[modes_at + i * size + k] * hat[work, k]
-            out[start + i] = y0[start + i] + total
-
-
-TARGETS = (0, 1, 3, 6, 2, 4, 7, 5, 8, 9)
-"""The coefficients each of the step's four rates enters, in the order of the stages they
-make (a, b, c, the step), rate after rate: f_n in A_an, A_bn, A_cn, D_n; f_a in A_ba, A_ca,
-D_a; f_b in A_cb, D_b; f_c in D_c (rate r's are the 4 - r from ``TARGETS_AT[r]``)."""
-
-TARGETS_AT = (0, 4, 7, 9)
-"""Where each rate's coefficients start in ``TARGETS``."""
-
-@njit(error_model="numpy", cache=True, _nrt=False)
-def fill_matrices(plan, coefficients, matrices):
-    """Each coefficient of ``coefficients`` (``fill_coefficients``) as the matrix it is on a
-    block's states, T g(h Omega) T^-1, into ``matrices``: for each rate r in turn (f_n, f_a,
-    f_b, f_c), the matrices of the coefficients it enters (``TARGETS``) stacked row-wise,
-    column by column, so that a rate's share of every later stage is one product with long
-    columns (``spread``). What a step of the run's own length applies to the rates directly,
-    without their modal coordinates."""
-    blocks, size = int(plan[0]), int(plan[1])
-    modes_at = 2 + blocks + size // 2
-    inverse_at = modes_at + size * size
-    at = 0
-    for r in range(4):
-        count = 4 - r
-        rows = count * size
-        for k in range(size):
-            for t in range(count):
-                c = TARGETS[TARGETS_AT[r] + t]
-                for i in range(size):
-                    total = 0.0
-                    for j in range(size // 2):
-                        real = coefficients[c, 2 * j]
-                        imaginary = coefficients[c, 2 * j + 1]
-                        one = plan[inverse_at + 2 * j * size + k]
-                        two = plan[inverse_at + (2 * j + 1) * size + k]
-                        total += (plan[modes_at + i * size + 2 * j] * (real * one + imaginary * two)
-                                  + plan[modes_at + i * size + 2 * j + 1]
-                                  * (real * two - imaginary * one))
-                    matrices[at + k * rows + t * size + i] = total
-        at += size * rows
+def substeps(plan, h):
+    """RK4 sub-steps for a step of ``h`` s that no wave of ``plan`` crosses at more than
+    ``RK4_ACCURATE_PHASE`` rad each (at least one)."""
+    count = int(np.ceil(h * plan[2 + int(plan[0])]))
+    return max(count, 1)
 
 
 @njit(error_model="numpy", cache=True, _nrt=False, inline="always")
-def spread(plan, matrices, r, rates, sums):
+def spread(plan, r, rates, sums):
     """Add rate ``r``'s share (``rates``, of ``f_n``, ``f_a``, ``f_b``, ``f_c`` the r-th) to
     the sums of the stages it enters: ``sums[(4 b + t) size + i]`` is the increment of block
-    b's i-th state at stage t (a, b, c, the step), from the matrices of ``fill_matrices``."""
+    b's i-th state at stage t (a, b, c, the step), from the plan's matrices."""
     blocks, size = int(plan[0]), int(plan[1])
     rows = (4 - r) * size
     # Where rate r's stacked matrices start: after those of the rates before it.
-    at = size * size * (N_COEFFICIENTS - (4 - r) * (5 - r) // 2)
+    at = _HEADER + blocks + size * size * (N_COEFFICIENTS - (4 - r) * (5 - r) // 2)
     for b in range(blocks):
         start = int(plan[2 + b])
         first = (4 * b + r) * size
@@ -300,7 +227,7 @@ def spread(plan, matrices, r, rates, sums):
             value = rates[start + k]
             base = at + k * rows
             for i in range(rows):
-                sums[first + i] += matrices[base + i] * value
+                sums[first + i] += plan[base + i] * value
 
 
 @njit(error_model="numpy", cache=True, _nrt=False, inline="always")
@@ -312,3 +239,16 @@ def finish(plan, sums, t, y0, out):
         first = (4 * b + t) * size
         for i in range(size):
             out[start + i] = y0[start + i] + sums[first + i]
+
+
+@njit(error_model="numpy", cache=True, _nrt=False)
+def stage_blocks(plan, r, rates, sums, y0, out):
+    """The plan's blocks' share of stage ``r`` (a, b, c, the step), now that its rates
+    ``rates`` (the r-th of the step) are known: ``y0`` plus the plan's matrices on the rates
+    so far, their sums kept in ``sums``. A function of its own, called rather than inlined at
+    each stage: one copy to compile."""
+    if r == 0:
+        for i in range(sums.size):
+            sums[i] = 0.0
+    spread(plan, r, rates, sums)
+    finish(plan, sums, r, y0, out)
