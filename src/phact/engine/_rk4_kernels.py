@@ -95,9 +95,11 @@ def advance_exponential(t, y0, y, mode, p, h, k1, k2, k3, k4, stage, plan, sums)
 @njit(error_model="numpy", cache=True, _nrt=False)
 def take_step(t, y0, y, mode, p, h, k1, k2, k3, k4, stage, plan, sums, spare, dt):
     """A step of ``h`` from (t, y0) into ``y``, ``k1`` = rhs(t, y0) given (and left as it
-    is): RK4's; or, where the plan has blocks, the exponential step at the run's step ``dt``
-    and, at another (event location's), RK4 in sub-steps short enough for the plan's waves
-    (``spare``: two scratch rows, the sub-step's start and its k1)."""
+    is), where the plan has blocks: the exponential step at the run's step ``dt`` and, at
+    another (event location's), RK4 in sub-steps short enough for the plan's waves
+    (``spare``: two scratch rows, the sub-step's start and its k1); RK4's without blocks
+    (the steps of event location: a run's own steps call ``advance`` themselves then, as
+    before there were blocks, for the same speed)."""
     if plan[0] == 0.0:
         advance(t, y0, y, mode, p, h, k1, k2, k3, k4, stage)
         return
@@ -197,6 +199,7 @@ def keep(t, y, p, current, command, force, friction, out, row, summarize, sample
 def steps(y, start, mode, p, plan, t0, dt, n_steps, record_every, out, k1, k2, k3, k4, stage,
           before, after, probe, summarize, summary, samples, band, sums, spare):
     n_states = y.size
+    exponential = plan[0] != 0.0
     capacity = samples.size if summarize else out.shape[0]
     # The modes must agree with the initial state (a ram released at rest under a force above
     # breakaway slides from t0, as in the reference), or a stick lasts a whole first step.
@@ -213,7 +216,10 @@ def steps(y, start, mode, p, plan, t0, dt, n_steps, record_every, out, k1, k2, k
         t = t0 + i * dt
         for j in range(n_states):
             start[j] = y[j]
-        take_step(t, start, y, mode, p, dt, k1, k2, k3, k4, stage, plan, sums, spare, dt)
+        if exponential:
+            take_step(t, start, y, mode, p, dt, k1, k2, k3, k4, stage, plan, sums, spare, dt)
+        else:
+            advance(t, start, y, mode, p, dt, k1, k2, k3, k4, stage)
         guards(t + dt, y, mode, p, after)
         crossing = first_crossing(0.0, dt, before, after)
         if crossing < dt:
