@@ -33,7 +33,9 @@ as ``step_matrices`` says. An empty plan (``blocks = 0``) is plain RK4, to the b
 
 from __future__ import annotations
 
+import cmath
 from collections.abc import Sequence
+from functools import lru_cache
 
 import numpy as np
 from numba import njit
@@ -92,21 +94,25 @@ def empty_plan() -> np.ndarray:
 
 
 def phi_functions(z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(e^z, phi_1, phi_2, phi_3) of complex ``z``: phi_k(z) = sum_j z^j / (j + k)!, the closed
-    forms (e^z - 1)/z, (e^z - 1 - z)/z^2, (e^z - 1 - z - z^2/2)/z^3 away from 0."""
-    z = np.asarray(z, dtype=complex)
-    exponential = np.exp(z)
-    near = np.abs(z) < SERIES_RADIUS
-    far = np.where(near, 1.0, z)  # no division by 0 where the series is taken instead
-    closed = ((exponential - 1.0) / far, (exponential - 1.0 - far) / far**2,
-              (exponential - 1.0 - far - 0.5 * far**2) / far**3)
-    series = [np.zeros_like(z) for _ in range(3)]
-    terms = [np.ones_like(z), np.full_like(z, 0.5), np.full_like(z, 1.0 / 6.0)]
+    """(e^z, phi_1, phi_2, phi_3) of complex ``z`` (an array of a block's few modes):
+    phi_k(z) = sum_j z^j / (j + k)!, the closed forms (e^z - 1)/z, (e^z - 1 - z)/z^2,
+    (e^z - 1 - z - z^2/2)/z^3 away from 0."""
+    values = np.array([_phi(complex(value)) for value in np.ravel(z)]).reshape(
+        (*np.shape(z), 4))
+    return values[..., 0], values[..., 1], values[..., 2], values[..., 3]
+
+
+def _phi(z: complex) -> tuple[complex, complex, complex, complex]:
+    exponential = cmath.exp(z)
+    if abs(z) >= SERIES_RADIUS:
+        return (exponential, (exponential - 1.0) / z, (exponential - 1.0 - z) / z**2,
+                (exponential - 1.0 - z - 0.5 * z * z) / z**3)
+    sums, terms = [0j, 0j, 0j], [1.0 + 0j, 0.5 + 0j, 1.0 / 6.0 + 0j]
     for j in range(_SERIES_TERMS):
         for k in range(3):
-            series[k] = series[k] + terms[k]
-            terms[k] = terms[k] * z / (j + 2.0 + k)
-    return (exponential, *(np.where(near, s, c) for s, c in zip(series, closed, strict=True)))
+            sums[k] += terms[k]
+            terms[k] *= z / (j + 2.0 + k)
+    return exponential, sums[0], sums[1], sums[2]
 
 
 def coefficients(frequencies: np.ndarray, h: float) -> np.ndarray:
@@ -170,9 +176,9 @@ def rk4_suffices(frequencies: np.ndarray, resolved: int, step: float) -> bool:
     """Whether RK4 itself integrates modes of ``frequencies`` (rad/s, by size) well enough at
     ``step`` s: the first ``resolved`` advancing at most ``RK4_ACCURATE_PHASE`` rad a step,
     every one at most ``RK4_STABLE_PHASE``."""
-    phases = np.abs(np.asarray(frequencies)) * step
-    return bool(np.all(phases <= RK4_STABLE_PHASE)
-                and np.all(phases[:resolved] <= RK4_ACCURATE_PHASE))
+    phases = [abs(float(frequency)) * step for frequency in frequencies]
+    return (all(phase <= RK4_STABLE_PHASE for phase in phases)
+            and all(phase <= RK4_ACCURATE_PHASE for phase in phases[:resolved]))
 
 
 def plan_of(part, step: float, forced: bool = False) -> np.ndarray:
@@ -185,7 +191,18 @@ def plan_of(part, step: float, forced: bool = False) -> np.ndarray:
     offsets, frequencies, modes, inverse, resolved = part
     if not forced and rk4_suffices(frequencies, resolved, step):
         return empty_plan()
-    return linear_plan(offsets, frequencies, modes, inverse, step)
+    return _cached_plan(tuple(offsets), frequencies.tobytes(), modes.tobytes(), inverse.tobytes(),
+                        modes.shape[0], step).copy()
+
+
+@lru_cache(maxsize=1024)
+def _cached_plan(offsets: tuple[int, ...], frequencies: bytes, modes: bytes, inverse: bytes,
+                 size: int, step: float) -> np.ndarray:
+    """``linear_plan`` of the operator given by its arrays' bytes: once per line and step, so
+    that runs of one line (a sweep over anything else) pay for the matrices once."""
+    square = (size, size)
+    return linear_plan(offsets, np.frombuffer(frequencies), np.frombuffer(modes).reshape(square),
+                       np.frombuffer(inverse).reshape(square), step)
 
 
 def stacked_plans(parts: Sequence, step: float, forced: bool = False) -> np.ndarray:
@@ -212,11 +229,11 @@ def substeps(plan, h):
 
 
 @njit(error_model="numpy", cache=True, _nrt=False, inline="always")
-def spread(plan, r, rates, sums):
+def spread(plan, r, rates, sums, blocks, size):
     """Add rate ``r``'s share (``rates``, of ``f_n``, ``f_a``, ``f_b``, ``f_c`` the r-th) to
     the sums of the stages it enters: ``sums[(4 b + t) size + i]`` is the increment of block
-    b's i-th state at stage t (a, b, c, the step), from the plan's matrices."""
-    blocks, size = int(plan[0]), int(plan[1])
+    b's i-th state at stage t (a, b, c, the step), from the plan's matrices (``blocks``
+    blocks of ``size`` states)."""
     rows = (4 - r) * size
     # Where rate r's stacked matrices start: after those of the rates before it.
     at = _HEADER + blocks + size * size * (N_COEFFICIENTS - (4 - r) * (5 - r) // 2)
@@ -231,9 +248,8 @@ def spread(plan, r, rates, sums):
 
 
 @njit(error_model="numpy", cache=True, _nrt=False, inline="always")
-def finish(plan, sums, t, y0, out):
+def finish(plan, sums, t, y0, out, blocks, size):
     """Each block's share of ``out``: ``y0`` plus its increment at stage ``t``."""
-    blocks, size = int(plan[0]), int(plan[1])
     for b in range(blocks):
         start = int(plan[2 + b])
         first = (4 * b + t) * size
@@ -246,9 +262,15 @@ def stage_blocks(plan, r, rates, sums, y0, out):
     """The plan's blocks' share of stage ``r`` (a, b, c, the step), now that its rates
     ``rates`` (the r-th of the step) are known: ``y0`` plus the plan's matrices on the rates
     so far, their sums kept in ``sums``. A function of its own, called rather than inlined at
-    each stage: one copy to compile."""
+    each stage: one copy to compile. Two lines of two segments (the rig's) have a copy with
+    their sizes as constants, which the compiler unrolls: three times faster."""
+    blocks, size = int(plan[0]), int(plan[1])
     if r == 0:
         for i in range(sums.size):
             sums[i] = 0.0
-    spread(plan, r, rates, sums)
-    finish(plan, sums, r, y0, out)
+    if blocks == 2 and size == 4:
+        spread(plan, r, rates, sums, 2, 4)
+        finish(plan, sums, r, y0, out, 2, 4)
+    else:
+        spread(plan, r, rates, sums, blocks, size)
+        finish(plan, sums, r, y0, out, blocks, size)

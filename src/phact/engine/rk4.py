@@ -49,6 +49,22 @@ def compile_rk4(kernels) -> tuple:
     return module.integrate, module.integrate_batch, module.summarize_batch
 
 
+def _rows(rows: int, width: int, count: int | None = None) -> np.ndarray:
+    """Room for ``rows`` recorded rows of ``width`` channels (``count`` runs of them), the time
+    column NaN until a row is written: only that column need be filled."""
+    shape = (rows, width) if count is None else (count, rows, width)
+    out = np.empty(shape)
+    out[..., 0] = np.nan
+    return out
+
+
+def _written(out: np.ndarray) -> np.ndarray:
+    """The rows the integrator wrote, in order from the first (a view): those before the
+    first whose time is still NaN."""
+    unwritten = np.flatnonzero(np.isnan(out[:, 0]))
+    return out[: unwritten[0]] if unwritten.size else out
+
+
 def precompile(kernels, y0, mode0, p, summaries: bool = True) -> None:
     """Compile (or load from the disk cache) the single-run and batch integrators of
     ``kernels`` now, with one step of the system ``y0``/``mode0``/``p``: worker processes
@@ -135,7 +151,7 @@ class RK4:
         fixed-step method has no tolerances)."""
         integrate, _, _ = compile_rk4(kernels)
         n_steps, record_every, rows = self.plan(duration, recording)
-        out = np.full((rows, kernels.n_outputs(p)), np.nan)
+        out = _rows(rows, kernels.n_outputs(p))
         p = np.ascontiguousarray(p, dtype=float)
         y, mode, done = integrate(
             np.ascontiguousarray(y0, dtype=float),
@@ -148,8 +164,7 @@ class RK4:
             record_every,
             out,
         )
-        recorded = out[~np.isnan(out[:, 0])]
-        return RawTrajectory(recorded, y, mode, int(done), n_steps)
+        return RawTrajectory(_written(out), y, mode, int(done), n_steps)
 
     def resume(
         self, kernels, y, mode, p, t0: float, n_steps: int, step: float | None = None
@@ -187,7 +202,7 @@ class RK4:
         n_steps, record_every, rows = self.plan(duration, recording)
         count = y0s.shape[0]
         width = max(kernels.n_outputs(p) for p in ps)
-        outs = np.full((count, rows, width), np.nan)
+        outs = _rows(rows, width, count)
         finals = np.empty((count, y0s.shape[1]))
         modes = np.empty((count, mode0s.shape[1]))
         done = np.zeros(count, dtype=np.int64)
@@ -208,7 +223,7 @@ class RK4:
         )
         return [
             RawTrajectory(
-                outs[b][~np.isnan(outs[b][:, 0])][:, : kernels.n_outputs(ps[b])],
+                _written(outs[b])[:, : kernels.n_outputs(ps[b])],
                 finals[b][: kernels.n_states(ps[b])],
                 modes[b],
                 int(done[b]),

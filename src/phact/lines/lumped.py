@@ -83,7 +83,8 @@ def lumped_valve_pressures(pressure_left, pressure_right, y, offset, p, at):
 def lumped_chamber_inflows(valve_left, valve_right, density, y, offset, p, at):
     """(m_N / rho_av of the left line, of the right), m^3/s: what the chambers receive."""
     segments = int(p[at + 2])
-    return y[offset + 2 * segments - 1] / density, y[offset + 4 * segments - 1] / density
+    per_density = 1.0 / density
+    return y[offset + 2 * segments - 1] * per_density, y[offset + 4 * segments - 1] * per_density
 
 
 @njit(error_model="numpy", cache=True, inline="always")
