@@ -55,7 +55,8 @@ def sizes_header(model: NativeModel) -> str:
     sizes = {
         "PHACT_N_Y": n_states, "PHACT_N_MODE": model.modes.size,
         "PHACT_N_P": model.parameters.size, "PHACT_N_OUT": model.n_outputs,
-        "PHACT_N_G": model.n_guards, "PHACT_N_WORK": work_size(n_states, model.n_guards),
+        "PHACT_N_G": model.n_guards, "PHACT_N_WORK": work_size(n_states, model.n_guards, model.plan),
+        "PHACT_N_PLAN": model.plan.size,
         "PHACT_N_VR": len(model.variables), "PHACT_N_INPUTS": len(model.input_targets),
         "PHACT_N_INPUT_TARGETS": targets,
     }
@@ -78,6 +79,7 @@ def data_source(model: NativeModel, token: str) -> str:
         f"const char phact_instantiation_token[] = {c_string(token)};",
         f"const double phact_step = {c_double(model.step)};", "",
         _array("double", "phact_p0", "PHACT_N_P", [c_double(v) for v in model.parameters]),
+        _array("double", "phact_plan", "PHACT_N_PLAN", [c_double(v) for v in model.plan]),
         _array("double", "phact_y0", "PHACT_N_Y", [c_double(v) for v in model.state]),
         _array("double", "phact_mode0", "PHACT_N_MODE", [c_double(v) for v in model.modes]),
         _array("double", "phact_nominals", "PHACT_N_Y",

@@ -26,6 +26,7 @@ import importlib
 
 import llvmlite.binding as llvm
 import numba
+import numpy as np
 from numba import carray, cfunc, types
 
 from phact.engine.rk4 import stepping_loop
@@ -42,9 +43,10 @@ _INT = types.int64
 _REAL = types.float64
 
 ENTRY_POINTS: dict[str, types.Signature] = {
-    # done = phact_advance(y, mode, p, t0, dt, n_steps, out, work, n_y, n_mode, n_p, n_out)
-    "phact_advance": _INT(_DOUBLES, _DOUBLES, _DOUBLES, _REAL, _REAL, _INT, _DOUBLES,
-                          _DOUBLES, _INT, _INT, _INT, _INT),
+    # done = phact_advance(y, mode, p, plan, t0, dt, n_steps, out, work, n_y, n_mode, n_p,
+    #                      n_out, n_plan)
+    "phact_advance": _INT(_DOUBLES, _DOUBLES, _DOUBLES, _DOUBLES, _REAL, _REAL, _INT,
+                          _DOUBLES, _DOUBLES, _INT, _INT, _INT, _INT, _INT),
     # phact_derivatives(t, y, mode, p, dy, n_y, n_mode, n_p)
     "phact_derivatives": types.void(_REAL, _DOUBLES, _DOUBLES, _DOUBLES, _DOUBLES, _INT, _INT,
                                     _INT),
@@ -60,10 +62,16 @@ ENTRY_POINTS: dict[str, types.Signature] = {
 """Each entry point's numba signature; ``csource/phact_kernels.h`` declares the same in C."""
 
 
-def work_size(n_states: int, n_guards: int) -> int:
-    """Doubles of scratch ``phact_advance`` needs: the step's start state, four stages and
-    the stage state, three sets of guard values, and one unused summary slot."""
-    return 6 * n_states + 3 * n_guards + 1
+def work_size(n_states: int, n_guards: int, plan: np.ndarray) -> int:
+    """Doubles of scratch ``phact_advance`` needs for a run with the linear ``plan``
+    (``phact.engine.exponential``): two sub-step rows, the step's start state, four stages
+    and the stage state, three sets of guard values, one unused summary slot, an empty plan
+    (for partial steps) and the exponential step's stage sums."""
+    return 8 * n_states + 3 * n_guards + 3 + _sums_size(plan)
+
+
+def _sums_size(plan: np.ndarray) -> int:
+    return max(4 * int(plan[0]) * int(plan[1]), 1)
 
 
 def _check_numba() -> None:
@@ -86,25 +94,43 @@ def _functions(kernels: SystemKernels) -> dict[str, object]:
     write_row = importlib.import_module(kernels.module_name).write_row
     n_guards = kernels.n_guards
 
-    def advance(y_, mode_, p_, t0, dt, n_steps, out_, work_, n_y, n_mode, n_p, n_out):
+    def advance(y_, mode_, p_, plan_, t0, dt, n_steps, out_, work_, n_y, n_mode, n_p, n_out,
+                n_plan):
         # What RK4.resume runs: ``n_steps`` steps of ``dt`` from (t0, y), recording the rows
         # at t0 and at the end (where a failed run stopped) into ``out`` (2 x n_out).
         y = carray(y_, (n_y,))
         mode = carray(mode_, (n_mode,))
         p = carray(p_, (n_p,))
         out = carray(out_, (2, n_out))
-        work = carray(work_, (6 * n_y + 3 * n_guards + 1,))
-        start, k1, k2 = work[:n_y], work[n_y:2 * n_y], work[2 * n_y:3 * n_y]
-        k3, k4, stage = work[3 * n_y:4 * n_y], work[4 * n_y:5 * n_y], work[5 * n_y:6 * n_y]
-        guards_at = 6 * n_y
+        given = carray(plan_, (n_plan,))
+        plan, plan_step = given[:n_plan - 1], given[n_plan - 1]
+        n_sums = max(4 * int(plan[0]) * int(plan[1]), 1)
+        spare = carray(work_, (2, n_y))
+        work = carray(work_, (8 * n_y + 3 * n_guards + 3 + n_sums,))
+        start, k1, k2 = work[2 * n_y:3 * n_y], work[3 * n_y:4 * n_y], work[4 * n_y:5 * n_y]
+        k3, k4, stage = work[5 * n_y:6 * n_y], work[6 * n_y:7 * n_y], work[7 * n_y:8 * n_y]
+        guards_at = 8 * n_y
         before = work[guards_at:guards_at + n_guards]
         after = work[guards_at + n_guards:guards_at + 2 * n_guards]
         probe = work[guards_at + 2 * n_guards:guards_at + 3 * n_guards]
-        unused = work[guards_at + 3 * n_guards:]
+        unused = work[guards_at + 3 * n_guards:guards_at + 3 * n_guards + 1]
+        no_plan = work[guards_at + 3 * n_guards + 1:guards_at + 3 * n_guards + 3]
+        sums = work[guards_at + 3 * n_guards + 3:]
+        no_plan[0] = 0.0
+        no_plan[1] = 0.0
         for j in range(n_y):
             start[j] = y[j]
-        return steps(y, start, mode, p, t0, dt, n_steps, max(n_steps, 1), out, k1, k2, k3, k4,
-                     stage, before, after, probe, False, unused, unused, 0.0)
+        if plan[0] == 0.0 or abs(dt - plan_step) <= 1e-12 * plan_step:
+            return steps(y, start, mode, p, plan, t0, dt, n_steps, max(n_steps, 1), out, k1,
+                         k2, k3, k4, stage, before, after, probe, False, unused, unused, 0.0,
+                         sums, spare)
+        # A step of another length than the plan's (a partial step to a communication
+        # point): RK4 in sub-steps no wave crosses at more than its accurate phase.
+        count = max(int(np.ceil(dt * plan[2 + int(plan[0])])), 1)
+        done = steps(y, start, mode, p, no_plan, t0, dt / count, n_steps * count,
+                     max(n_steps * count, 1), out, k1, k2, k3, k4, stage, before, after, probe,
+                     False, unused, unused, 0.0, sums, spare)
+        return done // count
 
     def derivatives(t, y_, mode_, p_, dy_, n_y, n_mode, n_p):
         rhs(t, carray(y_, (n_y,)), carray(mode_, (n_mode,)), carray(p_, (n_p,)),

@@ -21,6 +21,8 @@ typedef enum {
 typedef enum { PHACT_ANY, PHACT_NON_NEGATIVE, PHACT_POSITIVE } PhactSign;
 
 extern const double phact_p0[PHACT_N_P];
+/* The linear plan of a run at phact_step, the step appended (phact_advance's plan). */
+extern const double phact_plan[PHACT_N_PLAN];
 extern const double phact_y0[PHACT_N_Y];
 extern const double phact_mode0[PHACT_N_MODE];
 extern const double phact_nominals[PHACT_N_Y];
