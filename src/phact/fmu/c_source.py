@@ -55,7 +55,8 @@ def sizes_header(model: NativeModel) -> str:
     sizes = {
         "PHACT_N_Y": n_states, "PHACT_N_MODE": model.modes.size,
         "PHACT_N_P": model.parameters.size, "PHACT_N_OUT": model.n_outputs,
-        "PHACT_N_G": model.n_guards, "PHACT_N_WORK": work_size(n_states, model.n_guards, model.plan),
+        "PHACT_N_G": model.n_guards,
+        "PHACT_N_WORK": work_size(n_states, model.n_guards, model.plan),
         "PHACT_N_PLAN": model.plan.size,
         "PHACT_N_VR": len(model.variables), "PHACT_N_INPUTS": len(model.input_targets),
         "PHACT_N_INPUT_TARGETS": targets,
