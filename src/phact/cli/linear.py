@@ -21,6 +21,7 @@ from rich.table import Table
 from phact.cli.common import (
     JsonOption,
     app,
+    check_outputs,
     fmt,
     in_unit,
     num,
@@ -192,6 +193,7 @@ def _frequency_hz(text: str, option: str) -> float:
     except ValueError:
         value = parse_quantity(text, "1/[time]", option)
         # pint counts rad/s as 1/s, like Hz: a unit built on radians is angular.
+        # parse_quantity checked the unit: pint reads the text again in well under a second.
         if dict(ureg.Quantity(text).to_root_units().unit_items()).get("radian", 0) == 1:
             value /= 2.0 * math.pi
     if not math.isfinite(value) or value <= 0.0:
@@ -259,6 +261,7 @@ def bode(
     out_name, in_name = output.value, input_.value
     si_unit, thesis_unit = response_units(out_name, in_name)
     with user_errors():
+        check_outputs(("--plot", plot))
         low, high = _frequency_hz(fmin, "--fmin"), _frequency_hz(fmax, "--fmax")
         if not low < high:
             raise ParameterError("--fmax", fmax, f"must be above --fmin ({fmin})")
@@ -498,6 +501,7 @@ def rlocus(
     name = loop.value
     info = LOOP_INFO[name]
     with user_errors():
+        check_outputs(("--plot", plot))
         found = resolve(source, case, pressure, damping_velocity, velocity)
         references, reference_note = source_references(found)
         defaults = found.gains or Gains()

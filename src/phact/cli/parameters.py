@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from phact.cli.common import app, fmt, stdout_console, unit_text, user_errors
+from phact.cli.common import app, check_outputs, fmt, stdout_console, unit_text, user_errors
 
 # phact.parameters.THESIS_SET written out: importing phact.parameters for a default would cost
 # every command, `phact --help` too, the parameter stack's start (pint, numba);
@@ -127,6 +127,7 @@ def parameters(
     from phact.parameters.reference import reference_variables
 
     with user_errors():
+        check_outputs(("--export", export))
         params = load_parameter_set(name_or_path)
         payload = load_payload(name_or_path)
         mass, damping = (0.0, 0.0) if payload is None else (payload.mass, payload.damping)

@@ -5,6 +5,10 @@ bindings of one system (its ``rhs``, ``post_step``, ``outputs`` and ``guards`` k
 number of guards), and that module is compiled and cached by numba. The number of states is
 the length of the state array.
 
+Linear blocks: a run's *plan* (``phact.engine.exponential``) names blocks of states whose
+stiff linear part the step propagates exactly (a pneumatic line's waves); with an empty plan
+every step is the classical RK4 step, to the bit.
+
 Events: the system's guard functions are evaluated after every step; if one changes sign,
 the step is redone in three parts: up to just short of the crossing (bracketed by probes), so
 that no stage of it sees the far side of a jump in the right-hand side (a contact closing,
@@ -18,6 +22,8 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
+
+from phact.engine.exponential import stage_blocks, substeps
 
 EVENT_RESOLUTION = 1e-3
 """An event is bracketed to this fraction of the step before it is stepped across."""
@@ -56,6 +62,65 @@ def advance(t, y0, y, mode, p, h, k1, k2, k3, k4, stage):
 
 
 @njit(error_model="numpy", cache=True, _nrt=False)
+def advance_exponential(t, y0, y, mode, p, h, k1, k2, k3, k4, stage, plan, sums):
+    """One exponential RK4 step (ETDRK4, ``phact.engine.exponential``) of the run's step
+    ``h`` from (t, y0) into ``y``, ``k1`` = rhs(t, y0) given: RK4's stages for the states
+    outside the plan's blocks, the exponential ones (the plan's matrices) for those in them."""
+    n_states = y0.size
+    half = 0.5 * h
+    # The stage's number as a variable, not a constant: numba would compile a copy of
+    # stage_blocks for each constant it is called with.
+    r = np.int64(0)
+    for j in range(n_states):
+        stage[j] = y0[j] + half * k1[j]
+    stage_blocks(plan, r, k1, sums, y0, stage)
+    rhs(t + half, stage, mode, p, k2)
+    for j in range(n_states):
+        stage[j] = y0[j] + half * k2[j]
+    r += 1
+    stage_blocks(plan, r, k2, sums, y0, stage)
+    rhs(t + half, stage, mode, p, k3)
+    for j in range(n_states):
+        stage[j] = y0[j] + h * k3[j]
+    r += 1
+    stage_blocks(plan, r, k3, sums, y0, stage)
+    rhs(t + h, stage, mode, p, k4)
+    sixth = h / 6.0
+    for j in range(n_states):
+        y[j] = y0[j] + sixth * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+    r += 1
+    stage_blocks(plan, r, k4, sums, y0, y)
+
+
+@njit(error_model="numpy", cache=True, _nrt=False)
+def take_step(t, y0, y, mode, p, h, k1, k2, k3, k4, stage, plan, sums, spare, dt):
+    """A step of ``h`` from (t, y0) into ``y``, ``k1`` = rhs(t, y0) given (and left as it
+    is), where the plan has blocks: the exponential step at the run's step ``dt`` and, at
+    another (event location's), RK4 in sub-steps short enough for the plan's waves
+    (``spare``: two scratch rows, the sub-step's start and its k1); RK4's without blocks
+    (the steps of event location: a run's own steps call ``advance`` themselves then, as
+    before there were blocks, for the same speed)."""
+    if plan[0] == 0.0:
+        advance(t, y0, y, mode, p, h, k1, k2, k3, k4, stage)
+        return
+    if h == dt:
+        advance_exponential(t, y0, y, mode, p, h, k1, k2, k3, k4, stage, plan, sums)
+        return
+    count = substeps(plan, h)
+    sub = h / count
+    start, rates = spare[0], spare[1]
+    for j in range(y0.size):
+        start[j] = y0[j]
+        rates[j] = k1[j]
+    for i in range(count):
+        if i > 0:
+            for j in range(y0.size):
+                start[j] = y[j]
+            rhs(t + i * sub, start, mode, p, rates)
+        advance(t + i * sub, start, y, mode, p, sub, rates, k2, k3, k4, stage)
+
+
+@njit(error_model="numpy", cache=True, _nrt=False)
 def first_crossing(low, high, g_low, g_high):
     """Offset in (low, high] where the first guard to change sign between ``g_low`` (at
     ``low``) and ``g_high`` (at ``high``) crosses zero, linearly interpolated; ``high`` + 1
@@ -71,7 +136,7 @@ def first_crossing(low, high, g_low, g_high):
 
 @njit(error_model="numpy", cache=True, _nrt=False)
 def step_to_event(t, start, y, mode, p, dt, crossing, k1, k2, k3, k4, stage, before, after,
-                  probe):
+                  probe, plan, sums, spare):
     """From (t, ``start``), with a guard crossing found at offset ``crossing`` of the step
     ``dt``, step into ``y`` just past the event and return the offset reached.
 
@@ -92,7 +157,8 @@ def step_to_event(t, start, y, mode, p, dt, crossing, k1, k2, k3, k4, stage, bef
             trial = low + 0.5 * width
         else:
             trial = min(max(crossing, low + 0.01 * width), high - 0.01 * width)
-        advance(t + low, start, y, mode, p, trial - low, k1, k2, k3, k4, stage)
+        take_step(t + low, start, y, mode, p, trial - low, k1, k2, k3, k4, stage, plan, sums,
+                  spare, dt)
         guards(t + trial, y, mode, p, probe)
         if first_crossing(low, trial, before, probe) <= trial:
             side = 1
@@ -111,7 +177,8 @@ def step_to_event(t, start, y, mode, p, dt, crossing, k1, k2, k3, k4, stage, bef
         moved = side
         crossing = first_crossing(low, high, before, after)
     reached = min(high + EVENT_RESOLUTION * dt, dt)
-    advance(t + low, start, y, mode, p, reached - low, k1, k2, k3, k4, stage)
+    take_step(t + low, start, y, mode, p, reached - low, k1, k2, k3, k4, stage, plan, sums,
+              spare, dt)
     return reached
 
 
@@ -129,9 +196,10 @@ def keep(t, y, p, current, command, force, friction, out, row, summarize, sample
 
 
 @njit(error_model="numpy", cache=True, _nrt=False)
-def steps(y, start, mode, p, t0, dt, n_steps, record_every, out, k1, k2, k3, k4, stage,
-          before, after, probe, summarize, summary, samples, band):
+def steps(y, start, mode, p, plan, t0, dt, n_steps, record_every, out, k1, k2, k3, k4, stage,
+          before, after, probe, summarize, summary, samples, band, sums, spare):
     n_states = y.size
+    exponential = plan[0] != 0.0
     capacity = samples.size if summarize else out.shape[0]
     # The modes must agree with the initial state (a ram released at rest under a force above
     # breakaway slides from t0, as in the reference), or a stick lasts a whole first step.
@@ -148,18 +216,22 @@ def steps(y, start, mode, p, t0, dt, n_steps, record_every, out, k1, k2, k3, k4,
         t = t0 + i * dt
         for j in range(n_states):
             start[j] = y[j]
-        advance(t, start, y, mode, p, dt, k1, k2, k3, k4, stage)
+        if exponential:
+            take_step(t, start, y, mode, p, dt, k1, k2, k3, k4, stage, plan, sums, spare, dt)
+        else:
+            advance(t, start, y, mode, p, dt, k1, k2, k3, k4, stage)
         guards(t + dt, y, mode, p, after)
         crossing = first_crossing(0.0, dt, before, after)
         if crossing < dt:
             h = step_to_event(t, start, y, mode, p, dt, crossing, k1, k2, k3, k4, stage,
-                              before, after, probe)
+                              before, after, probe, plan, sums, spare)
             status = post_step(t + h, y, mode, p)
             if status == 0.0:
                 for j in range(n_states):
                     start[j] = y[j]
                 rhs(t + h, start, mode, p, k1)
-                advance(t + h, start, y, mode, p, dt - h, k1, k2, k3, k4, stage)
+                take_step(t + h, start, y, mode, p, dt - h, k1, k2, k3, k4, stage, plan, sums,
+                          spare, dt)
         status = post_step(t + dt, y, mode, p)
         current, command, force, friction = rhs(t + dt, y, mode, p, k1)
         if summarize:
@@ -193,31 +265,39 @@ def steps(y, start, mode, p, t0, dt, n_steps, record_every, out, k1, k2, k3, k4,
 
 
 @njit(error_model="numpy", cache=True)
-def integrate(y0, mode0, p, t0, dt, n_steps, record_every, out):
+def _scratch(plan, n_states):
+    """Scratch for the exponential step: its stages' sums, and two rows for sub-steps."""
+    return np.zeros(max(4 * int(plan[0]) * int(plan[1]), 1)), np.zeros((2, n_states))
+
+
+@njit(error_model="numpy", cache=True)
+def integrate(y0, mode0, p, plan, t0, dt, n_steps, record_every, out):
     n_states = y0.size
     y = y0.copy()
     mode = mode0.copy()
+    sums, spare = _scratch(plan, n_states)
     done = steps(
-        y, y0.copy(), mode, p, t0, dt, n_steps, record_every, out, np.zeros(n_states),
+        y, y0.copy(), mode, p, plan, t0, dt, n_steps, record_every, out, np.zeros(n_states),
         np.zeros(n_states), np.zeros(n_states), np.zeros(n_states), np.empty(n_states),
         np.empty(N_GUARDS), np.empty(N_GUARDS), np.empty(N_GUARDS), False, np.empty(0),
-        np.empty(0), 0.0,
+        np.empty(0), 0.0, sums, spare,
     )
     return y, mode, done
 
 
 @njit(error_model="numpy", cache=True)
-def summarize(y0, mode0, p, t0, dt, n_steps, record_every, samples, band, summary):
+def summarize(y0, mode0, p, plan, t0, dt, n_steps, record_every, samples, band, summary):
     """A run kept as its summary (``summary``, filled in), its position sampled into
     ``samples`` every ``record_every`` steps for the settling time."""
     n_states = y0.size
     y = y0.copy()
     mode = mode0.copy()
+    sums, spare = _scratch(plan, n_states)
     steps(
-        y, y0.copy(), mode, p, t0, dt, n_steps, record_every, np.empty((0, 0)),
+        y, y0.copy(), mode, p, plan, t0, dt, n_steps, record_every, np.empty((0, 0)),
         np.zeros(n_states), np.zeros(n_states), np.zeros(n_states), np.zeros(n_states),
         np.empty(n_states), np.empty(N_GUARDS), np.empty(N_GUARDS), np.empty(N_GUARDS), True,
-        summary, samples, band,
+        summary, samples, band, sums, spare,
     )
 
 
@@ -225,20 +305,22 @@ def summarize(y0, mode0, p, t0, dt, n_steps, record_every, samples, band, summar
 # finish (``phact.engine.threads``) rather than splitting the rows in advance as prange does,
 # which left the whole batch waiting on a thread the operating system held back.
 @njit(cache=True, nogil=True)
-def summarize_batch(y0s, mode0s, ps, t0, dt, n_steps, record_every, samples, band, summaries,
-                    start, stop):
-    """The summaries of rows ``start`` to ``stop``; ``samples`` has one scratch row per row."""
+def summarize_batch(y0s, mode0s, ps, plans, t0, dt, n_steps, record_every, samples, band,
+                    summaries, start, stop):
+    """The summaries of rows ``start`` to ``stop``; ``samples`` has one scratch row per row,
+    ``plans`` one exponential-step plan per row."""
     for b in range(start, stop):
-        summarize(y0s[b], mode0s[b], ps[b], t0, dt, n_steps, record_every, samples[b], band,
-                  summaries[b])
+        summarize(y0s[b], mode0s[b], ps[b], plans[b], t0, dt, n_steps, record_every, samples[b],
+                  band, summaries[b])
 
 
 @njit(cache=True, nogil=True)
-def integrate_batch(y0s, mode0s, ps, t0, dt, n_steps, record_every, outs, finals, modes, done,
-                    start, stop):
+def integrate_batch(y0s, mode0s, ps, plans, t0, dt, n_steps, record_every, outs, finals, modes,
+                    done, start, stop):
     """Rows ``start`` to ``stop`` of a batch: each one's recording, final state and modes."""
     for b in range(start, stop):
-        y, mode, steps = integrate(y0s[b], mode0s[b], ps[b], t0, dt, n_steps, record_every, outs[b])
+        y, mode, steps = integrate(y0s[b], mode0s[b], ps[b], plans[b], t0, dt, n_steps,
+                                   record_every, outs[b])
         finals[b] = y
         modes[b] = mode
         done[b] = steps

@@ -1,9 +1,12 @@
 """Fixed-step fourth-order Runge-Kutta, compiled with numba, for one system or a batch.
 
-As in the thesis, the step is fixed. Discrete events (stick/slip, end stops, input jumps,
-range checks) are located inside the step from the system's guard functions and applied by
-its ``post_step`` kernel, with the modes held constant between events, so a stuck ram stays
-exactly stuck. The compiled loops themselves are in ``phact.engine._rk4_kernels``.
+As in the thesis, the step is fixed. A system's stiff linear blocks (a pneumatic line's
+waves: ``SystemKernels.linear_part``) are propagated exactly within it, the rest by RK4
+(``phact.engine.exponential``), so that they do not set the step. Discrete events (stick/slip,
+end stops, input jumps, range checks) are located inside the step from the system's guard
+functions and applied by its ``post_step`` kernel, with the modes held constant between
+events, so a stuck ram stays exactly stuck. The compiled loops themselves are in
+``phact.engine._rk4_kernels``.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from phact.engine import _rk4_kernels
+from phact.engine.exponential import empty_plan, plan_of, stacked_plans
 from phact.engine.solver import RawTrajectory, Recording, Summary, check_duration
 from phact.engine.threads import over_threads
 from phact.errors import ParameterError
@@ -59,6 +63,22 @@ def stepping_loop(kernels):
     return _integrators(kernels).steps
 
 
+def _rows(rows: int, width: int, count: int | None = None) -> np.ndarray:
+    """Room for ``rows`` recorded rows of ``width`` channels (``count`` runs of them), the time
+    column NaN until a row is written: only that column need be filled."""
+    shape = (rows, width) if count is None else (count, rows, width)
+    out = np.empty(shape)
+    out[..., 0] = np.nan
+    return out
+
+
+def _written(out: np.ndarray) -> np.ndarray:
+    """The rows the integrator wrote, in order from the first (a view): those before the
+    first whose time is still NaN."""
+    unwritten = np.flatnonzero(np.isnan(out[:, 0]))
+    return out[: unwritten[0]] if unwritten.size else out
+
+
 def precompile(kernels, y0, mode0, p, summaries: bool = True) -> None:
     """Compile (or load from the disk cache) the single-run and batch integrators of
     ``kernels`` now, with one step of the system ``y0``/``mode0``/``p``: worker processes
@@ -81,13 +101,35 @@ class RK4:
     ``step=None`` lets the simulation choose one from the system's fastest time scale
     (``phact.model.timescales.default_step``), shortened so that it divides the record
     interval (or the duration): samples fall on steps and a run ends exactly at its duration.
+
+    ``exponential`` says how a system's linear blocks (a line's waves) are stepped: None, by
+    the exponential step where RK4 would not integrate them well enough at this step
+    (``phact.engine.exponential.rk4_suffices``), else by RK4 itself; True, always by the
+    exponential step; False, always by RK4 (as before there was one).
     """
 
     step: float | None = None
+    exponential: bool | None = None
 
     def __post_init__(self) -> None:
         if self.step is not None:
             positive("step", self.step, 'must be a positive time step, e.g. "20 us"')
+        if not (self.exponential is None or isinstance(self.exponential, bool)):
+            raise ParameterError("exponential", self.exponential,
+                                 "must be None (where RK4 would not do), True or False")
+
+    def _plan(self, kernels, p: np.ndarray, step: float) -> np.ndarray:
+        """The linear plan of one run at ``step`` s, as ``exponential`` says."""
+        if self.exponential is False:
+            return empty_plan()
+        return plan_of(kernels.linear_part(p), step, forced=self.exponential is True)
+
+    def _plans(self, kernels, ps: np.ndarray) -> np.ndarray:
+        """The linear plans of a batch's rows at this step, stacked."""
+        if self.exponential is False:
+            return np.zeros((ps.shape[0], empty_plan().size))
+        return stacked_plans(kernels.linear_parts(ps), self.step,
+                             forced=self.exponential is True)
 
     def for_run(self, default_step: float, duration: float, recording: Recording) -> RK4:
         """This solver with its step filled in (``default_step`` s if it has none)."""
@@ -125,20 +167,20 @@ class RK4:
         fixed-step method has no tolerances)."""
         integrate, _, _ = compile_rk4(kernels)
         n_steps, record_every, rows = self.plan(duration, recording)
-        out = np.full((rows, kernels.n_outputs(p)), np.nan)
+        out = _rows(rows, kernels.n_outputs(p))
+        p = np.ascontiguousarray(p, dtype=float)
         y, mode, done = integrate(
             np.ascontiguousarray(y0, dtype=float),
             np.ascontiguousarray(mode0, dtype=float),
-            np.ascontiguousarray(p, dtype=float),
+            p,
+            self._plan(kernels, p, self.step),
             0.0,
             self.step,
             n_steps,
             record_every,
             out,
         )
-        # Rows are written from the first on: the recorded ones are those before the NaNs.
-        recorded = out[: int(np.count_nonzero(~np.isnan(out[:, 0])))]
-        return RawTrajectory(recorded, y, mode, int(done), n_steps)
+        return RawTrajectory(_written(out), y, mode, int(done), n_steps)
 
     def resume(
         self, kernels, y, mode, p, t0: float, n_steps: int, step: float | None = None
@@ -154,10 +196,12 @@ class RK4:
         integrate, _, _ = compile_rk4(kernels)
         count = int(n_steps)
         out = np.full((2, kernels.n_outputs(p)), np.nan)
+        p = np.ascontiguousarray(p, dtype=float)
         y_end, mode_end, done = integrate(
             np.ascontiguousarray(y, dtype=float),
             np.ascontiguousarray(mode, dtype=float),
-            np.ascontiguousarray(p, dtype=float),
+            p,
+            self._plan(kernels, p, dt),
             float(t0),
             float(dt),
             count,
@@ -175,25 +219,25 @@ class RK4:
         n_steps, record_every, rows = self.plan(duration, recording)
         count = y0s.shape[0]
         width = max(kernels.n_outputs(p) for p in ps)
-        outs = np.full((count, rows, width), np.nan)
+        outs = _rows(rows, width, count)
         finals = np.empty((count, y0s.shape[1]))
         modes = np.empty((count, mode0s.shape[1]))
         done = np.zeros(count, dtype=np.int64)
         y0s = np.ascontiguousarray(y0s, dtype=float)
         mode0s = np.ascontiguousarray(mode0s, dtype=float)
         ps = np.ascontiguousarray(ps, dtype=float)
+        plans = self._plans(kernels, ps)
         over_threads(
             lambda start, stop: integrate_batch(
-                y0s, mode0s, ps, 0.0, self.step, n_steps, record_every, outs, finals, modes,
-                done, start, stop,
+                y0s, mode0s, ps, plans, 0.0, self.step, n_steps, record_every, outs, finals,
+                modes, done, start, stop,
             ),
             count,
         )
         # Each member's rows are written from the first on: those before the NaNs (views).
-        recorded = np.count_nonzero(~np.isnan(outs[:, :, 0]), axis=1)
         return [
             RawTrajectory(
-                outs[b, : recorded[b], : kernels.n_outputs(ps[b])],
+                _written(outs[b])[:, : kernels.n_outputs(ps[b])],
                 finals[b][: kernels.n_states(ps[b])],
                 modes[b],
                 int(done[b]),
@@ -214,10 +258,11 @@ class RK4:
         y0s = np.ascontiguousarray(y0s, dtype=float)
         mode0s = np.ascontiguousarray(mode0s, dtype=float)
         ps = np.ascontiguousarray(ps, dtype=float)
+        plans = self._plans(kernels, ps)
         samples = np.empty((count, rows))
         over_threads(
             lambda start, stop: summarize_batch(
-                y0s, mode0s, ps, 0.0, self.step, n_steps, record_every, samples,
+                y0s, mode0s, ps, plans, 0.0, self.step, n_steps, record_every, samples,
                 summary.settling_band, summaries, start, stop,
             ),
             count,

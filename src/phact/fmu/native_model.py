@@ -80,6 +80,11 @@ class NativeModel:
     """Where each input is added to the parameter array, in the order of the inputs."""
     step: float
     """The RK4 step ``phact simulate`` takes for the scenario, s."""
+    plan: np.ndarray
+    """The linear plan of a run at ``step`` (``phact.engine.exponential``: a line's waves
+    stepped exactly), with the step appended (as ``phact_advance`` reads it: a partial step, of
+    another length, is taken by RK4 in sub-steps short enough for the waves). The tunable
+    parameters (payload, gains, set-points) leave it as it is."""
     stop_time: float
     output_interval: float
     """The default experiment's communication step: the scenario's record interval, s."""
@@ -271,7 +276,9 @@ def native_model(scenario: Scenario) -> NativeModel:
         parameters=parameters, state=state, modes=modes,
         nominals=simulation.state_scale(),
         input_targets=tuple(_input_targets(simulation, name) for name in names),
-        step=float(solver.step), stop_time=float(scenario.duration),
+        step=float(solver.step),
+        plan=np.append(solver._plan(kernels, parameters, solver.step), solver.step),
+        stop_time=float(scenario.duration),
         output_interval=float(record_every * solver.step),
         n_outputs=n_outputs, n_guards=kernels.n_guards,
     )

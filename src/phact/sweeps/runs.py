@@ -18,9 +18,11 @@ import numpy as np
 import pandas as pd
 
 from phact.engine import RK4, Executor, Summary
+from phact.engine.limits import check_memory
 from phact.errors import ScenarioError
 from phact.scenario import Scenario, load_scenario, parse_scenario, read_scenario_document
 from phact.simulation import CHUNK, PackedRuns, Simulation, summarize_batch
+from phact.system import SystemKernels
 from phact.validation import whole_number
 
 from .build import RunBuilder
@@ -58,6 +60,11 @@ def sweep_plan(
     """The plan of a sweep and the builder of its runs, checked before anything runs."""
     document, base_dir, base = _base(scenario)
     plan = plan_sweep(document, vary, n, seed)
+    # Sized before any value is made: the runs' values, packed arrays, figures and table.
+    each = PackedRuns.summarized_bytes(base.simulation) + 8 * 2 * len(plan.targets)
+    check_memory(f"this sweep's {plan.runs:,} runs", plan.runs, each,
+                 "Make fewer runs (a smaller -n, fewer grid points; or split the sweep with a "
+                 "--seed per part)")
     return plan, RunBuilder(document, base_dir, plan.targets, base)
 
 
@@ -152,7 +159,7 @@ def sweep(
     done, keep = None, None
     if checkpoint is not None and len(packed):
         kept = Checkpoint(checkpoint, fingerprint(packed, solver, base.duration, summary),
-                          len(packed))
+                          len(packed), len(SystemKernels.summary_names))
         done, keep = kept.start(resume), kept.save
     table = summarize_batch(packed, base.duration, solver, summary, executor, chunk, ran,
                             done=done, on_chunk=keep)

@@ -7,10 +7,11 @@
 
 /* n_steps RK4 steps of dt from (t0, y), with event location, as phact simulate steps; rows
  * at t0 and at the end (where a failed run stopped) into out (2 x n_out); returns the steps
- * done (fewer than n_steps: the run left its physical range). */
-int64_t phact_advance(double *y, double *mode, double *p, double t0, double dt,
-                      int64_t n_steps, double *out, double *work, int64_t n_y,
-                      int64_t n_mode, int64_t n_p, int64_t n_out);
+ * done (fewer than n_steps: the run left its physical range). plan (n_plan): the linear
+ * plan of phact.engine.exponential with the step it was made for appended. */
+int64_t phact_advance(double *y, double *mode, double *p, double *plan, double t0,
+                      double dt, int64_t n_steps, double *out, double *work, int64_t n_y,
+                      int64_t n_mode, int64_t n_p, int64_t n_out, int64_t n_plan);
 
 /* Every state's rate at (t, y) into dy: the system's rhs. */
 void phact_derivatives(double t, double *y, double *mode, double *p, double *dy, int64_t n_y,

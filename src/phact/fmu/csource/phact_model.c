@@ -204,8 +204,9 @@ Status setFloat64(ModelInstance *comp, ValueReference vr, const double values[],
 /* n steps of dt from t0 (n = 0: the modes settled at t0 and the row there). */
 static Status advance(ModelInstance *comp, double t0, long n, double dt) {
     for (int j = 0; j < 2 * N_OUT; j++) M(out)[j] = NAN;
-    const int64_t done = phact_advance(M(y), M(mode), M(p), t0, dt, n, M(out), M(work), N_Y,
-                                       N_MODE, N_P, N_OUT);
+    const int64_t done = phact_advance(M(y), M(mode), M(p), (double *)phact_plan, t0, dt, n,
+                                       M(out), M(work), N_Y, N_MODE, N_P, N_OUT,
+                                       PHACT_N_PLAN);
     const Status status = kernel_status(comp, "RK4 step");
     if (status != OK) return status;
     const double *last = isnan(M(out)[N_OUT]) ? M(out) : M(out) + N_OUT;
