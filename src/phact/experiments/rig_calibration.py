@@ -42,6 +42,7 @@ cores); it prints the estimates and, with ``--write PATH``, writes the set.
 
 from __future__ import annotations
 
+import argparse
 import math
 import re
 import sys
@@ -549,23 +550,54 @@ START = {"orifice.sonic_conductance": 1.284e-8, "orifice.critical_pressure_ratio
          "damper_discharge_coefficient": 0.1228, "amplitude": 1.105e-3}
 
 
+def _arguments(argv: Sequence[str]) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(
+        prog="python -m phact.experiments.rig_calibration",
+        description="Fit the rig set from the thesis's set (docs/rig.md) and print it.")
+    parser.add_argument("--no-line", action="store_true",
+                        help="fit without the lines: the quick first pass")
+    parser.add_argument("--start", default="", metavar="NAME=VALUE,...",
+                        help=f"start the search elsewhere; names: {', '.join(FREE)}")
+    parser.add_argument("--max-evaluations", type=int, default=200, metavar="N",
+                        help="stop the search after N evaluations (default 200)")
+    parser.add_argument("--write", default=None, metavar="PATH",
+                        help="write the fitted set as a parameter file")
+    arguments = parser.parse_args(list(argv))
+    if arguments.max_evaluations < 1:
+        parser.error("--max-evaluations must be a positive count, e.g. 200")
+    return arguments
+
+
+def _start(text: str) -> dict[str, float]:
+    start = dict(START)
+    for pair in filter(None, (part.strip() for part in text.split(","))):
+        name, sign, value = pair.partition("=")
+        if not sign or name not in FREE:
+            raise SystemExit(f"--start: {pair!r} is not NAME=VALUE with NAME one of "
+                             f"{', '.join(FREE)}")
+        try:
+            start[name] = float(value)
+        except ValueError:
+            raise SystemExit(f"--start: {name}'s value {value!r} is not a number, "
+                             f"e.g. {name}={START[name]:g}") from None
+        if not np.isfinite(start[name]) or start[name] <= 0.0:
+            raise SystemExit(f"--start: {name} must be a positive finite number, "
+                             f"e.g. {name}={START[name]:g}")
+    return start
+
+
 def main(argv: Sequence[str] = ()) -> int:
     """Fit the rig set from the thesis's set and print it (``--write PATH`` writes it;
     ``--no-line`` fits without the lines, the quick first pass; ``--start NAME=VALUE,...``
     starts elsewhere; ``--max-evaluations N`` stops the search after N evaluations)."""
     from phact.parameters import load_parameter_set
 
+    arguments = _arguments(argv)
+    start = _start(arguments.start)
     base = load_parameter_set("thesis1983")
-    line = NoLine() if "--no-line" in argv else RIG_LINE
-    start = dict(START)
-    if "--start" in argv:
-        for pair in argv[list(argv).index("--start") + 1].split(","):
-            name, value = pair.split("=")
-            start[name] = float(value)
-    most = int(argv[list(argv).index("--max-evaluations") + 1]) if "--max-evaluations" in argv \
-        else 200
+    line = NoLine() if arguments.no_line else RIG_LINE
     calibration = calibrate(base, start, line, progress=lambda row: print(row, flush=True),
-                            max_evaluations=most)
+                            max_evaluations=arguments.max_evaluations)
     for name in calibration.names:
         print(f"{name:34s} {calibration.estimates[name]:.5g} +- {calibration.sigmas[name]:.2g}")
     for name, residual in calibration.residuals.items():
@@ -573,11 +605,10 @@ def main(argv: Sequence[str] = ()) -> int:
     print("correlation\n", np.array2string(calibration.correlation, precision=2))
     print("start for a next run: --start " + ",".join(
         f"{n}={v:.6g}" for n, v in calibration.estimates.items()))
-    if "--write" in argv:
-        path = argv[list(argv).index("--write") + 1]
-        with open(path, "w") as out:
+    if arguments.write:
+        with open(arguments.write, "w") as out:
             out.write(rig_set_text(calibration, base))
-        print(f"wrote {path}")
+        print(f"wrote {arguments.write}")
     return 0
 
 
