@@ -34,7 +34,7 @@ def _metrics() -> list[Metric]:
                note="no combination of printed values gives 0.76 (docs/thesis-errata.md item 8)"),
         Metric("fab.run.flow_gain", 5.9e-5, "m**5/(s*A)", "Table 4-I", thesis=1.74e-4,
                origin="prediction", note="the model's flow gain at null is below the rig's",
-               explained_by="docs/rig.md#two-characterisations-of-one-rig"),
+               explained_by="docs/rig.md#what-was-identified-and-from-what"),
         Metric("fab.run.far", 2.0, "m/s", "p. 59", thesis=1.0),
         Metric("fab.run.pole", -30.0, "1/s", "Fig. 4-6", thesis=-31.0, origin="simulation"),
         Metric("fab.run.no_thesis", 0.14, "s", "Fig. 3-12 (lost)"),

@@ -205,6 +205,17 @@ def _soft_end_metrics(grid: ImpedanceMap, actuator: ActuatorParameters) -> list[
     ]
 
 
+def _stiffest_note(stiffest: dict[str, Any] | None, natural: NaturalRange,
+                   actuator: ActuatorParameters) -> str:
+    if stiffest is not None:
+        return (f"at x = {stiffest['position'] / actuator.half_stroke:+.1f} half stroke, "
+                f"{convert(stiffest['supply_pressure'], 'Pa', 'psi'):.3g} psia supply")
+    verdicts = sorted({str(r["verdict"]) for r in natural.rows})
+    return (f"no open-loop test held still long enough to fit an air spring (verdicts: "
+            f"{', '.join(verdicts)}): the valve's leakage at null lets the pushed ram creep "
+            f"within the {natural.duration:g} s window")
+
+
 def _natural_metrics(natural: NaturalRange, actuator: ActuatorParameters) -> list[Metric]:
     def pick(opening: float | None, position: float = 0.0) -> dict[str, Any] | None:
         for row in natural.rows:
@@ -216,7 +227,9 @@ def _natural_metrics(natural: NaturalRange, actuator: ActuatorParameters) -> lis
     centred = pick(actuator.damper_opening if actuator.damper_installed else None)
     open_damper = pick(1.0)
     measured = [r for r in natural.rows if math.isfinite(r["dynamic_stiffness"])]
-    stiffest = max(measured, key=lambda r: r["dynamic_stiffness"])
+    # A valve that leaks enough at null lets every pushed ram creep to a stop within the
+    # window: then no air spring was measured, and the metric says so rather than pick one.
+    stiffest = max(measured, key=lambda r: r["dynamic_stiffness"]) if measured else None
     removed = pick(None)
     return [
         _metric("impedance.natural.centred_stiffness", _value(centred, "dynamic_stiffness"),
@@ -227,11 +240,10 @@ def _natural_metrics(natural: NaturalRange, actuator: ActuatorParameters) -> lis
                 f"lbf/ft, eq. 5.3 at 80 % of supply "
                 f"{_lbf_ft(_value(centred, 'eq_5_3_stiffness')):.0f} lbf/ft (the model's "
                 "compliance uses P_av, 0.64 P*)"),
-        _metric("impedance.natural.max_stiffness", float(stiffest["dynamic_stiffness"]), "N/m",
+        _metric("impedance.natural.max_stiffness", _value(stiffest, "dynamic_stiffness"), "N/m",
                 "lbf/ft", "Sec. 5.2.1, Fig. 5-3 (lost): 'very high as the equilibrium "
                 "position approaches the limits of piston travel'",
-                note=f"at x = {stiffest['position'] / actuator.half_stroke:+.1f} half stroke, "
-                f"{convert(stiffest['supply_pressure'], 'Pa', 'psi'):.3g} psia supply"),
+                note=_stiffest_note(stiffest, natural, actuator)),
         _metric("impedance.natural.min_damping", _value(open_damper, "measured_damping"),
                 "N*s/m", "lbf*s/ft", "Sec. 5.2.2, p. 88 (the damper alone: about 7 "
                 "lb_f-sec/ft full open, compared in damping.passive_minimum); Table 4-I B_o",

@@ -103,6 +103,11 @@ class Line(Component):
         ``linear_part``."""
         return math.inf
 
+    def valve_end(self) -> tuple[float, float]:
+        """(volume m^3, polytropic exponent) of the gas the valve's openings feed directly,
+        the line's first segment; (0, 0) where they feed the chamber itself (no line)."""
+        return 0.0, 0.0
+
     @property
     def is_thesis(self) -> bool:
         """Whether this is the thesis's (no line), the only one its linear model describes."""

@@ -204,6 +204,10 @@ class LumpedLine(Line):
         """Each line's volume A L, m^3."""
         return plain_python(bore_area)(self.diameter) * self.length
 
+    def valve_end(self) -> tuple[float, float]:
+        """(A l, n): the first segment's volume, m^3, and its gas's exponent."""
+        return plain_python(bore_area)(self.diameter) * self.segment_length, self.exponent
+
     def sound_speed(self, gas_constant: float, temperature: float) -> float:
         """c = sqrt(n R T), m/s."""
         return plain_python(sound_speed)(self.exponent, gas_constant, temperature)

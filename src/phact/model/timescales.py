@@ -32,6 +32,42 @@ def line_conditions(params: ActuatorParameters) -> tuple[float, float, float, fl
             rated_flow)
 
 
+FILLING_RATIO = 0.8
+"""The pressure ratio across a fully open edge at which its filling of the line is read: the
+thesis's null balance (Sec. 3.3.5.2), where a leaking valve's chambers rest."""
+
+
+def line_filling_rate(params: ActuatorParameters) -> float:
+    """The rate, 1/s, at which the valve's supply edge, fully open, fills the line's first
+    segment (the gas its openings feed directly): n R T rho_av (dQ/dP) / (A l), dQ/dP the set's
+    orifice law's slope at ``FILLING_RATIO`` of the supply; 0 without a line.
+
+    Unlike a wave, this rate is not linear (the compressible laws' slope grows without bound
+    as the ratio nears 1), so the integrator cannot take it exactly: a blocked ram driven to
+    one side brings its supply-side segment to the supply through it, and RK4's error there
+    grows with the step. Read at 0.8 it keeps the immobilized rig's steady force (f_out of
+    Fig. 3-12) within 0.3 % of the tight reference (``tests/test_lines.py``), where the wave
+    limit alone (1.6 ms on the rig set) left it 6 % low."""
+    volume, exponent = params.line.valve_end()
+    if volume <= 0.0:
+        return 0.0
+    law = params.orifice
+    flow = plain_python(type(law).volume_flow)
+    full_area = params.port_width * params.max_spool_position
+    supply = params.supply_pressure
+    nudge = 1e-4 * supply
+
+    def through(downstream: float) -> float:
+        return flow(full_area, full_area, supply, downstream, params.discharge_coefficient,
+                    params.average_density, params.supply_temperature, params.gas_constant,
+                    params.heat_capacity_ratio, law.kernel_parameters())
+
+    slope = (through(FILLING_RATIO * supply - nudge)
+             - through(FILLING_RATIO * supply + nudge)) / (2.0 * nudge)
+    return (exponent * params.gas_constant * params.supply_temperature
+            * params.average_density * abs(slope) / volume)
+
+
 def line_step_limit(params: ActuatorParameters) -> float:
     """The longest step the line allows, s (``Line.step_limit``; infinite without one): its
     waves are propagated exactly (``phact.engine.exponential``), so the step need not resolve
@@ -47,7 +83,9 @@ def fastest_rate(params: ActuatorParameters, moving_mass: float | None) -> float
     air-spring frequency with the ram against an end stop, where the smaller chamber is
     stiffest (eq. 5.3 with the chamber law's n P: k P_av for the thesis's), and the damping
     rate (b + linearized damper at the reference velocity v*, eq. 5.7) over the mass. A line
-    whose waves the integrator propagates exactly adds none (its bound is ``line_step_limit``);
+    whose waves the integrator propagates exactly adds none of theirs (their bound is
+    ``line_step_limit``), only the valve's filling of its first segment
+    (``line_filling_rate``);
     a regulator adds its lag's rate; a friction law its own (``Friction.fastest_rate`` at the
     reference velocity).
     """
@@ -56,6 +94,7 @@ def fastest_rate(params: ActuatorParameters, moving_mass: float | None) -> float
     rates = [params.valve.fastest_rate(params.spool_time_constant, params.supply_pressure),
              params.chamber.fastest_rate(),
              params.line.fastest_rate(*line_conditions(params)),
+             line_filling_rate(params),
              params.supply.fastest_rate(params.supply_pressure, params.atmospheric_pressure,
                                         params.discharge_coefficient, full_area,
                                         params.average_density, *gas),
