@@ -207,8 +207,10 @@ def test_default_step_keeps_the_waves_at_2_5_rad_a_step_and_agrees_with_the_refe
     p = sim.parameter_vector()
     assert plan_of(sim.kernels.linear_part(p), step)[0] == 2.0  # both lines, exponentially
     recording = Recording(interval=16 * step)
-    run = sim.run(0.1, RK4(step=step), recording)
-    reference = sim.run(0.1, ScipyReference(rtol=1e-10), recording)
+    duration = 7 * 16 * step  # about 0.1 s in whole rows, so both runs end at the same time
+    run = sim.run(duration, RK4(step=step), recording)
+    reference = sim.run(duration, ScipyReference(rtol=1e-10), recording)
+    np.testing.assert_allclose(run["time"], reference["time"], rtol=1e-12, atol=1e-15)
     for name, tolerance in (("pressure_left", 1e-4), ("pressure_right", 1e-4),
                             ("line_left_pressure_1", 1e-4), ("position", 1e-3)):
         peak = np.max(np.abs(reference[name]))

@@ -16,10 +16,12 @@ TUTORIALS = Path(__file__).resolve().parents[1] / "docs" / "tutorials"
 NOTEBOOKS = sorted(TUTORIALS.glob("*.ipynb"))
 
 
-def test_the_three_tutorials_are_there_and_indexed():
-    # (a) your own actuator, (b) fitting a frequency response, (c) an impedance design.
+def test_the_four_tutorials_are_there_and_indexed():
+    # (a) your own actuator, (b) fitting a frequency response, (c) an impedance design,
+    # (d) a design optimized to a specification.
     assert [p.name for p in NOTEBOOKS] == [
-        "01_your_actuator.ipynb", "02_fit_frequency_response.ipynb", "03_impedance_design.ipynb"]
+        "01_your_actuator.ipynb", "02_fit_frequency_response.ipynb", "03_impedance_design.ipynb",
+        "04_optimize_to_a_specification.ipynb"]
     index = (TUTORIALS.parent / "tutorials.md").read_text()
     assert all(f"tutorials/{p.name}" in index for p in NOTEBOOKS)
 
@@ -30,9 +32,10 @@ def test_each_is_stored_without_outputs_and_checks_and_draws(path: Path):
     code = [cell for cell in notebook["cells"] if cell["cell_type"] == "code"]
     assert all(not cell["outputs"] and cell["execution_count"] is None for cell in code)
     source = "\n".join("".join(cell["source"]) for cell in code)
-    # A broken tutorial must fail: it asserts on its key numbers, and it shows its figures.
+    # A broken tutorial must fail: it asserts on its key numbers, and it shows its figures
+    # (matplotlib's, or a figure phact drew to a file, displayed).
     assert source.count("assert ") >= 2
-    assert "plt.show()" in source
+    assert "plt.show()" in source or "Image(filename=" in source
 
 
 def _code(path: Path) -> str:

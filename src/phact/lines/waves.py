@@ -23,7 +23,6 @@ import math
 from functools import cache
 
 import numpy as np
-from scipy.linalg import schur
 
 __all__ = ["ladder_operator", "wave_modes"]
 
@@ -52,6 +51,9 @@ def wave_modes(segments: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(b_j, modes, inverse) of the N-segment operator: ``ladder_operator = modes @ Omega @
     inverse``, Omega block-diagonal with [[0, b_j], [-b_j, 0]] blocks (b_j in units of c/l,
     sorted by |b_j|), each array read-only."""
+    # Imported here: loading a parameter set builds its line, and needs no SciPy.
+    from scipy.linalg import schur
+
     n = segments
     weights = np.concatenate([np.ones(n), np.sqrt([1.0] * (n - 1) + [0.5])])
     skew = weights[:, None] * ladder_operator(n) / weights[None, :]
