@@ -18,6 +18,8 @@ from phact.errors import ParameterError
 from phact.lines import LumpedLine, NoLine
 from phact.lines.lumped import WAVE_PHASE_PER_STEP, ladder_frequency, lumped_derivatives
 from phact.loads import Immobilized
+from phact.model.timescales import line_filling_rate, line_step_limit
+from phact.parameters.reference import reference_variables
 from phact.parameters import load_parameter_set
 from phact.parameters.export import write_parameter_set
 from phact.scenario import load_scenario
@@ -180,10 +182,10 @@ def test_regulator_droops_a_blocked_rams_null_flow_as_its_closed_form(thesis, li
     assert result["pressure_right"][-1] == pytest.approx(mean, rel=1e-6)
 
 
-def test_default_step_keeps_the_waves_at_2_5_rad_a_step_and_agrees_with_the_reference(
+def test_the_wave_limit_keeps_the_waves_at_2_5_rad_a_step_and_agrees_with_the_reference(
         thesis, payload) -> None:
-    """The waves are propagated exactly (``phact.engine.exponential``), so the default step is
-    the line's limit, its highest wave advancing WAVE_PHASE_PER_STEP = 2.5 rad a step: 2 m in
+    """The waves are propagated exactly (``phact.engine.exponential``), so the line's own step
+    limit is its highest wave advancing WAVE_PHASE_PER_STEP = 2.5 rad a step: 2 m in
     8 segments (l = 0.25 m, c = 340.7 m/s at T*), b_8 = (c / l) 2 sin(15 pi / 32) = 2714 rad/s,
     0.921 ms, against the 73.4 us of resolving 2 c / l explicitly at 1/5 of its time scale
     (and below the thesis actuator's own 1.3 ms). At that step RK4 would not keep the waves
@@ -200,10 +202,12 @@ def test_default_step_keeps_the_waves_at_2_5_rad_a_step_and_agrees_with_the_refe
     sim = Simulation(params, payload, controller,
                      InitialState(pressure_left=0.85 * thesis.supply_pressure,
                                   pressure_right=0.75 * thesis.supply_pressure))
-    step = sim.default_step()
+    step = line_step_limit(params)
     highest = speed / line.segment_length * 2.0 * math.sin(15.0 * math.pi / 32.0)
     assert step == pytest.approx(WAVE_PHASE_PER_STEP / highest, rel=1e-12)
     assert step == pytest.approx(0.9217e-3, rel=1e-3)
+    # The default is shorter still: the valve filling the line's first segment (next test).
+    assert sim.default_step() == pytest.approx(1.0 / (5.0 * line_filling_rate(params)))
     p = sim.parameter_vector()
     assert plan_of(sim.kernels.linear_part(p), step)[0] == 2.0  # both lines, exponentially
     recording = Recording(interval=16 * step)
@@ -215,6 +219,31 @@ def test_default_step_keeps_the_waves_at_2_5_rad_a_step_and_agrees_with_the_refe
                             ("line_left_pressure_1", 1e-4), ("position", 1e-3)):
         peak = np.max(np.abs(reference[name]))
         assert np.max(np.abs(run[name] - reference[name])) < tolerance * peak, name
+
+
+def test_the_default_step_fills_the_line_as_the_reference_does() -> None:
+    """The valve's fully open supply edge fills the rig's first line segment (4 mm bore, 0.5 m:
+    6.3 cm^3) at n R T rho_av (dQ/dP) / (A l) = 430 1/s at 0.8 of the supply (ISO 6358, C =
+    1.335e-8 m^3/(s Pa), b = 0.582); the default step is 1/5 of its time scale, 0.46 ms, not
+    the wave limit's 1.85 ms. Fig. 3-12's test (the ram immobilized at rated current) drives
+    that segment toward the supply, where the law's slope grows without bound: at the default
+    step its steady force f_out is within 0.4 % of the tight reference's 0.8174 (at 1.6 ms it
+    was 0.770, 6 % low)."""
+    from phact.experiments.rig_calibration import steady_value
+
+    rig = load_parameter_set("thesis1983_rig")
+    assert line_filling_rate(rig) == pytest.approx(430.4, rel=1e-3)
+    current = reference_variables(rig).current
+    sim = Simulation(rig, Immobilized(), OpenLoop(Step(current)), InitialState.at_null(rig))
+    assert sim.default_step() == pytest.approx(0.4646e-3, rel=1e-3)
+    scale = rig.piston_area * reference_variables(rig).pressure
+
+    def f_out(result) -> float:
+        return steady_value(result.time, result["sensor_force"]) / scale
+
+    reference = f_out(sim.run(0.3, ScipyReference(rtol=1e-9)))
+    assert reference == pytest.approx(0.8174, abs=2e-4)
+    assert f_out(sim.run(0.3)) == pytest.approx(reference, rel=4e-3)
 
 
 def _ringing(sim: Simulation, duration: float) -> tuple[float, float, float]:
