@@ -212,7 +212,7 @@ def test_a_tracking_runs_verdict_is_read_about_its_periodic_response(thesis_set)
 
 
 def test_the_rig_sets_limit_comes_from_the_compiled_port():
-    # thesis1983_rig's jet-pipe valve and lines are outside eqs. 4.3-4.5: the page's model
+    # thesis1983_rig's two-stage valve and lines are outside eqs. 4.3-4.5: the page's model
     # is the compiled system's port. At K_x = 10 lbf/ft and no K_v the loop is nearly pure
     # force feedback, whose limit at rest phact reproduce finds at 0.109 mA/lbf, 85 Hz
     # (rig_force_loop, Section 4.4.2): the map's limit there agrees within that search's 1 %.

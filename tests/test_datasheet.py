@@ -187,7 +187,7 @@ def test_bad_options_are_named(assert_user_error):
     assert_user_error(runner.invoke(app, ["datasheet", "thesis1983", "--force-gain", "-1 A/N"]),
                       "--force-gain")
     assert_user_error(runner.invoke(app, ["datasheet", "nosuchset"]), "nosuchset")
-    # The calibrated rig set's jet-pipe valve and lines are outside eqs. 4.3-4.5: the linear
+    # The calibrated rig set's two-stage valve and lines are outside eqs. 4.3-4.5: the linear
     # model asked for by name is refused (auto takes the compiled system instead).
     assert_user_error(runner.invoke(app, ["datasheet", "thesis1983_rig", "--no-measure",
                                           "--model", "linear"]), "--model", "compiled")

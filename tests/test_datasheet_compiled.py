@@ -2,7 +2,7 @@
 
 On thesis1983 the compiled system linearized numerically is eqs. 4.3-4.5 again, so every
 controlled number of the sheet must agree with the linear path's; on thesis1983_rig (a
-jet-pipe valve and lines) the sheet must come out whole and its force loop's limit be the
+two-stage valve and lines) the sheet must come out whole and its force loop's limit be the
 0.11 mA/lbf that ``phact reproduce``'s ``rig_force_loop`` measures (docs/rig.md).
 """
 

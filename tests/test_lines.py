@@ -19,9 +19,9 @@ from phact.lines import LumpedLine, NoLine
 from phact.lines.lumped import WAVE_PHASE_PER_STEP, ladder_frequency, lumped_derivatives
 from phact.loads import Immobilized
 from phact.model.timescales import line_filling_rate, line_step_limit
-from phact.parameters.reference import reference_variables
 from phact.parameters import load_parameter_set
 from phact.parameters.export import write_parameter_set
+from phact.parameters.reference import reference_variables
 from phact.scenario import load_scenario
 from phact.signals import Step
 from phact.simulation import InitialState, Simulation

@@ -131,7 +131,7 @@ def test_bad_impedance_targets_and_sets_are_refused_by_name():
     with pytest.raises(ScenarioError) as error:
         parse_scenario(_document(control))
     assert error.value.field == "control.stiffness"
-    # The rig set's lines and jet-pipe valve are not the linear model's: refused at the kind.
+    # The rig set's lines and two-stage valve are not the linear model's: refused at the kind.
     rig = dict(control, stiffness="300 lbf/ft")
     with pytest.raises(ScenarioError) as error:
         parse_scenario(_document(copy.deepcopy(rig), parameters="thesis1983_rig"))

@@ -1,7 +1,7 @@
 """`phact zwidth` on any actuator set: the compiled system's port where the linear model stops.
 
 On thesis1983 the linear model of eqs. 4.3-4.5 and the compiled system linearized numerically
-are the same equations, so both ports must give the same maps; on thesis1983_rig (a jet-pipe
+are the same equations, so both ports must give the same maps; on thesis1983_rig (a two-stage
 valve and lines, which ``linearize`` refuses) the compiled port must report what
 docs/chapter6.md says of item 0: nothing passive at 0.1 mA/lbf, the line's resonance near
 202 Hz making the force-controlled port active (Re Z_p = -186 N s/m).
