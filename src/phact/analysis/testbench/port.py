@@ -69,33 +69,50 @@ def _outputs(n: int) -> np.ndarray:
     return C
 
 
+NEUTRAL = 1e-9
+"""A pole under this fraction of the Jacobian's spectral radius is neutral, a pole at 0; an
+input seen by a mode under this fraction of the inputs' norm does not reach it."""
+
+
+def _unreached_neutral(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """An orthonormal basis (columns) of the left null vectors w of ``A`` with w B = 0."""
+    poles = np.abs(np.linalg.eigvals(A))
+    count = int(np.sum(poles <= NEUTRAL * max(poles.max(), 1e-300)))
+    if count == 0:
+        return np.zeros((A.shape[0], 0))
+    left_null = np.linalg.svd(A)[0][:, -count:]
+    # The combinations w = N c of the left null vectors that see no input: (N^T B)^T c = 0.
+    directions, seen, _ = np.linalg.svd(left_null.T @ B, full_matrices=True)
+    reached = int(np.sum(seen > NEUTRAL * max(np.linalg.norm(B), 1e-300)))
+    return left_null @ directions[:, reached:]
+
+
 def _reachable(A: np.ndarray, B: np.ndarray, scale: np.ndarray,
                name: str) -> PortModel:
-    """The port restricted to the states its inputs reach.
+    """The port without its neutral modes that no input reaches.
 
-    The full state has modes no port input reaches: the chambers' common pressure (the
+    The full state may have a mode no port input reaches: the chambers' common pressure (the
     critically lapped valve at null and the leak across the piston change P_L - P_R only),
-    neutral (a pole at 0) and unseen at the port, which would make every loop look
-    marginal. The reachable subspace (orthonormal, built from B, AB, ... in states scaled to
-    their sizes) is invariant under A, so the port restricted to it has the same Z(jw)."""
-    # Balanced (scipy's matrix_balance) after the states' own scales: a line's states have
-    # no declared scale, and pressures in Pa beside positions in m would swamp the rank test.
+    neutral (a pole at 0) and unseen at the port, which would make every loop look marginal.
+    Such a mode is a left null vector w of A with w B = 0 (the PBH test); the states
+    orthogonal to every such w are invariant under A and hold B, so the port restricted to
+    them has the same Z(jw) and every other pole. Only those are removed: a slow mode weakly
+    reached beside a line's fast ones (a valve leaking at null restores the common pressure
+    slowly) is the port's, and a Krylov rank test that dropped it turned thesis1983_rig's
+    static stiffness negative."""
+    # The test in the states' own scales (positions in m beside pressures in Pa would swamp
+    # it); the port then balanced (scipy's matrix_balance), since a line's states have no
+    # declared scale.
     first = np.diag(scale)
-    _, (balance, _) = matrix_balance(np.linalg.solve(first, A @ first), permute=False,
-                                     separate=True)
-    S = first @ np.diag(balance)
-    As, Bs = np.linalg.solve(S, A @ S), np.linalg.solve(S, B)
-    norm = max(np.linalg.norm(As, 2), 1e-300)
-    basis = np.linalg.svd(Bs, full_matrices=False)[0][:, :np.linalg.matrix_rank(Bs)]
-    while True:
-        grown = np.column_stack([basis, As @ basis / norm])
-        u, sv, _ = np.linalg.svd(grown, full_matrices=False)
-        rank = int(np.sum(sv > 1e-9 * sv[0]))
-        if rank == basis.shape[1]:
-            break
-        basis = u[:, :rank]
-    C = _outputs(A.shape[0]) @ S
-    return PortModel(basis.T @ As @ basis, basis.T @ Bs, C @ basis, name)
+    Af, Bf = np.linalg.solve(first, A @ first), np.linalg.solve(first, B)
+    Cf = _outputs(A.shape[0]) @ first
+    unreached = _unreached_neutral(Af, Bf)
+    if unreached.shape[1]:
+        basis = np.linalg.svd(unreached, full_matrices=True)[0][:, unreached.shape[1]:]
+        Af, Bf, Cf = basis.T @ Af @ basis, basis.T @ Bf, Cf @ basis
+    _, (balance, _) = matrix_balance(Af, permute=False, separate=True)
+    return PortModel(Af * (1.0 / balance)[:, None] * balance[None, :], Bf / balance[:, None],
+                     Cf * balance[None, :], name)
 
 
 def _external_column(actuator: ActuatorParameters, controller: Controller,
