@@ -57,10 +57,14 @@ def test_table4_1_numbers_follow_the_printed_coefficients(table):
 
 
 def test_thesis_8_hz_claim_is_flagged_against_table4_1(table):
-    # Sec. 4.3 quotes 8 Hz for M_L = 0; Table 4-I's C_air and m give 16 Hz (errata item 32).
-    bare = metric(table, "table4_1.natural_frequency_without_payload")
-    assert bare.ours / (2 * math.pi) == pytest.approx(16.1, abs=0.1)
-    assert bare.relative_difference > 0.9
+    # Sec. 4.3 quotes an 8 Hz bandwidth for M_L = 0; Table 4-I's eq. 4.6 (C_air and m put the
+    # air-spring pair at 16.1 Hz, B_o = 7.0 lbf s/ft and the spool's lag T pull the -3 dB
+    # point down) gives 13.1 Hz (errata item 32), set against the 8 Hz as the same test.
+    bandwidth = metric(table, "table4_1.bandwidth_without_payload")
+    assert bandwidth.ours == pytest.approx(13.14, abs=0.05)
+    assert bandwidth.thesis == 8.0
+    assert bandwidth.relative_difference > 0.6
+    assert "16.1 Hz" in bandwidth.note
 
 
 def test_force_locus_numbers():

@@ -159,6 +159,8 @@ def test_reproduce_unknown_key_is_a_user_error(tmp_path, assert_user_error):
 def _status_counts(records) -> dict[tuple[str, str, str], int]:
     counts: dict[tuple[str, str, str], int] = {}
     for record in records:
+        if record.get("kind", "metric") != "metric":
+            continue  # an observation has a verdict, not a status (the scoreboard counts it)
         key = (record["parameter_set"], record["chapter"], record["status"])
         counts[key] = counts.get(key, 0) + 1
     return counts
@@ -176,7 +178,7 @@ def _documented_counts() -> dict[tuple[str, str, str], int]:
             statuses = [c.strip() for c in line.strip("|").split("|")][1:-1]
         elif line.startswith("| ") and statuses and not line.startswith("| all"):
             cells = [c.strip() for c in line.strip("|").split("|")]
-            if cells[0].isdigit():
+            if cells[0] and cells[0] != "all":
                 for status, n in zip(statuses, cells[1:-1], strict=True):
                     if int(n):
                         counts[(parameter_set, cells[0], status)] = int(n)

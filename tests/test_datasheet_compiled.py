@@ -64,60 +64,54 @@ def test_the_rig_sets_sheet_is_whole_and_its_force_loop_limit_is_reproduces(cli_
     assert doc["model"] == "compiled"
     assert "Controlled numbers from the compiled system" in page.read_text()
     quantities = doc["quantities"]
-    # Z-width entries are null only where nothing is passive; here each has a value. The
-    # stiffness-change time alone does not exist: the jet pipe seals the chambers at null.
+    # Every entry has a value: the Z-width maps are null only where nothing is passive, and
+    # the stiffness changes with the supply, since the two-stage valve leaks at null.
     for name, entry in quantities.items():
-        if name == "stiffness_change_time":
-            assert entry["value"] is None and entry["method"].startswith("none: the valve")
-            continue
         assert entry["value"] is not None and math.isfinite(entry["value"]), name
-    # rig_force_loop: pure force feedback at the compliant end goes unstable at 0.11 mA/lbf
-    # (a pair near 200 Hz, the line's resonance); the sheet's search ends within its 1 %.
+    assert 0.0 < quantities["stiffness_change_time"]["value"] < 10.0
+    # rig_force_loop: pure force feedback at the compliant end goes unstable at 0.965 mA/lbf
+    # (a pair at 59 Hz); the sheet's search ends within its 1 %.
     limit = quantities["force_gain_limit"]
     assert limit["thesis_unit"] == "mA/lbf"
-    assert limit["thesis_value"] == pytest.approx(0.11, rel=0.03)
+    assert limit["thesis_value"] == pytest.approx(0.965, rel=0.03)
     assert "compiled system" in limit["method"]
     # The default force gain is half that limit (6 dB of margin), the least of the three.
     assert quantities["force_gain"]["value"] == pytest.approx(limit["value"] / 2.0, rel=1e-9)
+    # The stiffest stable port: eq. 5.12's K_x G K_aK_F / (C_1 + G K_aK_F) below the largest
+    # stable K_x (twice the setting's), since the valve's own C_1 at null is not zero; and the
+    # same within 5 % as the non-linear model's step-force map at that force gain measures.
+    largest = 2.0 * quantities["setting_stiffness"]["value"]
+    stiffest = quantities["controlled_stiffness_max"]["value"]
+    assert 0.8 * largest < stiffest < largest
+    assert stiffest == pytest.approx(quantities["measured_stiffness_max"]["value"], rel=0.05)
     # The Z-width is read at a tenth of it, and the sheet says why: at the force gain itself
     # the port gives energy back in a band no outer law can make passive.
     assert quantities["z_width_force_gain"]["value"] == pytest.approx(
         quantities["force_gain"]["value"] / 10.0, rel=1e-9)
     assert "1/10 of the force gain" in quantities["z_width_force_gain"]["method"]
-    # The sampled law reaches further than the continuous one at 1 kHz; the sheet names the
-    # setting and the band where the continuous law is active, and that four times as fast
-    # the same setting is active too (see test_the_rig_sampled_z_width_beyond_continuous).
-    sampled = quantities["z_width_stiffness_sampled"]
-    assert sampled["value"] > quantities["z_width_stiffness_continuous"]["value"]
-    assert "beyond the continuous map" in sampled["method"]
-    assert "4000 Hz the same setting is active" in sampled["method"]
+    assert (quantities["z_width_stiffness_sampled"]["value"]
+            <= quantities["z_width_stiffness_continuous"]["value"])
 
 
 @pytest.mark.slow
-def test_the_rig_sampled_z_width_beyond_continuous():
-    # The rig's port at a tenth of the sheet's force gain (0.0055 mA/lbf): its continuous
-    # law is active at B = 2484 N s/m only in a band narrower than 2 Hz at the 86 Hz
-    # resonance of the port (a pole pair at 542 rad/s), where the force loop's G has turned
-    # in phase with the push; the 1 kHz law's hold and one sample of delay (1.5 ms, 46 deg
-    # there) turn the virtual damper's force out of that phase. Faster, the sampled law
-    # tends to the continuous one and renders nothing beyond it.
+def test_the_rig_sampled_z_width_tends_to_the_continuous():
+    """At the Z-width's force gain of the rig's sheet (0.048 mA/lbf), the law sampled at
+    10 kHz, its hold and delay a twentieth of the 1 kHz law's, renders nothing beyond the
+    continuous law: the sampled law tends to it. And the force-controlled port at the sheet's
+    own gain (0.48 mA/lbf) is active, the reason the sheet reads the Z-width at a tenth."""
     from phact.analysis.linear.linearize import linearize
     from phact.analysis.linear.passivity import least_impedance, z_width
     from phact.analysis.testbench.port import numerical_port
 
     actuator, payload = load_parameter_set("thesis1983_rig"), load_payload("thesis1983_rig")
-    port = numerical_port(actuator, convert(0.005471, "mA/lbf", "A/N"), payload.mass)
+    port = numerical_port(actuator, convert(0.04823, "mA/lbf", "A/N"), payload.mass)
     lp = linearize(actuator.with_thesis_parts(), payload)
     stiffness = lp.air_stiffness * np.logspace(-2, 3, 16)
     damping = np.concatenate([[0.0], max(lp.damping, 1.0) * np.logspace(-1, 3, 9)])
     continuous = z_width(port, stiffness, damping)
+    assert continuous.passive.any()
     fast = z_width(port, stiffness, damping, 1e-4, 1)
     assert not np.any(fast.passive & ~continuous.passive)
-    sampled = z_width(port, stiffness, damping, 1e-3, 1)
-    beyond = np.argwhere(sampled.passive & ~continuous.passive)
-    assert beyond.size and set(beyond[:, 1]) == {6}  # one damping only
-    k, b = stiffness[beyond[-1, 0]], damping[6]
-    margin, omega = least_impedance(port, k, b)
-    poles = np.linalg.eigvals(port.A)
-    resonance = np.min(np.abs(np.abs(poles.imag) - omega)) / omega
-    assert margin < 0.0 and resonance < 0.02
+    at_sheet_gain = numerical_port(actuator, convert(0.4823, "mA/lbf", "A/N"), payload.mass)
+    margin, _ = least_impedance(at_sheet_gain, 0.0, 0.0)
+    assert margin < 0.0

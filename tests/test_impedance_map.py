@@ -253,9 +253,12 @@ def test_reproduction_reports_table5_1_metrics(tmp_path):
     # eq. 5.12 at that gain, G K_F/(G K_F + C_1) = 0.55.
     assert top.thesis_in_thesis_unit == pytest.approx(2050.0)
     assert 0.4 * 2050.0 < top.ours_in_thesis_unit < 0.7 * 2050.0
+    # "more than three times the natural stiffness" (p. 93), scored as the claim it is: 1 if
+    # the stiffest stable setting is, else 0, the ratio itself in the note (here about 1.6).
     ratio = metric(rep, "impedance.stiffness_ratio_to_natural")
-    assert ratio.ours == pytest.approx(top.ours_in_thesis_unit / 648.0, rel=2e-3)
-    assert ratio.thesis == 3.0
+    assert ratio.thesis == 1.0
+    assert ratio.ours == float(top.ours_in_thesis_unit > 3.0 * 648.0) == 0.0
+    assert f"{top.ours_in_thesis_unit / 648.0:.2g}" in ratio.note
     centred = metric(rep, "impedance.natural.centred_stiffness").ours_in_thesis_unit
     assert centred == pytest.approx(518.4, rel=0.10)
     assert rep.key == "table5_1"

@@ -25,9 +25,10 @@ from phact.engine.exponential import (
     stage_blocks,
 )
 from phact.lines import LumpedLine, NoLine
-from phact.lines.lumped import WAVE_PHASE_PER_STEP, lumped_derivatives, resolved_modes
+from phact.lines.lumped import lumped_derivatives, resolved_modes
 from phact.lines.waves import ladder_operator, wave_modes
 from phact.loads import Immobilized, ShakenPayload
+from phact.model.timescales import line_filling_rate, line_step_limit
 from phact.parameters import load_parameter_set, load_payload
 from phact.parameters.reference import reference_variables
 from phact.signals import Step
@@ -180,26 +181,28 @@ def _plan(sim):
     return plan_of(sim.kernels.linear_part(sim.parameter_vector()), sim.default_step())
 
 
-def test_the_rigs_line_does_not_set_the_step_and_rk4_keeps_its_waves(rig) -> None:
-    """1 m of 4 mm line in 2 segments: the step is the actuator's own (1.207 ms, its damping
-    rate) as without the line, where the line's quarter wave advances 0.63 rad a step and
-    its second 1.52: within RK4's accuracy and stability, so the run is plain RK4. At 0.3 m
-    the quarter wave would advance 2.1 rad: the step is the line's limit (its second wave
-    at 2.5 rad) and the waves go exponentially; at 3 m RK4 again."""
+def test_the_rigs_line_sets_the_step_by_its_filling_not_its_waves(rig) -> None:
+    """1 m of 4 mm line in 2 segments: the step is the valve filling the first segment
+    (1/5 of 1/line_filling_rate, 0.465 ms), shorter than the actuator's own 0.718 ms, and there
+    the line's quarter wave advances 0.24 rad a step and its second 0.58: within RK4's accuracy
+    and stability, so the run is plain RK4. At 0.3 m the segment's volume, and so the step, is
+    0.3 times as large while the waves' phases a step stay the same (both scale with l): RK4
+    again. At 3 m the filling bound (1.39 ms) is past the actuator's own step, which rules."""
     sim = _fig3_14(rig)
     assert (rig.line.length, rig.line.diameter, rig.line.segments) == (1.0, 0.004, 2)
-    assert sim.default_step() == _fig3_14(rig.with_parts(line=NoLine())).default_step()
-    assert sim.default_step() == pytest.approx(1.207e-3, rel=1e-3)
+    own = _fig3_14(rig.with_parts(line=NoLine())).default_step()
+    assert own == pytest.approx(0.7184e-3, rel=1e-3)
+    assert sim.default_step() == pytest.approx(1.0 / (5.0 * line_filling_rate(rig)), rel=1e-12)
+    assert sim.default_step() == pytest.approx(0.4646e-3, rel=1e-3)
     frequencies = sim.kernels.linear_part(sim.parameter_vector())[1]
-    assert abs(frequencies[0]) * sim.default_step() == pytest.approx(0.629, abs=1e-3)
-    assert abs(frequencies[0]) * sim.default_step() < RK4_ACCURATE_PHASE
+    assert abs(frequencies[0]) * sim.default_step() == pytest.approx(0.2423, abs=1e-3)
+    assert abs(frequencies[-1]) * sim.default_step() < RK4_ACCURATE_PHASE
     assert _plan(sim)[0] == 0.0
     short = _fig3_14(rig.with_parts(line=LumpedLine(length=0.3, diameter=0.004, segments=2)))
-    highest = abs(short.kernels.linear_part(short.parameter_vector())[1][-1])
-    assert short.default_step() == pytest.approx(WAVE_PHASE_PER_STEP / highest, rel=1e-12)
-    assert _plan(short)[0] == 2.0
+    assert short.default_step() == pytest.approx(0.3 * sim.default_step(), rel=1e-9)
+    assert _plan(short)[0] == 0.0
     long = _fig3_14(rig.with_parts(line=LumpedLine(length=3.0, diameter=0.004, segments=2)))
-    assert long.default_step() == sim.default_step()
+    assert long.default_step() == own
     assert _plan(long)[0] == 0.0
 
 
@@ -208,14 +211,18 @@ def test_the_rigs_line_does_not_set_the_step_and_rk4_keeps_its_waves(rig) -> Non
 def test_a_nudged_line_rings_as_the_jacobian_says(rig, length, diameter, segments) -> None:
     """A 2 kPa nudge of the left line's first segment, the ram blocked and the valve at null,
     rings as exp(J t) of the compiled system's Jacobian says (the waves, the valve's and the
-    chamber's coupling), over 30 ms at the default step (0.6 to 1.6 ms: 0.8 to 2.5 rad a step
-    of the highest wave): within 1 % of the nudge at the valve's end. RK4 at the same step is
-    10 to 40 % off (it damps and detunes every wave past ~1 rad a step)."""
+    chamber's coupling), over 30 ms at the line's own step limit (0.6 to 1.9 ms: 2.5 rad a
+    step of the highest wave, or its friction's bound): within 1 % of the nudge at the valve's
+    end. RK4 at the same step is 10 to 40 % off (it damps and detunes every wave past ~1 rad a
+    step). The default step is shorter still (the valve filling the first segment,
+    ``line_filling_rate``); there the plan may leave to RK4 a wave of the lumping's own (past
+    the tube's resolved modes), which only needs to stay stable."""
     actuator = rig.with_parts(line=LumpedLine(length=length, diameter=diameter,
                                               segments=segments)).without_friction()
-    rest = 0.8 * actuator.supply_pressure
+    # At the valve's own null balance: the rest it returns to, so that the Jacobian there is
+    # the one the nudge rings about.
     sim = Simulation(actuator, Immobilized(), OpenLoop(Step(0.0)),
-                     InitialState(pressure_left=rest, pressure_right=rest))
+                     InitialState.at_null(actuator))
     jacobian = rest_jacobian(sim)
     kernels, p, y0, modes = (sim.kernels, sim.parameter_vector(), sim.state_vector(),
                              sim.mode_vector())
@@ -223,18 +230,20 @@ def test_a_nudged_line_rings_as_the_jacobian_says(rig, length, diameter, segment
     nudge = np.zeros_like(y0)
     nudge[first] = 2000.0
     duration = 0.03
-    h = duration / round(duration / sim.default_step())
-    exact = np.array([(expm(jacobian * t) @ nudge)[first]
-                      for t in np.arange(round(duration / h) + 1) * h])
 
-    def response(exponential):
+    def error(step, exponential):
+        h = duration / round(duration / step)
+        exact = np.array([(expm(jacobian * t) @ nudge)[first]
+                          for t in np.arange(round(duration / h) + 1) * h])
         runs = [RK4(step=h, exponential=exponential).integrate(
             kernels, y, modes, p, duration, Recording(interval=h)) for y in (y0, y0 + nudge)]
         column = 11 + first - 5
-        return runs[1].outputs[:, column] - runs[0].outputs[:, column]
+        return np.max(np.abs(runs[1].outputs[:, column] - runs[0].outputs[:, column] - exact))
 
-    assert np.max(np.abs(response(None) - exact)) < 0.01 * 2000.0
-    assert np.max(np.abs(response(False) - exact)) > 0.1 * 2000.0
+    wave_step = line_step_limit(actuator)
+    assert error(wave_step, None) < 0.01 * 2000.0
+    assert error(wave_step, False) > 0.1 * 2000.0
+    assert sim.default_step() < wave_step
 
 
 # --- against the tight reference ---------------------------------------------------------------
@@ -289,17 +298,16 @@ def test_a_batch_over_line_lengths_is_its_single_runs_to_the_bit(rig) -> None:
 
 def test_the_rigs_oscillation_past_its_force_limit_is_the_fine_steps(rig) -> None:
     """Sec. 4.4.2 as ``rig_force_loop`` shows it: at 10 times the rig's force-loop limit
-    (docs/rig.md: 0.11 mA/lbf, the pair crossing at 85 Hz) the pushed ram rings. At the
-    default step (the actuator's, the waves by RK4) the ringing is the same as at an eighth of
-    it: its sensor force's rms within 30 % of 85 Hz within 1 %, its strongest frequency above
-    20 Hz within 0.2 Hz (the reproduction's 2.2076 N and 45.95 Hz at the 83 us step the line
-    used to set; 2.2042 N and 45.95 Hz now)."""
+    (docs/rig.md: 0.965 mA/lbf, the pair crossing at 59 Hz) the pushed ram rings. At the
+    default step the ringing is the same as at an eighth of it: its sensor force's rms within
+    30 % of 59 Hz within 1 %, its strongest frequency above 20 Hz within 0.2 Hz."""
     from phact.experiments.rig import high_frequency_force, oscillation_frequency
 
-    sim = _force_loop(rig, 10.0 * convert(2.45967e-5, "A/N", "mA/lbf"))
+    limit, crossing = 2.16865e-4, 59.17  # A/N and Hz: rig_force_loop's nominal limit
+    sim = _force_loop(rig, 10.0 * convert(limit, "A/N", "mA/lbf"))
     step = sim.default_step()
     run, fine = sim.run(2.0), sim.run(2.0, RK4(step=step / 8.0))
-    assert high_frequency_force(run, 85.08) == pytest.approx(high_frequency_force(fine, 85.08),
-                                                             rel=0.01)
+    assert high_frequency_force(fine, crossing) > 1.0  # it rings, by newtons
+    assert high_frequency_force(run, crossing) == pytest.approx(
+        high_frequency_force(fine, crossing), rel=0.01)
     assert oscillation_frequency(run) == pytest.approx(oscillation_frequency(fine), abs=0.2)
-    assert high_frequency_force(run, 85.08) == pytest.approx(2.2042, rel=0.01)

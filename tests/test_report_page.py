@@ -90,7 +90,10 @@ def test_the_first_screen_shows_the_cards_and_the_scoreboard(built):
     first = html.split('id="first-screen"', 1)[1].split("</section>", 1)[0]
     assert "<b>9</b> rows with a thesis number" in first
     assert "<b>3</b> agree" in first and "<b>2</b> inputs echoed back, not counted" in first
-    assert "2 input · 2 closed form · 2 simulation · 1 prediction · 2 not given" in first
+    # The report gives every row an origin (phact.report.origins: the two left without one
+    # are runs of the thesis's model, "simulation").
+    assert "2 input · 2 closed form · 4 simulation · 1 prediction" in first
+    assert "not given" not in first
     # Table 5-I's range on the rig set, in lbf/ft as the thesis gives it, linked to its rows:
     # 34,750 N/m = 2,381 lbf/ft; 430 N/m = 29.5 lbf/ft; 4.19 N s/m = 0.287 lbf s/ft.
     assert "29.5 lbf/ft</a> to <a" in first and "2,381 lbf/ft</a>" in first

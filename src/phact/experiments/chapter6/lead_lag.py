@@ -8,7 +8,7 @@ marginal." Measured here on the loop of Sec. 4.4.2's oscillation (``rig.force_lo
 the impedance controller at the compliant end, K_x = 30 lbf/ft, K_v = 0, on the 0.32 slug
 payload, chambers at 0.8 P_s): the force gain K_aK_F at which the rest state goes unstable,
 without a filter and with ``ImpedanceLeadLag``'s filter centred on the unfiltered loop's
-crossing frequency (85 Hz on the rig set): a lead of ratio 10 (55 degrees of lead, gain
+crossing frequency (59 Hz on the rig set): a lead of ratio 10 (55 degrees of lead, gain
 sqrt(10) there) and a lag of ratio 1/10 (the low-pass). And the merit figure: the maximum
 stable commanded stiffness at the standard K_aK_F = 0.1 mA/lbf (``merit``).
 """
@@ -182,7 +182,7 @@ def lead_lag_limits() -> Reproduction:
         "The soft impedance loop of Sec. 4.4.2 (K_x = 30 lbf/ft, K_v = 0, 0.32 slug, chambers "
         "at 0.8 P_s): the rest state's fastest growth rate along the force gain, without a "
         "filter and with a lead (f_p/f_z = 10) or a lag (f_p/f_z = 1/10) centred on the "
-        "unfiltered loop's crossing frequency (85 Hz on the rig set).",
+        "unfiltered loop's crossing frequency (59 Hz on the rig set).",
         metrics=metrics, data=LeadLagLimits(gains, growth, limits),
         settings={"sets": f"{THESIS_SET}, {RIG_SET}", "K_x": "30 lbf/ft",
                   "filters": "lead f_p/f_z = 10, lag 1/10, centred on the crossing"},
