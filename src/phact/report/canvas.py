@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -45,7 +46,10 @@ def canvas(title: str, size: tuple[float, float]) -> Figure:
     FigureCanvasAgg(fig)
     # Plain text: a "$" in a scenario's or a set's name is a dollar, never mathtext (whose
     # parser raised on "x$\frac{$y").
-    fig.suptitle(title, fontsize=12, parse_math=False)
+    # Wrapped to the figure's width (about 9.5 characters an inch at 12 pt), so that a long
+    # caption is not cut off at both edges.
+    fig.suptitle(textwrap.fill(title, width=max(int(9.5 * size[0]), 20)), fontsize=12,
+                 parse_math=False)
     return fig
 
 
