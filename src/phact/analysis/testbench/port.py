@@ -70,8 +70,12 @@ def _outputs(n: int) -> np.ndarray:
 
 
 NEUTRAL = 1e-9
-"""A pole under this fraction of the Jacobian's spectral radius is neutral, a pole at 0; an
-input seen by a mode under this fraction of the inputs' norm does not reach it."""
+"""A pole under this fraction of the Jacobian's spectral radius is neutral, a pole at 0."""
+UNSEEN = 1e-3
+"""A neutral mode that sees each input at under this fraction of the input's own size does not
+see it: the columns are central differences of the rates, which leave a mode no input reaches
+(the common pressure of the rig with its spool closed) at about 7e-5 of them, where a reached
+one (the ram's position under force feedback) sees them at order 1."""
 
 
 def _unreached_neutral(A: np.ndarray, B: np.ndarray) -> np.ndarray:
@@ -81,9 +85,11 @@ def _unreached_neutral(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     if count == 0:
         return np.zeros((A.shape[0], 0))
     left_null = np.linalg.svd(A)[0][:, -count:]
-    # The combinations w = N c of the left null vectors that see no input: (N^T B)^T c = 0.
-    directions, seen, _ = np.linalg.svd(left_null.T @ B, full_matrices=True)
-    reached = int(np.sum(seen > NEUTRAL * max(np.linalg.norm(B), 1e-300)))
+    # The combinations w = N c of the left null vectors that see no input: (N^T B)^T c = 0,
+    # each input measured against its own size.
+    sizes = np.maximum(np.linalg.norm(B, axis=0), 1e-300)
+    directions, seen, _ = np.linalg.svd(left_null.T @ (B / sizes), full_matrices=True)
+    reached = int(np.sum(seen > UNSEEN))
     return left_null @ directions[:, reached:]
 
 
