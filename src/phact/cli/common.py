@@ -130,7 +130,8 @@ def _print_version(asked: bool) -> None:
 
 
 COMPILING_NOTICE = (
-    "compiling phact's model for this machine: the first run only, about 15 s; later runs "
+    "compiling phact's model for this machine: the first run only (about 20 s for one "
+    "simulation, 1-2 minutes for phact reproduce's whole system on 2 cores); later runs "
     "load the compiled code from {folder}"
 )
 """Said on stderr, once per process, when a kernel is not in the cache and numba compiles
