@@ -20,3 +20,10 @@ def spool_rate(
     if spool_position <= -max_spool_position and rate < 0.0:
         return 0.0
     return rate
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def against_stop(spool_position: float, push: float, max_spool_position: float) -> bool:
+    """Whether ``push`` (a rate or a force on the spool) drives it into a travel stop it is at."""
+    return ((spool_position >= max_spool_position and push > 0.0)
+            or (spool_position <= -max_spool_position and push < 0.0))

@@ -62,6 +62,7 @@ from phact.analysis.testbench.response import steady_value
 from phact.chambers import PolytropicChamber
 from phact.control import OpenLoop
 from phact.experiments import chapter4_frequency as frequency
+from phact.experiments.rig_set_file import FIELD_UNITS, rig_set_text
 from phact.kernel_cache import plain_python
 from phact.lines import LumpedLine, NoLine
 from phact.lines.base import Line
@@ -177,8 +178,7 @@ FREE = ("orifice.sonic_conductance", "orifice.critical_pressure_ratio", "valve.n
 actuator's fields and the sine test's current amplitude."""
 
 FREE_UNITS = {"orifice.sonic_conductance": "m**3/(s*Pa)", "orifice.critical_pressure_ratio": "",
-              "valve.null_opening": "m", "viscous_damping": "N*s/m",
-              "damper_discharge_coefficient": "", "amplitude": "A"}
+              "valve.null_opening": "m", **FIELD_UNITS, "amplitude": "A"}
 
 RIG_LINE = LumpedLine(length=1.0, diameter=4e-3, segments=2)
 """The rig's line, each side: 1 m of 4 mm bore (assumed; carried as an uncertainty over
@@ -504,8 +504,6 @@ def main(argv: Sequence[str] = ()) -> int:
     print("start for a next run: --start " + ",".join(
         f"{n}={v:.6g}" for n, v in calibration.estimates.items()))
     if arguments.write:
-        from phact.experiments.rig_set_file import rig_set_text
-
         with open(arguments.write, "w") as out:
             out.write(rig_set_text(calibration, base, name=RIG_SET, edge=EDGE))
         print(f"wrote {arguments.write}")

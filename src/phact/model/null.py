@@ -14,7 +14,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 from phact.elements.orifice import null_pressure
 from phact.kernel_cache import plain_python
@@ -22,6 +21,7 @@ from phact.parameters import ActuatorParameters
 
 __all__ = [
     "cycle_balance_pressure",
+    "edge_flow",
     "null_equilibrium_pressure",
     "null_leakage_openings",
     "valve_coefficients",
@@ -37,8 +37,10 @@ def null_leakage_openings(params: ActuatorParameters) -> tuple[float, float, flo
                     valve.kernel_parameters())
 
 
-def _edge_flow(params: ActuatorParameters, area: float, upstream: float,
-               downstream: float) -> float:
+def edge_flow(params: ActuatorParameters, area: float, upstream: float,
+              downstream: float) -> float:
+    """The volume flow (at rho_av, m^3/s) through one of the valve's openings of ``area`` m^2
+    from ``upstream`` to ``downstream`` Pa, by the set's orifice law."""
     law = params.orifice
     flow = plain_python(type(law).volume_flow)
     return flow(area, params.port_width * params.max_spool_position, upstream, downstream,
@@ -56,8 +58,10 @@ def null_equilibrium_pressure(params: ActuatorParameters) -> float:
     supply, atmosphere = params.supply_pressure, params.atmospheric_pressure
 
     def net_inflow(pressure: float) -> float:
-        return (_edge_flow(params, supply_left, supply, pressure)
-                - _edge_flow(params, left_exhaust, pressure, atmosphere))
+        return (edge_flow(params, supply_left, supply, pressure)
+                - edge_flow(params, left_exhaust, pressure, atmosphere))
+
+    from scipy.optimize import brentq  # here: the step's bound reads edge_flow, not this
 
     span = supply - atmosphere
     return brentq(net_inflow, atmosphere + 1e-9 * span, supply - 1e-9 * span, xtol=1e-9,
@@ -90,9 +94,11 @@ def cycle_balance_pressure(params: ActuatorParameters, spool_amplitude: float) -
              for angle in theta]
 
     def mean_inflow(pressure: float) -> float:
-        return sum(_edge_flow(params, supply_left, supply, pressure)
-                   - _edge_flow(params, left_exhaust, pressure, atmosphere)
+        return sum(edge_flow(params, supply_left, supply, pressure)
+                   - edge_flow(params, left_exhaust, pressure, atmosphere)
                    for supply_left, left_exhaust, _, _ in areas) / CYCLE_POINTS
+
+    from scipy.optimize import brentq  # here: the step's bound reads edge_flow, not this
 
     span = supply - atmosphere
     return brentq(mean_inflow, atmosphere + 1e-9 * span, supply - 1e-9 * span, xtol=1e-9,
@@ -116,8 +122,8 @@ def valve_coefficients(params: ActuatorParameters, pressure: float | None = None
         supply_left, left_exhaust, _, _ = openings(z, params.port_width,
                                                    params.max_spool_position, states,
                                                    valve.kernel_parameters())
-        return (_edge_flow(params, supply_left, supply, p)
-                - _edge_flow(params, left_exhaust, p, atmosphere))
+        return (edge_flow(params, supply_left, supply, p)
+                - edge_flow(params, left_exhaust, p, atmosphere))
 
     dz = 1e-6 * params.max_spool_position
     dp = 1e-6 * (supply - atmosphere)

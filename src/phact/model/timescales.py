@@ -9,6 +9,7 @@ from phact.elements.chamber import chamber_volumes
 from phact.elements.damper import linearized_damping
 from phact.elements.orifice import rated_mass_flow
 from phact.kernel_cache import plain_python
+from phact.model.null import edge_flow
 from phact.parameters import ActuatorParameters
 from phact.parameters.reference import reference_variables
 
@@ -51,19 +52,11 @@ def line_filling_rate(params: ActuatorParameters) -> float:
     volume, exponent = params.line.valve_end()
     if volume <= 0.0:
         return 0.0
-    law = params.orifice
-    flow = plain_python(type(law).volume_flow)
     full_area = params.port_width * params.max_spool_position
     supply = params.supply_pressure
-    nudge = 1e-4 * supply
-
-    def through(downstream: float) -> float:
-        return flow(full_area, full_area, supply, downstream, params.discharge_coefficient,
-                    params.average_density, params.supply_temperature, params.gas_constant,
-                    params.heat_capacity_ratio, law.kernel_parameters())
-
-    slope = (through(FILLING_RATIO * supply - nudge)
-             - through(FILLING_RATIO * supply + nudge)) / (2.0 * nudge)
+    downstream, nudge = FILLING_RATIO * supply, 1e-4 * supply
+    slope = (edge_flow(params, full_area, supply, downstream - nudge)
+             - edge_flow(params, full_area, supply, downstream + nudge)) / (2.0 * nudge)
     return (exponent * params.gas_constant * params.supply_temperature
             * params.average_density * abs(slope) / volume)
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from numba import njit
 
 from phact.components import Key
-from phact.elements.spool import spool_rate
+from phact.elements.spool import against_stop, spool_rate
 from phact.kernel_cache import plain_python
 from phact.units import FREQUENCY, LENGTH, PRESSURE, RATIO
 from phact.validation import non_negative, positive
@@ -54,11 +54,6 @@ def first_order_spool_rate(
 
 
 @njit(error_model="numpy", cache=True, inline="always")
-def _against_stop(z: float, push: float, max_spool: float) -> bool:
-    return (z >= max_spool and push > 0.0) or (z <= -max_spool and push < 0.0)
-
-
-@njit(error_model="numpy", cache=True, inline="always")
 def second_order_spool_rate(
     t: float, z: float, current: float, spool_gain: float, time_constant: float,
     max_spool: float, supply: float, port_left: float, port_right: float, states: tuple,
@@ -66,7 +61,7 @@ def second_order_spool_rate(
 ) -> float:
     """dz/dt of the second-order spool: its velocity state, m/s (zero against a stop)."""
     velocity = states[0]
-    return 0.0 if _against_stop(z, velocity, max_spool) else velocity
+    return 0.0 if against_stop(z, velocity, max_spool) else velocity
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -81,8 +76,8 @@ def second_order_spool_acceleration(
     omega = 2.0 * math.pi * parameters[2] * pilot_scale(supply, parameters[1])
     damping = 2.0 * parameters[3] * omega
     acceleration = omega * omega * (spool_gain * current - z) - damping * velocity
-    if _against_stop(z, acceleration, max_spool):
-        acceleration = -omega * velocity if _against_stop(z, velocity, max_spool) else 0.0
+    if against_stop(z, acceleration, max_spool):
+        acceleration = -omega * velocity if against_stop(z, velocity, max_spool) else 0.0
     return (acceleration,)
 
 

@@ -43,12 +43,13 @@ from dataclasses import dataclass
 from numba import njit
 
 from phact.components import Key
-from phact.elements.spool import spool_rate
+from phact.elements.spool import against_stop, spool_rate
 from phact.errors import ParameterError
 from phact.kernel_cache import plain_python
 from phact.units import FREQUENCY, LENGTH, PRESSURE, RATIO
 from phact.validation import non_negative, positive
 from phact.valves.base import Valve
+from phact.valves.spool import second_order_spool_rate
 
 __all__ = [
     "EDGE_SHAPES",
@@ -110,22 +111,6 @@ def two_stage_spool_rate(
 
 
 @njit(error_model="numpy", cache=True, inline="always")
-def _against_stop(z: float, push: float, max_spool: float) -> bool:
-    return (z >= max_spool and push > 0.0) or (z <= -max_spool and push < 0.0)
-
-
-@njit(error_model="numpy", cache=True, inline="always")
-def second_order_two_stage_rate(
-    t: float, z: float, current: float, spool_gain: float, time_constant: float,
-    max_spool: float, supply: float, port_left: float, port_right: float, states: tuple,
-    parameters: tuple,
-) -> float:
-    """dz/dt of the second-order first stage: the spool's velocity state, m/s."""
-    velocity = states[0]
-    return 0.0 if _against_stop(z, velocity, max_spool) else velocity
-
-
-@njit(error_model="numpy", cache=True, inline="always")
 def second_order_two_stage_acceleration(
     t: float, z: float, current: float, spool_gain: float, time_constant: float,
     max_spool: float, supply: float, port_left: float, port_right: float, states: tuple,
@@ -137,8 +122,8 @@ def second_order_two_stage_acceleration(
     omega = 2.0 * math.pi * parameters[4] * pilot_speed(supply, parameters[2], parameters[3])
     acceleration = omega * omega * (spool_gain * current - z) - 2.0 * parameters[5] * omega * (
         velocity)
-    if _against_stop(z, acceleration, max_spool):
-        acceleration = -omega * velocity if _against_stop(z, velocity, max_spool) else 0.0
+    if against_stop(z, acceleration, max_spool):
+        acceleration = -omega * velocity if against_stop(z, velocity, max_spool) else 0.0
     return (acceleration,)
 
 
@@ -223,7 +208,7 @@ class TwoStageSecondOrderValve(TwoStageValve):
     N_STATES = 1
     STATE_NAMES = ("spool_velocity",)
     STATE_UNITS = ("m/s",)
-    spool_rate = second_order_two_stage_rate
+    spool_rate = second_order_spool_rate  # dz/dt is the velocity state, as the spool's
     derivatives = second_order_two_stage_acceleration
 
     def __post_init__(self) -> None:
