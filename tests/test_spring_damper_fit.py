@@ -79,3 +79,19 @@ def test_a_first_order_creep_is_no_spring_and_damper():
     record = 0.003 * (1.0 - np.exp(-TIME / 40.0))
     fit = fit_spring_damper(TIME, record, 5.4, 30.0, creep=False)
     assert math.isnan(fit.stiffness) and math.isnan(fit.damping)
+
+
+@pytest.mark.parametrize("omega", [0.1, 28.5, 1e4])
+@pytest.mark.parametrize("zeta", [1e-3, 0.5, 1.0, 2.0, 20.0])
+def test_stepped_responses_equal_the_closed_forms(omega, zeta):
+    """On uniform samples the free response is stepped by its exact one-sample transition;
+    the result is the closed form (each instant evaluated alone) to rounding: 1e-9 of a unit
+    step, and of the ramp's size, over 600 samples at the extremes of the fit's bounds."""
+    time = np.arange(600) * (2.0 / 600)
+    step, ramp = np.empty_like(time), np.empty_like(time)
+    step_and_ramp(time, omega, zeta, step, ramp)
+    alone_step, alone_ramp = np.empty(1), np.empty(1)
+    for i, instant in enumerate(time):
+        step_and_ramp(np.array([instant]), omega, zeta, alone_step, alone_ramp)
+        assert step[i] == pytest.approx(alone_step[0], abs=1e-9)
+        assert ramp[i] == pytest.approx(alone_ramp[0], abs=1e-9 * max(1.0, time[-1]))

@@ -29,6 +29,7 @@ __all__ = [
     "MAX_RATE",
     "MIN_DAMPING_RATIO",
     "MIN_RATE",
+    "RESYNC",
     "SpringDamperFit",
     "fit_spring_damper",
     "pole_estimate",
@@ -50,34 +51,66 @@ FALLBACK_DAMPING_RATIOS = (0.1, 0.5, 1.5)
 (a record that a second-order recurrence does not fit at all)."""
 
 
+RESYNC = 64
+"""Samples between closed-form evaluations of the free response in :func:`step_and_ramp`; the
+ones between are stepped by its exact one-sample transition, so rounding cannot accumulate
+over more than this many products."""
+
+
+@njit(error_model="numpy", cache=True)
+def _free_parts(t, decay, damped_squared):
+    """(C, S) of the free response at ``t``: e^{-zeta omega t} cos(omega_d t) and e^{-zeta omega
+    t} sin(omega_d t)/omega_d (cosh and sinh/mu past critical damping, written with the slow
+    root factored out so that nothing overflows)."""
+    if damped_squared > 0.0:
+        damped = math.sqrt(damped_squared)
+        envelope = math.exp(-decay * t)
+        phase = damped * t
+        return (envelope * math.cos(phase),
+                envelope * (t if phase == 0.0 else math.sin(phase) / damped))
+    mu = math.sqrt(-damped_squared)
+    slow = math.exp(-(decay - mu) * t)
+    growth = 2.0 * mu * t
+    return (slow * 0.5 * (1.0 + math.exp(-growth)),
+            slow * (t if growth < 1e-12 else -t * math.expm1(-growth) / growth))
+
+
 @njit(error_model="numpy", cache=True)
 def step_and_ramp(time, omega, zeta, step, ramp):
     """Unit step response s(t) and unit ramp response r(t) of omega^2/(s^2 + 2 zeta omega s +
     omega^2) from rest, into ``step`` and ``ramp``, for any damping ratio ``zeta`` > 0.
 
     Each is its particular solution plus the free response that starts it at rest,
-    x_free(X_0, V_0) = e^{-zeta omega t} [X_0 C + (V_0 + zeta omega X_0) S] with C = cos, S =
-    sin(omega_d t)/omega_d (cosh and sinh/mu past critical damping, written with the slow root
-    factored out so that nothing overflows): s = 1 + x_free(-1, 0) and, with the lag
-    2 zeta/omega, r = t - lag + x_free(lag, -1).
+    x_free(X_0, V_0) = e^{-zeta omega t} [X_0 C + (V_0 + zeta omega X_0) S] with C and S of
+    :func:`_free_parts`: s = 1 + x_free(-1, 0) and, with the lag 2 zeta/omega,
+    r = t - lag + x_free(lag, -1).
+
+    (C, S) obey d/dt (C, S) = (-zeta omega C - omega_d^2 S, C - zeta omega S), so on uniformly
+    spaced ``time`` (the impedance test's records) one sample follows the last by that
+    equation's exact transition over the spacing h, [[C(h), -omega_d^2 S(h)], [S(h), C(h)]]:
+    a few products a sample instead of an exponential and a sine, evaluated in closed form
+    again every ``RESYNC`` samples. Unevenly spaced times are evaluated in closed form.
     """
     decay = zeta * omega
     lag = 2.0 * zeta / omega
     damped_squared = omega * omega * (1.0 - zeta * zeta)
+    spacing = time[1] - time[0] if time.size > 1 else 0.0
+    uniform = spacing > 0.0
+    for i in range(2, time.size):
+        if abs((time[i] - time[i - 1]) - spacing) > 1e-9 * spacing:
+            uniform = False
+            break
+    if uniform:
+        hold_cos, hold_sin = _free_parts(spacing, decay, damped_squared)
+        hold_coupling = -damped_squared * hold_sin
+    cos_part = sin_part = 0.0
     for i in range(time.size):
         t = time[i]
-        if damped_squared > 0.0:
-            damped = math.sqrt(damped_squared)
-            envelope = math.exp(-decay * t)
-            phase = damped * t
-            cos_part = envelope * math.cos(phase)
-            sin_part = envelope * (t if phase == 0.0 else math.sin(phase) / damped)
+        if not uniform or i % RESYNC == 0:
+            cos_part, sin_part = _free_parts(t, decay, damped_squared)
         else:
-            mu = math.sqrt(-damped_squared)
-            slow = math.exp(-(decay - mu) * t)
-            growth = 2.0 * mu * t
-            cos_part = slow * 0.5 * (1.0 + math.exp(-growth))
-            sin_part = slow * (t if growth < 1e-12 else -t * math.expm1(-growth) / growth)
+            cos_part, sin_part = (hold_cos * cos_part + hold_coupling * sin_part,
+                                  hold_sin * cos_part + hold_cos * sin_part)
         step[i] = 1.0 - cos_part - decay * sin_part
         ramp[i] = t - lag + lag * cos_part + (decay * lag - 1.0) * sin_part
 
