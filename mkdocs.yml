@@ -1,7 +1,7 @@
 # The documentation site: the pages of docs/, the README as its start, figures drawn by the
 # build from phact's own runs, the tutorials executed with their outputs, and an API
 # reference generated from the docstrings (mkdocstrings, read statically by griffe).
-# Build it with `mkdocs build --strict` (pip install -e ".[docs]"); tests/test_docs_site.py
+# Build it with `mkdocs build --strict` (pip install -e ".[docs]"); tests/system/test_docs_site.py
 # does, and opens every page in Chromium. docs/architecture.md ("The documentation site")
 # says what each hook does.
 site_name: phact

@@ -17,7 +17,7 @@ thesis value, fractions (discharge coefficients, the damper opening) uniformly i
 * a failure: a non-finite figure in a run that says ``ok``, a status phact does not name, an
   exception other than phact's errors (a crash), or a batch past ``--hang-after`` seconds.
 
-The script exits 1 if any run fails. ``tests/test_stress_sample.py`` runs 100 seeded sets of
+The script exits 1 if any run fails. ``tests/system/test_stress_sample.py`` runs 100 seeded sets of
 it in every test run; the figures of the full run are in docs/reliability.md.
 """
 

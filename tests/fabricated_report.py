@@ -1,8 +1,8 @@
 """A report built from fabricated reproductions in a second: every status, every origin, the
 hardware's observations of two sets, a narrow figure and one wider than any window.
 
-The page tests (tests/test_report_page.py) and the browser test (tests/test_report_browser.py)
-read it; nothing is simulated.
+The page tests (tests/unit/test_report_page.py) and the browser test
+(tests/system/test_report_browser.py) read it; nothing is simulated.
 """
 
 from __future__ import annotations

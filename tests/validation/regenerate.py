@@ -6,10 +6,10 @@
 One trace per example scenario (``examples/*.toml``): its first ``TRACE_SPAN`` seconds,
 sampled every ``TRACE_SPAN / TRACE_SAMPLES`` s, integrated by ``ScipyReference`` (LSODA,
 rtol 1e-9, the guards' events located by root finding), with its provenance in the file's
-comment lines. ``tests/test_validation_traces.py`` compares every test run against them. Run
-this only on purpose, after a change to the model that is meant to change its trajectories;
-the table it prints (each channel's largest change, as a fraction of its range over the trace)
-is what to quote in the commit message.
+comment lines. ``tests/integration/test_validation_traces.py`` compares every test run against
+them. Run this only on purpose, after a change to the model that is meant to change its
+trajectories; the table it prints (each channel's largest change, as a fraction of its range
+over the trace) is what to quote in the commit message.
 """
 
 from __future__ import annotations

@@ -41,7 +41,7 @@ from phact.errors import ParameterError
 
 # phact.parameters.THESIS_SET written out: importing phact.parameters for a default would cost
 # every command, `phact --help` too, the parameter stack's start (pint, numba);
-# tests/test_cli_imports.py checks that the two agree.
+# tests/system/test_cli_imports.py checks that the two agree.
 THESIS_SET = "thesis1983"
 
 if TYPE_CHECKING:

@@ -17,7 +17,7 @@ are in ``csource/phact_kernels.h``.
 
 numba keeps a cfunc's LLVM module in a private attribute (``_library._final_module``): the
 numba versions this is known to work with are pinned in ``pyproject.toml`` and checked here,
-and ``tests/test_fmu_native.py`` builds and runs the result.
+and ``tests/system/test_fmu_native.py`` builds and runs the result.
 """
 
 from __future__ import annotations

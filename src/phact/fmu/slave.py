@@ -35,7 +35,7 @@ environment's site-packages."""
 # A host that is not Python (Simulink, OpenModelica) runs the FMU in an embedded interpreter,
 # which pythonfmu finalizes when it unloads the FMU. The garbage collection of that
 # finalization can crash in scipy's extension modules (numba and phact import scipy), a known
-# fault of scipy in embedded interpreters: about one exit in three here, tests/fmi_host.c.
+# fault of scipy in embedded interpreters: about one exit in three here, tests/system/fmi_host.c.
 # Freezing the collector at exit skips that collection (the process frees what is left).
 atexit.register(gc.freeze)
 

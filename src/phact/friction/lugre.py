@@ -126,7 +126,7 @@ class LuGreFriction(Friction):
         carries the Stribeck level while sliding): RK4 needs it inside its stability interval
         (h lambda < 2.78), not resolved, so at 5 steps per time scale it counts at a tenth
         (h lambda = 2 at ``speed``). On Fig. 3-14 a step three times the default's gives the
-        same limit cycle to 0.1 % (tests/test_chapter6_friction.py)."""
+        same limit cycle to 0.1 % (tests/integration/test_chapter6_friction.py)."""
         ratio = (speed / self.stribeck_velocity) ** self.exponent
         level = max(slip + (stiction - slip) * math.exp(-ratio), 1e-3 * stiction, 1e-9)
         return max(math.sqrt(self.bristle_stiffness / moving_mass),

@@ -47,8 +47,8 @@ def line_filling_rate(params: ActuatorParameters) -> float:
     as the ratio nears 1), so the integrator cannot take it exactly: a blocked ram driven to
     one side brings its supply-side segment to the supply through it, and RK4's error there
     grows with the step. Read at 0.8 it keeps the immobilized rig's steady force (f_out of
-    Fig. 3-12) within 0.4 % of the tight reference (``tests/test_lines.py``), where the wave
-    limit alone (1.6 ms on the rig set) left it 6 % low."""
+    Fig. 3-12) within 0.4 % of the tight reference (``tests/integration/test_lines.py``), where
+    the wave limit alone (1.6 ms on the rig set) left it 6 % low."""
     volume, exponent = params.line.valve_end()
     if volume <= 0.0:
         return 0.0

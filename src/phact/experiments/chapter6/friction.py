@@ -61,7 +61,8 @@ LAWS = ("coulomb", "stribeck", "lugre")
 LUGRE_STEP = 2e-5
 """s: the RK4 step of the LuGre runs, a third of the default's size (which resolves the
 bristles' relaxation at the reference velocity v* = 2.9 m/s, ten times faster than these runs
-move); the limit cycle is the same to four digits at 5 us (tests/test_chapter6_friction.py)."""
+move); the limit cycle is the same to four digits at 5 us
+(tests/integration/test_chapter6_friction.py)."""
 
 
 def laws_for(actuator: ActuatorParameters, payload: float = PAYLOAD) -> dict[str, Friction]:

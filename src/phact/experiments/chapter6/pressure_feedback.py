@@ -44,8 +44,8 @@ KEY = "pressure_feedback"
 PRESSURE_GAIN = 0.3
 """k_p = K_aK_p P*/I*, the dimensionless transient-pressure gain measured: on eqs. 4.3-4.5 it
 lifts Fig. 3-14's dominant damping ratio from 0.07 to 0.14 (0.33 at k_p = 1,
-tests/test_chapter6_sensors.py); on the rig set it is just below the gain at which the rig's
-high-frequency mode (its lines, the force loop's limit of Sec. 4.4.2) goes unstable."""
+tests/integration/test_chapter6_sensors.py); on the rig set it is just below the gain at which
+the rig's high-frequency mode (its lines, the force loop's limit of Sec. 4.4.2) goes unstable."""
 GAIN_SEARCH = (0.01, 30.0)
 """The k_p searched for the largest stable transient-pressure gain at the compliant end."""
 CORNER = 1.0

@@ -51,7 +51,7 @@ HOLD_OFFSET = convert(1.0, "in", "m")
 from the set-point of a 300 lbf/ft, 5 lbf s/ft law at 1 mA/lbf, then let go."""
 
 ENERGY_TOLERANCE = 1e-3
-"""J: the trapezoid rule's error on the recorded power (tests/test_port_energy.py)."""
+"""J: the trapezoid rule's error on the recorded power (tests/integration/test_port_energy.py)."""
 
 
 @dataclass(frozen=True)
