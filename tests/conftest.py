@@ -1,5 +1,6 @@
 """Shared fixtures (the thesis's parameter set and payload), the lookup of a metric, the
-command line's checks, and the headless browser the page tests drive."""
+command line's checks, and the headless browser the page tests drive; the tiers (unit,
+integration, system) and their time limits are tests/tiers.py's, a plugin of this file."""
 
 from __future__ import annotations
 
@@ -12,12 +13,18 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+import tiers
 from typer.testing import CliRunner, Result
 
 from phact.cli import EXIT_USER_ERROR, app
 from phact.experiments.base import Metric, Reproduction
 from phact.loads import RigidPayload
 from phact.parameters import ActuatorParameters, load_parameter_set, load_payload
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    # tiers is imported above phact, so that it counts phact's imports too (tests/tiers.py).
+    config.pluginmanager.register(tiers, "phact-tiers")
 
 
 @pytest.fixture(scope="session")

@@ -291,6 +291,7 @@ def test_fig5_1_metrics_and_plot(tmp_path):
     assert plot_fig5_1(rep, tmp_path / "fig5_1.png").read_bytes()[:8] == PNG
 
 
+@pytest.mark.slow
 def test_fig5_2_against_eq_5_3_and_the_thesis(fig5_2, tmp_path):
     natural = metric(fig5_2, "stiffness.natural_centred")
     assert natural.ours_in_thesis_unit == pytest.approx(648.0, rel=1e-4)

@@ -337,6 +337,7 @@ def test_ctrl_c_while_phact_imports_exits_130_with_one_line():
         "interrupted: phact was starting; nothing was done"]
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(os.name != "posix", reason="SIGINT to a child is POSIX")
 def test_a_real_ctrl_c_at_any_moment_is_one_line_and_130(tmp_path):
     """Sent as phact starts (during its imports, or just after): the outcome is the same."""
@@ -389,6 +390,7 @@ def test_a_checkpoint_folder_holding_a_users_files_is_never_deleted(tmp_path,
     assert not (tmp_path / "s.csv").exists()
 
 
+@pytest.mark.slow
 def test_a_name_that_is_mathtext_is_a_plain_title(tmp_path):
     """A scenario's name titles its figure as plain text: matplotlib's mathtext parser raised
     on it (after the CSV was written)."""

@@ -20,7 +20,7 @@ from phact.simulation import InitialState, Simulation
 from phact.valves import PressureControlValve
 
 
-@pytest.mark.parametrize("ratio", [10.0, 0.2])
+@pytest.mark.parametrize("ratio", [pytest.param(10.0, marks=pytest.mark.slow), 0.2])
 def test_lead_lag_kernels_realise_the_transfer_function(ratio) -> None:
     """The force error e = sin(w t) through the controller's own kernels: at the centre
     frequency sqrt(f_z f_p) the steady output leads by asin((a - 1)/(a + 1)) with gain sqrt(a)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import re
 
+import pytest
 from numba import njit
 
 from phact import system
@@ -78,6 +79,7 @@ def test_a_copy_is_cached_apart_under_a_fingerprint_of_what_it_reaches(tmp_path,
     assert edited(1.0) == 4.0  # compiled again, not the stale copy loaded
 
 
+@pytest.mark.slow
 def test_the_generated_system_is_the_same_in_every_process() -> None:
     """The compiled system is cached by a fingerprint of its source: a source that depended
     on string hashing (set order, different in every process) would compile afresh in each.

@@ -36,6 +36,7 @@ def test_both_models_give_the_same_map_on_the_thesis_set(cli_json):
     assert cli_json(["zwidth", "thesis1983", *GAIN])["model"] == "linear"
 
 
+@pytest.mark.slow
 def test_the_rig_set_gets_the_compiled_port_damped_at_its_lines_resonance(cli_json):
     """The rig set's parts need the compiled system's port. Its force-controlled port's least
     resistance is at the lines' resonance near 202 Hz (docs/chapter6.md), within a few N s/m of

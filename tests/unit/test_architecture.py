@@ -99,6 +99,7 @@ def _borrowed(module: str, path: Path) -> list[str]:
     return problems
 
 
+@pytest.mark.slow
 def test_no_module_borrows_another_modules_private_names() -> None:
     problems = [p for name, path in MODULES.items() for p in _borrowed(name, path)]
     assert not problems, "private names used outside their module:\n" + "\n".join(problems)

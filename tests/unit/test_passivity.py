@@ -104,6 +104,7 @@ def test_bad_sampling_is_named():
         force_source_port(0.0, 1.0)
 
 
+@pytest.mark.slow
 def test_zwidth_command_matches_the_library(cli_json, table, tmp_path):
     plot = tmp_path / "z.png"
     doc = cli_json(["zwidth", "thesis1983_linear", "--case", "no_damper", "--force-gain",

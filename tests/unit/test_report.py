@@ -150,6 +150,7 @@ def test_thesis_units_beside_dimensional_si_metrics():
 # ----- metrics.json ---------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_metrics_json_has_required_keys_null_and_no_nan(report):
     _, _, files = report
     text = files.metrics.read_text()
@@ -177,6 +178,7 @@ def test_metrics_json_scrubs_nan_in_every_field(tmp_path):
 # ----- index.html and figures -----------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_every_figure_is_a_png_linked_from_the_html(report, fabricated):
     folder, _, files = report
     html = files.index.read_text()
@@ -187,6 +189,7 @@ def test_every_figure_is_a_png_linked_from_the_html(report, fabricated):
     assert sorted(p.name for p in files.figures) == sorted(f"{e.key}.png" for e, _ in fabricated)
 
 
+@pytest.mark.slow
 def test_html_has_the_comparison_columns_and_flags(report):
     _, _, files = report
     html = files.index.read_text()
