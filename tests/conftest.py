@@ -81,8 +81,21 @@ def _from_record(record: dict) -> Metric:
 # ----- the command line ---------------------------------------------------------------------
 
 
+FOLDED = 80
+"""A line this long with no space in it is a word rich folded (a long path, 80 columns when
+the output is no terminal): the next line goes on with the same word."""
+
+
 def _flat(text: str) -> str:
-    return " ".join(text.split())
+    words: list[str] = []
+    folded = False
+    for line in text.splitlines():
+        if folded and words and line.strip():
+            words[-1] += line.strip()
+        else:
+            words.append(line)
+        folded = len(line) >= FOLDED and " " not in line.strip()
+    return " ".join(" ".join(words).split())
 
 
 def _assert_user_error(result: Result, *expected: str) -> None:
@@ -103,7 +116,8 @@ def _cli_json(args: Sequence[str]) -> dict[str, Any]:
 
 @pytest.fixture(scope="session")
 def flat() -> Callable[[str], str]:
-    """Output with rich's line wrapping undone: ``flat(result.stdout)``."""
+    """Output with rich's line wrapping undone, a folded word made whole again:
+    ``flat(result.stdout)``."""
     return _flat
 
 

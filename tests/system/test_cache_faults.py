@@ -46,9 +46,16 @@ _PROBE = textwrap.dedent(
 )
 
 
+def _environment(cache: Path) -> dict[str, str]:
+    """This environment with ``cache`` as PHACT_CACHE_DIR and numba's files in it, beside the
+    generated modules (where phact puts them unless NUMBA_CACHE_DIR sends them elsewhere)."""
+    env = {key: value for key, value in os.environ.items() if key != "NUMBA_CACHE_DIR"}
+    return {**env, "PHACT_CACHE_DIR": str(cache)}
+
+
 def _probe(cache: Path) -> tuple[list[str], str]:
     """Run the probe with ``cache`` as PHACT_CACHE_DIR: (its stdout lines, stderr)."""
-    env = {**os.environ, "PHACT_CACHE_DIR": str(cache)}
+    env = _environment(cache)
     done = subprocess.run([sys.executable, "-c", _PROBE], env=env, capture_output=True,
                           text=True, timeout=300)
     assert done.returncode == 0, done.stderr
@@ -57,7 +64,7 @@ def _probe(cache: Path) -> tuple[list[str], str]:
 
 
 def test_two_processes_compiling_at_once_on_an_empty_cache_agree_quietly(tmp_path) -> None:
-    env = {**os.environ, "PHACT_CACHE_DIR": str(tmp_path / "cache")}
+    env = _environment(tmp_path / "cache")
     both = [subprocess.Popen([sys.executable, "-c", _PROBE], env=env, stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True) for _ in range(2)]
     for process in both:
@@ -140,7 +147,7 @@ _SYSTEM = textwrap.dedent(
 @pytest.mark.slow
 def test_the_whole_system_with_every_cache_file_truncated_runs_the_same(tmp_path) -> None:
     code = _SYSTEM.format(path=str(ROOT / "examples" / "closed_loop_position_step.toml"))
-    env = {**os.environ, "PHACT_CACHE_DIR": str(tmp_path / "cache")}
+    env = _environment(tmp_path / "cache")
 
     def run() -> list[str]:
         done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
