@@ -20,7 +20,8 @@ Two rules, checked on every run (a breach fails the test, naming it and its time
   test does) and what the first imports of modules cost (paid by whichever test of a process
   needs them first). CPU time does not grow on a busy machine; wall-clock time does not grow
   with threads; so a loaded machine or a cold cache does not fail a fast test, and the
-  check is the same whichever tests run with it. Not checked under ``--pdb`` or ``--trace``.
+  check is the same whichever tests run with it (a test that only waits is not caught).
+  Not checked under ``--pdb`` or ``--trace``.
 - A unit test compiles nothing: numba's compiler (compiling, or loading from the cache) is
   not entered while it runs.
 
@@ -54,9 +55,10 @@ _MAIN = threading.main_thread()
 
 
 def _cpu() -> float:
-    """CPU seconds of this process, its threads and the subprocesses it has waited for."""
+    """CPU seconds of this process, its threads and the subprocesses it has waited for (those in
+    clock ticks, os.times's)."""
     times = os.times()
-    return times.user + times.system + times.children_user + times.children_system
+    return time.process_time() + times.children_user + times.children_system
 
 
 class _Uncharged:
@@ -226,6 +228,7 @@ def _breach(item: pytest.Item) -> str | None:
     took = min(wall, cpu)
     if took <= limit:
         return None
+    a_tier = f"an {tier_of}" if tier_of == "integration" else f"a {tier_of}"
     return (f"took {took:.2f} s (wall {wall:.2f} s, CPU {cpu:.2f} s, without compiling and "
-            f"first imports), over the {limit:g} s a {tier_of} test may take "
-            f"({LIMIT_ENV} to change it): make it cheaper, or move it to tests/system")
+            f"first imports), over the {limit:g} s {a_tier} test may take ({LIMIT_ENV} to "
+            "change it): make it cheaper, or move it to tests/system")
