@@ -1,5 +1,6 @@
 """Shared fixtures (the thesis's parameter set and payload), the lookup of a metric, the
-command line's checks, and the headless browser the page tests drive."""
+command line's checks, and the headless browser the page tests drive; the tiers (unit,
+integration, system) and their time limits are tests/tiers.py's, a plugin of this file."""
 
 from __future__ import annotations
 
@@ -12,12 +13,18 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+import tiers
 from typer.testing import CliRunner, Result
 
 from phact.cli import EXIT_USER_ERROR, app
 from phact.experiments.base import Metric, Reproduction
 from phact.loads import RigidPayload
 from phact.parameters import ActuatorParameters, load_parameter_set, load_payload
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    # tiers is imported above phact, so that it counts phact's imports too (tests/tiers.py).
+    config.pluginmanager.register(tiers, "phact-tiers")
 
 
 @pytest.fixture(scope="session")
@@ -74,8 +81,21 @@ def _from_record(record: dict) -> Metric:
 # ----- the command line ---------------------------------------------------------------------
 
 
+FOLDED = 80
+"""A line this long with no space in it is a word rich folded (a long path, 80 columns when
+the output is no terminal): the next line goes on with the same word."""
+
+
 def _flat(text: str) -> str:
-    return " ".join(text.split())
+    words: list[str] = []
+    folded = False
+    for line in text.splitlines():
+        if folded and words and line.strip():
+            words[-1] += line.strip()
+        else:
+            words.append(line)
+        folded = len(line) >= FOLDED and " " not in line.strip()
+    return " ".join(" ".join(words).split())
 
 
 def _assert_user_error(result: Result, *expected: str) -> None:
@@ -96,7 +116,8 @@ def _cli_json(args: Sequence[str]) -> dict[str, Any]:
 
 @pytest.fixture(scope="session")
 def flat() -> Callable[[str], str]:
-    """Output with rich's line wrapping undone: ``flat(result.stdout)``."""
+    """Output with rich's line wrapping undone, a folded word made whole again:
+    ``flat(result.stdout)``."""
     return _flat
 
 
