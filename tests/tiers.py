@@ -165,6 +165,17 @@ def tier(item: pytest.Item) -> str:
     return folder
 
 
+TIER_ORDER = {"unit": 0, "system": 1, "integration": 2}
+"""The order the folders' tests run in (``pytest_collection_modifyitems``): a file's tests
+stay together and in their order, but for a unit file's slow tests, which follow the unit
+tier."""
+
+
+def _folder_tier(item: pytest.Item) -> str:
+    path = Path(item.path)
+    return path.relative_to(TESTS).parts[0] if path.is_relative_to(TESTS) else "system"
+
+
 @pytest.hookimpl(tryfirst=True)
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     for item in items:
@@ -172,7 +183,12 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
         item.add_marker(item.stash[_TIER])
         if item.stash[_TIER] == "system":
             item.add_marker("slow")
-    items.sort(key=lambda item: item.stash[_TIER] != "unit")  # stable: the rest as collected
+    # Stable, so each folder keeps its collected order. The unit tier first (a unit test that
+    # reached compiled code must be the first to load it, or the rule above cannot see
+    # it), then the system tier, the longest files, so that under xdist the many short
+    # integration files even out the workers at the end rather than a long file alone.
+    items.sort(key=lambda item: (TIER_ORDER[_folder_tier(item)],
+                                 item.stash[_TIER] != _folder_tier(item) == "unit"))
 
 
 _LIMIT = pytest.StashKey["float | None"]()
