@@ -57,6 +57,9 @@ def test_a_copy_is_cached_apart_under_a_fingerprint_of_what_it_reaches(tmp_path,
         "from numba import njit\nfrom callee_module import callee\n"
         "@njit(error_model='numpy')\ndef kernel(x):\n    return callee(x) + 1.0\n")
     monkeypatch.syspath_prepend(str(tmp_path))
+    # The edit below keeps the callee's size within the same second: a bytecode file written
+    # by the first import would be taken for the edited source, so none is written.
+    monkeypatch.setattr(sys, "dont_write_bytecode", True)
     monkeypatch.setattr(kernel_cache, "cache_dir", lambda: tmp_path / "cache")
 
     def copy_of_kernel():
