@@ -8,8 +8,9 @@ build; the tutorial notebooks of docs/tutorials too). A test marked ``slow`` (or
 beside the fast tests of its subject is of the system tier wherever it is. conftest.py marks
 every test with its tier (``-m unit``, ``-m integration``, ``-m system``; a system test is
 marked ``slow`` too, so ``-m "not slow"`` is the fast two tiers) and runs the unit tier
-first, so that a process runs its unit tests before anything has loaded compiled code (the
-rest as collected: a file's tests together, so that its module fixtures are made once).
+first, so that a process runs its unit tests before anything has loaded compiled code, then
+the system tier's files (the longest) and the integration tier's, each folder as collected
+(a file's tests together, so that its module fixtures are made once).
 
 Two rules, checked on every run (a breach fails the test, naming it and its time):
 

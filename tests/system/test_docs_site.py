@@ -19,7 +19,6 @@ import importlib.util
 import json
 import os
 import re
-import shutil
 import socketserver
 import subprocess
 import sys
@@ -27,6 +26,7 @@ import threading
 from pathlib import Path
 
 import pytest
+from conftest import chromium as _chromium
 
 ROOT = Path(__file__).resolve().parents[2]
 HOOKS = ROOT / "docs" / "hooks"
@@ -322,25 +322,6 @@ def test_the_api_pages_show_no_raw_rest_markup(site):
 
 
 # --- in a browser -----------------------------------------------------------------------
-
-def _chromium() -> str:
-    found = os.environ.get("PHACT_CHROMIUM") or shutil.which("chromium") \
-        or shutil.which("chromium-browser")
-    required = os.environ.get("PHACT_REQUIRE_BROWSER") == "1"
-    fix = ("needs Debian's chromium for the browser test: apt-get update && apt-get install "
-           "-y chromium (or PHACT_CHROMIUM=/path/to/chromium); .ci/run installs it")
-    if found is None:
-        if required:
-            pytest.fail(f"PHACT_REQUIRE_BROWSER=1 but no chromium: {fix}")
-        pytest.skip(fix)
-    try:
-        import playwright.sync_api  # noqa: F401
-    except ImportError:
-        message = 'needs Playwright for Python: pip install -e ".[test]"'
-        if required:
-            pytest.fail(f"PHACT_REQUIRE_BROWSER=1 but {message}")
-        pytest.skip(message)
-    return found
 
 
 class _Quiet(http.server.SimpleHTTPRequestHandler):
