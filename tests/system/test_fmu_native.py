@@ -43,7 +43,8 @@ HOLD = "impedance_hold_mass"
 """Fig. 5-6's held mass, released 1 in from its set-point: the ram moves 35 mm, and the FMU
 has every kind of tunable parameter (K_x, K_v, K_aK_F, x_set and v_set, the payload's mass)
 and of input (set-points, an external force)."""
-HEADERS = Path(__file__).resolve().parents[2] / "src/phact/fmu/csource/reference_fmus/include"
+HEADERS = (Path(__file__).resolve().parents[2]
+           / "src/phact/fmu/csource/vendor/reference_fmus/include")
 LBF_PER_FT = 4.4482216152605 / 0.3048
 
 

@@ -71,6 +71,12 @@ def test_an_installed_wheel_renders_the_errata_page_and_lists_installed_plugins(
         errata = archive.read("phact/report/thesis-errata.md").decode()
     assert errata == (ROOT / "docs" / "thesis-errata.md").read_text()
     assert "phact/parameters/sets/thesis1983.toml" in shipped
+    # The native FMU's C: phact's own and the vendored Reference-FMUs layer it compiles with.
+    vendored = "vendor/reference_fmus"
+    for name in (f"{vendored}/src/fmi2Functions.c", f"{vendored}/src/fmi3Functions.c",
+                 f"{vendored}/src/cosimulation.c", f"{vendored}/include/fmi3Functions.h",
+                 f"{vendored}/LICENSE.txt", "phact_model.c", "numba_stand_ins.c"):
+        assert f"phact/fmu/csource/{name}" in shipped, name
 
     # The walkthrough's component as an installed distribution with an entry point.
     package = tmp_path / "pushes"

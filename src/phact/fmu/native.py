@@ -6,7 +6,7 @@ its FMU off it (``phact.fmu.native_model``), and links into one shared library:
 - the compiled system's machine code (``phact.fmu.machine_code``; cached on disk beside the
   compiled kernels, since it depends only on them);
 - the FMI layer: the Modelica Association's Reference-FMUs framework
-  (``csource/reference_fmus``, BSD-2-Clause, its patch in ``csource/README.md``) around
+  (``csource/vendor/reference_fmus``, BSD-2-Clause, its patch in ``csource/README.md``) around
   ``csource/phact_model.c``, and the stand-ins of ``csource/numba_stand_ins.c``;
 - the FMU's data (``phact.fmu.c_source``: numbers and escaped names only).
 
@@ -51,9 +51,10 @@ __all__ = ["FMI_VERSIONS", "build_native_fmu", "native_identifier", "platform_fo
 
 FMI_VERSIONS = (2, 3)
 
-_C_SOURCES = ("reference_fmus/src/fmi{version}Functions.c", "reference_fmus/src/cosimulation.c",
+_C_SOURCES = ("vendor/reference_fmus/src/fmi{version}Functions.c",
+              "vendor/reference_fmus/src/cosimulation.c",
               "phact_model.c", "numba_stand_ins.c")
-_LICENSE = "reference_fmus/LICENSE.txt"
+_LICENSE = "vendor/reference_fmus/LICENSE.txt"
 _EXPORTS = "{ global: fmi2*; fmi3*; local: *; };\n"
 
 
@@ -155,7 +156,7 @@ def _compile(compiler: list[str], folder: Path, identifier: str, fmi_version: in
     command = [
         *compiler, "-shared", "-fPIC", "-O2", "-std=gnu11", "-fvisibility=hidden",
         f"-DFMI_VERSION={fmi_version}", "-DDISABLE_PREFIX",
-        f"-I{folder}", f"-I{source}", f"-I{source / 'reference_fmus' / 'include'}",
+        f"-I{folder}", f"-I{source}", f"-I{source / 'vendor' / 'reference_fmus' / 'include'}",
         *(str(source / s.format(version=fmi_version)) for s in _C_SOURCES),
         str(folder / "phact_data.c"), str(folder / "phact_kernels.o"),
         "-o", str(library), "-lm", "-Wl,-z,defs", f"-Wl,--version-script={folder / 'exports.map'}",

@@ -1,4 +1,4 @@
-/* The configuration of the Reference-FMUs framework (reference_fmus/) for phact's native
+/* The configuration of the Reference-FMUs framework (vendor/reference_fmus/) for phact's native
  * FMU: one model, phact_model.c, whose sizes and data phact fmu generates at build time
  * (phact_sizes.h, phact_data.c: numbers and value references only, never user text). */
 #ifndef config_h

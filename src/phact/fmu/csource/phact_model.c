@@ -1,4 +1,4 @@
-/* phact's actuator as the model of the Reference-FMUs framework (reference_fmus/), for FMI
+/* phact's actuator as the model of the Reference-FMUs framework (vendor/reference_fmus/), for FMI
  * 2.0 and 3.0, Co-Simulation and Model Exchange.
  *
  * The physics is not here: every number comes from phact's compiled system (phact_kernels.h,
