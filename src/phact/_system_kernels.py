@@ -17,45 +17,30 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from phact import slot_table
 from phact.elements.chamber import leakage_flow
 from phact.elements.damper import damper_force
 from phact.model import actuator as model
 
-# The layout block of the parameter array, after the actuator's own parameters.
+# The layout block of the parameter array, after the actuator's own parameters: where each
+# entry sits comes from the slot table (``phact.slot_table``), which ``phact.system`` adds to
+# this module's dependencies, so that a changed table compiles the system afresh.
 LAYOUT_AT = model.N_PARAMETERS
-LOAD_KIND = LAYOUT_AT
-LOAD_AT = LAYOUT_AT + 1
-LOAD_STATES_AT = LAYOUT_AT + 2
-LOCKED = LAYOUT_AT + 3
-CONTROLLER_KIND = LAYOUT_AT + 4
-CONTROLLER_AT = LAYOUT_AT + 5
-CONTROLLER_STATES_AT = LAYOUT_AT + 6
-SIGNAL_KIND = LAYOUT_AT + 7
-SIGNAL_AT = LAYOUT_AT + 8
-N_STATES = LAYOUT_AT + 9
-VALVE_KIND = LAYOUT_AT + 10
-VALVE_AT = LAYOUT_AT + 11
-VALVE_STATES_AT = LAYOUT_AT + 12
-ORIFICE_KIND = LAYOUT_AT + 13
-ORIFICE_AT = LAYOUT_AT + 14
-CHAMBER_KIND = LAYOUT_AT + 15
-CHAMBER_AT = LAYOUT_AT + 16
-CHAMBER_STATES_AT = LAYOUT_AT + 17
-LINE_KIND = LAYOUT_AT + 18
-LINE_AT = LAYOUT_AT + 19
-LINE_STATES_AT = LAYOUT_AT + 20
-SUPPLY_KIND = LAYOUT_AT + 21
-SUPPLY_AT = LAYOUT_AT + 22
-SUPPLY_STATES_AT = LAYOUT_AT + 23
-FRICTION_KIND = LAYOUT_AT + 24
-FRICTION_AT = LAYOUT_AT + 25
-FRICTION_STATES_AT = LAYOUT_AT + 26
-FRICTION_STICKS = LAYOUT_AT + 27
-DAMPER_KIND = LAYOUT_AT + 28
-DAMPER_AT = LAYOUT_AT + 29
-DAMPER_STATES_AT = LAYOUT_AT + 30
-THESIS_COMPOSITION = LAYOUT_AT + 31  # 1.0: the thesis's own composition (``phact.system``)
-N_LAYOUT = 32
+N_LAYOUT = slot_table.N_LAYOUT
+LOAD_KIND, LOAD_AT, LOAD_STATES_AT, LOCKED = slot_table.layout_of("load", LAYOUT_AT)
+CONTROLLER_KIND, CONTROLLER_AT, CONTROLLER_STATES_AT, _ = slot_table.layout_of("control", LAYOUT_AT)
+SIGNAL_KIND, SIGNAL_AT, _, _ = slot_table.layout_of("signal", LAYOUT_AT)
+VALVE_KIND, VALVE_AT, VALVE_STATES_AT, _ = slot_table.layout_of("valve", LAYOUT_AT)
+ORIFICE_KIND, ORIFICE_AT, _, _ = slot_table.layout_of("orifice", LAYOUT_AT)
+CHAMBER_KIND, CHAMBER_AT, CHAMBER_STATES_AT, _ = slot_table.layout_of("chamber", LAYOUT_AT)
+LINE_KIND, LINE_AT, LINE_STATES_AT, _ = slot_table.layout_of("line", LAYOUT_AT)
+SUPPLY_KIND, SUPPLY_AT, SUPPLY_STATES_AT, _ = slot_table.layout_of("supply", LAYOUT_AT)
+FRICTION_KIND, FRICTION_AT, FRICTION_STATES_AT, FRICTION_STICKS = slot_table.layout_of(
+    "friction", LAYOUT_AT)
+DAMPER_KIND, DAMPER_AT, DAMPER_STATES_AT, _ = slot_table.layout_of("damper", LAYOUT_AT)
+N_STATES = LAYOUT_AT + slot_table.LAYOUT_FIELDS.index("n_states")
+THESIS_COMPOSITION = LAYOUT_AT + slot_table.LAYOUT_FIELDS.index("thesis_composition")
+"""1.0 in a run's layout: the thesis's own composition (``phact.system``)."""
 N_BASE_OUTPUTS = 11
 N_GUARDS = 6
 

@@ -37,7 +37,7 @@ import phact.orifices
 import phact.signals
 import phact.supplies
 import phact.valves
-from phact import _system_kernels
+from phact import _system_kernels, slot_table
 from phact.components import (
     Component,
     Role,
@@ -72,6 +72,7 @@ __all__ = [
     "layout_vector",
     "n_states",
     "parameter_vector",
+    "slot_components",
     "specialized_system",
     "specializing",
     "state_parts",
@@ -217,13 +218,24 @@ def linear_parts(ps: np.ndarray) -> list[LinearPart | None]:
     return [linear_part(p) for p in ps]
 
 
+def slot_components(
+    actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller
+) -> dict[str, Component]:
+    """Each slot's component in a composition, in the slot table's order
+    (``phact.slot_table``): the scenario's load, controller and signal, the actuator's parts."""
+    held = {"load": load, "control": controller, "signal": controller.signal}
+    return {row.name: getattr(actuator, row.name) if row.part else held[row.name]
+            for row in slot_table.SLOT_TABLE}
+
+
 def state_parts(
     actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller
 ) -> tuple[Component, ...]:
     """The components with states of their own, in the order their states follow the
-    actuator's five: load, controller, valve, chamber, line, supply, friction, damper."""
-    return (load, controller, actuator.valve, actuator.chamber, actuator.line, actuator.supply,
-            actuator.friction, actuator.damper)
+    actuator's five (the slot table's): load, controller, valve, chamber, line, supply,
+    friction, damper."""
+    components = slot_components(actuator, load, controller)
+    return tuple(components[row.name] for row in slot_table.SLOT_TABLE if row.states)
 
 
 def n_states(
@@ -237,68 +249,29 @@ def n_states(
 def layout_vector(
     actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller
 ) -> np.ndarray:
-    """The layout block: each component's kind code and where its parameters and states start.
+    """The layout block (``phact.slot_table.LAYOUT_FIELDS``): each slot's kind code, where its
+    parameters start and, for a slot with states, where they start; the flag its kind
+    carries; then the composition's number of states and whether it is the thesis's own.
 
-    The component blocks follow the actuator's parameters and this block, in the order load,
-    controller, signal, valve, orifice, chamber, line, supply, friction, damper (see
-    :func:`parameter_vector`);
-    their states follow the actuator's in the order of :func:`state_parts`.
+    The slots' blocks follow the actuator's parameters and this block, and their states the
+    actuator's, in the slot table's order (see :func:`parameter_vector`, :func:`state_parts`).
     """
-    signal = controller.signal
-    load_at = LAYOUT_AT + N_LAYOUT
-    controller_at = load_at + load.parameters().size
-    signal_at = controller_at + controller.parameters().size
-    valve_at = signal_at + signal.parameters().size
-    orifice_at = valve_at + actuator.valve.parameters().size
-    chamber_at = orifice_at + actuator.orifice.parameters().size
-    line_at = chamber_at + actuator.chamber.parameters().size
-    supply_at = line_at + actuator.line.parameters().size
-    friction_at = supply_at + actuator.supply.parameters().size
-    damper_at = friction_at + actuator.friction.parameters().size
-    valve_states_at = model.N_STATES + load.N_STATES + controller.N_STATES
-    chamber_states_at = valve_states_at + actuator.valve.N_STATES
-    line_states_at = chamber_states_at + actuator.chamber.N_STATES
-    supply_states_at = line_states_at + actuator.line.N_STATES
-    layout = np.zeros(N_LAYOUT)
-    values = {
-        _system_kernels.LOAD_KIND: kind_code(type(load)),
-        _system_kernels.LOAD_AT: load_at,
-        _system_kernels.LOAD_STATES_AT: model.N_STATES,
-        _system_kernels.LOCKED: 1.0 if load.LOCKED else 0.0,
-        _system_kernels.CONTROLLER_KIND: kind_code(type(controller)),
-        _system_kernels.CONTROLLER_AT: controller_at,
-        _system_kernels.CONTROLLER_STATES_AT: model.N_STATES + load.N_STATES,
-        _system_kernels.SIGNAL_KIND: kind_code(type(signal)),
-        _system_kernels.SIGNAL_AT: signal_at,
-        _system_kernels.N_STATES: n_states(actuator, load, controller),
-        _system_kernels.VALVE_KIND: kind_code(type(actuator.valve)),
-        _system_kernels.VALVE_AT: valve_at,
-        _system_kernels.VALVE_STATES_AT: valve_states_at,
-        _system_kernels.ORIFICE_KIND: kind_code(type(actuator.orifice)),
-        _system_kernels.ORIFICE_AT: orifice_at,
-        _system_kernels.CHAMBER_KIND: kind_code(type(actuator.chamber)),
-        _system_kernels.CHAMBER_AT: chamber_at,
-        _system_kernels.CHAMBER_STATES_AT: chamber_states_at,
-        _system_kernels.LINE_KIND: kind_code(type(actuator.line)),
-        _system_kernels.LINE_AT: line_at,
-        _system_kernels.LINE_STATES_AT: line_states_at,
-        _system_kernels.SUPPLY_KIND: kind_code(type(actuator.supply)),
-        _system_kernels.SUPPLY_AT: supply_at,
-        _system_kernels.SUPPLY_STATES_AT: supply_states_at,
-        _system_kernels.FRICTION_KIND: kind_code(type(actuator.friction)),
-        _system_kernels.FRICTION_AT: friction_at,
-        _system_kernels.FRICTION_STATES_AT: supply_states_at + actuator.supply.N_STATES,
-        _system_kernels.FRICTION_STICKS: 1.0 if actuator.friction.STICKS else 0.0,
-        _system_kernels.DAMPER_KIND: kind_code(type(actuator.damper)),
-        _system_kernels.DAMPER_AT: damper_at,
-        _system_kernels.DAMPER_STATES_AT: (supply_states_at + actuator.supply.N_STATES
-                                           + actuator.friction.N_STATES),
-        _system_kernels.THESIS_COMPOSITION: 1.0 if is_thesis_composition(
-            actuator, load, controller) else 0.0,
-    }
-    for index, value in values.items():
-        layout[index - LAYOUT_AT] = value
-    return layout
+    values: dict[str, float] = {}
+    at, states_at = LAYOUT_AT + N_LAYOUT, model.N_STATES
+    components = slot_components(actuator, load, controller)
+    for row in slot_table.SLOT_TABLE:
+        component = components[row.name]
+        values[f"{row.name}.kind"] = kind_code(type(component))
+        values[f"{row.name}.at"] = at
+        at += component.parameters().size
+        if row.states:
+            values[f"{row.name}.states_at"] = states_at
+            states_at += component.N_STATES
+        if row.flag:
+            values[f"{row.name}.flag"] = 1.0 if getattr(component, row.flag) else 0.0
+    values["n_states"] = states_at
+    values["thesis_composition"] = float(is_thesis_composition(actuator, load, controller))
+    return np.array([values[field] for field in slot_table.LAYOUT_FIELDS], dtype=float)
 
 
 def is_thesis_composition(
@@ -306,8 +279,7 @@ def is_thesis_composition(
 ) -> bool:
     """Whether every part is of :data:`THESIS_COMPOSITION`'s kind (its exact class: a variant
     is another kind), so that the specialized kernels run it."""
-    parts = {"load": load, "control": controller, "signal": controller.signal,
-             **{name: getattr(actuator, name) for name in DEFAULT_PARTS}}
+    parts = slot_components(actuator, load, controller)
     return all(type(parts[slot]) is cls for slot, cls in THESIS_COMPOSITION.items())
 
 
@@ -316,21 +288,13 @@ def parameter_vector(
 ) -> np.ndarray:
     """[actuator | layout | load | controller | signal | valve | orifice | chamber | line |
     supply | friction | damper] as one SI array (the actuator block packed by
-    ``phact.model.actuator.pack_actuator``)."""
+    ``phact.model.actuator.pack_actuator``, the slots' blocks in the slot table's order)."""
+    components = slot_components(actuator, load, controller)
     return np.concatenate(
         [
             model.pack_actuator(actuator),
             layout_vector(actuator, load, controller),
-            load.parameters(),
-            controller.parameters(),
-            controller.signal.parameters(),
-            actuator.valve.parameters(),
-            actuator.orifice.parameters(),
-            actuator.chamber.parameters(),
-            actuator.line.parameters(),
-            actuator.supply.parameters(),
-            actuator.friction.parameters(),
-            actuator.damper.parameters(),
+            *(component.parameters() for component in components.values()),
         ]
     )
 
@@ -458,7 +422,7 @@ def _dispatchers_source(
 def _specialized_source() -> tuple[str, list[Path]]:
     """The system specialized to :data:`THESIS_COMPOSITION`, and the files it depends on."""
     source, kernels = _dispatchers_source(THESIS_COMPOSITION)
-    return source, kernel_files([*kernels, *vars(_system_kernels).values()])
+    return source, _dependencies(kernels)
 
 
 def _system_source() -> tuple[str, list[object]]:
@@ -466,11 +430,19 @@ def _system_source() -> tuple[str, list[object]]:
     return _dispatchers_source()
 
 
+def _dependencies(kernels: list[object]) -> list[Path]:
+    """The files the compiled system is built from: those of the kernels it reaches, and the
+    slot table its layout constants are read from (no compiled function names it)."""
+    files = {*kernel_files([*kernels, *vars(_system_kernels).values()]),
+             Path(slot_table.__file__).resolve()}
+    return sorted(files)
+
+
 def kernel_dependencies() -> list[Path]:
     """Source files the compiled system is built from: an edit to any of them recompiles it,
     an edit anywhere else (the report, the CLI, an analysis) does not."""
     _, kernels = _system_source()
-    return kernel_files([*kernels, *vars(_system_kernels).values()])
+    return _dependencies(kernels)
 
 
 def _kernels_of(module: object) -> SystemKernels:
@@ -482,7 +454,7 @@ def _kernels_of(module: object) -> SystemKernels:
 @cache
 def _compiled(version: int) -> SystemKernels:
     source, kernels = _system_source()
-    dependencies = kernel_files([*kernels, *vars(_system_kernels).values()])
+    dependencies = _dependencies(kernels)
     return _kernels_of(generate_module("system", source, dependencies))
 
 

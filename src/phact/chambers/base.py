@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import ClassVar
 
 from phact.components import Component, Role, Slot
+from phact.slot_table import slot_order
 
 __all__ = ["CHAMBER", "ChamberLaw"]
 
@@ -26,7 +27,7 @@ CHAMBER = Slot(
              "leak, piston_area, centre_volume, heat_capacity_ratio, average_pressure, density, "
              "gas_constant, temperature, states, parameters", "()", rates=True),
     ),
-    order=5,
+    order=slot_order("chamber"),
 )
 
 

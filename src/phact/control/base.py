@@ -20,6 +20,7 @@ from typing import ClassVar
 from numba import njit
 
 from phact.components import Component, Role, Slot
+from phact.slot_table import slot_order
 from phact.validation import non_negative, positive
 
 __all__ = [
@@ -44,7 +45,7 @@ CONTROLLER = Slot(
         # negative for none (the damper holds the set's opening).
         Role("damper_command", _KERNEL, "-1.0"),
     ),
-    order=1,
+    order=slot_order("control"),
 )
 
 

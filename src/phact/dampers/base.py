@@ -19,6 +19,7 @@ from typing import ClassVar
 from numba import njit
 
 from phact.components import Component, Role, Slot
+from phact.slot_table import slot_order
 
 __all__ = ["DAMPER", "Damper"]
 
@@ -32,7 +33,7 @@ DAMPER = Slot(
         Role("outside", "parameters", "0.0"),
         Role("derivatives", "command, opening_set, states, parameters", "()", rates=True),
     ),
-    order=9,
+    order=slot_order("damper"),
 )
 
 

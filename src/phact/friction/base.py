@@ -15,6 +15,7 @@ from typing import ClassVar
 from numba import njit
 
 from phact.components import Component, Role, Slot
+from phact.slot_table import slot_order
 
 __all__ = ["FRICTION", "Friction"]
 
@@ -29,7 +30,7 @@ FRICTION = Slot(
              "-slip * direction"),
         Role("derivatives", "velocity, stiction, slip, states, parameters", "()", rates=True),
     ),
-    order=8,
+    order=slot_order("friction"),
 )
 
 

@@ -21,6 +21,7 @@ import numpy as np
 from numba import njit
 
 from phact.components import Component, Role, Slot
+from phact.slot_table import slot_order
 
 __all__ = ["LINE", "Line"]
 
@@ -38,7 +39,7 @@ LINE = Slot(
              "gas_constant, temperature, states, parameters", "()", rates=True, arrays=True),
         Role("lowest_pressure", "states, parameters", "np.inf", arrays=True),
     ),
-    order=6,
+    order=slot_order("line"),
 )
 
 

@@ -25,6 +25,7 @@ from numba import njit
 
 from phact.components import Component, Key, Role, Slot
 from phact.kernel_cache import plain_python
+from phact.slot_table import slot_order
 from phact.units import LENGTH, VELOCITY
 
 __all__ = ["LOAD", "Load", "no_added_mass", "no_force", "no_guard", "payload_mass"]
@@ -40,7 +41,7 @@ LOAD = Slot(
         Role("derivatives", "t, x, v, states, parameters", "()", rates=True),
         Role("guard", "t, x, v, states, parameters", "1.0"),
     ),
-    order=0,
+    order=slot_order("load"),
 )
 
 RAM_POSITION = Key("position", LENGTH, "initial ram position x (0 = centred)", 0.0)

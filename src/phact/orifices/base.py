@@ -13,6 +13,7 @@ from __future__ import annotations
 from typing import ClassVar
 
 from phact.components import Component, Role, Slot
+from phact.slot_table import slot_order
 
 __all__ = ["ORIFICE", "OrificeLaw"]
 
@@ -24,7 +25,7 @@ ORIFICE = Slot(
         Role("volume_flow", "area, full_area, upstream, downstream, discharge_coefficient, "
              "density, temperature, gas_constant, heat_capacity_ratio, parameters", "0.0"),
     ),
-    order=4,
+    order=slot_order("orifice"),
 )
 
 

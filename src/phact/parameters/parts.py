@@ -25,12 +25,11 @@ import phact.supplies
 import phact.valves
 from phact.components import REQUIRED, Component, Key, component_class, kinds
 from phact.errors import ParameterError
+from phact.slot_table import PARTS
 from phact.units import parse_quantity, si_unit
 
 __all__ = ["DEFAULT_PARTS", "PARTS", "part_tables", "read_parts"]
 
-PARTS = ("valve", "orifice", "chamber", "line", "supply", "friction", "damper")
-"""The parts, as the tables and the ActuatorParameters fields that hold them."""
 
 DEFAULT_PARTS: dict[str, type[Component]] = {
     "valve": phact.valves.SpoolValve,

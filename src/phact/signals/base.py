@@ -13,6 +13,7 @@ from typing import ClassVar
 
 from phact.components import Component, Key, Role, Slot
 from phact.kernel_cache import plain_python
+from phact.slot_table import slot_order
 from phact.units import TIME, QuantityKind
 from phact.validation import finite, non_negative
 
@@ -25,7 +26,7 @@ SIGNAL = Slot(
     '`current = "10 mA"`) or a table with a `kind`. Amplitudes and offsets are in the unit of '
     "what the signal drives.",
     (Role("value", "t, parameters", "0.0"), Role("switch", "t, parameters", "1.0")),
-    order=2,
+    order=slot_order("signal"),
 )
 
 SIGNAL_VALUE = QuantityKind("", "a value in the unit of what the signal drives")

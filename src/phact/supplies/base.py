@@ -12,6 +12,7 @@ from typing import ClassVar
 from numba import njit
 
 from phact.components import Component, Role, Slot
+from phact.slot_table import slot_order
 
 __all__ = ["SUPPLY", "Supply"]
 
@@ -26,7 +27,7 @@ SUPPLY = Slot(
              "full_area, density, heat_capacity_ratio, gas_constant, temperature, states, "
              "parameters", "()", rates=True),
     ),
-    order=7,
+    order=slot_order("supply"),
 )
 
 

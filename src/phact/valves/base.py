@@ -14,6 +14,7 @@ from typing import ClassVar
 from numba import njit
 
 from phact.components import Component, Role, Slot
+from phact.slot_table import slot_order
 
 __all__ = ["VALVE", "Valve", "pilot_scale"]
 
@@ -30,7 +31,7 @@ VALVE = Slot(
         Role("derivatives", "t, z, current, spool_gain, time_constant, max_spool, supply, "
              "port_left, port_right, states, parameters", "()", rates=True),
     ),
-    order=3,
+    order=slot_order("valve"),
 )
 
 
