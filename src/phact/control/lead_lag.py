@@ -26,6 +26,7 @@ from phact.components import Dimensionless, Key
 from phact.control.base import Controller, check_open_loop_gain
 from phact.control.feedback import KF
 from phact.control.position import COMMAND_KEY
+from phact.elements.lag import bandwidth_lag_rate
 from phact.signals import Signal
 from phact.units import DAMPING, FORCE_GAIN, FREQUENCY, STIFFNESS, VELOCITY
 from phact.validation import finite, positive
@@ -60,7 +61,7 @@ def lead_lag_rates(
 ) -> tuple:
     """(dw/dt,), N/s: the low-pass of the force error at omega_p."""
     error = _force_error(x, v, sensor_force, command, parameters)
-    return (_TWO_PI * parameters[5] * (error - states[0]),)
+    return (bandwidth_lag_rate(states[0], error, parameters[5]),)
 
 
 def lead_lag_for_phase(centre: float, ratio: float) -> tuple[float, float]:

@@ -41,6 +41,7 @@ from numba import njit
 
 from phact.components import Key
 from phact.control.base import Controller
+from phact.elements.lag import bandwidth_lag_rate
 from phact.errors import ParameterError
 from phact.units import CURRENT, FORCE, FREQUENCY, QuantityKind
 from phact.validation import non_negative, positive
@@ -178,7 +179,7 @@ def _lag(bandwidth: float, into: float, state: float) -> float:
     ideal (infinite) one, whose state is not used."""
     if math.isinf(bandwidth):
         return 0.0
-    return _TWO_PI * bandwidth * (into - state)
+    return bandwidth_lag_rate(state, into, bandwidth)
 
 
 @njit(error_model="numpy", cache=True, inline="always")

@@ -26,6 +26,7 @@ from numba import njit
 
 from phact.components import Key
 from phact.dampers.base import Damper
+from phact.elements.lag import bandwidth_lag_rate
 from phact.errors import ParameterError
 from phact.units import FREQUENCY, RATIO, QuantityKind
 from phact.validation import positive, within
@@ -56,7 +57,7 @@ def drive_rate(command, opening_set, states, parameters):
     bandwidth, lowest, highest, fastest = parameters[0], parameters[1], parameters[2], parameters[3]
     target = opening_set if command < 0.0 else command
     target = min(max(target, lowest), highest)
-    rate = _TWO_PI * bandwidth * (target - states[0])
+    rate = bandwidth_lag_rate(states[0], target, bandwidth)
     return (min(max(rate, -fastest), fastest),)
 
 

@@ -25,6 +25,8 @@ from numba import njit
 from phact.components import Key
 from phact.elements.friction import bristle_rate, lugre_friction, stribeck_level
 from phact.friction.base import Friction
+from phact.friction.stribeck import check_stribeck_curve
+from phact.kernel_cache import plain_python
 from phact.units import DAMPING, RATIO, STIFFNESS, VELOCITY
 from phact.validation import non_negative, positive
 
@@ -93,9 +95,7 @@ class LuGreFriction(Friction):
                      'must be a damping >= 0, e.g. "6000 N*s/m"')
         non_negative("friction.viscous", self.viscous,
                      'must be a damping >= 0, e.g. "0 N*s/m"')
-        positive("friction.stribeck_velocity", self.stribeck_velocity,
-                 'must be a velocity > 0, e.g. "1 mm/s"')
-        positive("friction.exponent", self.exponent, "must be a number > 0, e.g. 2")
+        check_stribeck_curve(self.stribeck_velocity, self.exponent)
 
     @classmethod
     def scaled(cls, stiction: float, slip: float, moving_mass: float,
@@ -127,8 +127,8 @@ class LuGreFriction(Friction):
         (h lambda < 2.78), not resolved, so at 5 steps per time scale it counts at a tenth
         (h lambda = 2 at ``speed``). On Fig. 3-14 a step three times the default's gives the
         same limit cycle to 0.1 % (tests/integration/test_chapter6_friction.py)."""
-        ratio = (speed / self.stribeck_velocity) ** self.exponent
-        level = max(slip + (stiction - slip) * math.exp(-ratio), 1e-3 * stiction, 1e-9)
+        level = max(plain_python(stribeck_level)(speed, stiction, slip, self.stribeck_velocity,
+                                                 self.exponent), 1e-3 * stiction, 1e-9)
         return max(math.sqrt(self.bristle_stiffness / moving_mass),
                    (self.bristle_damping + self.viscous) / moving_mass,
                    0.1 * self.bristle_stiffness * speed / level)

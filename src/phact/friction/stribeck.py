@@ -21,7 +21,15 @@ from phact.friction.base import Friction
 from phact.units import DAMPING, RATIO, VELOCITY
 from phact.validation import non_negative, positive
 
-__all__ = ["StribeckFriction", "steepest_slope"]
+__all__ = ["StribeckFriction", "check_stribeck_curve", "steepest_slope"]
+
+
+def check_stribeck_curve(stribeck_velocity: float, exponent: float) -> None:
+    """Raise ParameterError (``friction.stribeck_velocity``, ``friction.exponent``) unless the
+    Stribeck curve's v_s (m/s) and delta are each > 0: the curve of every law that has one."""
+    positive("friction.stribeck_velocity", stribeck_velocity,
+             'must be a velocity > 0, e.g. "1 mm/s"')
+    positive("friction.exponent", exponent, "must be a number > 0, e.g. 2")
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -53,9 +61,7 @@ class StribeckFriction(Friction):
     force = stribeck_force
 
     def __post_init__(self) -> None:
-        positive("friction.stribeck_velocity", self.stribeck_velocity,
-                 'must be a velocity > 0, e.g. "1 mm/s"')
-        positive("friction.exponent", self.exponent, "must be a number > 0, e.g. 2")
+        check_stribeck_curve(self.stribeck_velocity, self.exponent)
         non_negative("friction.viscous", self.viscous,
                      'must be a damping >= 0, e.g. "0 N*s/m"')
 

@@ -14,8 +14,17 @@ from typing import ClassVar
 from numba import njit
 
 from phact.components import Component, Role, Slot
+from phact.kernel_cache import plain_python
+from phact.validation import non_negative
 
-__all__ = ["VALVE", "Valve", "pilot_scale"]
+__all__ = [
+    "VALVE",
+    "Valve",
+    "check_spool_options",
+    "pilot_fed_lag_rate",
+    "pilot_scale",
+    "second_order_fastest_pole",
+]
 
 VALVE = Slot(
     "valve",
@@ -43,6 +52,31 @@ def pilot_scale(supply_pressure: float, pilot_pressure: float) -> float:
     if pilot_pressure <= 0.0:
         return 1.0
     return math.sqrt(supply_pressure / pilot_pressure)
+
+
+def pilot_fed_lag_rate(spool_time_constant: float, supply_pressure: float,
+                       pilot_pressure: float) -> float:
+    """1/T of a first-order spool (eq. 3.22, T in s), faster by :func:`pilot_scale` with a
+    pilot fed from the supply at ``supply_pressure`` and rated at ``pilot_pressure`` (Pa), 1/s."""
+    return plain_python(pilot_scale)(supply_pressure, pilot_pressure) / spool_time_constant
+
+
+def second_order_fastest_pole(natural_frequency: float, damping_ratio: float) -> float:
+    """The fastest pole of a second-order spool of ``natural_frequency`` omega (rad/s) and
+    ``damping_ratio`` zeta, 1/s: omega (zeta + sqrt(zeta^2 - 1)) past critical damping, omega
+    below it."""
+    zeta = damping_ratio
+    return natural_frequency * (zeta + math.sqrt(zeta * zeta - 1.0) if zeta > 1.0 else 1.0)
+
+
+def check_spool_options(underlap: float, pilot_pressure: float) -> None:
+    """Raise ParameterError (``valve.underlap``, ``valve.pilot_pressure``) unless the spool's
+    underlap (m) and the supply its pilot is rated at (Pa; 0: a pilot fed separately) are
+    each >= 0."""
+    non_negative("valve.underlap", underlap,
+                 'must be a length >= 0 (0: critically lapped), e.g. "0.0005 in"')
+    non_negative("valve.pilot_pressure", pilot_pressure,
+                 'must be an absolute pressure > 0, e.g. "125 psi", or 0 for a separate pilot')
 
 
 class Valve(Component):

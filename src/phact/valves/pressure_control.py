@@ -23,10 +23,9 @@ from numba import njit
 
 from phact.components import Key
 from phact.elements.spool import spool_rate
-from phact.kernel_cache import plain_python
 from phact.units import LENGTH, PRESSURE, QuantityKind
-from phact.validation import non_negative, positive
-from phact.valves.base import Valve, pilot_scale
+from phact.validation import positive
+from phact.valves.base import Valve, check_spool_options, pilot_fed_lag_rate, pilot_scale
 from phact.valves.spool import spool_openings
 
 __all__ = ["PRESSURE_GAIN", "PressureControlValve"]
@@ -73,11 +72,7 @@ class PressureControlValve(Valve):
     def __post_init__(self) -> None:
         positive("valve.pressure_gain", self.pressure_gain,
                  'must be a pressure per current > 0, e.g. "10 psi/mA"')
-        non_negative("valve.underlap", self.underlap,
-                     'must be a length >= 0 (0: critically lapped), e.g. "0.0005 in"')
-        non_negative("valve.pilot_pressure", self.pilot_pressure,
-                     'must be an absolute pressure > 0, e.g. "125 psi", or 0 for a separate '
-                     "pilot")
+        check_spool_options(self.underlap, self.pilot_pressure)
 
     @classmethod
     def rated(cls, supply_pressure: float, atmospheric_pressure: float, rated_current: float,
@@ -90,4 +85,4 @@ class PressureControlValve(Valve):
     def fastest_rate(self, spool_time_constant: float, supply_pressure: float) -> float:
         """1/T, faster with a supply-fed pilot above its rated supply, 1/s (the pressure
         feedback's own loop is as fast as the chambers', which the air spring resolves)."""
-        return plain_python(pilot_scale)(supply_pressure, self.pilot_pressure) / spool_time_constant
+        return pilot_fed_lag_rate(spool_time_constant, supply_pressure, self.pilot_pressure)

@@ -20,11 +20,17 @@ from dataclasses import dataclass
 from numba import njit
 
 from phact.components import Key
-from phact.elements.spool import against_stop, spool_rate
+from phact.elements.spool import against_stop, spool_acceleration, spool_rate
 from phact.kernel_cache import plain_python
 from phact.units import FREQUENCY, LENGTH, PRESSURE, RATIO
-from phact.validation import non_negative, positive
-from phact.valves.base import Valve, pilot_scale
+from phact.validation import positive
+from phact.valves.base import (
+    Valve,
+    check_spool_options,
+    pilot_fed_lag_rate,
+    pilot_scale,
+    second_order_fastest_pole,
+)
 
 __all__ = ["SecondOrderSpoolValve", "SpoolValve"]
 
@@ -72,13 +78,9 @@ def second_order_spool_acceleration(
 ) -> tuple:
     """(dz'/dt,) of z'' + 2 zeta omega z' + omega^2 z = omega^2 K_s I, m/s^2; against a stop
     the spool's velocity relaxes to rest at the valve's own rate."""
-    velocity = states[0]
     omega = 2.0 * math.pi * parameters[2] * pilot_scale(supply, parameters[1])
-    damping = 2.0 * parameters[3] * omega
-    acceleration = omega * omega * (spool_gain * current - z) - damping * velocity
-    if against_stop(z, acceleration, max_spool):
-        acceleration = -omega * velocity if against_stop(z, velocity, max_spool) else 0.0
-    return (acceleration,)
+    return (spool_acceleration(z, states[0], current, spool_gain, omega, parameters[3],
+                               max_spool),)
 
 
 _UNDERLAP = Key("underlap", LENGTH, "each metering edge's opening at null (an open-centre "
@@ -86,13 +88,6 @@ _UNDERLAP = Key("underlap", LENGTH, "each metering edge's opening at null (an op
 _PILOT = Key("pilot_pressure", PRESSURE, "the supply the spool's dynamics are rated at, when "
              "the pilot stage is fed from the supply (its speed scales as sqrt(P_s / P_pilot)); "
              "0: a pilot fed separately", 0.0)
-
-
-def _check_common(underlap: float, pilot_pressure: float) -> None:
-    non_negative("valve.underlap", underlap,
-                 'must be a length >= 0 (0: critically lapped), e.g. "0.0005 in"')
-    non_negative("valve.pilot_pressure", pilot_pressure,
-                 'must be an absolute pressure > 0, e.g. "125 psi", or 0 for a separate pilot')
 
 
 @dataclass(frozen=True)
@@ -110,11 +105,11 @@ class SpoolValve(Valve):
     spool_rate = first_order_spool_rate
 
     def __post_init__(self) -> None:
-        _check_common(self.underlap, self.pilot_pressure)
+        check_spool_options(self.underlap, self.pilot_pressure)
 
     def fastest_rate(self, spool_time_constant: float, supply_pressure: float) -> float:
         """1/T, faster with a supply-fed pilot above its rated supply, 1/s."""
-        return plain_python(pilot_scale)(supply_pressure, self.pilot_pressure) / spool_time_constant
+        return pilot_fed_lag_rate(spool_time_constant, supply_pressure, self.pilot_pressure)
 
     @property
     def is_thesis(self) -> bool:
@@ -152,7 +147,7 @@ class SecondOrderSpoolValve(Valve):
     def __post_init__(self) -> None:
         positive("valve.bandwidth", self.bandwidth, 'must be a frequency > 0, e.g. "80 Hz"')
         positive("valve.damping_ratio", self.damping_ratio, "must be a number > 0, e.g. 0.7")
-        _check_common(self.underlap, self.pilot_pressure)
+        check_spool_options(self.underlap, self.pilot_pressure)
 
     def fastest_rate(self, spool_time_constant: float, supply_pressure: float) -> float:
         """The spool's fastest pole, omega_v (zeta + sqrt(zeta^2 - 1)) past critical damping,
@@ -160,5 +155,4 @@ class SecondOrderSpoolValve(Valve):
         omega = 2.0 * math.pi * self.bandwidth * plain_python(pilot_scale)(
             supply_pressure, self.pilot_pressure
         )
-        zeta = self.damping_ratio
-        return omega * (zeta + math.sqrt(zeta * zeta - 1.0) if zeta > 1.0 else 1.0)
+        return second_order_fastest_pole(omega, self.damping_ratio)

@@ -43,12 +43,12 @@ from dataclasses import dataclass
 from numba import njit
 
 from phact.components import Key
-from phact.elements.spool import against_stop, spool_rate
+from phact.elements.spool import spool_acceleration, spool_rate
 from phact.errors import ParameterError
 from phact.kernel_cache import plain_python
 from phact.units import FREQUENCY, LENGTH, PRESSURE, RATIO
 from phact.validation import non_negative, positive
-from phact.valves.base import Valve
+from phact.valves.base import Valve, second_order_fastest_pole
 from phact.valves.spool import second_order_spool_rate
 
 __all__ = [
@@ -118,13 +118,9 @@ def second_order_two_stage_acceleration(
 ) -> tuple:
     """(dz'/dt,) of z'' + 2 zeta omega z' + omega^2 z = omega^2 K_s I with omega the rated
     2 pi f_v times the pilot's speed, m/s^2; against a stop the velocity relaxes to rest."""
-    velocity = states[0]
     omega = 2.0 * math.pi * parameters[4] * pilot_speed(supply, parameters[2], parameters[3])
-    acceleration = omega * omega * (spool_gain * current - z) - 2.0 * parameters[5] * omega * (
-        velocity)
-    if against_stop(z, acceleration, max_spool):
-        acceleration = -omega * velocity if against_stop(z, velocity, max_spool) else 0.0
-    return (acceleration,)
+    return (spool_acceleration(z, states[0], current, spool_gain, omega, parameters[5],
+                               max_spool),)
 
 
 _KEYS = (
@@ -220,5 +216,4 @@ class TwoStageSecondOrderValve(TwoStageValve):
         """The spool's fastest pole, omega (zeta + sqrt(zeta^2 - 1)) past critical damping,
         1/s, with omega scaled by the pilot's speed."""
         omega = 2.0 * math.pi * self.bandwidth * max(self.speed(supply_pressure), 1e-12)
-        zeta = self.damping_ratio
-        return omega * (zeta + math.sqrt(zeta * zeta - 1.0) if zeta > 1.0 else 1.0)
+        return second_order_fastest_pole(omega, self.damping_ratio)
