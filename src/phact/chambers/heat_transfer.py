@@ -22,10 +22,10 @@ import numpy as np
 from numba import njit
 
 from phact.chambers.base import ChamberLaw
-from phact.chambers.polytropic import VOLUME
+from phact.chambers.polytropic import DEAD_VOLUME, check_dead_volume
 from phact.components import Key
 from phact.units import TIME
-from phact.validation import non_negative, positive
+from phact.validation import positive
 
 __all__ = ["HeatTransferChamber"]
 
@@ -103,8 +103,7 @@ class HeatTransferChamber(ChamberLaw):
     KEYS = (
         Key("time_constant", TIME, "thermal time constant tau of the gas against the walls "
             "(seconds in cylinders of a few cm bore)", 1.0),
-        Key("dead_volume", VOLUME, "volume each chamber has beyond V* +- A_p x (ports, lines)",
-            0.0),
+        DEAD_VOLUME,
     )
     PACKED = ("time_constant", "dead_volume")
     N_STATES = 2
@@ -116,8 +115,7 @@ class HeatTransferChamber(ChamberLaw):
     def __post_init__(self) -> None:
         positive("chamber.time_constant", self.time_constant,
                  'must be a time > 0, e.g. "1 s" (a shorter one is nearer isothermal)')
-        non_negative("chamber.dead_volume", self.dead_volume,
-                     'must be a volume >= 0, e.g. "0.5 in**3"')
+        check_dead_volume(self.dead_volume)
 
     def initial_state(self) -> np.ndarray:
         """Both chambers start at the wall temperature: theta = 1."""

@@ -23,9 +23,18 @@ from phact.components import Key
 from phact.units import RATIO, QuantityKind
 from phact.validation import non_negative, within
 
-__all__ = ["PolytropicChamber"]
+__all__ = ["DEAD_VOLUME", "PolytropicChamber", "check_dead_volume"]
 
 VOLUME = QuantityKind("[length]**3", 'a volume such as "0.5 in**3"')
+DEAD_VOLUME = Key("dead_volume", VOLUME, "volume each chamber has beyond V* +- A_p x (ports, "
+                  "lines)", 0.0)
+"""The key of the dead volume V_d of the chamber laws at their own pressure (this one and
+``phact.chambers.heat_transfer``)."""
+
+
+def check_dead_volume(dead_volume: float) -> None:
+    """Raise ParameterError (``chamber.dead_volume``) unless V_d (m^3) is >= 0."""
+    non_negative("chamber.dead_volume", dead_volume, 'must be a volume >= 0, e.g. "0.5 in**3"')
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -60,8 +69,7 @@ class PolytropicChamber(ChamberLaw):
     KEYS = (
         Key("exponent", RATIO, "polytropic exponent n: 1 isothermal, k adiabatic (1.4 air)",
             1.4),
-        Key("dead_volume", VOLUME, "volume each chamber has beyond V* +- A_p x (ports, lines)",
-            0.0),
+        DEAD_VOLUME,
     )
     PACKED = ("exponent", "dead_volume")
     pressure_rates = polytropic_rates
@@ -69,8 +77,7 @@ class PolytropicChamber(ChamberLaw):
     def __post_init__(self) -> None:
         within("chamber.exponent", self.exponent, 1.0, 5.0 / 3.0,
                "must lie between 1 (isothermal) and the gas's k (1.4 for air, 5/3 at most)")
-        non_negative("chamber.dead_volume", self.dead_volume,
-                     'must be a volume >= 0, e.g. "0.5 in**3"')
+        check_dead_volume(self.dead_volume)
 
     def spring_terms(self, heat_capacity_ratio: float, average_pressure: float,
                      supply_pressure: float) -> tuple[float, float]:
