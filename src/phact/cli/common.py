@@ -29,9 +29,6 @@ __all__ = [
     "COMPILING_NOTICE",
     "EXIT_INTERRUPTED",
     "EXIT_USER_ERROR",
-    "JsonOption",
-    "MaxMemoryOption",
-    "MaxStepsOption",
     "app",
     "check_outputs",
     "command_group",
@@ -53,7 +50,6 @@ __all__ = [
     "unit_text",
     "user_errors",
     "warn",
-    "within_limits",
 ]
 
 _ABBREVIATION = re.compile(r"\b(?:eqs?|Secs?|Figs?|e\.g|i\.e|cf|vs|approx)\.$", re.IGNORECASE)
@@ -186,22 +182,6 @@ EXIT_USER_ERROR = 2
 EXIT_INTERRUPTED = 130
 """Exit status after Ctrl-C (128 + SIGINT, as a shell reports it): what was kept is said."""
 
-MaxStepsOption = Annotated[
-    str | None,
-    typer.Option("--max-steps", help="Refuse a run of more steps than this (default 1e8, or "
-                 "PHACT_MAX_STEPS).", show_default=False),
-]
-MaxMemoryOption = Annotated[
-    str | None,
-    typer.Option("--max-memory", help='Refuse to keep more samples than this, e.g. "4 GB" '
-                 "(default 1 GB, or PHACT_MAX_MEMORY).", show_default=False),
-]
-
-JsonOption = Annotated[
-    bool, typer.Option("--json", help="Print only one JSON document (SI units) to stdout.")
-]
-
-
 # ----- consoles and errors --------------------------------------------------------------------
 
 
@@ -289,22 +269,6 @@ def interruptible(kept: Callable[[], str]) -> Iterator[None]:
         _SAID["interrupted"] = True
         stderr_console().print(Text(f"interrupted: {kept()}", style="yellow"))
         raise typer.Exit(EXIT_INTERRUPTED) from None
-
-
-@contextmanager
-def within_limits(max_steps: str | None, max_memory: str | None) -> Iterator[None]:
-    """Run the block under the work limits of ``--max-steps`` and ``--max-memory``
-    (``phact.engine.limits``); a malformed value is an error naming its option."""
-    from phact.engine.limits import work_limits
-
-    with options_named({"max_steps": ("--max-steps", max_steps),
-                        "max_memory": ("--max-memory", max_memory)}):
-        limits = work_limits(max_steps, max_memory)
-        limits.__enter__()
-    try:
-        yield
-    finally:
-        limits.__exit__(None, None, None)
 
 
 # ----- numbers and units ----------------------------------------------------------------------

@@ -9,7 +9,6 @@ import typer
 from rich.table import Table
 
 from phact.cli.common import (
-    JsonOption,
     app,
     check_outputs,
     fmt,
@@ -20,6 +19,7 @@ from phact.cli.common import (
     unit_text,
     user_errors,
 )
+from phact.cli.options import JsonOption
 
 __all__ = ["datasheet"]
 

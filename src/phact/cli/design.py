@@ -13,7 +13,6 @@ import typer
 from rich.table import Table
 
 from phact.cli.common import (
-    JsonOption,
     command_group,
     num,
     options_named,
@@ -22,17 +21,8 @@ from phact.cli.common import (
     user_errors,
     warn,
 )
-from phact.cli.source import (
-    CaseOption,
-    DampingVelocityOption,
-    PressureOption,
-    Source,
-    SpoolOption,
-    VelocityOption,
-    poles_table,
-    resolve,
-    source_lines,
-)
+from phact.cli.options import JsonOption, with_option_groups
+from phact.cli.source import Linearization, Source, poles_table, source_lines
 from phact.errors import ParameterError
 
 __all__ = ["design_app", "lqr", "place"]
@@ -79,48 +69,44 @@ def _report(found, spool: bool, design, as_json: bool) -> None:
 
 
 @design_app.command()
+@with_option_groups
 def place(
     source: Source,
     poles: Annotated[str, typer.Option("--poles", help='Closed-loop poles in rad/s, one per '
                                        'state, e.g. "-15,-25+25j,-25-25j,-300".')],
-    case: CaseOption = None,
-    pressure: PressureOption = None,
-    damping_velocity: DampingVelocityOption = None,
-    velocity: VelocityOption = None,
-    spool: SpoolOption = True,
+    linearization: Linearization,
     as_json: JsonOption = False,
 ) -> None:
     """Pole placement: the gain that puts SOURCE's closed-loop poles at --poles."""
     from phact.analysis.linear.state_feedback import place_design
 
+    spool = linearization.spool
     with user_errors():
         wanted = _numbers(poles, "--poles", complex_ok=True)
-        found = resolve(source, case, pressure, damping_velocity, velocity)
+        found = linearization.resolve(source)
         with options_named({"poles": ("--poles", poles)}):
             design = place_design(found.parameters, wanted, spool_dynamics=spool)
     _report(found, spool, design, as_json)
 
 
 @design_app.command()
+@with_option_groups
 def lqr(
     source: Source,
     q: Annotated[str, typer.Option("--q", help='State weights, the diagonal of Q in SI '
                                    '(1/m^2, s^2/m^2, 1/Pa^2, 1/m^2), e.g. "1e4,1,0,0".')],
     r: Annotated[str, typer.Option("--r", help='Weight on the current, 1/A^2, e.g. "1e4".')],
-    case: CaseOption = None,
-    pressure: PressureOption = None,
-    damping_velocity: DampingVelocityOption = None,
-    velocity: VelocityOption = None,
-    spool: SpoolOption = True,
+    linearization: Linearization,
     as_json: JsonOption = False,
 ) -> None:
     """LQR: the gain that minimizes the integral of x' Q x + R I^2 on SOURCE's linear model."""
     from phact.analysis.linear.state_feedback import lqr_design
 
+    spool = linearization.spool
     with user_errors():
         weights = _numbers(q, "--q", complex_ok=False)
         (weight,) = _numbers(r, "--r", complex_ok=False)[:1]
-        found = resolve(source, case, pressure, damping_velocity, velocity)
+        found = linearization.resolve(source)
         with options_named({"q": ("--q", q), "r": ("--r", r)}):
             design = lqr_design(found.parameters, weights, weight, spool_dynamics=spool)
     _report(found, spool, design, as_json)

@@ -14,7 +14,6 @@ import typer
 from rich.table import Table
 
 from phact.cli.common import (
-    JsonOption,
     app,
     check_outputs,
     fmt,
@@ -25,6 +24,7 @@ from phact.cli.common import (
     unit_text,
     user_errors,
 )
+from phact.cli.options import JsonOption
 from phact.cli.source import (
     SOURCE_HELP,
     CaseOption,

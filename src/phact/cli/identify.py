@@ -15,9 +15,6 @@ import typer
 from rich.table import Table
 
 from phact.cli.common import (
-    JsonOption,
-    MaxMemoryOption,
-    MaxStepsOption,
     app,
     check_outputs,
     fmt,
@@ -29,8 +26,8 @@ from phact.cli.common import (
     unit_text,
     user_errors,
     warn,
-    within_limits,
 )
+from phact.cli.options import JsonOption, WorkLimits, with_option_groups
 from phact.errors import ParameterError
 
 if TYPE_CHECKING:
@@ -204,6 +201,7 @@ def _document(result: Identification, units: dict[str, str], out: Path) -> dict[
 
 
 @app.command("identify")
+@with_option_groups
 def identify_command(
     parameters: Annotated[str, typer.Argument(
         help="The parameter set to start from: a shipped name (thesis1983) or a .toml file.",
@@ -240,8 +238,8 @@ def identify_command(
         "--max-evaluations", min=1, help="Misfit evaluations allowed per pass of the fit.")
     ] = 60,
     as_json: JsonOption = False,
-    max_steps: MaxStepsOption = None,
-    max_memory: MaxMemoryOption = None,
+    *,
+    limits: WorkLimits,
 ) -> None:
     """Fit named physical parameters of the non-linear model to measured records.
 
@@ -257,7 +255,7 @@ def identify_command(
         return (f"{out} not written{earlier}: the fitted set is written only when the fit "
                 "ends; nothing else is kept")
 
-    with interruptible(kept), user_errors(), within_limits(max_steps, max_memory):
+    with interruptible(kept), user_errors(), limits.applied():
         check_outputs(("--out", out))
         names = _names(free)
         actuator = load_parameter_set(parameters)

@@ -20,9 +20,6 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 from phact.cli.common import (
-    JsonOption,
-    MaxMemoryOption,
-    MaxStepsOption,
     app,
     check_outputs,
     fmt,
@@ -35,8 +32,8 @@ from phact.cli.common import (
     stdout_console,
     unit_text,
     user_errors,
-    within_limits,
 )
+from phact.cli.options import JsonOption, WorkLimits, with_option_groups
 from phact.errors import ParameterError
 
 # phact.parameters.THESIS_SET written out: importing phact.parameters for a default would cost
@@ -231,6 +228,7 @@ def _supplies(text: str | None, actuator: ActuatorParameters) -> list[float]:
 
 
 @app.command("impedance-map")
+@with_option_groups
 def impedance_map_command(
     parameters: SetArgument = THESIS_SET,
     stiffness: Annotated[
@@ -271,8 +269,8 @@ def impedance_map_command(
                      'here), "tcp://host:port" or a scheduler file .json; same numbers.'),
     ] = None,
     as_json: JsonOption = False,
-    max_steps: MaxStepsOption = None,
-    max_memory: MaxMemoryOption = None,
+    *,
+    limits: WorkLimits,
 ) -> None:
     """Sweep the impedance controller (eq. 5.11) and measure each setting's stiffness and
     damping with a step-force test of the non-linear model (Section 5.5.1, Table 5-I).
@@ -292,7 +290,7 @@ def impedance_map_command(
         "duration": ("--duration", duration), "cluster": ("--cluster", cluster),
     }
     nothing = "no map written (the tests run before anything is written)"
-    with interruptible(lambda: nothing), user_errors(), within_limits(max_steps, max_memory):
+    with interruptible(lambda: nothing), user_errors(), limits.applied():
         check_outputs(("--out", out), folders=True)
         check_outputs(("--plot", plot))
         actuator = load_parameter_set(parameters)

@@ -8,6 +8,7 @@ prints what the library computes of it: the state space and poles, the frequency
 
 from __future__ import annotations
 
+import inspect
 import math
 from collections.abc import Sequence
 from enum import StrEnum
@@ -19,7 +20,6 @@ import typer
 from rich.table import Table
 
 from phact.cli.common import (
-    JsonOption,
     app,
     check_outputs,
     fmt,
@@ -31,18 +31,8 @@ from phact.cli.common import (
     unit_text,
     user_errors,
 )
-from phact.cli.source import (
-    CaseOption,
-    DampingVelocityOption,
-    PressureOption,
-    Source,
-    SpoolOption,
-    VelocityOption,
-    plot_title,
-    poles_table,
-    resolve,
-    source_lines,
-)
+from phact.cli.options import JsonOption, OptionGroup, with_option_groups
+from phact.cli.source import Linearization, Source, plot_title, poles_table, source_lines
 from phact.errors import ParameterError
 from phact.model.feedback_loops import LOOP_INFO, LOOPS, Gains
 from phact.validation import non_negative
@@ -108,21 +98,19 @@ def _gains_table(gains: Gains) -> Table:
 
 
 @app.command("linearize")
+@with_option_groups
 def linearize_command(
     source: Source,
-    case: CaseOption = None,
-    pressure: PressureOption = None,
-    damping_velocity: DampingVelocityOption = None,
-    velocity: VelocityOption = None,
-    spool: SpoolOption = True,
+    linearization: Linearization,
     as_json: JsonOption = False,
 ) -> None:
     """The linear model (eqs. 4.3-4.5) of SOURCE: coefficients, A, B, C, D and poles."""
     from phact.analysis.linear.stability import is_stable
     from phact.model.linear import closed_loop, open_loop
 
+    spool = linearization.spool
     with user_errors():
-        found = resolve(source, case, pressure, damping_velocity, velocity)
+        found = linearization.resolve(source)
         lp = found.parameters
         plant = open_loop(lp, spool_dynamics=spool, with_position=True)
         poles = np.asarray(plant.poles(), complex)
@@ -217,6 +205,7 @@ def _bode_table(title: str, frequency, magnitude, phase, si_unit: str, thesis_un
 
 
 @app.command()
+@with_option_groups
 def bode(
     source: Source,
     output: Annotated[
@@ -239,11 +228,8 @@ def bode(
         typer.Option("--data", help="A measured v/I frequency-response CSV to compare and "
                      "overlay: frequency [Hz], magnitude [m/s/A], phase [deg]."),
     ] = None,
-    case: CaseOption = None,
-    pressure: PressureOption = None,
-    damping_velocity: DampingVelocityOption = None,
-    velocity: VelocityOption = None,
-    spool: SpoolOption = True,
+    *,
+    linearization: Linearization,
     plot: Annotated[
         Path | None, typer.Option("--plot", help="Also draw the magnitude and phase to this PNG.")
     ] = None,
@@ -258,7 +244,7 @@ def bode(
     )
     from phact.model.linear import open_loop
 
-    out_name, in_name = output.value, input_.value
+    out_name, in_name, spool = output.value, input_.value, linearization.spool
     si_unit, thesis_unit = response_units(out_name, in_name)
     with user_errors():
         check_outputs(("--plot", plot))
@@ -276,7 +262,7 @@ def bode(
             from phact.analysis.linear.frf_data import read_frequency_response
 
             measured = read_frequency_response(data)
-        found = resolve(source, case, pressure, damping_velocity, velocity)
+        found = linearization.resolve(source)
         plant = open_loop(found.parameters, spool_dynamics=spool, with_position=True)
         system = plant[[out_name], [in_name]]
         frequency, magnitude, phase = response_table(system, low, high, points)
@@ -334,6 +320,42 @@ _GAIN_OPTIONS = {  # loop -> (dimensionless option, dimensional option)
     "velocity": ("--kv", "--velocity-gain"),
     "force": ("--kf", "--force-gain"),
 }
+
+
+def _parameter(option: str) -> str:
+    """The name of an option's parameter: ``--position-gain``, ``position_gain``."""
+    return option.lstrip("-").replace("-", "_")
+
+
+class LoopGainOptions(OptionGroup):
+    """The gain of each loop of eq. B.1 as ``rlocus`` takes it: dimensionless (``--kx``,
+    ``--kv``, ``--kf``) or with its unit (``--position-gain`` ...), two options per loop
+    written from its :data:`LOOP_INFO`."""
+
+    def __init__(self, **given: float | str | None) -> None:
+        self._given = given
+
+    @classmethod
+    def parameters(cls) -> list[inspect.Parameter]:
+        laid_out = []
+        for loop in LOOPS:
+            info = LOOP_INFO[loop]
+            ratio_option, gain_option = _GAIN_OPTIONS[loop]
+            measure = info.reference_text.rsplit(" [", 1)[0]  # "A_p P* [N]": A_p P*
+            for option, kind, text in (
+                (ratio_option, float | None,
+                 f"Dimensionless {loop} gain {info.dimensionless} = K {measure}/I*."),
+                (gain_option, str | None, f'{loop.capitalize()} gain, e.g. "{info.example}".'),
+            ):
+                laid_out.append(inspect.Parameter(
+                    _parameter(option), inspect.Parameter.KEYWORD_ONLY, default=None,
+                    annotation=Annotated[kind, typer.Option(option, help=text)]))
+        return laid_out
+
+    def of(self, loop: str) -> tuple[float | None, str | None]:
+        """``loop``'s (dimensionless gain, gain as written) as given; None where not given."""
+        ratio_option, gain_option = _GAIN_OPTIONS[loop]
+        return self._given[_parameter(ratio_option)], self._given[_parameter(gain_option)]
 
 
 def _option_gain(
@@ -453,34 +475,15 @@ def _print_locus(found: LinearSource, spool: bool, name: str, gains: Gains,
 
 
 @app.command()
+@with_option_groups
 def rlocus(
     source: Source,
     loop: Annotated[
         Loop, typer.Option("--loop", help="The loop whose gain the locus moves.")
     ] = Loop.position,
-    kx: Annotated[
-        float | None, typer.Option("--kx", help="Dimensionless position gain k_x = K x*/I*.")
-    ] = None,
-    position_gain: Annotated[
-        str | None, typer.Option("--position-gain", help='Position gain, e.g. "37 mA/ft".')
-    ] = None,
-    kv: Annotated[
-        float | None, typer.Option("--kv", help="Dimensionless velocity gain k_v = K v*/I*.")
-    ] = None,
-    velocity_gain: Annotated[
-        str | None, typer.Option("--velocity-gain", help='Velocity gain, e.g. "0.5 mA/(ft/s)".')
-    ] = None,
-    kf: Annotated[
-        float | None, typer.Option("--kf", help="Dimensionless force gain k_f = K A_p P*/I*.")
-    ] = None,
-    force_gain: Annotated[
-        str | None, typer.Option("--force-gain", help='Force gain, e.g. "0.1 mA/lbf".')
-    ] = None,
-    case: CaseOption = None,
-    pressure: PressureOption = None,
-    damping_velocity: DampingVelocityOption = None,
-    velocity: VelocityOption = None,
-    spool: SpoolOption = True,
+    *,
+    gain_options: LoopGainOptions,
+    linearization: Linearization,
     plot: Annotated[
         Path | None, typer.Option("--plot", help="Also draw the locus in the complex plane to "
                                   "this PNG.")
@@ -498,17 +501,15 @@ def rlocus(
     from phact.model.feedback_loops import unit_gain as unit_gain_of
     from phact.model.linear import loop_transfer_function
 
-    name = loop.value
+    name, spool = loop.value, linearization.spool
     info = LOOP_INFO[name]
     with user_errors():
         check_outputs(("--plot", plot))
-        found = resolve(source, case, pressure, damping_velocity, velocity)
+        found = linearization.resolve(source)
         references, reference_note = source_references(found)
         defaults = found.gains or Gains()
-        options = {"position": (kx, position_gain), "velocity": (kv, velocity_gain),
-                   "force": (kf, force_gain)}
         gains = Gains(**{
-            each: _option_gain(each, *options[each], defaults.of(each), references)
+            each: _option_gain(each, *gain_options.of(each), defaults.of(each), references)
             for each in LOOPS
         })
         loop_tf = loop_transfer_function(found.parameters, name, spool_dynamics=spool,

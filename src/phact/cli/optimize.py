@@ -15,9 +15,6 @@ import typer
 from rich.table import Table
 
 from phact.cli.common import (
-    JsonOption,
-    MaxMemoryOption,
-    MaxStepsOption,
     app,
     check_outputs,
     fmt,
@@ -27,8 +24,8 @@ from phact.cli.common import (
     stdout_console,
     unit_text,
     user_errors,
-    within_limits,
 )
+from phact.cli.options import JsonOption, WorkLimits, with_option_groups
 
 __all__ = ["optimize_command"]
 
@@ -70,6 +67,7 @@ def _figures_table(found) -> Table:
 
 
 @app.command("optimize")
+@with_option_groups
 def optimize_command(
     source: Annotated[str, typer.Argument(help="A parameter set (thesis1983, or a .toml "
                                           "file) or a scenario .toml file.")],
@@ -100,8 +98,8 @@ def optimize_command(
         "--plot", help="Where a Pareto front's plot is written (.png), with two figures.")
     ] = Path("pareto.png"),
     as_json: JsonOption = False,
-    max_steps: MaxStepsOption = None,
-    max_memory: MaxMemoryOption = None,
+    *,
+    limits: WorkLimits,
 ) -> None:
     """Find the parameters, parts or gains that meet a specification of datasheet figures:
     seeded differential evolution, then a local polish (SciPy); two figures give a Pareto
@@ -110,7 +108,7 @@ def optimize_command(
 
     start = time.perf_counter()
     with interruptible(lambda: "nothing written"), user_errors(), \
-            within_limits(max_steps, max_memory):
+            limits.applied():
         if out is not None and out.suffix != ".toml":
             from phact.errors import ParameterError
 

@@ -20,7 +20,6 @@ import typer
 from rich.table import Table
 
 from phact.cli.common import (
-    JsonOption,
     app,
     check_outputs,
     options_named,
@@ -28,17 +27,8 @@ from phact.cli.common import (
     stdout_console,
     user_errors,
 )
-from phact.cli.source import (
-    CaseOption,
-    DampingVelocityOption,
-    PressureOption,
-    Source,
-    SpoolOption,
-    VelocityOption,
-    plot_title,
-    resolve,
-    source_lines,
-)
+from phact.cli.options import JsonOption, with_option_groups
+from phact.cli.source import Linearization, Source, plot_title, source_lines
 from phact.errors import ParameterError
 
 __all__ = ["zwidth"]
@@ -164,6 +154,7 @@ def _map_table(label: str, zw) -> Table:
 
 
 @app.command()
+@with_option_groups
 def zwidth(
     source: Source,
     rate: Annotated[
@@ -173,11 +164,8 @@ def zwidth(
         str | None, typer.Option("--force-gain", help="Inner force-loop gain K_aK_F, e.g. "
                                  '"2e-6 A/N" (default: the source\'s).')
     ] = None,
-    case: CaseOption = None,
-    pressure: PressureOption = None,
-    damping_velocity: DampingVelocityOption = None,
-    velocity: VelocityOption = None,
-    spool: SpoolOption = True,
+    *,
+    linearization: Linearization,
     model: Annotated[
         str, typer.Option("--model", help="The port's model: linear (eqs. 4.3-4.5), compiled "
                           "(the compiled system linearized numerically; an actuator set only) "
@@ -191,20 +179,22 @@ def zwidth(
     """The Z-width of SOURCE: stiffness and damping rendered passively, continuous and sampled."""
     from phact.analysis.linear.passivity import actuator_port, least_resistance, z_width
 
+    spool = linearization.spool
     named = {"force_gain": ("--force-gain", force_gain), "period": ("--rate", rate)}
     with user_errors(), options_named(named):
         check_outputs(("--plot", plot))
         hz = _rate_hz(rate)
         if _wants_compiled(source, model):
-            given = dict(zip(_LINEAR_ONLY, (case is not None, pressure is not None,
-                                            damping_velocity is not None, velocity is not None,
-                                            not spool), strict=True))
+            asked = linearization
+            given = dict(zip(_LINEAR_ONLY, (asked.case is not None, asked.pressure is not None,
+                                            asked.damping_velocity is not None,
+                                            asked.velocity is not None, not spool), strict=True))
             compiled = _Compiled(source, force_gain, given)
             port, gain, lp = compiled.port, compiled.gain, compiled.scales
             description, lines, used = compiled.description, compiled.lines, "compiled"
             title = f"Z-width: {source} (compiled system)"
         else:
-            found = resolve(source, case, pressure, damping_velocity, velocity)
+            found = linearization.resolve(source)
             lp = found.parameters
             gain = _force_gain(force_gain, found)
             port = actuator_port(lp, gain, spool_dynamics=spool)

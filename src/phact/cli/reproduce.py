@@ -16,8 +16,6 @@ from rich.table import Table
 from rich.text import Text
 
 from phact.cli.common import (
-    MaxMemoryOption,
-    MaxStepsOption,
     app,
     check_outputs,
     fail,
@@ -25,8 +23,8 @@ from phact.cli.common import (
     interruptible,
     stdout_console,
     user_errors,
-    within_limits,
 )
+from phact.cli.options import WorkLimits, with_option_groups
 
 if TYPE_CHECKING:
     from multiprocessing.pool import Pool
@@ -157,6 +155,7 @@ def status_table(reproductions: Sequence[Reproduction]) -> Table:
 
 
 @app.command()
+@with_option_groups
 def reproduce(
     out: Annotated[Path, typer.Option("--out", "-o", help="Report folder.")] = Path(
         "phact-report"
@@ -172,8 +171,8 @@ def reproduce(
             help="Worker processes (default: one per core); the numbers do not depend on it.",
         ),
     ] = None,
-    max_steps: MaxStepsOption = None,
-    max_memory: MaxMemoryOption = None,
+    *,
+    limits: WorkLimits,
 ) -> None:
     """Reproduce the thesis's tables and figures: write index.html, PNGs and metrics.json.
 
@@ -189,7 +188,7 @@ def reproduce(
     early = jobs > 1 and not only
     with user_errors():
         check_outputs(("--out", out), folders=True)
-    with user_errors(), within_limits(max_steps, max_memory), (
+    with user_errors(), limits.applied(), (
         start_workers(jobs - 1, "phact.reproduce", limits_environment()) if early
         else nullcontext()
     ) as workers:

@@ -9,15 +9,13 @@ import typer
 from rich.table import Table
 
 from phact.cli.common import (
-    MaxMemoryOption,
-    MaxStepsOption,
     app,
     check_outputs,
     stdout_console,
     user_errors,
     warn,
-    within_limits,
 )
+from phact.cli.options import WorkLimits, with_option_groups
 
 if TYPE_CHECKING:
     from phact.result import SimulationResult
@@ -71,6 +69,7 @@ def _simulation_summary(scenario: Path, result: SimulationResult, csv: Path) -> 
 
 
 @app.command()
+@with_option_groups
 def simulate(
     scenario: Annotated[Path, typer.Argument(help="Scenario TOML file.")],
     out: Annotated[
@@ -89,8 +88,8 @@ def simulate(
             "--dimensionless", help="Add the Table 3-I dimensionless variables as columns."
         ),
     ] = False,
-    max_steps: MaxStepsOption = None,
-    max_memory: MaxMemoryOption = None,
+    *,
+    limits: WorkLimits,
 ) -> None:
     """Run one scenario file and write every recorded channel to CSV (SI units); a run past
     the work limits (10^8 steps, 1 GB of samples) is refused before it starts."""
@@ -100,7 +99,7 @@ def simulate(
     # By default in the working directory, never beside the scenario (a shipped example's
     # folder is the repository's, or the installed package's).
     csv = out if out is not None else Path(f"{scenario.stem}.csv")
-    with user_errors(), within_limits(max_steps, max_memory):
+    with user_errors(), limits.applied():
         check_outputs(("--out", csv), ("--plot", plot))
         loaded = load_scenario(scenario)
         warning = predicted_instability(loaded.simulation)

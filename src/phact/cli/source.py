@@ -1,15 +1,17 @@
 """The SOURCE argument of the linear-model commands: its options, its resolution, its poles.
 
-``linearize``, ``bode``, ``rlocus`` and ``fit-frf`` take a SOURCE (a linear set, an actuator
-set or a scenario) and the options that say how to linearize it; :func:`resolve` parses those
-options and hands them to :func:`phact.analysis.linear.source.linear_source`, naming the
-option in every error. The poles of the model are printed the same way by each command.
+``linearize``, ``bode``, ``rlocus``, ``fit-frf``, ``zwidth`` and ``design`` take a SOURCE (a
+linear set, an actuator set or a scenario) and the options that say how to linearize it
+(:class:`Linearization`); :func:`resolve` parses those options and hands them to
+:func:`phact.analysis.linear.source.linear_source`, naming the option in every error. The
+poles of the model are printed the same way by each command.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -18,6 +20,7 @@ import typer
 from rich.table import Table
 
 from phact.cli.common import num, options_named
+from phact.cli.options import OptionGroup
 from phact.errors import ParameterError
 
 if TYPE_CHECKING:
@@ -27,9 +30,9 @@ __all__ = [
     "SOURCE_HELP",
     "CaseOption",
     "DampingVelocityOption",
+    "Linearization",
     "PressureOption",
     "Source",
-    "SpoolOption",
     "VelocityOption",
     "plot_title",
     "poles_table",
@@ -43,29 +46,46 @@ SOURCE_HELP = (
 )
 
 Source = Annotated[str, typer.Argument(help=SOURCE_HELP, show_default=False)]
-CaseOption = Annotated[
-    str | None,
-    typer.Option("--case", help="Case of a linear set, e.g. no_damper, damper_1.0, damper_0.63 "
-                 "(default: the first)."),
-]
-PressureOption = Annotated[
-    str | None,
-    typer.Option("--pressure", help='Chamber pressure (absolute) to linearize at, e.g. "100 psi" '
-                 "(default: 80 % of supply)."),
-]
-DampingVelocityOption = Annotated[
-    str | None,
-    typer.Option("--damping-velocity", help='Linearize the damper about this velocity '
-                 '(eq. 5.7), e.g. "0.88 ft/s" (default: none; at rest the damper adds nothing).'),
-]
-VelocityOption = Annotated[
-    str | None,
-    typer.Option("--velocity", help='Linearize at this steady velocity (a static operating '
-                 'point), e.g. "0.5 ft/s".'),
-]
-SpoolOption = Annotated[
-    bool, typer.Option("--spool/--no-spool", help="Include the spool lag T (eq. 4.5).")
-]
+
+
+@dataclass(frozen=True)
+class Linearization(OptionGroup):
+    """The options that say how to linearize SOURCE (``--case``, the operating point, the
+    spool lag), as every linear-model command takes them; :meth:`resolve` applies them."""
+
+    case: Annotated[
+        str | None,
+        typer.Option("--case", help="Case of a linear set, e.g. no_damper, damper_1.0, "
+                     "damper_0.63 (default: the first)."),
+    ] = None
+    pressure: Annotated[
+        str | None,
+        typer.Option("--pressure", help='Chamber pressure (absolute) to linearize at, e.g. '
+                     '"100 psi" (default: 80 % of supply).'),
+    ] = None
+    damping_velocity: Annotated[
+        str | None,
+        typer.Option("--damping-velocity", help='Linearize the damper about this velocity '
+                     '(eq. 5.7), e.g. "0.88 ft/s" (default: none; at rest the damper adds '
+                     'nothing).'),
+    ] = None
+    velocity: Annotated[
+        str | None,
+        typer.Option("--velocity", help='Linearize at this steady velocity (a static operating '
+                     'point), e.g. "0.5 ft/s".'),
+    ] = None
+    spool: Annotated[
+        bool, typer.Option("--spool/--no-spool", help="Include the spool lag T (eq. 4.5).")
+    ] = True
+
+    def resolve(self, source: str) -> LinearSource:
+        """SOURCE linearized as these options say (:func:`resolve`)."""
+        return resolve(source, self.case, self.pressure, self.damping_velocity, self.velocity)
+
+
+# fit-frf lists these apart, its own --spool among them.
+CaseOption, PressureOption, DampingVelocityOption, VelocityOption = (
+    Linearization.option(name) for name in ("case", "pressure", "damping_velocity", "velocity"))
 
 _SPEED = "[length]/[time]"
 

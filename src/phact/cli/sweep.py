@@ -21,8 +21,6 @@ from rich.progress import (
 from rich.table import Table
 
 from phact.cli.common import (
-    MaxMemoryOption,
-    MaxStepsOption,
     app,
     fmt,
     interruptible,
@@ -30,8 +28,8 @@ from phact.cli.common import (
     stdout_console,
     user_errors,
     warn,
-    within_limits,
 )
+from phact.cli.options import WorkLimits, with_option_groups
 from phact.errors import ParameterError, ScenarioError
 
 if TYPE_CHECKING:
@@ -122,6 +120,7 @@ def _run(scenario: Path, vary: list[str], draws: int | None, seed: int, cluster:
 
 
 @app.command("sweep")
+@with_option_groups
 def sweep_command(
     scenario: Annotated[Path, typer.Argument(help="Scenario TOML file.")],
     vary: Annotated[list[str], typer.Option("--vary", help=VARY_HELP)],
@@ -142,8 +141,8 @@ def sweep_command(
         bool, typer.Option("--resume", help="Continue an interrupted sweep of the same "
                            "arguments from its checkpoint (OUT.resume) instead of afresh.")
     ] = False,
-    max_steps: MaxStepsOption = None,
-    max_memory: MaxMemoryOption = None,
+    *,
+    limits: WorkLimits,
 ) -> None:
     """Run a scenario many times with values varied (grids, random draws); write one row of
     figures of merit per run (the varied values in SI, peaks, settling time, status).
@@ -163,7 +162,7 @@ def sweep_command(
         return (f"{out} not written; {done} finished runs kept in {folder}. Run the same "
                 "command with --resume to continue.")
 
-    with interruptible(kept), user_errors(), within_limits(max_steps, max_memory):
+    with interruptible(kept), user_errors(), limits.applied():
         with _as_options():
             check_destination(out)
             Checkpoint(folder, "", 0).check()  # before the work: afresh, it is deleted
