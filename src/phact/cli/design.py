@@ -7,7 +7,8 @@
 
 from __future__ import annotations
 
-from typing import Annotated
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.table import Table
@@ -24,6 +25,9 @@ from phact.cli.common import (
 from phact.cli.options import JsonOption, with_option_groups
 from phact.cli.source import Linearization, Source, poles_table, source_lines
 from phact.errors import ParameterError
+
+if TYPE_CHECKING:
+    from phact.parameters import LinearParameters
 
 __all__ = ["design_app", "lqr", "place"]
 
@@ -46,6 +50,19 @@ def _numbers(text: str, option: str, complex_ok: bool) -> list:
                 option, text, 'must be numbers separated by commas, e.g. "-15,-25+25j,-25-25j"'
             ) from None
     return values
+
+
+def _design_and_report(
+    source: str, linearization: Linearization, as_json: bool,
+    options: dict[str, tuple[str, str]], designed: Callable[[LinearParameters, bool], Any],
+) -> None:
+    """The design ``designed(linear parameters, spool dynamics)`` on SOURCE's linear model,
+    printed; the design's errors about ``options``' fields name the user's option."""
+    with user_errors():
+        found = linearization.resolve(source)
+        with options_named(options):
+            design = designed(found.parameters, linearization.spool)
+    _report(found, linearization.spool, design, as_json)
 
 
 def _report(found, spool: bool, design, as_json: bool) -> None:
@@ -80,13 +97,10 @@ def place(
     """Pole placement: the gain that puts SOURCE's closed-loop poles at --poles."""
     from phact.analysis.linear.state_feedback import place_design
 
-    spool = linearization.spool
     with user_errors():
         wanted = _numbers(poles, "--poles", complex_ok=True)
-        found = linearization.resolve(source)
-        with options_named({"poles": ("--poles", poles)}):
-            design = place_design(found.parameters, wanted, spool_dynamics=spool)
-    _report(found, spool, design, as_json)
+    _design_and_report(source, linearization, as_json, {"poles": ("--poles", poles)},
+                       lambda lp, spool: place_design(lp, wanted, spool_dynamics=spool))
 
 
 @design_app.command()
@@ -102,11 +116,8 @@ def lqr(
     """LQR: the gain that minimizes the integral of x' Q x + R I^2 on SOURCE's linear model."""
     from phact.analysis.linear.state_feedback import lqr_design
 
-    spool = linearization.spool
     with user_errors():
         weights = _numbers(q, "--q", complex_ok=False)
         (weight,) = _numbers(r, "--r", complex_ok=False)[:1]
-        found = linearization.resolve(source)
-        with options_named({"q": ("--q", q), "r": ("--r", r)}):
-            design = lqr_design(found.parameters, weights, weight, spool_dynamics=spool)
-    _report(found, spool, design, as_json)
+    _design_and_report(source, linearization, as_json, {"q": ("--q", q), "r": ("--r", r)},
+                       lambda lp, spool: lqr_design(lp, weights, weight, spool_dynamics=spool))
