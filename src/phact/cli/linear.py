@@ -337,6 +337,7 @@ class LoopGainOptions(OptionGroup):
 
     @classmethod
     def parameters(cls) -> list[inspect.Parameter]:
+        """Per loop of :data:`LOOPS`, its dimensionless gain, then its gain with a unit."""
         laid_out = []
         for loop in LOOPS:
             info = LOOP_INFO[loop]
