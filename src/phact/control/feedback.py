@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
 from numba import njit
 
 from phact.components import Dimensionless, Key
@@ -14,24 +13,8 @@ from phact.control.base import (
     dimensional_gain,
 )
 from phact.control.position import COMMAND_KEY, KX, position_error_current
-from phact.control.pressure import (
-    PRESSURE_STATES,
-    PRESSURE_UNITS,
-    pressure_feedback,
-    pressure_initial_state,
-    pressure_rates,
-)
-from phact.control.signal_path import (
-    PRESSURE_FEEDBACK_PACKED,
-    SIGNAL_PATH_KEYS,
-    SIGNAL_PATH_PACKED,
-    SIGNAL_PATH_STATES,
-    SIGNAL_PATH_UNITS,
-    SignalPathController,
-    amplifier_output,
-    measured_signals,
-    signal_path_rates,
-)
+from phact.control.signal_path import SIGNAL_PATH_KEYS, SignalPathController
+from phact.control.variants import PressureSensorsVariant, SignalPathVariant
 from phact.parameters.reference import ReferenceVariables
 from phact.signals import Signal
 from phact.units import FORCE_GAIN, POSITION_GAIN, VELOCITY_GAIN
@@ -41,15 +24,8 @@ __all__ = ["FeedbackWithPressureSensors", "FeedbackWithSignalPath", "PositionVel
 
 @njit(error_model="numpy", cache=True, inline="always")
 def feedback_current(
-    t: float,
-    command: float,
-    x: float,
-    v: float,
-    sensor_force: float,
-    pressure_left: float,
-    pressure_right: float,
-    states: tuple,
-    parameters: tuple,
+    t: float, command: float, x: float, v: float, sensor_force: float, pressure_left: float,
+    pressure_right: float, states: tuple, parameters: tuple,
 ) -> float:
     # Eq. B.1 with v_o = 0 and x_o = x_set. The position term is PositionFeedback's own kernel
     # (it reads K_a K_x packed first). With K_a K_v and K_a K_F zero the result is the
@@ -59,48 +35,6 @@ def feedback_current(
         t, command, x, v, sensor_force, pressure_left, pressure_right, states, parameters
     )
     return position_term - velocity_gain * v - force_gain * sensor_force
-
-
-@njit(error_model="numpy", cache=True, inline="always")
-def sensed_feedback_current(
-    t: float,
-    command: float,
-    x: float,
-    v: float,
-    sensor_force: float,
-    pressure_left: float,
-    pressure_right: float,
-    states: tuple,
-    parameters: tuple,
-) -> float:
-    """Eq. B.1 on the measured velocity and force, through the servo amplifier, A."""
-    law, path = parameters[:3], parameters[3:]
-    velocity, force = measured_signals(t, v, sensor_force, states, path)
-    demand = feedback_current(
-        t, command, x, velocity, force, pressure_left, pressure_right, (), law
-    )
-    return amplifier_output(demand, states, path)
-
-
-@njit(error_model="numpy", cache=True, inline="always")
-def sensed_feedback_derivatives(
-    t: float,
-    command: float,
-    x: float,
-    v: float,
-    sensor_force: float,
-    pressure_left: float,
-    pressure_right: float,
-    states: tuple,
-    parameters: tuple,
-) -> tuple[float, float, float]:
-    """Rates of the signal path's states (v_m, F_m, I), the amplifier driven by eq. B.1."""
-    law, path = parameters[:3], parameters[3:]
-    velocity, force = measured_signals(t, v, sensor_force, states, path)
-    demand = feedback_current(
-        t, command, x, velocity, force, pressure_left, pressure_right, (), law
-    )
-    return signal_path_rates(t, v, sensor_force, demand, states, path)
 
 
 _VELOCITY = "velocity (negative damping)"
@@ -209,76 +143,20 @@ class PositionVelocityForceFeedback(SignalPathController):
         return (self.position_gain, self.velocity_gain, self.force_gain)
 
 
-class FeedbackWithSignalPath(PositionVelocityForceFeedback):
+class FeedbackWithSignalPath(SignalPathVariant, PositionVelocityForceFeedback):
     """Eq. B.1 on the measured velocity and force, through the servo amplifier: the variant of
     ``feedback`` its constructor returns when an element of the signal path is not ideal."""
 
     KIND = "feedback+signal_path"
-    VARIANT = True
-    PACKED = PositionVelocityForceFeedback.PACKED + SIGNAL_PATH_PACKED
-    N_STATES = len(SIGNAL_PATH_STATES)
-    STATE_NAMES = SIGNAL_PATH_STATES
-    STATE_UNITS = SIGNAL_PATH_UNITS
-    current = sensed_feedback_current
-    derivatives = sensed_feedback_derivatives
 
 
-
-
-@njit(error_model="numpy", cache=True, inline="always")
-def _pressure_feedback_demand(t, command, x, v, sensor_force, pressure_left, pressure_right,
-                            states, parameters):
-    """Eq. B.1 on the measured signals less the transient-pressure feedback, A (before the
-    amplifier)."""
-    law, path, sensors = parameters[:3], parameters[3:10], parameters[10:]
-    velocity, force = measured_signals(t, v, sensor_force, states, path)
-    demand = feedback_current(
-        t, command, x, velocity, force, pressure_left, pressure_right, (), law
-    )
-    return demand - pressure_feedback(t, pressure_left, pressure_right, states, sensors, path[4])
-
-
-@njit(error_model="numpy", cache=True, inline="always")
-def pressure_feedback_current(t, command, x, v, sensor_force, pressure_left, pressure_right,
-                            states, parameters):
-    """Eq. B.1 with transient-pressure feedback, through the servo amplifier, A."""
-    demand = _pressure_feedback_demand(
-        t, command, x, v, sensor_force, pressure_left, pressure_right, states, parameters
-    )
-    return amplifier_output(demand, states, parameters[3:10])
-
-
-@njit(error_model="numpy", cache=True, inline="always")
-def pressure_feedback_derivatives(t, command, x, v, sensor_force, pressure_left,
-                                pressure_right, states, parameters):
-    """Rates of (v_m, F_m, I, P_Lm, P_Rm, w): the signal path's and the pressure sensors'."""
-    path, sensors = parameters[3:10], parameters[10:]
-    demand = _pressure_feedback_demand(
-        t, command, x, v, sensor_force, pressure_left, pressure_right, states, parameters
-    )
-    a, b, c = signal_path_rates(t, v, sensor_force, demand, states, path)
-    d, e, f = pressure_rates(t, pressure_left, pressure_right, states, sensors, path[4])
-    return a, b, c, d, e, f
-
-
-class FeedbackWithPressureSensors(PositionVelocityForceFeedback):
+class FeedbackWithPressureSensors(PressureSensorsVariant, PositionVelocityForceFeedback):
     """Eq. B.1 with two chamber pressure sensors and transient-pressure feedback
     (``phact.control.pressure``) besides the signal path: the variant of ``feedback`` its
     constructor returns when ``pressure_feedback_gain`` is not zero."""
 
     KIND = "feedback+pressure_sensors"
-    VARIANT = True
-    PACKED = PositionVelocityForceFeedback.PACKED + SIGNAL_PATH_PACKED + PRESSURE_FEEDBACK_PACKED
-    N_STATES = len(PRESSURE_STATES)
-    STATE_NAMES = PRESSURE_STATES
-    STATE_UNITS = PRESSURE_UNITS
-    current = pressure_feedback_current
-    derivatives = pressure_feedback_derivatives
-
-    def initial_state_in(self, actuator, initial) -> np.ndarray:
-        """The sensors at the chambers' initial pressures (``pressure_initial_state``)."""
-        return pressure_initial_state(initial.pressure_left, initial.pressure_right)
 
 
-PositionVelocityForceFeedback.WITH_SIGNAL_PATH = FeedbackWithSignalPath
-PositionVelocityForceFeedback.WITH_PRESSURE_SENSORS = FeedbackWithPressureSensors
+sensed_feedback_derivatives = FeedbackWithSignalPath.derivatives
+"""The rates (v_m, F_m, I) of eq. B.1's signal path, the variant's compiled kernel."""

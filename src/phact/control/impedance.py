@@ -8,31 +8,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
 from numba import njit
 
 from phact.components import Dimensionless, Key
 from phact.control.base import check_open_loop_gain
 from phact.control.feedback import KF
 from phact.control.position import COMMAND_KEY
-from phact.control.pressure import (
-    PRESSURE_STATES,
-    PRESSURE_UNITS,
-    pressure_feedback,
-    pressure_initial_state,
-    pressure_rates,
-)
-from phact.control.signal_path import (
-    PRESSURE_FEEDBACK_PACKED,
-    SIGNAL_PATH_KEYS,
-    SIGNAL_PATH_PACKED,
-    SIGNAL_PATH_STATES,
-    SIGNAL_PATH_UNITS,
-    SignalPathController,
-    amplifier_output,
-    measured_signals,
-    signal_path_rates,
-)
+from phact.control.signal_path import SIGNAL_PATH_KEYS, SignalPathController
+from phact.control.variants import PressureSensorsVariant, SignalPathVariant
 from phact.parameters.reference import ReferenceVariables
 from phact.signals import Signal
 from phact.units import DAMPING, FORCE_GAIN, STIFFNESS, VELOCITY
@@ -43,63 +26,14 @@ __all__ = ["ImpedanceController", "ImpedanceWithPressureSensors", "ImpedanceWith
 
 @njit(error_model="numpy", cache=True, inline="always")
 def impedance_current(
-    t: float,
-    command: float,
-    x: float,
-    v: float,
-    sensor_force: float,
-    pressure_left: float,
-    pressure_right: float,
-    states: tuple,
-    parameters: tuple,
+    t: float, command: float, x: float, v: float, sensor_force: float, pressure_left: float,
+    pressure_right: float, states: tuple, parameters: tuple,
 ) -> float:
     # The bracket is the force error: the force the environment should feel,
     # -K_x (x - x_set) - K_v (v - v_set), less the force it does feel, F_td (B.4).
     stiffness, damping, force_gain, velocity_setpoint = parameters
     desired_force = -stiffness * (x - command) - damping * (v - velocity_setpoint)
     return force_gain * (desired_force - sensor_force)
-
-
-@njit(error_model="numpy", cache=True, inline="always")
-def sensed_impedance_current(
-    t: float,
-    command: float,
-    x: float,
-    v: float,
-    sensor_force: float,
-    pressure_left: float,
-    pressure_right: float,
-    states: tuple,
-    parameters: tuple,
-) -> float:
-    """Eq. 5.11 on the measured velocity and force, through the servo amplifier, A."""
-    law, path = parameters[:4], parameters[4:]
-    velocity, force = measured_signals(t, v, sensor_force, states, path)
-    demand = impedance_current(
-        t, command, x, velocity, force, pressure_left, pressure_right, (), law
-    )
-    return amplifier_output(demand, states, path)
-
-
-@njit(error_model="numpy", cache=True, inline="always")
-def sensed_impedance_derivatives(
-    t: float,
-    command: float,
-    x: float,
-    v: float,
-    sensor_force: float,
-    pressure_left: float,
-    pressure_right: float,
-    states: tuple,
-    parameters: tuple,
-) -> tuple[float, float, float]:
-    """Rates of the signal path's states (v_m, F_m, I), the amplifier driven by eq. 5.11."""
-    law, path = parameters[:4], parameters[4:]
-    velocity, force = measured_signals(t, v, sensor_force, states, path)
-    demand = impedance_current(
-        t, command, x, velocity, force, pressure_left, pressure_right, (), law
-    )
-    return signal_path_rates(t, v, sensor_force, demand, states, path)
 
 
 _STIFFNESS = (
@@ -209,76 +143,16 @@ class ImpedanceController(SignalPathController):
         )
 
 
-class ImpedanceWithSignalPath(ImpedanceController):
+class ImpedanceWithSignalPath(SignalPathVariant, ImpedanceController):
     """Eq. 5.11 on the measured velocity and force, through the servo amplifier: the variant
     of ``impedance`` its constructor returns when an element of the signal path is not ideal."""
 
     KIND = "impedance+signal_path"
-    VARIANT = True
-    PACKED = ImpedanceController.PACKED + SIGNAL_PATH_PACKED
-    N_STATES = len(SIGNAL_PATH_STATES)
-    STATE_NAMES = SIGNAL_PATH_STATES
-    STATE_UNITS = SIGNAL_PATH_UNITS
-    current = sensed_impedance_current
-    derivatives = sensed_impedance_derivatives
 
 
-
-
-@njit(error_model="numpy", cache=True, inline="always")
-def _pressure_impedance_demand(t, command, x, v, sensor_force, pressure_left, pressure_right,
-                            states, parameters):
-    """Eq. 5.11 on the measured signals less the transient-pressure feedback, A (before the
-    amplifier)."""
-    law, path, sensors = parameters[:4], parameters[4:11], parameters[11:]
-    velocity, force = measured_signals(t, v, sensor_force, states, path)
-    demand = impedance_current(
-        t, command, x, velocity, force, pressure_left, pressure_right, (), law
-    )
-    return demand - pressure_feedback(t, pressure_left, pressure_right, states, sensors, path[4])
-
-
-@njit(error_model="numpy", cache=True, inline="always")
-def pressure_impedance_current(t, command, x, v, sensor_force, pressure_left, pressure_right,
-                            states, parameters):
-    """Eq. 5.11 with transient-pressure feedback, through the servo amplifier, A."""
-    demand = _pressure_impedance_demand(
-        t, command, x, v, sensor_force, pressure_left, pressure_right, states, parameters
-    )
-    return amplifier_output(demand, states, parameters[4:11])
-
-
-@njit(error_model="numpy", cache=True, inline="always")
-def pressure_impedance_derivatives(t, command, x, v, sensor_force, pressure_left,
-                                pressure_right, states, parameters):
-    """Rates of (v_m, F_m, I, P_Lm, P_Rm, w): the signal path's and the pressure sensors'."""
-    path, sensors = parameters[4:11], parameters[11:]
-    demand = _pressure_impedance_demand(
-        t, command, x, v, sensor_force, pressure_left, pressure_right, states, parameters
-    )
-    a, b, c = signal_path_rates(t, v, sensor_force, demand, states, path)
-    d, e, f = pressure_rates(t, pressure_left, pressure_right, states, sensors, path[4])
-    return a, b, c, d, e, f
-
-
-class ImpedanceWithPressureSensors(ImpedanceController):
+class ImpedanceWithPressureSensors(PressureSensorsVariant, ImpedanceController):
     """Eq. 5.11 with two chamber pressure sensors and transient-pressure feedback
     (``phact.control.pressure``) besides the signal path: the variant of ``impedance`` its
     constructor returns when ``pressure_feedback_gain`` is not zero."""
 
     KIND = "impedance+pressure_sensors"
-    VARIANT = True
-    PACKED = ImpedanceController.PACKED + SIGNAL_PATH_PACKED + PRESSURE_FEEDBACK_PACKED
-    N_STATES = len(PRESSURE_STATES)
-    STATE_NAMES = PRESSURE_STATES
-    STATE_UNITS = PRESSURE_UNITS
-    current = pressure_impedance_current
-    derivatives = pressure_impedance_derivatives
-
-    def initial_state_in(self, actuator, initial) -> np.ndarray:
-        """The sensors at the chambers' initial pressures (``pressure_initial_state``)."""
-        return pressure_initial_state(initial.pressure_left, initial.pressure_right)
-
-
-ImpedanceController.WITH_SIGNAL_PATH = ImpedanceWithSignalPath
-ImpedanceController.WITH_PRESSURE_SENSORS = ImpedanceWithPressureSensors

@@ -265,8 +265,9 @@ class SignalPathController(Controller):
     """Base of the controllers whose law can see the rig's signal path (module docstring).
 
     Its fields are keyword-only, in SI (Hz, N, A), each ideal by default. A subclass with a
-    variant names it ``WITH_SIGNAL_PATH``; its constructor then returns the variant when any
-    element is not ideal, and the law itself when all are (also from ``dataclasses.replace``).
+    variant names it ``WITH_SIGNAL_PATH`` (declaring the variant does, ``phact.control.variants``);
+    its constructor then returns the variant when any element is not ideal, and the law itself
+    when all are (also from ``dataclasses.replace``).
     """
 
     velocity_filter: float = field(default=math.inf, kw_only=True)
@@ -287,7 +288,7 @@ class SignalPathController(Controller):
 
     def __new__(cls, *args: Any, **kwargs: Any) -> SignalPathController:
         if args or kwargs:  # not an unpickling or a copy, which rebuild the class they had
-            family = cls.__bases__[0] if cls.VARIANT else cls
+            family = cls.law_class()
             variant = family.__dict__.get("WITH_SIGNAL_PATH")
             sensed = family.__dict__.get("WITH_PRESSURE_SENSORS")
             if variant is not None and cls in (family, variant, sensed):
@@ -300,6 +301,12 @@ class SignalPathController(Controller):
                         instance.__init__(*args, **kwargs)
                     return instance
         return object.__new__(cls)
+
+    @classmethod
+    def law_class(cls) -> type[SignalPathController]:
+        """The law a variant is of (``phact.control.variants``); a law's own class for a law."""
+        return next(klass for klass in cls.__mro__
+                    if issubclass(klass, SignalPathController) and not klass.VARIANT)
 
     @property
     def signal_path_ideal(self) -> bool:

@@ -1,0 +1,212 @@
+"""A control law seen through the rig's measurement chain: its variants, composed from its kernel.
+
+A law of eq. B.1 or 5.11 is written once, as the ``current`` kernel of its ideal controller, a
+function of the true velocity and sensor force. On the rig it saw them through the signal path
+(``phact.control.signal_path``: the velocity differentiator and its filter, the load cell's
+filter and noise, the servo amplifier) and, where chapter 6 adds them, through two chamber
+pressure sensors with transient-pressure feedback (``phact.control.pressure``). Each is a
+*variant* of the law (``VARIANT`` in :mod:`phact.components`) declared by its kind alone::
+
+    class FeedbackWithSignalPath(SignalPathVariant, PositionVelocityForceFeedback):
+        KIND = "feedback+signal_path"
+
+Declaring it packs the signal path's fields after the law's (the pressure sensors' after those),
+gives it the states, composes its kernels from the law's and makes it the variant the law's
+constructor returns (``WITH_SIGNAL_PATH``, ``WITH_PRESSURE_SENSORS`` of
+:class:`~phact.control.signal_path.SignalPathController`).
+
+The kernels are the templates below with the law's kernel and the length of its packed block
+bound in as globals. Not closures: numba keys a cached closure on its captured values, and a
+compiled function pickles differently in every process, so a closure would be compiled afresh
+in each; a function with the template's code under a name of its own is cached like any written
+kernel. Each is bound in this module under that name (``<kind>_current``, ...), where the
+compiled system imports it (``phact.kernel_cache.import_line``). As for every kernel that calls
+another file's, numba checks only this file for staleness when one is called from Python; the
+compiled system, which every run uses, fingerprints every file its kernels reach.
+"""
+
+from __future__ import annotations
+
+import types
+from typing import Any, ClassVar
+
+import numpy as np
+from numba import njit
+
+from phact.control.pressure import (
+    PRESSURE_STATES,
+    PRESSURE_UNITS,
+    pressure_feedback,
+    pressure_initial_state,
+    pressure_rates,
+)
+from phact.control.signal_path import (
+    PRESSURE_FEEDBACK_PACKED,
+    SIGNAL_PATH_PACKED,
+    SIGNAL_PATH_STATES,
+    SIGNAL_PATH_UNITS,
+    SignalPathController,
+    amplifier_output,
+    measured_signals,
+    signal_path_rates,
+)
+
+__all__ = ["PressureSensorsVariant", "SignalPathVariant"]
+
+# The names the templates call the law and the demand by, and where the signal path's block
+# starts and ends in ``parameters``: each composed kernel binds its own (``_composed``).
+LAW_SIZE = 0
+PATH_END = 0
+law_current: Any = None
+demand: Any = None
+
+
+def _measured_demand(t, command, x, v, sensor_force, pressure_left, pressure_right, states,
+                     parameters):
+    """The law on the measured velocity and force, A: the amplifier's input I_d."""
+    law, path = parameters[:LAW_SIZE], parameters[LAW_SIZE:PATH_END]
+    velocity, force = measured_signals(t, v, sensor_force, states, path)
+    return law_current(t, command, x, velocity, force, pressure_left, pressure_right, (), law)
+
+
+def _pressure_demand(t, command, x, v, sensor_force, pressure_left, pressure_right, states,
+                     parameters):
+    """The law on the measured signals less the transient-pressure feedback, A (before the
+    amplifier)."""
+    path, sensors = parameters[LAW_SIZE:PATH_END], parameters[PATH_END:]
+    law_demand = demand(
+        t, command, x, v, sensor_force, pressure_left, pressure_right, states, parameters
+    )
+    return law_demand - pressure_feedback(
+        t, pressure_left, pressure_right, states, sensors, path[4]
+    )
+
+
+def _current(t, command, x, v, sensor_force, pressure_left, pressure_right, states,
+             parameters):
+    """The servo current, A: the demand through the servo amplifier."""
+    return amplifier_output(
+        demand(t, command, x, v, sensor_force, pressure_left, pressure_right, states, parameters),
+        states, parameters[LAW_SIZE:PATH_END],
+    )
+
+
+def _signal_path_rates(t, command, x, v, sensor_force, pressure_left, pressure_right, states,
+                       parameters):
+    """Rates of the signal path's states (v_m, F_m, I), the amplifier driven by the law."""
+    law_demand = demand(
+        t, command, x, v, sensor_force, pressure_left, pressure_right, states, parameters
+    )
+    return signal_path_rates(
+        t, v, sensor_force, law_demand, states, parameters[LAW_SIZE:PATH_END]
+    )
+
+
+def _pressure_sensor_rates(t, command, x, v, sensor_force, pressure_left, pressure_right,
+                           states, parameters):
+    """Rates of (v_m, F_m, I, P_Lm, P_Rm, w): the signal path's and the pressure sensors'."""
+    path, sensors = parameters[LAW_SIZE:PATH_END], parameters[PATH_END:]
+    law_demand = demand(
+        t, command, x, v, sensor_force, pressure_left, pressure_right, states, parameters
+    )
+    a, b, c = signal_path_rates(t, v, sensor_force, law_demand, states, path)
+    d, e, f = pressure_rates(t, pressure_left, pressure_right, states, sensors, path[4])
+    return a, b, c, d, e, f
+
+
+def _composed(template: types.FunctionType, name: str, **bindings: Any) -> Any:
+    """The compiled kernel ``name``: ``template``'s code with ``bindings`` as its globals,
+    bound in this module under ``name`` (see the module's docstring)."""
+    function = types.FunctionType(
+        template.__code__, {**template.__globals__, **bindings}, name
+    )
+    function.__qualname__ = name
+    if name in globals():
+        raise ValueError(f"a variant's kernel {name!r} is composed already: give it another KIND")
+    kernel = njit(error_model="numpy", cache=True, inline="always")(function)
+    globals()[name] = kernel
+    return kernel
+
+
+def _kernel_name(kind: str, role: str) -> str:
+    return "".join(c if c.isalnum() else "_" for c in kind) + "_" + role
+
+
+class SignalPathVariant(SignalPathController):
+    """The variant of a law with the rig's signal path: its measured velocity and force and its
+    servo amplifier, three states (v_m, F_m, I) after the actuator's.
+
+    Subclass it together with the law, giving only ``KIND`` (and a docstring): see the
+    module's docstring.
+    """
+
+    VARIANT = True
+    N_STATES = len(SIGNAL_PATH_STATES)
+    STATE_NAMES = SIGNAL_PATH_STATES
+    STATE_UNITS = SIGNAL_PATH_UNITS
+    MEASURED_PACKED: ClassVar[tuple[str, ...]] = SIGNAL_PATH_PACKED
+    """The measurement chain's fields, packed after the law's."""
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        if "KIND" in cls.__dict__:  # a variant declared: complete it before it registers
+            law = cls.law_class()
+            cls.PACKED = law.PACKED + cls.MEASURED_PACKED
+            size = len(law.PACKED)
+            measured = _composed(
+                _measured_demand, _kernel_name(cls.KIND, "demand"), law_current=law.current,
+                LAW_SIZE=size, PATH_END=size + len(SIGNAL_PATH_PACKED),
+            )
+            cls.current, cls.derivatives = cls.composed_kernels(
+                measured, size, size + len(SIGNAL_PATH_PACKED)
+            )
+            cls.attach(law)
+        super().__init_subclass__(**kwargs)
+
+    @classmethod
+    def composed_kernels(cls, measured: Any, law_size: int, path_end: int) -> tuple[Any, Any]:
+        """(current, derivatives) of the variant, from ``measured``, the law's demand on the
+        measured signals (``law_size`` and ``path_end`` bound the signal path's block)."""
+        blocks = {"LAW_SIZE": law_size, "PATH_END": path_end}
+        return (
+            _composed(_current, _kernel_name(cls.KIND, "current"), demand=measured, **blocks),
+            _composed(_signal_path_rates, _kernel_name(cls.KIND, "derivatives"),
+                      demand=measured, **blocks),
+        )
+
+    @classmethod
+    def attach(cls, law: type[SignalPathController]) -> None:
+        """Make this the variant ``law``'s constructor returns when an element is not ideal."""
+        law.WITH_SIGNAL_PATH = cls
+
+
+class PressureSensorsVariant(SignalPathVariant):
+    """The variant of a law with two chamber pressure sensors and transient-pressure feedback
+    besides the signal path: six states (v_m, F_m, I, P_Lm, P_Rm, w), the sensors starting at
+    the chambers' initial pressures. Subclass it as :class:`SignalPathVariant`."""
+
+    N_STATES = len(PRESSURE_STATES)
+    STATE_NAMES = PRESSURE_STATES
+    STATE_UNITS = PRESSURE_UNITS
+    MEASURED_PACKED = SIGNAL_PATH_PACKED + PRESSURE_FEEDBACK_PACKED
+
+    @classmethod
+    def composed_kernels(cls, measured: Any, law_size: int, path_end: int) -> tuple[Any, Any]:
+        """(current, derivatives): the measured demand less the pressure feedback, through
+        the amplifier; the signal path's and the sensors' rates."""
+        blocks = {"LAW_SIZE": law_size, "PATH_END": path_end}
+        sensed = _composed(_pressure_demand, _kernel_name(cls.KIND, "pressure_demand"),
+                           demand=measured, **blocks)
+        return (
+            _composed(_current, _kernel_name(cls.KIND, "current"), demand=sensed, **blocks),
+            _composed(_pressure_sensor_rates, _kernel_name(cls.KIND, "derivatives"),
+                      demand=sensed, **blocks),
+        )
+
+    @classmethod
+    def attach(cls, law: type[SignalPathController]) -> None:
+        """Make this the variant ``law``'s constructor returns for a pressure feedback gain."""
+        law.WITH_PRESSURE_SENSORS = cls
+
+    def initial_state_in(self, actuator: Any, initial: Any) -> np.ndarray:
+        """The sensors at the chambers' initial pressures (``pressure_initial_state``)."""
+        return pressure_initial_state(initial.pressure_left, initial.pressure_right)
