@@ -14,12 +14,25 @@ from phact.control.base import (
 )
 from phact.control.position import COMMAND_KEY, KX, position_error_current
 from phact.control.signal_path import SIGNAL_PATH_KEYS, SignalPathController
-from phact.control.variants import PressureSensorsVariant, SignalPathVariant
+from phact.control.variants import measured_variants
 from phact.parameters.reference import ReferenceVariables
 from phact.signals import Signal
 from phact.units import FORCE_GAIN, POSITION_GAIN, VELOCITY_GAIN
 
-__all__ = ["FeedbackWithPressureSensors", "FeedbackWithSignalPath", "PositionVelocityForceFeedback"]
+__all__ = [
+    "KF",
+    "KV",
+    "FeedbackWithPressureSensors",
+    "FeedbackWithSignalPath",
+    "PositionVelocityForceFeedback",
+]
+
+KV = Dimensionless(
+    "kv", "dimensionless k_v = K_a K_v v*/I*, B.3", lambda ref: ref.current / ref.velocity
+)
+KF = Dimensionless(
+    "kf", "dimensionless k_f = K_a K_F A_p P*/I*, B.3", lambda ref: ref.current / ref.force
+)
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -50,14 +63,6 @@ def _check_rate_gain(field: str, gain: float, unit: str, measured: str) -> None:
     )
 
 
-KV = Dimensionless(
-    "kv", "dimensionless k_v = K_a K_v v*/I*, B.3", lambda ref: ref.current / ref.velocity
-)
-KF = Dimensionless(
-    "kf", "dimensionless k_f = K_a K_F A_p P*/I*, B.3", lambda ref: ref.current / ref.force
-)
-
-
 @dataclass(frozen=True)
 class PositionVelocityForceFeedback(SignalPathController):
     """Servo current from position error, velocity and sensor force (eq. B.1, Section 4.4).
@@ -73,10 +78,10 @@ class PositionVelocityForceFeedback(SignalPathController):
     with ``from_dimensionless``, read them back with
     ``phact.parameters.reference.dimensionless_{position,velocity,force}_gain``.
 
-    The law sees the rig's signal path (``phact.control.signal_path``): the keyword-only
-    ``velocity_filter``, ``force_filter``, ``force_noise``, ``force_noise_bandwidth``,
-    ``noise_seed``, ``amplifier_bandwidth`` and ``current_limit``, ideal by default; any of
-    them set makes this a :class:`FeedbackWithSignalPath`.
+    The law sees the rig's signal path and pressure sensors, the keyword-only options of
+    :class:`~phact.control.signal_path.SignalPathController` (ideal by default): any of them
+    set makes this its variant, a :class:`FeedbackWithSignalPath` or, with a
+    ``pressure_feedback_gain``, a :class:`FeedbackWithPressureSensors`.
     """
 
     signal: Signal
@@ -110,14 +115,8 @@ class PositionVelocityForceFeedback(SignalPathController):
 
     @classmethod
     def from_dimensionless(
-        cls,
-        signal: Signal,
-        kx: float,
-        kv: float = 0.0,
-        kf: float = 0.0,
-        *,
-        reference: ReferenceVariables,
-        **signal_path: float,
+        cls, signal: Signal, kx: float, kv: float = 0.0, kf: float = 0.0, *,
+        reference: ReferenceVariables, **signal_path: float,
     ) -> PositionVelocityForceFeedback:
         """Build from the dimensionless gains k_x, k_v, k_f of Appendix B (B.3).
 
@@ -143,20 +142,11 @@ class PositionVelocityForceFeedback(SignalPathController):
         return (self.position_gain, self.velocity_gain, self.force_gain)
 
 
-class FeedbackWithSignalPath(SignalPathVariant, PositionVelocityForceFeedback):
-    """Eq. B.1 on the measured velocity and force, through the servo amplifier: the variant of
-    ``feedback`` its constructor returns when an element of the signal path is not ideal."""
-
-    KIND = "feedback+signal_path"
-
-
-class FeedbackWithPressureSensors(PressureSensorsVariant, PositionVelocityForceFeedback):
-    """Eq. B.1 with two chamber pressure sensors and transient-pressure feedback
-    (``phact.control.pressure``) besides the signal path: the variant of ``feedback`` its
-    constructor returns when ``pressure_feedback_gain`` is not zero."""
-
-    KIND = "feedback+pressure_sensors"
-
-
+# The law through the rig's signal path, and with the chamber pressure sensors besides
+# (``phact.control.variants``): the variants its constructor returns for those options.
+FeedbackWithSignalPath, FeedbackWithPressureSensors = measured_variants(
+    PositionVelocityForceFeedback, "FeedbackWithSignalPath", "FeedbackWithPressureSensors",
+    "Eq. B.1",
+)
 sensed_feedback_derivatives = FeedbackWithSignalPath.derivatives
 """The rates (v_m, F_m, I) of eq. B.1's signal path, the variant's compiled kernel."""

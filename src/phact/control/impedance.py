@@ -15,13 +15,20 @@ from phact.control.base import check_open_loop_gain
 from phact.control.feedback import KF
 from phact.control.position import COMMAND_KEY
 from phact.control.signal_path import SIGNAL_PATH_KEYS, SignalPathController
-from phact.control.variants import PressureSensorsVariant, SignalPathVariant
+from phact.control.variants import measured_variants
 from phact.parameters.reference import ReferenceVariables
 from phact.signals import Signal
 from phact.units import DAMPING, FORCE_GAIN, STIFFNESS, VELOCITY
 from phact.validation import finite, positive
 
-__all__ = ["ImpedanceController", "ImpedanceWithPressureSensors", "ImpedanceWithSignalPath"]
+__all__ = [
+    "DAMPING_KEY",
+    "STIFFNESS_KEY",
+    "VELOCITY_SETPOINT_KEY",
+    "ImpedanceController",
+    "ImpedanceWithPressureSensors",
+    "ImpedanceWithSignalPath",
+]
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -46,6 +53,21 @@ _FORCE_GAIN = (
     "loop the outer stiffness and damping have no effect"
 )
 
+# The impedance asked of the port (eq. 5.11, its dimensionless gains those of B.5): the keys of
+# every law that asks for one.
+STIFFNESS_KEY = Key(
+    "stiffness", STIFFNESS, "stiffness K_x asked of the port",
+    dimensionless=Dimensionless(
+        "kx", "dimensionless k_x = K_x/K*, B.5, e.g. 2", lambda ref: ref.stiffness
+    ),
+)
+DAMPING_KEY = Key(
+    "damping", DAMPING, "damping K_v asked of the port", 0.0,
+    dimensionless=Dimensionless("kv", "dimensionless k_v = K_v/b*, B.5", lambda ref: ref.damping),
+)
+VELOCITY_SETPOINT_KEY = Key("velocity_setpoint", VELOCITY, "velocity v_set the damping acts about",
+                            0.0)
+
 
 @dataclass(frozen=True)
 class ImpedanceController(SignalPathController):
@@ -60,10 +82,9 @@ class ImpedanceController(SignalPathController):
 
     Linearly this is eq. B.1 with gains (K_aK_F K_x, K_aK_F K_v, K_aK_F): see ``loop_gains``.
 
-    The law sees the rig's signal path (``phact.control.signal_path``): the keyword-only
-    ``velocity_filter``, ``force_filter``, ``force_noise``, ``force_noise_bandwidth``,
-    ``noise_seed``, ``amplifier_bandwidth`` and ``current_limit``, ideal by default; any of
-    them set makes this an :class:`ImpedanceWithSignalPath`.
+    The rig's signal path and pressure sensors are options as for
+    :class:`~phact.control.PositionVelocityForceFeedback`; its variants are
+    :class:`ImpedanceWithSignalPath` and :class:`ImpedanceWithPressureSensors`.
     """
 
     signal: Signal
@@ -75,14 +96,10 @@ class ImpedanceController(SignalPathController):
     KIND = "impedance"
     KEYS = (
         COMMAND_KEY,
-        Key("stiffness", STIFFNESS, "stiffness K_x asked of the port", dimensionless=Dimensionless(
-            "kx", "dimensionless k_x = K_x/K*, B.5, e.g. 2", lambda ref: ref.stiffness
-        )),
-        Key("damping", DAMPING, "damping K_v asked of the port", 0.0, dimensionless=Dimensionless(
-            "kv", "dimensionless k_v = K_v/b*, B.5", lambda ref: ref.damping
-        )),
+        STIFFNESS_KEY,
+        DAMPING_KEY,
         Key("force_gain", FORCE_GAIN, "inner force-loop gain K_aK_F", dimensionless=KF),
-        Key("velocity_setpoint", VELOCITY, "velocity v_set the damping acts about", 0.0),
+        VELOCITY_SETPOINT_KEY,
         *SIGNAL_PATH_KEYS,
     )
     PACKED = ("stiffness", "damping", "force_gain", "velocity_setpoint")
@@ -104,15 +121,8 @@ class ImpedanceController(SignalPathController):
 
     @classmethod
     def from_dimensionless(
-        cls,
-        signal: Signal,
-        kx: float,
-        kf: float,
-        kv: float = 0.0,
-        *,
-        reference: ReferenceVariables,
-        velocity_setpoint: float = 0.0,
-        **signal_path: float,
+        cls, signal: Signal, kx: float, kf: float, kv: float = 0.0, *,
+        reference: ReferenceVariables, velocity_setpoint: float = 0.0, **signal_path: float,
     ) -> ImpedanceController:
         """Build from the dimensionless gains of eq. B.5.
 
@@ -143,16 +153,8 @@ class ImpedanceController(SignalPathController):
         )
 
 
-class ImpedanceWithSignalPath(SignalPathVariant, ImpedanceController):
-    """Eq. 5.11 on the measured velocity and force, through the servo amplifier: the variant
-    of ``impedance`` its constructor returns when an element of the signal path is not ideal."""
-
-    KIND = "impedance+signal_path"
-
-
-class ImpedanceWithPressureSensors(PressureSensorsVariant, ImpedanceController):
-    """Eq. 5.11 with two chamber pressure sensors and transient-pressure feedback
-    (``phact.control.pressure``) besides the signal path: the variant of ``impedance`` its
-    constructor returns when ``pressure_feedback_gain`` is not zero."""
-
-    KIND = "impedance+pressure_sensors"
+# The law through the rig's signal path, and with the chamber pressure sensors besides
+# (``phact.control.variants``): the variants its constructor returns for those options.
+ImpedanceWithSignalPath, ImpedanceWithPressureSensors = measured_variants(
+    ImpedanceController, "ImpedanceWithSignalPath", "ImpedanceWithPressureSensors", "Eq. 5.11"
+)

@@ -16,15 +16,8 @@ __all__ = ["OpenLoop"]
 
 @njit(error_model="numpy", cache=True, inline="always")
 def current_is_command(
-    t: float,
-    command: float,
-    x: float,
-    v: float,
-    sensor_force: float,
-    pressure_left: float,
-    pressure_right: float,
-    states: tuple,
-    parameters: tuple,
+    t: float, command: float, x: float, v: float, sensor_force: float, pressure_left: float,
+    pressure_right: float, states: tuple, parameters: tuple,
 ) -> float:
     return command
 

@@ -16,15 +16,8 @@ __all__ = ["COMMAND_KEY", "KX", "PositionFeedback", "position_error_current"]
 
 @njit(error_model="numpy", cache=True, inline="always")
 def position_error_current(
-    t: float,
-    command: float,
-    x: float,
-    v: float,
-    sensor_force: float,
-    pressure_left: float,
-    pressure_right: float,
-    states: tuple,
-    parameters: tuple,
+    t: float, command: float, x: float, v: float, sensor_force: float, pressure_left: float,
+    pressure_right: float, states: tuple, parameters: tuple,
 ) -> float:
     """K_aK_x (x_set - x) with the position gain K_aK_x packed first, A."""
     return parameters[0] * (command - x)

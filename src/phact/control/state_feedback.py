@@ -40,15 +40,8 @@ _N = 4
 
 @njit(error_model="numpy", cache=True, inline="always")
 def observer_feedback_current(
-    t: float,
-    command: float,
-    x: float,
-    v: float,
-    sensor_force: float,
-    pressure_left: float,
-    pressure_right: float,
-    states: tuple,
-    parameters: tuple,
+    t: float, command: float, x: float, v: float, sensor_force: float, pressure_left: float,
+    pressure_right: float, states: tuple, parameters: tuple,
 ) -> float:
     """-K (x_hat - x_ref), A: the gain K packed first."""
     return -(parameters[0] * (states[0] - command) + parameters[1] * states[1]
@@ -57,15 +50,8 @@ def observer_feedback_current(
 
 @njit(error_model="numpy", cache=True, inline="always")
 def observer_rates(
-    t: float,
-    command: float,
-    x: float,
-    v: float,
-    sensor_force: float,
-    pressure_left: float,
-    pressure_right: float,
-    states: tuple,
-    parameters: tuple,
+    t: float, command: float, x: float, v: float, sensor_force: float, pressure_left: float,
+    pressure_right: float, states: tuple, parameters: tuple,
 ) -> tuple[float, float, float, float]:
     """x_hat' = A x_hat + B I + L (x - x_hat_1), packed [K | A row-major | B | L]."""
     current = observer_feedback_current(
@@ -214,15 +200,8 @@ class ObserverStateFeedback(Controller):
 
 @njit(error_model="numpy", cache=True, inline="always")
 def pressure_observer_rates(
-    t: float,
-    command: float,
-    x: float,
-    v: float,
-    sensor_force: float,
-    pressure_left: float,
-    pressure_right: float,
-    states: tuple,
-    parameters: tuple,
+    t: float, command: float, x: float, v: float, sensor_force: float, pressure_left: float,
+    pressure_right: float, states: tuple, parameters: tuple,
 ) -> tuple[float, float, float, float]:
     """x_hat' = A x_hat + B I + L_x (x - x_hat_1) + L_p (dP_m - x_hat_3): the position
     observer's rates plus the load-pressure innovation, packed [K | A | B | L_x | L_p | noise

@@ -51,7 +51,7 @@ from phact.control.signal_path import (
     signal_path_rates,
 )
 
-__all__ = ["PressureSensorsVariant", "SignalPathVariant"]
+__all__ = ["PressureSensorsVariant", "SignalPathVariant", "measured_variants"]
 
 # The names the templates call the law and the demand by, and where the signal path's block
 # starts and ends in ``parameters``: each composed kernel binds its own (``_composed``).
@@ -136,8 +136,8 @@ class SignalPathVariant(SignalPathController):
     """The variant of a law with the rig's signal path: its measured velocity and force and its
     servo amplifier, three states (v_m, F_m, I) after the actuator's.
 
-    Subclass it together with the law, giving only ``KIND`` (and a docstring): see the
-    module's docstring.
+    :func:`measured_variants` declares a law's; a class that subclasses it together with the
+    law and gives its ``KIND`` is one too (module docstring).
     """
 
     VARIANT = True
@@ -146,67 +146,76 @@ class SignalPathVariant(SignalPathController):
     STATE_UNITS = SIGNAL_PATH_UNITS
     MEASURED_PACKED: ClassVar[tuple[str, ...]] = SIGNAL_PATH_PACKED
     """The measurement chain's fields, packed after the law's."""
+    CORRECTIONS: ClassVar[tuple[types.FunctionType, ...]] = ()
+    """Templates of what the variant takes off the law's measured demand, in order."""
+    RATES: ClassVar[types.FunctionType] = _signal_path_rates
+    """The template of its ``derivatives``."""
+    LAW_ATTRIBUTE: ClassVar[str] = "WITH_SIGNAL_PATH"
+    """The law's attribute that names this variant for its constructor."""
+    SUFFIX: ClassVar[str] = "signal_path"
+    """Its kind: the law's, ``+`` this."""
+    DESCRIPTION: ClassVar[str] = (
+        "{law} on the measured velocity and force, through the servo amplifier: the variant "
+        "of ``{kind}`` its constructor returns when an element of the signal path is not ideal."
+    )
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         if "KIND" in cls.__dict__:  # a variant declared: complete it before it registers
             law = cls.law_class()
-            cls.PACKED = law.PACKED + cls.MEASURED_PACKED
             size = len(law.PACKED)
-            measured = _composed(
-                _measured_demand, _kernel_name(cls.KIND, "demand"), law_current=law.current,
-                LAW_SIZE=size, PATH_END=size + len(SIGNAL_PATH_PACKED),
-            )
-            cls.current, cls.derivatives = cls.composed_kernels(
-                measured, size, size + len(SIGNAL_PATH_PACKED)
-            )
-            cls.attach(law)
+            blocks = {"LAW_SIZE": size, "PATH_END": size + len(SIGNAL_PATH_PACKED)}
+            cls.PACKED = law.PACKED + cls.MEASURED_PACKED
+            demand = _composed(_measured_demand, _kernel_name(cls.KIND, "demand"),
+                               law_current=law.current, **blocks)
+            for template in cls.CORRECTIONS:
+                demand = _composed(template, _kernel_name(cls.KIND, template.__name__[1:]),
+                                   demand=demand, **blocks)
+            cls.current = _composed(_current, _kernel_name(cls.KIND, "current"),
+                                    demand=demand, **blocks)
+            cls.derivatives = _composed(cls.RATES, _kernel_name(cls.KIND, "derivatives"),
+                                        demand=demand, **blocks)
+            setattr(law, cls.LAW_ATTRIBUTE, cls)
         super().__init_subclass__(**kwargs)
-
-    @classmethod
-    def composed_kernels(cls, measured: Any, law_size: int, path_end: int) -> tuple[Any, Any]:
-        """(current, derivatives) of the variant, from ``measured``, the law's demand on the
-        measured signals (``law_size`` and ``path_end`` bound the signal path's block)."""
-        blocks = {"LAW_SIZE": law_size, "PATH_END": path_end}
-        return (
-            _composed(_current, _kernel_name(cls.KIND, "current"), demand=measured, **blocks),
-            _composed(_signal_path_rates, _kernel_name(cls.KIND, "derivatives"),
-                      demand=measured, **blocks),
-        )
-
-    @classmethod
-    def attach(cls, law: type[SignalPathController]) -> None:
-        """Make this the variant ``law``'s constructor returns when an element is not ideal."""
-        law.WITH_SIGNAL_PATH = cls
 
 
 class PressureSensorsVariant(SignalPathVariant):
     """The variant of a law with two chamber pressure sensors and transient-pressure feedback
     besides the signal path: six states (v_m, F_m, I, P_Lm, P_Rm, w), the sensors starting at
-    the chambers' initial pressures. Subclass it as :class:`SignalPathVariant`."""
+    the chambers' initial pressures. Declared as :class:`SignalPathVariant`."""
 
     N_STATES = len(PRESSURE_STATES)
     STATE_NAMES = PRESSURE_STATES
     STATE_UNITS = PRESSURE_UNITS
     MEASURED_PACKED = SIGNAL_PATH_PACKED + PRESSURE_FEEDBACK_PACKED
-
-    @classmethod
-    def composed_kernels(cls, measured: Any, law_size: int, path_end: int) -> tuple[Any, Any]:
-        """(current, derivatives): the measured demand less the pressure feedback, through
-        the amplifier; the signal path's and the sensors' rates."""
-        blocks = {"LAW_SIZE": law_size, "PATH_END": path_end}
-        sensed = _composed(_pressure_demand, _kernel_name(cls.KIND, "pressure_demand"),
-                           demand=measured, **blocks)
-        return (
-            _composed(_current, _kernel_name(cls.KIND, "current"), demand=sensed, **blocks),
-            _composed(_pressure_sensor_rates, _kernel_name(cls.KIND, "derivatives"),
-                      demand=sensed, **blocks),
-        )
-
-    @classmethod
-    def attach(cls, law: type[SignalPathController]) -> None:
-        """Make this the variant ``law``'s constructor returns for a pressure feedback gain."""
-        law.WITH_PRESSURE_SENSORS = cls
+    CORRECTIONS = (_pressure_demand,)
+    RATES = _pressure_sensor_rates
+    LAW_ATTRIBUTE = "WITH_PRESSURE_SENSORS"
+    SUFFIX = "pressure_sensors"
+    DESCRIPTION = (
+        "{law} with two chamber pressure sensors and transient-pressure feedback "
+        "(``phact.control.pressure``) besides the signal path: the variant of ``{kind}`` its "
+        "constructor returns when ``pressure_feedback_gain`` is not zero."
+    )
 
     def initial_state_in(self, actuator: Any, initial: Any) -> np.ndarray:
         """The sensors at the chambers' initial pressures (``pressure_initial_state``)."""
         return pressure_initial_state(initial.pressure_left, initial.pressure_right)
+
+
+def measured_variants(
+    law: type[SignalPathController], with_signal_path: str, with_pressure_sensors: str,
+    equation: str,
+) -> tuple[type[SignalPathVariant], type[PressureSensorsVariant]]:
+    """The two variants of ``law``, of kinds ``<law's kind>+signal_path`` and
+    ``+pressure_sensors``, named ``with_signal_path`` and ``with_pressure_sensors``: bind them
+    under those names in the law's module, where pickling finds them. ``equation`` names the
+    law in their docstrings (e.g. "Eq. B.1")."""
+    made = []
+    for variant, name in ((SignalPathVariant, with_signal_path),
+                          (PressureSensorsVariant, with_pressure_sensors)):
+        kind = f"{law.KIND}+{variant.SUFFIX}"
+        made.append(type(name, (variant, law), {
+            "__module__": law.__module__, "__qualname__": name, "KIND": kind,
+            "__doc__": variant.DESCRIPTION.format(law=equation, kind=law.KIND),
+        }))
+    return made[0], made[1]
