@@ -2,7 +2,9 @@
 
 Each is one module with a frozen dataclass that subclasses
 :class:`~phact.control.base.Controller` and registers its ``KIND`` (see
-:mod:`phact.components`). New controllers are new modules; the integrator never changes.
+:mod:`phact.components`). New controllers are new modules; the integrator never changes. A
+law seen through the rig's signal path and pressure sensors is its variant, composed from it
+(:mod:`phact.control.variants`).
 """
 
 from phact.control.base import Controller

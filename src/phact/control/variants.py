@@ -5,14 +5,17 @@ function of the true velocity and sensor force. On the rig it saw them through t
 (``phact.control.signal_path``: the velocity differentiator and its filter, the load cell's
 filter and noise, the servo amplifier) and, where chapter 6 adds them, through two chamber
 pressure sensors with transient-pressure feedback (``phact.control.pressure``). Each is a
-*variant* of the law (``VARIANT`` in :mod:`phact.components`) declared by its kind alone::
+*variant* of the law (``VARIANT`` in :mod:`phact.components`), declared once for every law::
 
-    class FeedbackWithSignalPath(SignalPathVariant, PositionVelocityForceFeedback):
-        KIND = "feedback+signal_path"
+    FeedbackWithSignalPath, FeedbackWithPressureSensors = measured_variants(
+        PositionVelocityForceFeedback, "FeedbackWithSignalPath", "FeedbackWithPressureSensors",
+        "Eq. B.1",
+    )
 
-Declaring it packs the signal path's fields after the law's (the pressure sensors' after those),
-gives it the states, composes its kernels from the law's and makes it the variant the law's
-constructor returns (``WITH_SIGNAL_PATH``, ``WITH_PRESSURE_SENSORS`` of
+(or by a class of its own: ``class X(SignalPathVariant, Law): KIND = "law+signal_path"``).
+Declaring one packs the signal path's fields after the law's (the pressure sensors' after
+those), gives it its states, composes its kernels from the law's and makes it the variant the
+law's constructor returns (``WITH_SIGNAL_PATH``, ``WITH_PRESSURE_SENSORS`` of
 :class:`~phact.control.signal_path.SignalPathController`).
 
 The kernels are the templates below with the law's kernel and the length of its packed block
@@ -50,6 +53,7 @@ from phact.control.signal_path import (
     measured_signals,
     signal_path_rates,
 )
+from phact.errors import ComponentError
 
 __all__ = ["PressureSensorsVariant", "SignalPathVariant", "measured_variants"]
 
@@ -63,7 +67,8 @@ demand: Any = None
 
 def _measured_demand(t, command, x, v, sensor_force, pressure_left, pressure_right, states,
                      parameters):
-    """The law on the measured velocity and force, A: the amplifier's input I_d."""
+    """The law on the measured velocity and force (v_m or v, F_m or the load cell's reading:
+    Sections 2.5, 6.3.1), A: the amplifier's input I_d."""
     law, path = parameters[:LAW_SIZE], parameters[LAW_SIZE:PATH_END]
     velocity, force = measured_signals(t, v, sensor_force, states, path)
     return law_current(t, command, x, velocity, force, pressure_left, pressure_right, (), law)
@@ -71,8 +76,8 @@ def _measured_demand(t, command, x, v, sensor_force, pressure_left, pressure_rig
 
 def _pressure_demand(t, command, x, v, sensor_force, pressure_left, pressure_right, states,
                      parameters):
-    """The law on the measured signals less the transient-pressure feedback, A (before the
-    amplifier)."""
+    """The law on the measured signals less the transient-pressure feedback,
+    I_law - K_aK_p (dP_m - w) (Sections 6.3.1, 6.4.2-2), A (before the amplifier)."""
     path, sensors = parameters[LAW_SIZE:PATH_END], parameters[PATH_END:]
     law_demand = demand(
         t, command, x, v, sensor_force, pressure_left, pressure_right, states, parameters
@@ -114,22 +119,24 @@ def _pressure_sensor_rates(t, command, x, v, sensor_force, pressure_left, pressu
     return a, b, c, d, e, f
 
 
-def _composed(template: types.FunctionType, name: str, **bindings: Any) -> Any:
-    """The compiled kernel ``name``: ``template``'s code with ``bindings`` as its globals,
-    bound in this module under ``name`` (see the module's docstring)."""
+_COMPOSED_FOR: dict[str, str] = {}
+"""The kind each composed kernel's name was made for."""
+
+
+def _composed(template: types.FunctionType, kind: str, role: str, **bindings: Any) -> Any:
+    """The compiled kernel ``<kind>_<role>``: ``template``'s code with ``bindings`` as its
+    globals, bound in this module under that name (see the module's docstring)."""
+    name = "".join(c if c.isalnum() else "_" for c in kind) + "_" + role
+    if _COMPOSED_FOR.setdefault(name, kind) != kind:  # the system imports kernels by name
+        raise ComponentError(f"{kind}.{role}", name, f"is the kernel of the variant "
+                             f"{_COMPOSED_FOR[name]!r} already: give this one another KIND")
     function = types.FunctionType(
         template.__code__, {**template.__globals__, **bindings}, name
     )
     function.__qualname__ = name
-    if name in globals():
-        raise ValueError(f"a variant's kernel {name!r} is composed already: give it another KIND")
     kernel = njit(error_model="numpy", cache=True, inline="always")(function)
     globals()[name] = kernel
     return kernel
-
-
-def _kernel_name(kind: str, role: str) -> str:
-    return "".join(c if c.isalnum() else "_" for c in kind) + "_" + role
 
 
 class SignalPathVariant(SignalPathController):
@@ -165,15 +172,14 @@ class SignalPathVariant(SignalPathController):
             size = len(law.PACKED)
             blocks = {"LAW_SIZE": size, "PATH_END": size + len(SIGNAL_PATH_PACKED)}
             cls.PACKED = law.PACKED + cls.MEASURED_PACKED
-            demand = _composed(_measured_demand, _kernel_name(cls.KIND, "demand"),
-                               law_current=law.current, **blocks)
+            demand = _composed(_measured_demand, cls.KIND, "demand", law_current=law.current,
+                               **blocks)
             for template in cls.CORRECTIONS:
-                demand = _composed(template, _kernel_name(cls.KIND, template.__name__[1:]),
-                                   demand=demand, **blocks)
-            cls.current = _composed(_current, _kernel_name(cls.KIND, "current"),
-                                    demand=demand, **blocks)
-            cls.derivatives = _composed(cls.RATES, _kernel_name(cls.KIND, "derivatives"),
-                                        demand=demand, **blocks)
+                demand = _composed(template, cls.KIND, template.__name__[1:], demand=demand,
+                                   **blocks)
+            cls.current = _composed(_current, cls.KIND, "current", demand=demand, **blocks)
+            cls.derivatives = _composed(cls.RATES, cls.KIND, "derivatives", demand=demand,
+                                        **blocks)
             setattr(law, cls.LAW_ATTRIBUTE, cls)
         super().__init_subclass__(**kwargs)
 
