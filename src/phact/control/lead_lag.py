@@ -22,13 +22,14 @@ from dataclasses import dataclass
 
 from numba import njit
 
-from phact.components import Dimensionless, Key
+from phact.components import Key
 from phact.control.base import Controller, check_open_loop_gain
 from phact.control.feedback import KF
+from phact.control.impedance import DAMPING_KEY, STIFFNESS_KEY, VELOCITY_SETPOINT_KEY
 from phact.control.position import COMMAND_KEY
 from phact.elements.lag import bandwidth_lag_rate
 from phact.signals import Signal
-from phact.units import DAMPING, FORCE_GAIN, FREQUENCY, STIFFNESS, VELOCITY
+from phact.units import FORCE_GAIN, FREQUENCY
 from phact.validation import finite, positive
 
 __all__ = ["ImpedanceLeadLag", "lead_lag_for_phase"]
@@ -91,18 +92,14 @@ class ImpedanceLeadLag(Controller):
     KIND = "impedance_lead_lag"
     KEYS = (
         COMMAND_KEY,
-        Key("stiffness", STIFFNESS, "stiffness K_x asked of the port", dimensionless=Dimensionless(
-            "kx", "dimensionless k_x = K_x/K*, B.5, e.g. 2", lambda ref: ref.stiffness
-        )),
+        STIFFNESS_KEY,
         Key("force_gain", FORCE_GAIN, "inner force-loop gain K_aK_F", dimensionless=KF),
         Key("lead_frequency", FREQUENCY, "f_z, the lead-lag's zero (1 + s/omega_z): below "
             "lag_frequency, a phase lead centred at sqrt(f_z f_p)"),
         Key("lag_frequency", FREQUENCY, "f_p, the lead-lag's pole (1 + s/omega_p): below "
             "lead_frequency, a low-pass that attenuates the force loop's high frequencies"),
-        Key("damping", DAMPING, "damping K_v asked of the port", 0.0, dimensionless=Dimensionless(
-            "kv", "dimensionless k_v = K_v/b*, B.5", lambda ref: ref.damping
-        )),
-        Key("velocity_setpoint", VELOCITY, "velocity v_set the damping acts about", 0.0),
+        DAMPING_KEY,
+        VELOCITY_SETPOINT_KEY,
     )
     PACKED = ("stiffness", "damping", "force_gain", "velocity_setpoint", "lead_frequency",
               "lag_frequency")
