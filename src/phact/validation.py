@@ -19,6 +19,7 @@ from phact.errors import ParameterError, ScenarioError
 __all__ = [
     "finite",
     "finite_values",
+    "first_not_increasing",
     "non_negative",
     "positive",
     "positive_values",
@@ -106,6 +107,13 @@ def finite_values(field: str, values: object, allowed: str) -> np.ndarray:
     if not np.all(np.isfinite(array)):
         raise ParameterError(field, values, allowed)
     return array
+
+
+def first_not_increasing(values: np.ndarray) -> int | None:
+    """The index of the first of ``values`` not greater than the one before it, or None where
+    they increase strictly (sample times, say): the caller words the error for its own data."""
+    steps = np.flatnonzero(np.diff(values) <= 0.0)
+    return int(steps[0]) + 1 if steps.size else None
 
 
 @contextmanager

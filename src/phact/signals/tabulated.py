@@ -21,6 +21,7 @@ from numba import njit
 
 from phact.errors import ParameterError
 from phact.signals.base import Signal
+from phact.validation import first_not_increasing
 
 __all__ = ["MIN_SAMPLES", "Tabulated"]
 
@@ -95,9 +96,8 @@ class Tabulated(Signal):
                                      "must be a finite number")
         if times[0] < 0.0:
             raise ParameterError("times[0]", float(times[0]), "must not be negative, s")
-        steps = np.flatnonzero(np.diff(times) <= 0.0)
-        if steps.size:
-            index = int(steps[0]) + 1
+        index = first_not_increasing(times)
+        if index is not None:
             raise ParameterError(
                 f"times[{index}]", float(times[index]),
                 f"must be later than times[{index - 1}] = {times[index - 1]:.9g} s "

@@ -19,7 +19,6 @@ each unit within 1e-100 to 1e100 of SI (a unit such as ``m*(km/m)**400`` would o
 from __future__ import annotations
 
 import csv
-import io
 import math
 import re
 from dataclasses import dataclass, field
@@ -27,9 +26,10 @@ from pathlib import Path
 
 import numpy as np
 
-from phact.errors import FileName, ParameterError
-from phact.files import MAX_DATA_ENV, data_limit, read_input
+from phact.analysis.csv_rows import check_width, finite_cell, read_rows
+from phact.errors import ParameterError
 from phact.units import describe_dimension, unit_quantity, ureg
+from phact.validation import first_not_increasing
 
 __all__ = [
     "ALIASES",
@@ -70,6 +70,8 @@ DRIVES = ("current", "command")
 ALIASES = {"force": "sensor_force"}
 """Other names of quantities: a load cell's ``force`` is the model's ``sensor_force``."""
 _IGNORED = ("piston_force", "friction_force")
+# What the message for a NaN or inf sample adds: a gap in a measured record is the usual cause.
+_MISSING = ": drop or fill the missing samples"
 # Names longest first, so that "pressure_left_pa" is not read as "pressure" + "left_pa".
 _NAMES = sorted([*QUANTITY_DIMENSIONS, *ALIASES, *_IGNORED], key=len, reverse=True)
 _BRACKETED = re.compile(r"^\s*(?P<name>[A-Za-z_ ]+?)\s*\[(?P<unit>[^\]]*)\]\s*$")
@@ -189,39 +191,9 @@ def _factor(label: str, cell: str, name: str, unit: str) -> float:
     return factor
 
 
-def _rows(path: Path) -> tuple[list[str], list[tuple[int, list[str]]]]:
-    field_name = "time-series file"
-    if not path.is_file():
-        raise ParameterError(field_name, FileName(path), "does not exist (or is not a file)")
-    data = read_input(path, field_name, "CSV file", limit=data_limit(), variable=MAX_DATA_ENV)
-    try:
-        # utf-8-sig: spreadsheet programs often start a CSV with a byte-order mark.
-        with io.StringIO(data.decode("utf-8-sig"), newline="") as stream:
-            reader = csv.reader(stream)
-            numbered = [(reader.line_num, row) for row in reader if any(c.strip() for c in row)]
-    except (UnicodeDecodeError, csv.Error) as exc:
-        raise ParameterError(field_name, FileName(path), f"is not a text CSV file ({exc})") from exc
-    if not numbered:
-        raise ParameterError(field_name, FileName(path),
-                             "is empty; expected a header such as time_s,current_mA,position_m")
-    return numbered[0][1], numbered[1:]
-
-
-def _number(cell: str, where: str) -> float:
-    try:
-        value = float(cell)
-    except ValueError as exc:
-        raise ParameterError(where, cell, "must be a number") from exc
-    if not math.isfinite(value):
-        raise ParameterError(where, cell, "must be a finite number (no NaN or inf): drop or "
-                             "fill the missing samples")
-    return value
-
-
 def _check_time(time: np.ndarray, numbers: list[int], label: str, cell: str) -> None:
-    steps = np.flatnonzero(np.diff(time) <= 0.0)
-    if steps.size:
-        index = int(steps[0]) + 1
+    index = first_not_increasing(time)
+    if index is not None:
         raise ParameterError(
             f"{label} row {numbers[index]}, column {cell!r}", float(time[index]),
             f"time must increase strictly from row to row (the row before has "
@@ -240,7 +212,8 @@ def read_time_series(path: str | Path) -> MeasuredRecord:
     """
     path = Path(path)
     label = path.name
-    header, rows = _rows(path)
+    (_, header), rows = read_rows(path, "time-series file",
+                                  "such as time_s,current_mA,position_m")
     names: dict[str, int] = {}
     units: dict[str, str] = {}
     factors: dict[str, float] = {}
@@ -267,13 +240,12 @@ def read_time_series(path: str | Path) -> MeasuredRecord:
             f"has {len(rows)} samples; need at least {MIN_SAMPLES} to identify from",
         )
     table = np.empty((len(rows), len(names)))
-    for i, (number, cells) in enumerate(rows):
-        if len(cells) != len(header):
-            raise ParameterError(f"{label} row {number}", ",".join(cells),
-                                 f"has {len(cells)} cells; the header has {len(header)}")
+    for i, row in enumerate(rows):
+        check_width(label, row, header)
+        number, cells = row
         for j, (name, index) in enumerate(names.items()):
             where = f"{label} row {number}, column {header[index]!r}"
-            table[i, j] = _number(cells[index], where) * factors[name]
+            table[i, j] = finite_cell(cells[index], where, _MISSING) * factors[name]
             if not math.isfinite(table[i, j]):  # finite as written, past a float in SI
                 raise ParameterError(where, cells[index], f"is {table[i, j]} in SI, past "
                                      "the largest number a float holds; check the unit")

@@ -11,7 +11,6 @@ per current (``m/s/A``, ``ft/s/mA``, ...). A magnitude may also be given in ``dB
 from __future__ import annotations
 
 import csv
-import io
 import math
 import re
 from collections.abc import Callable
@@ -21,8 +20,8 @@ from pathlib import Path
 import numpy as np
 import pint
 
-from phact.errors import FileName, ParameterError
-from phact.files import MAX_DATA_ENV, data_limit, read_input
+from phact.analysis.csv_rows import Row, check_width, finite_cell, read_rows
+from phact.errors import ParameterError
 from phact.units import unit_quantity, ureg
 from phact.validation import positive
 
@@ -177,26 +176,12 @@ def read_frequency_response(path: str | Path, label: str | None = None) -> Frequ
     )
 
 
-def _read_rows(path: Path) -> tuple[list[str], list[tuple[int, list[str]]]]:
+def _read_rows(path: Path) -> tuple[list[str], list[Row]]:
     """The header and the (row number, cells) of every non-blank data row."""
-    field = "frequency-response file"
-    if not path.is_file():
-        raise ParameterError(field, FileName(path), "does not exist (or is not a file)")
-    data = read_input(path, field, "CSV file", limit=data_limit(), variable=MAX_DATA_ENV)
-    try:
-        # utf-8-sig: spreadsheet programs often start a CSV with a byte-order mark.
-        with io.StringIO(data.decode("utf-8-sig"), newline="") as stream:
-            reader = csv.reader(stream)
-            numbered = [(reader.line_num, row) for row in reader if any(c.strip() for c in row)]
-    except (UnicodeDecodeError, csv.Error) as exc:
-        raise ParameterError(field, FileName(path), f"is not a text CSV file ({exc})") from exc
-    if not numbered:
-        raise ParameterError(field, FileName(path),
-                             f"is empty; expected a header {_HEADER_EXAMPLE}")
-    (line, header), rows = numbered[0], numbered[1:]
+    (line, header), rows = read_rows(path, "frequency-response file", _HEADER_EXAMPLE)
     if not all(_COLUMN.match(cell) for cell in header):
         raise ParameterError(
-            field, str(path),
+            "frequency-response file", str(path),
             f"row {line} must be a header of names with [units], such as {_HEADER_EXAMPLE}",
         )
     return header, rows
@@ -231,7 +216,7 @@ def _parse_header(header: list[str], path: Path) -> dict[str, int]:
     return columns
 
 
-def _numeric_table(rows: list[tuple[int, list[str]]], header: list[str], path: Path) -> np.ndarray:
+def _numeric_table(rows: list[Row], header: list[str], path: Path) -> np.ndarray:
     """The data rows as floats; every cell must be a finite number."""
     if len(rows) < MIN_POINTS:
         raise ParameterError(
@@ -239,25 +224,12 @@ def _numeric_table(rows: list[tuple[int, list[str]]], header: list[str], path: P
             f"has {len(rows)} data rows; need at least {MIN_POINTS} frequencies",
         )
     table = np.empty((len(rows), len(header)))
-    for i, (number, cells) in enumerate(rows):
-        if len(cells) != len(header):
-            raise ParameterError(
-                f"{path.name} row {number}", ",".join(cells),
-                f"has {len(cells)} cells; the header has {len(header)}",
-            )
+    for i, row in enumerate(rows):
+        check_width(path.name, row, header)
+        number, cells = row
         for j, cell in enumerate(cells):
-            table[i, j] = _number(cell, f"{path.name} row {number}, column {header[j]!r}")
+            table[i, j] = finite_cell(cell, f"{path.name} row {number}, column {header[j]!r}")
     return table
-
-
-def _number(cell: str, field: str) -> float:
-    try:
-        value = float(cell)
-    except ValueError as exc:
-        raise ParameterError(field, cell, "must be a number") from exc
-    if not math.isfinite(value):
-        raise ParameterError(field, cell, "must be a finite number (no NaN or inf)")
-    return value
 
 
 def _check_frequency(
