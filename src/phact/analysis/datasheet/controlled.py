@@ -27,6 +27,7 @@ from phact.analysis.linear.passivity import (
     sampled_margin,
     z_width,
 )
+from phact.analysis.linear.port_figures import stability_edge
 from phact.analysis.linear.stability import critical_gain
 from phact.errors import ParameterError
 from phact.model.linear import open_loop
@@ -100,17 +101,7 @@ def largest_stable(
         gains = (value, 0.0) if vary == "stiffness" else (0.0, value)
         return _stable(lp, *gains, force_gain)
 
-    if not stable(start):
-        return 0.0
-    low, high = start, start
-    while stable(high):
-        low, high = high, 10.0 * high
-        if high > start * 10.0**_SEARCH_DECADES:
-            return math.inf
-    for _ in range(50):
-        middle = math.sqrt(low * high)
-        low, high = (middle, high) if stable(middle) else (low, middle)
-    return low
+    return stability_edge(stable, start, _SEARCH_DECADES)
 
 
 def stiffest(lp: LinearParameters, force_gain: float) -> float:

@@ -13,6 +13,7 @@ reads its controlled numbers here when the linear model does not describe the se
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -25,6 +26,7 @@ __all__ = [
     "largest_stable",
     "loop_stable",
     "position_magnitude",
+    "stability_edge",
     "static_stiffness",
 ]
 
@@ -51,12 +53,19 @@ def largest_stable(port: PortModel, start: float, *, vary: str) -> float:
     def stable(value: float) -> bool:
         return loop_stable(port, *((value, 0.0) if vary == "stiffness" else (0.0, value)))
 
+    return stability_edge(stable, start, _SEARCH_DECADES)
+
+
+def stability_edge(stable: Callable[[float], bool], start: float, decades: int) -> float:
+    """The largest gain ``stable`` holds for, from ``start`` up: decade steps until it fails,
+    then 50 bisections in log between the last stable decade and the first unstable one;
+    ``math.inf`` if it stays stable over ``decades`` decades, 0.0 if even ``start`` fails."""
     if not stable(start):
         return 0.0
     low, high = start, start
     while stable(high):
         low, high = high, 10.0 * high
-        if high > start * 10.0**_SEARCH_DECADES:
+        if high > start * 10.0**decades:
             return math.inf
     for _ in range(50):
         middle = math.sqrt(low * high)
