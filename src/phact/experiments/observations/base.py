@@ -27,6 +27,7 @@ __all__ = [
     "Values",
     "data_metric",
     "data_name",
+    "data_names",
     "judges",
     "prefix",
 ]
@@ -46,6 +47,11 @@ def prefix(parameter_set: str) -> str:
 def data_name(slug: str, quantity: str) -> str:
     """``observation_data.<slug>.<quantity>``: a number an observation's verdict reads."""
     return f"observation_data.{slug}.{quantity}"
+
+
+def data_names(slug: str, *quantities: str) -> tuple[str, ...]:
+    """The :func:`data_name` of each of ``quantities`` of ``slug``: what a verdict needs."""
+    return tuple(data_name(slug, quantity) for quantity in quantities)
 
 
 def data_metric(parameter_set: str, slug: str, quantity: str, value: float, unit: str,

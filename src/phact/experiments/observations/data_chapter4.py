@@ -24,6 +24,7 @@ from phact.experiments.base import Reproduction
 from phact.experiments.observations.base import (
     Values,
     data_metric,
+    data_names,
     fmt,
     grade,
     judges,
@@ -271,12 +272,8 @@ def chapter4_data(parameter_set: str) -> Reproduction:
 
 # ----- the verdicts ---------------------------------------------------------------------------
 
-def _d(slug: str, *quantities: str) -> tuple[str, ...]:
-    return tuple(f"observation_data.{slug}.{q}" for q in quantities)
-
-
 @judges("observation.4_3.table4_1",
-        _d(TABLE, *(f"{c}.{q}" for c in rc.DAMPER_CASES for q in ("flow_gain", "damping"))))
+        data_names(TABLE, *(f"{c}.{q}" for c in rc.DAMPER_CASES for q in ("flow_gain", "damping"))))
 def _table(v: Values) -> tuple[str, str]:
     inside, parts = 0, []
     for case in rc.DAMPER_CASES:
@@ -293,7 +290,7 @@ def _table(v: Values) -> tuple[str, str]:
 
 
 @judges("observation.4_3.flow_gain_falls_with_damping",
-        _d(TABLE, *(f"{c}.flow_gain" for c in rc.DAMPER_CASES)))
+        data_names(TABLE, *(f"{c}.flow_gain" for c in rc.DAMPER_CASES)))
 def _fall(v: Values) -> tuple[str, str]:
     gains = [v.data(TABLE, f"{c}.flow_gain") for c in rc.DAMPER_CASES]
     monotonic = gains[0] > gains[1] > gains[2]
@@ -303,20 +300,20 @@ def _fall(v: Values) -> tuple[str, str]:
             f"({'monotonically' if monotonic else 'not monotonically'})")
 
 
-@judges("observation.4_3.friction_halts_20hz", _d(HALT, "frequency"))
+@judges("observation.4_3.friction_halts_20hz", data_names(HALT, "frequency"))
 def _halt(v: Values) -> tuple[str, str]:
     f = v.data(HALT, "frequency")
     return grade(within(f, 15.0, 25.0), within(f, 10.0, 30.0)), f"halted from {fmt(f, 'Hz')}"
 
 
-@judges("observation.4_3.bandwidth_8hz", _d(BAND, "bandwidth"))
+@judges("observation.4_3.bandwidth_8hz", data_names(BAND, "bandwidth"))
 def _band(v: Values) -> tuple[str, str]:
     f = v.data(BAND, "bandwidth")
     return grade(within(f, 6.0, 10.0), within(f, 5.0, 12.0)), f"-3 dB at {fmt(f, 'Hz')}"
 
 
 @judges("observation.4_3.bandwidth_falls_with_load_and_supply",
-        _d(BAND_TREND, "no_payload", "payload", "payload_75_psia"))
+        data_names(BAND_TREND, "no_payload", "payload", "payload_75_psia"))
 def _band_trend(v: Values) -> tuple[str, str]:
     bare, loaded, low = (v.data(BAND_TREND, q) for q in ("no_payload", "payload",
                                                           "payload_75_psia"))
@@ -327,7 +324,7 @@ def _band_trend(v: Values) -> tuple[str, str]:
 
 
 @judges("observation.4_3.phase_short_of_minus_270",
-        _d(PHASE, "last_moving_phase", "linear_phase_100hz"))
+        data_names(PHASE, "last_moving_phase", "linear_phase_100hz"))
 def _phase(v: Values) -> tuple[str, str]:
     last, linear = v.data(PHASE, "last_moving_phase"), v.data(PHASE, "linear_phase_100hz")
     short = math.isfinite(last) and last > -240.0
@@ -337,7 +334,7 @@ def _phase(v: Values) -> tuple[str, str]:
 
 
 @judges("observation.4_3.amplitude_dependent",
-        _d(AMPLITUDE, "x0.5.magnitude_2hz", "x2.magnitude_2hz", "x0.5.stuck_1hz"))
+        data_names(AMPLITUDE, "x0.5.magnitude_2hz", "x2.magnitude_2hz", "x0.5.stuck_1hz"))
 def _amplitude(v: Values) -> tuple[str, str]:
     small, large = v.data(AMPLITUDE, "x0.5.magnitude_2hz"), v.data(AMPLITUDE, "x2.magnitude_2hz")
     stuck = v.data(AMPLITUDE, "x0.5.stuck_1hz")
@@ -348,8 +345,8 @@ def _amplitude(v: Values) -> tuple[str, str]:
 
 
 @judges("observation.4_4_1.position_limit_predicted",
-        (*_d(DAMPER, "no_damper.limit", "no_damper.kx_1.7.peak_to_peak"),
-         *_d(LIMIT, "table4_1_limit")))
+        (*data_names(DAMPER, "no_damper.limit", "no_damper.kx_1.7.peak_to_peak"),
+         *data_names(LIMIT, "table4_1_limit")))
 def _limit(v: Values) -> tuple[str, str]:
     ours, table = v.data(DAMPER, "no_damper.limit"), v.data(LIMIT, "table4_1_limit")
     swing = v.data(DAMPER, "no_damper.kx_1.7.peak_to_peak")
@@ -362,8 +359,8 @@ def _limit(v: Values) -> tuple[str, str]:
 
 
 @judges("observation.4_4_1.velocity_feedback_marginal",
-        (*_d(VELOCITY, "damper_settling"),
-         *_d(VELOCITY, *(f"kv_{kv:g}.{q}" for kv in VELOCITY_GAINS for q in ("rise",
+        (*data_names(VELOCITY, "damper_settling"),
+         *data_names(VELOCITY, *(f"kv_{kv:g}.{q}" for kv in VELOCITY_GAINS for q in ("rise",
                                                                             "settling")))))
 def _velocity(v: Values) -> tuple[str, str]:
     rises = [v.data(VELOCITY, f"kv_{kv:g}.rise") for kv in VELOCITY_GAINS]
@@ -380,7 +377,7 @@ def _velocity(v: Values) -> tuple[str, str]:
 
 
 @judges("observation.4_4_1.damper_stabilizes",
-        _d(DAMPER, "no_damper.limit", "damper_0.63.limit", "no_damper.kx_1.7.peak_to_peak",
+        data_names(DAMPER, "no_damper.limit", "damper_0.63.limit", "no_damper.kx_1.7.peak_to_peak",
            "damper_0.63.kx_1.7.peak_to_peak"))
 def _damper(v: Values) -> tuple[str, str]:
     bare, damped = v.data(DAMPER, "no_damper.limit"), v.data(DAMPER, "damper_0.63.limit")
@@ -395,7 +392,7 @@ def _damper(v: Values) -> tuple[str, str]:
 
 
 @judges("observation.4_4_2.high_frequency_oscillation",
-        _d(HIGH, "nominal.limit", "nominal.frequency"))
+        data_names(HIGH, "nominal.limit", "nominal.frequency"))
 def _high(v: Values) -> tuple[str, str]:
     limit, f = v.data(HIGH, "nominal.limit"), v.data(HIGH, "nominal.frequency")
     crossing = math.isfinite(limit) and f > 20.0
@@ -411,8 +408,8 @@ def _high(v: Values) -> tuple[str, str]:
             + shown)
 
 
-@judges("observation.4_4_2.low_supply_higher_gain", (*_d(HIGH, "nominal.limit"),
-                                                     *_d(LOW, "low_supply.limit")))
+@judges("observation.4_4_2.low_supply_higher_gain", (*data_names(HIGH, "nominal.limit"),
+                                                     *data_names(LOW, "low_supply.limit")))
 def _low(v: Values) -> tuple[str, str]:
     nominal, low = v.data(HIGH, "nominal.limit"), v.data(LOW, "low_supply.limit")
     if not math.isfinite(nominal):
@@ -423,7 +420,7 @@ def _low(v: Values) -> tuple[str, str]:
             f"limit at 24.7 psia {fmt(ratio)} x the 125 psia one")
 
 
-@judges("observation.4_4_2.backdrivable_at_low_supply", _d(LOW, "low_supply.limit"))
+@judges("observation.4_4_2.backdrivable_at_low_supply", data_names(LOW, "low_supply.limit"))
 def _backdrive(v: Values) -> tuple[str, str]:
     if "observation_data.4_4_2.backdrivable_at_low_supply.closed.moving_time" not in v:
         return "not reproduced", "no force-loop limit at 24.7 psia to run at 0.8 x"

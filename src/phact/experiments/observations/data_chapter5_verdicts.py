@@ -5,7 +5,15 @@ from __future__ import annotations
 
 import math
 
-from phact.experiments.observations.base import Values, fmt, grade, judges, rising, within
+from phact.experiments.observations.base import (
+    Values,
+    data_names,
+    fmt,
+    grade,
+    judges,
+    rising,
+    within,
+)
 from phact.units import convert
 
 DECAY = "5_2_1.restoring_force_decays"
@@ -34,22 +42,18 @@ FRACTIONS = (0.0, 0.45, 0.9)
 ENDS_AT = ("-0.8", "+0", "+0.8")
 
 
-def _d(slug: str, *quantities: str) -> tuple[str, ...]:
-    return tuple(f"observation_data.{slug}.{q}" for q in quantities)
-
-
 def _lbf_ft(value: float) -> str:
     return fmt(convert(value, "N/m", "lbf/ft"), "lbf/ft")
 
 
-@judges("observation.5_2_1.restoring_force_decays", _d(DECAY, "fall_in_5s"))
+@judges("observation.5_2_1.restoring_force_decays", data_names(DECAY, "fall_in_5s"))
 def _decay(v: Values) -> tuple[str, str]:
     fall = v.data(DECAY, "fall_in_5s")
     return (grade(fall >= 0.20, fall >= 0.05),
             f"the restoring force falls {fmt(100 * fall, '%', 2)} within 5 s")
 
 
-@judges("observation.6_2_2_1.no_return_after_displacement", _d(NO_RETURN, "returned"))
+@judges("observation.6_2_2_1.no_return_after_displacement", data_names(NO_RETURN, "returned"))
 def _no_return(v: Values) -> tuple[str, str]:
     back = v.data(NO_RETURN, "returned")
     return (grade(back < 0.5, back < 0.9),
@@ -57,7 +61,7 @@ def _no_return(v: Values) -> tuple[str, str]:
 
 
 @judges("observation.5_2_1.stiffness_rises_to_the_ends",
-        _d(POSITION, *(f"at_{f:g}" for f in FRACTIONS)))
+        data_names(POSITION, *(f"at_{f:g}" for f in FRACTIONS)))
 def _ends(v: Values) -> tuple[str, str]:
     values = [v.data(POSITION, f"at_{f:g}") for f in FRACTIONS]
     increasing = rising(values)
@@ -67,7 +71,7 @@ def _ends(v: Values) -> tuple[str, str]:
 
 
 @judges("observation.5_2_1.stiffness_rises_with_pressure",
-        _d(PRESSURE, *(f"{p}.{q}" for p in PSIA for q in ("measured", "eq_5_3"))))
+        data_names(PRESSURE, *(f"{p}.{q}" for p in PSIA for q in ("measured", "eq_5_3"))))
 def _pressure(v: Values) -> tuple[str, str]:
     measured = [v.data(PRESSURE, f"{p}.measured") for p in PSIA]
     ideal = [v.data(PRESSURE, f"{p}.eq_5_3") for p in PSIA]
@@ -78,14 +82,14 @@ def _pressure(v: Values) -> tuple[str, str]:
                       for p, m, i in zip(PSIA, measured, ideal, strict=True)))
 
 
-@judges("observation.5_2_2.minimum_damping_7", _d(DAMPING, "full_open"))
+@judges("observation.5_2_2.minimum_damping_7", data_names(DAMPING, "full_open"))
 def _least_damping(v: Values) -> tuple[str, str]:
     b = convert(v.data(DAMPING, "full_open"), "N*s/m", "lbf*s/ft")
     return grade(within(b, 5.25, 8.75), within(b, 3.5, 14.0)), f"{fmt(b, 'lbf s/ft')}"
 
 
 @judges("observation.5_2_2.maximum_damping_leakage",
-        _d(DAMPING, "full_open") + _d(LEAK, "closed"))
+        data_names(DAMPING, "full_open") + data_names(LEAK, "closed"))
 def _most_damping(v: Values) -> tuple[str, str]:
     closed, full = v.data(LEAK, "closed"), v.data(DAMPING, "full_open")
     finite = math.isfinite(closed) and closed < 100.0 * full
@@ -97,7 +101,7 @@ def _most_damping(v: Values) -> tuple[str, str]:
         "test, not from leakage")
 
 
-@judges("observation.5_3.constant_load_held_stiffly", _d(LOAD, "stiffness", "natural"))
+@judges("observation.5_3.constant_load_held_stiffly", data_names(LOAD, "stiffness", "natural"))
 def _load(v: Values) -> tuple[str, str]:
     k, natural = v.data(LOAD, "stiffness"), v.data(LOAD, "natural")
     return (grade(k >= 3.0 * natural, k > natural),
@@ -105,7 +109,7 @@ def _load(v: Values) -> tuple[str, str]:
 
 
 @judges("observation.5_3.held_displacement_winds_up",
-        _d(HOLD, "final_force", "force_at_0.3s", "force_at_2s"))
+        data_names(HOLD, "final_force", "force_at_0.3s", "force_at_2s"))
 def _hold(v: Values) -> tuple[str, str]:
     early, middle, final = (v.data(HOLD, q) for q in ("force_at_0.3s", "force_at_2s",
                                                        "final_force"))
@@ -119,7 +123,7 @@ def _hold(v: Values) -> tuple[str, str]:
 
 @judges("observation.5_5_1.range_three_times_natural",
         ("impedance.max_stable_stiffness", "impedance.min_stiffness",
-         *_d(RANGE, "natural")))
+         *data_names(RANGE, "natural")))
 def _range(v: Values) -> tuple[str, str]:
     top, bottom = v["impedance.max_stable_stiffness"], v["impedance.min_stiffness"]
     natural = v.data(RANGE, "natural")
@@ -130,7 +134,7 @@ def _range(v: Values) -> tuple[str, str]:
 
 
 @judges("observation.5_5_1.stiffness_independent_of_position",
-        _d(ENDS, *(f"{k}_{a}" for k in ("at", "natural") for a in ENDS_AT)))
+        data_names(ENDS, *(f"{k}_{a}" for k in ("at", "natural") for a in ENDS_AT)))
 def _position(v: Values) -> tuple[str, str]:
     controlled = [v.data(ENDS, f"at_{a}") for a in ENDS_AT]
     natural = [v.data(ENDS, f"natural_{a}") for a in ENDS_AT]
@@ -143,7 +147,8 @@ def _position(v: Values) -> tuple[str, str]:
             f"{', '.join(_lbf_ft(k) for k in natural)}")
 
 
-@judges("observation.5_5_1.less_stable_at_extremes", _d(EXTREMES, *(f"at_{a}" for a in ENDS_AT)))
+@judges("observation.5_5_1.less_stable_at_extremes",
+        data_names(EXTREMES, *(f"at_{a}" for a in ENDS_AT)))
 def _extremes(v: Values) -> tuple[str, str]:
     low, centre, high = (v.data(EXTREMES, f"at_{a}") for a in ENDS_AT)
     worst = min(low, high)
@@ -155,7 +160,7 @@ def _extremes(v: Values) -> tuple[str, str]:
 
 @judges("observation.5_5_1.compliant_end_limit",
         ("impedance.compliant_end.max_stable_force_gain", "impedance.compliant_end.min_damping",
-         *_d(HIGH, "nominal.limit")))
+         *data_names(HIGH, "nominal.limit")))
 def _compliant(v: Values) -> tuple[str, str]:
     mapped = v["impedance.compliant_end.max_stable_force_gain"]
     limit = v.data(HIGH, "nominal.limit")
@@ -168,8 +173,8 @@ def _compliant(v: Values) -> tuple[str, str]:
 
 
 @judges("observation.5_5_1.low_supply_improves_compliance",
-        (*_d(SUPPLY, "nominal.natural", "low.natural"),
-         *_d(HIGH, "nominal.limit"),
+        (*data_names(SUPPLY, "nominal.natural", "low.natural"),
+         *data_names(HIGH, "nominal.limit"),
          "observation_data.4_4_2.low_supply_higher_gain.low_supply.limit"))
 def _supply(v: Values) -> tuple[str, str]:
     softer = v.data(SUPPLY, "low.natural") < v.data(SUPPLY, "nominal.natural")
@@ -188,7 +193,7 @@ def _supply(v: Values) -> tuple[str, str]:
     return grade(held == 3, held == 2), shown
 
 
-@judges("observation.5_5_1.stiff_end_low_frequency", _d(STIFF_END, "max_stiffness"))
+@judges("observation.5_5_1.stiff_end_low_frequency", data_names(STIFF_END, "max_stiffness"))
 def _stiff_end(v: Values) -> tuple[str, str]:
     if f"observation_data.{STIFF_END}.swing" not in v:
         return "not reproduced", "no largest stable stiffness to go past"
@@ -214,7 +219,7 @@ def _kv_marginal(v: Values) -> tuple[str, str]:
 
 
 @judges("observation.5_5_1.large_kv_excites_high_frequency",
-        (*_d(KV, "with_kv.limit", "with_kv.frequency"), *_d(HIGH, "nominal.limit")))
+        (*data_names(KV, "with_kv.limit", "with_kv.frequency"), *data_names(HIGH, "nominal.limit")))
 def _kv(v: Values) -> tuple[str, str]:
     with_kv, without = v.data(KV, "with_kv.limit"), v.data(HIGH, "nominal.limit")
     f = v.data(KV, "with_kv.frequency")
@@ -244,7 +249,7 @@ def _max(v: Values) -> tuple[str, str]:
 
 
 @judges("observation.5_5_2.looks_second_order",
-        _d(SECOND, *(f"kx_{k}.{q}" for k in (300, 1000) for q in ("rms_error",
+        data_names(SECOND, *(f"kx_{k}.{q}" for k in (300, 1000) for q in ("rms_error",
                                                                   "stiffness_ratio"))))
 def _second(v: Values) -> tuple[str, str]:
     errors = [v.data(SECOND, f"kx_{k}.rms_error") for k in (300, 1000)]
@@ -256,7 +261,7 @@ def _second(v: Values) -> tuple[str, str]:
             f"commanded stiffness {', '.join(fmt(r) for r in ratios)} at 300 and 1000 lbf/ft")
 
 
-@judges("observation.5_5_2.bungee_tracking", _d(BUNGEE, "stiffness_ratio"))
+@judges("observation.5_5_2.bungee_tracking", data_names(BUNGEE, "stiffness_ratio"))
 def _bungee(v: Values) -> tuple[str, str]:
     ratio = v.data(BUNGEE, "stiffness_ratio")
     return (grade(within(ratio, 0.9, 1.1), within(ratio, 0.75, 1.25)),
@@ -264,8 +269,8 @@ def _bungee(v: Values) -> tuple[str, str]:
 
 
 @judges("observation.5_5_2.catch_spike_then_coupled",
-        (*_d(SPIKE, "open.spike"), *_d(JUMP, "open.impacts"),
-         *_d(CATCH, "later_peak", "reversed_before_opening", "opening_offset")))
+        (*data_names(SPIKE, "open.spike"), *data_names(JUMP, "open.impacts"),
+         *data_names(CATCH, "later_peak", "reversed_before_opening", "opening_offset")))
 def _catch(v: Values) -> tuple[str, str]:
     spike, later = v.data(SPIKE, "open.spike"), v.data(CATCH, "later_peak")
     single = v.data(JUMP, "open.impacts") == 1.0
@@ -279,7 +284,7 @@ def _catch(v: Values) -> tuple[str, str]:
 
 
 @judges("observation.5_5_2.force_feedback_reduces_spike_slightly",
-        _d(SPIKE, "open.spike", "closed.spike"))
+        data_names(SPIKE, "open.spike", "closed.spike"))
 def _spike(v: Values) -> tuple[str, str]:
     drop = 1.0 - v.data(SPIKE, "closed.spike") / v.data(SPIKE, "open.spike")
     return (grade(within(drop, 0.01, 0.30), within(drop, 0.0, 0.01)),
@@ -287,7 +292,7 @@ def _spike(v: Values) -> tuple[str, str]:
 
 
 @judges("observation.5_5_2.high_gain_jumps_away",
-        (*_d(SPIKE, "closed.spike", "high.spike"), *_d(JUMP, "high.impacts")))
+        (*data_names(SPIKE, "closed.spike", "high.spike"), *data_names(JUMP, "high.impacts")))
 def _jump(v: Values) -> tuple[str, str]:
     again = v.data(JUMP, "high.impacts") >= 2.0
     lower = 1.0 - v.data(SPIKE, "high.spike") / v.data(SPIKE, "closed.spike")

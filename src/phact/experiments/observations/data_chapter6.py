@@ -20,6 +20,7 @@ from phact.experiments.chapter6 import merit
 from phact.experiments.observations.base import (
     Values,
     data_metric,
+    data_names,
     fmt,
     grade,
     judges,
@@ -135,17 +136,13 @@ def chapter6_data(parameter_set: str) -> Reproduction:
 
 # ----- the verdicts ---------------------------------------------------------------------------
 
-def _d(slug: str, *quantities: str) -> tuple[str, ...]:
-    return tuple(f"observation_data.{slug}.{q}" for q in quantities)
-
-
-@judges("observation.6_2_1.saturation_16_scfm", _d(SATURATION, "flow"))
+@judges("observation.6_2_1.saturation_16_scfm", data_names(SATURATION, "flow"))
 def _saturation(v: Values) -> tuple[str, str]:
     scfm = v.data(SATURATION, "flow") / rc.SCFM
     return grade(within(scfm, 12.0, 20.0), within(scfm, 8.0, 32.0)), fmt(scfm, "SCFM")
 
 
-@judges("observation.6_2_1.pilot_slows_spool", _d(PILOT, "nominal", "low"))
+@judges("observation.6_2_1.pilot_slows_spool", data_names(PILOT, "nominal", "low"))
 def _pilot(v: Values) -> tuple[str, str]:
     nominal, low = v.data(PILOT, "nominal"), v.data(PILOT, "low")
     return (grade(low >= 1.5 * nominal, low > nominal),
@@ -154,7 +151,7 @@ def _pilot(v: Values) -> tuple[str, str]:
 
 
 @judges("observation.6_2_2_2.coulomb_limits_force_gain",
-        _d(COULOMB, "with_friction", "without_friction"))
+        data_names(COULOMB, "with_friction", "without_friction"))
 def _coulomb(v: Values) -> tuple[str, str]:
     with_f, without = v.data(COULOMB, "with_friction"), v.data(COULOMB, "without_friction")
     ratio = with_f / without if without > 0.0 else math.nan
@@ -164,7 +161,7 @@ def _coulomb(v: Values) -> tuple[str, str]:
 
 
 @judges("observation.6_2_3_1.damper_no_help_at_high_gain",
-        _d(DAMPER, *(f"{n}.{q}" for n in ("damper", "bare")
+        data_names(DAMPER, *(f"{n}.{q}" for n in ("damper", "bare")
                      for q in ("force_limit", "max_stiffness"))))
 def _damper(v: Values) -> tuple[str, str]:
     limits = [v.data(DAMPER, f"{n}.force_limit") for n in ("damper", "bare")]
@@ -179,7 +176,7 @@ def _damper(v: Values) -> tuple[str, str]:
             f"without; largest stable stiffness {fmt(stiff[0] / stiff[1])} x with it")
 
 
-@judges("observation.6_3_2_1.noise_limits_force_gain", _d(SATURATION, "flow"))
+@judges("observation.6_3_2_1.noise_limits_force_gain", data_names(SATURATION, "flow"))
 def _noise(v: Values) -> tuple[str, str]:
     if f"observation_data.{NOISE}.current_rms" not in v:
         return "not reproduced", "no force-loop limit to run at 0.8 x"
