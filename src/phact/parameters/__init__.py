@@ -39,6 +39,7 @@ from phact.parameters.schema import (
     PAYLOAD_FIELD_BY_NAME,
     PAYLOAD_FIELDS,
     FieldSpec,
+    check_top_keys,
     parse_field,
     unknown_field_error,
     validate_payload_values,
@@ -83,10 +84,23 @@ def _read_document(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
             "actuator: load it with phact.parameters.load_linear_parameters or use "
             "`phact linearize`",
         )
-    for key in document:
-        if key not in _TOP_LEVEL_KEYS:
-            raise unknown_field_error(key, document[key], _TOP_LEVEL_KEYS, f"the file {label}")
+    check_top_keys(document, _TOP_LEVEL_KEYS, label)
     return document, label
+
+
+def _require(
+    values: Mapping[str, object], specs: tuple[FieldSpec, ...], table: str, label: str
+) -> None:
+    """ParameterError for the first of ``specs`` the file ``label``'s ``[table]`` (with its
+    overrides) leaves out, showing how to write it."""
+    for spec in specs:
+        if spec.name not in values:
+            raise ParameterError(
+                spec.name,
+                None,
+                f"is missing from [{table}] in {label}; give "
+                f'{spec.name} = {{ value = "{spec.example}", source = "..." }}',
+            )
 
 
 def _apply_overrides(
@@ -170,14 +184,7 @@ def _build_actuator(
     label: str,
     parts: Mapping[str, Any],
 ) -> ActuatorParameters:
-    for spec in ACTUATOR_FIELDS:
-        if spec.name not in values:
-            raise ParameterError(
-                spec.name,
-                None,
-                f"is missing from [parameters] in {label}; give "
-                f'{spec.name} = {{ value = "{spec.example}", source = "..." }}',
-            )
+    _require(values, ACTUATOR_FIELDS, "parameters", label)
     validate_values(values, raw)
     return ActuatorParameters(name=set_name, sources=sources, **values, **parts)
 
@@ -199,13 +206,6 @@ def load_payload(
         {} if table is None else table, "payload", PAYLOAD_FIELD_BY_NAME, label
     )
     _apply_overrides(overrides, PAYLOAD_FIELD_BY_NAME, "the payload", values, raw, sources)
-    for spec in PAYLOAD_FIELDS:
-        if spec.name not in values:
-            raise ParameterError(
-                spec.name,
-                None,
-                f"is missing from [payload] in {label}; give "
-                f'{spec.name} = {{ value = "{spec.example}", source = "..." }}',
-            )
+    _require(values, PAYLOAD_FIELDS, "payload", label)
     validate_payload_values(values, raw)
     return Payload(mass=float(values["mass"]), damping=float(values["damping"]), sources=sources)

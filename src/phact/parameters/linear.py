@@ -9,7 +9,7 @@ from typing import Any
 
 from phact.errors import ParameterError
 from phact.parameters.files import read_document, table_entries
-from phact.parameters.schema import FieldSpec, check_fields, unknown_field_error
+from phact.parameters.schema import FieldSpec, check_fields, check_top_keys, unknown_field_error
 
 __all__ = [
     "CASE_FIELDS",
@@ -170,9 +170,7 @@ def _read(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
             "(an actuator parameter set is linearized with phact.analysis.linear.linearize "
             "instead)",
         )
-    for key in document:
-        if key not in _TOP_KEYS:
-            raise unknown_field_error(key, document[key], _TOP_KEYS, f"the file {label}")
+    check_top_keys(document, _TOP_KEYS, label)
     return document, label
 
 

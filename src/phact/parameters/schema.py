@@ -20,6 +20,7 @@ __all__ = [
     "Constraint",
     "FieldSpec",
     "check_fields",
+    "check_top_keys",
     "closest_name",
     "parse_field",
     "unknown_field_error",
@@ -179,6 +180,14 @@ def unknown_field_error(
     guess = closest_name(name, known)
     hint = f"did you mean {guess!r}?" if guess else "known fields: " + ", ".join(known)
     return ParameterError(name, value, f"is not a field of {where}; {hint}")
+
+
+def check_top_keys(document: Mapping[str, object], known: tuple[str, ...], label: str) -> None:
+    """ParameterError, with the closest known name, for the first top-level key of the file
+    ``label`` that is not one of ``known``."""
+    for key in document:
+        if key not in known:
+            raise unknown_field_error(key, document[key], known, f"the file {label}")
 
 
 def parse_field(
