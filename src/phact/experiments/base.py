@@ -31,6 +31,19 @@ VERDICTS = ("reproduced", "partly", "not reproduced", "not attempted")
 _OBSERVATION_NAME = re.compile(r"^observation\.[a-z0-9_]+\.[a-z0-9_]+$")
 
 
+def _relative_difference(ours: float, reference: float | None) -> float | None:
+    """(ours - reference) / |reference|, or None without a finite, non-zero reference (or
+    with ``ours`` not finite)."""
+    if (
+        reference is None
+        or not math.isfinite(reference)
+        or reference == 0.0
+        or not math.isfinite(ours)
+    ):
+        return None
+    return (ours - reference) / abs(reference)
+
+
 @dataclass(frozen=True)
 class Metric:
     """One number compared with the thesis (``thesis`` is None where the text gives none).
@@ -92,14 +105,7 @@ class Metric:
     @property
     def relative_difference(self) -> float | None:
         """(ours - thesis) / |thesis|, or None without a thesis number."""
-        if (
-            self.thesis is None
-            or not math.isfinite(self.thesis)
-            or self.thesis == 0.0
-            or not math.isfinite(self.ours)
-        ):
-            return None
-        return (self.ours - self.thesis) / abs(self.thesis)
+        return _relative_difference(self.ours, self.thesis)
 
     @property
     def expected_difference(self) -> float | None:
@@ -107,14 +113,7 @@ class Metric:
 
         Not a comparison with the thesis: ``expected`` is phact's own number.
         """
-        if (
-            self.expected is None
-            or not math.isfinite(self.expected)
-            or self.expected == 0.0
-            or not math.isfinite(self.ours)
-        ):
-            return None
-        return (self.ours - self.expected) / abs(self.expected)
+        return _relative_difference(self.ours, self.expected)
 
     def as_json(self) -> dict:
         """The metrics.json record: {name, thesis, ours, unit, source, parameter_set} plus
