@@ -205,12 +205,7 @@ def update_modes(
                     mode[MODE_STUCK] = 1.0
                 else:
                     mode[MODE_DIRECTION] = direction
-            stop = pa[HALF_STROKE]
-            if y[POSITION] * mode[MODE_DIRECTION] >= stop:
-                y[POSITION] = stop * mode[MODE_DIRECTION]
-                y[VELOCITY] = 0.0
-                mode[MODE_STUCK] = 1.0
-                mode[MODE_END_STOP] = mode[MODE_DIRECTION]
+            _end_stop(pa, y, mode)
     _range_status(y, mode)
 
 
@@ -233,6 +228,14 @@ def _smooth_modes(
         return
     if y[VELOCITY] != 0.0:
         mode[MODE_DIRECTION] = 1.0 if y[VELOCITY] > 0.0 else -1.0
+    _end_stop(pa, y, mode)
+
+
+@njit(error_model="numpy", cache=True, inline="always")
+def _end_stop(pa: np.ndarray, y: np.ndarray, mode: np.ndarray) -> None:
+    """A ram moving in ``mode``'s direction at or past +-half_stroke stops there: the impact
+    is inelastic (velocity zero, held stuck against the stop it hit), so a chamber volume
+    never reaches zero."""
     stop = pa[HALF_STROKE]
     if y[POSITION] * mode[MODE_DIRECTION] >= stop:
         y[POSITION] = stop * mode[MODE_DIRECTION]
