@@ -14,10 +14,11 @@ from matplotlib.font_manager import FontProperties
 from matplotlib.text import Text
 
 from phact.experiments.base import Reproduction
+from phact.files import atomic_path
 
 __all__ = [
     "CSS_DPI", "DENSITY", "DPI", "MIN_FONT_PT", "REPORT_DPI", "canvas", "complex_plane",
-    "figure_title", "readable", "save",
+    "figure_title", "readable", "save", "write_figure",
 ]
 
 DPI = 110
@@ -102,3 +103,12 @@ def complex_plane(ax: Axes) -> None:
     ax.set_xlabel("real part σ (1/s)")
     ax.set_ylabel("imaginary part ω (rad/s)")
     ax.grid(True, alpha=0.3)
+
+
+def write_figure(fig: Figure, path: str | Path, dpi: float = DPI) -> None:
+    """Write ``fig`` at ``dpi`` dots per inch (:data:`DPI`, a command's figures such as
+    ``phact linear --plot``; :data:`REPORT_DPI` for the report's) in the format ``path``'s
+    suffix names (PNG without one), under a temporary name first: an interrupted run leaves
+    whole figures only."""
+    with atomic_path(path) as partial:
+        fig.savefig(partial, dpi=dpi, format=Path(path).suffix.lstrip(".") or "png")

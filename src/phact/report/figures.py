@@ -10,9 +10,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from phact.experiments.base import Reproduction
-from phact.files import atomic_path
 from phact.parameters.reference import reference_variables
-from phact.report.canvas import REPORT_DPI, readable
+from phact.report.canvas import REPORT_DPI, readable, write_figure
 from phact.result import SimulationResult
 from phact.units import convert
 
@@ -41,8 +40,7 @@ def _figure(
 
 def _save(fig: Figure, path: Path) -> Path:
     path = Path(path)
-    with atomic_path(path) as partial:  # whole figures only, if interrupted
-        readable(fig).savefig(partial, dpi=REPORT_DPI, format=path.suffix.lstrip(".") or "png")
+    write_figure(readable(fig), path, REPORT_DPI)
     return path
 
 

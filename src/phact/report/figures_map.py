@@ -30,9 +30,7 @@ from phact.analysis.testbench.verdicts import (
 )
 from phact.experiments.base import Reproduction
 from phact.experiments.chapter5_map import THESIS_RATIO, ReachableImpedance
-from phact.files import atomic_path
-from phact.report.canvas import DPI as _DPI
-from phact.report.canvas import REPORT_DPI, readable
+from phact.report.canvas import REPORT_DPI, readable, write_figure
 from phact.report.canvas import canvas as _canvas
 from phact.report.canvas import figure_title as _title
 from phact.units import convert
@@ -324,8 +322,7 @@ def plot_map_grid(grid: ImpedanceMap, path: Path, title: str = "Impedance map") 
                           f"{supply * _PSI:.3g} psia, K_v = {damping * _LBF_S_FT:g} lbf s/ft")
              for i, supply in enumerate(supplies) for j, damping in enumerate(dampings)]
     _region_legend(fig, grid.rows, size[0], cells=any(drawn), markers=not all(drawn))
-    with atomic_path(path) as partial:  # whole figures only, if interrupted
-        fig.savefig(partial, dpi=_DPI, format=Path(path).suffix.lstrip(".") or "png")
+    write_figure(fig, path)
     return Path(path)
 
 
@@ -360,7 +357,5 @@ def plot_impedance_map(rep: Reproduction, path: Path) -> Path:
                                       f"psia, K_v = {dampings[j] * _LBF_S_FT:g} lbf s/ft"))
     _region_legend(panels[1], grid.rows + plane.rows, 4.6 * columns, cells=any(drawn),
                    markers=not all(drawn))
-    with atomic_path(path) as partial:  # whole figures only, if interrupted
-        readable(fig).savefig(partial, dpi=REPORT_DPI,
-                              format=Path(path).suffix.lstrip(".") or "png")
+    write_figure(readable(fig), path, REPORT_DPI)
     return Path(path)

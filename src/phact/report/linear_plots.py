@@ -13,8 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from phact.analysis.linear.frequency_response import frequency_response, unwrapped_phase_deg
-from phact.files import atomic_path
-from phact.report.canvas import DPI
+from phact.report.canvas import write_figure
 from phact.report.metrics import pretty_unit
 
 if TYPE_CHECKING:
@@ -88,8 +87,7 @@ def plot_bode(
     phase.set_ylabel("phase [deg]")
     phase.set_xlabel("frequency [Hz]")
     mag.legend(fontsize=8)
-    with atomic_path(path) as partial:  # whole figures only, if interrupted
-        fig.savefig(partial, dpi=DPI, format=Path(path).suffix.lstrip(".") or "png")
+    write_figure(fig, path)
     return path
 
 
@@ -157,6 +155,5 @@ def plot_root_locus(
     ax.set_xlabel("real part [rad/s]")
     ax.set_ylabel("imaginary part [rad/s]")
     ax.legend(fontsize=8)
-    with atomic_path(path) as partial:  # whole figures only, if interrupted
-        fig.savefig(partial, dpi=DPI, format=Path(path).suffix.lstrip(".") or "png")
+    write_figure(fig, path)
     return path

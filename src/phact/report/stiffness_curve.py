@@ -9,9 +9,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from phact.analysis.laws.air_spring import static_force_curve
-from phact.files import atomic_path
 from phact.parameters import ActuatorParameters
-from phact.report.canvas import DPI
+from phact.report.canvas import write_figure
 
 __all__ = ["plot_stiffness_curve"]
 
@@ -48,6 +47,5 @@ def plot_stiffness_curve(
     ax.set_title(f"{actuator.name}: sealed cylinder at x = {position * 1e3:.3g} mm, "
                  f"P_i = {convert(pressure, 'Pa', 'psi'):.4g} psia", fontsize=10,
                  parse_math=False)  # plain: the set's name
-    with atomic_path(path) as partial:  # whole figures only, if interrupted
-        fig.savefig(partial, dpi=DPI, format=Path(path).suffix.lstrip(".") or "png")
+    write_figure(fig, path)
     return path

@@ -7,8 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from phact.files import atomic_path
-from phact.report.canvas import DPI
+from phact.report.canvas import write_figure
 
 if TYPE_CHECKING:
     from phact.analysis.linear.passivity import ZWidth
@@ -36,6 +35,5 @@ def plot_z_width(path: Path, title: str, maps: list[tuple[str, ZWidth]]) -> Path
         ax.set_title(f"{label}: passive (green)", fontsize=9)
     fig.suptitle(title, fontsize=10, parse_math=False)  # plain: a set's name
     fig.tight_layout()
-    with atomic_path(path) as partial:  # whole figures only, if interrupted
-        fig.savefig(partial, dpi=DPI, format=Path(path).suffix.lstrip(".") or "png")
+    write_figure(fig, path)
     return Path(path)
