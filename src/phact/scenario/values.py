@@ -98,14 +98,22 @@ def table(parent: Mapping[str, Any], prefix: str, name: str) -> dict[str, Any]:
     return found
 
 
+def _absent(source: Mapping[str, Any], name: str, key: str, default: Any, allowed: str) -> bool:
+    """Whether ``name`` is absent from ``source`` and its ``default`` stands in; absent with no
+    default (MISSING) is a ScenarioError at ``key`` saying what to write (``allowed``)."""
+    if name in source:
+        return False
+    if default is MISSING:
+        raise ScenarioError(key, None, f"is missing; {allowed}")
+    return True
+
+
 def string(
     source: Mapping[str, Any], prefix: str, name: str, allowed: str, default: Any = MISSING
 ) -> str:
     """``source[name]`` as a non-empty string (``default`` if absent and given)."""
     key = dotted(prefix, name)
-    if name not in source:
-        if default is MISSING:
-            raise ScenarioError(key, None, f"is missing; {allowed}")
+    if _absent(source, name, key, default, allowed):
         return default
     value = source[name]
     if not isinstance(value, str) or not value.strip():
@@ -148,9 +156,7 @@ def quantity(
 ) -> float:
     """Parse ``source[name]`` (a unit string) into SI; ScenarioError names the dotted key."""
     key = dotted(prefix, name)
-    if name not in source:
-        if default is MISSING:
-            raise ScenarioError(key, None, f"is missing; give {name} = {kind.description}")
+    if _absent(source, name, key, default, f"give {name} = {kind.description}"):
         return default
     return parse_written(source[name], key, kind)
 
