@@ -9,6 +9,7 @@ from html import escape
 from pathlib import Path
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
@@ -71,6 +72,16 @@ def _figure(size: tuple[float, float]) -> Figure:
     return fig
 
 
+def _finish(ax: Axes, xlabel: str, ylabel: str, title: str, *, which: str = "both",
+            legend_size: float = 8) -> None:
+    """A one-panel figure's labels, small title, light grid (``which`` ticks) and legend."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
+    ax.grid(True, which=which, alpha=0.3)
+    ax.legend(fontsize=legend_size)
+
+
 def _natural_figure(sheet: Datasheet, units: str) -> Figure:
     fig = _figure((6.4, 4.0))
     ax = fig.add_subplot()
@@ -83,11 +94,8 @@ def _natural_figure(sheet: Datasheet, units: str) -> Figure:
                 _to(sheet.stiffness_grid[row], "N/m", stiffness),
                 label=f"supply {supply:.3g} {pressure} abs")
     ax.set_yscale("log")
-    ax.set_xlabel(f"ram position x [{length}] (0: centred)")
-    ax.set_ylabel(f"stiffness K [{stiffness}]")
-    ax.set_title("Natural stiffness, eq. 5.3 (n = k, chambers at 80 % of supply)", fontsize=9)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    _finish(ax, f"ram position x [{length}] (0: centred)", f"stiffness K [{stiffness}]",
+            "Natural stiffness, eq. 5.3 (n = k, chambers at 80 % of supply)")
     return fig
 
 
@@ -102,12 +110,9 @@ def _force_deflection_figure(sheet: Datasheet, units: str) -> Figure:
         ax.plot(_to(curve.deflection, "m", length), _to(curve.force, "N", force),
                 label=f"{supply:.3g} {pressure} abs: K = {k:.3g} {stiffness}")
     ax.axhline(0.0, color="k", linewidth=0.6)
-    ax.set_xlabel(f"deflection from centre [{length}]")
-    ax.set_ylabel(f"force [{force}]")
-    ax.set_title("Force-deflection at the stiffness presets (eq. 5.2, sealed, n = k), "
-                 "to the peak force", fontsize=9)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7)
+    _finish(ax, f"deflection from centre [{length}]", f"force [{force}]",
+            "Force-deflection at the stiffness presets (eq. 5.2, sealed, n = k), "
+            "to the peak force", which="major", legend_size=7)
     return fig
 
 
@@ -125,13 +130,10 @@ def _bandwidth_figure(sheet: Datasheet, units: str) -> Figure:
         if value is not None and math.isfinite(value):
             ax.axvline(value, color=line.get_color(), linestyle=":", linewidth=1.0)
     ax.axhline(-3.0, color="k", linewidth=0.8, linestyle="--", label="-3 dB")
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("magnitude re DC gain [dB]")
     model = ("compiled system, linearized" if sheet.model == "compiled"
              else "linear model with the spool")
-    ax.set_title(f"Closed-loop bandwidths ({model})", fontsize=9)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    _finish(ax, "frequency [Hz]", "magnitude re DC gain [dB]",
+            f"Closed-loop bandwidths ({model})")
     return fig
 
 
@@ -177,11 +179,8 @@ def _measured_figure(sheet: Datasheet, units: str) -> Figure:
     span = k([min(r["stiffness"] for r in sheet.measured),
               max(r["stiffness"] for r in sheet.measured)])
     ax.loglog(span, span, "k:", linewidth=0.8, label="F/x = K_x")
-    ax.set_xlabel(f"controller stiffness K_x [{unit}]")
-    ax.set_ylabel(f"measured stiffness [{unit}]")
-    ax.set_title("Step-force tests of the non-linear model", fontsize=9)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    _finish(ax, f"controller stiffness K_x [{unit}]", f"measured stiffness [{unit}]",
+            "Step-force tests of the non-linear model")
     return fig
 
 
