@@ -65,8 +65,9 @@ def _first(rep: Reproduction) -> SimulationResult:
     return next(iter(rep.runs.values()))
 
 
-def _colours(count: int) -> list:
-    return [f"C{i}" for i in range(count)]
+def _coloured_runs(rep: Reproduction) -> list[tuple[str, str, SimulationResult]]:
+    """(colour, label, run) of each of the reproduction's runs, in order: C0, C1, ..."""
+    return [(f"C{i}", label, run) for i, (label, run) in enumerate(rep.runs.items())]
 
 
 def _title(rep: Reproduction) -> str:
@@ -79,7 +80,7 @@ def plot_fig3_12(rep: Reproduction, path: Path) -> Path:
     first = _first(rep)
     actuator = first.simulation.actuator
     ref = reference_variables(actuator)
-    for colour, (label, run) in zip(_colours(len(rep.runs)), rep.runs.items(), strict=True):
+    for colour, label, run in _coloured_runs(rep):
         d = run.dimensionless()
         force.plot(run.time, d["f_sensor"], color=colour, label=label)
         if "no leakage" in label:
@@ -106,7 +107,7 @@ def plot_fig3_13(rep: Reproduction, path: Path) -> Path:
     fig, (velocity, difference) = _figure(_title(rep))
     first = _first(rep)
     ref = reference_variables(first.simulation.actuator)
-    for colour, (label, run) in zip(_colours(len(rep.runs)), rep.runs.items(), strict=True):
+    for colour, label, run in _coloured_runs(rep):
         d = run.dimensionless()
         velocity.plot(run.time, run["velocity"], color=colour, label=label)
         difference.plot(run.time, d["p_L"] - d["p_R"], color=colour, label=label)
@@ -128,7 +129,7 @@ def plot_fig3_14(rep: Reproduction, path: Path) -> Path:
     fig, (position, current) = _figure(_title(rep))
     first = _first(rep)
     ref = reference_variables(first.simulation.actuator)
-    for colour, (label, run) in zip(_colours(len(rep.runs)), rep.runs.items(), strict=True):
+    for colour, label, run in _coloured_runs(rep):
         position.plot(run.time, run["position"] * 1e3, color=colour, label=label)
         current.plot(run.time, run["current"] * 1e3, color=colour, linewidth=0.8, label=label)
     if first.units.get("command") == "m":
@@ -149,7 +150,7 @@ def plot_fig3_14(rep: Reproduction, path: Path) -> Path:
 def plot_runs(rep: Reproduction, path: Path) -> Path:
     """Any reproduction with runs: position and velocity vs time (for entries with no plot)."""
     fig, (position, velocity) = _figure(_title(rep))
-    for colour, (label, run) in zip(_colours(len(rep.runs)), rep.runs.items(), strict=True):
+    for colour, label, run in _coloured_runs(rep):
         position.plot(run.time, run["position"] * 1e3, color=colour, label=label)
         velocity.plot(run.time, run["velocity"], color=colour, label=label)
     position.set_ylabel("ram position x (mm)")
