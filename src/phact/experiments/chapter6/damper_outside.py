@@ -13,7 +13,6 @@ port. The runs (the catch, the backdriving push) keep the square law itself. Met
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 from phact.analysis.testbench.small_signal import stability_limit
@@ -107,18 +106,15 @@ def damper_outside() -> Reproduction:
     for name in (THESIS_SET, merit.RIG_SET):
         actuator = load_parameter_set(name)
         base, ours = _figures(actuator, False), _figures(actuator, True)
-        for figure, value in ours.items():
-            unit = "N/m" if figure.startswith("max_stable_stiffness") else None
-            metric = merit.merit_metric(
-                KEY, figure, value, parameter_set=name, source=_SOURCE, baseline=base[figure],
-                unit=unit,
-                note=("the same actuator with the damper on the ram ('expected')" if
-                      math.isfinite(value) else "the push never moved the ram"))
-            if "equivalent_damper" in figure:
-                metric = dataclasses.replace(metric, expected_formula=(
-                    "the same limit with the damper's b_eq at 1 ft/s on the ram, inside the "
-                    "force loop (this reproduction)"))
-            metrics.append(metric)
+        metrics += merit.compared_metrics(
+            KEY, ours, base, parameter_set=name, source=_SOURCE,
+            note=lambda figure, value: (
+                "the same actuator with the damper on the ram ('expected')" if
+                math.isfinite(value) else "the push never moved the ram"),
+            unit=lambda figure: "N/m" if figure.startswith("max_stable_stiffness") else None,
+            formula=lambda figure: (
+                "the same limit with the damper's b_eq at 1 ft/s on the ram, inside the force "
+                "loop (this reproduction)" if "equivalent_damper" in figure else None))
     return Reproduction(
         f"ch6_{KEY}", RECOMMENDATION.title,
         "Secs. 5.5.1, 6.2.3.1: the damper beyond the force transducer (not built on the rig).",

@@ -36,7 +36,9 @@ and which way is better, which the summary (``phact.report.chapter6``) reads.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -86,6 +88,7 @@ __all__ = [
     "backdrive_force",
     "catch_force_spike",
     "closed_port",
+    "compared_metrics",
     "largest_passive_stiffness",
     "limit_cycle_amplitude",
     "max_stable_stiffness",
@@ -494,3 +497,23 @@ def merit_metric(item: str, figure: str, value: float, *, parameter_set: str, so
     return Metric(metric_name(item, figure, parameter_set), value, unit, source, thesis=thesis,
                   note=note, **fields)
 
+
+def compared_metrics(
+    item: str, ours: Mapping[str, float], base: Mapping[str, float], *, parameter_set: str,
+    source: str, note: Callable[[str, float], str],
+    unit: Callable[[str], str | None] = lambda figure: None,
+    formula: Callable[[str], str | None] = lambda figure: None,
+) -> list[Metric]:
+    """A :func:`merit_metric` per figure of ``ours`` (the changed actuator), its ``base``
+    value (the unchanged one's) as the expected; ``note(figure, value)`` and ``unit(figure)``
+    (None: the figure's own) for each, and ``formula(figure)``, where not None, says what the
+    expected value is in place of the unchanged actuator's."""
+    metrics = []
+    for figure, value in ours.items():
+        metric = merit_metric(item, figure, value, parameter_set=parameter_set, source=source,
+                              baseline=base[figure], unit=unit(figure), note=note(figure, value))
+        expected = formula(figure)
+        if expected is not None:
+            metric = dataclasses.replace(metric, expected_formula=expected)
+        metrics.append(metric)
+    return metrics

@@ -9,7 +9,6 @@ the figures of merit (``merit``) against the unchanged actuator of the same set.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -151,22 +150,24 @@ _SOURCE = ("Secs. 6.3.1, 6.4.2-2; phact.experiments.chapter6.pressure_feedback: 
            "corner 1 Hz, sensors 500 Hz and 0.05 psi RMS")
 
 
+_DAMPING_RATIO = "position_loop_damping_ratio"
+"""The one figure not of merit: dimensionless, its expected value the loop's without feedback."""
+
+
 def pressure_feedback() -> Reproduction:
     """Item 2 measured on ``thesis1983`` and ``thesis1983_rig``."""
     metrics = []
     for name in (THESIS_SET, merit.RIG_SET):
         actuator = load_parameter_set(name)
         base, ours = _figures(actuator, 0.0), _figures(actuator, PRESSURE_GAIN)
-        for figure, value in ours.items():
-            unit = "1" if figure == "position_loop_damping_ratio" else None
-            metric = merit.merit_metric(
-                KEY, figure, value, parameter_set=name, source=_SOURCE, baseline=base[figure],
-                unit=unit,
-                note="" if math.isfinite(value) else "not reached within the search")
-            if figure == "position_loop_damping_ratio":
-                metric = dataclasses.replace(metric, expected_formula=(
-                    "the same loop without the pressure feedback (this reproduction)"))
-            metrics.append(metric)
+        metrics += merit.compared_metrics(
+            KEY, ours, base, parameter_set=name, source=_SOURCE,
+            note=lambda figure, value: (
+                "" if math.isfinite(value) else "not reached within the search"),
+            unit=lambda figure: "1" if figure == _DAMPING_RATIO else None,
+            formula=lambda figure: (
+                "the same loop without the pressure feedback (this reproduction)"
+                if figure == _DAMPING_RATIO else None))
         gain, found = largest_stable_gain(actuator)
         metrics.append(merit.merit_metric(
             KEY, "largest_stable_pressure_gain", gain, parameter_set=name, source=_SOURCE,

@@ -14,7 +14,6 @@ catch (Fig. 5-8) and the figures of merit under the two-input law complete it. M
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -102,17 +101,16 @@ def semi_active_damper() -> Reproduction:
         ours = servo_effort(driven, TwoInputLoop().controller(driven, STIFFNESS, DAMPING))
         base["catch_force_spike"] = merit.catch_force_spike(actuator)
         ours["catch_force_spike"] = merit.catch_force_spike(driven, TwoInputLoop())
-        for figure, value in ours.items():
-            metric = merit.merit_metric(
-                KEY, figure, value, parameter_set=name, source=_SOURCE, baseline=base[figure],
-                unit=_UNITS.get(figure),
-                note="'expected': the impedance law rendering K and B with the servovalve, "
-                     "the damper on the ram at the set's opening")
-            if figure in _UNITS:  # not a figure of merit: its expected is this test's
-                metric = dataclasses.replace(metric, expected_formula=(
-                    "the impedance law rendering K and B with the servovalve on the unchanged "
-                    "actuator, the same test (this reproduction)"))
-            metrics.append(metric)
+        metrics += merit.compared_metrics(
+            KEY, ours, base, parameter_set=name, source=_SOURCE,
+            note=lambda figure, value: (
+                "'expected': the impedance law rendering K and B with the servovalve, the "
+                "damper on the ram at the set's opening"),
+            unit=_UNITS.get,
+            # Not a figure of merit: its expected value is this test's.
+            formula=lambda figure: (
+                "the impedance law rendering K and B with the servovalve on the unchanged "
+                "actuator, the same test (this reproduction)" if figure in _UNITS else None))
     return Reproduction(
         f"ch6_{KEY}", RECOMMENDATION.title,
         "Secs. 6.2.3, 6.3.2.2: the damper's flow area as a second input (not built on the rig).",
