@@ -68,6 +68,14 @@ _SYMLOG_THRESHOLD = 10.0
 """K_v (N s/m) below which the damping axis is linear, so that K_v = 0 has a place."""
 
 
+def _log_axes(ax: Axes, xlabel: str, ylabel: str) -> None:
+    """Both of ``ax``'s axes logarithmic, labelled."""
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+
+
 def _secondary_y(ax: Axes, factor: float, label: str) -> None:
     axis = ax.secondary_yaxis("right", functions=(lambda v: v * factor, lambda v: v / factor))
     axis.set_ylabel(label)
@@ -118,10 +126,7 @@ def _draw_stiffness(ax: Axes, rep: Reproduction, supply: float) -> None:
                label="thesis: 2050 lbf/ft")
     ax.axhline(THESIS_RATIO * data.natural_eq_5_3, color="k", linestyle="--", linewidth=0.7,
                label=f"thesis: more than {THESIS_RATIO:g} × eq. 5.3")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("commanded stiffness K_x (N/m)")
-    ax.set_ylabel("measured static stiffness F/x (N/m)")
+    _log_axes(ax, "commanded stiffness K_x (N/m)", "measured static stiffness F/x (N/m)")
     _secondary_y(ax, _LBF_FT, "(lbf/ft)")
     _secondary_x(ax, _LBF_FT, "K_x (lbf/ft)")
     if scatter is not None:
@@ -261,10 +266,7 @@ def _draw_region(ax: Axes, rows: list[dict[str, Any]], title: str) -> bool:
     else:
         _draw_image(ax, image)
         title = f"{title}\n{len(rows)} tests"
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("K_x (N/m)")
-    ax.set_ylabel("K_aK_F (A/N)")
+    _log_axes(ax, "K_x (N/m)", "K_aK_F (A/N)")
     _secondary_x(ax, _LBF_FT, "K_x (lbf/ft)")
     _secondary_y(ax, _MA_LBF, "(mA/lbf)")
     ax.grid(True, which="both", alpha=0.25)
