@@ -18,7 +18,7 @@ from phact.files import atomic_path
 
 __all__ = [
     "CSS_DPI", "DENSITY", "DPI", "MIN_FONT_PT", "REPORT_DPI", "canvas", "complex_plane",
-    "figure_title", "readable", "save", "write_figure",
+    "figure_title", "growth_axes", "readable", "save", "write_figure",
 ]
 
 DPI = 110
@@ -103,6 +103,17 @@ def complex_plane(ax: Axes) -> None:
     ax.set_xlabel("real part σ (1/s)")
     ax.set_ylabel("imaginary part ω (rad/s)")
     ax.grid(True, alpha=0.3)
+
+
+def growth_axes(ax: Axes, limit: float) -> None:
+    """Axes of a fastest-growth-rate plot along the force gain: the stability line at zero,
+    rates shown within +-``limit`` 1/s, labelled, gridded and keyed."""
+    ax.axhline(0.0, color="k", linewidth=0.8)
+    ax.set_ylim(-limit, limit)
+    ax.set_xlabel("force gain K_aK_F (mA/lbf)")
+    ax.set_ylabel("fastest growth rate (1/s)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
 
 
 def write_figure(fig: Figure, path: str | Path, dpi: float = DPI) -> None:

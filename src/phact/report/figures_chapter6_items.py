@@ -14,6 +14,7 @@ from phact.experiments.chapter6.lead_lag import LeadLagLimits
 from phact.experiments.chapter6.valves import ValveChoices
 from phact.report.canvas import canvas as _canvas
 from phact.report.canvas import figure_title as _title
+from phact.report.canvas import growth_axes
 from phact.report.canvas import save as _save
 from phact.units import convert
 
@@ -56,12 +57,7 @@ def plot_lead_lag_limits(rep: Reproduction, path: Path) -> Path:
         style = styles.setdefault(set_name, ["-", "--"][len(styles) % 2])
         finite = np.isfinite(growth)
         ax.semilogx(gains[finite], growth[finite], style, label=f"{set_name}, {filter_name}")
-    ax.axhline(0.0, color="k", linewidth=0.8)
-    ax.set_ylim(-80.0, 80.0)
-    ax.set_xlabel("force gain K_aK_F (mA/lbf)")
-    ax.set_ylabel("fastest growth rate (1/s)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
+    growth_axes(ax, 80.0)
     return _save(fig, path)
 
 

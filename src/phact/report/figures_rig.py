@@ -10,6 +10,7 @@ from phact.experiments.base import Reproduction
 from phact.experiments.rig import ForceLoopLimits
 from phact.report.canvas import canvas as _canvas
 from phact.report.canvas import figure_title as _title
+from phact.report.canvas import growth_axes
 from phact.report.canvas import save as _save
 from phact.units import convert
 
@@ -35,12 +36,7 @@ def plot_force_loop_limits(rep: Reproduction, path: Path) -> Path:
         if limit.found:
             curves.axvline(convert(limit.gain, "A/N", "mA/lbf"), color=colour,
                            linestyle=_STYLE[configuration], linewidth=0.6, alpha=0.6)
-    curves.axhline(0.0, color="k", linewidth=0.8)
-    curves.set_ylim(-60.0, 60.0)
-    curves.set_xlabel("force gain K_aK_F (mA/lbf)")
-    curves.set_ylabel("fastest growth rate (1/s)")
-    curves.grid(True, which="both", alpha=0.3)
-    curves.legend(fontsize=7)
+    growth_axes(curves, 60.0)
     curves.set_title("rest state at the compliant end: above zero it is unstable", fontsize=9)
     for index, (set_name, run) in enumerate(data.runs.items()):
         trace.plot(run.time, convert(1.0, "N", "lbf") * run["sensor_force"], linewidth=0.7,
