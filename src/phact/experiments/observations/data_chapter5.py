@@ -36,7 +36,7 @@ from phact.experiments.chapter5_dynamics import (
 )
 from phact.experiments.chapter6 import merit
 from phact.experiments.observations.base import data_metric
-from phact.experiments.observations.data_chapter4 import PAYLOAD, force_loop_limit
+from phact.experiments.observations.data_chapter4 import LOW_SUPPLY, PAYLOAD, force_loop_limit
 from phact.experiments.observations.data_chapter5_verdicts import (
     BUNGEE,
     CATCH,
@@ -70,7 +70,6 @@ from phact.units import convert
 __all__ = ["chapter5_data"]
 
 HALF_INCH = convert(0.5, "in", "m")
-LOW_SUPPLY = convert(24.7, "psi", "Pa")
 MIDDLE = convert(300.0, "lbf/ft", "N/m")
 STIFF = convert(1000.0, "lbf/ft", "N/m")
 TEN_POUNDS = convert(10.0, "lb", "kg")

@@ -27,6 +27,7 @@ from phact.experiments.observations.base import (
     within,
 )
 from phact.experiments.observations.data_chapter4 import (
+    LOW_SUPPLY,
     PAYLOAD,
     SOFT,
     force_loop_limit,
@@ -46,7 +47,6 @@ COULOMB = "6_2_2_2.coulomb_limits_force_gain"
 DAMPER = "6_2_3_1.damper_no_help_at_high_gain"
 NOISE = "6_3_2_1.noise_limits_force_gain"
 
-LOW_SUPPLY = convert(24.7, "psi", "Pa")
 RING_LIMIT = convert(0.5, "lbf", "N")
 """Sensor force rms above 20 Hz under which a pushed run does not ring."""
 RING_GAINS = tuple(convert(g, "mA/lbf", "A/N") for g in np.geomspace(0.01, 10.0, 13))
