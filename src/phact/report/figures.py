@@ -10,7 +10,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from phact.experiments.base import Reproduction
-from phact.parameters.reference import reference_variables
+from phact.parameters.reference import ReferenceVariables, reference_variables
 from phact.report.canvas import REPORT_DPI, readable, write_figure
 from phact.result import SimulationResult
 from phact.units import convert
@@ -74,12 +74,26 @@ def _title(rep: Reproduction) -> str:
     return f"{rep.thesis_caption.rstrip('.')} (phact)"
 
 
+def _chapter3_figure(
+    rep: Reproduction,
+) -> tuple[Figure, list[Axes], SimulationResult, ReferenceVariables]:
+    """A chapter 3 figure's two panels over time, its first run and that run's Table 3-II
+    reference variables."""
+    fig, axes = _figure(_title(rep))
+    first = _first(rep)
+    return fig, axes, first, reference_variables(first.simulation.actuator)
+
+
+def _chapter3_save(fig: Figure, top: Axes, first: SimulationResult, path: Path) -> Path:
+    """The dimensionless time axis over ``top`` (the first run's), then the figure's file."""
+    _tau_axis(top, first)
+    return _save(fig, path)
+
+
 def plot_fig3_12(rep: Reproduction, path: Path) -> Path:
     """Fig. 3-12: f_out (eq. 3.31) and chamber pressures p_L, p_R vs time, per ram position."""
-    fig, (force, pressure) = _figure(_title(rep))
-    first = _first(rep)
+    fig, (force, pressure), first, ref = _chapter3_figure(rep)
     actuator = first.simulation.actuator
-    ref = reference_variables(actuator)
     for colour, label, run in _coloured_runs(rep):
         d = run.dimensionless()
         force.plot(run.time, d["f_sensor"], color=colour, label=label)
@@ -98,15 +112,12 @@ def plot_fig3_12(rep: Reproduction, path: Path) -> Path:
     _scale_axis(pressure, convert(ref.pressure, "Pa", "psi"), "pressure (psia)")
     pressure.set_xlabel("time t (s)")
     pressure.legend(loc="center right", fontsize=7, ncol=2)
-    _tau_axis(force, first)
-    return _save(fig, path)
+    return _chapter3_save(fig, force, first, path)
 
 
 def plot_fig3_13(rep: Reproduction, path: Path) -> Path:
     """Fig. 3-13: ram velocity and piston pressure difference vs time, per damper case."""
-    fig, (velocity, difference) = _figure(_title(rep))
-    first = _first(rep)
-    ref = reference_variables(first.simulation.actuator)
+    fig, (velocity, difference), first, ref = _chapter3_figure(rep)
     for colour, label, run in _coloured_runs(rep):
         d = run.dimensionless()
         velocity.plot(run.time, run["velocity"], color=colour, label=label)
@@ -120,15 +131,12 @@ def plot_fig3_13(rep: Reproduction, path: Path) -> Path:
     _scale_axis(difference, convert(ref.pressure, "Pa", "psi"), "P_L − P_R (psid)")
     difference.set_xlabel("time t (s)")
     difference.legend(loc="upper right", fontsize=8)
-    _tau_axis(velocity, first)
-    return _save(fig, path)
+    return _chapter3_save(fig, velocity, first, path)
 
 
 def plot_fig3_14(rep: Reproduction, path: Path) -> Path:
     """Fig. 3-14: ram position with its command, and the servo current, vs time, per run."""
-    fig, (position, current) = _figure(_title(rep))
-    first = _first(rep)
-    ref = reference_variables(first.simulation.actuator)
+    fig, (position, current), first, ref = _chapter3_figure(rep)
     for colour, label, run in _coloured_runs(rep):
         position.plot(run.time, run["position"] * 1e3, color=colour, label=label)
         current.plot(run.time, run["current"] * 1e3, color=colour, linewidth=0.8, label=label)
@@ -143,8 +151,7 @@ def plot_fig3_14(rep: Reproduction, path: Path) -> Path:
     current.set_ylabel("servo current I (mA)")
     _scale_axis(current, 1e-3 / ref.current, "i_s = I/I*")
     current.set_xlabel("time t (s)")
-    _tau_axis(position, first)
-    return _save(fig, path)
+    return _chapter3_save(fig, position, first, path)
 
 
 def plot_runs(rep: Reproduction, path: Path) -> Path:
