@@ -175,18 +175,10 @@ def _initial(
     section = optional_table(data, "", "initial") or {}
     check_keys(section, "initial", list(INITIAL_KEYS))
     null = null_pressure(params.supply_pressure)
-    kinds = INITIAL_KEYS
-    return InitialState(
-        pressure_left=quantity(section, "initial", "pressure_left", kinds["pressure_left"], null),
-        pressure_right=quantity(
-            section, "initial", "pressure_right", kinds["pressure_right"], null
-        ),
-        position=position,
-        velocity=velocity,
-        spool_position=quantity(
-            section, "initial", "spool_position", kinds["spool_position"], 0.0
-        ),
-    )
+    defaults = {"pressure_left": null, "pressure_right": null, "spool_position": 0.0}
+    values = {name: quantity(section, "initial", name, kind, defaults[name])
+              for name, kind in INITIAL_KEYS.items()}
+    return InitialState(position=position, velocity=velocity, **values)
 
 
 def _solver(data: Mapping[str, Any], duration: float) -> tuple[RK4, Recording]:
