@@ -244,37 +244,58 @@ def layout_vector(
     :func:`parameter_vector`);
     their states follow the actuator's in the order of :func:`state_parts`.
     """
-    k = _system_kernels
-    # Each part with its kind's slot, its parameters' slot and its states' slot (None: a part
-    # without states of its own), in the order of the blocks and of state_parts().
-    slots = (
-        (load, k.LOAD_KIND, k.LOAD_AT, k.LOAD_STATES_AT),
-        (controller, k.CONTROLLER_KIND, k.CONTROLLER_AT, k.CONTROLLER_STATES_AT),
-        (controller.signal, k.SIGNAL_KIND, k.SIGNAL_AT, None),
-        (actuator.valve, k.VALVE_KIND, k.VALVE_AT, k.VALVE_STATES_AT),
-        (actuator.orifice, k.ORIFICE_KIND, k.ORIFICE_AT, None),
-        (actuator.chamber, k.CHAMBER_KIND, k.CHAMBER_AT, k.CHAMBER_STATES_AT),
-        (actuator.line, k.LINE_KIND, k.LINE_AT, k.LINE_STATES_AT),
-        (actuator.supply, k.SUPPLY_KIND, k.SUPPLY_AT, k.SUPPLY_STATES_AT),
-        (actuator.friction, k.FRICTION_KIND, k.FRICTION_AT, k.FRICTION_STATES_AT),
-        (actuator.damper, k.DAMPER_KIND, k.DAMPER_AT, k.DAMPER_STATES_AT),
-    )
+    signal = controller.signal
+    load_at = LAYOUT_AT + N_LAYOUT
+    controller_at = load_at + load.parameters().size
+    signal_at = controller_at + controller.parameters().size
+    valve_at = signal_at + signal.parameters().size
+    orifice_at = valve_at + actuator.valve.parameters().size
+    chamber_at = orifice_at + actuator.orifice.parameters().size
+    line_at = chamber_at + actuator.chamber.parameters().size
+    supply_at = line_at + actuator.line.parameters().size
+    friction_at = supply_at + actuator.supply.parameters().size
+    damper_at = friction_at + actuator.friction.parameters().size
+    valve_states_at = model.N_STATES + load.N_STATES + controller.N_STATES
+    chamber_states_at = valve_states_at + actuator.valve.N_STATES
+    line_states_at = chamber_states_at + actuator.chamber.N_STATES
+    supply_states_at = line_states_at + actuator.line.N_STATES
     layout = np.zeros(N_LAYOUT)
     values = {
-        k.LOCKED: 1.0 if load.LOCKED else 0.0,
-        k.N_STATES: n_states(actuator, load, controller),
-        k.FRICTION_STICKS: 1.0 if actuator.friction.STICKS else 0.0,
-        k.THESIS_COMPOSITION: 1.0 if is_thesis_composition(
+        _system_kernels.LOAD_KIND: kind_code(type(load)),
+        _system_kernels.LOAD_AT: load_at,
+        _system_kernels.LOAD_STATES_AT: model.N_STATES,
+        _system_kernels.LOCKED: 1.0 if load.LOCKED else 0.0,
+        _system_kernels.CONTROLLER_KIND: kind_code(type(controller)),
+        _system_kernels.CONTROLLER_AT: controller_at,
+        _system_kernels.CONTROLLER_STATES_AT: model.N_STATES + load.N_STATES,
+        _system_kernels.SIGNAL_KIND: kind_code(type(signal)),
+        _system_kernels.SIGNAL_AT: signal_at,
+        _system_kernels.N_STATES: n_states(actuator, load, controller),
+        _system_kernels.VALVE_KIND: kind_code(type(actuator.valve)),
+        _system_kernels.VALVE_AT: valve_at,
+        _system_kernels.VALVE_STATES_AT: valve_states_at,
+        _system_kernels.ORIFICE_KIND: kind_code(type(actuator.orifice)),
+        _system_kernels.ORIFICE_AT: orifice_at,
+        _system_kernels.CHAMBER_KIND: kind_code(type(actuator.chamber)),
+        _system_kernels.CHAMBER_AT: chamber_at,
+        _system_kernels.CHAMBER_STATES_AT: chamber_states_at,
+        _system_kernels.LINE_KIND: kind_code(type(actuator.line)),
+        _system_kernels.LINE_AT: line_at,
+        _system_kernels.LINE_STATES_AT: line_states_at,
+        _system_kernels.SUPPLY_KIND: kind_code(type(actuator.supply)),
+        _system_kernels.SUPPLY_AT: supply_at,
+        _system_kernels.SUPPLY_STATES_AT: supply_states_at,
+        _system_kernels.FRICTION_KIND: kind_code(type(actuator.friction)),
+        _system_kernels.FRICTION_AT: friction_at,
+        _system_kernels.FRICTION_STATES_AT: supply_states_at + actuator.supply.N_STATES,
+        _system_kernels.FRICTION_STICKS: 1.0 if actuator.friction.STICKS else 0.0,
+        _system_kernels.DAMPER_KIND: kind_code(type(actuator.damper)),
+        _system_kernels.DAMPER_AT: damper_at,
+        _system_kernels.DAMPER_STATES_AT: (supply_states_at + actuator.supply.N_STATES
+                                           + actuator.friction.N_STATES),
+        _system_kernels.THESIS_COMPOSITION: 1.0 if is_thesis_composition(
             actuator, load, controller) else 0.0,
     }
-    parameters_at, states_at = LAYOUT_AT + N_LAYOUT, model.N_STATES
-    for part, kind, at, own_states_at in slots:
-        values[kind] = kind_code(type(part))
-        values[at] = parameters_at
-        parameters_at += part.parameters().size
-        if own_states_at is not None:
-            values[own_states_at] = states_at
-            states_at += part.N_STATES
     for index, value in values.items():
         layout[index - LAYOUT_AT] = value
     return layout
