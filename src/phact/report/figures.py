@@ -10,9 +10,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from phact.experiments.base import Reproduction
-from phact.files import atomic_path
-from phact.parameters.reference import reference_variables
-from phact.report.canvas import REPORT_DPI, readable
+from phact.parameters.reference import ReferenceVariables, reference_variables
+from phact.report.canvas import REPORT_DPI, readable, write_figure
 from phact.result import SimulationResult
 from phact.units import convert
 
@@ -41,8 +40,7 @@ def _figure(
 
 def _save(fig: Figure, path: Path) -> Path:
     path = Path(path)
-    with atomic_path(path) as partial:  # whole figures only, if interrupted
-        readable(fig).savefig(partial, dpi=REPORT_DPI, format=path.suffix.lstrip(".") or "png")
+    write_figure(readable(fig), path, REPORT_DPI)
     return path
 
 
@@ -67,21 +65,36 @@ def _first(rep: Reproduction) -> SimulationResult:
     return next(iter(rep.runs.values()))
 
 
-def _colours(count: int) -> list:
-    return [f"C{i}" for i in range(count)]
+def _coloured_runs(rep: Reproduction) -> list[tuple[str, str, SimulationResult]]:
+    """(colour, label, run) of each of the reproduction's runs, in order: C0, C1, ..."""
+    return [(f"C{i}", label, run) for i, (label, run) in enumerate(rep.runs.items())]
 
 
 def _title(rep: Reproduction) -> str:
     return f"{rep.thesis_caption.rstrip('.')} (phact)"
 
 
+def _chapter3_figure(
+    rep: Reproduction,
+) -> tuple[Figure, list[Axes], SimulationResult, ReferenceVariables]:
+    """A chapter 3 figure's two panels over time, its first run and that run's Table 3-II
+    reference variables."""
+    fig, axes = _figure(_title(rep))
+    first = _first(rep)
+    return fig, axes, first, reference_variables(first.simulation.actuator)
+
+
+def _chapter3_save(fig: Figure, top: Axes, first: SimulationResult, path: Path) -> Path:
+    """The dimensionless time axis over ``top`` (the first run's), then the figure's file."""
+    _tau_axis(top, first)
+    return _save(fig, path)
+
+
 def plot_fig3_12(rep: Reproduction, path: Path) -> Path:
     """Fig. 3-12: f_out (eq. 3.31) and chamber pressures p_L, p_R vs time, per ram position."""
-    fig, (force, pressure) = _figure(_title(rep))
-    first = _first(rep)
+    fig, (force, pressure), first, ref = _chapter3_figure(rep)
     actuator = first.simulation.actuator
-    ref = reference_variables(actuator)
-    for colour, (label, run) in zip(_colours(len(rep.runs)), rep.runs.items(), strict=True):
+    for colour, label, run in _coloured_runs(rep):
         d = run.dimensionless()
         force.plot(run.time, d["f_sensor"], color=colour, label=label)
         if "no leakage" in label:
@@ -99,16 +112,13 @@ def plot_fig3_12(rep: Reproduction, path: Path) -> Path:
     _scale_axis(pressure, convert(ref.pressure, "Pa", "psi"), "pressure (psia)")
     pressure.set_xlabel("time t (s)")
     pressure.legend(loc="center right", fontsize=7, ncol=2)
-    _tau_axis(force, first)
-    return _save(fig, path)
+    return _chapter3_save(fig, force, first, path)
 
 
 def plot_fig3_13(rep: Reproduction, path: Path) -> Path:
     """Fig. 3-13: ram velocity and piston pressure difference vs time, per damper case."""
-    fig, (velocity, difference) = _figure(_title(rep))
-    first = _first(rep)
-    ref = reference_variables(first.simulation.actuator)
-    for colour, (label, run) in zip(_colours(len(rep.runs)), rep.runs.items(), strict=True):
+    fig, (velocity, difference), first, ref = _chapter3_figure(rep)
+    for colour, label, run in _coloured_runs(rep):
         d = run.dimensionless()
         velocity.plot(run.time, run["velocity"], color=colour, label=label)
         difference.plot(run.time, d["p_L"] - d["p_R"], color=colour, label=label)
@@ -121,16 +131,13 @@ def plot_fig3_13(rep: Reproduction, path: Path) -> Path:
     _scale_axis(difference, convert(ref.pressure, "Pa", "psi"), "P_L − P_R (psid)")
     difference.set_xlabel("time t (s)")
     difference.legend(loc="upper right", fontsize=8)
-    _tau_axis(velocity, first)
-    return _save(fig, path)
+    return _chapter3_save(fig, velocity, first, path)
 
 
 def plot_fig3_14(rep: Reproduction, path: Path) -> Path:
     """Fig. 3-14: ram position with its command, and the servo current, vs time, per run."""
-    fig, (position, current) = _figure(_title(rep))
-    first = _first(rep)
-    ref = reference_variables(first.simulation.actuator)
-    for colour, (label, run) in zip(_colours(len(rep.runs)), rep.runs.items(), strict=True):
+    fig, (position, current), first, ref = _chapter3_figure(rep)
+    for colour, label, run in _coloured_runs(rep):
         position.plot(run.time, run["position"] * 1e3, color=colour, label=label)
         current.plot(run.time, run["current"] * 1e3, color=colour, linewidth=0.8, label=label)
     if first.units.get("command") == "m":
@@ -144,14 +151,13 @@ def plot_fig3_14(rep: Reproduction, path: Path) -> Path:
     current.set_ylabel("servo current I (mA)")
     _scale_axis(current, 1e-3 / ref.current, "i_s = I/I*")
     current.set_xlabel("time t (s)")
-    _tau_axis(position, first)
-    return _save(fig, path)
+    return _chapter3_save(fig, position, first, path)
 
 
 def plot_runs(rep: Reproduction, path: Path) -> Path:
     """Any reproduction with runs: position and velocity vs time (for entries with no plot)."""
     fig, (position, velocity) = _figure(_title(rep))
-    for colour, (label, run) in zip(_colours(len(rep.runs)), rep.runs.items(), strict=True):
+    for colour, label, run in _coloured_runs(rep):
         position.plot(run.time, run["position"] * 1e3, color=colour, label=label)
         velocity.plot(run.time, run["velocity"], color=colour, label=label)
     position.set_ylabel("ram position x (mm)")
