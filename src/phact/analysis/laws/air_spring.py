@@ -111,6 +111,16 @@ def chamber_volumes_at(actuator: ActuatorParameters, position: float) -> tuple[f
     return _volumes(actuator.centre_chamber_volume, actuator.piston_area, position)
 
 
+def _initial_and_displaced_volumes(
+    actuator: ActuatorParameters, position: float, displacement: np.ndarray | float
+) -> tuple[tuple[float, float], tuple[np.ndarray, np.ndarray]]:
+    """((V_Li, V_Ri) at ``position``, (V_L, V_R) moved ``displacement`` m from it), m^3
+    (eqs. 3.23-3.24): the two states a static law compares; the displacement checked first."""
+    moved = displaced_position(actuator, position, displacement)
+    initial = chamber_volumes_at(actuator, position)
+    return initial, _volumes(actuator.centre_chamber_volume, actuator.piston_area, moved)
+
+
 def static_force(
     actuator: ActuatorParameters,
     displacement: np.ndarray | float,
@@ -126,9 +136,7 @@ def static_force(
     Defaults: P_i = 80 % of supply, n = k. Vectorized over ``displacement``.
     """
     pressure, n = sealed_state(actuator, position, chamber_pressure, exponent)
-    moved = displaced_position(actuator, position, displacement)
-    initial = chamber_volumes_at(actuator, position)
-    volumes = _volumes(actuator.centre_chamber_volume, actuator.piston_area, moved)
+    initial, volumes = _initial_and_displaced_volumes(actuator, position, displacement)
     return polytropic_force(actuator.piston_area, pressure, initial, volumes, n)
 
 
@@ -224,9 +232,7 @@ def model_static_force(
     """The non-linear model's own static law, N: the force holding its sealed, leak-free ram
     ``displacement`` m from ``position`` (:func:`phact.elements.air_spring.model_air_force`)."""
     stroke_position(actuator, position)
-    moved = displaced_position(actuator, position, displacement)
-    initial = chamber_volumes_at(actuator, position)
-    volumes = _volumes(actuator.centre_chamber_volume, actuator.piston_area, moved)
+    initial, volumes = _initial_and_displaced_volumes(actuator, position, displacement)
     return model_air_force(actuator.heat_capacity_ratio, actuator.average_pressure,
                            actuator.piston_area, initial, volumes)
 
