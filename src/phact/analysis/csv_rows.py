@@ -12,12 +12,15 @@ from __future__ import annotations
 import csv
 import io
 import math
+from collections.abc import Sequence
 from pathlib import Path
+
+import numpy as np
 
 from phact.errors import FileName, ParameterError
 from phact.files import MAX_DATA_ENV, data_limit, read_input
 
-__all__ = ["Row", "check_width", "finite_cell", "read_rows"]
+__all__ = ["Row", "cell_place", "check_width", "finite_cell", "number_table", "read_rows"]
 
 Row = tuple[int, list[str]]
 """One row of the file: its line number (the header's being the first) and its cells."""
@@ -45,6 +48,11 @@ def read_rows(path: Path, field: str, header_example: str) -> tuple[Row, list[Ro
     return numbered[0], numbered[1:]
 
 
+def cell_place(label: str, number: int, column: str) -> str:
+    """Where a cell stands, as the errors name it: "LABEL row NUMBER, column 'COLUMN'"."""
+    return f"{label} row {number}, column {column!r}"
+
+
 def check_width(label: str, row: Row, header: list[str]) -> None:
     """ParameterError naming row ``row`` of the file ``label`` unless it has a cell per column."""
     number, cells = row
@@ -65,3 +73,26 @@ def finite_cell(cell: str, where: str, advice: str = "") -> float:
     if not math.isfinite(value):
         raise ParameterError(where, cell, f"must be a finite number (no NaN or inf){advice}")
     return value
+
+
+def number_table(rows: list[Row], header: list[str], label: str, columns: Sequence[int],
+                 advice: str = "", factors: Sequence[float] | None = None) -> np.ndarray:
+    """The cells of the header's ``columns`` (indices) in every row as floats, one row of the
+    table a row of the file: each row checked for width (:func:`check_width`), each cell for
+    a finite number (:func:`finite_cell` with ``advice``), in the file's order.
+
+    ``factors`` (one a column) take each cell to SI as it is read; a cell finite as written
+    but past a float once in SI is a ParameterError too, naming its unit.
+    """
+    table = np.empty((len(rows), len(columns)))
+    for i, row in enumerate(rows):
+        check_width(label, row, header)
+        number, cells = row
+        for j, index in enumerate(columns):
+            where = cell_place(label, number, header[index])
+            value = finite_cell(cells[index], where, advice)
+            table[i, j] = value if factors is None else value * factors[j]
+            if not math.isfinite(table[i, j]):  # finite as written, past a float in SI
+                raise ParameterError(where, cells[index], f"is {table[i, j]} in SI, past "
+                                     "the largest number a float holds; check the unit")
+    return table

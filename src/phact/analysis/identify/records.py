@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from phact.analysis.csv_rows import check_width, finite_cell, read_rows
+from phact.analysis.csv_rows import cell_place, number_table, read_rows
 from phact.errors import ParameterError
 from phact.units import describe_dimension, unit_quantity, ureg
 from phact.validation import first_not_increasing
@@ -195,7 +195,7 @@ def _check_time(time: np.ndarray, numbers: list[int], label: str, cell: str) -> 
     index = first_not_increasing(time)
     if index is not None:
         raise ParameterError(
-            f"{label} row {numbers[index]}, column {cell!r}", float(time[index]),
+            cell_place(label, numbers[index], cell), float(time[index]),
             f"time must increase strictly from row to row (the row before has "
             f"{time[index - 1]:.9g} s): sort the file or drop the repeated samples",
         )
@@ -239,16 +239,8 @@ def read_time_series(path: str | Path) -> MeasuredRecord:
             "time-series file", str(path),
             f"has {len(rows)} samples; need at least {MIN_SAMPLES} to identify from",
         )
-    table = np.empty((len(rows), len(names)))
-    for i, row in enumerate(rows):
-        check_width(label, row, header)
-        number, cells = row
-        for j, (name, index) in enumerate(names.items()):
-            where = f"{label} row {number}, column {header[index]!r}"
-            table[i, j] = finite_cell(cells[index], where, _MISSING) * factors[name]
-            if not math.isfinite(table[i, j]):  # finite as written, past a float in SI
-                raise ParameterError(where, cells[index], f"is {table[i, j]} in SI, past "
-                                     "the largest number a float holds; check the unit")
+    table = number_table(rows, header, label, list(names.values()), _MISSING,
+                         [factors[name] for name in names])
     columns = {name: table[:, j].copy() for j, name in enumerate(names)}
     time = columns.pop("time")
     _check_time(time, [number for number, _ in rows], label, header[names["time"]])

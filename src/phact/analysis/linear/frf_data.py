@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pint
 
-from phact.analysis.csv_rows import Row, check_width, finite_cell, read_rows
+from phact.analysis.csv_rows import Row, cell_place, number_table, read_rows
 from phact.errors import ParameterError
 from phact.units import unit_quantity, ureg
 from phact.validation import positive
@@ -160,7 +160,7 @@ def read_frequency_response(path: str | Path, label: str | None = None) -> Frequ
     numbers = [number for number, _ in rows]
 
     def cell(name: str, row: int) -> str:
-        return f"{path.name} row {row}, column {header[columns[name]]!r}"
+        return cell_place(path.name, row, header[columns[name]])
 
     values = {name: to_si[name](table[:, index]) for name, index in columns.items()}
     _check_frequency(values["frequency"], numbers, lambda row: cell("frequency", row))
@@ -223,13 +223,7 @@ def _numeric_table(rows: list[Row], header: list[str], path: Path) -> np.ndarray
             "frequency-response file", str(path),
             f"has {len(rows)} data rows; need at least {MIN_POINTS} frequencies",
         )
-    table = np.empty((len(rows), len(header)))
-    for i, row in enumerate(rows):
-        check_width(path.name, row, header)
-        number, cells = row
-        for j, cell in enumerate(cells):
-            table[i, j] = finite_cell(cell, f"{path.name} row {number}, column {header[j]!r}")
-    return table
+    return number_table(rows, header, path.name, range(len(header)))
 
 
 def _check_frequency(
