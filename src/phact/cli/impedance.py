@@ -435,30 +435,31 @@ def stiffness_command(
     _print_stiffness(actuator, document)
 
 
+def _unit_row(table: Table, label: str, value: float, si: str, thesis: str,
+              thesis_shown: str | None = None) -> None:
+    """A row of ``value`` in ``si`` units and again in ``thesis`` units (shown as
+    ``thesis_shown``, as psia for psi)."""
+    table.add_row(label, f"{fmt(value)} {si}",
+                  f"{fmt(in_unit(value, si, thesis))} {thesis_shown or thesis}")
+
+
 def _print_stiffness(actuator: ActuatorParameters, doc: dict[str, Any]) -> None:
     table = Table(title=f"Natural air stiffness of {actuator.name} (eq. 5.3)")
     for column in ("", "SI", "thesis units"):
         table.add_column(column, justify="right")
-    table.add_row("position x", f"{fmt(doc['position'])} m",
-                  f"{fmt(in_unit(doc['position'], 'm', 'in'))} in")
-    table.add_row("chamber pressure P_i", f"{fmt(doc['chamber_pressure'])} Pa",
-                  f"{fmt(in_unit(doc['chamber_pressure'], 'Pa', 'psi'))} psia")
+    _unit_row(table, "position x", doc["position"], "m", "in")
+    _unit_row(table, "chamber pressure P_i", doc["chamber_pressure"], "Pa", "psi", "psia")
     table.add_row("exponent n", fmt(doc["exponent"]), "")
-    table.add_row("stiffness n P_i A_p² (1/V_L + 1/V_R)", f"{fmt(doc['stiffness'])} N/m",
-                  f"{fmt(doc['stiffness_lbf_per_ft'])} lbf/ft")
-    table.add_row("the model's own, k P_av A_p² (1/V_L + 1/V_R)",
-                  f"{fmt(doc['model_stiffness'])} N/m",
-                  f"{fmt(doc['model_stiffness_lbf_per_ft'])} lbf/ft")
+    _unit_row(table, "stiffness n P_i A_p² (1/V_L + 1/V_R)", doc["stiffness"], "N/m", "lbf/ft")
+    _unit_row(table, "the model's own, k P_av A_p² (1/V_L + 1/V_R)", doc["model_stiffness"],
+              "N/m", "lbf/ft")
     measured = doc["measured"]
     if measured is not None:
         table.add_section()
-        table.add_row(f"measured at {fmt(measured['frequency'])} Hz (Re F/X + M ω²)",
-                      f"{fmt(measured['stiffness'])} N/m",
-                      f"{fmt(in_unit(measured['stiffness'], 'N/m', 'lbf/ft'))} lbf/ft")
-        table.add_row("linear model's prediction", f"{fmt(measured['expected'])} N/m",
-                      f"{fmt(in_unit(measured['expected'], 'N/m', 'lbf/ft'))} lbf/ft")
-        table.add_row("force amplitude", f"{fmt(measured['force_amplitude'])} N",
-                      f"{fmt(in_unit(measured['force_amplitude'], 'N', 'lbf'))} lbf")
+        _unit_row(table, f"measured at {fmt(measured['frequency'])} Hz (Re F/X + M ω²)",
+                  measured["stiffness"], "N/m", "lbf/ft")
+        _unit_row(table, "linear model's prediction", measured["expected"], "N/m", "lbf/ft")
+        _unit_row(table, "force amplitude", measured["force_amplitude"], "N", "lbf")
         table.add_row("share of the window stuck", fmt(measured["stuck_fraction"], 2), "")
     console = stdout_console()
     console.print(table)
