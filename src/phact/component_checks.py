@@ -223,6 +223,8 @@ def _check_rate_bound(cls: type[Component]) -> None:
             f"gives {signature} returning its fastest rate, 1/s (None where its states are "
             "slower than the actuator's)",
         )
-    if len(inspect.signature(own).parameters) != len(inspect.signature(bound).parameters):
+    # own is not None: every slot base with states declares fastest_rate, so a subclass has it.
+    if len(inspect.signature(own).parameters) != len(  # type: ignore[arg-type]
+            inspect.signature(bound).parameters):
         raise ComponentError(f"{cls.__qualname__}.fastest_rate", _signature_text(own),
                              f"must take the arguments its slot passes: {signature}")

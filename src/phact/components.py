@@ -258,7 +258,9 @@ def _register(cls: type[Component]) -> None:
         # Not given: the fields a kernel can read, its numbers (a controller's signal is not).
         cls.PACKED = number_fields(cls)
         _DEFAULT_PACKED.add(cls)
-    designed = cls.from_scenario.__func__ is not Component.from_scenario.__func__
+    # A classmethod read from its class is bound: its own function is __func__.
+    designed = (cls.from_scenario.__func__  # type: ignore[attr-defined]
+                is not Component.from_scenario.__func__)  # type: ignore[attr-defined]
     check_declarations(cls, designed, read_bytecode=origin(cls) != "phact")
     _REGISTRY[slot][cls.KIND] = cls
     _ORIGINS[cls] = plugins.current_origin()

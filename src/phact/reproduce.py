@@ -14,7 +14,7 @@ from contextlib import nullcontext
 from functools import partial
 from multiprocessing.pool import Pool
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numba
 
@@ -129,7 +129,7 @@ _TABLE_NOTES: dict[str, str] = {
 
 
 def _table_metric(name: str, symbol: str, ours: float, unit: str, thesis: float,
-                  source: str, **thesis_units: object) -> Metric:
+                  source: str, **thesis_units: Any) -> Metric:
     return Metric(
         name, ours, unit or "1", source, thesis=thesis,
         note=_TABLE_NOTES.get(name, symbol), **thesis_units,

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -37,11 +39,13 @@ class SimulationResult:
 
     channels: dict[str, np.ndarray]
     units: dict[str, str]
-    simulation: object = field(default=None, repr=False, compare=False)
+    # The Simulation that ran it (phact.simulation, a layer above this one: named, not imported).
+    simulation: Any = field(default=None, repr=False, compare=False)
     solver: object = field(default=None, repr=False, compare=False)
 
     @classmethod
-    def from_rows(cls, rows, names, units, simulation=None, solver=None) -> SimulationResult:
+    def from_rows(cls, rows: np.ndarray, names: Sequence[str], units: Sequence[str],
+                  simulation: Any = None, solver: object = None) -> SimulationResult:
         """Build from an (n_samples, n_channels) array of recorded outputs."""
         # One copy, channel by channel contiguous: each channel a row of it.
         columns = np.array(np.asarray(rows).T, order="C")

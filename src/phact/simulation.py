@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
@@ -63,6 +63,9 @@ CHUNK = 4096
 """Runs per chunk of a batch: enough to amortise handing a chunk out, few enough that a chunk's
 arrays stay small (a summary batch holds one settling trace per run of the chunk)."""
 
+_Built = TypeVar("_Built")
+"""What a ``Simulation._memo`` entry holds (typing only)."""
+
 
 @dataclass(frozen=True)
 class InitialState:
@@ -104,7 +107,7 @@ class Simulation:
     def __post_init__(self) -> None:
         self._check_initial_state()
 
-    def _memo(self, key: str, compute: Callable[[], object]) -> object:
+    def _memo(self, key: str, compute: Callable[[], _Built]) -> _Built:
         """``compute()``, once per registry (kind codes come from it): every field is frozen,
         so what is built from them is built once, and a run repeated costs the run alone."""
         memo = self.__dict__.get("_built")
@@ -414,7 +417,8 @@ def integrate_packed(work: tuple) -> list[RawTrajectory]:
 
 
 def _trajectory_chunks(
-    simulations: Sequence[Simulation], size: int, duration, solver, recording
+    simulations: Sequence[Simulation], size: int, duration: float, solver: Solver,
+    recording: Recording,
 ) -> Iterator[tuple]:
     for start in range(0, len(simulations), size):
         members = simulations[start:start + size]
@@ -519,8 +523,8 @@ def summarize_packed(work: tuple) -> np.ndarray:
     return solver.summarize_batch(system_for(ps), y0s, mode0s, ps, duration, summary)
 
 
-def _summary_chunks(runs, size: int, duration, solver, summary, first: int = 0
-                    ) -> Iterator[tuple]:
+def _summary_chunks(runs: PackedRuns | _LazilyPacked, size: int, duration: float, solver: Solver,
+                    summary: Summary, first: int = 0) -> Iterator[tuple]:
     for start in range(first, len(runs), size):
         yield (*runs.rows(start, start + size), duration, solver, summary,
                registry_signature())
@@ -557,9 +561,10 @@ def summarize_batch(
     if not len(simulations):
         return SummaryTable({name: np.zeros(0) for name in names}, dict(_STATUS_WORDS))
     if not isinstance(simulations, PackedRuns):
-        simulations = _LazilyPacked(simulations)
+        # _LazilyPacked reads as PackedRuns does (smallest_step, chunks), packing as it goes.
+        simulations = _LazilyPacked(simulations)  # type: ignore[assignment]
     solver = (RK4() if solver is None else solver).for_run(
-        simulations.smallest_step(), duration, summary.as_recording()
+        simulations.smallest_step(), duration, summary.as_recording()  # type: ignore[union-attr]
     )
     # A chunk at a time holds one position trace per run, and the table one row per run.
     _check_work(solver, duration, summary.as_recording(), 1, min(chunk, len(simulations)))
@@ -568,7 +573,8 @@ def summarize_batch(
     finished = sum(part.shape[0] for part in parts)
     if finished > len(simulations):
         raise ParameterError("done", finished, f"must hold at most {len(simulations)} rows")
-    work = _summary_chunks(simulations, chunk, duration, solver, summary, finished)
+    work = _summary_chunks(simulations,  # type: ignore[arg-type]  # packed, as above
+                           chunk, duration, solver, summary, finished)
     for part in executor.map(summarize_packed, work):
         if on_chunk is not None:
             on_chunk(finished, part)

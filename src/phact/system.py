@@ -18,11 +18,13 @@ starts at 0, so the model reads it with its own indices, and each component gets
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import cache, lru_cache
 from pathlib import Path
+from types import ModuleType
+from typing import Any
 
 import numpy as np
 
@@ -175,7 +177,9 @@ class SystemKernels:
 @cache
 def _line_classes(version: int) -> dict[float, type[Line]]:
     """Line kinds by kind code, those with a linear part only (registry ``version``)."""
-    classes = (component_class("line", kind) for kind in kinds("line"))
+    # The line slot's classes are Lines (its base class); the registry hands out Components.
+    classes: Iterator[type[Line]] = (component_class("line", kind)  # type: ignore[misc]
+                                     for kind in kinds("line"))
     return {float(kind_code(cls)): cls for cls in classes
             if cls.linear_part is not Line.linear_part}
 
@@ -190,7 +194,9 @@ lossless operator ``modes @ Omega @ inverse``, Omega block-diagonal with [[0, b_
 def _line_part(cls: type[Line], block: tuple[float, ...], gas_constant: float,
                temperature: float, states_at: int) -> LinearPart:
     line = cls.from_packed(np.array(block))
-    frequencies, modes, inverse, resolved = line.linear_part(gas_constant, temperature)
+    # Only classes with a linear part come here (_line_classes): never None.
+    frequencies, modes, inverse, resolved = line.linear_part(  # type: ignore[misc]
+        gas_constant, temperature)
     for array in (frequencies, modes, inverse):
         array.setflags(write=False)  # shared by every caller of the cache
     return (states_at, states_at + modes.shape[0]), frequencies, modes, inverse, resolved
@@ -205,7 +211,8 @@ def linear_part(p: np.ndarray) -> LinearPart | None:
         return None
     at = int(p[k.LINE_AT])
     block = tuple(float(value) for value in p[at:at + len(cls.PACKED)])
-    return _line_part(cls, block, float(p[model.GAS_CONSTANT]),
+    # A class hashes by identity; mypy reads Line's instances' __hash__ for the class's.
+    return _line_part(cls, block, float(p[model.GAS_CONSTANT]),  # type: ignore[arg-type]
                       float(p[model.SUPPLY_TEMPERATURE]), int(p[k.LINE_STATES_AT]))
 
 
@@ -244,7 +251,9 @@ def layout_vector(
     :func:`parameter_vector`);
     their states follow the actuator's in the order of :func:`state_parts`.
     """
-    signal = controller.signal
+    # Every controller kind has a signal field; the base class declares none, since
+    # phact.component_checks reads a base's annotations as fields of each kind.
+    signal = controller.signal  # type: ignore[attr-defined]
     load_at = LAYOUT_AT + N_LAYOUT
     controller_at = load_at + load.parameters().size
     signal_at = controller_at + controller.parameters().size
@@ -306,7 +315,8 @@ def is_thesis_composition(
 ) -> bool:
     """Whether every part is of :data:`THESIS_COMPOSITION`'s kind (its exact class: a variant
     is another kind), so that the specialized kernels run it."""
-    parts = {"load": load, "control": controller, "signal": controller.signal,
+    parts = {"load": load, "control": controller,
+             "signal": controller.signal,  # type: ignore[attr-defined]  # each kind's field
              **{name: getattr(actuator, name) for name in DEFAULT_PARTS}}
     return all(type(parts[slot]) is cls for slot, cls in THESIS_COMPOSITION.items())
 
@@ -323,7 +333,7 @@ def parameter_vector(
             layout_vector(actuator, load, controller),
             load.parameters(),
             controller.parameters(),
-            controller.signal.parameters(),
+            controller.signal.parameters(),  # type: ignore[attr-defined]  # each kind's field
             actuator.valve.parameters(),
             actuator.orifice.parameters(),
             actuator.chamber.parameters(),
@@ -385,7 +395,7 @@ def _dispatcher(
     one kind it names for the slot is the only branch (a specialized system).
     """
     name = f"{slot.name}_{role.name}"
-    branches: dict[tuple[object, int, int], list[int]] = {}
+    branches: dict[tuple[Callable[..., Any], int, int], list[int]] = {}
     for kind in kinds(slot.name):
         cls = component_class(slot.name, kind)
         if only is not None and cls is not only.get(slot.name):
@@ -473,7 +483,7 @@ def kernel_dependencies() -> list[Path]:
     return kernel_files([*kernels, *vars(_system_kernels).values()])
 
 
-def _kernels_of(module: object) -> SystemKernels:
+def _kernels_of(module: ModuleType) -> SystemKernels:
     return SystemKernels(
         module.rhs, module.post_step, module.outputs, module.guards, module.__name__
     )

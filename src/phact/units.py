@@ -9,6 +9,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
+from typing import TYPE_CHECKING
 
 from phact.errors import ParameterError
 
@@ -22,7 +23,9 @@ def _pint() -> ModuleType:
         import pint
 
         return pint
-    sys.modules["dask"] = None  # importlib.util.find_spec then finds no Dask
+    # importlib.util.find_spec then finds no Dask (None is the import system's "not here",
+    # which typeshed's dict[str, ModuleType] does not spell).
+    sys.modules["dask"] = None  # type: ignore[assignment]
     try:
         import pint
     finally:
@@ -30,7 +33,10 @@ def _pint() -> ModuleType:
     return pint
 
 
-pint = _pint()
+if TYPE_CHECKING:  # pint's own types for the checker; at run time, _pint()'s import
+    import pint
+else:
+    pint = _pint()
 
 __all__ = [
     "ANGLE",

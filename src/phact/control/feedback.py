@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 from numba import njit
@@ -35,6 +36,10 @@ from phact.control.signal_path import (
 from phact.parameters.reference import ReferenceVariables
 from phact.signals import Signal
 from phact.units import FORCE_GAIN, POSITION_GAIN, VELOCITY_GAIN
+
+if TYPE_CHECKING:  # annotations only (phact.simulation is a layer above this one)
+    from phact.parameters import ActuatorParameters
+    from phact.simulation import InitialState
 
 __all__ = ["FeedbackWithPressureSensors", "FeedbackWithSignalPath", "PositionVelocityForceFeedback"]
 
@@ -158,7 +163,7 @@ class PositionVelocityForceFeedback(SignalPathController):
         Key("force_gain", FORCE_GAIN, "force gain K_aK_F", 0.0, dimensionless=KF),
         *SIGNAL_PATH_KEYS,
     )
-    PACKED = ("position_gain", "velocity_gain", "force_gain")
+    PACKED: ClassVar[tuple[str, ...]] = ("position_gain", "velocity_gain", "force_gain")
     current = feedback_current
 
     def __post_init__(self) -> None:
@@ -275,7 +280,8 @@ class FeedbackWithPressureSensors(PositionVelocityForceFeedback):
     current = pressure_feedback_current
     derivatives = pressure_feedback_derivatives
 
-    def initial_state_in(self, actuator, initial) -> np.ndarray:
+    def initial_state_in(self, actuator: ActuatorParameters, initial: InitialState
+                         ) -> np.ndarray:
         """The sensors at the chambers' initial pressures (``pressure_initial_state``)."""
         return pressure_initial_state(initial.pressure_left, initial.pressure_right)
 

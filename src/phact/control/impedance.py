@@ -7,6 +7,7 @@ eq. B.4; F_td is the force the ram passes to its environment, +x, as in eq. B.1)
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 from numba import njit
@@ -37,6 +38,10 @@ from phact.parameters.reference import ReferenceVariables
 from phact.signals import Signal
 from phact.units import DAMPING, FORCE_GAIN, STIFFNESS, VELOCITY
 from phact.validation import finite, positive
+
+if TYPE_CHECKING:  # annotations only (phact.simulation is a layer above this one)
+    from phact.parameters import ActuatorParameters
+    from phact.simulation import InitialState
 
 __all__ = ["ImpedanceController", "ImpedanceWithPressureSensors", "ImpedanceWithSignalPath"]
 
@@ -151,7 +156,7 @@ class ImpedanceController(SignalPathController):
         Key("velocity_setpoint", VELOCITY, "velocity v_set the damping acts about", 0.0),
         *SIGNAL_PATH_KEYS,
     )
-    PACKED = ("stiffness", "damping", "force_gain", "velocity_setpoint")
+    PACKED: ClassVar[tuple[str, ...]] = ("stiffness", "damping", "force_gain", "velocity_setpoint")
     current = impedance_current
 
     def __post_init__(self) -> None:
@@ -275,7 +280,8 @@ class ImpedanceWithPressureSensors(ImpedanceController):
     current = pressure_impedance_current
     derivatives = pressure_impedance_derivatives
 
-    def initial_state_in(self, actuator, initial) -> np.ndarray:
+    def initial_state_in(self, actuator: ActuatorParameters, initial: InitialState
+                         ) -> np.ndarray:
         """The sensors at the chambers' initial pressures (``pressure_initial_state``)."""
         return pressure_initial_state(initial.pressure_left, initial.pressure_right)
 

@@ -9,13 +9,14 @@ RK4 engine uses decides the new modes.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
 from phact.engine.limits import current_limits
-from phact.engine.solver import RawTrajectory, Recording, Summary, check_duration
+from phact.engine.solver import Kernels, RawTrajectory, Recording, Summary, check_duration
 from phact.errors import ParameterError, PhactError, WorkLimitError
 from phact.validation import within
 
@@ -48,14 +49,16 @@ class ScipyReference:
         within("rtol", self.rtol, 0.0, 1e-2, "must lie in (0, 0.01)", include_low=False,
                include_high=False)
 
-    def for_run(self, default_step: float, duration: float, recording: Recording):
+    def for_run(self, default_step: float, duration: float, recording: Recording
+                ) -> ScipyReference:
         """Itself, with the evaluation limit in force filled in (it travels to workers)."""
         if self.max_evaluations is not None:
             return self
         return replace(self, max_evaluations=_RHS_PER_STEP * current_limits().max_steps)
 
     def integrate_batch(
-        self, kernels, y0s, mode0s, ps, duration: float, recording: Recording, scales=None
+        self, kernels: Kernels, y0s: np.ndarray, mode0s: np.ndarray, ps: np.ndarray,
+        duration: float, recording: Recording, scales: Sequence[np.ndarray | None] | None = None,
     ) -> list[RawTrajectory]:
         """Each row in turn (SciPy has no compiled batch)."""
         scales = [None] * len(y0s) if scales is None else scales
@@ -65,7 +68,8 @@ class ScipyReference:
         ]
 
     def summarize_batch(
-        self, kernels, y0s, mode0s, ps, duration: float, summary: Summary, scales=None
+        self, kernels: Kernels, y0s: np.ndarray, mode0s: np.ndarray, ps: np.ndarray,
+        duration: float, summary: Summary, scales: Sequence[np.ndarray | None] | None = None,
     ) -> np.ndarray:
         """Each row's summary from its recorded samples (extrema over the samples)."""
         recording = summary.as_recording()
@@ -76,7 +80,8 @@ class ScipyReference:
         ])
 
     def integrate(
-        self, kernels, y0, mode0, p, duration: float, recording: Recording, scale=None
+        self, kernels: Kernels, y0: np.ndarray, mode0: np.ndarray, p: np.ndarray,
+        duration: float, recording: Recording, scale: np.ndarray | None = None,
     ) -> RawTrajectory:
         """Integrate one system from ``y0`` for ``duration`` s."""
         check_duration(duration)
@@ -98,7 +103,7 @@ class ScipyReference:
         budget = self.max_evaluations or _RHS_PER_STEP * current_limits().max_steps
         evaluations = [0]
 
-        def fun(time, state):
+        def fun(time: float, state: np.ndarray) -> np.ndarray:
             evaluations[0] += 1
             if evaluations[0] > budget:
                 raise WorkLimitError(
@@ -110,12 +115,13 @@ class ScipyReference:
             kernels.rhs(time, state, mode, p, dy)
             return dy.copy()
 
-        def guard(index):
-            def event(time, state):
+        def guard(index: int) -> Callable[[float, np.ndarray], float]:
+            def event(time: float, state: np.ndarray) -> float:
                 kernels.guards(time, state, mode, p, guard_values)
                 return guard_values[index]
 
-            event.terminal = True
+            # solve_ivp reads an event's attribute ``terminal`` (its documented protocol).
+            event.terminal = True  # type: ignore[attr-defined]
             return event
 
         events = [guard(i) for i in range(kernels.n_guards)]

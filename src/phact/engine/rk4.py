@@ -12,15 +12,18 @@ events, so a stuck ram stays exactly stuck. The compiled loops themselves are in
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from functools import cache
 from pathlib import Path
+from types import ModuleType
+from typing import Any
 
 import numpy as np
 
 from phact.engine import _rk4_kernels
 from phact.engine.exponential import empty_plan, plan_of, stacked_plans
-from phact.engine.solver import RawTrajectory, Recording, Summary, check_duration
+from phact.engine.solver import Kernels, RawTrajectory, Recording, Summary, check_duration
 from phact.engine.threads import over_threads
 from phact.errors import ParameterError
 from phact.kernel_cache import generate_module, kernel_files
@@ -30,7 +33,7 @@ __all__ = ["RK4", "compile_rk4", "precompile", "stepping_loop"]
 
 
 @cache
-def _integrators(kernels):
+def _integrators(kernels: Kernels) -> ModuleType:
     """The generated module of a system's integrators (compiled and cached on disk by numba,
     see ``phact.kernel_cache``)."""
     bindings = [
@@ -49,14 +52,14 @@ def _integrators(kernels):
     return generate_module("rk4", source, dependencies)
 
 
-def compile_rk4(kernels) -> tuple:
+def compile_rk4(kernels: Kernels) -> tuple[Any, Any, Any]:
     """The compiled single-run and batch integrators of a system's kernels (cached on disk by
     numba through a generated module, see ``phact.kernel_cache``)."""
     module = _integrators(kernels)
     return module.integrate, module.integrate_batch, module.summarize_batch
 
 
-def stepping_loop(kernels):
+def stepping_loop(kernels: Kernels) -> Any:
     """The compiled loop that ``integrate`` runs, ``steps``, on buffers its caller gives: for
     code that compiles it into machine code of its own (the native FMU,
     ``phact.fmu.machine_code``), so that it steps exactly as ``phact simulate`` does."""
@@ -79,7 +82,8 @@ def _written(out: np.ndarray) -> np.ndarray:
     return out[: unwritten[0]] if unwritten.size else out
 
 
-def precompile(kernels, y0, mode0, p, summaries: bool = True) -> None:
+def precompile(kernels: Kernels, y0: np.ndarray, mode0: np.ndarray, p: np.ndarray,
+               summaries: bool = True) -> None:
     """Compile (or load from the disk cache) the single-run and batch integrators of
     ``kernels`` now, with one step of the system ``y0``/``mode0``/``p``: worker processes
     started afterwards load them instead of compiling them again. ``summaries=False`` leaves
@@ -118,17 +122,18 @@ class RK4:
             raise ParameterError("exponential", self.exponential,
                                  "must be None (where RK4 would not do), True or False")
 
-    def _plan(self, kernels, p: np.ndarray, step: float) -> np.ndarray:
+    def _plan(self, kernels: Kernels, p: np.ndarray, step: float) -> np.ndarray:
         """The linear plan of one run at ``step`` s, as ``exponential`` says."""
         if self.exponential is False:
             return empty_plan()
         return plan_of(kernels.linear_part(p), step, forced=self.exponential is True)
 
-    def _plans(self, kernels, ps: np.ndarray) -> np.ndarray:
+    def _plans(self, kernels: Kernels, ps: np.ndarray) -> np.ndarray:
         """The linear plans of a batch's rows at this step, stacked."""
         if self.exponential is False:
             return np.zeros((ps.shape[0], empty_plan().size))
-        return stacked_plans(kernels.linear_parts(ps), self.step,
+        # Called after plan(), which refuses a solver whose step is still None.
+        return stacked_plans(kernels.linear_parts(ps), self.step,  # type: ignore[arg-type]
                              forced=self.exponential is True)
 
     def for_run(self, default_step: float, duration: float, recording: Recording) -> RK4:
@@ -161,7 +166,8 @@ class RK4:
         return n_steps, record_every, rows
 
     def integrate(
-        self, kernels, y0, mode0, p, duration: float, recording: Recording, scale=None
+        self, kernels: Kernels, y0: np.ndarray, mode0: np.ndarray, p: np.ndarray,
+        duration: float, recording: Recording, scale: np.ndarray | None = None,
     ) -> RawTrajectory:
         """Integrate one system from ``y0`` for ``duration`` s (``scale`` is unused: a
         fixed-step method has no tolerances)."""
@@ -173,7 +179,7 @@ class RK4:
             np.ascontiguousarray(y0, dtype=float),
             np.ascontiguousarray(mode0, dtype=float),
             p,
-            self._plan(kernels, p, self.step),
+            self._plan(kernels, p, self.step),  # type: ignore[arg-type]  # plan() refused None
             0.0,
             self.step,
             n_steps,
@@ -183,7 +189,8 @@ class RK4:
         return RawTrajectory(_written(out), y, mode, int(done), n_steps)
 
     def resume(
-        self, kernels, y, mode, p, t0: float, n_steps: int, step: float | None = None
+        self, kernels: Kernels, y: np.ndarray, mode: np.ndarray, p: np.ndarray, t0: float,
+        n_steps: int, step: float | None = None,
     ) -> RawTrajectory:
         """Continue one system from time ``t0`` (s), state ``y`` and modes ``mode`` by
         ``n_steps`` steps of ``step`` s (default: this solver's step), the way ``integrate``
@@ -201,9 +208,10 @@ class RK4:
             np.ascontiguousarray(y, dtype=float),
             np.ascontiguousarray(mode, dtype=float),
             p,
-            self._plan(kernels, p, dt),
+            # positive() above refused a None step (a solver not yet ready for a run).
+            self._plan(kernels, p, dt),  # type: ignore[arg-type]
             float(t0),
-            float(dt),
+            float(dt),  # type: ignore[arg-type]
             count,
             max(count, 1),
             out,
@@ -211,7 +219,8 @@ class RK4:
         return RawTrajectory(out[~np.isnan(out[:, 0])], y_end, mode_end, int(done), count)
 
     def integrate_batch(
-        self, kernels, y0s, mode0s, ps, duration: float, recording: Recording, scales=None
+        self, kernels: Kernels, y0s: np.ndarray, mode0s: np.ndarray, ps: np.ndarray,
+        duration: float, recording: Recording, scales: Sequence[np.ndarray | None] | None = None,
     ) -> list[RawTrajectory]:
         """Integrate many parameter sets in parallel over the free cores (rows of the arrays,
         ``phact.engine.threads``)."""
@@ -247,7 +256,8 @@ class RK4:
         ]
 
     def summarize_batch(
-        self, kernels, y0s, mode0s, ps, duration: float, summary: Summary, scales=None
+        self, kernels: Kernels, y0s: np.ndarray, mode0s: np.ndarray, ps: np.ndarray,
+        duration: float, summary: Summary, scales: Sequence[np.ndarray | None] | None = None,
     ) -> np.ndarray:
         """Every row's summary, in parallel over the free cores: (rows,
         ``kernels.n_summary``)."""

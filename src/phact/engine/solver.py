@@ -11,14 +11,18 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, TypeAlias, runtime_checkable
 
 import numpy as np
 
 from phact.errors import ParameterError
 from phact.validation import positive, whole_number
 
-__all__ = ["DEFAULT_SAMPLES", "RawTrajectory", "Recording", "Solver", "Summary"]
+__all__ = ["DEFAULT_SAMPLES", "Kernels", "RawTrajectory", "Recording", "Solver", "Summary"]
+
+Kernels: TypeAlias = Any
+"""A system's compiled kernels (``phact.system.SystemKernels``, numba's functions): the engine
+knows nothing of actuators, so it names the type without importing it."""
 
 DEFAULT_SAMPLES = 2000
 """Recorded samples per run when no record interval is given."""
@@ -114,19 +118,22 @@ class Solver(Protocol):
         ...
 
     def integrate(
-        self, kernels, y0, mode0, p, duration: float, recording: Recording, scale=None
+        self, kernels: Kernels, y0: np.ndarray, mode0: np.ndarray, p: np.ndarray,
+        duration: float, recording: Recording, scale: np.ndarray | None = None,
     ) -> RawTrajectory:
         """Integrate one system from ``y0`` for ``duration`` s."""
         ...
 
     def integrate_batch(
-        self, kernels, y0s, mode0s, ps, duration: float, recording: Recording, scales=None
+        self, kernels: Kernels, y0s: np.ndarray, mode0s: np.ndarray, ps: np.ndarray,
+        duration: float, recording: Recording, scales: Sequence[np.ndarray | None] | None = None,
     ) -> list[RawTrajectory]:
         """Integrate every row of ``y0s``/``mode0s``/``ps`` for ``duration`` s."""
         ...
 
     def summarize_batch(
-        self, kernels, y0s, mode0s, ps, duration: float, summary: Summary, scales=None
+        self, kernels: Kernels, y0s: np.ndarray, mode0s: np.ndarray, ps: np.ndarray,
+        duration: float, summary: Summary, scales: Sequence[np.ndarray | None] | None = None,
     ) -> np.ndarray:
         """Every row's summary (one row of ``kernels.n_summary`` figures each)."""
         ...

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Iterator
 from contextlib import contextmanager
 
 import control
@@ -47,7 +48,8 @@ def _system_name(lp: LinearParameters, what: str) -> str:
     return f"{lp.name} {what}".replace(".", "_")
 
 
-def _matrices(lp: LinearParameters, spool_dynamics: bool, with_position: bool):
+def _matrices(lp: LinearParameters, spool_dynamics: bool, with_position: bool
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, list[str]]:
     """(A, B, C, D, state names) of eqs. 4.3-4.5 with outputs [x, v, F_td]."""
     mass, area, comp = lp.total_mass, lp.piston_area, lp.air_compliance
     c_z = lp.flow_coefficient
@@ -126,7 +128,7 @@ def _tidy(coefficients: np.ndarray, frequency: float) -> np.ndarray:
 
 
 @contextmanager
-def _quiet_conversion():
+def _quiet_conversion() -> Iterator[None]:
     # scipy warns of "badly conditioned" numerators because of exactly the rounding-noise
     # terms that tidy() removes; the warning says nothing once they are gone.
     with warnings.catch_warnings():

@@ -12,7 +12,7 @@ the front being every design read that no other feasible one beats on both.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -166,7 +166,7 @@ def _checked(figure: str, kinds: dict[str, tuple[str, str]], option: str) -> str
 
 
 def optimize(
-    source: str | Path,
+    source: str | Path | Source,
     free: Sequence[str],
     *,
     target: Sequence[str] = (),
@@ -217,7 +217,7 @@ def _sense(goal: Goal) -> float:
 
 
 def _front(source: Source, problem: Problem, seed: int, population: int, generations: int,
-           executor) -> Optimization:
+           executor: object | None) -> Optimization:
     """Two figures: each one's optimum, then Chebyshev scalarizations between them."""
     first, second = problem.goals
     names = (resolve(first.figure), resolve(second.figure))
@@ -262,7 +262,9 @@ def _finite(value: float) -> float:
     return value if math.isfinite(value) else UNREACHABLE
 
 
-def _non_dominated(points: list[Evaluation], signed) -> list[Evaluation]:
+def _non_dominated(points: list[Evaluation],
+                   signed: Callable[[dict[str, float]], tuple[float, float]]
+                   ) -> list[Evaluation]:
     """The points no other beats on both signed figures (smaller is better), one of each
     tie: sorted by the first, each kept whose second is below every earlier one's."""
     if not points:

@@ -179,7 +179,9 @@ def _build_actuator(
                 f'{spec.name} = {{ value = "{spec.example}", source = "..." }}',
             )
     validate_values(values, raw)
-    return ActuatorParameters(name=set_name, sources=sources, **values, **parts)
+    # Each value fills the field of its own name (ACTUATOR_FIELDS, checked above), which mypy
+    # cannot follow through **.
+    return ActuatorParameters(name=set_name, sources=sources, **values, **parts)  # type: ignore[arg-type]
 
 
 def load_payload(

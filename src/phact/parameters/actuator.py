@@ -221,12 +221,13 @@ class ActuatorParameters:
     ) -> ActuatorParameters:
         """A copy with the given parts replaced (a valve, an orifice law, a chamber law, a
         line, a supply, a friction law, the damper's mounting and drive)."""
-        changes = {name: part for name, part in
+        changes: dict[str, object] = {name: part for name, part in
                    (("valve", valve), ("orifice", orifice), ("chamber", chamber),
                     ("line", line), ("supply", supply), ("friction", friction),
                     ("damper", damper))
                    if part is not None}
-        return dataclasses.replace(self, **changes)
+        # Each part goes to the field of its own name, which mypy cannot follow through **.
+        return dataclasses.replace(self, **changes)  # type: ignore[arg-type]
 
     def with_thesis_parts(self) -> ActuatorParameters:
         """A copy with the thesis's parts in place of its own: its valve, orifice law and

@@ -9,7 +9,7 @@ from typing import Any
 
 from phact.errors import ParameterError
 from phact.parameters.files import read_document, table_entries
-from phact.parameters.schema import FieldSpec, check_fields, unknown_field_error
+from phact.parameters.schema import Constraint, FieldSpec, check_fields, unknown_field_error
 
 __all__ = [
     "CASE_FIELDS",
@@ -30,7 +30,8 @@ _FLOW_GAIN = "[length]**5/([time]*[current])"  # m^5/(s A)
 _LEAKAGE = "[length]**4*[time]/[mass]"  # m^5/(N s)
 
 
-def _spec(name, symbol, dimension, si, thesis, constraint, noun, example, description):
+def _spec(name: str, symbol: str, dimension: str | None, si: str, thesis: str,
+          constraint: Constraint, noun: str, example: str, description: str) -> FieldSpec:
     return FieldSpec(name, symbol, dimension, si, thesis, constraint, noun, example, description)
 
 

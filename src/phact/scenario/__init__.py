@@ -155,10 +155,13 @@ def _load(data: Mapping[str, Any], context: BuildContext) -> tuple[Load, float, 
     section = table(data, "", "load")
     load = build_component("load", section, "load", context)
     assert isinstance(load, Load)
-    position = quantity(section, "load", RAM_POSITION.name, RAM_POSITION.quantity, 0.0)
+    # The ram's keys have a quantity (LENGTH, VELOCITY); Key allows None for a plain value.
+    position = quantity(section, "load", RAM_POSITION.name,
+                        RAM_POSITION.quantity, 0.0)  # type: ignore[arg-type]
     velocity = (
         0.0 if load.LOCKED
-        else quantity(section, "load", RAM_VELOCITY.name, RAM_VELOCITY.quantity, 0.0)
+        else quantity(section, "load", RAM_VELOCITY.name,
+                      RAM_VELOCITY.quantity, 0.0)  # type: ignore[arg-type]
     )
     return load, position, velocity
 

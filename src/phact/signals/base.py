@@ -49,5 +49,5 @@ class Signal(Component):
     SLOT: ClassVar[Slot] = SIGNAL
 
     def __call__(self, t: float) -> float:
-        kernel = type(self).value
+        kernel = type(self).value  # type: ignore[attr-defined]  # each kind's kernel
         return float(plain_python(kernel)(t, self.kernel_parameters()))

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
@@ -29,6 +29,9 @@ from .build import RunBuilder
 from .checkpoint import Checkpoint, fingerprint
 from .output import INVALID
 from .plan import SweepPlan, plan_sweep
+
+if TYPE_CHECKING:
+    from phact.result import SummaryTable
 
 __all__ = ["BUILD_REPORT_EVERY", "Progress", "sweep", "sweep_plan"]
 
@@ -81,7 +84,8 @@ def _built(builder: RunBuilder, values: np.ndarray, problems: dict[int, str],
             progress("build", index + 1, total)
 
 
-def _table(plan: SweepPlan, values: np.ndarray, problems: dict[int, str], table) -> pd.DataFrame:
+def _table(plan: SweepPlan, values: np.ndarray, problems: dict[int, str],
+           table: SummaryTable) -> pd.DataFrame:
     """One row per run: the swept values (SI), then every figure, then the status."""
     total = values.shape[0]
     ran = np.ones(total, dtype=bool)

@@ -90,7 +90,7 @@ class Quantity:
         def clean(value: float | None) -> float | None:
             return value if value is not None and math.isfinite(value) else None
 
-        document = {
+        document: dict[str, Any] = {
             "value": clean(self.value), "unit": self.unit, "label": self.label,
             "thesis_value": clean(self.thesis_value), "thesis_unit": self.thesis_unit,
             "group": self.group, "method": self.method,

@@ -102,7 +102,10 @@ def datasheet(
     )
 
 
-def _compiled(actuator, payload, force_gain, stiffness, damping, rate):
+def _compiled(
+    actuator: ActuatorParameters, payload: Payload | None, force_gain: float | None,
+    stiffness: float | None, damping: float | None, rate: float,
+) -> tuple[Settings, list[Quantity], Any, Any, Any, float]:
     """The controlled group on the compiled system, its Z-width rows explained as the linear
     model's are (which gain, and why the sampled map reaches further where it does)."""
     from phact.analysis.testbench.compiled_sheet import COMPILED, CompiledModel
@@ -115,11 +118,12 @@ def _compiled(actuator, payload, force_gain, stiffness, damping, rate):
         Z_WIDTH_DECADES)
     controlled = [Quantity(*row) for row in rows]
     zw_gain = next(q.value for q in controlled if q.name == "z_width_force_gain")
-    port = system.port(zw_gain)
+    # The Z-width gain row always has a value (the gain the port is read at).
+    port = system.port(zw_gain)  # type: ignore[arg-type]
     how = f"{COMPILED}, every part of the set"
     for index, q in enumerate(controlled):
         if q.name == "z_width_force_gain":
-            method = z_width_gain_method(setting.force_gain, zw_gain,
+            method = z_width_gain_method(setting.force_gain, zw_gain,  # type: ignore[arg-type]
                                          system.port(setting.force_gain), how)
         elif q.name.startswith("z_width_stiffness_"):
             method = z_width_method(port, maps, q.name.rsplit("_", 1)[1], rate) + f" ({how})"
@@ -129,7 +133,8 @@ def _compiled(actuator, payload, force_gain, stiffness, damping, rate):
     return setting, controlled, maps, magnitudes, frequency, top
 
 
-def _measured(actuator, payload, top: float, setting: Settings):
+def _measured(actuator: ActuatorParameters, payload: Payload | None, top: float,
+              setting: Settings) -> tuple[list[Quantity], list[dict[str, Any]]]:
     """The non-linear model's step-force map at the force gain, and the coast tests."""
     mass = 0.0 if payload is None else payload.mass
     natural = natural_stiffness(actuator)

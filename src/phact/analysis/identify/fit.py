@@ -226,7 +226,9 @@ class _Problem:
                 kept.append(None)
         valid = [k for k in kept if k is not None]
         self.evaluations += len(valid)
-        parts = [iter(e.residuals([a for a, _ in valid], [states[i] for _, states in valid]))
+        # Each experiment's nuisance values, an array each (read as a sequence of floats).
+        parts = [iter(e.residuals([a for a, _ in valid],
+                                  [states[i] for _, states in valid]))  # type: ignore[misc]
                  if valid else iter(()) for i, e in enumerate(self.experiments)]
         out: list[np.ndarray | None] = []
         for k in kept:
@@ -234,7 +236,8 @@ class _Problem:
                 out.append(None)
                 continue
             blocks = [next(part) for part in parts]
-            out.append(None if any(b is None for b in blocks) else np.concatenate(blocks))
+            out.append(None if any(b is None for b in blocks)
+                       else np.concatenate(blocks))  # type: ignore[arg-type]  # none is None
         return out
 
     def fun(self, x: np.ndarray) -> np.ndarray:

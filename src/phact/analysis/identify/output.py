@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
+from typing import Any
 
 from phact.files import write_text_atomic
 from phact.parameters import Payload
@@ -30,7 +31,7 @@ def _unit_written(value: object) -> str | None:
     if not isinstance(value, str) or check_unit_text(value) is not None:
         return None
     try:
-        quantity = ureg.Quantity(value)
+        quantity: Any = ureg.Quantity(value)
         if quantity.dimensionless:
             return None
         unit = f"{quantity.units:~C}"

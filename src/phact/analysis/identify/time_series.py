@@ -298,7 +298,10 @@ def time_series_experiment(
     scales = np.array([noise.get(name, float(np.std(record.columns[name])))
                        for name in chosen])
     times = record.time - record.time[0]
-    driven = dataclasses.replace(controller, signal=Tabulated(times, drive))
+    # Every controller kind is a dataclass with a signal; Tabulated keeps its samples as
+    # tuples of floats (its __post_init__).
+    driven = dataclasses.replace(controller,  # type: ignore[type-var]
+                                 signal=Tabulated(times, drive))  # type: ignore[arg-type]
     initial = setup.initial if setup.initial is not None else _initial(
         record, actuator, setup.load, controller, drive)
     simulation = Simulation(actuator, setup.load, driven, initial)

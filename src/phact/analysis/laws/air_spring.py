@@ -278,4 +278,4 @@ def static_force_curve(
     displacement = np.linspace(STROKE_FRACTION * lower, STROKE_FRACTION * upper, points)
     force = static_force(actuator, displacement, position=position, chamber_pressure=pressure,
                          exponent=exponent)
-    return displacement, force
+    return displacement, force  # type: ignore[return-value]  # an array for an array

@@ -206,7 +206,8 @@ def _parse_header(header: list[str], path: Path) -> dict[str, int]:
     """Map each known column name (frequency, magnitude, phase, real, imag) to its index."""
     columns: dict[str, int] = {}
     for index, cell in enumerate(header):
-        raw = _COLUMN.match(cell).group("name").strip().lower()
+        # Every header cell matched _COLUMN when the file was read (_read_rows refuses others).
+        raw = _COLUMN.match(cell).group("name").strip().lower()  # type: ignore[union-attr]
         name = _NAMES.get(raw)
         if name is None:
             raise ParameterError(
@@ -297,7 +298,8 @@ def _converter(name: str, column: str, field: str) -> Callable[[np.ndarray], np.
 
 
 def _unit_text(column: str) -> str:
-    return _COLUMN.match(column).group("unit").strip()
+    # A header cell, which matched _COLUMN when the file was read.
+    return _COLUMN.match(column).group("unit").strip()  # type: ignore[union-attr]
 
 
 def _unit(column: str, unit: str, dimension: str, expected: str, field: str) -> pint.Quantity:
@@ -316,7 +318,8 @@ def _unit(column: str, unit: str, dimension: str, expected: str, field: str) -> 
 def _root(quantity: pint.Quantity) -> tuple[float, dict[str, float]]:
     """The factor to pint's root units and those units (radian kept as a unit of its own)."""
     root = quantity.to_root_units()
-    return float(root.magnitude), dict(root.unit_items())
+    # pint's exponents are numbers of any kind; those of SI units are floats.
+    return float(root.magnitude), dict(root.unit_items())  # type: ignore[arg-type]
 
 
 def _frequency_factor(column: str, unit: str, field: str) -> float:

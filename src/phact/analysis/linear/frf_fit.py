@@ -280,8 +280,10 @@ def _result(
     relative = (model.response(rates, s) - data.response[used]) / np.abs(data.response[used])
     rms = float(np.sqrt(np.mean(np.abs(relative) ** 2)))
     _check_quality(rms, data)
-    return FrequencyResponseFit(
-        *map(float, rates * model.to_physical), *map(float, std), covariance,
+    # The three rates' values and their three deviations, in the fields' order.
+    return FrequencyResponseFit(  # type: ignore[call-arg]
+        *map(float, rates * model.to_physical), *map(float, std),  # type: ignore[arg-type]
+        covariance,
         tuple(_NAMES[i] for i in free), model.piston_area, model.total_mass,
         model.air_compliance, model.spool_time_constant,
         2 if model.spool_time_constant is None else 3, rms, int(used.sum()), data.label,

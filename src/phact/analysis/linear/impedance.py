@@ -234,7 +234,8 @@ def critical_force_gain(
                                                           spool_dynamics))
 
 
-def _routh_terms(lp: LinearParameters, stiffness: float, damping: float):
+def _routh_terms(lp: LinearParameters, stiffness: float, damping: float
+                 ) -> tuple[float, float, float, float, float]:
     """(alpha, beta, gamma, delta, epsilon) of eq. 5.12's cubic with g = G_o K_aK_F:
     s^3 + (alpha + beta g) s^2 + (gamma + delta g) s + epsilon g."""
     C, M = lp.air_compliance, lp.total_mass
@@ -288,7 +289,8 @@ def breakaway_gains(loop: control.TransferFunction) -> list[tuple[float, float]]
     leave it (or join it), K > 0: the real roots of N D' - N' D = 0 (dK/ds = 0)."""
     num = np.trim_zeros(np.asarray(loop.num[0][0], float), "f")
     den = np.trim_zeros(np.asarray(loop.den[0][0], float), "f")
-    condition = np.polysub(np.polymul(num, np.polyder(den)), np.polymul(np.polyder(num), den))
+    condition: np.ndarray = np.polysub(np.polymul(num, np.polyder(den)),
+                                       np.polymul(np.polyder(num), den))
     points = []
     for root in np.roots(np.trim_zeros(condition, "f")):
         if abs(root.imag) > 1e-9 * max(1.0, abs(root)):

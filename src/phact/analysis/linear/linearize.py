@@ -136,14 +136,16 @@ def _moving(actuator: ActuatorParameters, payload: Payload | None) -> tuple[floa
     return actuator.actuator_mass + payload.mass, payload.damping
 
 
-def _balancing_load_pressure(actuator, payload, velocity, external_force) -> float:
+def _balancing_load_pressure(actuator: ActuatorParameters, payload: Payload | None,
+                             velocity: float, external_force: float) -> float:
     _, payload_damping = _moving(actuator, payload)
     resisting = (actuator.viscous_damping + payload_damping) * velocity
     damper = float(damper_driving_force(actuator.damper_force_coefficient, velocity))
     return (resisting + damper - external_force) / actuator.piston_area
 
 
-def _orifice(actuator: ActuatorParameters, opening: float, upstream: float, chamber: float):
+def _orifice(actuator: ActuatorParameters, opening: float, upstream: float, chamber: float
+             ) -> float:
     """Flow into a chamber through an opening of ``opening`` m of spool travel (eq. 3.26)."""
     return plain_python(orifice_volume_flow)(
         actuator.discharge_coefficient, actuator.port_width * opening,
@@ -151,7 +153,8 @@ def _orifice(actuator: ActuatorParameters, opening: float, upstream: float, cham
     )
 
 
-def _valve_flows(actuator, spool, p_left, p_right) -> tuple[float, float]:
+def _valve_flows(actuator: ActuatorParameters, spool: float, p_left: float, p_right: float
+                 ) -> tuple[float, float]:
     """(Q_L, Q_R) into the chambers, eqs. 3.26-3.27: the model's own servovalve law."""
     return plain_python(servovalve_flows)(
         spool, p_left, p_right, actuator.supply_pressure, actuator.atmospheric_pressure,
@@ -159,7 +162,8 @@ def _valve_flows(actuator, spool, p_left, p_right) -> tuple[float, float]:
     )
 
 
-def _spool_for_flow(actuator, flow, pressure, side: str) -> float:
+def _spool_for_flow(actuator: ActuatorParameters, flow: float, pressure: float, side: str
+                    ) -> float:
     """The spool position giving ``flow`` into the left chamber (or out of the right one)."""
     if flow == 0.0:
         return 0.0
@@ -171,13 +175,15 @@ def _spool_for_flow(actuator, flow, pressure, side: str) -> float:
     return flow / per_spool
 
 
-def _slopes_in_spool(actuator, p_left, p_right, side: float) -> tuple[float, float]:
+def _slopes_in_spool(actuator: ActuatorParameters, p_left: float, p_right: float, side: float
+                     ) -> tuple[float, float]:
     """(dQ_L/dz, dQ_R/dz) just to one side of the point (side = +1 or -1): Q is linear in z
     on each side of null, so the one-sided slope is the flow at a unit opening."""
     return _valve_flows(actuator, side, p_left, p_right)
 
 
-def _pressure_sensitivity(actuator, spool, upstream, chamber, field: str) -> float:
+def _pressure_sensitivity(actuator: ActuatorParameters, spool: float, upstream: float,
+                          chamber: float, field: str) -> float:
     """C_P of one orifice, -dQ/dP_chamber = C_d w |z| / sqrt(2 rho_av |dP|) (eq. 4.1)."""
     if spool == 0.0:
         return 0.0
@@ -236,7 +242,8 @@ def _check_point(actuator: ActuatorParameters, point: OperatingPoint) -> None:
         finite(f"operating_point.{name}", getattr(point, name), "must be finite")
 
 
-def _equilibrium_residuals(actuator, payload, point: OperatingPoint) -> tuple[float, float, float]:
+def _equilibrium_residuals(actuator: ActuatorParameters, payload: Payload | None,
+                           point: OperatingPoint) -> tuple[float, float, float]:
     """Net force [N] and net inflows into the left and right chambers [m^3/s] at the point."""
     net_force = actuator.piston_area * point.load_pressure - actuator.piston_area * (
         _balancing_load_pressure(actuator, payload, point.velocity, point.external_force)
@@ -248,7 +255,8 @@ def _equilibrium_residuals(actuator, payload, point: OperatingPoint) -> tuple[fl
     return net_force, q_left - displaced - leak, q_right + displaced + leak
 
 
-def _require_equilibrium(actuator, payload, point: OperatingPoint) -> None:
+def _require_equilibrium(actuator: ActuatorParameters, payload: Payload | None,
+                         point: OperatingPoint) -> None:
     net_force, inflow_left, inflow_right = _equilibrium_residuals(actuator, payload, point)
     force_scale = reference_variables(actuator).force
     flow_scale = abs(_orifice(actuator, actuator.max_spool_position, actuator.supply_pressure,

@@ -127,7 +127,7 @@ def _axis_crossings(num: np.ndarray, den: np.ndarray) -> list[tuple[float, float
     d_re, d_im = on_axis(den)
     n_re, n_im = on_axis(num)
     # Im(D conj N) = D_im N_re - D_re N_im = 0 where K = -D/N is real.
-    condition = np.polysub(np.polymul(d_im, n_re), np.polymul(d_re, n_im))
+    condition: np.ndarray = np.polysub(np.polymul(d_im, n_re), np.polymul(d_re, n_im))
     condition = np.trim_zeros(condition, "f")
     frequencies = [0.0]
     if condition.size > 1:

@@ -195,7 +195,7 @@ def _solver(
                              f"use at most {1.0 / (16.0 * frequency):.3g} s")
     if solver is None:
         step = _step(actuators)
-        span = recording.interval
+        span: float = recording.interval  # type: ignore[assignment]  # set or checked above
         solver = RK4(step=span / math.ceil(span / step - 1e-9))
     return solver, recording
 
@@ -312,10 +312,12 @@ def measure_dampings(
                    InitialState.at_pressure(balance_pressure(a, amplitude)))
         for a, amplitude in zip(actuators, amplitudes, strict=True)
     ]
-    duration = (settle_cycles + measure_cycles) / frequency + recording.interval
+    duration = ((settle_cycles + measure_cycles) / frequency  # type: ignore[operator]
+                + recording.interval)  # _solver set the interval
     results = run_batch(simulations, duration, solver, recording=recording)
     return [
-        _measurement(result, amplitude, frequency, measure_cycles, name)
+        # run_batch raises a failed run's PhysicalRangeError (errors="raise"): results only.
+        _measurement(result, amplitude, frequency, measure_cycles, name)  # type: ignore[arg-type]
         for result, amplitude, name in zip(results, amplitudes, names, strict=True)
     ]
 

@@ -16,6 +16,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -191,7 +192,9 @@ def minimum_settle_time(actuator: ActuatorParameters, load: Load) -> float:
     # At rest linearize gives exactly that: B_o = b + b_L, C_1 = R_al, C_air of eq. 4.4. The
     # slow transients are the ram's and the air's, which other valve, orifice or chamber
     # parts barely move: the thesis's parts stand in for them here.
-    velocity_model = open_loop(linearize(actuator.with_thesis_parts(), load),
+    # A load that moves (_check_load) has the mass and damping linearize reads of a Payload.
+    velocity_model = open_loop(linearize(actuator.with_thesis_parts(),
+                                         load),  # type: ignore[arg-type]
                                spool_dynamics=True,
                                with_position=False)
     slowest = float(np.min(-velocity_model.poles().real))
@@ -202,7 +205,7 @@ def minimum_settle_time(actuator: ActuatorParameters, load: Load) -> float:
 
 
 def _frozen(values: object, dtype: type) -> np.ndarray:
-    array = np.array(values, dtype=dtype)
+    array: np.ndarray = np.array(values, dtype=dtype)
     array.setflags(write=False)
     return array
 
@@ -339,7 +342,7 @@ def _write_csv(path: str | Path, header: Sequence[str], rows: list[tuple[float, 
 # ----- input checks ---------------------------------------------------------------------------
 
 
-def _checked_frequencies(frequencies: Sequence[float]) -> np.ndarray:
+def _checked_frequencies(frequencies: Sequence[float] | np.ndarray) -> np.ndarray:
     try:
         values = np.array(frequencies, dtype=float).reshape(-1)
     except (TypeError, ValueError) as exc:
@@ -390,7 +393,7 @@ def _recording(recording: Recording | None, solver: Solver, highest: float) -> R
     refused if it gives fewer than ``MIN_SAMPLES_PER_PERIOD``."""
     if recording is None or recording.interval is None:
         recording = Recording(interval=1.0 / (SAMPLES_PER_PERIOD * highest))
-    spacing = recording.interval
+    spacing: float = recording.interval  # type: ignore[assignment]  # set just above
     step = getattr(solver, "step", None)
     if step is not None:
         spacing = max(1, round(recording.interval / step)) * step
@@ -404,7 +407,8 @@ def _recording(recording: Recording | None, solver: Solver, highest: float) -> R
 
 
 def _check_size(duration: float, recording: Recording, count: int, n_outputs: int) -> None:
-    values = duration / recording.interval * count * n_outputs
+    # The recording _recording gave, whose interval is set.
+    values = duration / recording.interval * count * n_outputs  # type: ignore[operator]
     if values > MAX_RECORDED_VALUES:
         raise ParameterError(
             "frequencies", f"{count} from a {duration:.3g} s run",
@@ -442,7 +446,7 @@ def _measure(
 def simulate_frequency_response(
     actuator: ActuatorParameters,
     load: Load,
-    frequencies: Sequence[float],
+    frequencies: Sequence[float] | np.ndarray,
     amplitude: float,
     *,
     offset: float = 0.0,
@@ -492,14 +496,17 @@ def simulate_frequency_response(
     ]
     settle = np.maximum(settle_cycles / values, min_settle)
     # One record interval more: the last sample may fall up to one interval before the end.
-    duration = float(np.max(settle + measure_cycles / values)) + recording.interval
+    duration = (float(np.max(settle + measure_cycles / values))  # type: ignore[operator]
+                + recording.interval)  # _recording set the interval
     _check_size(duration, recording, values.size, len(simulations[0].output_names()))
     results = run_batch(simulations, duration, solver, recording=recording)
     measured = [
-        _measure(result, f, measure_cycles, actuator.half_stroke)
+        # run_batch raises a failed run's PhysicalRangeError (errors="raise"): results only.
+        _measure(result, f, measure_cycles, actuator.half_stroke)  # type: ignore[arg-type]
         for result, f in zip(results, values, strict=True)
     ]
-    columns = list(zip(*measured, strict=True))
+    # Tuples, which SimulatedFrequencyResponse's __post_init__ freezes as arrays.
+    columns: list[Any] = list(zip(*measured, strict=True))
     return SimulatedFrequencyResponse(
         frequency=values,
         response=columns[0],

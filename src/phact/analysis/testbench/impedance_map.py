@@ -60,7 +60,8 @@ END_FRACTION = 0.8
 
 
 def sweep_values(
-    field: str, values: Sequence[float], example: str, *, zero_allowed: bool = True
+    field: str, values: Sequence[float] | np.ndarray, example: str, *,
+    zero_allowed: bool = True
 ) -> list[float]:
     """``values`` as a list of floats, at least one, each finite and >= 0 (> 0 unless
     ``zero_allowed``), else ParameterError(``field``) quoting ``example``."""
@@ -185,7 +186,7 @@ def _row(test: ImpedanceTest, measured: ImpedanceMeasurement) -> dict[str, Any]:
 def impedance_tests(
     actuator: ActuatorParameters,
     *,
-    stiffnesses: Sequence[float],
+    stiffnesses: Sequence[float] | np.ndarray,
     dampings: Sequence[float],
     force_gains: Sequence[float],
     supply_pressures: Sequence[float],
@@ -227,7 +228,7 @@ def impedance_tests(
 def impedance_map(
     actuator: ActuatorParameters,
     *,
-    stiffnesses: Sequence[float],
+    stiffnesses: Sequence[float] | np.ndarray,
     dampings: Sequence[float],
     force_gains: Sequence[float],
     supply_pressures: Sequence[float],
@@ -316,6 +317,7 @@ def natural_range(
         raise ParameterError("positions" if not positions else "damper_openings", [],
                              "must list at least one value")
     non_negative("payload_mass", payload_mass, PAYLOAD_MASS_ALLOWED)
+    rows: list[dict[str, Any]]
     tests, rows = [], []
     for opening in openings:
         fitted = _with_damper(actuator, opening)

@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -44,6 +44,9 @@ from phact.loads import RigidPayload
 from phact.parameters import ActuatorParameters
 from phact.simulation import InitialState, Simulation, run_batch
 from phact.validation import finite, non_negative, positive, within
+
+if TYPE_CHECKING:
+    from phact.result import SimulationResult
 
 __all__ = [
     "DEFAULT_DURATION",
@@ -303,7 +306,8 @@ def _failure(test: ImpedanceTest, failure: PhysicalRangeError) -> ImpedanceMeasu
     )
 
 
-def _analyse(test: ImpedanceTest, run, keep_run: bool) -> ImpedanceMeasurement:
+def _analyse(test: ImpedanceTest, run: SimulationResult, keep_run: bool
+             ) -> ImpedanceMeasurement:
     """Verdict, static stiffness and the fitted spring and damper of one record."""
     time = np.asarray(run.time)
     position = np.asarray(run["position"])
@@ -389,7 +393,9 @@ def measure_impedances(
     # open loop's is longer than a closed one's.
     groups: dict[tuple[type, ...], list[int]] = {}
     for index, test in enumerate(tests):
-        kinds = (type(test.controller), type(test.controller.signal))
+        # Every controller kind has a signal field (phact.system's layout reads it too).
+        kinds = (type(test.controller),
+                 type(test.controller.signal))  # type: ignore[attr-defined]
         groups.setdefault(kinds, []).append(index)
     chunks = [members[start:start + CHUNK] for members in groups.values()
               for start in range(0, len(members), CHUNK)]

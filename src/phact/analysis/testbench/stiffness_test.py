@@ -318,7 +318,9 @@ def measure_stiffness_batch(
     results = run_batch(
         [test.simulation() for test in tests], duration, solver, recording=recording
     )
-    return [_analyse(test, result) for test, result in zip(tests, results, strict=True)]
+    # run_batch raises a failed run's PhysicalRangeError (errors="raise"): results only.
+    return [_analyse(test, result)  # type: ignore[arg-type]
+            for test, result in zip(tests, results, strict=True)]
 
 
 def measure_stiffness(
