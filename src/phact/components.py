@@ -290,9 +290,22 @@ def slots() -> tuple[Slot, ...]:
 
 
 def kinds(slot: str) -> tuple[str, ...]:
-    """Every registered kind of ``slot``, variants included (their order gives the kind codes):
-    the public kinds sorted, then the variants sorted, so that a variant leaves the codes of
-    the kinds before it as they were."""
+    """Every registered kind of ``slot``, variants included (their order gives the kind codes).
+
+    The public kinds sorted, then the variants sorted, so that a variant leaves the codes of
+    the kinds before it as they were.
+
+    Parameters
+    ----------
+    slot : str
+        The slot: ``"load"``, ``"control"``, ``"signal"``, or a part of the actuator
+        (``"valve"``, ``"line"``, ...).
+
+    Returns
+    -------
+    tuple of str
+        The kinds' names (empty for a slot with none).
+    """
     registered = _REGISTRY.get(slot, {})
     variants = sorted(kind for kind, cls in registered.items() if cls.VARIANT)
     return public_kinds(slot) + tuple(variants)

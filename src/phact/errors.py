@@ -65,6 +65,16 @@ class ParameterError(PhactError, ValueError):
     The message names the field, the value given and what is allowed; the value (and a
     field named from a user's key) is cut to a few dozen characters (:func:`echoed`), while
     ``value`` keeps it whole.
+
+    Parameters
+    ----------
+    field : str
+        The field, as the user wrote it (a dotted scenario key, a parameter's name, an
+        option such as ``--noise``); kept as ``field``.
+    value : object
+        The value given (None where it is missing); kept as ``value``.
+    allowed : str
+        What is allowed, or what is wrong, in words; kept as ``allowed``.
     """
 
     def __init__(self, field: str, value: object, allowed: str) -> None:

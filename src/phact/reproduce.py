@@ -329,13 +329,36 @@ def reproduce(
 ) -> tuple[list[Section], ReportFiles]:
     """Run ``entries`` and write the report into ``out_dir``; sections keep registry order.
 
-    With ``jobs`` > 1 (``phact reproduce`` uses ``phact.workers.default_jobs``) the entries
-    run in that many processes, this one and ``jobs - 1`` workers (``workers``, started by the
-    caller with ``phact.workers.start_workers``, else started here with the work limits in
-    force), longest first; each entry's numbers are the same however it runs.
-    Worker processes are spawned: a script that asks for them must guard its own work with
-    ``if __name__ == "__main__":``. ``on_start`` / ``on_done`` are called around each entry
-    (for progress display).
+    With ``jobs`` > 1 the entries run in that many processes, this one and ``jobs - 1``
+    workers, longest first; each entry's numbers are the same however it runs. Worker
+    processes are spawned: a script that asks for them must guard its own work with
+    ``if __name__ == "__main__":``.
+
+    Parameters
+    ----------
+    out_dir : str or Path
+        The report's folder.
+    entries : sequence of Entry, optional
+        The reproductions to run (default: all of ``REGISTRY``).
+    on_start : callable, optional
+        Called with each entry as it starts (for progress display).
+    on_done : callable, optional
+        Called with each entry and its section as it ends.
+    jobs : int, optional
+        Processes, >= 1 (default 1; ``phact reproduce`` uses ``phact.workers.default_jobs``).
+    workers : Pool, optional
+        The ``jobs - 1`` workers, started by the caller with ``phact.workers.start_workers``;
+        None (default): started here with the work limits in force.
+
+    Returns
+    -------
+    tuple of (list of Section, ReportFiles)
+        The sections in registry order, and the report's files.
+
+    Raises
+    ------
+    ParameterError
+        For ``jobs`` that is not a whole number >= 1.
     """
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ParameterError("jobs", jobs, "must be a whole number of worker processes >= 1")

@@ -35,7 +35,19 @@ def column_name(name: str, unit: str) -> str:
 
 @dataclass(frozen=True)
 class SimulationResult:
-    """Recorded channels (SI) of one run; ``result["velocity"]`` gives a NumPy array."""
+    """Recorded channels (SI) of one run; ``result["velocity"]`` gives a NumPy array.
+
+    Attributes
+    ----------
+    channels : dict of str to numpy.ndarray
+        Each recorded channel's samples, SI, by name (``time`` in s first).
+    units : dict of str to str
+        Each channel's SI unit.
+    simulation : Simulation or None
+        The simulation that ran it (None: built from rows alone).
+    solver : Solver or None
+        The solver it ran with.
+    """
 
     channels: dict[str, np.ndarray]
     units: dict[str, str]

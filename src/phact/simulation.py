@@ -72,10 +72,15 @@ class InitialState:
     """State at t = 0, SI: ram position and velocity, chamber pressures (absolute), spool."""
 
     pressure_left: float
+    """P_L, the left chamber's pressure, Pa absolute."""
     pressure_right: float
+    """P_R, the right chamber's pressure, Pa absolute."""
     position: float = 0.0
+    """The ram's position x, m (0: centred)."""
     velocity: float = 0.0
+    """The ram's velocity v, m/s."""
     spool_position: float = 0.0
+    """The spool's position z, m (0: at null)."""
 
     @classmethod
     def at_pressure(cls, pressure: float, **others: float) -> InitialState:
@@ -100,9 +105,13 @@ class Simulation:
     """One actuator driven by one controller against one load, from an initial state."""
 
     actuator: ActuatorParameters
+    """The actuator and its parts, SI."""
     load: Load
+    """What the ram meets at its force sensor."""
     controller: Controller
+    """The control law, with its command signal."""
     initial: InitialState
+    """The state at t = 0."""
 
     def __post_init__(self) -> None:
         self._check_initial_state()

@@ -386,8 +386,24 @@ def si_unit(dimension: str) -> str:
 def convert(value_si: float, si_unit: str, to_unit: str) -> float:
     """Convert ``value_si`` given in ``si_unit`` (e.g. "Pa") to ``to_unit`` (e.g. "lbf/ft**2").
 
-    An empty unit string means dimensionless. Raises :class:`ParameterError` if the units are
-    unknown or of different dimensions.
+    Parameters
+    ----------
+    value_si : float
+        The value, in ``si_unit``.
+    si_unit : str
+        Its unit, as pint reads it; "" for dimensionless.
+    to_unit : str
+        The unit to convert to; "" for dimensionless.
+
+    Returns
+    -------
+    float
+        The value in ``to_unit``.
+
+    Raises
+    ------
+    ParameterError
+        If the units are unknown or of different dimensions.
     """
     try:
         quantity = ureg.Quantity(float(value_si), si_unit or "dimensionless")

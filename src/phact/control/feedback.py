@@ -133,12 +133,9 @@ KF = Dimensionless(
 class PositionVelocityForceFeedback(SignalPathController):
     """Servo current from position error, velocity and sensor force (eq. B.1, Section 4.4).
 
-    I = K_aK_x (x_set - x) - K_aK_v v - K_aK_F F_td, with ``position_gain`` K_aK_x (A/m),
-    ``velocity_gain`` K_aK_v (A/(m/s)) and ``force_gain`` K_aK_F (A/N); ``signal`` is the
-    command position x_set (m). F_td is the force transducer's reading at the interaction
-    port, the force the ram passes to its environment, positive along +x (eqs. 4.8/4.9).
-
-    Only the position gain must be positive; with the other two zero this is
+    I = K_aK_x (x_set - x) - K_aK_v v - K_aK_F F_td. F_td is the force transducer's reading at
+    the interaction port, the force the ram passes to its environment, positive along +x (eqs.
+    4.8/4.9). With the velocity and force gains zero this is
     :class:`~phact.control.PositionFeedback`. The thesis's dimensionless gains (Appendix B,
     B.3) are k_x = K_aK_x x*/I*, k_v = K_aK_v v*/I*, k_f = K_aK_F A_p P*/I*: build from them
     with ``from_dimensionless``, read them back with
@@ -148,6 +145,17 @@ class PositionVelocityForceFeedback(SignalPathController):
     ``velocity_filter``, ``force_filter``, ``force_noise``, ``force_noise_bandwidth``,
     ``noise_seed``, ``amplifier_bandwidth`` and ``current_limit``, ideal by default; any of
     them set makes this a :class:`FeedbackWithSignalPath`.
+
+    Attributes
+    ----------
+    signal : Signal
+        The command position x_set, m.
+    position_gain : float
+        K_aK_x, A/m, > 0 (the only gain that must be positive).
+    velocity_gain : float
+        K_aK_v, A/(m/s), >= 0 (default 0).
+    force_gain : float
+        K_aK_F, A/N, >= 0 (default 0).
     """
 
     signal: Signal

@@ -122,19 +122,29 @@ _FORCE_GAIN = (
 class ImpedanceController(SignalPathController):
     """Servo current that makes the ram feel like a spring and damper (eqs. 5.11, B.4).
 
-    ``signal`` is the set-point position x_set (m); ``stiffness`` K_x (N/m) and ``damping``
-    K_v (N s/m) are the impedance asked of the interaction port; ``force_gain`` K_aK_F (A/N)
-    is the inner force loop's gain (servo-amplifier gain times force gain); and
-    ``velocity_setpoint`` v_set (m/s) is the velocity the damping acts about (zero in all of
-    the thesis's tests). As K_F grows the port's impedance tends to M_L s^2 + (b_L + K_v) s
-    + K_x (eq. 5.13); a finite K_F is stable only up to a limit (Figs. 5-5 and 6-1).
-
-    Linearly this is eq. B.1 with gains (K_aK_F K_x, K_aK_F K_v, K_aK_F): see ``loop_gains``.
+    As K_F grows the port's impedance tends to M_L s^2 + (b_L + K_v) s + K_x (eq. 5.13); a
+    finite K_F is stable only up to a limit (Figs. 5-5 and 6-1). Linearly this is eq. B.1 with
+    gains (K_aK_F K_x, K_aK_F K_v, K_aK_F): see ``loop_gains``.
 
     The law sees the rig's signal path (``phact.control.signal_path``): the keyword-only
     ``velocity_filter``, ``force_filter``, ``force_noise``, ``force_noise_bandwidth``,
     ``noise_seed``, ``amplifier_bandwidth`` and ``current_limit``, ideal by default; any of
     them set makes this an :class:`ImpedanceWithSignalPath`.
+
+    Attributes
+    ----------
+    signal : Signal
+        The set-point position x_set, m.
+    stiffness : float
+        K_x, the stiffness asked of the interaction port, N/m, >= 0.
+    force_gain : float
+        K_aK_F, the inner force loop's gain (servo-amplifier gain times force gain), A/N,
+        > 0.
+    damping : float
+        K_v, the damping asked of the port, N s/m, >= 0 (default 0).
+    velocity_setpoint : float
+        v_set, the velocity the damping acts about, m/s (default 0, as in all of the
+        thesis's tests).
     """
 
     signal: Signal

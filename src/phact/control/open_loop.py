@@ -31,7 +31,13 @@ def current_is_command(
 
 @dataclass(frozen=True)
 class OpenLoop(Controller):
-    """Drive the servovalve with the current ``signal`` (A)."""
+    """Drive the servovalve with the current ``signal`` (A).
+
+    Attributes
+    ----------
+    signal : Signal
+        The servo current I, A, at each time (scenario key ``current``).
+    """
 
     signal: Signal
 

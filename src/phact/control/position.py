@@ -45,9 +45,16 @@ KX = Dimensionless(
 class PositionFeedback(Controller):
     """Servo current proportional to the position error: ``gain`` A/m times (x_set - x).
 
-    ``signal`` is the command position x_set (m). The thesis's dimensionless gain is
-    k_x = K_a K_x x*/I* (eq. 3.32); build from it with ``from_dimensionless``, read it back
-    with ``phact.parameters.reference.dimensionless_position_gain``.
+    The thesis's dimensionless gain is k_x = K_a K_x x*/I* (eq. 3.32); build from it with
+    ``from_dimensionless``, read it back with
+    ``phact.parameters.reference.dimensionless_position_gain``.
+
+    Attributes
+    ----------
+    signal : Signal
+        The command position x_set, m.
+    gain : float
+        The position gain K_aK_x, A/m, > 0.
     """
 
     signal: Signal

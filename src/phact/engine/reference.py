@@ -33,9 +33,21 @@ class ScipyReference:
     """``solve_ivp`` with ``method`` at relative tolerance ``rtol``.
 
     The absolute tolerance of each state is ``rtol`` times its scale (given by the system).
-    Samples are interpolated at the recording's instants from the dense output. A run stops
-    with WorkLimitError after ``max_evaluations`` right-hand sides (None: four per step of the
-    step limit in force, what RK4 makes at that limit, see ``phact.engine.limits``).
+    Samples are interpolated at the recording's instants from the dense output.
+
+    Attributes
+    ----------
+    method : str
+        A ``solve_ivp`` method: "LSODA" (default), "RK45", "DOP853", "Radau", "BDF" or "RK23".
+    rtol : float
+        The relative tolerance, in (0, 0.01) (default 1e-9).
+    event_nudge : float
+        How far past each located event (a guard's sign change) the state is advanced, s
+        (default 1e-8).
+    max_evaluations : int or None
+        A run stops with WorkLimitError after this many right-hand sides; None (default):
+        four per step of the step limit in force, what RK4 makes at that limit (see
+        ``phact.engine.limits``).
     """
 
     method: str = "LSODA"

@@ -102,14 +102,18 @@ def precompile(kernels: Kernels, y0: np.ndarray, mode0: np.ndarray, p: np.ndarra
 class RK4:
     """Fixed-step RK4 solver with a ``step`` (s).
 
-    ``step=None`` lets the simulation choose one from the system's fastest time scale
-    (``phact.model.timescales.default_step``), shortened so that it divides the record
-    interval (or the duration): samples fall on steps and a run ends exactly at its duration.
-
-    ``exponential`` says how a system's linear blocks (a line's waves) are stepped: None, by
-    the exponential step where RK4 would not integrate them well enough at this step
-    (``phact.engine.exponential.rk4_suffices``), else by RK4 itself; True, always by the
-    exponential step; False, always by RK4 (as before there was one).
+    Attributes
+    ----------
+    step : float or None
+        The step, s, > 0. None (default) lets the simulation choose one from the system's
+        fastest time scale (``phact.model.timescales.default_step``), shortened so that it
+        divides the record interval (or the duration): samples fall on steps and a run ends
+        exactly at its duration.
+    exponential : bool or None
+        How a system's linear blocks (a line's waves) are stepped: None (default), by the
+        exponential step where RK4 would not integrate them well enough at this step
+        (``phact.engine.exponential.rk4_suffices``), else by RK4 itself; True, always by the
+        exponential step; False, always by RK4 (as before there was one).
     """
 
     step: float | None = None

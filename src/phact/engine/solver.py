@@ -18,7 +18,7 @@ import numpy as np
 from phact.errors import ParameterError
 from phact.validation import positive, whole_number
 
-__all__ = ["DEFAULT_SAMPLES", "Kernels", "RawTrajectory", "Recording", "Solver", "Summary"]
+__all__ = ["DEFAULT_SAMPLES", "RawTrajectory", "Recording", "Solver", "Summary"]
 
 Kernels: TypeAlias = Any
 """A system's compiled kernels (``phact.system.SystemKernels``, numba's functions): the engine
@@ -32,9 +32,18 @@ DEFAULT_SAMPLES = 2000
 class Recording:
     """What a run keeps: a sample every ``interval`` s, or about ``samples`` per run if None.
 
-    ``channels`` names the recorded channels to keep (``time`` is always kept); None keeps
-    every channel. Samples fall on whole steps of a fixed-step solver, the nearest to the
-    interval.
+    Samples fall on whole steps of a fixed-step solver, the nearest to the interval.
+
+    Attributes
+    ----------
+    interval : float or None
+        The time between samples, s, > 0; None (default): ``samples`` per run.
+    samples : int
+        About how many samples a run keeps when ``interval`` is None, >= 2 (default
+        ``DEFAULT_SAMPLES``).
+    channels : tuple of str or None
+        The recorded channels to keep (``time`` is always kept); None (default) keeps every
+        channel.
     """
 
     interval: float | None = None

@@ -61,13 +61,26 @@ _POSITIVE = (
 class FreeMass(Load):
     """A mass of ``mass`` kg moving freely until it strikes the ram's force sensor.
 
-    ``position`` (m) is where the mass's contact face starts, in the ram's coordinate (the
-    sensor face is at the ram position x); ``velocity`` (m/s) its initial velocity. The mass
-    lies on the ``side`` = +1 (x > ram) or -1 side of the ram; to be caught it must move
-    toward it. In contact the sensor is a spring ``contact_stiffness`` N/m (the thesis's load
-    cell: 500 lbf at 0.005 in, Section 2.4) with ``contact_damping`` N s/m beside it; the
-    contact only pushes, so the mass leaves when the ram stops pushing. The ram's sensor
-    reads the contact force, F_td >= 0 toward the mass.
+    To be caught the mass must move toward the ram. In contact the sensor is a spring with a
+    damper beside it; the contact only pushes, so the mass leaves when the ram stops pushing.
+    The ram's sensor reads the contact force, F_td >= 0 toward the mass.
+
+    Attributes
+    ----------
+    mass : float
+        The free body's mass, kg (scenario key ``mass``).
+    position : float
+        Where its contact face starts, m, in the ram's coordinate (the sensor face is at the
+        ram position x; key ``mass_position``).
+    velocity : float
+        Its initial velocity, m/s (key ``mass_velocity``).
+    contact_stiffness : float
+        The contact's stiffness, N/m (the thesis's load cell: 500 lbf at 0.005 in,
+        Section 2.4).
+    contact_damping : float
+        The contact's damping, N s/m (default 0).
+    side : int
+        The side of the ram it lies on: +1 (x > ram, the default) or -1.
     """
 
     mass: float

@@ -44,6 +44,15 @@ class RigidPayload(Load):
     """Payload of ``mass`` kg and viscous ``damping`` N s/m, pushed by ``external_force`` N.
 
     The sensor between ram and payload reads F_td = M_L dv/dt + b_L v - F_ext (eq. 4.9).
+
+    Attributes
+    ----------
+    mass : float
+        M_L, the payload's mass, kg (default 0: the ram alone).
+    damping : float
+        b_L, its viscous damping, N s/m (default 0).
+    external_force : float
+        F_ext, a constant push on it along +x, N (default 0).
     """
 
     mass: float = 0.0

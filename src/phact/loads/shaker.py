@@ -46,6 +46,22 @@ class ShakenPayload(Load):
     The force starts at t = 0 at its offset (the sine is zero there), so a run has no jump to
     locate. With ``force_amplitude = 0`` it is a constant push, the creep test of a sealed
     cylinder. The sensor reads F_td = M_L dv/dt + b_L v - F(t), as for a RigidPayload.
+
+    Attributes
+    ----------
+    mass : float
+        M_L, the payload's mass, kg (default 0).
+    damping : float
+        b_L, its viscous damping, N s/m (default 0).
+    force_offset : float
+        The steady part of the disturbance force, along +x, N (default 0).
+    force_amplitude : float
+        The amplitude of its sinusoidal part, N (default 0).
+    frequency : float
+        The frequency of its sinusoidal part, Hz (default 1).
+    force_duration : float
+        How long the disturbance acts from t = 0, s (a push, then let go); inf (default):
+        throughout.
     """
 
     mass: float = 0.0

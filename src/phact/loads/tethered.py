@@ -26,11 +26,22 @@ def tethered_force(t: float, x: float, v: float, states: tuple, parameters: tupl
 class TetheredPayload(Load):
     """Payload of ``mass`` kg rigidly on the ram, held to ground by a spring and a damper.
 
-    The spring (``stiffness`` N/m) is unstretched with the ram at ``rest_position`` m: the
-    environment's stiffness of the tracking test of Section 5.5.2, where a bungee cord ran
-    from payload to ground. ``damping`` N s/m is viscous drag on the payload and
-    ``external_force`` N a constant push along +x. The sensor reads F_td = M_L dv/dt + b_L v
-    + K_e (x - x_e) - F_ext. The spring acts both ways (a taut cord that never goes slack).
+    The environment of the tracking test of Section 5.5.2, where a bungee cord ran from payload
+    to ground. The sensor reads F_td = M_L dv/dt + b_L v + K_e (x - x_e) - F_ext. The spring
+    acts both ways (a taut cord that never goes slack).
+
+    Attributes
+    ----------
+    mass : float
+        M_L, the payload's mass, kg (default 0).
+    stiffness : float
+        K_e, the spring to ground (the bungee cord), N/m (default 0).
+    rest_position : float
+        x_e, the ram position where the spring is unstretched, m (default 0).
+    damping : float
+        b_L, viscous drag on the payload, N s/m (default 0).
+    external_force : float
+        F_ext, a constant push along +x, N (default 0).
     """
 
     mass: float = 0.0

@@ -90,10 +90,23 @@ def open_loop(
 ) -> control.StateSpace:
     """The open-loop linear actuator, eqs. 4.3-4.5, as a named python-control StateSpace.
 
-    Inputs ``current`` [A], ``external_force`` [N]; outputs ``position`` [m] (only with
-    ``with_position``), ``velocity`` [m/s], ``sensor_force`` [N] (eq. 4.8). States
-    ``position``, ``velocity``, ``load_pressure`` [Pa] and, with ``spool_dynamics``,
-    ``spool_position`` [m].
+    Parameters
+    ----------
+    lp : LinearParameters
+        The linear model's coefficients, SI.
+    spool_dynamics : bool, optional
+        Keep the spool's first-order lag (eq. 4.5, state ``spool_position`` [m]); False: the
+        spool follows the current at once, z = K_s I.
+    with_position : bool, optional
+        Keep the ``position`` state and output [m]; False leaves the velocity model.
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs ``current`` [A], ``external_force`` [N]; outputs ``position`` [m] (only with
+        ``with_position``), ``velocity`` [m/s], ``sensor_force`` [N] (eq. 4.8); states
+        ``position``, ``velocity``, ``load_pressure`` [Pa] and, with ``spool_dynamics``,
+        ``spool_position``.
     """
     A, B, C, D, states = _matrices(lp, spool_dynamics, with_position)
     outputs = list(PLANT_OUTPUTS)
@@ -211,17 +224,41 @@ def closed_loop(
 ) -> control.StateSpace:
     """The loop closed by I = K_aK_x (x_cmd - x) - K_aK_v v - K_aK_F F_td (eq. B.1, Fig. 4-7).
 
-    Gains are the thesis's products K_a K_x [A/m], K_a K_v [A/(m/s)], K_a K_F [A/N]. Inputs
-    ``position_command`` [m] and ``external_force`` [N]; outputs ``position``, ``velocity``,
-    ``sensor_force`` and ``current`` [A]. A zero position gain leaves the position free (the
-    force loop of Fig. 4-11).
+    A zero position gain leaves the position free (the force loop of Fig. 4-11). The rig's
+    signal path (``phact.control.signal_path``) adds a state per element that is not ideal
+    (inf); their states ``measured_velocity``, ``measured_force``, ``amplifier_current``
+    follow the actuator's.
 
-    The rig's signal path (``phact.control.signal_path``) adds a state per element that is not
-    ideal (inf): ``velocity_filter`` f_d [Hz], the differentiator's low-pass, the law seeing
-    v_m with v_m' = 2 pi f_d (v - v_m); ``force_filter`` f_f [Hz], F_m' = 2 pi f_f (F_td - F_m);
-    ``amplifier_bandwidth`` f_a [Hz], I' = 2 pi f_a (I_d - I) with I_d the law's current.
-    Their states ``measured_velocity``, ``measured_force``, ``amplifier_current`` follow the
-    actuator's.
+    Parameters
+    ----------
+    lp : LinearParameters
+        The linear model's coefficients, SI.
+    position_gain : float
+        K_a K_x, A/m.
+    velocity_gain : float, optional
+        K_a K_v, A/(m/s) (default 0).
+    force_gain : float, optional
+        K_a K_F, A/N (default 0).
+    spool_dynamics : bool, optional
+        Keep the spool's lag (eq. 4.5).
+    velocity_filter : float, optional
+        f_d, Hz: the differentiator's low-pass, the law seeing v_m with
+        v_m' = 2 pi f_d (v - v_m); inf (default): none.
+    force_filter : float, optional
+        f_f, Hz: F_m' = 2 pi f_f (F_td - F_m); inf (default): none.
+    amplifier_bandwidth : float, optional
+        f_a, Hz: I' = 2 pi f_a (I_d - I) with I_d the law's current; inf (default): none.
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs ``position_command`` [m] and ``external_force`` [N]; outputs ``position`` [m],
+        ``velocity`` [m/s], ``sensor_force`` [N] and ``current`` [A].
+
+    Raises
+    ------
+    ParameterError
+        For a negative or non-finite gain, or a bandwidth neither > 0 Hz nor inf.
     """
     _check_gains(position_gain, velocity_gain, force_gain)
     path = {"velocity_filter": velocity_filter, "force_filter": force_filter,
@@ -321,9 +358,28 @@ def loop_transfer_function(
 ) -> control.TransferFunction:
     """The loop gain L(s) whose root locus 1 + K L(s) = 0 moves one gain of eq. B.1.
 
-    ``loop`` is "position", "velocity" or "force": L is the transfer from an added servo
-    current to that loop's measurement (x, v or F_td), with the other two loops closed at the
-    given gains (the gain of ``loop`` itself is ignored). Unit of L: m/A, (m/s)/A or N/A.
+    Parameters
+    ----------
+    lp : LinearParameters
+        The linear model's coefficients, SI.
+    loop : str
+        "position", "velocity" or "force": L is the transfer from an added servo current to
+        that loop's measurement (x, v or F_td).
+    position_gain, velocity_gain, force_gain : float, optional
+        K_a K_x [A/m], K_a K_v [A/(m/s)], K_a K_F [A/N] at which the other two loops are
+        closed (the gain of ``loop`` itself is ignored); default 0.
+    spool_dynamics : bool, optional
+        Keep the spool's lag (eq. 4.5).
+
+    Returns
+    -------
+    control.TransferFunction
+        L(s) from ``current`` to ``loop``, in m/A, (m/s)/A or N/A.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown ``loop``, or a negative or non-finite gain.
     """
     if loop not in _LOOPS:
         raise ParameterError("loop", loop, f"must be one of {', '.join(_LOOPS)}")

@@ -124,8 +124,25 @@ def optimized_toml(found: Optimization, destination: str | Path,
 
 
 def write_optimized(found: Optimization, destination: str | Path) -> Path:
-    """Write :func:`optimized_toml` to ``destination`` (a ``.toml`` file), whole or not at
-    all; returns the path."""
+    """Write :func:`optimized_toml` to ``destination``, whole or not at all.
+
+    Parameters
+    ----------
+    found : Optimization
+        What :func:`optimize` found.
+    destination : str or Path
+        A ``.toml`` file; the optimized set is named after it.
+
+    Returns
+    -------
+    Path
+        The path written.
+
+    Raises
+    ------
+    ParameterError
+        For a destination that is no ``.toml`` file.
+    """
     destination = Path(destination)
     if destination.suffix != ".toml":
         raise ParameterError("--out", str(destination), "must be a .toml file, e.g. "

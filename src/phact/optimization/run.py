@@ -40,10 +40,32 @@ GENERATIONS = 30
 
 @dataclass
 class Optimization:
-    """What an optimization found: the best design's ``values`` (SI by NAME) and ``figures``
-    (SI by figure as asked), whether it keeps every bound, the evaluations read, and with two
-    figures the ``front`` (non-dominated designs, by the first figure) and every feasible
-    design read (``explored``)."""
+    """What an optimization found.
+
+    The best design's ``values`` (SI by NAME) and ``figures`` (SI by figure as asked), whether
+    it keeps every bound (``feasible``), and with two figures the front.
+
+    Attributes
+    ----------
+    source : Source
+        The parameter set or scenario the search started from.
+    problem : Problem
+        What was searched: the freed ranges, the goals and the bounds.
+    best : Evaluation
+        The best design's reading: its values and figures, SI.
+    design : Design
+        The best design, the source's with its values applied.
+    evaluations : int
+        How many designs were read.
+    seed : int
+        The seed of every evolution.
+    message : str
+        How the search ended, in words.
+    front : list of Evaluation or None
+        With two figures, the non-dominated designs, by the first figure; None with one.
+    explored : list of Evaluation
+        With two figures, every feasible design read.
+    """
 
     source: Source
     problem: Problem
@@ -178,15 +200,50 @@ def optimize(
     generations: int = GENERATIONS,
     executor: object | None = None,
 ) -> Optimization:
-    """Search the freed NAMEs of ``source`` (a parameter set or a scenario file) for the
-    design that meets ``target`` ("FIGURE=VALUE" texts), or minimizes or maximizes one
-    figure, keeping every ``constraint`` ("FIGURE<=VALUE" or ">="); two figures to minimize
-    or maximize give a Pareto front. Texts as ``phact optimize`` takes them, with units;
-    ``free`` as "NAME=LOW..HIGH". ``seed`` seeds every evolution; ``executor`` (e.g.
-    ``phact.cluster_executor("local:2")``) reads the batches on a cluster.
+    """Search the freed NAMEs of ``source`` for the design that meets or optimizes its goals.
+
+    The goals are ``target`` texts to meet, or one figure to minimize or maximize, keeping
+    every ``constraint``; two figures to minimize or maximize give a Pareto front. Texts are as
+    ``phact optimize`` takes them, with units.
 
     >>> found = optimize("thesis1983", ["supply_pressure=30 psi..150 psi"],
     ...                  target=["natural_stiffness_centred=500 lbf/ft"])  # doctest: +SKIP
+
+    Parameters
+    ----------
+    source : str, Path or Source
+        A parameter set (name or file) or a scenario file.
+    free : sequence of str
+        The freed NAMEs and their ranges, "NAME=LOW..HIGH".
+    target : sequence of str, optional
+        "FIGURE=VALUE" texts to meet.
+    minimize : sequence of str, optional
+        Figures to minimize.
+    maximize : sequence of str, optional
+        Figures to maximize.
+    constraint : sequence of str, optional
+        "FIGURE<=VALUE" or "FIGURE>=VALUE" texts to keep.
+    seed : int, optional
+        Seeds every evolution, >= 0 (default 0).
+    population : int, optional
+        The differential evolution's population per freed NAME, >= 4 (default
+        ``POPULATION``).
+    generations : int, optional
+        Its generations, >= 1 (default ``GENERATIONS``).
+    executor : Executor, optional
+        Reads the batches on a cluster (e.g. ``phact.cluster_executor("local:2")``); default
+        this process.
+
+    Returns
+    -------
+    Optimization
+        The best design's values and figures (SI), and with two figures the front.
+
+    Raises
+    ------
+    ParameterError
+        For a text that does not parse, an unknown NAME or figure, or a seed, population or
+        generations out of range.
     """
     source = source if isinstance(source, Source) else read_source(source)
     problem = problem_of(source, free, target, minimize, maximize, constraint)

@@ -131,14 +131,28 @@ def load_parameter_set(
 ) -> ActuatorParameters:
     """Load a parameter set into validated SI :class:`ActuatorParameters`.
 
-    ``name_or_path`` is the name of a shipped set (``"thesis1983"``, see
-    :func:`available_parameter_sets`) or a path to a TOML file (a :class:`Path`, or a string
-    ending in ``.toml`` or containing a slash). ``overrides`` maps field names to values as a
-    scenario writes them: unit strings ("110 psi"), bare numbers for dimensionless fields, a
-    bool for ``damper_installed``; their source becomes "override".
+    Parameters
+    ----------
+    name_or_path : str or Path
+        The name of a shipped set (``"thesis1983"``, see :func:`available_parameter_sets`) or
+        a path to a TOML file (a :class:`Path`, or a string ending in ``.toml`` or containing a
+        slash).
+    overrides : mapping of str to str, float or bool, optional
+        Field names to values as a scenario writes them: unit strings ("110 psi"), bare
+        numbers for dimensionless fields, a bool for ``damper_installed``; their source
+        becomes "override".
 
-    Every problem (file missing, not TOML, missing/unknown field, malformed entry, bad unit,
-    impossible value) raises ParameterError naming the field or the file.
+    Returns
+    -------
+    ActuatorParameters
+        Every field in SI (pressures absolute), with each value's source and, where the file
+        gives them, its uncertainties.
+
+    Raises
+    ------
+    ParameterError
+        For every problem (file missing, not TOML, missing/unknown field, malformed entry, bad
+        unit, impossible value), naming the field or the file.
     """
     document, label = _read_document(name_or_path)
     _check_calibration(document.get("calibration", {}), label)
@@ -190,8 +204,23 @@ def load_payload(
 ) -> Payload | None:
     """Load the optional ``[payload]`` table (mass, damping) of a parameter set, SI.
 
-    Returns None when the file has no ``[payload]`` table and no overrides are given.
-    ``overrides`` maps ``mass`` / ``damping`` to unit strings ("0.32 slug").
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A shipped set's name or a TOML file's path, as for :func:`load_parameter_set`.
+    overrides : mapping of str to str or float, optional
+        ``mass`` / ``damping`` to unit strings ("0.32 slug").
+
+    Returns
+    -------
+    Payload or None
+        The payload, M_L in kg and b_L in N s/m; None when the file has no ``[payload]``
+        table and no overrides are given.
+
+    Raises
+    ------
+    ParameterError
+        For a file that cannot be read, a missing, malformed or impossible entry.
     """
     document, label = _read_document(name_or_path)
     table = document.get("payload")

@@ -41,6 +41,7 @@ class ActuatorParameters:
     """
 
     name: str
+    """The set's name ("thesis1983")."""
     piston_area: float
     """A_p, pneumatic piston area [m^2]."""
     centre_chamber_volume: float
@@ -116,6 +117,7 @@ class ActuatorParameters:
     the set's opening, inside the force loop). With ``damper_installed`` false it has no
     force to place (c = 0), whatever its kind."""
     sources: dict[str, str] = field(default_factory=dict, compare=False, repr=False)
+    """Provenance of each field (its ``source`` in the set's file, or "override")."""
     uncertainties: dict[str, float] = field(default_factory=dict, compare=False, repr=False)
     """1-sigma uncertainty of the values that carry one (identified values), SI, by field."""
     """Provenance of each field (thesis table/equation/page, "assumed" or "override")."""

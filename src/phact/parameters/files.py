@@ -51,9 +51,24 @@ Table 4-I's kind (``load_linear_parameters``)."""
 
 
 def available_parameter_sets(kind: str | None = None) -> list[str]:
-    """Names of the parameter sets shipped with phact (``sets/<name>.toml``), sorted; only
-    those of ``kind`` ("actuator" or "linear", see ``SET_KINDS``) if given, so that an error
-    lists only the sets the caller could load."""
+    """Names of the parameter sets shipped with phact (``sets/<name>.toml``), sorted.
+
+    Parameters
+    ----------
+    kind : str, optional
+        "actuator" or "linear" (``SET_KINDS``): only the sets of that kind, so that an error
+        lists only the sets the caller could load. None (default): every set.
+
+    Returns
+    -------
+    list of str
+        The sets' names, sorted.
+
+    Raises
+    ------
+    ParameterError
+        For a ``kind`` that is none of ``SET_KINDS``.
+    """
     if kind is not None and kind not in SET_KINDS:
         raise ParameterError("kind", kind, f"must be one of {', '.join(SET_KINDS)}")
     return sorted(

@@ -82,6 +82,7 @@ class LinearParameters:
     """
 
     name: str
+    """Its name: a linear set's ``name:case``, or ``"<actuator> linearized"``."""
     piston_area: float
     """A_p [m^2]."""
     actuator_mass: float
@@ -193,8 +194,24 @@ def load_linear_parameters(
 
     The file declares ``kind = "linear"``, holds the shared coefficients in ``[parameters]``
     and one ``[cases.<name>]`` table per damping case (flow_gain, damping, leakage); each
-    value is ``{ value = "<number> <unit>", source = "..." }``. ``case`` defaults to the first.
-    Every problem raises ParameterError naming the field or the case.
+    value is ``{ value = "<number> <unit>", source = "..." }``.
+
+    Parameters
+    ----------
+    name_or_path : str or Path, optional
+        A shipped linear set's name or a TOML file's path (default ``"thesis1983_linear"``).
+    case : str, optional
+        The case to load; None (default): the file's first.
+
+    Returns
+    -------
+    LinearParameters
+        The coefficients of eqs. 4.3-4.5 of that case, SI, with their sources.
+
+    Raises
+    ------
+    ParameterError
+        For every problem, naming the field or the case.
     """
     document, label = _read(name_or_path)
     cases = linear_cases(name_or_path)

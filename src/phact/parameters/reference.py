@@ -96,7 +96,22 @@ class ReferenceVariables:
 
 
 def reference_variables(p: ActuatorParameters) -> ReferenceVariables:
-    """Compute the reference variables of Table 3-II from ``p`` (never typed in)."""
+    """Compute the reference variables of Table 3-II from ``p`` (never typed in).
+
+    Parameters
+    ----------
+    p : ActuatorParameters
+        The actuator, SI.
+
+    Returns
+    -------
+    ReferenceVariables
+        All SI: P* = P_s [Pa], T* = T_s [K], rho* [kg/m^3], V* = V_0 [m^3], z* = z_max [m],
+        x* = V_0/A_p [m], v* = w z_max sqrt(2 R T_s)/A_p [m/s], I* = rated current [A], the
+        damper's a* [m^2] and P_hl* [Pa], K* = A_p^2 P*/V_0 [N/m], b* = A_p P*/v* [N s/m],
+        omega* = sqrt(K*/m) [rad/s], zeta* = b*/(2 sqrt(K* m)), F* = A_p P* [N] and
+        t* = 1/omega* [s].
+    """
     pressure = p.supply_pressure
     velocity = (
         p.port_width
@@ -216,8 +231,24 @@ def dimensionless_parameters(
 ) -> DimensionlessParameters:
     """Compute the dimensionless groups of Table 3-III/3-IV from ``p`` and the payload.
 
-    ``payload_mass`` M_L [kg] and ``payload_damping`` b_L [N s/m] are SI and >= 0. Raises
-    ParameterError if r_b = (b + b_L)/b is undefined (b = 0 < b_L) or the payload is negative.
+    Parameters
+    ----------
+    p : ActuatorParameters
+        The actuator, SI.
+    payload_mass : float, optional
+        M_L, kg, >= 0 (default 0).
+    payload_damping : float, optional
+        b_L, N s/m, >= 0 (default 0).
+
+    Returns
+    -------
+    DimensionlessParameters
+        The groups of Tables 3-III and 3-IV (r_m, r_b and the rest), dimensionless.
+
+    Raises
+    ------
+    ParameterError
+        If r_b = (b + b_L)/b is undefined (b = 0 < b_L) or the payload is negative.
     """
     for name, value in (("payload_mass", payload_mass), ("payload_damping", payload_damping)):
         non_negative(name, value, "must be a finite SI value >= 0")

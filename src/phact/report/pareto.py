@@ -53,7 +53,25 @@ def pareto_png(found: Optimization) -> bytes:
 
 
 def write_pareto(found: Optimization, path: str | Path) -> Path:
-    """Write :func:`pareto_png` to ``path`` (.png), whole or not at all."""
+    """Write :func:`pareto_png` to ``path`` (.png), whole or not at all.
+
+    Parameters
+    ----------
+    found : Optimization
+        What :func:`optimize` found, with two figures (a front).
+    path : str or Path
+        A ``.png`` file.
+
+    Returns
+    -------
+    Path
+        The path written.
+
+    Raises
+    ------
+    ParameterError
+        For a path that is no ``.png`` file, or an optimization of one objective (no front).
+    """
     path = Path(path)
     if path.suffix.lower() != ".png":
         raise ParameterError("--plot", str(path), "must be a .png file, e.g. --plot front.png")

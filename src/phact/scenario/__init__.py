@@ -75,7 +75,21 @@ __all__ = [
 
 @dataclass(frozen=True)
 class Scenario:
-    """A ready-to-run simulation with its duration (s), solver and recording, and its file."""
+    """A ready-to-run simulation with its duration (s), solver and recording, and its file.
+
+    Attributes
+    ----------
+    simulation : Simulation
+        The actuator, load, controller and initial state, SI.
+    duration : float
+        How long it runs, s.
+    solver : RK4
+        The integrator (its step in s, or None for the simulation's default step).
+    recording : Recording
+        What the run keeps (default: :class:`~phact.engine.Recording`'s).
+    source : Path or None
+        The scenario file it was read from; None for a document parsed in memory.
+    """
 
     simulation: Simulation
     duration: float
@@ -226,9 +240,25 @@ def _simulation(
 def parse_scenario(data: Mapping[str, Any], base_dir: Path | None = None) -> Scenario:
     """Build a :class:`Scenario` from a parsed scenario document (e.g. ``tomllib`` output).
 
-    ``base_dir`` is the folder that relative paths (``actuator.parameters``, ``plugins``)
-    are taken from (the scenario file's folder); None means the working directory. Values are
-    converted to SI. Raises :class:`ScenarioError` naming the dotted key on any problem.
+    Values are converted to SI.
+
+    Parameters
+    ----------
+    data : mapping of str to Any
+        The document: its tables (``[actuator]``, ``[load]``, ``[control]``, ...) by name.
+    base_dir : Path, optional
+        The folder that relative paths (``actuator.parameters``, ``plugins``) are taken from
+        (the scenario file's folder); None (default) means the working directory.
+
+    Returns
+    -------
+    Scenario
+        The ready-to-run scenario, ``source`` None.
+
+    Raises
+    ------
+    ScenarioError
+        Naming the dotted key, on any problem.
     """
     if not isinstance(data, Mapping):
         raise ScenarioError("scenario", data, f"must be a table of keys, not {type_name(data)}")
@@ -275,9 +305,23 @@ def read_scenario_document(path: str | Path) -> dict[str, Any]:
 def load_scenario(path: str | Path) -> Scenario:
     """Read a scenario TOML file into a :class:`Scenario` (SI values, ``source`` set).
 
-    Relative paths of parameter files inside it are taken from the file's folder. Raises
-    :class:`ScenarioError` if the file is missing, unreadable, not TOML, or any key in it is
-    wrong; the message names the dotted key and the file.
+    Relative paths of parameter files inside it are taken from the file's folder.
+
+    Parameters
+    ----------
+    path : str or Path
+        The scenario file.
+
+    Returns
+    -------
+    Scenario
+        The ready-to-run scenario, its ``source`` the file.
+
+    Raises
+    ------
+    ScenarioError
+        If the file is missing, unreadable, not TOML, or any key in it is wrong; the message
+        names the dotted key and the file.
     """
     data = read_scenario_document(path)
     file = Path(path).expanduser()

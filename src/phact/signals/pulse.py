@@ -29,7 +29,22 @@ def pulse_edges(t: float, parameters: tuple) -> float:
 
 @dataclass(frozen=True)
 class Pulse(Signal):
-    """``offset + amplitude`` from ``start`` for ``width`` seconds, ``offset`` otherwise."""
+    """``offset + amplitude`` from ``start`` for ``width`` seconds, ``offset`` otherwise.
+
+    Values are in the unit of what the signal drives (A for a current, m for a position
+    command, N for a force command).
+
+    Attributes
+    ----------
+    amplitude : float
+        The pulse's height above the offset.
+    start : float
+        When it starts, s, >= 0.
+    width : float
+        How long it lasts, s, > 0.
+    offset : float
+        The value before and after it (default 0).
+    """
 
     amplitude: float
     start: float

@@ -30,7 +30,23 @@ def sine_starts(t: float, parameters: tuple) -> float:
 
 @dataclass(frozen=True)
 class Sine(Signal):
-    """``offset + amplitude sin(2 pi f (t - start) + phase)`` from ``start`` (frequency in Hz)."""
+    """``offset + amplitude sin(2 pi f (t - start) + phase)`` from ``start`` (frequency in Hz).
+
+    Before ``start`` it is ``offset``. Values are in the unit of what the signal drives.
+
+    Attributes
+    ----------
+    amplitude : float
+        The sine's amplitude.
+    frequency : float
+        f, Hz.
+    phase : float
+        The phase at the start, rad (default 0).
+    offset : float
+        Added throughout (default 0).
+    start : float
+        When the sine starts, s, >= 0 (default 0).
+    """
 
     amplitude: float
     frequency: float

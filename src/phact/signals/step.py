@@ -25,7 +25,19 @@ def starts(t: float, parameters: tuple) -> float:
 
 @dataclass(frozen=True)
 class Step(Signal):
-    """``offset`` until ``start`` (s), then ``offset + amplitude``."""
+    """``offset`` until ``start`` (s), then ``offset + amplitude``.
+
+    Values are in the unit of what the signal drives.
+
+    Attributes
+    ----------
+    amplitude : float
+        The size of the step.
+    start : float
+        When it steps, s, >= 0 (default 0).
+    offset : float
+        The value before the step, added after it (default 0).
+    """
 
     amplitude: float
     start: float = 0.0

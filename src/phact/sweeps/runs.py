@@ -123,25 +123,55 @@ def sweep(
 ) -> pd.DataFrame:
     """Run a scenario many times with some of its values varied; one row of figures per run.
 
-    ``scenario`` is a scenario file (or its parsed document); ``vary`` maps each swept NAME
-    (a parameter of the set such as ``supply_pressure``, or a dotted key such as
-    ``load.mass``, ``control.gain``, ``initial.pressure_left``) to its SPEC:
-    ``uniform(a, b)``, ``normal(mean, sd)``, ``grid(a, b, n)`` or ``values(a, b, ...)``, with
-    units (``"uniform(90 psi, 110 psi)"``); ``"NAME=SPEC"`` strings do as well. Grids combine
-    as a product; ``n`` random draws (seeded with ``seed``) run at every grid point.
+    Grids combine as a product; ``n`` random draws (seeded with ``seed``) run at every grid
+    point. The runs go in chunks of ``chunk`` to ``executor``; the table does not depend on
+    either.
 
-    The columns are the swept values in SI (``supply_pressure_pa``, ``control_gain_a_per_m``),
-    then the figures of merit of ``summary`` (``final_position_m``, ``peak_abs_position_m``,
-    ``peak_sensor_force_n``, ``settling_time_s`` (NaN if it never settles) ...), then
-    ``status``: "ok", "end stop", how the run failed, or "invalid: ..." with the scenario's
-    own message for values it refuses. The runs go in chunks of ``chunk`` to ``executor``
-    (default: this process); the table does not depend on either. Raises ParameterError
-    (field ``vary[NAME]``, ``n``, ``seed``) for a sweep that cannot be run.
+    Parameters
+    ----------
+    scenario : str, Path or mapping
+        A scenario file, or its parsed document.
+    vary : mapping of str to str, or sequence of str
+        Each swept NAME (a parameter of the set such as ``supply_pressure``, or a dotted key
+        such as ``load.mass``, ``control.gain``, ``initial.pressure_left``) to its SPEC:
+        ``uniform(a, b)``, ``normal(mean, sd)``, ``grid(a, b, n)`` or ``values(a, b, ...)``,
+        with units (``"uniform(90 psi, 110 psi)"``); ``"NAME=SPEC"`` strings do as well.
+    n : int, optional
+        Random draws at every grid point, >= 1: given with ``uniform()`` or ``normal()``,
+        left out (None) for grids and values only.
+    seed : int, optional
+        Seeds the draws, >= 0 (default 0).
+    executor : Executor, optional
+        Where the chunks run (default: this process).
+    chunk : int, optional
+        Runs per chunk (default ``CHUNK``).
+    summary : Summary, optional
+        The figures of merit each run keeps (default :class:`~phact.engine.Summary`'s).
+    progress : callable, optional
+        Called with (done, total) as chunks complete.
+    checkpoint : str or Path, optional
+        A folder (``phact.sweeps.checkpoint``; ``phact sweep`` keeps one beside its table) that
+        keeps each finished chunk's rows as the sweep goes, so that one interrupted (Ctrl-C)
+        and started again with ``resume=True`` runs only the rest; the caller clears it when
+        done.
+    resume : bool, optional
+        Take the rows ``checkpoint`` holds and run only the rest (default False).
 
-    With a ``checkpoint`` folder (``phact.sweeps.checkpoint``; ``phact sweep`` keeps one
-    beside its table), each finished chunk's rows are kept there as the sweep goes, so that
-    one interrupted (Ctrl-C) and started again with ``resume=True`` runs only the rest; the
-    table is the same as that of one uninterrupted sweep. The caller clears it when done.
+    Returns
+    -------
+    pandas.DataFrame
+        The swept values in SI (``supply_pressure_pa``, ``control_gain_a_per_m``), then the
+        figures of merit of ``summary`` (``final_position_m``, ``peak_abs_position_m``,
+        ``peak_sensor_force_n``, ``settling_time_s`` (NaN if it never settles) ...), then
+        ``status``: "ok", "end stop", how the run failed, or "invalid: ..." with the
+        scenario's own message for values it refuses. The same as one uninterrupted sweep's.
+
+    Raises
+    ------
+    ParameterError
+        Field ``vary[NAME]``, ``n`` or ``seed``, for a sweep that cannot be run.
+    ScenarioError
+        For a scenario that cannot be read.
     """
     whole_number("chunk", chunk, 1, "must be a whole number of runs >= 1, e.g. 4096")
     plan, builder = sweep_plan(scenario, vary, n, seed)

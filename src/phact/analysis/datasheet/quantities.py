@@ -122,8 +122,11 @@ class Datasheet:
     """The datasheet of one actuator: its quantities and the curves its figures draw (SI)."""
 
     actuator: str
+    """The parameter set's name."""
     controller: str
+    """The controller the controlled figures are read under (``"impedance"``)."""
     quantities: list[Quantity]
+    """Every line of the sheet, each with its value, SI unit and method."""
     stiffness_positions: np.ndarray
     """Ram positions [m] of :attr:`stiffness_grid`'s columns."""
     stiffness_supplies: np.ndarray

@@ -60,14 +60,44 @@ def datasheet(
 ) -> Datasheet:
     """The datasheet of ``actuator`` carrying ``payload`` (None: the ram alone).
 
-    ``force_gain`` K_aK_F [A/N], ``stiffness`` K_x [N/m] and ``damping`` K_v [N s/m] are the
-    impedance law's setting the bandwidths are read at (defaults: :func:`default_force_gain`,
-    half the largest stable K_x, zeta = 0.7); ``rate`` [Hz] samples the outer law of the
-    sampled Z-width; ``measure`` runs the non-linear tests (the impedance map and the coast
-    tests) besides the linear model. ``model`` says where the controlled numbers come from:
-    ``"linear"`` (eqs. 4.3-4.5), ``"compiled"`` (the compiled system linearized numerically,
-    :mod:`phact.analysis.testbench.compiled_sheet`) or ``"auto"``, the linear model where it
-    describes the set's parts, else compiled; each quantity's ``method`` says which.
+    Parameters
+    ----------
+    actuator : ActuatorParameters
+        The actuator, SI.
+    payload : Payload, optional
+        The payload on the ram (M_L kg, b_L N s/m); None (default): the ram alone.
+    controller : str, optional
+        The controller the controlled figures are read under (``CONTROLLERS``; default
+        ``"impedance"``, eq. 5.11).
+    force_gain : float, optional
+        K_aK_F, A/N, of the impedance law's setting the bandwidths are read at; default
+        :func:`default_force_gain`.
+    stiffness : float, optional
+        K_x, N/m; default half the largest stable K_x.
+    damping : float, optional
+        K_v, N s/m; default the damping of zeta = 0.7.
+    rate : float, optional
+        The sample rate of the outer law of the sampled Z-width, Hz, > 0 (default 1000).
+    measure : bool, optional
+        Also run the non-linear tests (the impedance map and the coast tests) besides the
+        linear model (default True).
+    model : str, optional
+        Where the controlled numbers come from (``MODELS``): ``"linear"`` (eqs. 4.3-4.5),
+        ``"compiled"`` (the compiled system linearized numerically,
+        :mod:`phact.analysis.testbench.compiled_sheet`) or ``"auto"`` (default), the linear
+        model where it describes the set's parts, else compiled; each quantity's ``method``
+        says which.
+
+    Returns
+    -------
+    Datasheet
+        Its quantities (SI, each with its method) and the curves its figures draw.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown controller or model, a rate that is not > 0 Hz, or ``"linear"`` for a
+        set with parts the linear model does not describe.
     """
     if controller not in CONTROLLERS:
         raise ParameterError("controller", controller, "must be one of " + ", ".join(CONTROLLERS))

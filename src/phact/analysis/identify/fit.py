@@ -95,14 +95,51 @@ class Experiment(Protocol):
 class Identification:
     """The outcome of :func:`identify`, SI throughout.
 
-    ``estimate``, ``standard_error`` and ``start`` per free parameter (``names``, ``units``);
-    ``covariance`` and ``correlation`` among them; per channel (``channels``, ``channel_units``)
-    the ``noise`` measured (the standard deviation of its misfit at the optimum) and its
-    ``rms`` over the scale it was weighed by (1 where the given noise is what is left);
-    ``actuator`` the fitted set, whose sources of the freed parameters say where they come
-    from; ``states`` the records' initial values fitted beside them (``state_estimate``,
-    ``state_error``, ``state_units``); ``warnings`` the parameters the data do not identify,
-    and any other doubt.
+    Attributes
+    ----------
+    actuator : ActuatorParameters
+        The fitted set; the sources of the freed parameters say where they come from.
+    free : tuple of FreeParameter
+        The freed parameters (their NAMEs are ``names``, their SI units ``units``).
+    estimate : numpy.ndarray
+        Each free parameter's estimate, in its SI unit.
+    standard_error : numpy.ndarray
+        Each estimate's standard error, in its SI unit.
+    covariance : numpy.ndarray
+        The estimates' covariance (the parameters' block, the initial states left free).
+    correlation : numpy.ndarray
+        Their correlation, 1 on the diagonal, NaN where undefined.
+    channels : tuple of str
+        The fitted channels, every experiment's in turn.
+    channel_units : tuple of str
+        Their SI units.
+    noise : numpy.ndarray
+        Per channel, the standard deviation of its misfit at the optimum, in its unit.
+    rms : numpy.ndarray
+        Per channel, its rms misfit over the scale it was weighed by (1 where the given noise
+        is what is left).
+    residuals : int
+        How many residuals were fitted.
+    evaluations : int
+        How many misfit evaluations the fit made.
+    passes : int
+        How many passes of the fit (each after rescaling the channels to their noise).
+    converged : bool
+        Whether the last pass's least-squares converged.
+    message : str
+        That pass's message (SciPy's).
+    data : tuple of str
+        The experiments' labels.
+    states : tuple of str
+        The records' initial values fitted beside the parameters.
+    state_units : tuple of str
+        Their SI units.
+    state_estimate : numpy.ndarray
+        Their estimates.
+    state_error : numpy.ndarray
+        Their standard errors.
+    warnings : tuple of str
+        The parameters the data do not identify, and any other doubt.
     """
 
     actuator: ActuatorParameters
@@ -384,11 +421,32 @@ def identify(
 ) -> Identification:
     """Fit the parameters ``names`` of ``actuator`` to ``experiments`` (module docstring).
 
-    ``start`` maps names to starting values (SI) other than the set's; ``max_evaluations``
-    bounds the misfit evaluations of each pass (each Jacobian costs one batch more);
-    ``progress`` is told of each pass. Raises ParameterError for bad names (see
-    :func:`~.free.free_parameters`), no experiment, fewer residuals than free parameters, or
-    a simulation that fails at the starting values.
+    Parameters
+    ----------
+    actuator : ActuatorParameters
+        The set it starts from, SI.
+    experiments : sequence of Experiment
+        The records to fit (:func:`time_series_experiment`, :func:`frequency_experiment`).
+    names : sequence of str
+        The parameters to free (see :func:`~.free.free_parameters`).
+    start : mapping of str to float, optional
+        Starting values (SI) other than the set's, by name.
+    max_evaluations : int, optional
+        Bounds the misfit evaluations of each pass (each Jacobian costs one batch more);
+        default 60.
+    progress : callable, optional
+        Told of each pass, in words.
+
+    Returns
+    -------
+    Identification
+        The estimates, their uncertainties and the fitted set.
+
+    Raises
+    ------
+    ParameterError
+        For bad names, no experiment, fewer residuals than free parameters, or a simulation
+        that fails at the starting values.
     """
     if not experiments:
         raise ParameterError("data", "none", "give at least one record to identify from")

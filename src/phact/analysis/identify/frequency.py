@@ -112,9 +112,29 @@ def frequency_experiment(
     load: Load,
     amplitude: float,
 ) -> FrequencyExperiment:
-    """The sine test of ``data`` on ``load`` at ``amplitude`` A, with ``actuator`` as its
-    start. Raises ParameterError for an immobilized load (a locked ram has no velocity) or
-    an amplitude that is not a current in (0, rated current]."""
+    """The sine test of ``data`` on ``load`` at ``amplitude`` A, with ``actuator`` as its start.
+
+    Parameters
+    ----------
+    data : FrequencyResponseData
+        The measured response, from :func:`read_frequency_response`.
+    actuator : ActuatorParameters
+        The set the fit starts from, SI.
+    load : Load
+        What the ram carried; not an immobilized ram (a locked ram has no velocity).
+    amplitude : float
+        The servo current's amplitude the response was measured at, A, in (0, rated current].
+
+    Returns
+    -------
+    FrequencyExperiment
+        The experiment, to give :func:`identify`.
+
+    Raises
+    ------
+    ParameterError
+        For an immobilized load or an amplitude out of range.
+    """
     if load.locked:
         raise ParameterError(
             "--load", type(load).__name__,

@@ -71,7 +71,26 @@ def identified_set_toml(result: Identification, start_name: str,
 
 def write_identified_set(path: str | Path, result: Identification, start_name: str,
                          payload: Payload | None = None) -> Path:
-    """Write the fitted set to ``path`` (TOML), whole or not at all (an interrupted write
-    leaves no half file); returns the path."""
+    """Write the fitted set to ``path`` (TOML), whole or not at all.
+
+    An interrupted write leaves no half file. The set is named ``<start_name>_identified``
+    (loadable by ``load_parameter_set``), so that it does not pass for the set it started from.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file to write.
+    result : Identification
+        The fit, from :func:`identify`.
+    start_name : str
+        The name of the set it started from.
+    payload : Payload, optional
+        A ``[payload]`` table to write with it.
+
+    Returns
+    -------
+    Path
+        The path written.
+    """
     return write_text_atomic(path, identified_set_toml(result, start_name, payload))
 

@@ -232,11 +232,26 @@ def _check_time(time: np.ndarray, numbers: list[int], label: str, cell: str) -> 
 def read_time_series(path: str | Path) -> MeasuredRecord:
     """Read a measured time series (format in the module docstring) into SI.
 
-    Rows are numbered as lines of the file, the header being row 1. Raises ParameterError
-    naming the file, column or row for a missing or non-text file, no time column, a column
-    without a unit or with one that does not parse or is of the wrong kind, a repeated column,
-    fewer than :data:`MIN_SAMPLES` rows, a cell that is not a finite number, or a time that
-    does not increase.
+    Rows are numbered as lines of the file, the header being row 1.
+
+    Parameters
+    ----------
+    path : str or Path
+        The CSV file.
+
+    Returns
+    -------
+    MeasuredRecord
+        The time [s] and each known column in SI (``command`` in the unit written), the
+        unit each was written in, the file's name and the columns not used.
+
+    Raises
+    ------
+    ParameterError
+        Naming the file, column or row, for a missing or non-text file, no time column, a
+        column without a unit or with one that does not parse or is of the wrong kind, a
+        repeated column, fewer than :data:`MIN_SAMPLES` rows, a cell that is not a finite
+        number, or a time that does not increase.
     """
     path = Path(path)
     label = path.name

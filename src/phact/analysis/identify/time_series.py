@@ -59,10 +59,19 @@ class StateParameter:
 
 @dataclass(frozen=True)
 class RecordSetup:
-    """How a record was taken: the ``load``; the ``controller`` whose command signal the
-    record's ``command`` column replaces (None: an open loop driven by the ``current``
-    column); the ``initial`` state (None: read off the record's first samples, the ram at
-    rest)."""
+    """How a record was taken: its load, controller and initial state.
+
+    Attributes
+    ----------
+    load : Load
+        What the ram carried.
+    controller : Controller or None
+        The controller whose command signal the record's ``command`` column replaces; None
+        (default): an open loop driven by the ``current`` column.
+    initial : InitialState or None
+        The initial state; None (default): read off the record's first samples, the ram at
+        rest.
+    """
 
     load: Load
     controller: Controller | None = None
@@ -271,14 +280,33 @@ def time_series_experiment(
 ) -> TimeSeriesExperiment:
     """The experiment of ``record`` taken on ``setup``, with ``actuator`` as its start.
 
-    ``channels`` are the measured channels to fit, those of them the record holds (default:
-    every one it holds, but an immobilized ram's position and velocity); ``noise`` maps
-    channels (``force`` for ``sensor_force`` too) to their noise standard deviation, SI,
-    those not fitted here ignored (default: each channel's scale is its standard deviation,
-    and the fit measures its noise). Raises ParameterError for a record without the drive
-    its controller needs, a constant drive (no excitation), no channel to fit, an unknown
-    channel, a constant channel (or one whose spread over- or underflows a float), or noise
-    <= 0.
+    Parameters
+    ----------
+    record : MeasuredRecord
+        The measured time series, from :func:`read_time_series`.
+    actuator : ActuatorParameters
+        The set the fit starts from, SI.
+    setup : RecordSetup
+        How the record was taken.
+    channels : sequence of str, optional
+        The measured channels to fit, those of them the record holds; default every one it
+        holds, but an immobilized ram's position and velocity.
+    noise : mapping of str to float, optional
+        Channels (``force`` for ``sensor_force`` too) to their noise standard deviation, in
+        the channel's SI unit, those not fitted here ignored; default: each channel's scale is
+        its standard deviation, and the fit measures its noise.
+
+    Returns
+    -------
+    TimeSeriesExperiment
+        The experiment, to give :func:`identify`.
+
+    Raises
+    ------
+    ParameterError
+        For a record without the drive its controller needs, a constant drive (no
+        excitation), no channel to fit, an unknown channel, a constant channel (or one whose
+        spread over- or underflows a float), or noise <= 0.
     """
     noise = {ALIASES.get(name, name): value for name, value in (noise or {}).items()}
     if channels is not None:

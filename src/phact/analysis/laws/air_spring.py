@@ -193,10 +193,27 @@ def natural_stiffness(
     chamber_pressure: float | None = None,
     exponent: float | None = None,
 ) -> float:
-    """The open-loop actuator's air stiffness (eq. 5.3), N/m, by default as the rig stands:
-    ram centred, chambers at the null pressure (80 % of supply), isentropic (n = k).
+    """The open-loop actuator's air stiffness (eq. 5.3), N/m, by default as the rig stands.
 
-    For thesis1983: 1.4 x 14400 lbf/ft^2 x (7.5e-3 ft^2)^2 x 2/3.5e-3 ft^3 = 648 lbf/ft.
+    The rig stands with the ram centred, the chambers at the null pressure (80 % of supply),
+    isentropic (n = k). For thesis1983: 1.4 x 14400 lbf/ft^2 x (7.5e-3 ft^2)^2 x 2/3.5e-3 ft^3
+    = 648 lbf/ft.
+
+    Parameters
+    ----------
+    actuator : ActuatorParameters
+        The actuator, SI.
+    position : float, optional
+        The ram's position x, m (default 0: centred).
+    chamber_pressure : float, optional
+        Both chambers' pressure, Pa absolute; None (default): the null pressure.
+    exponent : float, optional
+        The polytropic exponent n; None (default): the gas's k (isentropic).
+
+    Returns
+    -------
+    float
+        The stiffness, N/m.
     """
     pressure, n = sealed_state(actuator, position, chamber_pressure, exponent)
     return linear_stiffness(actuator, position, pressure, n)

@@ -143,11 +143,26 @@ def _check_unique(sorted_frequency: np.ndarray) -> None:
 def read_frequency_response(path: str | Path, label: str | None = None) -> FrequencyResponseData:
     """Read a frequency-response CSV (format in the module docstring) into SI data.
 
-    Rows are numbered as lines of the file, the header being row 1. ``label`` defaults to the
-    file's stem. Raises :class:`ParameterError` naming the file, column or row for a missing
-    or non-text file, a missing header, unknown, repeated or missing columns, a unit of the
-    wrong dimension, a cell that is not a finite number, a frequency <= 0 or repeated, or a
-    linear magnitude <= 0.
+    Rows are numbered as lines of the file, the header being row 1.
+
+    Parameters
+    ----------
+    path : str or Path
+        The CSV file.
+    label : str, optional
+        The data's label; default the file's stem.
+
+    Returns
+    -------
+    FrequencyResponseData
+        ``frequency`` [Hz] and the complex ``response`` v/I [(m/s)/A], sorted by frequency.
+
+    Raises
+    ------
+    ParameterError
+        Naming the file, column or row, for a missing or non-text file, a missing header,
+        unknown, repeated or missing columns, a unit of the wrong dimension, a cell that is not
+        a finite number, a frequency <= 0 or repeated, or a linear magnitude <= 0.
     """
     path = Path(path)
     header, rows = _read_rows(path)

@@ -227,19 +227,42 @@ def fit_velocity_response(
 ) -> FrequencyResponseFit:
     """Fit eq. 4.7 (or eq. 4.6 when ``spool_time_constant`` is given) to ``data``.
 
-    Known, SI: ``piston_area`` A_p [m^2], ``total_mass`` M_T [kg], ``air_compliance`` C_air
-    [m^5/N], ``spool_time_constant`` T [s] (None: no spool dynamics, second order). Free:
-    G_o [m^5/(s A)] and B_o [N s/m], plus C_1 [m^5/(N s)] with ``fit_leakage`` (else C_1 = 0
-    as in Table 4-I). ``weights`` (one >= 0 per frequency, default 1) multiply the relative
-    residuals (H_model - H_data)/|H_data|.
+    Free: G_o [m^5/(s A)] and B_o [N s/m], plus C_1 [m^5/(N s)] with ``fit_leakage`` (else
+    C_1 = 0 as in Table 4-I). A Sanathanan-Koerner iteration of the rational model gives the
+    start; bounded non-linear least squares (G_o > 0, B_o >= 0, C_1 >= 0) refines it. Standard
+    errors come from s^2 (J^T J)^-1 with s^2 = SSR/(2N - p); at an active bound they are only
+    indicative.
 
-    A Sanathanan-Koerner iteration of the rational model gives the start; bounded non-linear
-    least squares (G_o > 0, B_o >= 0, C_1 >= 0) refines it. Standard errors come from
-    s^2 (J^T J)^-1 with s^2 = SSR/(2N - p); at an active bound they are only indicative.
+    Parameters
+    ----------
+    data : FrequencyResponseData
+        The measured response, from :func:`read_frequency_response`.
+    piston_area : float
+        A_p, m^2 (known).
+    total_mass : float
+        M_T, kg (known).
+    air_compliance : float
+        C_air, m^5/N (known).
+    spool_time_constant : float, optional
+        T, s; None (default): no spool dynamics, second order.
+    fit_leakage : bool, optional
+        Fit C_1 too (default False: C_1 = 0).
+    weights : numpy.ndarray, optional
+        One >= 0 per frequency (default 1), multiplying the relative residuals
+        (H_model - H_data)/|H_data|.
 
-    Raises :class:`ParameterError` for a bad known value or weight, too few weighted points,
-    a response of the wrong sign, parameters the data cannot tell apart, or a model that fits
-    no better than zero (rms relative error >= 1).
+    Returns
+    -------
+    FrequencyResponseFit
+        The fitted G_o, B_o, C_1 with their standard errors and covariance, the known values,
+        the model's order and the rms relative error.
+
+    Raises
+    ------
+    ParameterError
+        For data that is no FrequencyResponseData, a bad known value or weight, too few
+        weighted points, a response of the wrong sign, parameters the data cannot tell apart,
+        or a model that fits no better than zero (rms relative error >= 1).
     """
     if not isinstance(data, FrequencyResponseData):
         raise ParameterError(

@@ -91,9 +91,26 @@ def impedance_closed_loop(
 ) -> control.StateSpace:
     """The linear model under the impedance law, eq. 5.11 (v_set = 0), as a StateSpace.
 
-    Inputs ``position_command`` x_set [m] and ``external_force`` F_ext [N]; outputs
-    ``position`` [m], ``velocity`` [m/s], ``sensor_force`` F_td [N] and ``current`` [A].
     Without ``spool_dynamics`` this is the third-order model of eq. 5.12.
+
+    Parameters
+    ----------
+    lp : LinearParameters
+        The linear model's coefficients, SI.
+    stiffness : float
+        K_x, the stiffness the law commands, N/m.
+    damping : float
+        K_v, the damping it commands, N s/m.
+    force_gain : float
+        K_aK_F, the inner force loop's gain, A/N.
+    spool_dynamics : bool, optional
+        Keep the spool's lag (eq. 4.5); default False.
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs ``position_command`` x_set [m] and ``external_force`` F_ext [N]; outputs
+        ``position`` [m], ``velocity`` [m/s], ``sensor_force`` F_td [N] and ``current`` [A].
     """
     gains = impedance_gains(stiffness, damping, force_gain)
     system = closed_loop(lp, *gains, spool_dynamics=spool_dynamics)
@@ -123,8 +140,18 @@ def static_stiffness(
 
 
 def port_static_stiffness(system: control.StateSpace) -> float:
-    """F_ext/x at s = 0 of any closed loop with inputs ``external_force`` and output
-    ``position`` [N/m]; ``math.inf`` when a steady force moves the ram not at all."""
+    """F_ext/x at s = 0 of any closed loop with inputs ``external_force`` and output ``position``.
+
+    Parameters
+    ----------
+    system : control.StateSpace
+        A closed loop with an ``external_force`` input [N] and a ``position`` output [m].
+
+    Returns
+    -------
+    float
+        The static stiffness, N/m; ``math.inf`` when a steady force moves the ram not at all.
+    """
     compliance = float(np.real(system[["position"], ["external_force"]].dcgain()))
     if compliance == 0.0:
         return math.inf
@@ -227,9 +254,26 @@ def force_gain_locus(
 def critical_force_gain(
     lp: LinearParameters, stiffness: float, damping: float = 0.0, spool_dynamics: bool = False
 ) -> StabilityLimit:
-    """The force gain K_aK_F [A/N] at which the impedance loop first goes unstable (exact,
-    :func:`phact.analysis.linear.stability.critical_gain`); ``gain`` is ``math.inf`` if none
-    does."""
+    """The force gain K_aK_F [A/N] at which the impedance loop first goes unstable.
+
+    Exact, by :func:`phact.analysis.linear.stability.critical_gain` on the loop of eq. 5.11.
+
+    Parameters
+    ----------
+    lp : LinearParameters
+        The linear model's coefficients, SI.
+    stiffness : float
+        K_x, N/m.
+    damping : float, optional
+        K_v, N s/m (default 0).
+    spool_dynamics : bool, optional
+        Keep the spool's lag (eq. 4.5); default False (eq. 5.12's third order).
+
+    Returns
+    -------
+    StabilityLimit
+        Its ``gain`` in A/N, ``math.inf`` if no gain destabilizes the loop.
+    """
     return critical_gain(impedance_loop_transfer_function(lp, stiffness, damping,
                                                           spool_dynamics))
 

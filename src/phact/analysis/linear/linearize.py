@@ -47,6 +47,21 @@ class OperatingPoint:
     Build it with :meth:`at_rest` (stationary: v = 0, spool at null, equal pressures) or
     :meth:`steady_velocity` (a static point: constant velocity with the flows that sustain
     it); ``linearize`` checks that it is an equilibrium.
+
+    Attributes
+    ----------
+    pressure_left : float
+        P_L, the left chamber's pressure, Pa absolute.
+    pressure_right : float
+        P_R, the right chamber's pressure, Pa absolute.
+    velocity : float
+        The ram's velocity v, m/s (default 0).
+    spool_position : float
+        The spool's position z, m (default 0: at null).
+    position : float
+        The ram's position x, m (default 0: centred).
+    external_force : float
+        The steady external force F_ext on the ram along +x, N (default 0).
     """
 
     pressure_left: float
@@ -320,12 +335,32 @@ def linearize(
 ) -> LinearParameters:
     """The linear model (eqs. 4.3-4.5) of ``actuator`` with ``payload`` at ``point``.
 
-    ``point`` defaults to :meth:`OperatingPoint.at_rest` (80 % of supply in both chambers).
-    It must be an equilibrium of the non-linear model without Coulomb friction, else
-    ParameterError. At rest the damper contributes nothing (its derivative is zero there);
-    ``damping_velocity`` [m/s] linearizes it instead about that steady velocity (eq. 5.7),
-    the thesis's velocity-based damping, and is refused at a moving point (which already
-    carries its velocity). The result's ``operating_point`` says what was used.
+    At rest the damper contributes nothing (its derivative is zero there); ``damping_velocity``
+    linearizes it instead about a steady velocity (eq. 5.7), the thesis's velocity-based
+    damping.
+
+    Parameters
+    ----------
+    actuator : ActuatorParameters
+        The actuator, SI.
+    payload : Payload, optional
+        The payload moving with the ram (M_L kg, b_L N s/m); None: the ram alone.
+    point : OperatingPoint, optional
+        Where to linearize; default :meth:`OperatingPoint.at_rest` (80 % of supply in both
+        chambers). It must be an equilibrium of the non-linear model without Coulomb friction.
+    damping_velocity : float, optional
+        The steady velocity, m/s, the damper is linearized about; refused at a moving point
+        (which already carries its velocity).
+
+    Returns
+    -------
+    LinearParameters
+        The coefficients of eqs. 4.3-4.5, SI; its ``operating_point`` says what was used.
+
+    Raises
+    ------
+    ParameterError
+        For a point that is not an equilibrium, or a ``damping_velocity`` at a moving point.
     """
     _require_thesis_parts(actuator)
     point = OperatingPoint.at_rest(actuator) if point is None else point

@@ -165,9 +165,23 @@ def actuator_port(
 ) -> PortModel:
     """The actuator of eqs. 4.3-4.5 under the inner force loop I = K_aK_F (F_d - F_td), eq. 5.11.
 
-    ``force_gain`` K_aK_F [A/N]. The port force is F_ext, the environment's push on the ram
-    along +x (eq. 4.3), so F_ext v is the power it puts in; with the loop ideal the ram
-    pushes back with F_td = F_d and G = -1.
+    The port force is F_ext, the environment's push on the ram along +x (eq. 4.3), so F_ext v
+    is the power it puts in; with the loop ideal the ram pushes back with F_td = F_d and G = -1.
+
+    Parameters
+    ----------
+    lp : LinearParameters
+        The linear model's coefficients, SI.
+    force_gain : float
+        K_aK_F, A/N.
+    spool_dynamics : bool, optional
+        Keep the spool's lag (eq. 4.5); default True.
+
+    Returns
+    -------
+    PortModel
+        The port with the outer law off: inputs F_d and F_ext [N], outputs x [m] and
+        v [m/s].
     """
     positive(
         "force_gain", force_gain,
@@ -238,8 +252,26 @@ def _check_frequencies(port: PortModel, loop_poles: np.ndarray) -> np.ndarray:
 def continuous_margin(port: PortModel, stiffness: float, damping: float) -> float:
     """min over w of Re Z(jw) [N s/m] (continuous law); -inf if the free loop is unstable.
 
+    The continuous outer law is F_d = -(K x + B v).
+
     Checked on a log grid (0.01 to 1e5 rad/s) and about the frequency of every pole of the
-    loop and of the port, so that a narrow resonance cannot slip between grid points."""
+    loop and of the port, so that a narrow resonance cannot slip between grid points.
+
+    Parameters
+    ----------
+    port : PortModel
+        The port, from :func:`actuator_port`.
+    stiffness : float
+        K, the outer law's stiffness, N/m.
+    damping : float
+        B, its damping, N s/m.
+
+    Returns
+    -------
+    float
+        The least real part of the port's impedance, N s/m (>= 0: passive); ``-math.inf`` if
+        the free loop is unstable.
+    """
     poles = port.loop_poles(stiffness, damping)
     if np.max(poles.real) >= 0.0:
         return -math.inf
@@ -410,8 +442,35 @@ def z_width(
     delay: int = 1,
     aliases: int = ALIASES,
 ) -> ZWidth:
-    """The passive region over the grid ``stiffness`` x ``damping`` (SI); continuous when
-    ``period`` is None, else sampled every ``period`` s with ``delay`` samples of delay."""
+    """The passive region (Z-width) over the grid ``stiffness`` x ``damping``.
+
+    Parameters
+    ----------
+    port : PortModel
+        The port, from :func:`actuator_port`.
+    stiffness : numpy.ndarray
+        The outer law's stiffnesses K, N/m, finite and >= 0.
+    damping : numpy.ndarray
+        Its dampings B, N s/m, finite and >= 0.
+    period : float, optional
+        The sample period T of the outer law, s; None (default): the continuous law.
+    delay : int, optional
+        The law's computation delay d, in samples (default 1).
+    aliases : int, optional
+        How many aliases on each side the sampled condition sums (default ``ALIASES``).
+
+    Returns
+    -------
+    ZWidth
+        ``passive[i, j]`` for ``stiffness[i]`` and ``damping[j]``, with the grid and the
+        sampling.
+
+    Raises
+    ------
+    ParameterError
+        For a grid that is empty or has a negative or non-finite value, or a period that is
+        not > 0 s or samples far faster than the port's fastest pole.
+    """
     stiffness, damping = np.asarray(stiffness, float), np.asarray(damping, float)
     for name, grid in (("stiffness", stiffness), ("damping", damping)):
         if grid.ndim != 1 or grid.size == 0 or not np.all(np.isfinite(grid)) or np.any(grid < 0):

@@ -152,6 +152,18 @@ def critical_gain(loop: control.TransferFunction) -> StabilityLimit:
     and are found by testing one gain inside each. Poles at the origin that no gain moves
     (shared s factors, as in the force loop of Fig. 4-11) are left out and counted by
     :func:`marginal_poles`.
+
+    Parameters
+    ----------
+    loop : control.TransferFunction
+        The loop gain L(s) (SISO), such as :func:`phact.loop_transfer_function` gives.
+
+    Returns
+    -------
+    StabilityLimit
+        ``stable_from`` and ``gain``, where the first stable range of K begins and ends (in
+        the inverse unit of L: A/m for a position loop; ``math.inf`` where none begins or
+        none ends), and ``frequency``, the crossing's |Im s| in rad/s.
     """
     num, den, label = _siso(loop)
     num, den, _ = _strip_common_origin(num, den)

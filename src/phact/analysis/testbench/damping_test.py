@@ -335,17 +335,42 @@ def measure_damping(
 ) -> DampingMeasurement:
     """Measure the damper's damping on the non-linear model, the thesis's way (Sec. 5.2.2).
 
-    Open loop, no payload, the servovalve driven with ``current_amplitude`` A (at most the
-    rated current) at ``frequency`` Hz, so that the pneumatic cylinder acts as a force
-    generator on the damper at ``opening`` a_d (in (0, 1]; None keeps the actuator's own
-    configuration, the damper removed included). After ``settle_cycles`` periods the
+    Open loop, no payload, the servovalve driven with a sine current, so that the pneumatic
+    cylinder acts as a force generator on the damper. After ``settle_cycles`` periods the
     fundamentals of force and velocity over ``measure_cycles`` periods give the damping (see
-    ``DampingMeasurement`` for which forces). ``solver`` defaults to RK4 with a step from the
-    damper's and air spring's rates and ``SAMPLES_PER_PERIOD`` samples per period.
+    ``DampingMeasurement`` for which forces).
 
-    Raises ParameterError for an opening outside (0, 1], a current <= 0 or above the rated
-    current, a frequency <= 0, fewer than one cycle, a ram that reaches an end stop (lower the
-    current or raise the frequency) or one that friction holds (raise the current).
+    Parameters
+    ----------
+    actuator : ActuatorParameters
+        The actuator, SI.
+    current_amplitude : float
+        The current's amplitude, A, > 0 and at most the rated current.
+    frequency : float
+        Its frequency, Hz, > 0.
+    opening : float, optional
+        The damper's opening a_d, in (0, 1]; None (default) keeps the actuator's own
+        configuration, the damper removed included.
+    settle_cycles : int, optional
+        Periods discarded, >= 1 (default ``DEFAULT_SETTLE_CYCLES``).
+    measure_cycles : int, optional
+        Periods measured, >= 1 (default ``DEFAULT_MEASURE_CYCLES``).
+    solver : Solver, optional
+        Default RK4 with a step from the damper's and air spring's rates.
+    recording : Recording, optional
+        Default ``SAMPLES_PER_PERIOD`` samples per period.
+
+    Returns
+    -------
+    DampingMeasurement
+        The dampings read off the run, N s/m.
+
+    Raises
+    ------
+    ParameterError
+        For an opening outside (0, 1], a current <= 0 or above the rated current, a frequency
+        <= 0, fewer than one cycle, a ram that reaches an end stop (lower the current or raise
+        the frequency) or one that friction holds (raise the current).
     """
     configured = _configured(actuator, opening)
     return measure_dampings(

@@ -460,22 +460,56 @@ def simulate_frequency_response(
 ) -> SimulatedFrequencyResponse:
     """The velocity frequency response of the non-linear model to a sine servo current.
 
-    At each of ``frequencies`` (Hz) the servovalve is driven open loop with
-    ``offset + amplitude cos(2 pi f t)`` A; all frequencies run in parallel in one batch.
-    The cosine makes the current's integral zero-mean, so a ram whose velocity follows the
-    current oscillates about its starting position instead of walking off towards a stop.
-    Each run discards at least ``settle_cycles`` periods and ``min_settle`` seconds (default
-    :func:`minimum_settle_time`), then takes the fundamentals V_1 and I_1 of velocity and
-    current over its last ``measure_cycles`` periods: response = V_1/I_1, (m/s)/A.
+    At each frequency the servovalve is driven open loop with ``offset + amplitude
+    cos(2 pi f t)`` A; all frequencies run in parallel in one batch. The cosine makes the
+    current's integral zero-mean, so a ram whose velocity follows the current oscillates about
+    its starting position instead of walking off towards a stop. Each run discards its settling
+    periods, then takes the fundamentals V_1 and I_1 of velocity and current over its last
+    ``measure_cycles`` periods: response = V_1/I_1, (m/s)/A.
 
-    ``initial`` defaults to the ram centred at rest with both chambers at
-    :func:`balance_pressure`, where a zero-mean sine leaves them, so that no slow drift of
-    the mean pressure has to be waited out. ``solver`` defaults to RK4 at phact's default
-    step, ``recording`` to ``SAMPLES_PER_PERIOD`` samples per period of the highest frequency.
+    Parameters
+    ----------
+    actuator : ActuatorParameters
+        The actuator, SI.
+    load : Load
+        What the ram carries (a :class:`~phact.loads.RigidPayload`); not an immobilized ram.
+    frequencies : sequence of float
+        The frequencies f, Hz, finite and > 0.
+    amplitude : float
+        The current's amplitude, A, > 0 and at most the rated current.
+    offset : float, optional
+        The current's offset, A (default 0); |offset| + amplitude at most the rated current
+        (the spool would saturate).
+    settle_cycles : int, optional
+        Periods discarded at least, >= 1 (default ``DEFAULT_SETTLE_CYCLES``).
+    measure_cycles : int, optional
+        Periods measured, >= 1 (default ``DEFAULT_MEASURE_CYCLES``).
+    initial : InitialState, optional
+        The start; default the ram centred at rest with both chambers at
+        :func:`balance_pressure`, where a zero-mean sine leaves them, so that no slow drift of
+        the mean pressure has to be waited out.
+    solver : Solver, optional
+        Default RK4 at phact's default step.
+    min_settle : float, optional
+        Seconds discarded at least; default :func:`minimum_settle_time`.
+    label : str, optional
+        The response's label.
+    recording : Recording, optional
+        Default ``SAMPLES_PER_PERIOD`` samples per period of the highest frequency.
 
-    Raises ParameterError for empty, non-finite or non-positive frequencies, an amplitude
-    <= 0 or above the rated current, |offset| + amplitude above it (the spool would
-    saturate), fewer than 1 settle or measure cycle, and an immobilized load.
+    Returns
+    -------
+    SimulatedFrequencyResponse
+        One point per frequency, in the order asked for: the response [(m/s)/A], |V_1|, and
+        how each point was obtained (stuck fraction, distortion, end-stop contact, mean
+        pressure).
+
+    Raises
+    ------
+    ParameterError
+        For empty, non-finite or non-positive frequencies, an amplitude <= 0 or above the
+        rated current, |offset| + amplitude above it, fewer than 1 settle or measure cycle, and
+        an immobilized load.
     """
     values = _checked_frequencies(frequencies)
     _check_current(actuator, amplitude, offset)

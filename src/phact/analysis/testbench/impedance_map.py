@@ -240,11 +240,42 @@ def impedance_map(
 ) -> ImpedanceMap:
     """Measure the impedance controller (eq. 5.11) over the grid of its settings.
 
-    Every combination of ``stiffnesses`` K_x (N/m), ``dampings`` K_v (N s/m), ``force_gains``
-    K_aK_F (A/N) and ``supply_pressures`` P_s (Pa, absolute; P_av and rho_av scale with it,
-    ``ActuatorParameters.with_supply_pressure``) is tested as in ``measure_impedance`` with
-    the payload ``payload_mass`` kg at ``position`` m, pushed by ``disturbance_for`` K_x; the
-    tests' chunks go to ``executor`` (``measure_impedances``).
+    Every combination of the grids is tested as in ``measure_impedance``, the payload pushed
+    by ``disturbance_for`` K_x; the tests' chunks go to ``executor`` (``measure_impedances``).
+
+    Parameters
+    ----------
+    actuator : ActuatorParameters
+        The actuator, SI.
+    stiffnesses : sequence of float
+        K_x, N/m, > 0.
+    dampings : sequence of float
+        K_v, N s/m, >= 0.
+    force_gains : sequence of float
+        K_aK_F, A/N, > 0.
+    supply_pressures : sequence of float
+        P_s, Pa absolute (P_av and rho_av scale with it,
+        ``ActuatorParameters.with_supply_pressure``).
+    payload_mass : float
+        The payload, kg, >= 0.
+    position : float, optional
+        The set-point, m (default 0).
+    duration : float, optional
+        Each run's length, s (default ``DEFAULT_DURATION``).
+    progress : callable, optional
+        Called with (done, total) as the tests' chunks complete.
+    executor : Executor, optional
+        Where the chunks run (default: this process, over the free cores).
+
+    Returns
+    -------
+    ImpedanceMap
+        One row per test, SI (the keys of ``COLUMNS``).
+
+    Raises
+    ------
+    ParameterError
+        For an empty grid, a value out of its range, or more tests than memory allows.
     """
     tests = impedance_tests(
         actuator, stiffnesses=stiffnesses, dampings=dampings, force_gains=force_gains,

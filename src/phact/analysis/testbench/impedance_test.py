@@ -425,9 +425,9 @@ def measure_impedance(
 ) -> ImpedanceMeasurement:
     """Push the payload with a step force and measure the impedance the ram shows it.
 
-    ``actuator`` carries ``payload_mass`` kg rigidly, at rest at ``position`` m (the
-    controller's set-point) with both chambers at 80 % of supply; ``disturbance_force`` N
-    steps on at t = 0 and the non-linear model runs ``duration`` s. Stability, precisely:
+    The actuator carries the payload rigidly, at rest at ``position`` (the controller's
+    set-point) with both chambers at 80 % of supply; the force steps on at t = 0 and the
+    non-linear model runs ``duration`` s. Stability, precisely:
 
     - "stable" means the run stays in range, the ram never touches an end stop, and the
       oscillation is not sustained: over the last 30 % of the window its amplitude about a
@@ -446,6 +446,35 @@ def measure_impedance(
     The fitted K and B are those of M x'' + B x' + K x = F (M = actuator plus payload) that
     best match the whole transient; for the open-loop actuator (``OpenLoop``) a creep term
     takes up the leakage, and K is the dynamic air stiffness.
+
+    Parameters
+    ----------
+    actuator : ActuatorParameters
+        The actuator, SI.
+    controller : Controller
+        The control law under test.
+    payload_mass : float
+        The payload, kg, >= 0.
+    disturbance_force : float
+        The step force, N, finite and non-zero.
+    position : float, optional
+        The set-point and start, m, inside the stroke (default 0).
+    duration : float, optional
+        The run's length, s (default ``DEFAULT_DURATION``).
+    keep_run : bool, optional
+        Keep the run (its SimulationResult) in the measurement (default True).
+
+    Returns
+    -------
+    ImpedanceMeasurement
+        The verdict, the static and dynamic stiffness [N/m], the damping [N s/m] and the
+        fit's error, SI (NaN where a quantity does not apply).
+
+    Raises
+    ------
+    ParameterError
+        For a negative payload mass, a zero or non-finite force, a position outside the
+        stroke.
     """
     test = ImpedanceTest(actuator, controller, payload_mass, disturbance_force, position)
     (measurement,) = measure_impedances([test], duration=duration, keep_runs=keep_run)

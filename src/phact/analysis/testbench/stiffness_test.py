@@ -339,20 +339,54 @@ def measure_stiffness(
 ) -> StiffnessMeasurement:
     """The air stiffness of the non-linear model measured the thesis's way (Section 5.2.1).
 
-    The ram rests at ``position`` m (default centred) with the spool at null (zero current)
-    and both chambers at ``chamber_pressure`` Pa absolute (default 80 % of supply); a
-    sinusoidal force of ``force_amplitude`` N at ``frequency`` Hz shakes it (with
-    ``payload_mass`` kg on it). After ``settle_cycles`` periods the first harmonics F_1 and
-    X_1 of force and displacement over ``measure_cycles`` periods give
-    K = Re(F_1/X_1) + M omega^2 (the inertia of the moving mass M added back).
+    The ram rests with the spool at null (zero current); a sinusoidal force shakes it. After
+    ``settle_cycles`` periods the first harmonics F_1 and X_1 of force and displacement over
+    ``measure_cycles`` periods give K = Re(F_1/X_1) + M omega^2 (the inertia of the moving mass
+    M added back). Coulomb friction makes the ram stick at each reversal: with the set's
+    friction choose ``force_amplitude`` well above ``actuator.stiction`` (or use
+    ``actuator.without_friction()``).
 
-    By default the model's chamber compliance is taken about P_i (:func:`at_chamber_pressure`),
-    so that the small-signal stiffness is eq. 5.3's at P_i; with ``own_average_pressure`` the
-    set's P_av is kept, and the model's stiffness is k P_av A_p^2 (1/V_L + 1/V_R) whatever
-    P_i. Coulomb friction makes the ram stick at each reversal: with the set's friction
-    choose ``force_amplitude`` well above ``actuator.stiction`` (or use
-    ``actuator.without_friction()``). Raises ParameterError for a position at or beyond a stop,
-    a chamber pressure outside (atmospheric, supply), a frequency or force <= 0.
+    Parameters
+    ----------
+    actuator : ActuatorParameters
+        The actuator, SI.
+    position : float, optional
+        Where the ram rests, m (default 0: centred).
+    chamber_pressure : float, optional
+        Both chambers' pressure P_i, Pa absolute, inside (atmospheric, supply); default 80 %
+        of supply.
+    force_amplitude : float, optional
+        The shaking force's amplitude, N, > 0; None (default): the force that moves the
+        ram ``DEFAULT_CLEARANCE_FRACTION`` of its clearance to the nearer stop, by the
+        linear model.
+    frequency : float, optional
+        The shaking frequency, Hz, > 0 (default ``DEFAULT_FREQUENCY``).
+    payload_mass : float, optional
+        A payload on the ram, kg, >= 0 (default 0).
+    own_average_pressure : bool, optional
+        False (default): the model's chamber compliance is taken about P_i
+        (:func:`at_chamber_pressure`), so that the small-signal stiffness is eq. 5.3's at P_i.
+        True: the set's P_av is kept, and the model's stiffness is k P_av A_p^2 (1/V_L + 1/V_R)
+        whatever P_i.
+    settle_cycles : int, optional
+        Periods discarded (default ``DEFAULT_SETTLE_CYCLES``).
+    measure_cycles : int, optional
+        Periods measured (default ``DEFAULT_MEASURE_CYCLES``).
+    solver : Solver, optional
+        Default RK4 at phact's default step.
+    recording : Recording, optional
+        Default ``SAMPLES_PER_PERIOD`` samples per period.
+
+    Returns
+    -------
+    StiffnessMeasurement
+        The stiffness, N/m, and how it was obtained.
+
+    Raises
+    ------
+    ParameterError
+        For a position at or beyond a stop, a chamber pressure outside (atmospheric, supply),
+        a frequency or force <= 0.
     """
     test = StiffnessTest.build(
         actuator, position=position, chamber_pressure=chamber_pressure,
