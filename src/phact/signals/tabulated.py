@@ -60,9 +60,8 @@ def no_jumps(t: float, p, at: int) -> float:
 
 @dataclass(frozen=True)
 class Tabulated(Signal):
-    """Samples ``values`` at ``times`` (s, increasing), joined linearly and held at the ends.
-
-    A recorded drive, built from data (``Tabulated(times, values)`` in Python, or by ``phact
+    """Samples ``values`` at ``times`` (s, increasing), joined linearly and held at the ends:
+    a recorded drive, built from data (``Tabulated(times, values)`` in Python, or by ``phact
     identify`` from a CSV's drive column), not in scenario files, which cannot list samples.
 
     Attributes
