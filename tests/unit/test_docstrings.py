@@ -4,10 +4,10 @@ Every function and class of ``phact.__all__`` (docs/api.md) says, in numpydoc se
 mkdocstrings (``docstring_style: numpy``, mkdocs.yml) renders as tables: a function its
 ``Parameters`` (each of its arguments, by name) and, unless it returns None, ``Returns``; a
 dataclass its ``Attributes`` (each of its own fields, but those with a docstring of their
-own); another class with constructor
-arguments its ``Parameters``; and whatever raises one of phact's errors itself,
-``Raises``. Read from the source (``ast``) and parsed by griffe's numpy parser, the one
-mkdocstrings uses: nothing of phact is imported but ``phact`` itself.
+own, which griffe renders the same way); another class with constructor arguments its
+``Parameters``; and whatever raises one of phact's errors itself, ``Raises``. Read from the
+source (``ast``) and parsed by griffe's numpy parser, the one mkdocstrings uses: nothing of
+phact is imported but ``phact`` itself.
 """
 
 from __future__ import annotations
