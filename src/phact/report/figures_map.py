@@ -30,9 +30,7 @@ from phact.analysis.testbench.verdicts import (
 )
 from phact.experiments.base import Reproduction
 from phact.experiments.chapter5_map import THESIS_RATIO, ReachableImpedance
-from phact.files import atomic_path
-from phact.report.canvas import DPI as _DPI
-from phact.report.canvas import REPORT_DPI, readable
+from phact.report.canvas import REPORT_DPI, readable, write_figure
 from phact.report.canvas import canvas as _canvas
 from phact.report.canvas import figure_title as _title
 from phact.units import convert
@@ -68,6 +66,14 @@ _DAMPING_MARKERS = ("o", "s", "^", "v", "D", "P")
 
 _SYMLOG_THRESHOLD = 10.0
 """K_v (N s/m) below which the damping axis is linear, so that K_v = 0 has a place."""
+
+
+def _log_axes(ax: Axes, xlabel: str, ylabel: str) -> None:
+    """Both of ``ax``'s axes logarithmic, labelled."""
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
 
 
 def _secondary_y(ax: Axes, factor: float, label: str) -> None:
@@ -120,10 +126,7 @@ def _draw_stiffness(ax: Axes, rep: Reproduction, supply: float) -> None:
                label="thesis: 2050 lbf/ft")
     ax.axhline(THESIS_RATIO * data.natural_eq_5_3, color="k", linestyle="--", linewidth=0.7,
                label=f"thesis: more than {THESIS_RATIO:g} × eq. 5.3")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("commanded stiffness K_x (N/m)")
-    ax.set_ylabel("measured static stiffness F/x (N/m)")
+    _log_axes(ax, "commanded stiffness K_x (N/m)", "measured static stiffness F/x (N/m)")
     _secondary_y(ax, _LBF_FT, "(lbf/ft)")
     _secondary_x(ax, _LBF_FT, "K_x (lbf/ft)")
     if scatter is not None:
@@ -263,10 +266,7 @@ def _draw_region(ax: Axes, rows: list[dict[str, Any]], title: str) -> bool:
     else:
         _draw_image(ax, image)
         title = f"{title}\n{len(rows)} tests"
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("K_x (N/m)")
-    ax.set_ylabel("K_aK_F (A/N)")
+    _log_axes(ax, "K_x (N/m)", "K_aK_F (A/N)")
     _secondary_x(ax, _LBF_FT, "K_x (lbf/ft)")
     _secondary_y(ax, _MA_LBF, "(mA/lbf)")
     ax.grid(True, which="both", alpha=0.25)
@@ -324,8 +324,7 @@ def plot_map_grid(grid: ImpedanceMap, path: Path, title: str = "Impedance map") 
                           f"{supply * _PSI:.3g} psia, K_v = {damping * _LBF_S_FT:g} lbf s/ft")
              for i, supply in enumerate(supplies) for j, damping in enumerate(dampings)]
     _region_legend(fig, grid.rows, size[0], cells=any(drawn), markers=not all(drawn))
-    with atomic_path(path) as partial:  # whole figures only, if interrupted
-        fig.savefig(partial, dpi=_DPI, format=Path(path).suffix.lstrip(".") or "png")
+    write_figure(fig, path)
     return Path(path)
 
 
@@ -360,7 +359,5 @@ def plot_impedance_map(rep: Reproduction, path: Path) -> Path:
                                       f"psia, K_v = {dampings[j] * _LBF_S_FT:g} lbf s/ft"))
     _region_legend(panels[1], grid.rows + plane.rows, 4.6 * columns, cells=any(drawn),
                    markers=not all(drawn))
-    with atomic_path(path) as partial:  # whole figures only, if interrupted
-        readable(fig).savefig(partial, dpi=REPORT_DPI,
-                              format=Path(path).suffix.lstrip(".") or "png")
+    write_figure(readable(fig), path, REPORT_DPI)
     return Path(path)
