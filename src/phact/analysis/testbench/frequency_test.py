@@ -192,7 +192,8 @@ def minimum_settle_time(actuator: ActuatorParameters, load: Load) -> float:
     # At rest linearize gives exactly that: B_o = b + b_L, C_1 = R_al, C_air of eq. 4.4. The
     # slow transients are the ram's and the air's, which other valve, orifice or chamber
     # parts barely move: the thesis's parts stand in for them here.
-    # A load that moves (_check_load) has the mass and damping linearize reads of a Payload.
+    # linearize reads a Payload's mass and damping, which a payload load (rigid, shaken,
+    # tethered) has too; a FreeMass has no damping and fails here (not refused: mypy found it).
     velocity_model = open_loop(linearize(actuator.with_thesis_parts(),
                                          load),  # type: ignore[arg-type]
                                spool_dynamics=True,
