@@ -258,7 +258,9 @@ def _register(cls: type[Component]) -> None:
         # Not given: the fields a kernel can read, its numbers (a controller's signal is not).
         cls.PACKED = number_fields(cls)
         _DEFAULT_PACKED.add(cls)
-    designed = cls.from_scenario.__func__ is not Component.from_scenario.__func__
+    # A classmethod read from its class is bound: its own function is __func__.
+    designed = (cls.from_scenario.__func__  # type: ignore[attr-defined]
+                is not Component.from_scenario.__func__)  # type: ignore[attr-defined]
     check_declarations(cls, designed, read_bytecode=origin(cls) != "phact")
     _REGISTRY[slot][cls.KIND] = cls
     _ORIGINS[cls] = plugins.current_origin()
@@ -288,9 +290,22 @@ def slots() -> tuple[Slot, ...]:
 
 
 def kinds(slot: str) -> tuple[str, ...]:
-    """Every registered kind of ``slot``, variants included (their order gives the kind codes):
-    the public kinds sorted, then the variants sorted, so that a variant leaves the codes of
-    the kinds before it as they were."""
+    """Every registered kind of ``slot``, variants included (their order gives the kind codes).
+
+    The public kinds sorted, then the variants sorted, so that a variant leaves the codes of
+    the kinds before it as they were.
+
+    Parameters
+    ----------
+    slot : str
+        The slot: ``"load"``, ``"control"``, ``"signal"``, or a part of the actuator
+        (``"valve"``, ``"line"``, ...).
+
+    Returns
+    -------
+    tuple of str
+        The kinds' names (empty for a slot with none).
+    """
     registered = _REGISTRY.get(slot, {})
     variants = sorted(kind for kind, cls in registered.items() if cls.VARIANT)
     return public_kinds(slot) + tuple(variants)

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -33,15 +35,29 @@ def column_name(name: str, unit: str) -> str:
 
 @dataclass(frozen=True)
 class SimulationResult:
-    """Recorded channels (SI) of one run; ``result["velocity"]`` gives a NumPy array."""
+    """Recorded channels (SI) of one run; ``result["velocity"]`` gives a NumPy array.
+
+    Attributes
+    ----------
+    channels : dict of str to numpy.ndarray
+        Each recorded channel's samples, SI, by name (``time`` in s first).
+    units : dict of str to str
+        Each channel's SI unit.
+    simulation : Simulation or None
+        The simulation that ran it (None: built from rows alone).
+    solver : Solver or None
+        The solver it ran with.
+    """
 
     channels: dict[str, np.ndarray]
     units: dict[str, str]
-    simulation: object = field(default=None, repr=False, compare=False)
+    # The Simulation that ran it (phact.simulation, a layer above this one: named, not imported).
+    simulation: Any = field(default=None, repr=False, compare=False)
     solver: object = field(default=None, repr=False, compare=False)
 
     @classmethod
-    def from_rows(cls, rows, names, units, simulation=None, solver=None) -> SimulationResult:
+    def from_rows(cls, rows: np.ndarray, names: Sequence[str], units: Sequence[str],
+                  simulation: Any = None, solver: object = None) -> SimulationResult:
         """Build from an (n_samples, n_channels) array of recorded outputs."""
         # One copy, channel by channel contiguous: each channel a row of it.
         columns = np.array(np.asarray(rows).T, order="C")

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
@@ -63,16 +63,24 @@ CHUNK = 4096
 """Runs per chunk of a batch: enough to amortise handing a chunk out, few enough that a chunk's
 arrays stay small (a summary batch holds one settling trace per run of the chunk)."""
 
+_Built = TypeVar("_Built")
+"""What a ``Simulation._memo`` entry holds (typing only)."""
+
 
 @dataclass(frozen=True)
 class InitialState:
     """State at t = 0, SI: ram position and velocity, chamber pressures (absolute), spool."""
 
     pressure_left: float
+    """P_L, the left chamber's pressure, Pa absolute."""
     pressure_right: float
+    """P_R, the right chamber's pressure, Pa absolute."""
     position: float = 0.0
+    """The ram's position x, m (0: centred)."""
     velocity: float = 0.0
+    """The ram's velocity v, m/s."""
     spool_position: float = 0.0
+    """The spool's position z, m (0: at null)."""
 
     @classmethod
     def at_pressure(cls, pressure: float, **others: float) -> InitialState:
@@ -97,14 +105,18 @@ class Simulation:
     """One actuator driven by one controller against one load, from an initial state."""
 
     actuator: ActuatorParameters
+    """The actuator and its parts, SI."""
     load: Load
+    """What the ram meets at its force sensor."""
     controller: Controller
+    """The control law, with its command signal."""
     initial: InitialState
+    """The state at t = 0."""
 
     def __post_init__(self) -> None:
         self._check_initial_state()
 
-    def _memo(self, key: str, compute: Callable[[], object]) -> object:
+    def _memo(self, key: str, compute: Callable[[], _Built]) -> _Built:
         """``compute()``, once per registry (kind codes come from it): every field is frozen,
         so what is built from them is built once, and a run repeated costs the run alone."""
         memo = self.__dict__.get("_built")
@@ -414,7 +426,8 @@ def integrate_packed(work: tuple) -> list[RawTrajectory]:
 
 
 def _trajectory_chunks(
-    simulations: Sequence[Simulation], size: int, duration, solver, recording
+    simulations: Sequence[Simulation], size: int, duration: float, solver: Solver,
+    recording: Recording,
 ) -> Iterator[tuple]:
     for start in range(0, len(simulations), size):
         members = simulations[start:start + size]
@@ -519,8 +532,8 @@ def summarize_packed(work: tuple) -> np.ndarray:
     return solver.summarize_batch(system_for(ps), y0s, mode0s, ps, duration, summary)
 
 
-def _summary_chunks(runs, size: int, duration, solver, summary, first: int = 0
-                    ) -> Iterator[tuple]:
+def _summary_chunks(runs: PackedRuns | _LazilyPacked, size: int, duration: float, solver: Solver,
+                    summary: Summary, first: int = 0) -> Iterator[tuple]:
     for start in range(first, len(runs), size):
         yield (*runs.rows(start, start + size), duration, solver, summary,
                registry_signature())
@@ -557,9 +570,10 @@ def summarize_batch(
     if not len(simulations):
         return SummaryTable({name: np.zeros(0) for name in names}, dict(_STATUS_WORDS))
     if not isinstance(simulations, PackedRuns):
-        simulations = _LazilyPacked(simulations)
+        # _LazilyPacked reads as PackedRuns does (smallest_step, chunks), packing as it goes.
+        simulations = _LazilyPacked(simulations)  # type: ignore[assignment]
     solver = (RK4() if solver is None else solver).for_run(
-        simulations.smallest_step(), duration, summary.as_recording()
+        simulations.smallest_step(), duration, summary.as_recording()  # type: ignore[union-attr]
     )
     # A chunk at a time holds one position trace per run, and the table one row per run.
     _check_work(solver, duration, summary.as_recording(), 1, min(chunk, len(simulations)))
@@ -568,7 +582,8 @@ def summarize_batch(
     finished = sum(part.shape[0] for part in parts)
     if finished > len(simulations):
         raise ParameterError("done", finished, f"must hold at most {len(simulations)} rows")
-    work = _summary_chunks(simulations, chunk, duration, solver, summary, finished)
+    work = _summary_chunks(simulations,  # type: ignore[arg-type]  # packed, as above
+                           chunk, duration, solver, summary, finished)
     for part in executor.map(summarize_packed, work):
         if on_chunk is not None:
             on_chunk(finished, part)

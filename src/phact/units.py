@@ -9,6 +9,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
+from typing import TYPE_CHECKING
 
 from phact.errors import ParameterError
 
@@ -22,7 +23,9 @@ def _pint() -> ModuleType:
         import pint
 
         return pint
-    sys.modules["dask"] = None  # importlib.util.find_spec then finds no Dask
+    # importlib.util.find_spec then finds no Dask (None is the import system's "not here",
+    # which typeshed's dict[str, ModuleType] does not spell).
+    sys.modules["dask"] = None  # type: ignore[assignment]
     try:
         import pint
     finally:
@@ -30,7 +33,10 @@ def _pint() -> ModuleType:
     return pint
 
 
-pint = _pint()
+if TYPE_CHECKING:  # pint's own types for the checker; at run time, _pint()'s import
+    import pint
+else:
+    pint = _pint()
 
 __all__ = [
     "ANGLE",
@@ -380,8 +386,24 @@ def si_unit(dimension: str) -> str:
 def convert(value_si: float, si_unit: str, to_unit: str) -> float:
     """Convert ``value_si`` given in ``si_unit`` (e.g. "Pa") to ``to_unit`` (e.g. "lbf/ft**2").
 
-    An empty unit string means dimensionless. Raises :class:`ParameterError` if the units are
-    unknown or of different dimensions.
+    Parameters
+    ----------
+    value_si : float
+        The value, in ``si_unit``.
+    si_unit : str
+        Its unit, as pint reads it; "" for dimensionless.
+    to_unit : str
+        The unit to convert to; "" for dimensionless.
+
+    Returns
+    -------
+    float
+        The value in ``to_unit``.
+
+    Raises
+    ------
+    ParameterError
+        If the units are unknown or of different dimensions.
     """
     try:
         quantity = ureg.Quantity(float(value_si), si_unit or "dimensionless")

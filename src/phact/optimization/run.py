@@ -12,7 +12,7 @@ the front being every design read that no other feasible one beats on both.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -40,10 +40,32 @@ GENERATIONS = 30
 
 @dataclass
 class Optimization:
-    """What an optimization found: the best design's ``values`` (SI by NAME) and ``figures``
-    (SI by figure as asked), whether it keeps every bound, the evaluations read, and with two
-    figures the ``front`` (non-dominated designs, by the first figure) and every feasible
-    design read (``explored``)."""
+    """What an optimization found.
+
+    The best design's ``values`` (SI by NAME) and ``figures`` (SI by figure as asked), whether
+    it keeps every bound (``feasible``), and with two figures the front.
+
+    Attributes
+    ----------
+    source : Source
+        The parameter set or scenario the search started from.
+    problem : Problem
+        What was searched: the freed ranges, the goals and the bounds.
+    best : Evaluation
+        The best design's reading: its values and figures, SI.
+    design : Design
+        The best design, the source's with its values applied.
+    evaluations : int
+        How many designs were read.
+    seed : int
+        The seed of every evolution.
+    message : str
+        How the search ended, in words.
+    front : list of Evaluation or None
+        With two figures, the non-dominated designs, by the first figure; None with one.
+    explored : list of Evaluation
+        With two figures, every feasible design read.
+    """
 
     source: Source
     problem: Problem
@@ -166,7 +188,7 @@ def _checked(figure: str, kinds: dict[str, tuple[str, str]], option: str) -> str
 
 
 def optimize(
-    source: str | Path,
+    source: str | Path | Source,
     free: Sequence[str],
     *,
     target: Sequence[str] = (),
@@ -178,15 +200,50 @@ def optimize(
     generations: int = GENERATIONS,
     executor: object | None = None,
 ) -> Optimization:
-    """Search the freed NAMEs of ``source`` (a parameter set or a scenario file) for the
-    design that meets ``target`` ("FIGURE=VALUE" texts), or minimizes or maximizes one
-    figure, keeping every ``constraint`` ("FIGURE<=VALUE" or ">="); two figures to minimize
-    or maximize give a Pareto front. Texts as ``phact optimize`` takes them, with units;
-    ``free`` as "NAME=LOW..HIGH". ``seed`` seeds every evolution; ``executor`` (e.g.
-    ``phact.cluster_executor("local:2")``) reads the batches on a cluster.
+    """Search the freed NAMEs of ``source`` for the design that meets or optimizes its goals.
+
+    The goals are ``target`` texts to meet, or one figure to minimize or maximize, keeping
+    every ``constraint``; two figures to minimize or maximize give a Pareto front. Texts are as
+    ``phact optimize`` takes them, with units.
 
     >>> found = optimize("thesis1983", ["supply_pressure=30 psi..150 psi"],
     ...                  target=["natural_stiffness_centred=500 lbf/ft"])  # doctest: +SKIP
+
+    Parameters
+    ----------
+    source : str, Path or Source
+        A parameter set (name or file) or a scenario file.
+    free : sequence of str
+        The freed NAMEs and their ranges, "NAME=LOW..HIGH".
+    target : sequence of str, optional
+        "FIGURE=VALUE" texts to meet.
+    minimize : sequence of str, optional
+        Figures to minimize.
+    maximize : sequence of str, optional
+        Figures to maximize.
+    constraint : sequence of str, optional
+        "FIGURE<=VALUE" or "FIGURE>=VALUE" texts to keep.
+    seed : int, optional
+        Seeds every evolution, >= 0 (default 0).
+    population : int, optional
+        The differential evolution's population per freed NAME, >= 4 (default
+        ``POPULATION``).
+    generations : int, optional
+        Its generations, >= 1 (default ``GENERATIONS``).
+    executor : Executor, optional
+        Reads the batches on a cluster (e.g. ``phact.cluster_executor("local:2")``); default
+        this process.
+
+    Returns
+    -------
+    Optimization
+        The best design's values and figures (SI), and with two figures the front.
+
+    Raises
+    ------
+    ParameterError
+        For a text that does not parse, an unknown NAME or figure, or a seed, population or
+        generations out of range.
     """
     source = source if isinstance(source, Source) else read_source(source)
     problem = problem_of(source, free, target, minimize, maximize, constraint)
@@ -217,7 +274,7 @@ def _sense(goal: Goal) -> float:
 
 
 def _front(source: Source, problem: Problem, seed: int, population: int, generations: int,
-           executor) -> Optimization:
+           executor: object | None) -> Optimization:
     """Two figures: each one's optimum, then Chebyshev scalarizations between them."""
     first, second = problem.goals
     names = (resolve(first.figure), resolve(second.figure))
@@ -262,7 +319,9 @@ def _finite(value: float) -> float:
     return value if math.isfinite(value) else UNREACHABLE
 
 
-def _non_dominated(points: list[Evaluation], signed) -> list[Evaluation]:
+def _non_dominated(points: list[Evaluation],
+                   signed: Callable[[dict[str, float]], tuple[float, float]]
+                   ) -> list[Evaluation]:
     """The points no other beats on both signed figures (smaller is better), one of each
     tie: sorted by the first, each kept whose second is below every earlier one's."""
     if not points:

@@ -90,7 +90,7 @@ class Quantity:
         def clean(value: float | None) -> float | None:
             return value if value is not None and math.isfinite(value) else None
 
-        document = {
+        document: dict[str, Any] = {
             "value": clean(self.value), "unit": self.unit, "label": self.label,
             "thesis_value": clean(self.thesis_value), "thesis_unit": self.thesis_unit,
             "group": self.group, "method": self.method,
@@ -122,8 +122,11 @@ class Datasheet:
     """The datasheet of one actuator: its quantities and the curves its figures draw (SI)."""
 
     actuator: str
+    """The parameter set's name."""
     controller: str
+    """The controller the controlled figures are read under (``"impedance"``)."""
     quantities: list[Quantity]
+    """Every line of the sheet, each with its value, SI unit and method."""
     stiffness_positions: np.ndarray
     """Ram positions [m] of :attr:`stiffness_grid`'s columns."""
     stiffness_supplies: np.ndarray

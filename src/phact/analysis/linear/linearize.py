@@ -47,6 +47,21 @@ class OperatingPoint:
     Build it with :meth:`at_rest` (stationary: v = 0, spool at null, equal pressures) or
     :meth:`steady_velocity` (a static point: constant velocity with the flows that sustain
     it); ``linearize`` checks that it is an equilibrium.
+
+    Attributes
+    ----------
+    pressure_left : float
+        P_L, the left chamber's pressure, Pa absolute.
+    pressure_right : float
+        P_R, the right chamber's pressure, Pa absolute.
+    velocity : float
+        The ram's velocity v, m/s (default 0).
+    spool_position : float
+        The spool's position z, m (default 0: at null).
+    position : float
+        The ram's position x, m (default 0: centred).
+    external_force : float
+        The steady external force F_ext on the ram along +x, N (default 0).
     """
 
     pressure_left: float
@@ -136,14 +151,16 @@ def _moving(actuator: ActuatorParameters, payload: Payload | None) -> tuple[floa
     return actuator.actuator_mass + payload.mass, payload.damping
 
 
-def _balancing_load_pressure(actuator, payload, velocity, external_force) -> float:
+def _balancing_load_pressure(actuator: ActuatorParameters, payload: Payload | None,
+                             velocity: float, external_force: float) -> float:
     _, payload_damping = _moving(actuator, payload)
     resisting = (actuator.viscous_damping + payload_damping) * velocity
     damper = float(damper_driving_force(actuator.damper_force_coefficient, velocity))
     return (resisting + damper - external_force) / actuator.piston_area
 
 
-def _orifice(actuator: ActuatorParameters, opening: float, upstream: float, chamber: float):
+def _orifice(actuator: ActuatorParameters, opening: float, upstream: float, chamber: float
+             ) -> float:
     """Flow into a chamber through an opening of ``opening`` m of spool travel (eq. 3.26)."""
     return plain_python(orifice_volume_flow)(
         actuator.discharge_coefficient, actuator.port_width * opening,
@@ -151,7 +168,8 @@ def _orifice(actuator: ActuatorParameters, opening: float, upstream: float, cham
     )
 
 
-def _valve_flows(actuator, spool, p_left, p_right) -> tuple[float, float]:
+def _valve_flows(actuator: ActuatorParameters, spool: float, p_left: float, p_right: float
+                 ) -> tuple[float, float]:
     """(Q_L, Q_R) into the chambers, eqs. 3.26-3.27: the model's own servovalve law."""
     return plain_python(servovalve_flows)(
         spool, p_left, p_right, actuator.supply_pressure, actuator.atmospheric_pressure,
@@ -159,7 +177,8 @@ def _valve_flows(actuator, spool, p_left, p_right) -> tuple[float, float]:
     )
 
 
-def _spool_for_flow(actuator, flow, pressure, side: str) -> float:
+def _spool_for_flow(actuator: ActuatorParameters, flow: float, pressure: float, side: str
+                    ) -> float:
     """The spool position giving ``flow`` into the left chamber (or out of the right one)."""
     if flow == 0.0:
         return 0.0
@@ -171,13 +190,15 @@ def _spool_for_flow(actuator, flow, pressure, side: str) -> float:
     return flow / per_spool
 
 
-def _slopes_in_spool(actuator, p_left, p_right, side: float) -> tuple[float, float]:
+def _slopes_in_spool(actuator: ActuatorParameters, p_left: float, p_right: float, side: float
+                     ) -> tuple[float, float]:
     """(dQ_L/dz, dQ_R/dz) just to one side of the point (side = +1 or -1): Q is linear in z
     on each side of null, so the one-sided slope is the flow at a unit opening."""
     return _valve_flows(actuator, side, p_left, p_right)
 
 
-def _pressure_sensitivity(actuator, spool, upstream, chamber, field: str) -> float:
+def _pressure_sensitivity(actuator: ActuatorParameters, spool: float, upstream: float,
+                          chamber: float, field: str) -> float:
     """C_P of one orifice, -dQ/dP_chamber = C_d w |z| / sqrt(2 rho_av |dP|) (eq. 4.1)."""
     if spool == 0.0:
         return 0.0
@@ -236,7 +257,8 @@ def _check_point(actuator: ActuatorParameters, point: OperatingPoint) -> None:
         finite(f"operating_point.{name}", getattr(point, name), "must be finite")
 
 
-def _equilibrium_residuals(actuator, payload, point: OperatingPoint) -> tuple[float, float, float]:
+def _equilibrium_residuals(actuator: ActuatorParameters, payload: Payload | None,
+                           point: OperatingPoint) -> tuple[float, float, float]:
     """Net force [N] and net inflows into the left and right chambers [m^3/s] at the point."""
     net_force = actuator.piston_area * point.load_pressure - actuator.piston_area * (
         _balancing_load_pressure(actuator, payload, point.velocity, point.external_force)
@@ -248,7 +270,8 @@ def _equilibrium_residuals(actuator, payload, point: OperatingPoint) -> tuple[fl
     return net_force, q_left - displaced - leak, q_right + displaced + leak
 
 
-def _require_equilibrium(actuator, payload, point: OperatingPoint) -> None:
+def _require_equilibrium(actuator: ActuatorParameters, payload: Payload | None,
+                         point: OperatingPoint) -> None:
     net_force, inflow_left, inflow_right = _equilibrium_residuals(actuator, payload, point)
     force_scale = reference_variables(actuator).force
     flow_scale = abs(_orifice(actuator, actuator.max_spool_position, actuator.supply_pressure,
@@ -312,12 +335,32 @@ def linearize(
 ) -> LinearParameters:
     """The linear model (eqs. 4.3-4.5) of ``actuator`` with ``payload`` at ``point``.
 
-    ``point`` defaults to :meth:`OperatingPoint.at_rest` (80 % of supply in both chambers).
-    It must be an equilibrium of the non-linear model without Coulomb friction, else
-    ParameterError. At rest the damper contributes nothing (its derivative is zero there);
-    ``damping_velocity`` [m/s] linearizes it instead about that steady velocity (eq. 5.7),
-    the thesis's velocity-based damping, and is refused at a moving point (which already
-    carries its velocity). The result's ``operating_point`` says what was used.
+    At rest the damper contributes nothing (its derivative is zero there); ``damping_velocity``
+    linearizes it instead about a steady velocity (eq. 5.7), the thesis's velocity-based
+    damping.
+
+    Parameters
+    ----------
+    actuator : ActuatorParameters
+        The actuator, SI.
+    payload : Payload, optional
+        The payload moving with the ram (M_L kg, b_L N s/m); None: the ram alone.
+    point : OperatingPoint, optional
+        Where to linearize; default :meth:`OperatingPoint.at_rest` (80 % of supply in both
+        chambers). It must be an equilibrium of the non-linear model without Coulomb friction.
+    damping_velocity : float, optional
+        The steady velocity, m/s, the damper is linearized about; refused at a moving point
+        (which already carries its velocity).
+
+    Returns
+    -------
+    LinearParameters
+        The coefficients of eqs. 4.3-4.5, SI; its ``operating_point`` says what was used.
+
+    Raises
+    ------
+    ParameterError
+        For a point that is not an equilibrium, or a ``damping_velocity`` at a moving point.
     """
     _require_thesis_parts(actuator)
     point = OperatingPoint.at_rest(actuator) if point is None else point

@@ -127,7 +127,7 @@ def _axis_crossings(num: np.ndarray, den: np.ndarray) -> list[tuple[float, float
     d_re, d_im = on_axis(den)
     n_re, n_im = on_axis(num)
     # Im(D conj N) = D_im N_re - D_re N_im = 0 where K = -D/N is real.
-    condition = np.polysub(np.polymul(d_im, n_re), np.polymul(d_re, n_im))
+    condition: np.ndarray = np.polysub(np.polymul(d_im, n_re), np.polymul(d_re, n_im))
     condition = np.trim_zeros(condition, "f")
     frequencies = [0.0]
     if condition.size > 1:
@@ -152,6 +152,18 @@ def critical_gain(loop: control.TransferFunction) -> StabilityLimit:
     and are found by testing one gain inside each. Poles at the origin that no gain moves
     (shared s factors, as in the force loop of Fig. 4-11) are left out and counted by
     :func:`marginal_poles`.
+
+    Parameters
+    ----------
+    loop : control.TransferFunction
+        The loop gain L(s) (SISO), such as :func:`phact.loop_transfer_function` gives.
+
+    Returns
+    -------
+    StabilityLimit
+        ``stable_from`` and ``gain``, where the first stable range of K begins and ends (in
+        the inverse unit of L: A/m for a position loop; ``math.inf`` where none begins or
+        none ends), and ``frequency``, the crossing's |Im s| in rad/s.
     """
     num, den, label = _siso(loop)
     num, den, _ = _strip_common_origin(num, den)

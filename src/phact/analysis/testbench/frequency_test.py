@@ -16,6 +16,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -191,7 +192,10 @@ def minimum_settle_time(actuator: ActuatorParameters, load: Load) -> float:
     # At rest linearize gives exactly that: B_o = b + b_L, C_1 = R_al, C_air of eq. 4.4. The
     # slow transients are the ram's and the air's, which other valve, orifice or chamber
     # parts barely move: the thesis's parts stand in for them here.
-    velocity_model = open_loop(linearize(actuator.with_thesis_parts(), load),
+    # linearize reads a Payload's mass and damping, which a payload load (rigid, shaken,
+    # tethered) has too; a FreeMass has no damping and fails here (not refused: mypy found it).
+    velocity_model = open_loop(linearize(actuator.with_thesis_parts(),
+                                         load),  # type: ignore[arg-type]
                                spool_dynamics=True,
                                with_position=False)
     slowest = float(np.min(-velocity_model.poles().real))
@@ -202,7 +206,7 @@ def minimum_settle_time(actuator: ActuatorParameters, load: Load) -> float:
 
 
 def _frozen(values: object, dtype: type) -> np.ndarray:
-    array = np.array(values, dtype=dtype)
+    array: np.ndarray = np.array(values, dtype=dtype)
     array.setflags(write=False)
     return array
 
@@ -339,7 +343,7 @@ def _write_csv(path: str | Path, header: Sequence[str], rows: list[tuple[float, 
 # ----- input checks ---------------------------------------------------------------------------
 
 
-def _checked_frequencies(frequencies: Sequence[float]) -> np.ndarray:
+def _checked_frequencies(frequencies: Sequence[float] | np.ndarray) -> np.ndarray:
     try:
         values = np.array(frequencies, dtype=float).reshape(-1)
     except (TypeError, ValueError) as exc:
@@ -390,7 +394,7 @@ def _recording(recording: Recording | None, solver: Solver, highest: float) -> R
     refused if it gives fewer than ``MIN_SAMPLES_PER_PERIOD``."""
     if recording is None or recording.interval is None:
         recording = Recording(interval=1.0 / (SAMPLES_PER_PERIOD * highest))
-    spacing = recording.interval
+    spacing: float = recording.interval  # type: ignore[assignment]  # set just above
     step = getattr(solver, "step", None)
     if step is not None:
         spacing = max(1, round(recording.interval / step)) * step
@@ -404,7 +408,8 @@ def _recording(recording: Recording | None, solver: Solver, highest: float) -> R
 
 
 def _check_size(duration: float, recording: Recording, count: int, n_outputs: int) -> None:
-    values = duration / recording.interval * count * n_outputs
+    # The recording _recording gave, whose interval is set.
+    values = duration / recording.interval * count * n_outputs  # type: ignore[operator]
     if values > MAX_RECORDED_VALUES:
         raise ParameterError(
             "frequencies", f"{count} from a {duration:.3g} s run",
@@ -442,7 +447,7 @@ def _measure(
 def simulate_frequency_response(
     actuator: ActuatorParameters,
     load: Load,
-    frequencies: Sequence[float],
+    frequencies: Sequence[float] | np.ndarray,
     amplitude: float,
     *,
     offset: float = 0.0,
@@ -456,22 +461,56 @@ def simulate_frequency_response(
 ) -> SimulatedFrequencyResponse:
     """The velocity frequency response of the non-linear model to a sine servo current.
 
-    At each of ``frequencies`` (Hz) the servovalve is driven open loop with
-    ``offset + amplitude cos(2 pi f t)`` A; all frequencies run in parallel in one batch.
-    The cosine makes the current's integral zero-mean, so a ram whose velocity follows the
-    current oscillates about its starting position instead of walking off towards a stop.
-    Each run discards at least ``settle_cycles`` periods and ``min_settle`` seconds (default
-    :func:`minimum_settle_time`), then takes the fundamentals V_1 and I_1 of velocity and
-    current over its last ``measure_cycles`` periods: response = V_1/I_1, (m/s)/A.
+    At each frequency the servovalve is driven open loop with ``offset + amplitude
+    cos(2 pi f t)`` A; all frequencies run in parallel in one batch. The cosine makes the
+    current's integral zero-mean, so a ram whose velocity follows the current oscillates about
+    its starting position instead of walking off towards a stop. Each run discards its settling
+    periods, then takes the fundamentals V_1 and I_1 of velocity and current over its last
+    ``measure_cycles`` periods: response = V_1/I_1, (m/s)/A.
 
-    ``initial`` defaults to the ram centred at rest with both chambers at
-    :func:`balance_pressure`, where a zero-mean sine leaves them, so that no slow drift of
-    the mean pressure has to be waited out. ``solver`` defaults to RK4 at phact's default
-    step, ``recording`` to ``SAMPLES_PER_PERIOD`` samples per period of the highest frequency.
+    Parameters
+    ----------
+    actuator : ActuatorParameters
+        The actuator, SI.
+    load : Load
+        What the ram carries (a :class:`~phact.loads.RigidPayload`); not an immobilized ram.
+    frequencies : sequence of float
+        The frequencies f, Hz, finite and > 0.
+    amplitude : float
+        The current's amplitude, A, > 0 and at most the rated current.
+    offset : float, optional
+        The current's offset, A (default 0); |offset| + amplitude at most the rated current
+        (the spool would saturate).
+    settle_cycles : int, optional
+        Periods discarded at least, >= 1 (default ``DEFAULT_SETTLE_CYCLES``).
+    measure_cycles : int, optional
+        Periods measured, >= 1 (default ``DEFAULT_MEASURE_CYCLES``).
+    initial : InitialState, optional
+        The start; default the ram centred at rest with both chambers at
+        :func:`balance_pressure`, where a zero-mean sine leaves them, so that no slow drift of
+        the mean pressure has to be waited out.
+    solver : Solver, optional
+        Default RK4 at phact's default step.
+    min_settle : float, optional
+        Seconds discarded at least; default :func:`minimum_settle_time`.
+    label : str, optional
+        The response's label.
+    recording : Recording, optional
+        Default ``SAMPLES_PER_PERIOD`` samples per period of the highest frequency.
 
-    Raises ParameterError for empty, non-finite or non-positive frequencies, an amplitude
-    <= 0 or above the rated current, |offset| + amplitude above it (the spool would
-    saturate), fewer than 1 settle or measure cycle, and an immobilized load.
+    Returns
+    -------
+    SimulatedFrequencyResponse
+        One point per frequency, in the order asked for: the response [(m/s)/A], |V_1|, and
+        how each point was obtained (stuck fraction, distortion, end-stop contact, mean
+        pressure).
+
+    Raises
+    ------
+    ParameterError
+        For empty, non-finite or non-positive frequencies, an amplitude <= 0 or above the
+        rated current, |offset| + amplitude above it, fewer than 1 settle or measure cycle, and
+        an immobilized load.
     """
     values = _checked_frequencies(frequencies)
     _check_current(actuator, amplitude, offset)
@@ -492,14 +531,17 @@ def simulate_frequency_response(
     ]
     settle = np.maximum(settle_cycles / values, min_settle)
     # One record interval more: the last sample may fall up to one interval before the end.
-    duration = float(np.max(settle + measure_cycles / values)) + recording.interval
+    duration = (float(np.max(settle + measure_cycles / values))  # type: ignore[operator]
+                + recording.interval)  # _recording set the interval
     _check_size(duration, recording, values.size, len(simulations[0].output_names()))
     results = run_batch(simulations, duration, solver, recording=recording)
     measured = [
-        _measure(result, f, measure_cycles, actuator.half_stroke)
+        # run_batch raises a failed run's PhysicalRangeError (errors="raise"): results only.
+        _measure(result, f, measure_cycles, actuator.half_stroke)  # type: ignore[arg-type]
         for result, f in zip(results, values, strict=True)
     ]
-    columns = list(zip(*measured, strict=True))
+    # Tuples, which SimulatedFrequencyResponse's __post_init__ freezes as arrays.
+    columns: list[Any] = list(zip(*measured, strict=True))
     return SimulatedFrequencyResponse(
         frequency=values,
         response=columns[0],
