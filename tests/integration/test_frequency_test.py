@@ -20,7 +20,7 @@ from phact.analysis.testbench.frequency_test import (
     simulate_frequency_response,
 )
 from phact.errors import ParameterError
-from phact.loads import Immobilized, RigidPayload
+from phact.loads import FreeMass, Immobilized, RigidPayload
 from phact.parameters import ActuatorParameters
 
 MILLIAMP = 1e-3
@@ -317,6 +317,8 @@ def test_as_dict_is_json(friction_free_sweep) -> None:
         ({"measure_cycles": 0}, "measure_cycles"),
         ({"measure_cycles": 2.5}, "measure_cycles"),
         ({"load": Immobilized()}, "load"),
+        ({"load": FreeMass(mass=1.0, position=0.01, velocity=0.0, contact_stiffness=1e6)},
+         "load"),
     ],
 )
 def test_bad_input_names_its_field(thesis, payload, changes, field) -> None:

@@ -25,7 +25,7 @@ from phact.analysis.linear.linearize import linearize
 from phact.control.open_loop import OpenLoop
 from phact.engine import RK4, Recording, Solver
 from phact.errors import ParameterError
-from phact.loads import Load
+from phact.loads import FreeMass, Load
 from phact.model.linear import open_loop
 from phact.model.null import cycle_balance_pressure
 from phact.parameters import ActuatorParameters
@@ -386,6 +386,14 @@ def _check_load(load: Load) -> None:
         raise ParameterError(
             "load", type(load).__name__,
             "an immobilized ram has no velocity to measure; use a RigidPayload",
+        )
+    if isinstance(load, FreeMass):
+        # The linear model that times the settling carries a payload on the ram; a free mass
+        # only strikes it now and then, so it has no payload's damping to read.
+        raise ParameterError(
+            "load", type(load).__name__,
+            "a free mass is not carried by the ram, which the frequency test drives with its "
+            "payload; use a RigidPayload (or a TetheredPayload)",
         )
 
 
