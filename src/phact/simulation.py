@@ -9,13 +9,13 @@ the whole batch, so that its results do not depend on where the chunks are compu
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
-from phact.components import check_registry, registry_signature, registry_version
+from phact.components import registry_version
 from phact.control import Controller, OpenLoop, PositionFeedback
 from phact.engine import RK4, Executor, LocalExecutor, RawTrajectory, Recording, Solver, Summary
 from phact.engine.limits import check_work, planned_work
@@ -25,6 +25,15 @@ from phact.loads import Immobilized, Load, RigidPayload
 from phact.model import actuator as model
 from phact.model.null import null_equilibrium_pressure
 from phact.model.timescales import default_step
+from phact.packed_runs import (
+    CHUNK,
+    LazilyPacked,
+    PackedRuns,
+    integrate_packed,
+    summarize_packed,
+    summary_chunks,
+    trajectory_chunks,
+)
 from phact.parameters import THESIS_SET, ActuatorParameters, load_parameter_set
 from phact.result import SimulationResult, SummaryTable
 from phact.signals import Step
@@ -39,7 +48,6 @@ from phact.system import (
     specialized_system,
     specializing,
     state_parts,
-    system_for,
 )
 from phact.validation import finite, positive, within
 
@@ -58,10 +66,6 @@ __all__ = [
     "summarize_batch",
     "summarize_packed",
 ]
-
-CHUNK = 4096
-"""Runs per chunk of a batch: enough to amortise handing a chunk out, few enough that a chunk's
-arrays stay small (a summary batch holds one settling trace per run of the chunk)."""
 
 _Built = TypeVar("_Built")
 """What a ``Simulation._memo`` entry holds (typing only)."""
@@ -318,123 +322,6 @@ def _check_work(solver: Solver, duration: float, recording: Recording, width: in
     check_work(steps, rows, width, runs, getattr(solver, "step", None))
 
 
-def _stacked(rows: Sequence[np.ndarray]) -> np.ndarray:
-    """Rows of different lengths as one array, zero-padded (the layout says what is used)."""
-    width = max(row.size for row in rows)
-    stacked = np.zeros((len(rows), width))
-    for index, row in enumerate(rows):
-        stacked[index, : row.size] = row
-    return stacked
-
-
-@dataclass(frozen=True)
-class PackedRuns:
-    """Many runs as the compiled batch kernels read them: a row of initial states, modes and
-    parameters (SI) each, zero-padded to one width, and each run's default step (s).
-
-    What a batch needs of its simulations, without them: 100,000 runs take some tens of MB.
-    """
-
-    states: np.ndarray
-    modes: np.ndarray
-    parameters: np.ndarray
-    default_steps: np.ndarray
-
-    @classmethod
-    def of(cls, simulations: Iterable[Simulation], block: int = CHUNK) -> PackedRuns:
-        """Pack ``simulations`` (any iterable, consumed once, ``block`` at a time)."""
-        blocks: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
-        steps: list[float] = []
-        members: list[Simulation] = []
-        for sim in simulations:
-            members.append(sim)
-            steps.append(sim.default_step())
-            if len(members) == block:
-                blocks.append(_rows(members))
-                members = []
-        if members:
-            blocks.append(_rows(members))
-        if not blocks:
-            return cls(np.zeros((0, 0)), np.zeros((0, model.N_MODES)), np.zeros((0, 0)),
-                       np.zeros(0))
-        states, modes, parameters = zip(*blocks, strict=True)
-        return cls(_padded(states), np.concatenate(modes), _padded(parameters), np.array(steps))
-
-    def __len__(self) -> int:
-        return self.states.shape[0]
-
-    @staticmethod
-    def summarized_bytes(simulation: Simulation) -> int:
-        """Bytes each run like ``simulation`` holds in a summarized batch (a sweep) until its
-        table is made: its packed row twice (the blocks, then joined), its figures four times
-        (the chunk's rows, the table, its frame, a column being filled) and its status; what
-        a sweep is sized by before it builds anything (about 1.5 kB, docs/scale.md)."""
-        packed = (simulation.state_vector().size + simulation.mode_vector().size
-                  + simulation.parameter_vector().size + 1)
-        return 8 * (2 * packed + 4 * len(SystemKernels.summary_names)) + 64
-
-    def rows(self, start: int, stop: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(states, modes, parameters) of runs ``start`` to ``stop``."""
-        return self.states[start:stop], self.modes[start:stop], self.parameters[start:stop]
-
-    def smallest_step(self) -> float:
-        """The smallest default step of the runs, s: the batch's step unless one is given."""
-        return float(np.min(self.default_steps))
-
-
-def _rows(members: Sequence[Simulation]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(states, modes, parameters) of ``members``, one row each."""
-    return (
-        _stacked([s.state_vector() for s in members]),
-        np.stack([s.mode_vector() for s in members]),
-        _stacked([s.parameter_vector() for s in members]),
-    )
-
-
-def _padded(blocks: Sequence[np.ndarray]) -> np.ndarray:
-    """Blocks of rows stacked, each zero-padded to the widest."""
-    width = max(block.shape[1] for block in blocks)
-    return np.concatenate([np.pad(block, ((0, 0), (0, width - block.shape[1])))
-                           for block in blocks])
-
-
-class _LazilyPacked:
-    """Simulations packed a chunk at a time, as the batch asks for them (bounded memory)."""
-
-    def __init__(self, simulations: Sequence[Simulation]) -> None:
-        self.simulations = simulations
-
-    def __len__(self) -> int:
-        return len(self.simulations)
-
-    def rows(self, start: int, stop: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        return _rows(self.simulations[start:stop])
-
-    def smallest_step(self) -> float:
-        return min(sim.default_step() for sim in self.simulations)
-
-
-def integrate_packed(work: tuple) -> list[RawTrajectory]:
-    """One chunk of a batch of trajectories, from its packed arrays: ``(y0s, mode0s, ps,
-    scales, duration, solver, recording, registry)``; what an executor's workers run (the
-    registry it was packed under must be theirs)."""
-    y0s, mode0s, ps, scales, duration, solver, recording, registry = work
-    check_registry(registry)
-    return solver.integrate_batch(
-        system_for(ps), y0s, mode0s, ps, duration, recording, scales=scales
-    )
-
-
-def _trajectory_chunks(
-    simulations: Sequence[Simulation], size: int, duration: float, solver: Solver,
-    recording: Recording,
-) -> Iterator[tuple]:
-    for start in range(0, len(simulations), size):
-        members = simulations[start:start + size]
-        scales = [s.state_scale() for s in members]
-        yield (*_rows(members), scales, duration, solver, recording, registry_signature())
-
-
 def _check_chunk(chunk: int) -> None:
     if not isinstance(chunk, int) or isinstance(chunk, bool) or chunk < 1:
         raise ParameterError("chunk", chunk, "must be a whole number of runs >= 1, e.g. 4096")
@@ -467,7 +354,19 @@ def cluster_executor(address: str) -> DaskExecutor:
     ``"tcp://host:port"`` joins a running scheduler, a ``.json`` path reads a scheduler file.
     Each worker loads the compiled kernels once first (:func:`load_kernels`). Use it as a
     context manager (or ``close()`` it): leaving it stops a local cluster. Needs the
-    ``[dask]`` extra; results are the same as in this process, to the last bit."""
+    ``[dask]`` extra; results are the same as in this process, to the last bit.
+
+    Parameters
+    ----------
+    address : str
+        ``"local:N"`` (N worker processes on this machine), ``"tcp://host:port"`` (a running
+        scheduler) or the path of a scheduler's ``.json`` file.
+
+    Returns
+    -------
+    DaskExecutor
+        The executor, every worker warm; pass it as ``executor=``.
+    """
     from phact.engine.dask_executor import connect
 
     return connect(address, warm=load_kernels)
@@ -490,6 +389,38 @@ def run_batch(
     returns it in that member's place. The batch goes in chunks of ``chunk`` runs to
     ``executor`` (default: this process, each chunk over the free cores); the results do not
     depend on either.
+
+    Parameters
+    ----------
+    simulations : sequence of Simulation
+        The runs, of any compositions.
+    duration : float
+        Each run's length, s.
+    solver : Solver, optional
+        Default: ``RK4()`` at the members' smallest default step.
+    errors : {"raise", "keep"}, optional
+        What a member that leaves the physical range gives (default ``"raise"``).
+    recording : Recording, optional
+        What each run keeps (default: every channel, about 2000 samples).
+    executor : Executor, optional
+        Where the chunks run (default: this process, over the free cores).
+    chunk : int, optional
+        Runs per chunk handed to the executor (default ``CHUNK``).
+
+    Returns
+    -------
+    list of SimulationResult or PhysicalRangeError
+        One per member, in order (a PhysicalRangeError only with ``errors="keep"``).
+
+    Raises
+    ------
+    ParameterError
+        For ``errors`` other than "raise" or "keep", or a ``chunk`` that is no whole number
+        >= 1.
+    WorkLimitError
+        If the batch would take more steps or keep more samples than the work limits allow.
+    PhysicalRangeError
+        With ``errors="raise"``, the first member's.
     """
     if errors not in ("raise", "keep"):
         raise ParameterError("errors", errors, 'must be "raise" or "keep"')
@@ -502,7 +433,7 @@ def run_batch(
     width = max(len(recording.keep(sim.output_names())) for sim in simulations)
     _check_work(solver, duration, recording, width, len(simulations))
     executor = LocalExecutor() if executor is None else executor
-    work = _trajectory_chunks(simulations, chunk, duration, solver, recording)
+    work = trajectory_chunks(simulations, chunk, duration, solver, recording)
     raws = (raw for part in executor.map(integrate_packed, work) for raw in part)
     results: list[SimulationResult | PhysicalRangeError] = []
     for sim, raw in zip(simulations, raws, strict=True):
@@ -521,22 +452,6 @@ _STATUS_WORDS = {
     model.STATUS_LINE_PRESSURE: "a line's pressure fell to vacuum",
     model.STATUS_NOT_FINITE: "diverged (a state became NaN or infinite)",
 }
-
-
-def summarize_packed(work: tuple) -> np.ndarray:
-    """One chunk of a summary batch, from its packed arrays: ``(y0s, mode0s, ps, duration,
-    solver, summary, registry)``; what an executor's workers run (it imports only what it
-    needs; the registry it was packed under must be theirs)."""
-    y0s, mode0s, ps, duration, solver, summary, registry = work
-    check_registry(registry)
-    return solver.summarize_batch(system_for(ps), y0s, mode0s, ps, duration, summary)
-
-
-def _summary_chunks(runs: PackedRuns | _LazilyPacked, size: int, duration: float, solver: Solver,
-                    summary: Summary, first: int = 0) -> Iterator[tuple]:
-    for start in range(first, len(runs), size):
-        yield (*runs.rows(start, start + size), duration, solver, summary,
-               registry_signature())
 
 
 def summarize_batch(
@@ -570,8 +485,8 @@ def summarize_batch(
     if not len(simulations):
         return SummaryTable({name: np.zeros(0) for name in names}, dict(_STATUS_WORDS))
     if not isinstance(simulations, PackedRuns):
-        # _LazilyPacked reads as PackedRuns does (smallest_step, chunks), packing as it goes.
-        simulations = _LazilyPacked(simulations)  # type: ignore[assignment]
+        # LazilyPacked reads as PackedRuns does (smallest_step, chunks), packing as it goes.
+        simulations = LazilyPacked(simulations)  # type: ignore[assignment]
     solver = (RK4() if solver is None else solver).for_run(
         simulations.smallest_step(), duration, summary.as_recording()  # type: ignore[union-attr]
     )
@@ -582,7 +497,7 @@ def summarize_batch(
     finished = sum(part.shape[0] for part in parts)
     if finished > len(simulations):
         raise ParameterError("done", finished, f"must hold at most {len(simulations)} rows")
-    work = _summary_chunks(simulations,  # type: ignore[arg-type]  # packed, as above
+    work = summary_chunks(simulations,  # type: ignore[arg-type]  # packed, as above
                            chunk, duration, solver, summary, finished)
     for part in executor.map(summarize_packed, work):
         if on_chunk is not None:

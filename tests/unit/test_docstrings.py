@@ -27,10 +27,8 @@ ERRORS = {node.name for node in ast.parse((SRC / "phact" / "errors.py").read_tex
           if isinstance(node, ast.ClassDef) and node.name.endswith("Error")}
 """phact's error classes (phact.errors)."""
 
-NOT_YET = {"cluster_executor", "run_batch"}
-"""Public names whose docstrings still lack their sections (this list only shrinks): the
-two functions of phact.simulation, which is at the 600 lines a module may have
-(tests/unit/test_architecture.py) and must be split before they can say more."""
+NOT_YET: set[str] = set()
+"""Public names whose docstrings still lack their sections (this list only shrinks)."""
 
 
 @cache
