@@ -24,7 +24,6 @@ from phact.control import (
     ImpedanceWithSignalPath,
     PositionVelocityForceFeedback,
 )
-from phact.control.feedback import sensed_feedback_derivatives
 from phact.control.signal_path import force_noise
 from phact.engine import RK4, Recording
 from phact.errors import ParameterError, ScenarioError
@@ -206,7 +205,7 @@ def test_the_differentiator_follows_a_ramp_with_its_time_constant(thesis):
     h = tau / 200.0
 
     def rate(t, state):
-        rates = sensed_feedback_derivatives(
+        rates = FeedbackWithSignalPath.derivatives(
             t, 0.0, ramp * t, ramp, 0.0, 6e5, 6e5, (state, 0.0, 0.0), parameters
         )
         return rates[0]

@@ -54,3 +54,19 @@ def test_an_unknown_kind_lists_the_registered_ones() -> None:
     assert error.value.field == "load.kind"
     for kind in kinds("load"):
         assert repr(kind) in str(error.value)
+
+
+@pytest.mark.parametrize("kind", ["9-push+signal_path", "pousée é²+signal_path", 'a"; import os #'])
+def test_a_variants_kernel_is_named_so_the_compiled_system_can_import_it(kind: str) -> None:
+    # A plugin's KIND becomes the composed kernel's name, which the generated system imports
+    # by name: it must be a plain identifier, and the user's text no code.
+    from phact.control import variants
+    from phact.kernel_cache import import_line
+
+    kernel = variants._composed(variants._current, kind, "current", demand=None,
+                                LAW_SIZE=0, PATH_END=0)
+    name = kernel.py_func.__name__
+    assert name.isidentifier() and name.isascii() and name.endswith("_current")
+    line = import_line(kernel, "alias")
+    compile(line, "<generated>", "exec")
+    assert line == f"from phact.control.variants import {name} as alias"

@@ -156,5 +156,3 @@ FeedbackWithSignalPath, FeedbackWithPressureSensors = measured_variants(
     PositionVelocityForceFeedback, "FeedbackWithSignalPath", "FeedbackWithPressureSensors",
     "Eq. B.1",
 )
-sensed_feedback_derivatives = FeedbackWithSignalPath.derivatives
-"""The rates (v_m, F_m, I) of eq. B.1's signal path, the variant's compiled kernel."""

@@ -126,7 +126,10 @@ _COMPOSED_FOR: dict[str, str] = {}
 def _composed(template: types.FunctionType, kind: str, role: str, **bindings: Any) -> Any:
     """The compiled kernel ``<kind>_<role>``: ``template``'s code with ``bindings`` as its
     globals, bound in this module under that name (see the module's docstring)."""
-    name = "".join(c if c.isalnum() else "_" for c in kind) + "_" + role
+    # The compiled system imports it by this name (``import_line``): ASCII letters, digits and
+    # underscores only, whatever a plugin's KIND holds, and never a leading digit.
+    name = "".join(c if c.isascii() and c.isalnum() else "_" for c in kind) + "_" + role
+    name = name if name[0].isalpha() else f"kind_{name}"
     if _COMPOSED_FOR.setdefault(name, kind) != kind:  # the system imports kernels by name
         raise ComponentError(f"{kind}.{role}", name, f"is the kernel of the variant "
                              f"{_COMPOSED_FOR[name]!r} already: give this one another KIND")
