@@ -83,11 +83,15 @@ def test_a_first_order_creep_is_no_spring_and_damper():
 
 @pytest.mark.parametrize("omega", [0.1, 28.5, 1e4])
 @pytest.mark.parametrize("zeta", [1e-3, 0.5, 1.0, 2.0, 20.0])
-def test_stepped_responses_equal_the_closed_forms(omega, zeta):
+@pytest.mark.parametrize("last_interval", [1.0, 0.5])
+def test_stepped_responses_equal_the_closed_forms(omega, zeta, last_interval):
     """On uniform samples the free response is stepped by its exact one-sample transition;
     the result is the closed form (each instant evaluated alone) to rounding: 1e-9 of a unit
-    step, and of the ramp's size, over 600 samples at the extremes of the fit's bounds."""
+    step, and of the ramp's size, over 600 samples at the extremes of the fit's bounds. A
+    record whose last interval is shorter (a test's end time off the recording grid, as the
+    impedance map's records are) is stepped too, its last sample evaluated alone."""
     time = np.arange(600) * (2.0 / 600)
+    time[-1] = time[-2] + last_interval * (2.0 / 600)
     step, ramp = np.empty_like(time), np.empty_like(time)
     step_and_ramp(time, omega, zeta, step, ramp)
     alone_step, alone_ramp = np.empty(1), np.empty(1)

@@ -85,32 +85,31 @@ def step_and_ramp(time, omega, zeta, step, ramp):
     :func:`_free_parts`: s = 1 + x_free(-1, 0) and, with the lag 2 zeta/omega,
     r = t - lag + x_free(lag, -1).
 
-    (C, S) obey d/dt (C, S) = (-zeta omega C - omega_d^2 S, C - zeta omega S), so on uniformly
-    spaced ``time`` (the impedance test's records) one sample follows the last by that
-    equation's exact transition over the spacing h, [[C(h), -omega_d^2 S(h)], [S(h), C(h)]]:
-    a few products a sample instead of an exponential and a sine, evaluated in closed form
-    again every ``RESYNC`` samples. Unevenly spaced times are evaluated in closed form.
+    (C, S) obey d/dt (C, S) = (-zeta omega C - omega_d^2 S, C - zeta omega S), so where a
+    sample follows the last by the first spacing h of ``time`` it follows by that equation's
+    exact transition over h, [[C(h), -omega_d^2 S(h)], [S(h), C(h)]]: a few products a sample
+    instead of an exponential and a sine, evaluated in closed form again every ``RESYNC``
+    samples and at any sample after a different spacing (a record's last, shorter interval
+    ends it at the test's end time).
     """
     decay = zeta * omega
     lag = 2.0 * zeta / omega
     damped_squared = omega * omega * (1.0 - zeta * zeta)
     spacing = time[1] - time[0] if time.size > 1 else 0.0
-    uniform = spacing > 0.0
-    for i in range(2, time.size):
-        if abs((time[i] - time[i - 1]) - spacing) > 1e-9 * spacing:
-            uniform = False
-            break
-    if uniform:
+    hold_cos = hold_sin = hold_coupling = 0.0
+    if spacing > 0.0:
         hold_cos, hold_sin = _free_parts(spacing, decay, damped_squared)
         hold_coupling = -damped_squared * hold_sin
     cos_part = sin_part = 0.0
     for i in range(time.size):
         t = time[i]
-        if not uniform or i % RESYNC == 0:
-            cos_part, sin_part = _free_parts(t, decay, damped_squared)
-        else:
+        stepped = (i % RESYNC != 0 and spacing > 0.0
+                   and abs((t - time[i - 1]) - spacing) <= 1e-9 * spacing)
+        if stepped:
             cos_part, sin_part = (hold_cos * cos_part + hold_coupling * sin_part,
                                   hold_sin * cos_part + hold_cos * sin_part)
+        else:
+            cos_part, sin_part = _free_parts(t, decay, damped_squared)
         step[i] = 1.0 - cos_part - decay * sin_part
         ramp[i] = t - lag + lag * cos_part + (decay * lag - 1.0) * sin_part
 
