@@ -89,6 +89,8 @@ chamber_pressure_rates = chamber_derivatives = _unbound
 line_valve_pressures = line_chamber_inflows = line_derivatives = line_lowest_pressure = _unbound
 supply_pressure = supply_derivatives = _unbound
 friction_force = friction_derivatives = _unbound
+# The hooks' (``phact.slot_hooks``): where the slots added by the table's rows act.
+with_ram_forces = ram_force_derivatives = _unbound
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -125,7 +127,8 @@ def force_from_load(t, x, v, y, p):
     """Force the load exerts on the ram besides inertia, N (none for a locked ram)."""
     if is_locked(p):
         return 0.0
-    return load_force(p[LOAD_KIND], t, x, v, y, int(p[LOAD_STATES_AT]), p, int(p[LOAD_AT]))
+    push = load_force(p[LOAD_KIND], t, x, v, y, int(p[LOAD_STATES_AT]), p, int(p[LOAD_AT]))
+    return with_ram_forces(t, x, v, y, p, push)
 
 
 @njit(error_model="numpy", cache=True, inline="always")
@@ -217,7 +220,9 @@ def rhs(t, y, mode, p, dy):
     controller_at = int(p[CONTROLLER_AT])
     controller_states_at = int(p[CONTROLLER_STATES_AT])
     locked = is_locked(p)
-    load_push = 0.0 if locked else load_force(load_kind, t, x, v, y, load_states_at, p, load_at)
+    # The hooked slots' forces on the ram join the load's push (phact.slot_hooks).
+    load_push = 0.0 if locked else with_ram_forces(
+        t, x, v, y, p, load_force(load_kind, t, x, v, y, load_states_at, p, load_at))
     # The damper's force is on the ram's side of the sensor (the rig) or beyond it (5.5.1).
     inside, beyond = damper_forces(y, p, v)
     own_force = model.ram_own_force(p, v, pressure_left, pressure_right, inside)
@@ -280,6 +285,7 @@ def rhs(t, y, mode, p, dy):
         int(p[SUPPLY_STATES_AT]), p, int(p[SUPPLY_AT]), dy,
     )
     load_derivatives(load_kind, t, x, v, y, load_states_at, p, load_at, dy)
+    ram_force_derivatives(t, x, v, y, p, dy)
     control_derivatives(
         controller_kind, t, command, x, v, measured_force, pressure_left, pressure_right,
         y, controller_states_at, p, controller_at, dy,

@@ -18,7 +18,8 @@ starts at 0, so the model reads it with its own indices, and each component gets
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+import importlib
+from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import cache, lru_cache
@@ -39,7 +40,7 @@ import phact.orifices
 import phact.signals
 import phact.supplies
 import phact.valves
-from phact import _system_kernels, slot_table
+from phact import _system_kernels, slot_hooks, slot_table
 from phact.components import (
     Component,
     Role,
@@ -61,11 +62,17 @@ from phact.model import actuator as model
 from phact.parameters import ActuatorParameters
 from phact.parameters.parts import DEFAULT_PARTS
 
+# The slots the installed packages add (``phact.slots`` entry points): importing each row's
+# package registers its slot and kinds, as the built-in packages' imports above do.
+for _row in slot_table.EXTENSION_ROWS:
+    importlib.import_module(_row.package)
+
 __all__ = [
     "N_BASE_OUTPUTS",
     "OUTPUT_NAMES",
     "OUTPUT_UNITS",
     "THESIS_COMPOSITION",
+    "Extensions",
     "SystemKernels",
     "compiled_system",
     "is_thesis_composition",
@@ -114,6 +121,11 @@ branch on kinds, and the compiler inlines and folds across the parts and the int
 (about a quarter of a step off, to the same arithmetic, bit for bit). It is small, so it
 compiles in a fraction of the one system's time; only this composition has one, since each
 adds to a first run that composes several."""
+
+
+Extensions = Mapping[str, Component]
+"""The components a composition puts in the table's extension slots, by slot name; a slot
+it does not name is empty (kind code 0: no parameters, no states, no force)."""
 
 
 @dataclass(frozen=True)
@@ -226,38 +238,53 @@ def linear_parts(ps: np.ndarray) -> list[LinearPart | None]:
 
 
 def slot_components(
-    actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller
-) -> dict[str, Component]:
+    actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller,
+    extensions: Extensions | None = None,
+) -> dict[str, Component | None]:
     """Each slot's component in a composition, in the slot table's order
-    (``phact.slot_table``): the scenario's load, controller and signal, the actuator's parts."""
+    (``phact.slot_table``): the scenario's load, controller and signal, the actuator's parts,
+    then ``extensions``' (None for an extension slot it leaves empty)."""
     # Every controller kind has a signal field; the base class declares none, since
     # phact.component_checks reads a base's annotations as fields of each kind.
     held = {"load": load, "control": controller,
             "signal": controller.signal}  # type: ignore[attr-defined]
-    return {row.name: getattr(actuator, row.name) if row.part else held[row.name]
-            for row in slot_table.SLOT_TABLE}
+    components: dict[str, Component | None] = {
+        row.name: getattr(actuator, row.name) if row.part else held[row.name]
+        for row in slot_table.BUILT_IN_SLOTS}
+    given = extensions or {}
+    unknown = sorted(set(given) - {row.name for row in slot_table.EXTENSION_ROWS})
+    if unknown:
+        known = ", ".join(row.name for row in slot_table.EXTENSION_ROWS) or "none installed"
+        raise KeyError(f"{unknown} are no extension slots of phact.slot_table (known: {known})")
+    for row in slot_table.EXTENSION_ROWS:
+        components[row.name] = given.get(row.name)
+    return components
 
 
 def state_parts(
-    actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller
+    actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller,
+    extensions: Extensions | None = None,
 ) -> tuple[Component, ...]:
     """The components with states of their own, in the order their states follow the
     actuator's five (the slot table's): load, controller, valve, chamber, line, supply,
-    friction, damper."""
-    components = slot_components(actuator, load, controller)
-    return tuple(components[row.name] for row in slot_table.SLOT_TABLE if row.states)
+    friction, damper, then the extensions' the composition fills."""
+    components = slot_components(actuator, load, controller, extensions)
+    return tuple(part for row in slot_table.SLOT_TABLE
+                 if row.states and (part := components[row.name]) is not None)
 
 
 def n_states(
-    actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller
+    actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller,
+    extensions: Extensions | None = None,
 ) -> int:
     """Number of states of a composition: the actuator's five, then its components' own."""
-    return model.N_STATES + sum(part.N_STATES
-                                for part in state_parts(actuator, load, controller))
+    return model.N_STATES + sum(part.N_STATES for part in state_parts(
+        actuator, load, controller, extensions))
 
 
 def layout_vector(
-    actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller
+    actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller,
+    extensions: Extensions | None = None,
 ) -> np.ndarray:
     """The layout block (``phact.slot_table.LAYOUT_FIELDS``): each slot's kind code, where its
     parameters start and, for a slot with states, where they start; the flag its kind
@@ -265,46 +292,53 @@ def layout_vector(
 
     The slots' blocks follow the actuator's parameters and this block, and their states the
     actuator's, in the slot table's order (see :func:`parameter_vector`, :func:`state_parts`).
+    An empty extension slot has kind code 0 and an empty block and no states where its would
+    start.
     """
     values: dict[str, float] = {}
     at, states_at = LAYOUT_AT + N_LAYOUT, model.N_STATES
-    components = slot_components(actuator, load, controller)
+    components = slot_components(actuator, load, controller, extensions)
     for row in slot_table.SLOT_TABLE:
         component = components[row.name]
-        values[f"{row.name}.kind"] = kind_code(type(component))
+        values[f"{row.name}.kind"] = 0.0 if component is None else kind_code(type(component))
         values[f"{row.name}.at"] = at
-        at += component.parameters().size
+        at += 0 if component is None else component.parameters().size
         if row.states:
             values[f"{row.name}.states_at"] = states_at
-            states_at += component.N_STATES
+            states_at += 0 if component is None else component.N_STATES
         if row.flag:
             values[f"{row.name}.flag"] = 1.0 if getattr(component, row.flag) else 0.0
     values["n_states"] = states_at
-    values["thesis_composition"] = float(is_thesis_composition(actuator, load, controller))
+    values["thesis_composition"] = float(is_thesis_composition(
+        actuator, load, controller, extensions))
     return np.array([values[field] for field in slot_table.LAYOUT_FIELDS], dtype=float)
 
 
 def is_thesis_composition(
-    actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller
+    actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller,
+    extensions: Extensions | None = None,
 ) -> bool:
     """Whether every part is of :data:`THESIS_COMPOSITION`'s kind (its exact class: a variant
-    is another kind), so that the specialized kernels run it."""
-    parts = slot_components(actuator, load, controller)
-    return all(type(parts[slot]) is cls for slot, cls in THESIS_COMPOSITION.items())
+    is another kind) and no extension slot is filled, so that the specialized kernels run it."""
+    parts = slot_components(actuator, load, controller, extensions)
+    return (all(type(parts[slot]) is cls for slot, cls in THESIS_COMPOSITION.items())
+            and all(parts[row.name] is None for row in slot_table.EXTENSION_ROWS))
 
 
 def parameter_vector(
-    actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller
+    actuator: ActuatorParameters, load: phact.loads.Load, controller: phact.control.Controller,
+    extensions: Extensions | None = None,
 ) -> np.ndarray:
     """[actuator | layout | load | controller | signal | valve | orifice | chamber | line |
-    supply | friction | damper] as one SI array (the actuator block packed by
+    supply | friction | damper | extensions] as one SI array (the actuator block packed by
     ``phact.model.actuator.pack_actuator``, the slots' blocks in the slot table's order)."""
-    components = slot_components(actuator, load, controller)
+    components = slot_components(actuator, load, controller, extensions)
     return np.concatenate(
         [
             model.pack_actuator(actuator),
-            layout_vector(actuator, load, controller),
-            *(component.parameters() for component in components.values()),
+            layout_vector(actuator, load, controller, extensions),
+            *(component.parameters() for component in components.values()
+              if component is not None),
         ]
     )
 
@@ -417,7 +451,9 @@ def _dispatchers_source(
     kernels: list[object] = []
     # (order, name): a tie in order must not leave the source to set iteration, which
     # differs between processes and would make every process compile afresh
-    for slot in sorted({s for s, _ in registered()}, key=lambda s: (s.order, s.name)):
+    dispatched = sorted({s for s, _ in registered()}, key=lambda s: (s.order, s.name))
+    for slot in dispatched:
+        slot_hooks.check_hooked_slot(slot)
         for role in slot.roles:
             source, wanted, called = _dispatcher(slot, role, only)
             functions += source
@@ -425,7 +461,8 @@ def _dispatchers_source(
             kernels += called
     template = Path(_system_kernels.__file__).read_text()
     generated = ["", "# ---- dispatchers of the component registry (generated) ----",
-                 "from phact.kernel_cache import kernel_copy", *imports, *functions]
+                 "from phact.kernel_cache import kernel_copy", *imports, *functions,
+                 *slot_hooks.hooks_source({slot.name for slot in dispatched})]
     return template + "\n".join(generated) + "\n", kernels
 
 
