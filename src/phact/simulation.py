@@ -10,12 +10,12 @@ the whole batch, so that its results do not depend on where the chunks are compu
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
-from phact.components import registry_version
+from phact.components import Component, registry_version
 from phact.control import Controller, OpenLoop, PositionFeedback
 from phact.engine import RK4, Executor, LocalExecutor, RawTrajectory, Recording, Solver, Summary
 from phact.engine.limits import check_work, planned_work
@@ -40,6 +40,7 @@ from phact.signals import Step
 from phact.system import (
     OUTPUT_NAMES,
     OUTPUT_UNITS,
+    Extensions,
     SystemKernels,
     compiled_system,
     is_thesis_composition,
@@ -116,9 +117,17 @@ class Simulation:
     """The control law, with its command signal."""
     initial: InitialState
     """The state at t = 0."""
+    extensions: Extensions = field(default_factory=dict, hash=False)
+    """The components of the slot table's extension slots it fills, by slot name
+    (``phact.slot_table.EXTENSION_ROWS``, an installed package's ``phact.slots``); those it
+    does not name are empty."""
 
     def __post_init__(self) -> None:
         self._check_initial_state()
+        for name, component in self.extensions.items():
+            if not isinstance(component, Component) or component.SLOT.name != name:
+                raise ParameterError(f"extensions.{name}", component,
+                                     f"must be a registered component of the slot {name!r}")
 
     def _memo(self, key: str, compute: Callable[[], _Built]) -> _Built:
         """``compute()``, once per registry (kind codes come from it): every field is frozen,
@@ -157,19 +166,19 @@ class Simulation:
         """The compiled kernels: the one program for every composition, compiled once, or for
         the thesis's own composition the program specialized to it (``phact.system``)."""
         if specializing() and self._memo("thesis", lambda: is_thesis_composition(
-                self.actuator, self.load, self.controller)):
+                self.actuator, self.load, self.controller, self.extensions)):
             return specialized_system()
         return compiled_system()
 
     @property
     def n_states(self) -> int:
         """States of this composition: the actuator's five, then the load's and controller's."""
-        return n_states(self.actuator, self.load, self.controller)
+        return n_states(self.actuator, self.load, self.controller, self.extensions)
 
     def parameter_vector(self) -> np.ndarray:
         """[actuator | layout | load | controller | signal] parameters as one SI array."""
         return self._memo("parameters", lambda: parameter_vector(
-            self.actuator, self.load, self.controller)).copy()
+            self.actuator, self.load, self.controller, self.extensions)).copy()
 
     def state_vector(self) -> np.ndarray:
         """Initial [x, v, P_L, P_R, z | load | controller | valve | chamber | line | supply]
@@ -182,7 +191,7 @@ class Simulation:
             [s.position, s.velocity, s.pressure_left, s.pressure_right, s.spool_position]
         )
         line = self.actuator.line
-        parts = state_parts(self.actuator, self.load, self.controller)
+        parts = state_parts(self.actuator, self.load, self.controller, self.extensions)
         return np.concatenate([own, *(
             line.initial_state_at(s.pressure_left, s.pressure_right) if part is line
             # A part whose states start from the actuator's (a damper drive at the set's
@@ -204,15 +213,17 @@ class Simulation:
         # The friction law's states come last (``state_parts``) and have scales of their own
         # (LuGre's bristles deflect by micrometres).
         friction = list(a.friction.state_scale(a.stiction))
-        middle = [1.0] * (self.n_states - model.N_STATES - len(friction))
-        return np.array(own + middle + friction)
+        # The extensions' states follow all of phact's own.
+        extended = [1.0] * sum(part.N_STATES for part in self.extensions.values())
+        middle = [1.0] * (self.n_states - model.N_STATES - len(friction) - len(extended))
+        return np.array(own + middle + friction + extended)
 
     def output_names(self) -> tuple[str, ...]:
         """Names of the recorded channels."""
         return self._memo("names", self._output_names)
 
     def _output_names(self) -> tuple[str, ...]:
-        parts = state_parts(self.actuator, self.load, self.controller)
+        parts = state_parts(self.actuator, self.load, self.controller, self.extensions)
         return OUTPUT_NAMES + tuple(name for part in parts for name in part.STATE_NAMES)
 
     def output_units(self) -> tuple[str, ...]:
@@ -220,7 +231,7 @@ class Simulation:
         return self._memo("units", self._output_units)
 
     def _output_units(self) -> tuple[str, ...]:
-        parts = state_parts(self.actuator, self.load, self.controller)
+        parts = state_parts(self.actuator, self.load, self.controller, self.extensions)
         extra = tuple(unit for part in parts
                       for unit in (part.STATE_UNITS or ("",) * part.N_STATES))
         units = tuple(u if u is not None else self.controller.COMMAND_UNIT for u in OUTPUT_UNITS)
@@ -244,7 +255,11 @@ class Simulation:
         moving_mass = self.moving_mass()
         load_rate = None if moving_mass is None else self.load.fastest_rate(moving_mass)
         # The controller's own states (the signal path's filters and amplifier) too.
-        rates = [r for r in (load_rate, self.controller.fastest_rate()) if r is not None]
+        # An extension's kind may say its own (a stiff tether), as a load does.
+        extended = [part.fastest_rate(moving_mass) for part in self.extensions.values()
+                    if moving_mass is not None and hasattr(part, "fastest_rate")]
+        rates = [r for r in (load_rate, self.controller.fastest_rate(), *extended)
+                 if r is not None]
         return default_step(self.actuator, moving_mass, max(rates) if rates else None)
 
     def run(

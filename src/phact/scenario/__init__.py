@@ -18,7 +18,9 @@ A scenario file is what a user writes to run phact without Python::
 
 Every dimensional value is a string with units (parsed by pint; pressures absolute) and is
 converted to SI here. The kinds of [load], [control] and its signal, and the keys each takes,
-come from the component registry (``phact.components``; the list is docs/components.md).
+come from the component registry (``phact.components``; the list is docs/components.md), as
+do those of the table of each extension slot an installed package adds (``[tether]``, see
+``phact.slot_table``), which a scenario may leave out.
 Every problem -- unknown key, wrong unit, impossible value, missing section, wrong type,
 unreadable file -- raises :class:`~phact.errors.ScenarioError` whose ``field`` is the dotted
 scenario key (``control.current.amplitude``).
@@ -46,6 +48,7 @@ from phact.parameters import (
 )
 from phact.result import SimulationResult
 from phact.simulation import InitialState, Simulation
+from phact.slot_table import EXTENSION_ROWS
 from phact.units import LENGTH, PRESSURE, TIME, QuantityKind
 
 from .components import THESIS_PAYLOAD, BuildContext, build_component
@@ -108,7 +111,8 @@ class Scenario:
 
 TOP_KEYS = ("duration", "step", "record_interval", "actuator", "load", "control", "initial",
             PLUGINS_KEY)
-"""The keys and tables at the top level of a scenario."""
+"""The keys and tables at the top level of a scenario (and the extension slots' tables,
+:data:`EXTENSION_ROWS`)."""
 _ACTUATOR_KEYS = ("parameters", *FIELD_BY_NAME)
 INITIAL_KEYS: dict[str, QuantityKind] = {
     "pressure_left": PRESSURE, "pressure_right": PRESSURE, "spool_position": LENGTH,
@@ -220,9 +224,10 @@ def _simulation(
     load: Load,
     controller: Controller,
     initial: InitialState,
+    extensions: dict[str, Any],
 ) -> Simulation:
     try:
-        return Simulation(params, load, controller, initial)
+        return Simulation(params, load, controller, initial, extensions)
     except ParameterError as exc:
         key = _INITIAL_FIELD_KEYS.get(exc.field, exc.field)
         given = written(data, key)
@@ -268,7 +273,7 @@ def parse_scenario(data: Mapping[str, Any], base_dir: Path | None = None) -> Sce
 
 
 def _parse(data: Mapping[str, Any], base_dir: Path | None) -> Scenario:
-    check_keys(data, "", TOP_KEYS)
+    check_keys(data, "", (*TOP_KEYS, *(row.name for row in EXTENSION_ROWS)))
     load_plugins(data, base_dir)  # first: its kinds may fill any table below
     for section in ("actuator", "load", "control"):
         table(data, "", section)
@@ -279,7 +284,11 @@ def _parse(data: Mapping[str, Any], base_dir: Path | None) -> Scenario:
     context.load = load
     controller = _controller(data, context)
     initial = _initial(data, context.actuator, position, velocity)
-    simulation = _simulation(data, context.actuator, load, controller, initial)
+    # An extension slot's table is built as [load]'s is; one left out leaves the slot empty.
+    extensions = {row.name: build_component(row.name, table(data, "", row.name), row.name,
+                                            context)
+                  for row in EXTENSION_ROWS if row.name in data}
+    simulation = _simulation(data, context.actuator, load, controller, initial, extensions)
     return Scenario(simulation=simulation, duration=duration, solver=solver, recording=recording)
 
 
