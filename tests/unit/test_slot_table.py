@@ -4,6 +4,7 @@ registry's order, the actuator's parts, the parameter and state arrays and the l
 from __future__ import annotations
 
 import dataclasses
+import re
 import tomllib
 from pathlib import Path
 
@@ -83,3 +84,81 @@ def test_the_slot_table_is_a_dependency_of_the_compiled_system() -> None:
 def test_an_unknown_slot_is_named_with_the_known_ones() -> None:
     with pytest.raises(KeyError, match=r"'sensor' is not a slot .*known: load, control"):
         slot_table.slot_row("sensor")
+
+
+class _Point:
+    """An entry point of ``phact.slots`` as importlib.metadata gives one (a stand-in)."""
+
+    def __init__(self, name: str, row: object) -> None:
+        self.name, self.value, self._row = name, f"fake.{name}:ROW", row
+
+    def load(self) -> object:
+        return self._row
+
+
+def _installed(monkeypatch: pytest.MonkeyPatch, *rows: object) -> tuple:
+    points = [_Point(f"point{i}", row) for i, row in enumerate(rows)]
+    monkeypatch.setattr(slot_table, "entry_points", lambda group: points)
+    return slot_table._installed_rows()
+
+
+def test_an_installed_row_is_an_extension_after_phacts_own(monkeypatch) -> None:
+    row = slot_table.SlotRow("tether", "groundspring.tether", states=False, hook="ram_force")
+    assert _installed(monkeypatch, row) == (row,)
+    assert slot_table.SLOT_TABLE[:len(slot_table.BUILT_IN_SLOTS)] == slot_table.BUILT_IN_SLOTS
+    assert all(row.hook is None for row in slot_table.BUILT_IN_SLOTS)
+
+
+@pytest.mark.parametrize(("row", "said"), [
+    ("not a row", "must name a phact.slot_table.SlotRow"),
+    (slot_table.SlotRow("load", "x", hook="ram_force"), "'load', which is taken"),
+    (slot_table.SlotRow("tether", "x"), "has the hook None; known: ram_force"),
+    (slot_table.SlotRow("tether", "x", hook="ram_force", part=True), "is a part"),
+    (slot_table.SlotRow("tether", "x", hook="ram_force", flag="F"), "has a flag"),
+    (slot_table.SlotRow("te-ther", "x", hook="ram_force"), "an ASCII identifier"),
+])
+def test_an_installed_row_phact_cannot_compose_is_refused(monkeypatch, row, said) -> None:
+    from phact.errors import PluginError
+
+    with pytest.raises(PluginError, match=re.escape(said)):
+        _installed(monkeypatch, row)
+
+
+def test_without_a_hooked_row_the_hooks_are_the_identity() -> None:
+    from phact import slot_hooks
+
+    source = "\n".join(slot_hooks.hooks_source({row.name for row in slot_table.SLOT_TABLE}))
+    # No + 0.0 into the thesis's arithmetic: the load's push comes back as it went in.
+    assert "def with_ram_forces(t, x, v, y, p, push):" in source
+    body = source.split("def with_ram_forces")[1].split("@njit")[0]
+    assert [line.strip() for line in body.splitlines()[2:] if line.strip()] == ["return push"]
+    assert "_HOOKED_" not in source
+
+
+def test_a_hooked_row_gets_its_generated_calls(monkeypatch) -> None:
+    from phact import slot_hooks
+
+    row = slot_table.SlotRow("tether", "groundspring.tether", states=False, hook="ram_force")
+    monkeypatch.setattr(slot_table, "SLOT_TABLE", (*slot_table.SLOT_TABLE, row))
+    source = "\n".join(slot_hooks.hooks_source({"load", "tether"}))
+    assert "slot_table.layout_of('tether', LAYOUT_AT)" in source
+    assert "        push = push + tether_force(kind, t, x, v, y, 0, p, int(p[_HOOKED_0_AT]))" \
+        in source
+    assert "    if kind != 0.0:" in source  # an empty slot adds nothing
+    assert repr(row) in source  # a changed row is another module, compiled afresh
+    # A slot no kind of which is registered has no dispatchers to call.
+    assert "tether_force" not in "\n".join(slot_hooks.hooks_source({"load"}))
+
+
+def test_the_template_calls_the_hooks_where_the_loads_force_is_summed() -> None:
+    template = Path(system._system_kernels.__file__).read_text()
+    assert template.count("with_ram_forces(") == 2  # rhs and force_from_load
+    assert template.count("ram_force_derivatives(") == 1
+
+
+def test_an_empty_extension_slot_is_refused_by_name_when_unknown() -> None:
+    actuator = load_parameter_set("thesis1983")
+    with pytest.raises(KeyError, match="'tether'"):
+        system.slot_components(actuator, RigidPayload(mass=1.0),
+                               PositionFeedback(signal=Step(amplitude=0.0), gain=1.0),
+                               {"tether": None})  # type: ignore[dict-item]

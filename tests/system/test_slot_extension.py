@@ -1,0 +1,108 @@
+"""docs/architecture.md's "Add a slot", run as written: a package adds a slot, and it runs.
+
+The section's titled blocks are written to a folder as the files they name: a package
+``groundspring`` whose entry point (group ``phact.slots``) names the row of a slot ``tether``
+hooked at the ram's force, its kind ``linear`` (F = -k (x - x0)), and a scenario that names
+it. On ``PYTHONPATH`` in a process of its own (the ``.dist-info`` folder shows the entry point
+to ``importlib.metadata`` as an installed distribution's would be), the scenario runs; the
+tethered payload settles where the physics says, and a scenario that does not name the slot
+gives what it gives without the package, bit for bit.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+import phact
+from phact.parameters import load_parameter_set
+
+ROOT = Path(__file__).resolve().parents[2]
+DOC = ROOT / "docs" / "architecture.md"
+SECTION = "### Add a slot: one row and one package"
+EXAMPLE = ROOT / "examples" / "open_loop_pulse_payload.toml"
+_FENCE = re.compile(r'^```(\w+)(?: title="([^"]+)")?\n(.*?)^```$', re.MULTILINE | re.DOTALL)
+
+# Run where the package is importable: the tethered scenario's end, and the example's channels.
+_SCRIPT = """
+import json, sys
+import numpy as np
+import phact
+from phact import slot_table
+tethered = phact.load_scenario("tether.toml")
+result = tethered.run()
+untethered = phact.load_scenario(sys.argv[1]).run()
+np.savez("untethered.npz", **untethered.channels)
+print(json.dumps({
+    "rows": [row.name for row in slot_table.SLOT_TABLE],
+    "position": float(result.channels["position"][-1]),
+    "velocity": float(result.channels["velocity"][-1]),
+    "kernels": tethered.simulation.kernels.module_name,
+}))
+"""
+
+
+def files() -> dict[str, str]:
+    """The section's titled blocks, the package's and the scenario's files, by path."""
+    text = DOC.read_text()
+    start = text.index(SECTION)
+    end = text.index("\n### ", start + len(SECTION))
+    return {m[2]: m[3] for m in _FENCE.finditer(text[start:end]) if m[2] is not None}
+
+
+def settled_position() -> float:
+    """Where the tethered ram rests, m: k (x0 - x) balances the air springs' force. With no
+    flow (the valve shut at null, no leakage) the chambers' law dP/dt = gamma P_av (-dV/dt) / V
+    (eqs. 3.20-3.21) integrates to P = P0 - gamma P_av ln(V / V_c), so the piston's force is
+    -gamma P_av A_p ln((V_c + A_p x) / (V_c - A_p x))."""
+    params = load_parameter_set("thesis1983")
+    stiffness, anchor = 20000.0, 0.01
+    area, centre = params.piston_area, params.centre_chamber_volume
+    spring = params.heat_capacity_ratio * params.average_pressure * area
+
+    def unbalanced(x: float) -> float:
+        return (stiffness * (anchor - x)
+                - spring * math.log((centre + area * x) / (centre - area * x)))
+
+    return brentq(unbalanced, 0.0, anchor, xtol=1e-15)
+
+
+def test_the_section_has_the_package_and_the_scenario() -> None:
+    assert {"groundspring/__init__.py", "groundspring/row.py", "groundspring/tether.py",
+            "groundspring-1.0.dist-info/entry_points.txt", "tether.toml"} <= set(files())
+    assert "[tether]" in files()["tether.toml"]
+
+
+@pytest.mark.slow
+def test_a_slot_from_a_package_of_its_own_runs_from_a_scenario(tmp_path: Path) -> None:
+    for name, body in files().items():
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / name).write_text(body)
+    path = os.pathsep.join(p for p in (str(tmp_path), os.environ.get("PYTHONPATH")) if p)
+    # The session's kernel cache: the components' kernels are loaded from it, and only the
+    # system with the new slot is compiled.
+    ran = subprocess.run([sys.executable, "-c", _SCRIPT, str(EXAMPLE)], cwd=tmp_path,
+                         env={**os.environ, "PYTHONPATH": path}, capture_output=True,
+                         text=True, timeout=1200)
+    assert ran.returncode == 0, ran.stderr
+    said = json.loads(ran.stdout.strip().splitlines()[-1])
+    assert said["rows"][-1] == "tether"
+    # A payload of 1.73 kg in all on 27.6 kN/m (tether and air springs), damped by the seals'
+    # 84 N s/m: 0.5 s is 12 of its time constants, so what is left of the 1 cm start is 1e-7 m.
+    assert said["position"] == pytest.approx(settled_position(), abs=1e-6)
+    assert abs(said["velocity"]) < 1e-4
+    # Without the slot in the scenario: the same channels as without the package, bit for bit.
+    here = phact.load_scenario(EXAMPLE).run().channels
+    there = np.load(tmp_path / "untethered.npz")
+    assert set(there.files) == set(here)
+    for name, values in here.items():
+        np.testing.assert_array_equal(there[name], values, err_msg=name)
