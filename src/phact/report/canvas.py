@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import os
 import textwrap
+from collections.abc import Iterator
 from pathlib import Path
 
 import matplotlib
+from matplotlib.artist import Artist
 from matplotlib.axes import Axes
+from matplotlib.axis import Axis
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.font_manager import FontProperties
@@ -69,16 +72,37 @@ def readable(fig: Figure, smallest: float = MIN_FONT_PT) -> Figure:
     """Raise every text of ``fig`` smaller than ``smallest`` points to it (legends, insets'
     labels, tick labels); returns ``fig``. Nothing is drawn: the ticks' size is read from
     their axis's settings, which the ticks a layout makes later take too."""
-    for ax in fig.findobj(Axes):
+    artists = list(_artists(fig))
+    for ax in artists:
+        if not isinstance(ax, Axes):
+            continue
         for name, axis in (("x", ax.xaxis), ("y", ax.yaxis)):
             for which in ("major", "minor"):
                 size = axis.get_tick_params(which=which).get("labelsize")
                 if _points(size, f"{name}tick.labelsize") < smallest:
                     ax.tick_params(axis=name, which=which, labelsize=smallest)
-    for text in fig.findobj(Text):
-        if text.get_text() and text.get_fontsize() < smallest:
+    for text in artists:
+        if isinstance(text, Text) and text.get_text() and text.get_fontsize() < smallest:
             text.set_fontsize(smallest)
     return fig
+
+
+def _artists(artist: Artist) -> Iterator[Artist]:
+    """``artist`` and every artist under it, as ``findobj`` finds them, but without making an
+    axis's ticks: ``Axis.get_children`` creates a tick for every locator position (hundreds on
+    a log axis: a second of a Table 5-I map's figure). Of an axis, its label, its offset text
+    and the ticks made so far are read; those the layout makes later take the axis's settings
+    (:func:`readable`)."""
+    yield artist
+    if isinstance(artist, Axis):
+        yield from (artist.label, artist.offsetText)
+        for ticks in ("majorTicks", "minorTicks"):
+            # A lazy list until first read, and reading it would make a tick.
+            for tick in vars(artist).get(ticks, ()):
+                yield from (tick.label1, tick.label2)
+        return
+    for child in artist.get_children():
+        yield from _artists(child)
 
 
 def save(fig: Figure, path: Path) -> Path:
