@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 from fabricated_report import NARROW_IN, RIG, WIDE_IN, fabricated_report
 from matplotlib.text import Text
+from matplotlib.ticker import LogLocator
 from PIL import Image
 
 from phact.analysis.linear.frf_fit import FrequencyResponseFit
@@ -206,6 +207,24 @@ def test_no_figure_text_is_smaller_than_9_pt():
     sizes = [t.get_fontsize() for t in fig.findobj(Text) if t.get_text()]
     assert min(sizes) == MIN_FONT_PT
     assert fig.texts[0].get_fontsize() == 12  # a larger one is left alone
+
+
+def test_small_labels_of_ticks_already_made_are_raised_and_no_tick_is_made():
+    fig = canvas("ticks", (4.0, 3.0))
+    ax, log = fig.subplots(1, 2)
+    ax.set_xticks([0.0, 0.5, 1.0], ["a", "b", "c"], fontsize=6)  # labels of ticks made now
+    log.set_xscale("log")
+    log.set_xlim(1e-2, 1e2)
+    log.xaxis.set_minor_locator(LogLocator(subs=range(2, 10), numticks=99))  # 8 a decade
+    readable(fig)
+    assert [t.get_fontsize() for t in ax.get_xticklabels()] == [MIN_FONT_PT] * 3
+    # A log axis's minor ticks are made when drawn, not by readable (one per locator
+    # position: hundreds on Table 5-I's map); drawn, they take the axis's settings.
+    made = len(vars(log.xaxis).get("minorTicks", ()))
+    assert made <= 1
+    fig.canvas.draw()
+    assert len(log.xaxis.minorTicks) >= 8 * 4  # at least the four decades in view
+    assert min(t.get_fontsize() for t in fig.findobj(Text) if t.get_text()) == MIN_FONT_PT
 
 
 def test_the_one_file_carries_its_figures_errata_and_metrics(built):
