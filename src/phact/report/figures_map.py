@@ -14,20 +14,9 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.ticker import NullFormatter
 
+from phact.analysis.testbench import verdicts
 from phact.analysis.testbench.impedance_map import ImpedanceMap, NaturalRange
 from phact.analysis.testbench.impedance_test import FIT_TOLERANCE
-from phact.analysis.testbench.verdicts import (
-    CHAMBER_EMPTIED,
-    DIVERGED,
-    END_STOP,
-    GROWS,
-    LIMIT_CYCLE,
-    NEVER_MOVED,
-    SETTLED,
-    STILL_DRIFTING,
-    STILL_RINGING,
-    VERDICTS,
-)
 from phact.experiments.base import Reproduction
 from phact.experiments.chapter5_map import THESIS_RATIO, ReachableImpedance
 from phact.report.canvas import REPORT_DPI, readable, write_figure
@@ -44,21 +33,21 @@ _IN = convert(1.0, "m", "in")
 _PSI = convert(1.0, "Pa", "psi")
 
 _MARKERS: dict[str, dict[str, Any]] = {
-    SETTLED: {"marker": "o", "color": "tab:green"},
-    STILL_RINGING: {"marker": "o", "color": "tab:green", "fillstyle": "none"},
-    STILL_DRIFTING: {"marker": "o", "color": "tab:olive", "fillstyle": "none"},
-    NEVER_MOVED: {"marker": ".", "color": "0.5"},
-    LIMIT_CYCLE: {"marker": "^", "color": "tab:orange"},
-    GROWS: {"marker": "x", "color": "tab:red"},
-    END_STOP: {"marker": "s", "color": "k"},
-    CHAMBER_EMPTIED: {"marker": "D", "color": "tab:purple"},
-    DIVERGED: {"marker": "D", "color": "tab:purple", "fillstyle": "none"},
+    verdicts.SETTLED: {"marker": "o", "color": "tab:green"},
+    verdicts.STILL_RINGING: {"marker": "o", "color": "tab:green", "fillstyle": "none"},
+    verdicts.STILL_DRIFTING: {"marker": "o", "color": "tab:olive", "fillstyle": "none"},
+    verdicts.NEVER_MOVED: {"marker": ".", "color": "0.5"},
+    verdicts.LIMIT_CYCLE: {"marker": "^", "color": "tab:orange"},
+    verdicts.GROWS: {"marker": "x", "color": "tab:red"},
+    verdicts.END_STOP: {"marker": "s", "color": "k"},
+    verdicts.CHAMBER_EMPTIED: {"marker": "D", "color": "tab:purple"},
+    verdicts.DIVERGED: {"marker": "D", "color": "tab:purple", "fillstyle": "none"},
 }
 
 # The legend's label is the verdict word itself (phact.analysis.testbench.verdicts), the word
 # the table, map.csv and the docs use.
 VERDICT_STYLE: dict[str, dict[str, Any]] = {
-    verdict: {**_MARKERS[verdict], "label": verdict} for verdict in VERDICTS
+    verdict: {**_MARKERS[verdict], "label": verdict} for verdict in verdicts.VERDICTS
 }
 """Marker of each verdict in the stability maps."""
 
@@ -113,9 +102,9 @@ def _draw_stiffness(ax: Axes, rep: Reproduction, supply: float) -> None:
             [r["stiffness"] for r in chosen], [r["measured_stiffness"] for r in chosen],
             c=[r["force_gain"] * _MA_LBF for r in chosen], norm=norm, cmap="viridis",
             marker=_DAMPING_MARKERS[index % len(_DAMPING_MARKERS)], s=30,
-            label=f"{SETTLED}, K_v = {damping * _LBF_S_FT:g} lbf s/ft",
+            label=f"{verdicts.SETTLED}, K_v = {damping * _LBF_S_FT:g} lbf s/ft",
         )
-    unstable = [r for r in rows if not r["stable"] and r["verdict"] != NEVER_MOVED]
+    unstable = [r for r in rows if not r["stable"] and r["verdict"] != verdicts.NEVER_MOVED]
     ax.scatter([r["stiffness"] for r in unstable], [r["stiffness"] for r in unstable],
                marker="x", color="tab:red", alpha=0.35, s=18,
                label="unstable (drawn at K = K_x)")
@@ -218,23 +207,23 @@ def _as_image(rows: list[dict[str, Any]]):
     if len(rows) < DENSE or stiffnesses.size * gains.size != len(rows):
         return None
     codes = {verdict: index for index, verdict in enumerate(VERDICT_STYLE)}
-    verdicts = np.full((gains.size, stiffnesses.size), np.nan)
-    stiffness = np.full_like(verdicts, np.nan)
+    verdict_codes = np.full((gains.size, stiffnesses.size), np.nan)
+    stiffness = np.full_like(verdict_codes, np.nan)
     for row in rows:
         i = np.searchsorted(gains, row["force_gain"])
         j = np.searchsorted(stiffnesses, row["stiffness"])
-        verdicts[i, j] = codes[row["verdict"]]
+        verdict_codes[i, j] = codes[row["verdict"]]
         if row["settled"]:
             stiffness[i, j] = row["measured_stiffness"]
-    return stiffnesses, gains, verdicts, stiffness
+    return stiffnesses, gains, verdict_codes, stiffness
 
 
 def _draw_image(ax: Axes, image) -> None:
     """A dense panel: each test a cell, coloured by its measured static stiffness where it
     settled and by its verdict elsewhere."""
-    stiffnesses, gains, verdicts, stiffness = image
+    stiffnesses, gains, verdict_codes, stiffness = image
     colours = ListedColormap([style["color"] for style in VERDICT_STYLE.values()])
-    ax.pcolormesh(stiffnesses, gains, np.where(np.isfinite(stiffness), np.nan, verdicts),
+    ax.pcolormesh(stiffnesses, gains, np.where(np.isfinite(stiffness), np.nan, verdict_codes),
                   cmap=colours, vmin=-0.5, vmax=len(VERDICT_STYLE) - 0.5, shading="nearest",
                   rasterized=True)
     settled = stiffness * _LBF_FT
@@ -243,7 +232,7 @@ def _draw_image(ax: Axes, image) -> None:
         cells = ax.pcolormesh(stiffnesses, gains, settled, cmap="Blues", shading="nearest",
                               norm=LogNorm(np.nanmin(settled) / 3.0, np.nanmax(settled)),
                               rasterized=True)
-        ax.figure.colorbar(cells, ax=ax, label=f"{SETTLED}: static stiffness (lbf/ft)",
+        ax.figure.colorbar(cells, ax=ax, label=f"{verdicts.SETTLED}: static stiffness (lbf/ft)",
                            location="bottom", shrink=0.8)
 
 
@@ -281,9 +270,10 @@ drawn in (the colour bar under the panel gives the shade's stiffness)."""
 
 def _cell_handle(verdict: str, style: dict[str, Any]) -> Line2D:
     """A square of the colour a dense panel's cell of ``verdict`` is drawn in."""
-    if verdict == SETTLED:
+    if verdict == verdicts.SETTLED:
         return Line2D([], [], linestyle="none", marker="s", markersize=8,
-                      color=SETTLED_CELL, label=f"{SETTLED} (cell: shade of its stiffness)")
+                      color=SETTLED_CELL,
+                      label=f"{verdicts.SETTLED} (cell: shade of its stiffness)")
     return Line2D([], [], linestyle="none", marker="s", markersize=8, color=style["color"],
                   label=f"{style['label']} (cell)")
 
