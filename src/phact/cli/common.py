@@ -41,6 +41,7 @@ __all__ = [
     "interruptible",
     "json_ready",
     "num",
+    "optional_quantity",
     "options_named",
     "print_json",
     "si_and_thesis",
@@ -298,6 +299,14 @@ def in_unit(value: float, si_unit: str, unit: str) -> float:
     from phact.units import convert
 
     return convert(value, si_unit, unit) if math.isfinite(value) else value
+
+
+def optional_quantity(text: str | None, dimension: str, option: str) -> float | None:
+    """An option's quantity (``phact.units.parse_quantity``, ParameterError naming ``option``)
+    in SI, or None where the option was not given (the library then takes its default)."""
+    from phact.units import parse_quantity
+
+    return None if text is None else parse_quantity(text, dimension, option)
 
 
 def si_and_thesis(value: float, si_unit: str, thesis_unit: str, digits: int = 4) -> tuple[str, str]:

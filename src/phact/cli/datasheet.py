@@ -12,6 +12,7 @@ from phact.cli.common import (
     app,
     check_outputs,
     fmt,
+    optional_quantity,
     options_named,
     print_json,
     stderr_console,
@@ -56,12 +57,6 @@ def _table(sheet, units: str) -> Table:
             table.add_row(f"{GROUPS.get(group, group)}:", "")
         table.add_row(q.label, _quantity_text(q, units))
     return table
-
-
-def _parse(text: str | None, dimension: str, option: str) -> float | None:
-    from phact.units import parse_quantity
-
-    return None if text is None else parse_quantity(text, dimension, option)
 
 
 @app.command()
@@ -135,10 +130,11 @@ def datasheet(
             check_units(units)
             sheet = compute(
                 actuator, payload, controller=controller,
-                force_gain=_parse(force_gain, "[current]/[force]", "--force-gain"),
-                stiffness=_parse(stiffness, "[force]/[length]", "--stiffness"),
-                damping=_parse(damping, "[force]*[time]/[length]", "--damping"),
-                rate=_parse(rate, "1/[time]", "--rate"), measure=measure, model=model,
+                force_gain=optional_quantity(force_gain, "[current]/[force]", "--force-gain"),
+                stiffness=optional_quantity(stiffness, "[force]/[length]", "--stiffness"),
+                damping=optional_quantity(damping, "[force]*[time]/[length]", "--damping"),
+                rate=optional_quantity(rate, "1/[time]", "--rate"), measure=measure,
+                model=model,
             )
         if out is not None:
             from phact.report.datasheet_page import write_datasheet

@@ -26,6 +26,7 @@ from phact.cli.common import (
     in_unit,
     interruptible,
     json_ready,
+    optional_quantity,
     options_named,
     print_json,
     stderr_console,
@@ -409,7 +410,7 @@ def stiffness_command(
             stiffness = natural_stiffness(actuator, position=where, chamber_pressure=charged,
                                           exponent=n)
         model = model_stiffness(actuator, position=where)
-        amplitude = None if force is None else parse_quantity(force, "[force]", "--force")
+        amplitude = optional_quantity(force, "[force]", "--force")
         measured = None
         if measure:
             if amplitude is None:

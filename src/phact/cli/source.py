@@ -19,7 +19,7 @@ import numpy as np
 import typer
 from rich.table import Table
 
-from phact.cli.common import num, options_named
+from phact.cli.common import num, optional_quantity, options_named
 from phact.cli.options import OptionGroup
 from phact.errors import ParameterError
 
@@ -116,11 +116,8 @@ def _point(
         return SteadyVelocity(parse_quantity(velocity, _SPEED, "--velocity"))
     if pressure is None and damping_velocity is None:
         return None
-    return AtRest(
-        None if pressure is None else parse_quantity(pressure, "[pressure]", "--pressure"),
-        None if damping_velocity is None
-        else parse_quantity(damping_velocity, _SPEED, "--damping-velocity"),
-    )
+    return AtRest(optional_quantity(pressure, "[pressure]", "--pressure"),
+                  optional_quantity(damping_velocity, _SPEED, "--damping-velocity"))
 
 
 def resolve(
