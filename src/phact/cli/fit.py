@@ -24,7 +24,7 @@ from phact.cli.common import (
     unit_text,
     user_errors,
 )
-from phact.cli.options import JsonOption
+from phact.cli.options import JsonOption, plot_option
 from phact.cli.source import (
     SOURCE_HELP,
     CaseOption,
@@ -79,6 +79,9 @@ def _fit_table(fit: FrequencyResponseFit, lp: LinearParameters) -> Table:
     return table
 
 
+FitPlot = plot_option("the data and the fitted model on a Bode plot")
+
+
 @app.command("fit-frf")
 def fit_frf(
     data: Annotated[
@@ -101,10 +104,7 @@ def fit_frf(
     pressure: PressureOption = None,
     damping_velocity: DampingVelocityOption = None,
     velocity: VelocityOption = None,
-    plot: Annotated[
-        Path | None, typer.Option("--plot", help="Also draw the data and the fitted model on a "
-                                  "Bode plot to this PNG.")
-    ] = None,
+    plot: FitPlot = None,
     as_json: JsonOption = False,
 ) -> None:
     """Fit G_o, B_o (and C_1) of eq. 4.7 (or 4.6) to a measured v/I frequency response."""

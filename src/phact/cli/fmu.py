@@ -8,13 +8,14 @@ from typing import Annotated
 import typer
 
 from phact.cli.common import app, stdout_console, user_errors
+from phact.cli.options import ScenarioArgument
 
 __all__ = ["fmu"]
 
 
 @app.command()
 def fmu(
-    scenario: Annotated[Path, typer.Argument(help="Scenario TOML file.")],
+    scenario: ScenarioArgument,
     out: Annotated[
         Path | None,
         typer.Option("--out", "-o", help="FMU to write (default: SCENARIO.fmu).",

@@ -31,7 +31,7 @@ from phact.cli.common import (
     unit_text,
     user_errors,
 )
-from phact.cli.options import JsonOption, OptionGroup, with_option_groups
+from phact.cli.options import JsonOption, OptionGroup, plot_option, with_option_groups
 from phact.cli.source import Linearization, Source, plot_title, poles_table, source_lines
 from phact.errors import ParameterError
 from phact.model.feedback_loops import LOOP_INFO, LOOPS, Gains
@@ -204,6 +204,9 @@ def _bode_table(title: str, frequency, magnitude, phase, si_unit: str, thesis_un
     return table
 
 
+BodePlot = plot_option("the magnitude and phase")
+
+
 @app.command()
 @with_option_groups
 def bode(
@@ -230,9 +233,7 @@ def bode(
     ] = None,
     *,
     linearization: Linearization,
-    plot: Annotated[
-        Path | None, typer.Option("--plot", help="Also draw the magnitude and phase to this PNG.")
-    ] = None,
+    plot: BodePlot = None,
     as_json: JsonOption = False,
 ) -> None:
     """Bode magnitude and phase of the open-loop linear model of SOURCE, one output per input."""
@@ -475,6 +476,9 @@ def _print_locus(found: LinearSource, spool: bool, name: str, gains: Gains,
     console.print(along)
 
 
+LocusPlot = plot_option("the locus in the complex plane")
+
+
 @app.command()
 @with_option_groups
 def rlocus(
@@ -485,10 +489,7 @@ def rlocus(
     *,
     gain_options: LoopGainOptions,
     linearization: Linearization,
-    plot: Annotated[
-        Path | None, typer.Option("--plot", help="Also draw the locus in the complex plane to "
-                                  "this PNG.")
-    ] = None,
+    plot: LocusPlot = None,
     as_json: JsonOption = False,
 ) -> None:
     """Root locus of one loop of SOURCE (eq. B.1), the others closed, and its critical gain.

@@ -15,19 +15,38 @@ import typing
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, fields
+from pathlib import Path
 from typing import Annotated, Any, Self, TypeVar
 
 import typer
 
 from phact.cli.common import options_named
 
-__all__ = ["JsonOption", "OptionGroup", "WorkLimits", "with_option_groups"]
+__all__ = [
+    "JsonOption",
+    "OptionGroup",
+    "ScenarioArgument",
+    "WorkLimits",
+    "plot_option",
+    "with_option_groups",
+]
 
 Result = TypeVar("Result")
 
 JsonOption = Annotated[
     bool, typer.Option("--json", help="Print only one JSON document (SI units) to stdout.")
 ]
+
+ScenarioArgument = Annotated[Path, typer.Argument(help="Scenario TOML file.")]
+"""The scenario file of a command that runs one (simulate, sweep, fmu)."""
+
+
+def plot_option(what: str, more: str = "") -> Any:
+    """The ``--plot`` option of a command that can also draw what it prints: a PNG path,
+    none by default, whose help reads "Also draw ``what`` to this PNG``more``."."""
+    return Annotated[
+        Path | None, typer.Option("--plot", help=f"Also draw {what} to this PNG{more}.")
+    ]
 
 
 class OptionGroup:

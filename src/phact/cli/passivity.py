@@ -12,7 +12,6 @@ another valve (``thesis1983_rig``), which ``linearize`` refuses, still has a Z-w
 from __future__ import annotations
 
 import math
-from pathlib import Path
 from typing import Annotated
 
 import numpy as np
@@ -27,7 +26,7 @@ from phact.cli.common import (
     stdout_console,
     user_errors,
 )
-from phact.cli.options import JsonOption, with_option_groups
+from phact.cli.options import JsonOption, plot_option, with_option_groups
 from phact.cli.source import Linearization, Source, plot_title, source_lines
 from phact.errors import ParameterError
 
@@ -153,6 +152,9 @@ def _map_table(label: str, zw) -> Table:
     return table
 
 
+ZWidthPlot = plot_option("both maps")
+
+
 @app.command()
 @with_option_groups
 def zwidth(
@@ -171,9 +173,7 @@ def zwidth(
                           "(the compiled system linearized numerically; an actuator set only) "
                           "or auto (linear where it describes the set's parts).")
     ] = "auto",
-    plot: Annotated[
-        Path | None, typer.Option("--plot", help="Also draw both maps to this PNG.")
-    ] = None,
+    plot: ZWidthPlot = None,
     as_json: JsonOption = False,
 ) -> None:
     """The Z-width of SOURCE: stiffness and damping rendered passively, continuous and sampled."""

@@ -15,7 +15,7 @@ from phact.cli.common import (
     user_errors,
     warn,
 )
-from phact.cli.options import WorkLimits, with_option_groups
+from phact.cli.options import ScenarioArgument, WorkLimits, plot_option, with_option_groups
 
 if TYPE_CHECKING:
     from phact.result import SimulationResult
@@ -68,20 +68,20 @@ def _simulation_summary(scenario: Path, result: SimulationResult, csv: Path) -> 
     return table
 
 
+RunPlot = plot_option(
+    "the run", ", five panels against time: position with the command or set-point (and a free "
+    "mass's face); velocity; chamber pressures; servo current; forces")
+
+
 @app.command()
 @with_option_groups
 def simulate(
-    scenario: Annotated[Path, typer.Argument(help="Scenario TOML file.")],
+    scenario: ScenarioArgument,
     out: Annotated[
         Path | None, typer.Option("--out", "-o", help="CSV to write [default: SCENARIO's name "
                                   "with .csv, in the working directory].")
     ] = None,
-    plot: Annotated[
-        Path | None, typer.Option("--plot", help="Also draw the run to this PNG, five panels "
-                                  "against time: position with the command or set-point (and "
-                                  "a free mass's face); velocity; chamber pressures; servo "
-                                  "current; forces.")
-    ] = None,
+    plot: RunPlot = None,
     dimensionless: Annotated[
         bool,
         typer.Option(

@@ -29,7 +29,7 @@ from phact.cli.common import (
     user_errors,
     warn,
 )
-from phact.cli.options import WorkLimits, with_option_groups
+from phact.cli.options import ScenarioArgument, WorkLimits, with_option_groups
 from phact.errors import ParameterError, ScenarioError
 
 if TYPE_CHECKING:
@@ -122,7 +122,7 @@ def _run(scenario: Path, vary: list[str], draws: int | None, seed: int, cluster:
 @app.command("sweep")
 @with_option_groups
 def sweep_command(
-    scenario: Annotated[Path, typer.Argument(help="Scenario TOML file.")],
+    scenario: ScenarioArgument,
     vary: Annotated[list[str], typer.Option("--vary", help=VARY_HELP)],
     out: Annotated[Path, typer.Option("--out", "-o", help="Table to write: .csv or .parquet.")],
     draws: Annotated[int | None, typer.Option("-n", help=DRAWS_HELP)] = None,
