@@ -34,7 +34,7 @@ from phact.cli.common import (
     unit_text,
     user_errors,
 )
-from phact.cli.options import JsonOption, WorkLimits, with_option_groups
+from phact.cli.options import JsonOption, WorkLimits, cluster_option, with_option_groups
 from phact.errors import ParameterError
 
 # phact.parameters.THESIS_SET written out: importing phact.parameters for a default would cost
@@ -228,6 +228,9 @@ def _supplies(text: str | None, actuator: ActuatorParameters) -> list[float]:
     return parse_list(text, "[pressure]", "--supply")
 
 
+MapCluster = cluster_option("Run the tests", more="; same numbers")
+
+
 @app.command("impedance-map")
 @with_option_groups
 def impedance_map_command(
@@ -264,11 +267,7 @@ def impedance_map_command(
     plot: Annotated[
         Path | None, typer.Option("--plot", help="Draw the stable regions to this PNG.")
     ] = None,
-    cluster: Annotated[
-        str | None,
-        typer.Option("--cluster", help='Run the tests on Dask: "local:N" (N worker processes '
-                     'here), "tcp://host:port" or a scheduler file .json; same numbers.'),
-    ] = None,
+    cluster: MapCluster = None,
     as_json: JsonOption = False,
     *,
     limits: WorkLimits,

@@ -25,7 +25,7 @@ from phact.cli.common import (
     unit_text,
     user_errors,
 )
-from phact.cli.options import JsonOption, WorkLimits, with_option_groups
+from phact.cli.options import JsonOption, WorkLimits, cluster_option, with_option_groups
 
 __all__ = ["optimize_command"]
 
@@ -66,6 +66,9 @@ def _figures_table(found) -> Table:
     return table
 
 
+OptimizeCluster = cluster_option("Read the batches")
+
+
 @app.command("optimize")
 @with_option_groups
 def optimize_command(
@@ -88,9 +91,7 @@ def optimize_command(
         "--population", help="Designs per freed NAME in each generation.")] = 10,
     generations: Annotated[int, typer.Option(
         "--generations", help="Generations of the evolution at most.")] = 30,
-    cluster: Annotated[str | None, typer.Option(
-        "--cluster", help='Read the batches on Dask: "local:N" (N worker processes here), '
-        '"tcp://host:port" or a scheduler file .json.')] = None,
+    cluster: OptimizeCluster = None,
     out: Annotated[Path | None, typer.Option(
         "--out", help="Write the optimized set (or scenario, from a scenario) to this .toml "
         "file, its sources naming the optimization.")] = None,

@@ -27,6 +27,7 @@ __all__ = [
     "OptionGroup",
     "ScenarioArgument",
     "WorkLimits",
+    "cluster_option",
     "plot_option",
     "with_option_groups",
 ]
@@ -39,6 +40,17 @@ JsonOption = Annotated[
 
 ScenarioArgument = Annotated[Path, typer.Argument(help="Scenario TOML file.")]
 """The scenario file of a command that runs one (simulate, sweep, fmu)."""
+
+
+def cluster_option(what: str, scheduler: str = "", more: str = "") -> Any:
+    """The ``--cluster`` option of a command that can hand its runs to Dask
+    (``phact.simulation.cluster_executor``): an address, none by default (this process), the
+    forms it takes said once, with ``scheduler`` after the scheduler's address."""
+    return Annotated[
+        str | None,
+        typer.Option("--cluster", help=f'{what} on Dask: "local:N" (N worker processes here), '
+                     f'"tcp://host:port"{scheduler} or a scheduler file .json{more}.'),
+    ]
 
 
 def plot_option(what: str, more: str = "") -> Any:

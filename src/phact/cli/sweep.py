@@ -29,7 +29,7 @@ from phact.cli.common import (
     user_errors,
     warn,
 )
-from phact.cli.options import ScenarioArgument, WorkLimits, with_option_groups
+from phact.cli.options import ScenarioArgument, WorkLimits, cluster_option, with_option_groups
 from phact.errors import ParameterError, ScenarioError
 
 if TYPE_CHECKING:
@@ -119,6 +119,9 @@ def _run(scenario: Path, vary: list[str], draws: int | None, seed: int, cluster:
                          progress=advance, checkpoint=checkpoint, resume=resume)
 
 
+SweepCluster = cluster_option("Run", scheduler=" (a running scheduler)")
+
+
 @app.command("sweep")
 @with_option_groups
 def sweep_command(
@@ -129,11 +132,7 @@ def sweep_command(
     seed: Annotated[
         int, typer.Option("--seed", help="Seed of the random draws (numpy Generator).")
     ] = 0,
-    cluster: Annotated[
-        str | None,
-        typer.Option("--cluster", help='Run on Dask: "local:N" (N worker processes here), '
-                     '"tcp://host:port" (a running scheduler) or a scheduler file .json.'),
-    ] = None,
+    cluster: SweepCluster = None,
     chunk: Annotated[
         int, typer.Option("--chunk", help="Runs per chunk handed to a worker.")
     ] = 4096,
