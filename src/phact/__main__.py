@@ -42,10 +42,20 @@ def main() -> None:
         from phact.cli.common import interrupt_said
     except KeyboardInterrupt:
         _interrupted("phact was starting; nothing was done")
+    from phact.errors import PhactError
+
     try:
         app()
     except KeyboardInterrupt:  # outside any command (typer turns a command's into 130)
         _interrupted("nothing was written")
+    except PhactError as exc:
+        # Raised where no command's user_errors() reaches: while a command imports what it
+        # needs, e.g. an installed distribution's broken phact.slots entry point, read when
+        # the slot table is first imported.
+        from phact.cli.common import EXIT_USER_ERROR, fail
+
+        fail(str(exc))  # prints the message; outside click, its Exit is not raised
+        sys.exit(EXIT_USER_ERROR)
     except SystemExit as exit_:
         if exit_.code == EXIT_INTERRUPTED:
             _interrupted(None if interrupt_said() else "stopped; nothing half-written is left")

@@ -97,12 +97,14 @@ def _installed_rows() -> tuple[SlotRow, ...]:
     rows: list[SlotRow] = []
     taken = {row.name for row in BUILT_IN_SLOTS}
     for point in sorted(entry_points(group=ENTRY_POINT_GROUP), key=lambda p: p.name):
-        where = f"entry point {point.name!r} ({ENTRY_POINT_GROUP})"
+        dist = getattr(point, "dist", None)
+        label = f"{dist.name} {dist.version}" if dist is not None else "an unknown distribution"
+        where = f"entry point {point.name!r} ({ENTRY_POINT_GROUP}) of {label}"
         try:
             row = point.load()
         except Exception as exc:
             raise PluginError(where, point.value, f"fails to import: {type(exc).__name__}: "
-                              f"{exc}; fix or uninstall its distribution") from exc
+                              f"{exc}; fix or uninstall that distribution") from exc
         problem = (
             "must name a phact.slot_table.SlotRow" if not isinstance(row, SlotRow)
             else f"names the slot {row.name!r}, which is taken" if row.name in taken

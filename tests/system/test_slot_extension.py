@@ -106,3 +106,22 @@ def test_a_slot_from_a_package_of_its_own_runs_from_a_scenario(tmp_path: Path) -
     assert set(there.files) == set(here)
     for name, values in here.items():
         np.testing.assert_array_equal(there[name], values, err_msg=name)
+
+
+def test_a_broken_slot_distribution_is_named_without_a_traceback(tmp_path: Path) -> None:
+    """An installed distribution whose phact.slots entry point fails to import: every command
+    that reads the slot table says which distribution and why, exit status 2."""
+    info = tmp_path / "brokenslot-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: brokenslot\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text("[phact.slots]\ntether = brokenslot:ROW\n")
+    (tmp_path / "brokenslot.py").write_text('raise RuntimeError("no such tether")\n')
+    path = os.pathsep.join(p for p in (str(tmp_path), os.environ.get("PYTHONPATH")) if p)
+    for command in (["kinds"], ["parameters", "thesis1983"]):
+        ran = subprocess.run([sys.executable, "-m", "phact", *command], cwd=tmp_path,
+                             env={**os.environ, "PYTHONPATH": path, "COLUMNS": "200"},
+                             capture_output=True, text=True, timeout=120)
+        assert ran.returncode == 2, (command, ran.stderr)
+        assert "Traceback" not in ran.stderr + ran.stdout
+        assert ("error: entry point 'tether' (phact.slots) of brokenslot 0.1 = 'brokenslot:ROW': "
+                "fails to import: RuntimeError: no such tether") in ran.stderr
