@@ -51,6 +51,7 @@ from phact.components import (
     registered,
     registry_version,
 )
+from phact.errors import PluginError
 from phact.kernel_cache import (
     generate_module,
     import_line,
@@ -65,7 +66,14 @@ from phact.parameters.parts import DEFAULT_PARTS
 # The slots the installed packages add (``phact.slots`` entry points): importing each row's
 # package registers its slot and kinds, as the built-in packages' imports above do.
 for _row in slot_table.EXTENSION_ROWS:
-    importlib.import_module(_row.package)
+    try:
+        importlib.import_module(_row.package)
+    except Exception as _exc:
+        raise PluginError(
+            f"slot {_row.name!r} (phact.slots)", _row.package,
+            f"its package fails to import: {type(_exc).__name__}: {_exc}; fix or uninstall "
+            "the distribution that adds the slot",
+        ) from _exc
 
 __all__ = [
     "N_BASE_OUTPUTS",

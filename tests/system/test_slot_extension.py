@@ -125,3 +125,22 @@ def test_a_broken_slot_distribution_is_named_without_a_traceback(tmp_path: Path)
         assert "Traceback" not in ran.stderr + ran.stdout
         assert ("error: entry point 'tether' (phact.slots) of brokenslot 0.1 = 'brokenslot:ROW': "
                 "fails to import: RuntimeError: no such tether") in ran.stderr
+
+
+def test_a_slot_whose_package_is_missing_is_named_without_a_traceback(tmp_path: Path) -> None:
+    """A valid row whose package cannot be imported: the slot and the package are named."""
+    info = tmp_path / "halfslot-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: halfslot\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text("[phact.slots]\ntether = halfslot:ROW\n")
+    (tmp_path / "halfslot.py").write_text(
+        "from phact.slot_table import SlotRow\n"
+        'ROW = SlotRow("tether", "halfslot_missing.tether", states=False, hook="ram_force")\n')
+    path = os.pathsep.join(p for p in (str(tmp_path), os.environ.get("PYTHONPATH")) if p)
+    ran = subprocess.run([sys.executable, "-m", "phact", "simulate", str(EXAMPLE)], cwd=tmp_path,
+                         env={**os.environ, "PYTHONPATH": path, "COLUMNS": "200"},
+                         capture_output=True, text=True, timeout=120)
+    assert ran.returncode == 2, ran.stderr
+    assert "Traceback" not in ran.stderr + ran.stdout
+    assert ("error: slot 'tether' (phact.slots) = 'halfslot_missing.tether': its package fails "
+            "to import: ModuleNotFoundError: No module named 'halfslot_missing'") in ran.stderr
