@@ -44,7 +44,8 @@ def test_a_sweep_writes_its_table_and_summarizes_it(scenario, tmp_path, flat, su
     for figure in ("final_position_m", "peak_abs_position_m", "peak_sensor_force_n",
                    "settling_time_s"):
         assert figure in text
-    assert f"Written: {out} (10 rows" in text
+    assert "10 rows, 20 columns." in text
+    assert text.endswith(f"Written: {out}")  # last: a folded path is made whole again
     assert "10/10" in flat(result.stderr)  # the progress bar: runs built
 
 

@@ -173,5 +173,7 @@ def sweep_command(
     console.print(_status_table(frame, f"phact sweep {scenario.name}: {len(frame)} runs"))
     console.print(_figure_table(frame))
     where = f" on {cluster}" if cluster else ""
-    console.print(f"Done in {elapsed:.1f} s{where} ({len(frame) / elapsed:.0f} runs/s). "
-                  f"Written: {out} ({len(frame)} rows, {len(frame.columns)} columns)")
+    console.print(f"Done in {elapsed:.1f} s{where} ({len(frame) / elapsed:.0f} runs/s): "
+                  f"{len(frame)} rows, {len(frame.columns)} columns.")
+    # The path last and alone: a long one folds at 80 columns and nothing reads on after it.
+    console.print(f"Written: {out}")
