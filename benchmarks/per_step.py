@@ -23,6 +23,7 @@ from fig3_14 import DURATION, build_simulation
 from numba import njit
 
 from phact.engine import RK4, Recording
+from phact.engine.exponential import plan_of
 from phact.engine.rk4 import compile_rk4
 from phact.system import compiled_system, specialized_system
 
@@ -59,11 +60,13 @@ def measure(repeats: int = REPEATS) -> dict:
                               "spool_position")):
         y[j] = early[name][-1]
     systems = {"specialized": specialized_system(), "one system": compiled_system()}
-    runs, outs, loops, modes = {}, {}, {}, {}
+    runs, outs, loops, modes, plans = {}, {}, {}, {}, {}
     for name, kernels in systems.items():
         integrate = compile_rk4(kernels)[0]
         outs[name] = np.full((rows, kernels.n_outputs(p)), np.nan)
-        integrate(y0, m0, p, 0.0, solver.step, n_steps, every, outs[name])
+        # The run's exponential-step plan, as RK4 makes it (empty for the thesis's set).
+        plans[name] = plan_of(kernels.linear_part(p), solver.step)
+        integrate(y0, m0, p, plans[name], 0.0, solver.step, n_steps, every, outs[name])
         runs[name] = integrate
         modes[name] = m0.copy()
         kernels.post_step(0.3, y, modes[name], p)
@@ -86,7 +89,7 @@ def measure(repeats: int = REPEATS) -> dict:
     gc.disable()
     try:
         _timed(repeats, systems, whole_run, runs, best, outs, loops, modes, y, y0, m0, p,
-               solver.step, n_steps, every)
+               plans, solver.step, n_steps, every)
     finally:
         gc.enable()
     return {
@@ -104,8 +107,8 @@ def measure(repeats: int = REPEATS) -> dict:
     }
 
 
-def _timed(repeats, systems, whole_run, runs, best, outs, loops, modes, y, y0, m0, p, step,
-           n_steps, every) -> None:
+def _timed(repeats, systems, whole_run, runs, best, outs, loops, modes, y, y0, m0, p, plans,
+           step, n_steps, every) -> None:
     """The repeats, in turn, each figure's best into ``best``."""
     for _ in range(repeats):
         for name in systems:
@@ -113,7 +116,7 @@ def _timed(repeats, systems, whole_run, runs, best, outs, loops, modes, y, y0, m
             whole_run(name)
             best[name]["run"] = min(best[name]["run"], time.perf_counter() - start)
             start = time.perf_counter()
-            runs[name](y0, m0, p, 0.0, step, n_steps, every, outs[name])
+            runs[name](y0, m0, p, plans[name], 0.0, step, n_steps, every, outs[name])
             best[name]["integrator"] = min(best[name]["integrator"],
                                            time.perf_counter() - start)
     for _ in range(max(5, repeats // 10)):
