@@ -76,6 +76,19 @@ def settled_position() -> float:
     return brentq(unbalanced, 0.0, anchor, xtol=1e-15)
 
 
+def written(folder: Path, **scenario: str) -> dict[str, str]:
+    """The section's files written into ``folder``, the tether.toml's ``key = value`` lines
+    replaced by ``scenario``'s; the environment that shows the package to a process."""
+    for name, body in files().items():
+        if name == "tether.toml":
+            for key, value in scenario.items():
+                body = re.sub(rf"^{key} = .*$", f"{key} = {value}", body, flags=re.MULTILINE)
+        (folder / name).parent.mkdir(parents=True, exist_ok=True)
+        (folder / name).write_text(body)
+    path = os.pathsep.join(p for p in (str(folder), os.environ.get("PYTHONPATH")) if p)
+    return {**os.environ, "PYTHONPATH": path, "COLUMNS": "200"}
+
+
 def test_the_section_has_the_package_and_the_scenario() -> None:
     assert {"groundspring/__init__.py", "groundspring/row.py", "groundspring/tether.py",
             "groundspring-1.0.dist-info/entry_points.txt", "tether.toml"} <= set(files())
@@ -144,3 +157,14 @@ def test_a_slot_whose_package_is_missing_is_named_without_a_traceback(tmp_path: 
     assert "Traceback" not in ran.stderr + ran.stdout
     assert ("error: slot 'tether' (phact.slots) = 'halfslot_missing.tether': its package fails "
             "to import: ModuleNotFoundError: No module named 'halfslot_missing'") in ran.stderr
+
+
+def test_a_negative_tether_stiffness_is_named_without_a_traceback(tmp_path: Path) -> None:
+    """The section's kind checks its fields: a negative k (no rate for the default step's
+    sqrt(k / m)) is the scenario's error naming tether.stiffness, exit status 2."""
+    env = written(tmp_path, stiffness='"-20000 N/m"')
+    ran = subprocess.run([sys.executable, "-m", "phact", "simulate", "tether.toml"],
+                         cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+    assert ran.returncode == 2, ran.stderr
+    assert "Traceback" not in ran.stderr + ran.stdout
+    assert "tether.stiffness = '-20000 N/m': must be a stiffness >= 0" in ran.stderr
