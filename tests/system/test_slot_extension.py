@@ -168,3 +168,31 @@ def test_a_negative_tether_stiffness_is_named_without_a_traceback(tmp_path: Path
     assert ran.returncode == 2, ran.stderr
     assert "Traceback" not in ran.stderr + ran.stdout
     assert "tether.stiffness = '-20000 N/m': must be a stiffness >= 0" in ran.stderr
+
+
+_PREDICTION = """
+from phact.analysis.linear.simulation_stability import predicted_instability
+from phact.control import ImpedanceController
+from phact.loads import RigidPayload
+from phact.parameters import load_parameter_set
+from phact.signals import Step
+from phact.simulation import InitialState, Simulation
+from phact.units import convert
+from groundspring.tether import LinearTether
+thesis = load_parameter_set("thesis1983")
+stiff = ImpedanceController(Step(0.01, start=0.02), stiffness=convert(2050.0, "lbf/ft", "N/m"),
+                            damping=0.0, force_gain=convert(1.0, "mA/lbf", "A/N"))
+bare = Simulation(thesis, RigidPayload(mass=4.5), stiff, InitialState.at_null(thesis))
+tethered = Simulation(thesis, RigidPayload(mass=4.5), stiff, InitialState.at_null(thesis),
+                      {"tether": LinearTether(stiffness=2e5)})
+print(predicted_instability(bare) is not None, predicted_instability(tethered))
+"""
+
+
+def test_the_linear_prediction_says_nothing_of_a_filled_extension(tmp_path: Path) -> None:
+    """phact simulate's warning linearizes the actuator and its payload: with a tether on
+    the ram it would warn of (or clear) a loop that is not the one run, so it says nothing."""
+    ran = subprocess.run([sys.executable, "-c", _PREDICTION], cwd=tmp_path,
+                         env=written(tmp_path), capture_output=True, text=True, timeout=300)
+    assert ran.returncode == 0, ran.stderr
+    assert ran.stdout.split() == ["True", "None"]

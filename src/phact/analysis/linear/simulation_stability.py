@@ -47,12 +47,15 @@ def predicted_instability(simulation: Simulation) -> str | None:
     included) and its signal path's filters and amplifier lag. Returns None for open loop, a
     locked load, an actuator with parts the linear model does not describe (a line, a
     regulator, another valve, a damper beyond the sensor or driven: it predicts nothing for
-    them), a controller with pressure feedback, or a stable prediction. The
+    them), a filled extension slot (a tether's force is in no linear model), a controller
+    with pressure feedback, or a stable prediction. The
     simulation still runs: the thesis itself ran unstable gains (Fig. 4-8d).
     """
     gains, load = simulation.controller.loop_gains, simulation.load
     if gains is None or not isinstance(load, RigidPayload) or not simulation.actuator.thesis_parts:
         return None
+    if simulation.extensions:
+        return None  # the linear model would drop the extension's force on the ram unsaid
     if getattr(simulation.controller, "pressure_feedback_gain", 0.0):
         return None  # eq. B.1's loops do not hold the pressure feedback: it predicts nothing
     lp = linearize(simulation.actuator, load)
