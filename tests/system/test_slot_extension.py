@@ -196,3 +196,14 @@ def test_the_linear_prediction_says_nothing_of_a_filled_extension(tmp_path: Path
                          env=written(tmp_path), capture_output=True, text=True, timeout=300)
     assert ran.returncode == 0, ran.stderr
     assert ran.stdout.split() == ["True", "None"]
+
+
+def test_the_linear_commands_refuse_a_filled_extension(tmp_path: Path) -> None:
+    """phact linearize of a scenario with a tether would give the actuator's linear model
+    without the tether's stiffness, unsaid: it refuses the scenario, naming the table."""
+    env = written(tmp_path)
+    ran = subprocess.run([sys.executable, "-m", "phact", "linearize", "tether.toml"],
+                         cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+    assert ran.returncode == 2, ran.stdout + ran.stderr
+    assert "Traceback" not in ran.stderr + ran.stdout
+    assert "the scenario fills [tether], an installed package's slot" in ran.stderr

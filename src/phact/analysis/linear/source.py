@@ -112,6 +112,15 @@ def _scenario_parts(source: str) -> tuple[ActuatorParameters, Payload | None, Ga
             f"the scenario's load is {type(load).__name__}: the linear model (eqs. 4.3-4.5) "
             'needs a moving ram; use a scenario with [load] kind = "mass"',
         )
+    if simulation.extensions:
+        tables = ", ".join(f"[{name}]" for name in simulation.extensions)
+        raise ParameterError(
+            "source", source,
+            f"the scenario fills {tables}, an installed package's slot whose force on the ram "
+            "the linear model (eqs. 4.3-4.5) leaves out; remove it to analyse the actuator "
+            "without, or linearize the compiled system numerically "
+            "(phact.analysis.testbench.small_signal.rest_poles)",
+        )
     if any(f != float("inf") for f in controller.linear_signal_path.values()):
         raise ParameterError(
             "source", source,
