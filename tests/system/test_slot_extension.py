@@ -207,3 +207,36 @@ def test_the_linear_commands_refuse_a_filled_extension(tmp_path: Path) -> None:
     assert ran.returncode == 2, ran.stdout + ran.stderr
     assert "Traceback" not in ran.stderr + ran.stdout
     assert "the scenario fills [tether], an installed package's slot" in ran.stderr
+
+
+_FMU = """
+import tomllib
+from pathlib import Path
+import numpy as np
+import phact
+from phact.errors import ScenarioError
+from phact.fmu import CoSimulation
+from phact.fmu.native_model import native_model
+document = tomllib.loads(Path("tether.toml").read_text())
+try:
+    CoSimulation(document, Path.cwd())
+    print("carried")
+except ScenarioError as exc:
+    print(exc.field)
+scenario = phact.load_scenario("tether.toml")
+model = native_model(scenario)
+states = [v.name for v in model.variables if v.kind == "state"]
+print(np.array_equal(model.parameters, scenario.simulation.parameter_vector()),
+      len(states) == scenario.simulation.n_states)
+"""
+
+
+@pytest.mark.slow
+def test_the_fmus_carry_an_extension_or_refuse_it(tmp_path: Path) -> None:
+    """The Python FMU imports only phact, so it refuses a scenario with a [tether] table; the
+    native FMU's arrays are the simulation's own, the tether's block and kind code in them
+    (they were built without it: the tether left out, unsaid)."""
+    ran = subprocess.run([sys.executable, "-c", _FMU], cwd=tmp_path, env=written(tmp_path),
+                         capture_output=True, text=True, timeout=1200)
+    assert ran.returncode == 0, ran.stderr
+    assert ran.stdout.split() == ["tether", "True", "True"]

@@ -113,6 +113,15 @@ def check_carried(scenario: Scenario) -> None:
     simulation = scenario.simulation
     _carried("load", simulation.load)
     _carried("control", simulation.controller)
+    # An extension slot is an installed package's by definition (phact.slots): ignoring it
+    # would give the run without it.
+    for name, component in simulation.extensions.items():
+        raise ScenarioError(
+            name, getattr(component, "KIND", type(component).__name__),
+            f"fills the slot {name!r} of {type(component).__module__!r}, not of phact: the "
+            "FMU's Python imports only phact, so it cannot carry it; leave the "
+            f"[{name}] table out, or leave out --python for the native FMU, which carries it",
+        )
     signal = simulation.controller.signal
     _carried("control.signal", signal)
     if not (hasattr(signal, "offset") or isinstance(signal, Tabulated)):

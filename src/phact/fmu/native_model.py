@@ -129,7 +129,8 @@ def _rebuilt(simulation: Simulation, where: str, component: Component) -> Simula
 
 
 def _arrays(simulation: Simulation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    return (parameter_vector(simulation.actuator, simulation.load, simulation.controller),
+    return (parameter_vector(simulation.actuator, simulation.load, simulation.controller,
+                             simulation.extensions),
             simulation.state_vector(), simulation.mode_vector())
 
 
@@ -213,8 +214,9 @@ def _tunables(simulation: Simulation) -> list[NativeVariable]:
 
 def _input_targets(simulation: Simulation, name: str) -> tuple[int, ...]:
     """The elements of the parameter array an input is added to (checked to be a sum)."""
-    base = parameter_vector(simulation.actuator, *driven(simulation, {}))
-    pushed = parameter_vector(simulation.actuator, *driven(simulation, {name: 1.0}))
+    base = parameter_vector(simulation.actuator, *driven(simulation, {}), simulation.extensions)
+    pushed = parameter_vector(simulation.actuator, *driven(simulation, {name: 1.0}),
+                              simulation.extensions)
     if base.shape != pushed.shape:
         raise ScenarioError(name, None, "changes the composition: the FMU cannot carry it")
     moved = np.flatnonzero(base != pushed)
@@ -232,7 +234,8 @@ def _input_targets(simulation: Simulation, name: str) -> tuple[int, ...]:
 def _states(simulation: Simulation) -> list[tuple[str, str]]:
     names = list(model.STATE_NAMES)
     units = list(_ACTUATOR_STATE_UNITS)
-    for part in state_parts(simulation.actuator, simulation.load, simulation.controller):
+    for part in state_parts(simulation.actuator, simulation.load, simulation.controller,
+                            simulation.extensions):
         names += part.STATE_NAMES
         units += [u if u not in ("1", None) else "" for u in
                   (part.STATE_UNITS or ("",) * part.N_STATES)]
