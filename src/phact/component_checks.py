@@ -20,6 +20,7 @@ import typing
 from functools import cache
 from typing import TYPE_CHECKING, Any
 
+from phact import slot_table
 from phact.errors import ComponentError
 
 if TYPE_CHECKING:
@@ -79,6 +80,13 @@ def check_declarations(
     if cls.STATE_UNITS and len(cls.STATE_UNITS) != cls.N_STATES:
         raise ComponentError(f"{name}.STATE_UNITS", cls.STATE_UNITS,
                              f"must give a unit for each of its N_STATES = {cls.N_STATES} states")
+    row = next((row for row in slot_table.SLOT_TABLE if row.name == cls.SLOT.name), None)
+    if cls.N_STATES and row is not None and not row.states:
+        # The layout keeps no offset for such a slot's states: the system would read and
+        # write the actuator's own (its rates into dx/dt) where the kind's should be.
+        raise ComponentError(f"{name}.N_STATES", cls.N_STATES,
+                             f"must be 0: the slot {row.name!r} keeps no states (its row "
+                             "has states=False; SlotRow(..., states=True) gives them a place)")
     fields = declared_fields(cls)
     _check_packed(cls, fields)
     _check_keys(cls, fields, designed)

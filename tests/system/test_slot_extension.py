@@ -240,3 +240,70 @@ def test_the_fmus_carry_an_extension_or_refuse_it(tmp_path: Path) -> None:
                          capture_output=True, text=True, timeout=1200)
     assert ran.returncode == 0, ran.stderr
     assert ran.stdout.split() == ["tether", "True", "True"]
+
+
+
+_STATEFUL_KIND = """
+from dataclasses import dataclass
+from numba import njit
+from phact.components import Component, Key, Slot
+from phact.slot_hooks import hook_roles, no_ram_force
+from phact.slot_table import slot_order
+from phact.units import STIFFNESS
+
+CREEP = Slot("creep", "A creep.", hook_roles("ram_force"), order=slot_order("creep"))
+
+
+@njit(error_model="numpy", cache=True)
+def pull(t, x, v, states, parameters):
+    return -parameters[0] * (x - states[0])
+
+
+@njit(error_model="numpy", cache=True)
+def rates(t, x, v, states, parameters):
+    return (x - states[0],)
+
+
+class Creep(Component):
+    SLOT = CREEP
+    force = no_ram_force
+    derivatives = None
+
+    def fastest_rate(self, moving_mass):
+        return None
+
+
+@dataclass(frozen=True)
+class Maxwell(Creep):
+    stiffness: float
+    KIND = "maxwell"
+    KEYS = (Key("stiffness", STIFFNESS, "k"),)
+    N_STATES = 1
+    STATE_NAMES = ("creep_offset",)
+    force = pull
+    derivatives = rates
+
+    def fastest_rate(self, moving_mass):
+        return 1.0
+"""
+
+
+def test_a_kind_with_states_in_a_slot_that_keeps_none_is_refused(tmp_path: Path) -> None:
+    """A row with states=False has no offset for its kinds' states in the layout: a kind with
+    N_STATES = 1 there read the ram's position as its state and wrote its rate into dx/dt.
+    Registering it is refused, naming N_STATES and the row."""
+    info = tmp_path / "creepslot-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: creepslot\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text("[phact.slots]\ncreep = creeprow:ROW\n")
+    (tmp_path / "creeprow.py").write_text(
+        "from phact.slot_table import SlotRow\n"
+        'ROW = SlotRow("creep", "creepslot", states=False, hook="ram_force")\n')
+    (tmp_path / "creepslot.py").write_text(_STATEFUL_KIND)
+    path = os.pathsep.join(p for p in (str(tmp_path), os.environ.get("PYTHONPATH")) if p)
+    ran = subprocess.run([sys.executable, "-m", "phact", "kinds"], cwd=tmp_path,
+                         env={**os.environ, "PYTHONPATH": path, "COLUMNS": "200"},
+                         capture_output=True, text=True, timeout=120)
+    assert ran.returncode == 2, ran.stdout + ran.stderr
+    assert "Traceback" not in ran.stderr + ran.stdout
+    assert "Maxwell.N_STATES = 1: must be 0: the slot 'creep' keeps no states" in ran.stderr
