@@ -9,12 +9,13 @@ the whole batch, so that its results do not depend on where the chunks are compu
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
+from phact import slot_table
 from phact.components import Component, registry_version
 from phact.control import Controller, OpenLoop, PositionFeedback
 from phact.engine import RK4, Executor, LocalExecutor, RawTrajectory, Recording, Solver, Summary
@@ -124,7 +125,15 @@ class Simulation:
 
     def __post_init__(self) -> None:
         self._check_initial_state()
+        if not isinstance(self.extensions, Mapping):
+            raise ParameterError("extensions", self.extensions,
+                                 'must map extension slots to components: {"tether": ...}')
+        installed = [row.name for row in slot_table.EXTENSION_ROWS]
         for name, component in self.extensions.items():
+            if name not in installed:
+                raise ParameterError(f"extensions.{name}", component,
+                                     "is no extension slot of phact.slot_table (installed: "
+                                     f"{', '.join(installed) or 'none'})")
             if not isinstance(component, Component) or component.SLOT.name != name:
                 raise ParameterError(f"extensions.{name}", component,
                                      f"must be a registered component of the slot {name!r}")

@@ -51,7 +51,7 @@ from phact.components import (
     registered,
     registry_version,
 )
-from phact.errors import PluginError
+from phact.errors import ParameterError, PluginError
 from phact.kernel_cache import (
     generate_module,
     import_line,
@@ -262,8 +262,9 @@ def slot_components(
     given = extensions or {}
     unknown = sorted(set(given) - {row.name for row in slot_table.EXTENSION_ROWS})
     if unknown:
-        known = ", ".join(row.name for row in slot_table.EXTENSION_ROWS) or "none installed"
-        raise KeyError(f"{unknown} are no extension slots of phact.slot_table (known: {known})")
+        known = ", ".join(row.name for row in slot_table.EXTENSION_ROWS) or "none"
+        raise ParameterError("extensions", unknown,
+                             f"are no extension slots of phact.slot_table (installed: {known})")
     for row in slot_table.EXTENSION_ROWS:
         components[row.name] = given.get(row.name)
     return components

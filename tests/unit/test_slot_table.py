@@ -158,7 +158,30 @@ def test_the_template_calls_the_hooks_where_the_loads_force_is_summed() -> None:
 
 def test_an_empty_extension_slot_is_refused_by_name_when_unknown() -> None:
     actuator = load_parameter_set("thesis1983")
-    with pytest.raises(KeyError, match="'tether'"):
+    from phact.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="'tether'"):
         system.slot_components(actuator, RigidPayload(mass=1.0),
                                PositionFeedback(signal=Step(amplitude=0.0), gain=1.0),
                                {"tether": None})  # type: ignore[dict-item]
+
+
+def test_an_unknown_extension_slot_is_a_parameter_error_naming_it() -> None:
+    """Simulation(extensions=...) names a slot no installed row adds, or is no mapping: the
+    error names the field and the installed slots (it was a KeyError from phact.system, or
+    an AttributeError for a list, or 'a registered component of the slot "nosuch"')."""
+    from phact.errors import ParameterError
+    from phact.simulation import InitialState, Simulation
+
+    thesis = load_parameter_set("thesis1983")
+    parts = (thesis, RigidPayload(mass=1.0), PositionFeedback(signal=Step(amplitude=0.0), gain=1.0),
+             InitialState.at_null(thesis))
+    with pytest.raises(ParameterError, match="is no extension slot") as caught:
+        Simulation(*parts, extensions={"nosuch": RigidPayload(mass=1.0)})
+    assert caught.value.field == "extensions.nosuch"
+    with pytest.raises(ParameterError, match="must map extension slots") as caught:
+        Simulation(*parts, extensions=["nosuch"])  # type: ignore[arg-type]
+    assert caught.value.field == "extensions"
+    with pytest.raises(ParameterError, match="are no extension slots") as caught:
+        system.parameter_vector(*parts[:3], {"nosuch": RigidPayload(mass=1.0)})
+    assert caught.value.field == "extensions"
