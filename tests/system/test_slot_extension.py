@@ -307,3 +307,25 @@ def test_a_kind_with_states_in_a_slot_that_keeps_none_is_refused(tmp_path: Path)
     assert ran.returncode == 2, ran.stdout + ran.stderr
     assert "Traceback" not in ran.stderr + ran.stdout
     assert "Maxwell.N_STATES = 1: must be 0: the slot 'creep' keeps no states" in ran.stderr
+
+
+_SWEEP = """
+import tomllib
+from pathlib import Path
+from phact.scenario import parse_scenario
+from phact.sweeps.build import RunBuilder, same_runs
+from phact.sweeps.targets import resolve_target
+document = tomllib.loads(Path("tether.toml").read_text())
+builder = RunBuilder(document, None, [resolve_target("load.mass", document)],
+                     parse_scenario(document))
+print(same_runs(builder.replaced([2.0]), builder.parsed([2.0])))
+"""
+
+
+def test_a_sweeps_replaced_run_keeps_the_extension(tmp_path: Path) -> None:
+    """A sweep builds each run by replacing the base run's fields; it built them without the
+    tether (a sweep then found its first run unlike the parsed one, and parsed every run)."""
+    ran = subprocess.run([sys.executable, "-c", _SWEEP], cwd=tmp_path, env=written(tmp_path),
+                         capture_output=True, text=True, timeout=300)
+    assert ran.returncode == 0, ran.stderr
+    assert ran.stdout.split() == ["True"]

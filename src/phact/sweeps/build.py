@@ -145,7 +145,7 @@ class RunBuilder:
         built = _rebuilt(base, changes)
         return Simulation(
             actuator, built.get("load", base.load), built.get("controller", base.controller),
-            built.get("initial", base.initial),
+            built.get("initial", base.initial), base.extensions,
         )
 
     def build(self, values: Sequence[float]) -> Simulation | str:
