@@ -329,3 +329,26 @@ def test_a_sweeps_replaced_run_keeps_the_extension(tmp_path: Path) -> None:
                          capture_output=True, text=True, timeout=300)
     assert ran.returncode == 0, ran.stderr
     assert ran.stdout.split() == ["True"]
+
+
+_POLES = """
+import dataclasses
+import numpy as np
+import phact
+from phact.analysis.testbench.small_signal import rest_poles
+tethered = phact.load_scenario("tether.toml").simulation
+bare = dataclasses.replace(tethered, extensions={})
+stiffer = rest_poles(tethered)
+print(stiffer.size, np.max(np.abs(stiffer.imag)) > np.max(np.abs(rest_poles(bare).imag)))
+"""
+
+
+@pytest.mark.slow
+def test_the_numerical_linearization_sees_the_extension(tmp_path: Path) -> None:
+    """rest_poles linearizes the compiled system with the friction taken out: it rebuilt the
+    simulation without its tether (the poles of the untethered ram); the tether's 20 kN/m
+    stiffens the ram's mode."""
+    ran = subprocess.run([sys.executable, "-c", _POLES], cwd=tmp_path, env=written(tmp_path),
+                         capture_output=True, text=True, timeout=1200)
+    assert ran.returncode == 0, ran.stderr
+    assert ran.stdout.split() == ["5", "True"]

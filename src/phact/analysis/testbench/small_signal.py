@@ -57,7 +57,7 @@ def _scaled_rates(simulation: Simulation, y: np.ndarray, scales: np.ndarray) -> 
 
 def _free(simulation: Simulation) -> Simulation:
     return Simulation(simulation.actuator.without_friction(), simulation.load,
-                      simulation.controller, simulation.initial)
+                      simulation.controller, simulation.initial, simulation.extensions)
 
 
 def rest_state(simulation: Simulation) -> np.ndarray:
