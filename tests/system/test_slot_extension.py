@@ -352,3 +352,17 @@ def test_the_numerical_linearization_sees_the_extension(tmp_path: Path) -> None:
                          capture_output=True, text=True, timeout=1200)
     assert ran.returncode == 0, ran.stderr
     assert ran.stdout.split() == ["5", "True"]
+
+
+def test_identify_refuses_a_scenario_with_an_extension(tmp_path: Path) -> None:
+    """phact identify --scenario fits with the scenario's load, controller and initial state:
+    its tether was left out of every run unsaid; the scenario is refused, naming the table."""
+    env = written(tmp_path)
+    (tmp_path / "record.csv").write_text("time,command,position\n0,0,0\n0.1,0,0\n")
+    ran = subprocess.run(
+        [sys.executable, "-m", "phact", "identify", "thesis1983", "record.csv", "--free",
+         "supply_pressure", "--out", "fitted.toml", "--scenario", "tether.toml"],
+        cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+    assert ran.returncode == 2, ran.stdout + ran.stderr
+    assert "Traceback" not in ran.stderr + ran.stdout
+    assert "fills [tether], an installed package's slot" in ran.stderr

@@ -97,6 +97,12 @@ def _setup(load: str | None, scenario: Path | None, parameters: str) -> tuple[An
         from phact.scenario import load_scenario
 
         simulation = load_scenario(scenario).simulation
+        if simulation.extensions:
+            # The fit's runs are built from the load, controller and initial state alone.
+            tables = ", ".join(f"[{name}]" for name in simulation.extensions)
+            raise ParameterError("--scenario", str(scenario),
+                                 f"fills {tables}, an installed package's slot, which the "
+                                 "identification's runs leave out; remove it from the scenario")
         setup = RecordSetup(simulation.load, simulation.controller, simulation.initial)
         return setup, simulation.load
     if load is None:
