@@ -89,6 +89,25 @@ def written(folder: Path, **scenario: str) -> dict[str, str]:
     return {**os.environ, "PYTHONPATH": path, "COLUMNS": "200"}
 
 
+
+def _distribution(folder: Path, name: str, entry: str, modules: dict[str, str]) -> None:
+    """An installed distribution ``name`` 0.1 in ``folder`` as importlib.metadata reads one:
+    its dist-info with the ``phact.slots`` entry point ``entry`` and its modules' files."""
+    info = folder / f"{name}-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {name}\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text(f"[phact.slots]\n{entry}\n")
+    for module, source in modules.items():
+        (folder / f"{module}.py").write_text(source)
+
+
+def _phact(folder: Path, *arguments: str) -> subprocess.CompletedProcess:
+    """``python -m phact ARGUMENTS`` with ``folder`` first on PYTHONPATH, 200 columns wide."""
+    path = os.pathsep.join(p for p in (str(folder), os.environ.get("PYTHONPATH")) if p)
+    return subprocess.run([sys.executable, "-m", "phact", *arguments], cwd=folder,
+                          env={**os.environ, "PYTHONPATH": path, "COLUMNS": "200"},
+                          capture_output=True, text=True, timeout=120)
+
 def test_the_section_has_the_package_and_the_scenario() -> None:
     assert {"groundspring/__init__.py", "groundspring/row.py", "groundspring/tether.py",
             "groundspring-1.0.dist-info/entry_points.txt", "tether.toml"} <= set(files())
@@ -124,16 +143,10 @@ def test_a_slot_from_a_package_of_its_own_runs_from_a_scenario(tmp_path: Path) -
 def test_a_broken_slot_distribution_is_named_without_a_traceback(tmp_path: Path) -> None:
     """An installed distribution whose phact.slots entry point fails to import: every command
     that reads the slot table says which distribution and why, exit status 2."""
-    info = tmp_path / "brokenslot-0.1.dist-info"
-    info.mkdir()
-    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: brokenslot\nVersion: 0.1\n")
-    (info / "entry_points.txt").write_text("[phact.slots]\ntether = brokenslot:ROW\n")
-    (tmp_path / "brokenslot.py").write_text('raise RuntimeError("no such tether")\n')
-    path = os.pathsep.join(p for p in (str(tmp_path), os.environ.get("PYTHONPATH")) if p)
+    _distribution(tmp_path, "brokenslot", "tether = brokenslot:ROW",
+                  {"brokenslot": 'raise RuntimeError("no such tether")\n'})
     for command in (["kinds"], ["parameters", "thesis1983"]):
-        ran = subprocess.run([sys.executable, "-m", "phact", *command], cwd=tmp_path,
-                             env={**os.environ, "PYTHONPATH": path, "COLUMNS": "200"},
-                             capture_output=True, text=True, timeout=120)
+        ran = _phact(tmp_path, *command)
         assert ran.returncode == 2, (command, ran.stderr)
         assert "Traceback" not in ran.stderr + ran.stdout
         assert ("error: entry point 'tether' (phact.slots) of brokenslot 0.1 = 'brokenslot:ROW': "
@@ -142,17 +155,10 @@ def test_a_broken_slot_distribution_is_named_without_a_traceback(tmp_path: Path)
 
 def test_a_slot_whose_package_is_missing_is_named_without_a_traceback(tmp_path: Path) -> None:
     """A valid row whose package cannot be imported: the slot and the package are named."""
-    info = tmp_path / "halfslot-0.1.dist-info"
-    info.mkdir()
-    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: halfslot\nVersion: 0.1\n")
-    (info / "entry_points.txt").write_text("[phact.slots]\ntether = halfslot:ROW\n")
-    (tmp_path / "halfslot.py").write_text(
+    _distribution(tmp_path, "halfslot", "tether = halfslot:ROW", {"halfslot": (
         "from phact.slot_table import SlotRow\n"
-        'ROW = SlotRow("tether", "halfslot_missing.tether", states=False, hook="ram_force")\n')
-    path = os.pathsep.join(p for p in (str(tmp_path), os.environ.get("PYTHONPATH")) if p)
-    ran = subprocess.run([sys.executable, "-m", "phact", "simulate", str(EXAMPLE)], cwd=tmp_path,
-                         env={**os.environ, "PYTHONPATH": path, "COLUMNS": "200"},
-                         capture_output=True, text=True, timeout=120)
+        'ROW = SlotRow("tether", "halfslot_missing.tether", states=False, hook="ram_force")\n')})
+    ran = _phact(tmp_path, "simulate", str(EXAMPLE))
     assert ran.returncode == 2, ran.stderr
     assert "Traceback" not in ran.stderr + ran.stdout
     assert ("error: slot 'tether' (phact.slots) = 'halfslot_missing.tether': its package fails "
@@ -292,18 +298,11 @@ def test_a_kind_with_states_in_a_slot_that_keeps_none_is_refused(tmp_path: Path)
     """A row with states=False has no offset for its kinds' states in the layout: a kind with
     N_STATES = 1 there read the ram's position as its state and wrote its rate into dx/dt.
     Registering it is refused, naming N_STATES and the row."""
-    info = tmp_path / "creepslot-0.1.dist-info"
-    info.mkdir()
-    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: creepslot\nVersion: 0.1\n")
-    (info / "entry_points.txt").write_text("[phact.slots]\ncreep = creeprow:ROW\n")
-    (tmp_path / "creeprow.py").write_text(
-        "from phact.slot_table import SlotRow\n"
-        'ROW = SlotRow("creep", "creepslot", states=False, hook="ram_force")\n')
-    (tmp_path / "creepslot.py").write_text(_STATEFUL_KIND)
-    path = os.pathsep.join(p for p in (str(tmp_path), os.environ.get("PYTHONPATH")) if p)
-    ran = subprocess.run([sys.executable, "-m", "phact", "kinds"], cwd=tmp_path,
-                         env={**os.environ, "PYTHONPATH": path, "COLUMNS": "200"},
-                         capture_output=True, text=True, timeout=120)
+    _distribution(tmp_path, "creepslot", "creep = creeprow:ROW", {
+        "creeprow": ("from phact.slot_table import SlotRow\n"
+                     'ROW = SlotRow("creep", "creepslot", states=False, hook="ram_force")\n'),
+        "creepslot": _STATEFUL_KIND})
+    ran = _phact(tmp_path, "kinds")
     assert ran.returncode == 2, ran.stdout + ran.stderr
     assert "Traceback" not in ran.stderr + ran.stdout
     assert "Maxwell.N_STATES = 1: must be 0: the slot 'creep' keeps no states" in ran.stderr
