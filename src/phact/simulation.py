@@ -219,13 +219,13 @@ class Simulation:
         """Typical magnitude of each state, for absolute tolerances of adaptive solvers."""
         a = self.actuator
         own = [a.half_stroke, 1.0, a.supply_pressure, a.supply_pressure, a.max_spool_position]
-        # The friction law's states come last (``state_parts``) and have scales of their own
-        # (LuGre's bristles deflect by micrometres).
-        friction = list(a.friction.state_scale(a.stiction))
-        # The extensions' states follow all of phact's own.
-        extended = [1.0] * sum(part.N_STATES for part in self.extensions.values())
-        middle = [1.0] * (self.n_states - model.N_STATES - len(friction) - len(extended))
-        return np.array(own + middle + friction + extended)
+        # Each part's states where ``state_parts`` puts them: the friction law's have scales of
+        # their own (LuGre's bristles deflect by micrometres); a damper's and the extensions'
+        # follow them.
+        parts = state_parts(a, self.load, self.controller, self.extensions)
+        scales = [list(a.friction.state_scale(a.stiction)) if part is a.friction
+                  else [1.0] * part.N_STATES for part in parts]
+        return np.array(own + [scale for part in scales for scale in part])
 
     def output_names(self) -> tuple[str, ...]:
         """Names of the recorded channels."""

@@ -240,3 +240,21 @@ def test_engine_stick_slip_of_a_released_spring_block_matches_the_coulomb_closed
     assert result.time[turning[0] + 1] == pytest.approx(math.pi / omega, rel=2e-3)
     assert result["position"][-1] == pytest.approx(rest, abs=2e-3 * stretch)
     assert v[-1] == 0.0
+
+
+def test_the_bristles_scale_stands_at_their_state_with_a_damper_that_has_states() -> None:
+    """An adaptive solver's absolute tolerance per state: LuGre's deflection at breakaway,
+    F_s / sigma_0, at the bristles' own state, wherever state_parts puts it (a semi-active
+    damper's opening follows it, at scale 1)."""
+    from phact.dampers import SemiActiveDamper
+    from phact.loads import RigidPayload
+
+    thesis = load_parameter_set("thesis1983")
+    params = thesis.with_parts(friction=LuGreFriction(bristle_stiffness=1e6, bristle_damping=300.0),
+                               damper=SemiActiveDamper())
+    sim = Simulation(params, RigidPayload(mass=1.0), OpenLoop(Step(0.0)),
+                     InitialState.at_null(params))
+    names = sim.output_names()[len(sim.output_names()) - sim.n_states + 5:]
+    scale = dict(zip(names, sim.state_scale()[5:], strict=True))
+    assert scale["bristle_deflection"] == max(params.stiction, 1e-3) / 1e6
+    assert scale["damper_opening"] == 1.0
